@@ -1,0 +1,12 @@
+# Benchmarks: each bench/*_bench.cpp is one executable that measures, checks its output and prints its figures.
+find_package(benchmark REQUIRED)
+file(GLOB BENCH_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(f ${BENCH_FILES})
+  get_filename_component(name ${f} NAME_WE)
+  add_executable(${name} ${f})
+  target_compile_options(${name} PRIVATE ${FLAME_WARNINGS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE FLAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE flame_core flame_calibration flame_capture flame_fixtures
+                        benchmark::benchmark nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs Threads::Threads)
+endforeach()

@@ -1,0 +1,147 @@
+// Acquisition: fan-out of each frame to its consumers, and the bounded-queue and latest-frame consumers.
+#include "capture/Acquisition.h"
+
+#include <cassert>
+#include <chrono>
+
+namespace flame::capture {
+
+QueuedConsumer::QueuedConsumer(std::size_t depth) : depth_(depth ? depth : 1) {}
+
+QueuedConsumer::~QueuedConsumer() {
+  // Subclasses must call finish() in their destructor (process() is theirs); this is the safety net.
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+    queue_.clear();
+  }
+  cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+bool QueuedConsumer::offer(const FrameRef& frame) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_ || queue_.size() >= depth_) {
+      drops_.fetch_add(1);
+      return false;
+    }
+    queue_.push_back(frame);
+  }
+  cv_.notify_one();
+  return true;
+}
+
+void QueuedConsumer::startWorker() {
+  std::lock_guard lock(mutex_);
+  if (worker_.joinable()) return;
+  stopping_ = false;
+  worker_ = std::thread([this] { run(); });
+}
+
+void QueuedConsumer::finish() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+void QueuedConsumer::run() {
+  while (true) {
+    FrameRef frame;
+    {
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;
+      frame = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    process(*frame);
+    processed_.fetch_add(1);
+  }
+}
+
+bool LatestFrameConsumer::offer(const FrameRef& frame) {
+  std::lock_guard lock(mutex_);
+  if (latest_) skipped_.fetch_add(1);
+  latest_ = frame;
+  return true;
+}
+
+FrameRef LatestFrameConsumer::take() {
+  std::lock_guard lock(mutex_);
+  FrameRef out = std::move(latest_);
+  latest_ = FrameRef();
+  return out;
+}
+
+Acquisition::Acquisition(CaptureSource& source) : source_(source) {}
+
+Acquisition::~Acquisition() { stop(); }
+
+void Acquisition::addConsumer(FrameConsumer& consumer) {
+  assert(!source_.running());
+  consumers_.push_back(&consumer);
+}
+
+Status Acquisition::start() {
+  const std::size_t n = consumers_.size();
+  offered_ = std::make_unique<std::atomic<uint64_t>[]>(n);
+  dropped_ = std::make_unique<std::atomic<uint64_t>[]>(n);
+  delivered_ = 0;
+  {
+    std::lock_guard lock(mutex_);
+    ended_ = false;
+    limitReached_ = false;
+    endStatus_ = Status();
+  }
+  return source_.start([this](FrameRef f) { onFrame(std::move(f)); }, [this](Status why) { onEnd(std::move(why)); });
+}
+
+void Acquisition::stop() { source_.stop(); }
+
+void Acquisition::onFrame(FrameRef frame) {
+  const uint64_t limit = limit_.load();
+  if (limit && delivered_.load() >= limit) return;  // past the requested count: not ours to deliver
+  for (std::size_t i = 0; i < consumers_.size(); ++i) {
+    offered_[i].fetch_add(1);
+    if (!consumers_[i]->offer(frame)) dropped_[i].fetch_add(1);
+  }
+  const uint64_t n = delivered_.fetch_add(1) + 1;
+  if (limit && n >= limit) {
+    std::lock_guard lock(mutex_);
+    limitReached_ = true;
+    cv_.notify_all();
+  }
+}
+
+void Acquisition::onEnd(Status why) {
+  std::lock_guard lock(mutex_);
+  ended_ = true;
+  endStatus_ = std::move(why);
+  cv_.notify_all();
+}
+
+Status Acquisition::wait(uint64_t maxFrames, double timeoutS) {
+  if (maxFrames && !limit_.load()) limit_ = maxFrames;
+  if (!maxFrames) maxFrames = limit_.load();
+  std::unique_lock lock(mutex_);
+  auto done = [&] { return ended_ || limitReached_ || (maxFrames && delivered_.load() >= maxFrames); };
+  if (timeoutS > 0) {
+    cv_.wait_for(lock, std::chrono::duration<double>(timeoutS), done);
+  } else {
+    cv_.wait(lock, done);
+  }
+  return ended_ ? endStatus_ : Status();
+}
+
+std::vector<ConsumerStats> Acquisition::consumerStats() const {
+  std::vector<ConsumerStats> out;
+  for (std::size_t i = 0; i < consumers_.size(); ++i)
+    out.push_back({consumers_[i]->name(), offered_ ? offered_[i].load() : 0, dropped_ ? dropped_[i].load() : 0});
+  return out;
+}
+
+}  // namespace flame::capture

@@ -1,0 +1,118 @@
+// Acquisition: the pipeline from one source's thread to its consumers (recorder, analysis, preview).
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "capture/CaptureSource.h"
+
+namespace flame::capture {
+
+/// Something that receives frames from an Acquisition. offer() runs on the source's thread and must
+/// not block: it keeps a reference (queue, latest slot) and returns; false means it dropped the frame.
+class FrameConsumer {
+ public:
+  virtual ~FrameConsumer() = default;
+  virtual std::string name() const = 0;
+  virtual bool offer(const FrameRef& frame) = 0;
+};
+
+/// A consumer that sees every frame in order on its own worker thread, behind a bounded queue:
+/// when the queue is full the frame is dropped and counted (drops()). Subclasses implement process().
+class QueuedConsumer : public FrameConsumer {
+ public:
+  explicit QueuedConsumer(std::size_t depth = 16);
+  ~QueuedConsumer() override;
+  bool offer(const FrameRef& frame) final;
+  /// Starts the worker thread; call before frames arrive.
+  void startWorker();
+  /// Processes what is queued, then joins the worker.
+  void finish();
+  uint64_t processed() const { return processed_.load(); }
+  uint64_t drops() const { return drops_.load(); }
+
+ protected:
+  /// Runs on the worker thread, once per frame, in order.
+  virtual void process(const Frame& frame) = 0;
+
+ private:
+  void run();
+  std::size_t depth_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<FrameRef> queue_;
+  bool stopping_ = false;
+  std::thread worker_;
+  std::atomic<uint64_t> processed_{0};
+  std::atomic<uint64_t> drops_{0};
+};
+
+/// Keeps only the newest frame, for a preview that renders at its own pace and skips the rest.
+class LatestFrameConsumer : public FrameConsumer {
+ public:
+  std::string name() const override { return "preview"; }
+  bool offer(const FrameRef& frame) override;
+  /// The newest frame since the last take(), or an empty ref. Any thread.
+  FrameRef take();
+  uint64_t skipped() const { return skipped_.load(); }
+
+ private:
+  std::mutex mutex_;
+  FrameRef latest_;
+  std::atomic<uint64_t> skipped_{0};
+};
+
+/// Per-consumer counters.
+struct ConsumerStats {
+  std::string name;
+  uint64_t offered = 0;
+  uint64_t dropped = 0;
+};
+
+/// Runs a source and fans each frame out to the consumers. The consumers are borrowed and must
+/// outlive the acquisition. Threading: start/stop/wait from the control thread; consumers are
+/// offered frames on the source's thread, in the order they were added.
+class Acquisition {
+ public:
+  explicit Acquisition(CaptureSource& source);
+  ~Acquisition();
+
+  void addConsumer(FrameConsumer& consumer);
+  /// Deliver at most `n` frames (0: no limit); set before start() for an exact count.
+  void setFrameLimit(uint64_t n) { limit_ = n; }
+  Status start();
+  /// Stops the source; returns once no consumer will be offered another frame.
+  void stop();
+  /// Blocks until the source ends by itself, `maxFrames` frames were delivered (0: the limit set by
+  /// setFrameLimit, if any), or `timeoutS` passes (≤ 0: no limit). Returns the source's end status
+  /// (ok when a limit was reached).
+  Status wait(uint64_t maxFrames = 0, double timeoutS = 0.0);
+
+  uint64_t delivered() const { return delivered_.load(); }
+  std::vector<ConsumerStats> consumerStats() const;
+  SourceStats sourceStats() const { return source_.stats(); }
+
+ private:
+  void onFrame(FrameRef frame);
+  void onEnd(Status why);
+
+  CaptureSource& source_;
+  std::vector<FrameConsumer*> consumers_;
+  std::unique_ptr<std::atomic<uint64_t>[]> offered_;
+  std::unique_ptr<std::atomic<uint64_t>[]> dropped_;
+  std::atomic<uint64_t> delivered_{0};
+  std::atomic<uint64_t> limit_{0};
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  bool ended_ = false;
+  bool limitReached_ = false;
+  Status endStatus_;
+};
+
+}  // namespace flame::capture

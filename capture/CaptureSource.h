@@ -1,0 +1,135 @@
+// CaptureSource: the one interface behind which cameras, the demo camera and replays deliver frames.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "capture/FramePool.h"
+#include "capture/Result.h"
+#include "capture/Roi.h"
+
+namespace flame::capture {
+
+enum class TriggerMode { FreeRun, Software, External };
+std::string_view toString(TriggerMode mode);
+
+/// A closed interval of a control's allowed values.
+struct Range {
+  double min = 0.0;
+  double max = 0.0;
+  bool contains(double v) const { return v >= min && v <= max; }
+};
+
+/// What a device can do, as it reports it.
+struct SourceCapabilities {
+  std::vector<std::string> pixelFormats;  ///< names as in docs/pixel-formats.md ("Mono12p", "Y12P", …)
+  std::vector<int> bitDepths;
+  int maxWidth = 0;
+  int maxHeight = 0;
+  int roiStepX = 1;
+  int roiStepY = 1;
+  Range exposureUs;  ///< min == max == 0 when the control is absent
+  Range gainDb;
+  Range frameRate;
+  std::vector<TriggerMode> triggerModes;
+};
+
+/// What a source is and how it is set now.
+struct SourceInfo {
+  std::string uri;          ///< as opened, e.g. "aravis:Fake_1"
+  std::string backend;      ///< "aravis", "v4l2", "libcamera", "replay", "fake"
+  std::string deviceId;
+  std::string model;
+  std::string serial;
+  std::string pixelFormat;
+  int width = 0;
+  int height = 0;
+  int bitDepth = 12;
+  double fps = 0.0;         ///< nominal frame rate; 0 when unknown
+  Roi roi;                  ///< the sensor region delivered (empty: full frame)
+  double exposureUs = 0.0;
+  double gainDb = 0.0;
+  std::string calibration;  ///< dark calibration the frames are to be read with, if any
+};
+
+/// Counters, monotonically increasing from start(). Readable from any thread.
+struct SourceStats {
+  uint64_t received = 0;          ///< frames handed to the consumer (complete or not)
+  uint64_t incomplete = 0;        ///< of those, frames with status Incomplete or Corrupt
+  uint64_t droppedTransport = 0;  ///< frames the device sent that never arrived (frame-id gaps, failures)
+  uint64_t droppedPipeline = 0;   ///< frames that arrived but found no free pool buffer
+  uint64_t underruns = 0;         ///< the transport had no buffer queued to fill
+  uint64_t resentPackets = 0;     ///< packets recovered by resend, where the transport reports it
+  uint64_t dropped() const { return droppedTransport + droppedPipeline; }
+};
+
+/// Options every backend understands; backends ignore what does not apply to them.
+struct SourceOptions {
+  std::size_t poolSize = 32;  ///< frame buffers in the source's FramePool
+  // Replay:
+  bool realtime = true;   ///< pace frames at the recorded rate; false: as fast as consumers take them
+  bool loop = false;      ///< restart at the end instead of ending the stream
+  int bitDepth = 12;      ///< depth into which 8-bit video data is scaled
+  double fps = 0.0;       ///< override the nominal rate (0: the file's own)
+};
+
+/// Called on the source's thread for every frame it delivers. Must return quickly (push into a
+/// queue, copy a reference): holding the thread stalls acquisition. The FrameRef may be kept; the
+/// buffer returns to the pool when the last reference goes.
+using FrameHandler = std::function<void(FrameRef frame)>;
+/// Called once on the source's thread when the stream ends by itself: Status ok at the end of a
+/// replay, an Error naming the device when the camera is lost. Not called after stop().
+using EndHandler = std::function<void(Status why)>;
+
+/// A source of frames. Threading contract:
+/// - open (the factory), the setters, start() and stop() are called from one control thread;
+/// - frames and the end notification arrive on the source's own thread (see FrameHandler/EndHandler);
+/// - stats() and info() may be called from any thread at any time;
+/// - stop() blocks until the source's thread has delivered its last frame; after it returns, no
+///   handler runs again. Destroying a started source stops it.
+/// Setters return an Error with the allowed range when a value is refused, and apply only while the
+/// source is stopped unless the backend documents otherwise; info() reports what the device applied.
+class CaptureSource {
+ public:
+  virtual ~CaptureSource() = default;
+
+  virtual SourceInfo info() const = 0;
+  virtual SourceCapabilities capabilities() const { return {}; }
+
+  virtual Status setExposureUs(double us);
+  virtual Status setGainDb(double db);
+  virtual Status setFrameRate(double fps);
+  virtual Status setRoi(const Roi& roi);
+  virtual Status setPixelFormat(std::string_view name);
+  virtual Status setTriggerMode(TriggerMode mode);
+  /// Fire one frame when the trigger mode is Software.
+  virtual Status softwareTrigger();
+
+  virtual Status start(FrameHandler onFrame, EndHandler onEnd) = 0;
+  virtual void stop() = 0;
+  virtual bool running() const = 0;
+  virtual SourceStats stats() const = 0;
+};
+
+/// A device a backend can open.
+struct DeviceDescription {
+  std::string uri;      ///< pass to openSource()
+  std::string backend;
+  std::string model;
+  std::string serial;
+  std::string description;
+};
+
+/// Opens "replay:PATH", "fake:NAME", "aravis:ID", "v4l2:/dev/videoN" or "libcamera:ID". A bare
+/// path is taken as replay:PATH. Errors name the URI and say why.
+Result<std::unique_ptr<CaptureSource>> openSource(std::string_view uri, const SourceOptions& options = {});
+
+/// Every device of every backend built in, demo camera first. `notes` receives one line per backend
+/// that found nothing or failed to look ("libcamera: no cameras found").
+std::vector<DeviceDescription> listDevices(std::vector<std::string>* notes = nullptr);
+
+}  // namespace flame::capture

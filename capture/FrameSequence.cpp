@@ -1,0 +1,239 @@
+// FrameSequence::open and the non-recording inputs: TIFF stacks, image folders and videos.
+#include "capture/FrameSequence.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "capture/RecordingReader.h"
+#include "capture/TiffStack.h"
+
+namespace flame::capture {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+/// Brings a decoded image (8- or 16-bit, 1 to 4 channels) to CV_16UC1 at `bitDepth`:
+/// colour becomes luminance, 8-bit data is scaled to the full range of the depth, 16-bit data is
+/// kept as is (the caller has checked that it fits).
+void toFrameImage(const cv::Mat& in, int bitDepth, cv::Mat& out) {
+  cv::Mat gray;
+  if (in.channels() == 3) cv::cvtColor(in, gray, cv::COLOR_BGR2GRAY);
+  else if (in.channels() == 4) cv::cvtColor(in, gray, cv::COLOR_BGRA2GRAY);
+  else gray = in;
+  if (gray.depth() == CV_8U) gray.convertTo(out, CV_16U, static_cast<double>((1 << bitDepth) - 1) / 255.0);
+  else if (gray.data != out.data) gray.copyTo(out);
+}
+
+/// Depth a 16-bit input is read at: the requested one when its values fit, else 16.
+int depthFor(const cv::Mat& firstImage, int requested) {
+  if (firstImage.depth() == CV_8U) return requested;
+  double maxv = 0;
+  cv::minMaxLoc(firstImage.reshape(1), nullptr, &maxv);
+  return maxv <= (1 << requested) - 1 ? requested : 16;
+}
+
+Status checkFits(const cv::Mat& image, int bitDepth, const std::string& where) {
+  if (bitDepth >= 16) return {};
+  double maxv = 0;
+  cv::minMaxLoc(image, nullptr, &maxv);
+  if (maxv > (1 << bitDepth) - 1)
+    return fail(where + ": value " + std::to_string(static_cast<int>(maxv)) + " does not fit the sequence's " +
+                std::to_string(bitDepth) + " bits (its first frame did)");
+  return {};
+}
+
+void fillInfo(Frame& out, std::size_t index, int bitDepth, double fps) {
+  out.info = FrameInfo{};
+  out.info.frameId = index;
+  out.info.bitDepth = bitDepth;
+  out.info.deviceTimestampNs = fps > 0 ? static_cast<int64_t>(static_cast<double>(index) * 1e9 / fps) : 0;
+}
+
+class TiffSequence : public FrameSequence {
+ public:
+  static Result<std::unique_ptr<FrameSequence>> open(const std::string& path, const SequenceOptions& options) {
+    auto stack = TiffStack::open(path);
+    if (!stack) return std::move(stack).takeError();
+    std::unique_ptr<TiffSequence> s(new TiffSequence());
+    s->stack_ = std::move(stack).value();
+    cv::Mat first;
+    FLAME_TRY(s->stack_->read(0, first));
+    s->depth_ = depthFor(first, options.bitDepth);
+    return std::unique_ptr<FrameSequence>(std::move(s));
+  }
+  std::size_t size() const override { return stack_->pages(); }
+  int width() const override { return stack_->width(); }
+  int height() const override { return stack_->height(); }
+  int bitDepth() const override { return depth_; }
+  double fps() const override { return 0.0; }
+  std::string path() const override { return stack_->path(); }
+  Status read(std::size_t index, Frame& out) override {
+    FLAME_TRY(stack_->read(index, raw_));
+    toFrameImage(raw_, depth_, out.image);
+    FLAME_TRY(checkFits(out.image, depth_, stack_->path() + ": page " + std::to_string(index)));
+    fillInfo(out, index, depth_, 0.0);
+    return {};
+  }
+
+ private:
+  std::unique_ptr<TiffStack> stack_;
+  int depth_ = 12;
+  cv::Mat raw_;
+};
+
+class FolderSequence : public FrameSequence {
+ public:
+  static Result<std::unique_ptr<FrameSequence>> open(const std::string& dir, const SequenceOptions& options) {
+    std::unique_ptr<FolderSequence> s(new FolderSequence());
+    s->dir_ = dir;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (!e.is_regular_file()) continue;
+      std::string ext = lower(e.path().extension().string());
+      if (ext == ".png" || ext == ".tif" || ext == ".tiff") s->files_.push_back(e.path().string());
+    }
+    if (ec) return fail(dir + ": cannot list folder: " + ec.message());
+    if (s->files_.empty()) return fail(dir + ": folder holds no PNG or TIFF images");
+    std::sort(s->files_.begin(), s->files_.end());
+    cv::Mat first;
+    FLAME_TRY(s->load(0, first));
+    s->width_ = first.cols;
+    s->height_ = first.rows;
+    s->depth_ = depthFor(first, options.bitDepth);
+    return std::unique_ptr<FrameSequence>(std::move(s));
+  }
+  std::size_t size() const override { return files_.size(); }
+  int width() const override { return width_; }
+  int height() const override { return height_; }
+  int bitDepth() const override { return depth_; }
+  double fps() const override { return 0.0; }
+  std::string path() const override { return dir_; }
+  Status read(std::size_t index, Frame& out) override {
+    if (index >= files_.size()) return fail(dir_ + ": image " + std::to_string(index) + " does not exist");
+    cv::Mat raw;
+    FLAME_TRY(load(index, raw));
+    if (raw.cols != width_ || raw.rows != height_)
+      return fail(files_[index] + ": is " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) + ", the first image is " +
+                  std::to_string(width_) + "x" + std::to_string(height_));
+    toFrameImage(raw, depth_, out.image);
+    FLAME_TRY(checkFits(out.image, depth_, files_[index]));
+    fillInfo(out, index, depth_, 0.0);
+    return {};
+  }
+
+ private:
+  Status load(std::size_t index, cv::Mat& out) const {
+    const std::string& f = files_[index];
+    struct stat st {};
+    if (stat(f.c_str(), &st) == 0 && st.st_size == 0) return fail(f + ": empty file (0 bytes)");
+    out = cv::imread(f, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+    if (out.empty()) return fail(f + ": not a readable image");
+    if (out.depth() != CV_8U && out.depth() != CV_16U) return fail(f + ": only 8- and 16-bit images are supported");
+    return {};
+  }
+  std::string dir_;
+  std::vector<std::string> files_;
+  int width_ = 0, height_ = 0, depth_ = 12;
+};
+
+class VideoSequence : public FrameSequence {
+ public:
+  static Result<std::unique_ptr<FrameSequence>> open(const std::string& path, const SequenceOptions& options) {
+    std::unique_ptr<VideoSequence> s(new VideoSequence());
+    s->path_ = path;
+    if (!s->cap_.open(path, cv::CAP_FFMPEG)) return fail(path + ": not a readable video or image stack");
+    s->fps_ = s->cap_.get(cv::CAP_PROP_FPS);
+    if (!(s->fps_ > 0 && s->fps_ < 10000)) s->fps_ = 0;
+    s->cap_.set(cv::CAP_PROP_CONVERT_RGB, 1);
+    cv::Mat first;
+    if (!s->cap_.read(first) || first.empty()) return fail(path + ": video holds no decodable frame");
+    s->width_ = first.cols;
+    s->height_ = first.rows;
+    s->depth_ = depthFor(first, options.bitDepth);
+    // Count frames by decoding once: container frame counts are estimates.
+    std::size_t n = 1;
+    cv::Mat tmp;
+    while (s->cap_.grab()) ++n;
+    s->count_ = n;
+    s->cap_.release();
+    if (!s->cap_.open(path, cv::CAP_FFMPEG)) return fail(path + ": cannot reopen video");
+    return std::unique_ptr<FrameSequence>(std::move(s));
+  }
+  std::size_t size() const override { return count_; }
+  int width() const override { return width_; }
+  int height() const override { return height_; }
+  int bitDepth() const override { return depth_; }
+  double fps() const override { return fps_; }
+  std::string path() const override { return path_; }
+  Status read(std::size_t index, Frame& out) override {
+    if (index >= count_) return fail(path_ + ": frame " + std::to_string(index) + " does not exist (" + std::to_string(count_) + " frames)");
+    if (index != next_) {
+      // Seeking in compressed video is inexact: reopen and decode forward to the frame.
+      if (index < next_) {
+        cap_.release();
+        if (!cap_.open(path_, cv::CAP_FFMPEG)) return fail(path_ + ": cannot reopen video");
+        next_ = 0;
+      }
+      while (next_ < index) {
+        if (!cap_.grab()) return fail(path_ + ": video ended before frame " + std::to_string(index));
+        ++next_;
+      }
+    }
+    if (!cap_.read(raw_) || raw_.empty()) return fail(path_ + ": cannot decode frame " + std::to_string(index));
+    ++next_;
+    toFrameImage(raw_, depth_, out.image);
+    fillInfo(out, index, depth_, fps_);
+    return {};
+  }
+
+ private:
+  std::string path_;
+  cv::VideoCapture cap_;
+  cv::Mat raw_;
+  std::size_t count_ = 0, next_ = 0;
+  int width_ = 0, height_ = 0, depth_ = 12;
+  double fps_ = 0;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<FrameSequence>> FrameSequence::open(const std::string& pathIn, const SequenceOptions& options) {
+  if (!isSupportedBitDepth(options.bitDepth) || options.bitDepth == 16)
+    return fail("--bit-depth: " + std::to_string(options.bitDepth) + " is not supported (8, 10 or 12)");
+  std::string path = pathIn;
+  while (path.size() > 1 && path.back() == '/') path.pop_back();
+  struct stat st {};
+  if (path.empty() || stat(path.c_str(), &st) != 0) return fail(path + ": no such file or folder");
+  if (S_ISDIR(st.st_mode)) {
+    if (fs::exists(fs::path(path) / "recording.json") || lower(fs::path(path).extension().string()) == ".flrec") {
+      auto r = RecordingReader::open(path);
+      if (!r) return std::move(r).takeError();
+      return std::unique_ptr<FrameSequence>(std::move(r).value());
+    }
+    return FolderSequence::open(path, options);
+  }
+  if (!S_ISREG(st.st_mode)) return fail(path + ": not a regular file or folder");
+  if (st.st_size == 0) return fail(path + ": empty file (0 bytes)");
+  std::string ext = lower(fs::path(path).extension().string());
+  if (ext == ".tif" || ext == ".tiff") return TiffSequence::open(path, options);
+  if (ext == ".png") {
+    // A single image is a one-frame sequence: a folder of one.
+    return fail(path + ": a single PNG is not a sequence (give the folder that holds the images)");
+  }
+  return VideoSequence::open(path, options);
+}
+
+}  // namespace flame::capture
+

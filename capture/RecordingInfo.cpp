@@ -1,0 +1,148 @@
+// RecordingInfo and FrameRecord to and from JSON, validating every key a reader depends on.
+#include "capture/RecordingInfo.h"
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+#include <nlohmann/json.hpp>
+
+namespace flame::capture {
+
+using nlohmann::json;
+
+namespace {
+
+// Typed lookups that turn a missing or mistyped key into an error naming the file and key.
+template <typename T>
+bool get(const json& j, const char* key, T& out, std::string& err, const std::string& where, bool required = true) {
+  auto it = j.find(key);
+  if (it == j.end() || it->is_null()) {
+    if (required) err = where + ": missing key '" + key + "'";
+    return !required;
+  }
+  if constexpr (std::is_same_v<T, std::string>) {
+    if (!it->is_string()) { err = where + ": key '" + key + "' must be a string"; return false; }
+  } else if constexpr (std::is_same_v<T, bool>) {
+    if (!it->is_boolean()) { err = where + ": key '" + key + "' must be true or false"; return false; }
+  } else if constexpr (std::is_integral_v<T>) {
+    if (!it->is_number_integer()) { err = where + ": key '" + key + "' must be a whole number"; return false; }
+    if constexpr (std::is_unsigned_v<T>) {
+      if (it->is_number_unsigned() == false && it->template get<int64_t>() < 0) {
+        err = where + ": key '" + key + "' must not be negative";
+        return false;
+      }
+    }
+  } else {
+    if (!it->is_number()) { err = where + ": key '" + key + "' must be a number"; return false; }
+  }
+  out = it->template get<T>();
+  if constexpr (std::is_floating_point_v<T>) {
+    if (!std::isfinite(out)) { err = where + ": key '" + key + "' must be finite"; return false; }
+  }
+  return true;
+}
+
+}  // namespace
+
+json RecordingInfo::toJson() const {
+  json j;
+  j["format_version"] = formatVersion;
+  j["source"] = {{"backend", backend}, {"device_id", deviceId}, {"model", model}, {"serial", serial}};
+  j["pixel_format"] = pixelFormat;
+  j["bit_depth"] = bitDepth;
+  j["width"] = width;
+  j["height"] = height;
+  j["roi"] = {roi.x, roi.y, roi.width, roi.height};
+  j["fps"] = fps;
+  j["start_time"] = startTime;
+  j["calibration"] = calibration.empty() ? json(nullptr) : json(calibration);
+  j["compression"] = compression;
+  j["frames_received"] = framesReceived;
+  j["frames_dropped"] = framesDropped;
+  j["frames_written"] = framesWritten;
+  j["complete"] = complete;
+  if (!stopReason.empty()) j["stop_reason"] = stopReason;
+  return j;
+}
+
+Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& file) {
+  RecordingInfo r;
+  std::string err;
+  if (!j.is_object()) return fail(file + ": not a JSON object");
+  if (!get(j, "format_version", r.formatVersion, err, file)) return fail(err);
+  if (r.formatVersion != kRecordingFormatVersion)
+    return fail(file + ": unknown format_version " + std::to_string(r.formatVersion) + " (this build reads " +
+                std::to_string(kRecordingFormatVersion) + ")");
+  auto src = j.find("source");
+  if (src == j.end() || !src->is_object()) return fail(file + ": missing object 'source'");
+  if (!get(*src, "backend", r.backend, err, file + " source") || !get(*src, "device_id", r.deviceId, err, file + " source", false) ||
+      !get(*src, "model", r.model, err, file + " source", false) || !get(*src, "serial", r.serial, err, file + " source", false))
+    return fail(err);
+  if (!get(j, "pixel_format", r.pixelFormat, err, file, false) || !get(j, "bit_depth", r.bitDepth, err, file) ||
+      !get(j, "width", r.width, err, file) || !get(j, "height", r.height, err, file) || !get(j, "fps", r.fps, err, file) ||
+      !get(j, "start_time", r.startTime, err, file, false) || !get(j, "calibration", r.calibration, err, file, false) ||
+      !get(j, "compression", r.compression, err, file, false) ||
+      !get(j, "frames_received", r.framesReceived, err, file) || !get(j, "frames_dropped", r.framesDropped, err, file) ||
+      !get(j, "frames_written", r.framesWritten, err, file) || !get(j, "complete", r.complete, err, file) ||
+      !get(j, "stop_reason", r.stopReason, err, file, false))
+    return fail(err);
+  if (!isSupportedBitDepth(r.bitDepth))
+    return fail(file + ": unsupported bit_depth " + std::to_string(r.bitDepth) + " (8, 10, 12 or 16)");
+  if (r.width <= 0 || r.height <= 0 || r.width > 65535 || r.height > 65535)
+    return fail(file + ": width and height must lie in 1..65535");
+  if (r.fps < 0 || r.fps > 1e6) return fail(file + ": fps out of range");
+  if (r.compression != "none" && r.compression != "deflate")
+    return fail(file + ": unknown compression '" + r.compression + "' (none or deflate)");
+  auto roi = j.find("roi");
+  if (roi != j.end() && !roi->is_null()) {
+    if (!roi->is_array() || roi->size() != 4) return fail(file + ": 'roi' must be [x, y, width, height]");
+    for (const auto& v : *roi)
+      if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > 65535)
+        return fail(file + ": 'roi' values must be whole numbers in 0..65535");
+    r.roi = Roi{(*roi)[0].get<int>(), (*roi)[1].get<int>(), (*roi)[2].get<int>(), (*roi)[3].get<int>()};
+  }
+  return r;
+}
+
+json FrameRecord::toJson() const {
+  return json{{"index", index},
+              {"frame_id", info.frameId},
+              {"device_ts_ns", info.deviceTimestampNs},
+              {"host_ts_ns", info.hostTimestampNs},
+              {"exposure_us", info.exposureUs},
+              {"gain_db", info.gainDb},
+              {"bit_depth", info.bitDepth},
+              {"status", std::string(toString(info.status))}};
+}
+
+Result<FrameRecord> FrameRecord::fromJson(const json& j, const std::string& where) {
+  FrameRecord r;
+  std::string err, status;
+  if (!j.is_object()) return fail(where + ": not a JSON object");
+  if (!get(j, "index", r.index, err, where) || !get(j, "frame_id", r.info.frameId, err, where) ||
+      !get(j, "device_ts_ns", r.info.deviceTimestampNs, err, where) ||
+      !get(j, "host_ts_ns", r.info.hostTimestampNs, err, where) || !get(j, "exposure_us", r.info.exposureUs, err, where) ||
+      !get(j, "gain_db", r.info.gainDb, err, where) || !get(j, "bit_depth", r.info.bitDepth, err, where) ||
+      !get(j, "status", status, err, where))
+    return fail(err);
+  if (!isSupportedBitDepth(r.info.bitDepth))
+    return fail(where + ": unsupported bit_depth " + std::to_string(r.info.bitDepth));
+  if (!parseFrameStatus(status, r.info.status))
+    return fail(where + ": unknown status '" + status + "' (complete, incomplete or corrupt)");
+  return r;
+}
+
+std::string isoTimeNow() {
+  auto now = std::chrono::system_clock::now();
+  auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
+  std::time_t secs = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms % 1000));
+  return buf;
+}
+
+}  // namespace flame::capture

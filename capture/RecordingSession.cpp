@@ -1,0 +1,115 @@
+// RecordingSession: the record loop both front ends use, with its counters.
+#include "capture/RecordingSession.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace flame::capture {
+
+Status RecordSettings::check() const {
+  if (source.empty()) return fail("--source: required");
+  if (out.empty()) return fail("--out: required");
+  if (frames == 0 && !(seconds > 0)) return fail("--frames or --seconds: give one of them, greater than 0");
+  if (frames > 0 && seconds > 0) return fail("--frames and --seconds: give only one of them");
+  if (!std::isfinite(seconds) || seconds < 0) return fail("--seconds: must be a positive number");
+  if (fps && !(*fps > 0 && std::isfinite(*fps))) return fail("--fps: must be greater than 0");
+  if (exposureUs && !(*exposureUs > 0 && std::isfinite(*exposureUs))) return fail("--exposure-us: must be greater than 0");
+  if (gainDb && !std::isfinite(*gainDb)) return fail("--gain-db: must be a number");
+  if (poolSize < 4) return fail("pool size: at least 4 buffers");
+  if (queueDepth < poolSize) return fail("queue depth: must not be smaller than the pool");
+  return {};
+}
+
+Status applyControls(CaptureSource& source, const RecordSettings& s) {
+  if (!s.pixelFormat.empty()) FLAME_TRY(source.setPixelFormat(s.pixelFormat));
+  if (s.roi) FLAME_TRY(source.setRoi(*s.roi));
+  if (s.fps) FLAME_TRY(source.setFrameRate(*s.fps));
+  if (s.exposureUs) FLAME_TRY(source.setExposureUs(*s.exposureUs));
+  if (s.gainDb) FLAME_TRY(source.setGainDb(*s.gainDb));
+  return {};
+}
+
+Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& hooks) {
+  FLAME_TRY(settings.check());
+  SourceOptions options;
+  options.realtime = settings.realtime;
+  options.poolSize = settings.poolSize;
+  auto opened = openSource(settings.source, options);
+  if (!opened) return std::move(opened).takeError();
+  CaptureSource& source = **opened;
+  FLAME_TRY(applyControls(source, settings));
+
+  SourceInfo si = source.info();
+  RecordingInfo info;
+  info.backend = si.backend;
+  info.deviceId = si.deviceId;
+  info.model = si.model;
+  info.serial = si.serial;
+  info.pixelFormat = si.pixelFormat;
+  info.bitDepth = si.bitDepth;
+  info.width = si.width;
+  info.height = si.height;
+  info.roi = si.roi;
+  info.fps = si.fps;
+  info.calibration = settings.calibration.empty() ? si.calibration : settings.calibration;
+
+  RecordingWriter writer;
+  RecordingOptions ro;
+  ro.deflate = settings.deflate;
+  ro.overwrite = settings.overwrite;
+  ro.queueDepth = settings.queueDepth;
+  FLAME_TRY(writer.open(settings.out, info, ro));
+
+  Acquisition acq(source);
+  acq.addConsumer(writer);
+  for (FrameConsumer* c : hooks.consumers) acq.addConsumer(*c);
+  acq.setFrameLimit(settings.frames);
+  const auto t0 = std::chrono::steady_clock::now();
+  Status started = acq.start();
+  if (!started) {
+    (void)writer.close(0, 0);
+    return Error{started.error()};
+  }
+
+  RecordSummary summary;
+  summary.source = si;
+  auto fill = [&] {
+    summary.sourceStats = source.stats();
+    summary.written = writer.written();
+    summary.recorderDrops = writer.dropped();
+    summary.bytes = writer.bytesWritten();
+    summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary.consumers = acq.consumerStats();
+  };
+  const double limitS = settings.seconds;
+  while (true) {
+    double left = limitS > 0 ? limitS - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() : 0.1;
+    if (limitS > 0 && left <= 0) break;
+    Status st = acq.wait(settings.frames, std::min(0.1, left > 0 ? left : 0.1));
+    if (!st) {
+      summary.ended = st;
+      break;
+    }
+    if (settings.frames && acq.delivered() >= settings.frames) break;
+    if (writer.failed()) {
+      summary.ended = Error{writer.error()};
+      break;
+    }
+    if (hooks.cancel && hooks.cancel->load()) break;
+    // A replay that ended by itself: wait() returned ok with no limit reached.
+    if (!source.running() && acq.delivered() < (settings.frames ? settings.frames : UINT64_MAX)) break;
+    if (hooks.progress) {
+      fill();
+      hooks.progress(summary);
+    }
+  }
+  acq.stop();
+  fill();
+  const SourceStats& ss = summary.sourceStats;
+  Status closed = writer.close(acq.delivered(), ss.dropped());
+  if (!closed && summary.ended.ok()) summary.ended = closed;
+  fill();
+  return summary;
+}
+
+}  // namespace flame::capture

@@ -1,0 +1,66 @@
+// RecordingSession: open a source, apply its settings, and record N frames or S seconds — shared by flamectl and the studio.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "capture/Acquisition.h"
+#include "capture/CaptureSource.h"
+#include "capture/RecordingWriter.h"
+
+namespace flame::capture {
+
+struct RecordSettings {
+  std::string source;        ///< URI, see openSource()
+  std::string out;           ///< NAME.flrec
+  uint64_t frames = 0;       ///< stop after this many frames (0: use seconds)
+  double seconds = 0.0;      ///< or after this long
+  std::optional<double> fps;
+  std::optional<double> exposureUs;
+  std::optional<double> gainDb;
+  std::optional<Roi> roi;
+  std::string pixelFormat;
+  std::string calibration;   ///< dark calibration path noted in recording.json
+  bool deflate = false;
+  bool overwrite = false;
+  bool realtime = true;      ///< replays: pace at the recorded rate (false: as fast as the disk takes)
+  std::size_t poolSize = 32;
+  std::size_t queueDepth = 64;
+
+  /// One-line error naming the option at fault.
+  Status check() const;
+};
+
+struct RecordSummary {
+  SourceInfo source;
+  SourceStats sourceStats;
+  uint64_t written = 0;
+  uint64_t recorderDrops = 0;
+  std::vector<ConsumerStats> consumers;
+  double seconds = 0.0;
+  uint64_t bytes = 0;
+  /// Why the recording ended before its limit (camera lost, disk full), or ok.
+  Status ended;
+};
+
+struct RecordHooks {
+  /// More consumers to feed alongside the recorder (analysis, preview). Borrowed.
+  std::vector<FrameConsumer*> consumers;
+  /// Set to true from any thread to stop early (Ctrl-C, the studio's Stop button).
+  const std::atomic<bool>* cancel = nullptr;
+  /// Called about every 100 ms on the calling thread with the frames written so far.
+  std::function<void(const RecordSummary&)> progress;
+};
+
+/// Records as the settings say. Returns an Error when nothing could be recorded (bad source,
+/// refused setting, folder exists); otherwise a summary whose `ended` says whether the recording
+/// stopped early — in which case the recording on disk is still whole and readable up to there.
+Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& hooks = {});
+
+/// Applies the optional controls of `settings` to an open source; the first refusal is returned.
+Status applyControls(CaptureSource& source, const RecordSettings& settings);
+
+}  // namespace flame::capture

@@ -1,0 +1,369 @@
+// RecordingWriter: BigTIFF pages appended and linked one by one, a jsonl line per page, recording.json at both ends.
+#include "capture/RecordingWriter.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/uio.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace flame::capture {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string errnoText(int err) {
+  if (err == ENOSPC) return "disk full (no space left on device)";
+  if (err == EFBIG) return "file too large (file size limit reached)";
+  if (err == EDQUOT) return "disk quota exceeded";
+  return std::strerror(err);
+}
+
+Status writeAll(int fd, const void* data, size_t size, off_t offset, const std::string& file) {
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    ssize_t n = pwrite(fd, p, size, offset);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return fail(file + ": write failed: " + errnoText(errno));
+    }
+    if (n == 0) return fail(file + ": write failed: no progress");
+    p += n;
+    size -= static_cast<size_t>(n);
+    offset += n;
+  }
+  return {};
+}
+
+Status appendAll(int fd, const std::string& text, const std::string& file) {
+  const char* p = text.data();
+  size_t size = text.size();
+  while (size > 0) {
+    ssize_t n = ::write(fd, p, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return fail(file + ": write failed: " + errnoText(errno));
+    }
+    p += n;
+    size -= static_cast<size_t>(n);
+  }
+  return {};
+}
+
+// Writes `content` to `path` through a temporary file and a rename, so a reader sees the old or
+// the new file, never half of one.
+Status writeFileAtomic(const std::string& path, const std::string& content) {
+  std::string tmp = path + ".tmp";
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return fail(tmp + ": cannot create: " + errnoText(errno));
+  Status st = appendAll(fd, content, tmp);
+  if (st && fsync(fd) != 0) st = fail(tmp + ": fsync failed: " + errnoText(errno));
+  close(fd);
+  if (!st) {
+    unlink(tmp.c_str());
+    return st;
+  }
+  if (rename(tmp.c_str(), path.c_str()) != 0) {
+    unlink(tmp.c_str());
+    return fail(path + ": cannot replace: " + errnoText(errno));
+  }
+  return {};
+}
+
+// TIFF tag types.
+constexpr uint16_t kShort = 3, kLong = 4, kLong8 = 16;
+
+struct IfdEntry {
+  uint16_t tag, type;
+  uint64_t count, value;
+};
+
+void put16(std::vector<uint8_t>& b, uint16_t v) { b.push_back(v & 0xff); b.push_back(v >> 8); }
+void put64(std::vector<uint8_t>& b, uint64_t v) {
+  for (int i = 0; i < 8; ++i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
+}
+
+}  // namespace
+
+/// A BigTIFF file written page by page. Each page is appended as [strip data][IFD], and only then
+/// linked from the previous IFD (or the header), so a crash at any point leaves a valid chain of
+/// the pages that were whole.
+class RecordingWriter::Tiff {
+ public:
+  ~Tiff() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+  Status open(const std::string& path) {
+    path_ = path;
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) return fail(path + ": cannot create: " + errnoText(errno));
+    std::vector<uint8_t> header = {'I', 'I', 43, 0, 8, 0, 0, 0};
+    put64(header, 0);  // first IFD: none yet
+    FLAME_TRY(writeAll(fd_, header.data(), header.size(), 0, path_));
+    end_ = header.size();
+    linkAt_ = 8;
+    return {};
+  }
+
+  Status append(const cv::Mat& image, bool deflate) {
+    const uint64_t w = static_cast<uint64_t>(image.cols), h = static_cast<uint64_t>(image.rows);
+    const size_t raw = static_cast<size_t>(w * h * 2);
+    const uint8_t* data = image.ptr<uint8_t>();
+    if (!image.isContinuous()) {
+      contiguous_.resize(raw);
+      for (int y = 0; y < image.rows; ++y) std::memcpy(contiguous_.data() + y * w * 2, image.ptr(y), w * 2);
+      data = contiguous_.data();
+    }
+    size_t stripBytes = raw;
+    if (deflate) {
+      uLongf bound = compressBound(static_cast<uLong>(raw));
+      compressed_.resize(bound);
+      if (compress2(compressed_.data(), &bound, data, static_cast<uLong>(raw), 6) != Z_OK)
+        return fail(path_ + ": deflate failed");
+      stripBytes = bound;
+      data = compressed_.data();
+    }
+    const uint64_t stripOffset = end_;
+    const uint64_t pad = stripBytes & 1;  // IFDs start on a word boundary
+    const uint64_t ifdOffset = stripOffset + stripBytes + pad;
+
+    const IfdEntry entries[] = {
+        {254, kLong, 1, 2},  // NewSubfileType: page of a multi-page image
+        {256, kLong, 1, w},
+        {257, kLong, 1, h},
+        {258, kShort, 1, 16},
+        {259, kShort, 1, deflate ? 8u : 1u},
+        {262, kShort, 1, 1},  // BlackIsZero
+        {273, kLong8, 1, stripOffset},
+        {277, kShort, 1, 1},
+        {278, kLong, 1, h},
+        {279, kLong8, 1, stripBytes},
+        {284, kShort, 1, 1},
+        {339, kShort, 1, 1},  // unsigned integer samples
+    };
+    ifd_.clear();
+    if (pad) ifd_.push_back(0);
+    put64(ifd_, std::size(entries));
+    for (const IfdEntry& e : entries) {
+      put16(ifd_, e.tag);
+      put16(ifd_, e.type);
+      put64(ifd_, e.count);
+      put64(ifd_, e.value);  // every value fits the 8-byte field (little-endian, left-justified)
+    }
+    put64(ifd_, 0);  // next IFD: none yet
+
+    iovec iov[2] = {{const_cast<uint8_t*>(data), stripBytes}, {ifd_.data(), ifd_.size()}};
+    size_t total = stripBytes + ifd_.size();
+    size_t done = 0;
+    while (done < total) {
+      ssize_t n;
+      if (done == 0) {
+        n = pwritev(fd_, iov, 2, static_cast<off_t>(end_));
+      } else {
+        // Rare partial write: finish byte-wise through a flat copy of what remains.
+        std::vector<uint8_t> rest;
+        rest.insert(rest.end(), data, data + stripBytes);
+        rest.insert(rest.end(), ifd_.begin(), ifd_.end());
+        Status st = writeAll(fd_, rest.data() + done, total - done, static_cast<off_t>(end_ + done), path_);
+        if (!st) return st;
+        break;
+      }
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        return fail(path_ + ": write failed: " + errnoText(errno));
+      }
+      done += static_cast<size_t>(n);
+    }
+    // Link the page: it becomes visible to readers only now, whole.
+    uint8_t link[8];
+    for (int i = 0; i < 8; ++i) link[i] = static_cast<uint8_t>(ifdOffset >> (8 * i));
+    FLAME_TRY(writeAll(fd_, link, 8, static_cast<off_t>(linkAt_), path_));
+    linkAt_ = ifdOffset + 8 + std::size(entries) * 20;
+    end_ += total;
+    bytes_ = total;
+    return {};
+  }
+
+  Status sync() {
+    if (fd_ >= 0 && fsync(fd_) != 0) return fail(path_ + ": fsync failed: " + errnoText(errno));
+    return {};
+  }
+
+  uint64_t lastPageBytes() const { return bytes_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  uint64_t end_ = 0;
+  uint64_t linkAt_ = 0;
+  uint64_t bytes_ = 0;
+  std::vector<uint8_t> ifd_, compressed_, contiguous_;
+};
+
+RecordingWriter::RecordingWriter() = default;
+
+RecordingWriter::~RecordingWriter() {
+  if (open_) (void)close(0, 0);
+}
+
+Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, const RecordingOptions& options) {
+  if (open_) return fail(dir + ": writer already open");
+  if (!isSupportedBitDepth(info.bitDepth)) return fail(dir + ": unsupported bit depth " + std::to_string(info.bitDepth));
+  if (info.width <= 0 || info.height <= 0) return fail(dir + ": frame size must be positive");
+  if (options.queueDepth == 0) return fail(dir + ": queue depth must be at least 1");
+  // Writing to a file over a size limit raises SIGXFSZ, which would kill the process before the
+  // error could be reported; ignored, the write fails with EFBIG instead.
+  signal(SIGXFSZ, SIG_IGN);
+
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!options.overwrite) return fail(dir + ": already exists (choose another name or remove it)");
+    fs::remove_all(dir, ec);
+    if (ec) return fail(dir + ": cannot remove the old recording: " + ec.message());
+  }
+  fs::create_directories(dir, ec);
+  if (ec) return fail(dir + ": cannot create folder: " + ec.message());
+
+  dir_ = dir;
+  info_ = info;
+  info_.compression = options.deflate ? "deflate" : "none";
+  info_.framesWritten = info_.framesDropped = info_.framesReceived = 0;
+  info_.complete = false;
+  if (info_.startTime.empty()) info_.startTime = isoTimeNow();
+  options_ = options;
+
+  tiff_ = std::make_unique<Tiff>();
+  FLAME_TRY(tiff_->open(dir + "/frames.tif"));
+  std::string jsonl = dir + "/frames.jsonl";
+  jsonlFd_ = ::open(jsonl.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+  if (jsonlFd_ < 0) return fail(jsonl + ": cannot create: " + errnoText(errno));
+  FLAME_TRY(writeInfo(false));
+  written_ = dropped_ = bytes_ = 0;
+  failed_ = false;
+  stopping_ = false;
+  open_ = true;
+  thread_ = std::thread([this] { run(); });
+  return {};
+}
+
+bool RecordingWriter::push(const FrameRef& frame) {
+  if (!frame) return false;
+  {
+    std::lock_guard lock(mutex_);
+    if (!open_ || stopping_ || failed_ || queue_.size() >= options_.queueDepth) {
+      dropped_.fetch_add(1);
+      return false;
+    }
+    queue_.push_back(frame);
+  }
+  cv_.notify_one();
+  return true;
+}
+
+Status RecordingWriter::write(const Frame& frame) {
+  if (!open_) return fail("recording writer: not open");
+  if (failed_) return fail(error());
+  // Keep order with frames queued by push(): wait for the queue to drain first.
+  {
+    std::unique_lock lock(mutex_);
+    cv_.wait(lock, [&] { return queue_.empty() && !busy_; });
+  }
+  Status st = writePage(frame);
+  if (!st) setError(st.error());
+  return st;
+}
+
+void RecordingWriter::run() {
+  while (true) {
+    FrameRef frame;
+    {
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping and drained
+      frame = std::move(queue_.front());
+      queue_.pop_front();
+      busy_ = true;
+    }
+    if (!failed_) {
+      Status st = writePage(*frame);
+      if (!st) setError(st.error());
+    } else {
+      dropped_.fetch_add(1);
+    }
+    frame.reset();  // the buffer goes back to the source's pool at once
+    {
+      std::lock_guard lock(mutex_);
+      busy_ = false;
+    }
+    cv_.notify_all();
+  }
+}
+
+Status RecordingWriter::writePage(const Frame& frame) {
+  if (frame.image.type() != CV_16UC1 || frame.image.cols != info_.width || frame.image.rows != info_.height)
+    return fail(dir_ + ": frame " + std::to_string(frame.info.frameId) + " is " + std::to_string(frame.image.cols) + "x" +
+                std::to_string(frame.image.rows) + ", the recording is " + std::to_string(info_.width) + "x" +
+                std::to_string(info_.height) + " 16-bit");
+  FLAME_TRY(tiff_->append(frame.image, options_.deflate));
+  FrameRecord record{written_.load(), frame.info};
+  std::string line = record.toJson().dump() + "\n";
+  FLAME_TRY(appendAll(jsonlFd_, line, dir_ + "/frames.jsonl"));
+  bytes_.fetch_add(tiff_->lastPageBytes() + line.size());
+  written_.fetch_add(1);
+  return {};
+}
+
+Status RecordingWriter::writeInfo(bool complete) {
+  RecordingInfo out = info_;
+  out.framesWritten = written_.load();
+  out.complete = complete;
+  return writeFileAtomic(dir_ + "/recording.json", out.toJson().dump(2) + "\n");
+}
+
+Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUpstream) {
+  if (!open_) return fail("recording writer: not open");
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  open_ = false;
+
+  Status st = tiff_->sync();
+  if (st && fsync(jsonlFd_) != 0) st = fail(dir_ + "/frames.jsonl: fsync failed: " + errnoText(errno));
+  ::close(jsonlFd_);
+  jsonlFd_ = -1;
+  tiff_.reset();
+  if (!st) setError(st.error());
+
+  info_.framesReceived = std::max<uint64_t>(framesReceived, written_.load() + dropped_.load());
+  info_.framesDropped = framesDroppedUpstream + dropped_.load();
+  if (failed_) info_.stopReason = error();
+  Status infoStatus = writeInfo(true);
+  if (failed_) return fail(error());
+  return infoStatus;
+}
+
+std::string RecordingWriter::error() const {
+  std::lock_guard lock(errorMutex_);
+  return error_;
+}
+
+void RecordingWriter::setError(const std::string& message) {
+  std::lock_guard lock(errorMutex_);
+  if (error_.empty()) error_ = message;
+  failed_ = true;
+}
+
+}  // namespace flame::capture

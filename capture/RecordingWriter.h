@@ -1,0 +1,88 @@
+// RecordingWriter: writes a .flrec recording on its own thread behind a bounded queue.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "capture/Acquisition.h"
+#include "capture/FramePool.h"
+#include "capture/RecordingInfo.h"
+#include "capture/Result.h"
+
+namespace flame::capture {
+
+struct RecordingOptions {
+  bool deflate = false;        ///< compress pages with deflate (slower, smaller)
+  std::size_t queueDepth = 64; ///< frames waiting for the disk before new ones are dropped
+  bool overwrite = false;      ///< replace an existing recording of the same name
+};
+
+/// Threading: open(), close() and counters from the control thread; push() from the source's
+/// thread (never blocks); pages are written on the writer's own thread. Frames are written in
+/// push order. When the queue is full, push() drops the frame and counts it. On a write error
+/// (disk full, I/O error) the writer stops, keeps what was written readable, and reports the error
+/// from error() and close(). Frames already in the queue on close() are written before it returns.
+class RecordingWriter : public FrameConsumer {
+ public:
+  RecordingWriter();
+  ~RecordingWriter() override;
+  RecordingWriter(const RecordingWriter&) = delete;
+  RecordingWriter& operator=(const RecordingWriter&) = delete;
+
+  /// Creates DIR.flrec/ (the folder must not exist unless overwrite) and writes recording.json
+  /// marked incomplete. `info` gives source, geometry and fps; counters are the writer's own.
+  Status open(const std::string& dir, const RecordingInfo& info, const RecordingOptions& options = {});
+  /// Queues a frame; false when it was dropped (queue full or writer stopped by an error).
+  bool push(const FrameRef& frame);
+  /// FrameConsumer: the recorder in an Acquisition (same as push()).
+  std::string name() const override { return "recorder"; }
+  bool offer(const FrameRef& frame) override { return push(frame); }
+  /// Writes a frame synchronously on the calling thread (tools, tests, the fixture generator).
+  Status write(const Frame& frame);
+  /// Drains the queue, writes the final recording.json and closes. `framesReceived` and
+  /// `framesDroppedUpstream` (transport and pipeline drops before the writer) go into recording.json.
+  Status close(uint64_t framesReceived = 0, uint64_t framesDroppedUpstream = 0);
+
+  uint64_t written() const { return written_.load(); }
+  uint64_t dropped() const { return dropped_.load(); }
+  uint64_t bytesWritten() const { return bytes_.load(); }
+  /// Empty while all is well; the first write error otherwise.
+  std::string error() const;
+  bool failed() const { return failed_.load(); }
+  const std::string& path() const { return dir_; }
+
+ private:
+  class Tiff;
+  void run();
+  Status writePage(const Frame& frame);
+  Status writeInfo(bool complete);
+  void setError(const std::string& message);
+
+  std::string dir_;
+  RecordingInfo info_;
+  RecordingOptions options_;
+  std::unique_ptr<Tiff> tiff_;
+  int jsonlFd_ = -1;
+
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<FrameRef> queue_;
+  bool stopping_ = false;
+  bool busy_ = false;  // the writer thread is writing a page it has taken off the queue
+  std::thread thread_;
+
+  std::atomic<uint64_t> written_{0};
+  std::atomic<uint64_t> dropped_{0};
+  std::atomic<uint64_t> bytes_{0};
+  std::atomic<bool> failed_{false};
+  mutable std::mutex errorMutex_;
+  std::string error_;
+  bool open_ = false;
+};
+
+}  // namespace flame::capture

@@ -1,0 +1,156 @@
+// TiffStack: libtiff-based page index and reader with errors captured per thread instead of printed.
+#include "capture/TiffStack.h"
+
+#include <sys/stat.h>
+#include <tiffio.h>
+
+#include <cstdarg>
+#include <cstring>
+
+#include <opencv2/imgproc.hpp>
+
+namespace flame::capture {
+
+namespace {
+
+thread_local std::string tiffError;
+
+void onTiffError(const char* module, const char* fmt, va_list ap) {
+  char buf[512];
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  if (tiffError.empty()) tiffError = std::string(module ? module : "") + (module ? ": " : "") + buf;
+}
+
+void onTiffWarning(const char*, const char*, va_list) {}
+
+void installHandlers() {
+  static const bool installed = [] {
+    TIFFSetErrorHandler(onTiffError);
+    TIFFSetWarningHandler(onTiffWarning);
+    return true;
+  }();
+  (void)installed;
+}
+
+std::string takeError() {
+  std::string e = tiffError.empty() ? "unreadable TIFF data" : tiffError;
+  tiffError.clear();
+  return e;
+}
+
+}  // namespace
+
+TiffStack::~TiffStack() {
+  if (tif_) TIFFClose(static_cast<TIFF*>(tif_));
+}
+
+Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, const Options& options) {
+  installHandlers();
+  tiffError.clear();
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) return fail(path + ": no such file");
+  if (!S_ISREG(st.st_mode)) return fail(path + ": not a regular file");
+  if (st.st_size == 0) return fail(path + ": empty file (0 bytes)");
+  const uint64_t fileSize = static_cast<uint64_t>(st.st_size);
+
+  std::unique_ptr<TiffStack> stack(new TiffStack());
+  stack->path_ = path;
+  TIFF* tif = TIFFOpen(path.c_str(), "rm");  // no mmap: a file being appended to stays safe to read
+  if (!tif) return fail(path + ": not a readable TIFF file (" + takeError() + ")");
+  stack->tif_ = tif;
+
+  auto pageError = [&](size_t page, const std::string& what) {
+    return fail(path + ": page " + std::to_string(page) + ": " + what);
+  };
+  size_t page = 0;
+  while (page < options.maxPages) {
+    uint32_t w = 0, h = 0;
+    uint16_t bps = 0, spp = 1, fmt = SAMPLEFORMAT_UINT, planar = PLANARCONFIG_CONTIG;
+    TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w);
+    TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bps);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &fmt);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_PLANARCONFIG, &planar);
+    std::string bad;
+    if (w == 0 || h == 0 || w > 65535 || h > 65535) bad = "image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range";
+    else if (bps != 8 && bps != 16) bad = "unsupported bits per sample " + std::to_string(bps) + " (8 or 16)";
+    else if (spp != 1 && spp != 3 && spp != 4) bad = "unsupported samples per pixel " + std::to_string(spp);
+    else if (fmt != SAMPLEFORMAT_UINT) bad = "samples are not unsigned integers";
+    else if (spp > 1 && planar != PLANARCONFIG_CONTIG) bad = "planar colour layout is not supported";
+    else if (TIFFIsTiled(tif)) bad = "tiled TIFF is not supported";
+    else if (page > 0 && (static_cast<int>(w) != stack->width_ || static_cast<int>(h) != stack->height_ ||
+                          bps != stack->bits_ || spp != stack->samples_))
+      bad = "size or layout differs from page 0";
+    if (bad.empty()) {
+      // Every strip must lie inside the file.
+      uint64_t* offs = nullptr;
+      uint64_t* counts = nullptr;
+      uint32_t strips = TIFFNumberOfStrips(tif);
+      if (!TIFFGetField(tif, TIFFTAG_STRIPOFFSETS, &offs) || !TIFFGetField(tif, TIFFTAG_STRIPBYTECOUNTS, &counts) ||
+          strips == 0) {
+        bad = "no image data";
+      } else {
+        for (uint32_t s = 0; s < strips && bad.empty(); ++s)
+          if (offs[s] > fileSize || counts[s] > fileSize - offs[s]) bad = "image data extends past the end of the file (truncated)";
+      }
+    }
+    if (!bad.empty()) {
+      if (options.tolerateTruncation && page > 0) {
+        stack->truncated_ = true;
+        break;
+      }
+      return pageError(page, bad);
+    }
+    if (page == 0) {
+      stack->width_ = static_cast<int>(w);
+      stack->height_ = static_cast<int>(h);
+      stack->bits_ = bps;
+      stack->samples_ = spp;
+    }
+    stack->offsets_.push_back(TIFFCurrentDirOffset(tif));
+    ++page;
+    if (page >= options.maxPages) break;
+    tiffError.clear();
+    if (!TIFFReadDirectory(tif)) {
+      if (!tiffError.empty()) {
+        std::string e = takeError();
+        if (options.tolerateTruncation) {
+          stack->truncated_ = true;
+          break;
+        }
+        return pageError(page, "damaged page chain (" + e + ")");
+      }
+      break;  // the last page
+    }
+  }
+  return stack;
+}
+
+Status TiffStack::read(std::size_t index, cv::Mat& out) {
+  if (index >= offsets_.size())
+    return fail(path_ + ": page " + std::to_string(index) + " does not exist (" + std::to_string(offsets_.size()) + " pages)");
+  TIFF* tif = static_cast<TIFF*>(tif_);
+  tiffError.clear();
+  if (!TIFFSetSubDirectory(tif, offsets_[index])) return fail(path_ + ": page " + std::to_string(index) + ": " + takeError());
+  const int type = bits_ == 8 ? CV_8UC(samples_) : CV_16UC(samples_);
+  cv::Mat* target = &out;
+  cv::Mat colour;
+  if (samples_ > 1) target = &colour;
+  if (target->rows != height_ || target->cols != width_ || target->type() != type || !target->isContinuous())
+    target->create(height_, width_, type);
+  const tmsize_t total = static_cast<tmsize_t>(target->total() * target->elemSize());
+  uint8_t* dst = target->ptr<uint8_t>();
+  tmsize_t done = 0;
+  const uint32_t strips = TIFFNumberOfStrips(tif);
+  for (uint32_t s = 0; s < strips && done < total; ++s) {
+    tmsize_t n = TIFFReadEncodedStrip(tif, s, dst + done, total - done);
+    if (n < 0) return fail(path_ + ": page " + std::to_string(index) + ": cannot decode image data (" + takeError() + ")");
+    done += n;
+  }
+  if (done < total) return fail(path_ + ": page " + std::to_string(index) + ": image data is shorter than the image (truncated)");
+  if (samples_ > 1) cv::cvtColor(colour, out, samples_ == 3 ? cv::COLOR_RGB2GRAY : cv::COLOR_RGBA2GRAY);
+  return {};
+}
+
+}  // namespace flame::capture

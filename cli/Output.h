@@ -1,0 +1,31 @@
+// Console output helpers for flamectl: one-line errors, a progress bar on a terminal, --quiet.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace flame::cli {
+
+/// Prints "flamectl: MESSAGE" on stderr and returns `code`.
+int reportError(const std::string& message, int code = 1);
+
+/// A progress bar on stderr, drawn only when stderr is a terminal, not quiet, and the work has
+/// taken longer than a second. update() is cheap when nothing is drawn.
+class Progress {
+ public:
+  Progress(std::string label, uint64_t total, bool quiet);
+  ~Progress();
+  void update(uint64_t done);
+  void finish();
+
+ private:
+  std::string label_;
+  uint64_t total_;
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point lastDraw_;
+};
+
+}  // namespace flame::cli

@@ -1,0 +1,98 @@
+// flamectl info: what a recording (or any frame input) holds — frames, size, depth, rate, drops, duration.
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "capture/FrameSequence.h"
+#include "capture/RecordingReader.h"
+#include "cli/Command.h"
+#include "cli/Output.h"
+
+namespace flame::cli {
+namespace {
+
+struct InfoArgs {
+  std::string input;
+  bool json = false;
+};
+
+int runInfo(const InfoArgs& a) {
+  auto seq = capture::FrameSequence::open(a.input);
+  if (!seq) return reportError(seq.error());
+  const capture::FrameSequence& s = **seq;
+  nlohmann::json j;
+  j["path"] = s.path();
+  j["frames"] = s.size();
+  j["width"] = s.width();
+  j["height"] = s.height();
+  j["bit_depth"] = s.bitDepth();
+  j["fps"] = s.fps();
+  double duration = s.fps() > 0 ? static_cast<double>(s.size()) / s.fps() : 0.0;
+  if (const auto* rec = dynamic_cast<const capture::RecordingReader*>(&s)) {
+    const auto& info = rec->info();
+    const auto& frames = rec->frames();
+    j["kind"] = "recording";
+    j["source"] = {{"backend", info.backend}, {"device_id", info.deviceId}, {"model", info.model}, {"serial", info.serial}};
+    j["start_time"] = info.startTime;
+    j["frames_received"] = info.framesReceived;
+    j["frames_dropped"] = info.framesDropped;
+    j["frames_written"] = info.framesWritten;
+    j["frame_id_gaps"] = rec->frameIdGaps();
+    j["complete"] = info.complete;
+    j["interrupted"] = rec->interrupted();
+    if (!info.stopReason.empty()) j["stop_reason"] = info.stopReason;
+    if (!info.calibration.empty()) j["calibration"] = info.calibration;
+    uint64_t incomplete = 0;
+    for (const auto& f : frames) incomplete += f.info.status != capture::FrameStatus::Complete;
+    j["frames_incomplete"] = incomplete;
+    if (!frames.empty()) {
+      j["first_frame_id"] = frames.front().info.frameId;
+      j["last_frame_id"] = frames.back().info.frameId;
+      const int64_t t0 = frames.front().info.deviceTimestampNs, t1 = frames.back().info.deviceTimestampNs;
+      if (t1 > t0 && info.fps > 0) duration = static_cast<double>(t1 - t0) * 1e-9 + 1.0 / info.fps;
+    }
+  } else {
+    j["kind"] = "file";
+  }
+  j["duration_s"] = duration;
+  if (a.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return kOk;
+  }
+  std::printf("%-10s %s\n", "path", s.path().c_str());
+  std::printf("%-10s %zu\n", "frames", s.size());
+  std::printf("%-10s %dx%d, %d-bit\n", "size", s.width(), s.height(), s.bitDepth());
+  std::printf("%-10s %g\n", "fps", s.fps());
+  std::printf("%-10s %.3f s\n", "duration", duration);
+  if (j["kind"] == "recording") {
+    std::printf("%-10s %s %s\n", "source", j["source"]["backend"].get<std::string>().c_str(),
+                j["source"]["device_id"].get<std::string>().c_str());
+    std::printf("%-10s %s\n", "started", j["start_time"].get<std::string>().c_str());
+    std::printf("%-10s received %llu, written %llu, dropped %llu, frame-id gaps %llu, incomplete %llu\n", "counters",
+                static_cast<unsigned long long>(j["frames_received"].get<uint64_t>()),
+                static_cast<unsigned long long>(j["frames_written"].get<uint64_t>()),
+                static_cast<unsigned long long>(j["frames_dropped"].get<uint64_t>()),
+                static_cast<unsigned long long>(j["frame_id_gaps"].get<uint64_t>()),
+                static_cast<unsigned long long>(j["frames_incomplete"].get<uint64_t>()));
+    if (j["interrupted"].get<bool>())
+      std::printf("%-10s interrupted: the writer never closed it; %zu whole frames are readable\n", "state", s.size());
+    else if (j.contains("stop_reason"))
+      std::printf("%-10s ended early: %s\n", "state", j["stop_reason"].get<std::string>().c_str());
+    else
+      std::printf("%-10s complete\n", "state");
+  }
+  return kOk;
+}
+
+const bool registered = registerCommand(
+    {"info", "Show what a recording, TIFF stack, image folder or video holds", 10,
+     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+       auto a = std::make_shared<InfoArgs>();
+       app.add_option("input", a->input, "NAME.flrec, TIFF stack, image folder or video")->required();
+       app.add_flag("--json", a->json, "Print JSON instead of a table");
+       return [a] { return runInfo(*a); };
+     }});
+
+}  // namespace
+}  // namespace flame::cli

@@ -1,0 +1,104 @@
+// flamectl record: record frames from any source into a .flrec, printing what was received and lost.
+#include <csignal>
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "capture/RecordingSession.h"
+#include "cli/Command.h"
+#include "cli/Output.h"
+
+namespace flame::cli {
+namespace {
+
+std::atomic<bool> interrupted{false};
+void onSignal(int) { interrupted = true; }
+
+struct RecordArgs {
+  capture::RecordSettings s;
+  std::string roi;
+  double fps = 0, exposure = 0, gain = 0;
+  bool haveFps = false, haveExposure = false, haveGain = false;
+  bool fast = false;
+  bool json = false;
+};
+
+int runRecord(RecordArgs& a, const GlobalOptions& g) {
+  if (!a.roi.empty()) {
+    auto roi = capture::parseRoi(a.roi, "--roi");
+    if (!roi) return reportError(roi.error(), kUsageError);
+    a.s.roi = *roi;
+  }
+  if (a.haveFps) a.s.fps = a.fps;
+  if (a.haveExposure) a.s.exposureUs = a.exposure;
+  if (a.haveGain) a.s.gainDb = a.gain;
+  a.s.realtime = !a.fast;
+  if (Status st = a.s.check(); !st) return reportError(st.error(), kUsageError);
+
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  capture::RecordHooks hooks;
+  hooks.cancel = &interrupted;
+  Progress progress("recording", a.s.frames, g.quiet);
+  hooks.progress = [&](const capture::RecordSummary& s) { progress.update(s.written); };
+  auto result = capture::record(a.s, hooks);
+  progress.finish();
+  if (!result) return reportError(result.error());
+  const capture::RecordSummary& r = *result;
+  const auto& st = r.sourceStats;
+  uint64_t consumerDrops = r.recorderDrops;
+  if (a.json) {
+    nlohmann::json j = {{"out", a.s.out},
+                        {"source", r.source.uri},
+                        {"received", st.received},
+                        {"written", r.written},
+                        {"dropped", st.dropped() + consumerDrops},
+                        {"dropped_transport", st.droppedTransport},
+                        {"dropped_pipeline", st.droppedPipeline},
+                        {"dropped_recorder", consumerDrops},
+                        {"incomplete", st.incomplete},
+                        {"underruns", st.underruns},
+                        {"resent_packets", st.resentPackets},
+                        {"seconds", r.seconds},
+                        {"bytes", r.bytes},
+                        {"ok", r.ended.ok()}};
+    if (!r.ended) j["error"] = r.ended.error();
+    std::printf("%s\n", j.dump(2).c_str());
+  } else if (!g.quiet) {
+    std::printf("recorded %s from %s\n", a.s.out.c_str(), r.source.uri.c_str());
+    std::printf("received %llu, written %llu, dropped %llu (transport %llu, pipeline %llu, recorder %llu), incomplete %llu\n",
+                static_cast<unsigned long long>(st.received), static_cast<unsigned long long>(r.written),
+                static_cast<unsigned long long>(st.dropped() + consumerDrops),
+                static_cast<unsigned long long>(st.droppedTransport), static_cast<unsigned long long>(st.droppedPipeline),
+                static_cast<unsigned long long>(consumerDrops), static_cast<unsigned long long>(st.incomplete));
+    std::printf("%.2f s, %.1f MB/s\n", r.seconds, r.seconds > 0 ? static_cast<double>(r.bytes) / 1e6 / r.seconds : 0.0);
+  }
+  if (!r.ended) return reportError(r.ended.error() + " (the recording holds the " + std::to_string(r.written) + " frames written before)");
+  if (interrupted) return reportError("interrupted (the recording holds " + std::to_string(r.written) + " frames)");
+  return kOk;
+}
+
+const bool registered = registerCommand(
+    {"record", "Record frames from a camera, the demo camera or a replay into NAME.flrec", 20,
+     [](CLI::App& app, const GlobalOptions& g) -> std::function<int()> {
+       auto a = std::make_shared<RecordArgs>();
+       app.add_option("--source", a->s.source, "aravis:ID | v4l2:/dev/videoN | libcamera:ID | fake:NAME | replay:PATH")->required();
+       app.add_option("--frames", a->s.frames, "Stop after N frames");
+       app.add_option("--seconds", a->s.seconds, "Stop after S seconds");
+       app.add_option("--out", a->s.out, "Output recording NAME.flrec")->required();
+       app.add_option("--fps", a->fps, "Frame rate to set")->each([a](const std::string&) { a->haveFps = true; });
+       app.add_option("--exposure-us", a->exposure, "Exposure time to set (µs)")->each([a](const std::string&) { a->haveExposure = true; });
+       app.add_option("--gain-db", a->gain, "Gain to set (dB)")->each([a](const std::string&) { a->haveGain = true; });
+       app.add_option("--roi", a->roi, "Sensor region x,y,w,h");
+       app.add_option("--pixel-format", a->s.pixelFormat, "Pixel format (Mono12p, Mono16, Y12P, …)");
+       app.add_option("--dark", a->s.calibration, "Dark calibration to note in recording.json");
+       app.add_flag("--deflate", a->s.deflate, "Compress pages with deflate");
+       app.add_flag("--overwrite", a->s.overwrite, "Replace OUT if it exists");
+       app.add_flag("--fast", a->fast, "Replays: as fast as the disk takes frames instead of at the recorded rate");
+       app.add_flag("--json", a->json, "Print the counters as JSON");
+       return [a, &g] { return runRecord(*a, g); };
+     }});
+
+}  // namespace
+}  // namespace flame::cli

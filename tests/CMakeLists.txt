@@ -1,0 +1,72 @@
+# Tests mirror the modules: every folder below tests/ with *_test.cpp files becomes one GoogleTest
+# executable (tests/core/model → core_model_tests); each test case is a ctest test.
+# Labels: the top folder (capture, calibration, core, cli, fixtures, gui, integration, layout) and
+# "unit", except integration/ and gui/ which carry their own label instead.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(flame_testsupport INTERFACE)
+target_compile_definitions(flame_testsupport INTERFACE
+  FLAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FLAME_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
+target_include_directories(flame_testsupport INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+set(FLAME_TEST_ENV
+  "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:detect_odr_violation=0"
+  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0"
+  "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1"
+  "QT_QPA_PLATFORM=offscreen"
+  "FLAME_TEST_TMP=${PROJECT_BINARY_DIR}/test-tmp")
+
+file(GLOB_RECURSE FLAME_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+set(FLAME_TEST_DIRS "")
+foreach(f ${FLAME_TEST_FILES})
+  get_filename_component(d ${f} DIRECTORY)
+  list(APPEND FLAME_TEST_DIRS ${d})
+endforeach()
+list(REMOVE_DUPLICATES FLAME_TEST_DIRS)
+
+file(GLOB FLAME_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+
+foreach(d ${FLAME_TEST_DIRS})
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${d})
+  string(REPLACE "/" "_" name ${rel})
+  string(REGEX MATCH "^[^/]+" top ${rel})
+  if(top STREQUAL "gui" AND NOT TARGET flamestudio)
+    continue()
+  endif()
+  file(GLOB srcs CONFIGURE_DEPENDS ${d}/*.cpp)
+  add_executable(${name}_tests ${srcs} ${FLAME_TEST_SUPPORT_SOURCES})
+  target_compile_options(${name}_tests PRIVATE ${FLAME_WARNINGS})
+  # A folder's tests link the library of the same name when there is one (tests/core/model →
+  # flame_core_model), so that a module's tests build without the rest; otherwise everything.
+  if(TARGET flame_${name})
+    set(under_test flame_${name})
+  else()
+    set(under_test flame_core flame_calibration flame_capture flame_fixtures)
+  endif()
+  target_link_libraries(${name}_tests PRIVATE flame_testsupport ${under_test} GTest::gtest GTest::gmock
+                        GTest::gtest_main nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs Threads::Threads)
+  if(top STREQUAL "gui")
+    find_package(Qt6 REQUIRED COMPONENTS Test)
+    target_link_libraries(${name}_tests PRIVATE flame_gui Qt6::Test)
+  endif()
+  if(top STREQUAL "integration" OR top STREQUAL "gui")
+    set(labels ${top})
+  else()
+    set(labels "${top};unit")
+  endif()
+  if(top STREQUAL "cli" OR top STREQUAL "integration")
+    add_dependencies(${name}_tests flamectl)
+  endif()
+  gtest_discover_tests(${name}_tests
+    TEST_PREFIX "${rel}/"
+    DISCOVERY_MODE PRE_TEST
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${labels}" ENVIRONMENT "${FLAME_TEST_ENV}" TIMEOUT 600)
+endforeach()
+
+# Source-tree rules that a test checks (Qt stays in gui/, every file opens with a description).
+add_test(NAME layout/qt_only_in_gui COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layout/qt_only_in_gui PROPERTIES LABELS "layout;unit")

@@ -1,0 +1,247 @@
+// The .flrec recording: round trip, deflate, crash-truncated files, and every bad input the reader must name.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "capture/FrameSequence.h"
+#include "capture/RecordingReader.h"
+#include "capture/RecordingWriter.h"
+#include "support/Synthetic.h"
+#include "support/TestSupport.h"
+
+using namespace flame;
+using namespace flame::capture;
+namespace fs = std::filesystem;
+
+namespace {
+
+void expectSameFrames(RecordingReader& r, int w, int h, std::size_t n) {
+  ASSERT_EQ(r.size(), n);
+  Frame f;
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_TRUE(r.read(i, f).ok());
+    Frame want = test::syntheticFrame(w, h, i);
+    ASSERT_EQ(cv::norm(f.image, want.image, cv::NORM_INF), 0.0) << "page " << i;
+    EXPECT_EQ(f.info.frameId, want.info.frameId);
+    EXPECT_EQ(f.info.deviceTimestampNs, want.info.deviceTimestampNs);
+    EXPECT_EQ(f.info.hostTimestampNs, want.info.hostTimestampNs);
+    EXPECT_DOUBLE_EQ(f.info.exposureUs, 5000);
+    EXPECT_DOUBLE_EQ(f.info.gainDb, 1.5);
+    EXPECT_EQ(f.info.bitDepth, 12);
+  }
+}
+
+std::string errorOf(const std::string& dir) {
+  auto r = RecordingReader::open(dir);
+  EXPECT_FALSE(r.ok()) << dir << " opened but should not";
+  return r.ok() ? "" : r.error();
+}
+
+void rewriteInfo(const std::string& dir, const std::function<void(nlohmann::json&)>& edit) {
+  nlohmann::json j = nlohmann::json::parse(test::readFile(dir + "/recording.json"));
+  edit(j);
+  test::writeFile(dir + "/recording.json", j.dump());
+}
+
+}  // namespace
+
+TEST(Recording, RoundTripIsBitIdentical) {
+  std::string dir = test::scratchDir() + "/a.flrec";
+  test::writeSyntheticRecording(dir, 64, 48, 20);
+  auto r = RecordingReader::open(dir);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_FALSE((*r)->interrupted());
+  EXPECT_EQ((*r)->info().framesWritten, 20u);
+  EXPECT_EQ((*r)->info().width, 64);
+  EXPECT_EQ((*r)->frameIdGaps(), 0u);
+  expectSameFrames(**r, 64, 48, 20);
+}
+
+TEST(Recording, DeflatePagesReadBackTheSame) {
+  std::string dir = test::scratchDir() + "/d.flrec";
+  test::writeSyntheticRecording(dir, 50, 30, 5, 40.0, {}, /*deflate=*/true);
+  auto r = RecordingReader::open(dir);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ((*r)->info().compression, "deflate");
+  expectSameFrames(**r, 50, 30, 5);
+}
+
+TEST(Recording, FrameIdGapsAreKeptAsGaps) {
+  std::string dir = test::scratchDir() + "/g.flrec";
+  test::writeSyntheticRecording(dir, 16, 16, 4, 40.0, {10, 11, 14, 20});
+  auto r = RecordingReader::open(dir);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ((*r)->frameIdGaps(), 2u + 5u);
+  EXPECT_EQ((*r)->frames()[2].info.frameId, 14u);
+}
+
+TEST(Recording, RefusesToOverwriteUnlessAsked) {
+  std::string dir = test::scratchDir() + "/o.flrec";
+  test::writeSyntheticRecording(dir, 8, 8, 1);
+  RecordingWriter w;
+  RecordingInfo info;
+  info.width = info.height = 8;
+  Status st = w.open(dir, info);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().find("already exists"), std::string::npos);
+}
+
+TEST(Recording, WrongFrameSizeIsAnError) {
+  std::string dir = test::scratchDir() + "/s.flrec";
+  RecordingWriter w;
+  RecordingInfo info;
+  info.width = info.height = 8;
+  ASSERT_TRUE(w.open(dir, info).ok());
+  Frame f = test::syntheticFrame(9, 8, 0);
+  Status st = w.write(f);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().find("9x8"), std::string::npos);
+  EXPECT_FALSE(w.close().ok());
+}
+
+TEST(RecordingBadInput, NonexistentPath) {
+  std::string e = errorOf(test::scratchDir() + "/nothing.flrec");
+  EXPECT_NE(e.find("no such recording"), std::string::npos) << e;
+  auto s = FrameSequence::open(test::scratchDir() + "/nothing.mp4");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().find("nothing.mp4"), std::string::npos);
+}
+
+TEST(RecordingBadInput, EmptyFolder) {
+  std::string dir = test::scratchDir() + "/empty.flrec";
+  fs::create_directories(dir);
+  std::string e = errorOf(dir);
+  EXPECT_NE(e.find("recording.json: missing"), std::string::npos) << e;
+  std::string plain = test::scratchDir("plain");
+  auto s = FrameSequence::open(plain);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().find("no PNG or TIFF images"), std::string::npos) << s.error();
+}
+
+TEST(RecordingBadInput, ZeroByteFiles) {
+  std::string dir = test::scratchDir() + "/z.flrec";
+  test::writeSyntheticRecording(dir, 8, 8, 2);
+  { std::ofstream(dir + "/frames.tif", std::ios::trunc); }
+  std::string e = errorOf(dir);
+  EXPECT_NE(e.find("frames.tif: empty file"), std::string::npos) << e;
+  std::string tif = test::scratchDir() + "/zero.tif";
+  { std::ofstream(tif, std::ios::trunc); }
+  auto s = FrameSequence::open(tif);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().find("zero.tif: empty file"), std::string::npos) << s.error();
+  { std::ofstream(dir + "/recording.json", std::ios::trunc); }
+  EXPECT_NE(errorOf(dir).find("recording.json: not valid JSON"), std::string::npos);
+}
+
+TEST(RecordingBadInput, TruncatedTiff) {
+  std::string dir = test::scratchDir() + "/t.flrec";
+  test::writeSyntheticRecording(dir, 32, 32, 5);
+  const std::string tif = dir + "/frames.tif";
+  fs::resize_file(tif, fs::file_size(tif) - 3000);  // cuts into the last page
+  std::string e = errorOf(dir);
+  EXPECT_NE(e.find("frames.tif"), std::string::npos) << e;
+  fs::resize_file(tif, 100);
+  e = errorOf(dir);
+  EXPECT_NE(e.find("frames.tif"), std::string::npos) << e;
+}
+
+TEST(RecordingBadInput, GarbageJsonl) {
+  std::string dir = test::scratchDir() + "/j.flrec";
+  test::writeSyntheticRecording(dir, 8, 8, 3);
+  std::string text = test::readFile(dir + "/frames.jsonl");
+  text.replace(text.find('\n') + 1, 5, "#$%^&");
+  test::writeFile(dir + "/frames.jsonl", text);
+  std::string e = errorOf(dir);
+  EXPECT_NE(e.find("frames.jsonl:2: not valid JSON"), std::string::npos) << e;
+
+  test::writeSyntheticRecording(dir, 8, 8, 3);
+  text = test::readFile(dir + "/frames.jsonl");
+  text.replace(text.find("\"status\":\"complete\""), 19, "\"status\":\"sparkly\"");
+  test::writeFile(dir + "/frames.jsonl", text);
+  e = errorOf(dir);
+  EXPECT_NE(e.find("frames.jsonl:1: unknown status 'sparkly'"), std::string::npos) << e;
+
+  test::writeSyntheticRecording(dir, 8, 8, 3);
+  text = test::readFile(dir + "/frames.jsonl");
+  text.replace(text.find("\"frame_id\":"), 11, "\"frame_ix\":");
+  test::writeFile(dir + "/frames.jsonl", text);
+  e = errorOf(dir);
+  EXPECT_NE(e.find("frames.jsonl:1: missing key 'frame_id'"), std::string::npos) << e;
+}
+
+TEST(RecordingBadInput, MismatchedPageCount) {
+  std::string dir = test::scratchDir() + "/m.flrec";
+  test::writeSyntheticRecording(dir, 8, 8, 4);
+  std::string text = test::readFile(dir + "/frames.jsonl");
+  text.erase(text.rfind('\n', text.size() - 2) + 1);  // drop the last line
+  test::writeFile(dir + "/frames.jsonl", text);
+  std::string e = errorOf(dir);
+  EXPECT_NE(e.find("lists 3 frames but recording.json says 4"), std::string::npos) << e;
+  rewriteInfo(dir, [](nlohmann::json& j) { j["frames_written"] = 3; });
+  e = errorOf(dir);
+  EXPECT_NE(e.find("frames.tif: has 4 pages but frames.jsonl lists 3"), std::string::npos) << e;
+}
+
+TEST(RecordingBadInput, UnsupportedBitDepthAndVersion) {
+  std::string dir = test::scratchDir() + "/b.flrec";
+  test::writeSyntheticRecording(dir, 8, 8, 1);
+  rewriteInfo(dir, [](nlohmann::json& j) { j["bit_depth"] = 14; });
+  EXPECT_NE(errorOf(dir).find("unsupported bit_depth 14"), std::string::npos);
+  rewriteInfo(dir, [](nlohmann::json& j) { j["bit_depth"] = 12; j["format_version"] = 99; });
+  EXPECT_NE(errorOf(dir).find("unknown format_version 99"), std::string::npos);
+  rewriteInfo(dir, [](nlohmann::json& j) { j["format_version"] = 1; j["width"] = "wide"; });
+  EXPECT_NE(errorOf(dir).find("'width' must be a whole number"), std::string::npos);
+}
+
+TEST(RecordingBadInput, PixelBeyondBitDepth) {
+  std::string dir = test::scratchDir() + "/p.flrec";
+  RecordingWriter w;
+  RecordingInfo info;
+  info.width = info.height = 4;
+  info.bitDepth = 12;
+  info.backend = "test";
+  ASSERT_TRUE(w.open(dir, info).ok());
+  Frame f = test::syntheticFrame(4, 4, 0);
+  f.image.at<uint16_t>(1, 1) = 5000;
+  ASSERT_TRUE(w.write(f).ok());
+  ASSERT_TRUE(w.close().ok());
+  auto r = RecordingReader::open(dir);
+  ASSERT_TRUE(r.ok());
+  Frame out;
+  Status st = (*r)->read(0, out);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().find("value 5000, beyond 12 bits"), std::string::npos) << st.error();
+}
+
+TEST(RecordingInterrupted, ReadsEveryFrameWithACompleteLine) {
+  // What a kill -9 leaves: recording.json still "incomplete", a half-written last jsonl line and a
+  // half-written page after the last linked one.
+  std::string dir = test::scratchDir() + "/k.flrec";
+  RecordingInfo info;
+  info.width = info.height = 16;
+  info.backend = "test";
+  {
+    RecordingWriter w;
+    ASSERT_TRUE(w.open(dir, info).ok());
+    for (int i = 0; i < 6; ++i) ASSERT_TRUE(w.write(test::syntheticFrame(16, 16, i)).ok());
+    std::string keepJson = test::readFile(dir + "/recording.json");
+    ASSERT_TRUE(w.close().ok());
+    test::writeFile(dir + "/recording.json", keepJson);  // as if close() never ran
+  }
+  std::string text = test::readFile(dir + "/frames.jsonl");
+  text.erase(text.size() - 20);  // line 6 cut mid-way
+  test::writeFile(dir + "/frames.jsonl", text);
+  { std::ofstream(dir + "/frames.tif", std::ios::app) << std::string(100, 'x'); }  // a torn page
+  auto r = RecordingReader::open(dir);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_TRUE((*r)->interrupted());
+  ASSERT_EQ((*r)->size(), 5u);
+  Frame f;
+  for (std::size_t i = 0; i < 5; ++i) {
+    ASSERT_TRUE((*r)->read(i, f).ok());
+    EXPECT_EQ(cv::norm(f.image, test::syntheticFrame(16, 16, i).image, cv::NORM_INF), 0.0);
+  }
+}

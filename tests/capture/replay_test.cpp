@@ -1,0 +1,168 @@
+// ReplaySource and FrameSequence inputs: recordings, TIFF stacks, image folders and videos played as a camera.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "capture/Acquisition.h"
+#include "capture/FrameSequence.h"
+#include "capture/replay/ReplaySource.h"
+#include "support/Synthetic.h"
+#include "support/TestSupport.h"
+
+using namespace flame;
+using namespace flame::capture;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Collects copies of every frame it is offered, on its own worker thread.
+class Collector : public QueuedConsumer {
+ public:
+  explicit Collector(std::size_t depth = 64) : QueuedConsumer(depth) { startWorker(); }
+  ~Collector() override { finish(); }
+  std::string name() const override { return "collector"; }
+  std::vector<Frame> frames;
+
+ protected:
+  void process(const Frame& f) override { frames.push_back({f.image.clone(), f.info}); }
+};
+
+}  // namespace
+
+TEST(Replay, PlaysARecordingWithItsMetadataAndGaps) {
+  std::string dir = test::scratchDir() + "/r.flrec";
+  test::writeSyntheticRecording(dir, 32, 24, 6, 40.0, {0, 1, 2, 5, 6, 7});
+  SourceOptions o;
+  o.realtime = false;
+  auto src = ReplaySource::open(dir, o);
+  ASSERT_TRUE(src.ok()) << src.error();
+  EXPECT_EQ((*src)->info().width, 32);
+  EXPECT_EQ((*src)->info().fps, 40.0);
+  Collector c;
+  Acquisition acq(**src);
+  acq.addConsumer(c);
+  ASSERT_TRUE(acq.start().ok());
+  EXPECT_TRUE(acq.wait(0, 30).ok());
+  acq.stop();
+  c.finish();
+  ASSERT_EQ(c.frames.size(), 6u);
+  EXPECT_EQ(c.frames[3].info.frameId, 5u);
+  EXPECT_EQ((*src)->stats().received, 6u);
+  EXPECT_EQ((*src)->stats().droppedTransport, 2u);
+  for (std::size_t i = 0; i < 6; ++i)
+    EXPECT_EQ(cv::norm(c.frames[i].image, test::syntheticFrame(32, 24, i).image, cv::NORM_INF), 0.0);
+}
+
+TEST(Replay, PacesAtTheRecordedRate) {
+  std::string dir = test::scratchDir() + "/p.flrec";
+  test::writeSyntheticRecording(dir, 8, 8, 9);  // 40 fps: 8 intervals = 200 ms
+  auto src = ReplaySource::open(dir);
+  ASSERT_TRUE(src.ok());
+  Collector c;
+  Acquisition acq(**src);
+  acq.addConsumer(c);
+  auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(acq.start().ok());
+  ASSERT_TRUE(acq.wait(0, 30).ok());
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GE(s, 0.19);
+  EXPECT_LT(s, 2.0);
+}
+
+TEST(Replay, LoopsWithIncreasingFrameIds) {
+  std::string dir = test::scratchDir() + "/l.flrec";
+  test::writeSyntheticRecording(dir, 8, 8, 3);
+  SourceOptions o;
+  o.realtime = false;
+  o.loop = true;
+  auto src = ReplaySource::open(dir, o);
+  ASSERT_TRUE(src.ok());
+  Collector c;
+  Acquisition acq(**src);
+  acq.addConsumer(c);
+  acq.setFrameLimit(7);
+  ASSERT_TRUE(acq.start().ok());
+  ASSERT_TRUE(acq.wait(0, 30).ok());
+  acq.stop();
+  c.finish();
+  ASSERT_EQ(c.frames.size(), 7u);
+  for (std::size_t i = 1; i < 7; ++i) EXPECT_GT(c.frames[i].info.frameId, c.frames[i - 1].info.frameId);
+  EXPECT_EQ(cv::norm(c.frames[3].image, c.frames[0].image, cv::NORM_INF), 0.0);
+}
+
+TEST(Replay, ImageFolderOf16BitPngsKeepsValues) {
+  std::string dir = test::scratchDir();
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(cv::imwrite(dir + "/img" + std::to_string(i) + ".png", test::syntheticFrame(20, 10, i).image));
+  auto seq = FrameSequence::open(dir);
+  ASSERT_TRUE(seq.ok()) << seq.error();
+  EXPECT_EQ((*seq)->size(), 3u);
+  EXPECT_EQ((*seq)->bitDepth(), 12);
+  Frame f;
+  ASSERT_TRUE((*seq)->read(2, f).ok());
+  EXPECT_EQ(cv::norm(f.image, test::syntheticFrame(20, 10, 2).image, cv::NORM_INF), 0.0);
+}
+
+TEST(Replay, SixteenBitDataBeyondTheDepthIsReadAs16Bit) {
+  std::string dir = test::scratchDir();
+  cv::Mat img(4, 4, CV_16UC1, cv::Scalar(60000));
+  ASSERT_TRUE(cv::imwrite(dir + "/a.png", img));
+  auto seq = FrameSequence::open(dir);
+  ASSERT_TRUE(seq.ok());
+  EXPECT_EQ((*seq)->bitDepth(), 16);
+}
+
+TEST(Replay, MultiPageTiffStack) {
+  std::string file = test::scratchDir() + "/stack.tif";
+  std::vector<cv::Mat> pages;
+  for (int i = 0; i < 4; ++i) pages.push_back(test::syntheticFrame(24, 16, i).image);
+  ASSERT_TRUE(cv::imwritemulti(file, pages));
+  auto seq = FrameSequence::open(file);
+  ASSERT_TRUE(seq.ok()) << seq.error();
+  ASSERT_EQ((*seq)->size(), 4u);
+  Frame f;
+  ASSERT_TRUE((*seq)->read(3, f).ok());
+  EXPECT_EQ(cv::norm(f.image, pages[3], cv::NORM_INF), 0.0);
+  EXPECT_EQ(f.info.frameId, 3u);
+}
+
+TEST(Replay, EightBitColourVideoBecomesScaledLuminance) {
+  std::string file = test::scratchDir() + "/v.avi";
+  cv::VideoWriter vw(file, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(32, 32), true);
+  ASSERT_TRUE(vw.isOpened());
+  for (int i = 0; i < 10; ++i) vw.write(cv::Mat(32, 32, CV_8UC3, cv::Scalar(255, 255, 255)));
+  vw.release();
+  SequenceOptions o;
+  o.bitDepth = 12;
+  auto seq = FrameSequence::open(file, o);
+  ASSERT_TRUE(seq.ok()) << seq.error();
+  EXPECT_EQ((*seq)->size(), 10u);
+  EXPECT_NEAR((*seq)->fps(), 25.0, 0.01);
+  Frame f;
+  ASSERT_TRUE((*seq)->read(4, f).ok());
+  EXPECT_EQ(f.image.type(), CV_16UC1);
+  double mn = 0, mx = 0;
+  cv::minMaxLoc(f.image, &mn, &mx);
+  EXPECT_GE(mn, 4000);  // white, scaled from 255 into 12 bits (JPEG may shave a level)
+  EXPECT_LE(mx, 4095);
+  ASSERT_TRUE((*seq)->read(1, f).ok());  // backwards: reopens and decodes forward
+}
+
+TEST(Replay, GarbageFileIsNamed) {
+  std::string file = test::scratchDir() + "/junk.mp4";
+  test::writeFile(file, std::string(1000, '\x42'));
+  auto seq = FrameSequence::open(file);
+  ASSERT_FALSE(seq.ok());
+  EXPECT_NE(seq.error().find("junk.mp4"), std::string::npos) << seq.error();
+}
+
+TEST(Replay, UnknownSchemeIsNamed) {
+  auto s = openSource("warp:drive");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().find("unknown source 'warp:drive'"), std::string::npos) << s.error();
+}

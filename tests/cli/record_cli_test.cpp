@@ -1,0 +1,131 @@
+// flamectl info / record / convert end to end, checked with Python's tifffile, plus their bad inputs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "capture/RecordingReader.h"
+#include "support/Synthetic.h"
+#include "support/TestSupport.h"
+
+using namespace flame;
+namespace fs = std::filesystem;
+
+namespace {
+// A multi-page TIFF of the synthetic frames: the reference tifffile compares against.
+std::string writeReferenceStack(const std::string& dir, int w, int h, int n) {
+  std::vector<cv::Mat> pages;
+  for (int i = 0; i < n; ++i) pages.push_back(test::syntheticFrame(w, h, i).image);
+  std::string path = dir + "/reference.tif";
+  EXPECT_TRUE(cv::imwritemulti(path, pages));
+  return path;
+}
+}  // namespace
+
+TEST(RecordCli, RecordsAReplayThatTifffileReadsBitIdentical) {
+  std::string dir = test::scratchDir();
+  test::writeSyntheticRecording(dir + "/src.flrec", 80, 60, 200);
+  std::string ref = writeReferenceStack(dir, 80, 60, 200);
+  auto r = test::runFlamectl({"record", "--source", "replay:" + dir + "/src.flrec", "--frames", "200", "--out", dir + "/x.flrec", "--fast", "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["received"], 200);
+  EXPECT_EQ(j["written"], 200);
+  EXPECT_EQ(j["dropped"], 0);
+  auto py = test::run({"python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/x.flrec", ref});
+  ASSERT_EQ(py.exitCode, 0) << py.out << py.err;
+  EXPECT_NE(py.out.find("pages 200 identical"), std::string::npos);
+
+  auto info = test::runFlamectl({"info", dir + "/x.flrec", "--json"});
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  auto ij = nlohmann::json::parse(info.out);
+  EXPECT_EQ(ij["frames"], 200);
+  EXPECT_EQ(ij["bit_depth"], 12);
+  EXPECT_EQ(ij["fps"], 40.0);
+  EXPECT_EQ(ij["frames_dropped"], 0);
+  EXPECT_NEAR(ij["duration_s"].get<double>(), 5.0, 1e-6);
+  EXPECT_EQ(ij["complete"], true);
+  auto text = test::runFlamectl({"info", dir + "/x.flrec"});
+  EXPECT_NE(text.out.find("80x60, 12-bit"), std::string::npos) << text.out;
+}
+
+TEST(RecordCli, RecordBySecondsAtTheRecordedRate) {
+  std::string dir = test::scratchDir();
+  test::writeSyntheticRecording(dir + "/src.flrec", 16, 16, 400);
+  auto r = test::runFlamectl({"record", "--source", "replay:" + dir + "/src.flrec", "--seconds", "0.5", "--out", dir + "/s.flrec", "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  // 40 fps for half a second: about 20 frames (scheduling may add or take one or two).
+  EXPECT_GE(j["written"].get<int>(), 15);
+  EXPECT_LE(j["written"].get<int>(), 25);
+}
+
+TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
+  std::string dir = test::scratchDir();
+  fs::create_directories(dir + "/imgs");
+  for (int i = 0; i < 5; ++i) cv::imwrite(dir + "/imgs/f" + std::to_string(i) + ".png", test::syntheticFrame(30, 20, i).image);
+  auto r = test::runFlamectl({"convert", dir + "/imgs", "--out", dir + "/c.flrec", "--fps", "25"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto rec = capture::RecordingReader::open(dir + "/c.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->size(), 5u);
+  EXPECT_EQ((*rec)->info().fps, 25.0);
+  capture::Frame f;
+  ASSERT_TRUE((*rec)->read(4, f).ok());
+  EXPECT_EQ(cv::norm(f.image, test::syntheticFrame(30, 20, 4).image, cv::NORM_INF), 0.0);
+
+  std::string ref = writeReferenceStack(dir, 30, 20, 7);
+  r = test::runFlamectl({"convert", ref, "--out", dir + "/t.flrec"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto py = test::run({"python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/t.flrec", ref});
+  EXPECT_EQ(py.exitCode, 0) << py.err;
+}
+
+TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
+  std::string dir = test::scratchDir();
+  struct Case {
+    std::vector<std::string> args;
+    int code;
+    std::string needle;
+  };
+  test::writeSyntheticRecording(dir + "/ok.flrec", 8, 8, 3);
+  fs::create_directories(dir + "/empty");
+  test::writeFile(dir + "/zero.tif", "");
+  const std::vector<Case> cases = {
+      {{"info", dir + "/missing.flrec"}, 1, "missing.flrec: no such"},
+      {{"info", dir + "/empty"}, 1, "empty: folder holds no PNG or TIFF images"},
+      {{"info", dir + "/zero.tif"}, 1, "zero.tif: empty file"},
+      {{"record", "--source", "replay:" + dir + "/missing.flrec", "--frames", "3", "--out", dir + "/o.flrec"}, 1, "missing.flrec"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--out", dir + "/o.flrec"}, 2, "--frames or --seconds"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--seconds", "1", "--out", dir + "/o.flrec"}, 2, "only one"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--roi", "1,2,x,4", "--out", dir + "/o.flrec"}, 2, "--roi"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--out", dir + "/ok.flrec"}, 1, "already exists"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--exposure-us", "100", "--out", dir + "/o2.flrec"}, 1, "exposure cannot be set"},
+      {{"record", "--source", "nonsense:thing", "--frames", "3", "--out", dir + "/o3.flrec"}, 1, "unknown source"},
+      {{"record", "--frames", "3"}, 2, "--source"},
+      {{"convert", dir + "/ok.flrec", "--out", dir + "/c.flrec", "--bit-depth", "14"}, 2, "--bit-depth"},
+      {{"frobnicate"}, 2, "frobnicate"},
+  };
+  for (const Case& c : cases) {
+    auto r = test::runFlamectl(c.args);
+    std::string joined;
+    for (const auto& a : c.args) joined += a + " ";
+    EXPECT_EQ(r.exitCode, c.code) << joined << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << joined << "\nstderr: " << r.err;
+    EXPECT_EQ(r.err.find("flamectl: "), 0u) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/o.flrec"));
+}
+
+TEST(RecordCli, EveryCommandHasHelp) {
+  auto top = test::runFlamectl({"--help"});
+  ASSERT_EQ(top.exitCode, 0);
+  for (const char* cmd : {"info", "record", "convert", "demo"}) {
+    EXPECT_NE(top.out.find(cmd), std::string::npos) << cmd;
+    auto r = test::runFlamectl({cmd, "--help"});
+    EXPECT_EQ(r.exitCode, 0) << cmd;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
+  }
+}

@@ -1,0 +1,62 @@
+// Synthetic frames and recordings for tests.
+#include "support/Synthetic.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace flame::test {
+
+capture::Frame syntheticFrame(int width, int height, uint64_t index, int bits, uint64_t seed) {
+  capture::Frame f;
+  f.image.create(height, width, CV_16UC1);
+  std::mt19937_64 rng(seed * 1000003ULL + index);
+  std::uniform_int_distribution<int> noise(0, 40);
+  const int maxv = (1 << bits) - 1;
+  const double cx = width * (0.5 + 0.2 * std::sin(0.3 * static_cast<double>(index)));
+  const double cy = height * 0.6, sx = width * 0.1, sy = height * 0.25;
+  for (int y = 0; y < height; ++y) {
+    auto* row = f.image.ptr<uint16_t>(y);
+    for (int x = 0; x < width; ++x) {
+      double g = std::exp(-0.5 * ((x - cx) * (x - cx) / (sx * sx) + (y - cy) * (y - cy) / (sy * sy)));
+      int v = static_cast<int>(maxv * 0.8 * g) + noise(rng);
+      row[x] = static_cast<uint16_t>(std::min(v, maxv));
+    }
+  }
+  f.info.frameId = index;
+  f.info.bitDepth = bits;
+  f.info.deviceTimestampNs = static_cast<int64_t>(index) * 25'000'000;
+  f.info.hostTimestampNs = 1'700'000'000'000'000'000LL + static_cast<int64_t>(index) * 25'000'000;
+  f.info.exposureUs = 5000;
+  f.info.gainDb = 1.5;
+  return f;
+}
+
+void writeSyntheticRecording(const std::string& dir, int width, int height, std::size_t count, double fps,
+                             const std::vector<uint64_t>& ids, bool deflate) {
+  capture::RecordingInfo info;
+  info.backend = "test";
+  info.deviceId = "synthetic";
+  info.pixelFormat = "Mono16";
+  info.bitDepth = 12;
+  info.width = width;
+  info.height = height;
+  info.fps = fps;
+  capture::RecordingWriter w;
+  capture::RecordingOptions o;
+  o.deflate = deflate;
+  o.overwrite = true;
+  ASSERT_TRUE(w.open(dir, info, o).ok());
+  for (std::size_t i = 0; i < count; ++i) {
+    capture::Frame f = syntheticFrame(width, height, i);
+    if (!ids.empty()) {
+      f.info.frameId = ids[i];
+      f.info.deviceTimestampNs = static_cast<int64_t>(ids[i]) * 25'000'000;
+    }
+    ASSERT_TRUE(w.write(f).ok());
+  }
+  ASSERT_TRUE(w.close(count, 0).ok());
+}
+
+}  // namespace flame::test

@@ -1,0 +1,20 @@
+// Synthetic frames and recordings for tests that must not depend on the fixture simulator.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "capture/Frame.h"
+#include "capture/RecordingWriter.h"
+
+namespace flame::test {
+
+/// A deterministic 16-bit frame with values in [0, 2^bits − 1]: a moving blob over seeded noise.
+capture::Frame syntheticFrame(int width, int height, uint64_t index, int bits = 12, uint64_t seed = 1);
+
+/// Writes a recording of `count` synthetic frames; `ids` overrides the frame ids (gaps) when given.
+void writeSyntheticRecording(const std::string& dir, int width, int height, std::size_t count, double fps = 40.0,
+                             const std::vector<uint64_t>& ids = {}, bool deflate = false);
+
+}  // namespace flame::test

@@ -1,0 +1,36 @@
+// Shared test helpers: scratch folders, running flamectl and other programs, reading outputs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace flame::test {
+
+/// A fresh, empty folder for one test, under $FLAME_TEST_TMP (or the system temp dir), named after
+/// the running test (and tag). Emptied at its first call in a run; kept afterwards for inspection.
+std::string scratchDir(const std::string& tag = "");
+
+/// The repository root and the build folder.
+std::string sourceDir();
+std::string binaryDir();
+/// Path of the built flamectl.
+std::string flamectl();
+
+struct RunResult {
+  int exitCode = -1;  ///< the program's exit code, or 128 + signal
+  std::string out;
+  std::string err;
+};
+/// Runs argv[0] with arguments (no shell), capturing stdout and stderr; `timeoutS` kills it.
+RunResult run(const std::vector<std::string>& argv, double timeoutS = 300.0);
+/// Runs flamectl with the given arguments.
+RunResult runFlamectl(const std::vector<std::string>& args, double timeoutS = 300.0);
+
+/// Whole file as a string ("" when unreadable); writes a string to a file.
+std::string readFile(const std::string& path);
+void writeFile(const std::string& path, const std::string& content);
+
+/// True when `program` is found on PATH.
+bool haveProgram(const std::string& program);
+
+}  // namespace flame::test
