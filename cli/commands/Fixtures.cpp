@@ -1,0 +1,93 @@
+// flamectl fixtures generate: writes a simulated flame (or dark) recording with per-frame ground truth.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "capture/Roi.h"
+#include "cli/Command.h"
+#include "cli/Output.h"
+#include "fixtures/generator/FixtureOptions.h"
+#include "fixtures/generator/FixtureWriter.h"
+
+namespace {
+
+struct FixtureArgs {
+  std::string kind = "steady";
+  std::string size = "128x128";
+  std::string out;
+  int frames = 120;
+  uint64_t seed = 1;
+  uint64_t sensorSeed = 0;
+  double fps = 40.0;
+  double flickerHz = 12.0;
+  double dropRate = 0.0;
+  double exposureUs = 10000.0;
+  double gainDb = 0.0;
+  bool deflate = false;
+  bool overwrite = false;
+};
+
+int generate(const FixtureArgs& a, const flame::cli::GlobalOptions& global) {
+  using namespace flame;
+  using flame::cli::reportError;
+  fixtures::FixtureOptions o;
+  const auto kind = fixtures::parseKind(a.kind);
+  if (!kind) return reportError("--kind: unknown kind '" + a.kind + "' (expected steady, gusty or dark)", cli::kUsageError);
+  o.kind = *kind;
+  auto size = capture::parseSize(a.size, "--size");
+  if (!size) return reportError(size.error(), cli::kUsageError);
+  if (a.out.empty()) return reportError("--out: the output recording (OUT.flrec) is required", cli::kUsageError);
+  o.width = size->first;
+  o.height = size->second;
+  o.frames = a.frames;
+  o.seed = a.seed;
+  o.sensorSeed = a.sensorSeed;
+  o.fps = a.fps;
+  o.flickerHz = a.flickerHz;
+  o.dropRate = a.dropRate;
+  o.exposureUs = a.exposureUs;
+  o.gainDb = a.gainDb;
+  o.deflate = a.deflate;
+  o.overwrite = a.overwrite;
+  if (Status s = o.check(); !s) return reportError(s.error(), cli::kUsageError);
+
+  const auto start = std::chrono::steady_clock::now();
+  cli::Progress progress("fixtures", static_cast<uint64_t>(o.frames), global.quiet);
+  Status s = fixtures::writeFixture(o, a.out, [&](uint64_t done) { progress.update(done); });
+  progress.finish();
+  if (!s) return reportError(s.error(), cli::kRuntimeError);
+  if (!global.quiet) {
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("wrote %s: %d frames %dx%d, kind %s, seed %llu, %.1f s\n", a.out.c_str(), o.frames, o.width,
+                o.height, std::string(fixtures::toString(o.kind)).c_str(), static_cast<unsigned long long>(o.seed), secs);
+  }
+  return cli::kOk;
+}
+
+const bool registered = flame::cli::registerCommand(
+    {"fixtures", "Generate simulated flame test recordings with ground truth", 30,
+     [](CLI::App& app, const flame::cli::GlobalOptions& global) -> std::function<int()> {
+       auto args = std::make_shared<FixtureArgs>();
+       app.require_subcommand(1);
+       CLI::App* gen = app.add_subcommand("generate", "Simulate a flame (or a covered lens) and record it as OUT.flrec");
+       gen->add_option("--kind", args->kind, "steady, gusty or dark")->capture_default_str();
+       gen->add_option("--frames", args->frames, "Pages to write")->capture_default_str();
+       gen->add_option("--size", args->size, "Output size WxH")->capture_default_str();
+       gen->add_option("--seed", args->seed, "Seed of the scene and the noise")->capture_default_str();
+       gen->add_option("--sensor-seed", args->sensorSeed, "Seed of the sensor's fixed pattern (0: same as --seed)");
+       gen->add_option("--out", args->out, "Output recording folder (OUT.flrec)");
+       gen->add_option("--fps", args->fps, "Frame rate")->capture_default_str();
+       gen->add_option("--flicker-hz", args->flickerHz, "Puffing frequency of the flame")->capture_default_str();
+       gen->add_option("--drop-rate", args->dropRate, "Probability of a dropped frame id before each page")->capture_default_str();
+       gen->add_option("--exposure-us", args->exposureUs, "Exposure time")->capture_default_str();
+       gen->add_option("--gain-db", args->gainDb, "Analogue gain")->capture_default_str();
+       gen->add_flag("--deflate", args->deflate, "Compress the pages with deflate");
+       gen->add_flag("--overwrite", args->overwrite, "Replace an existing recording");
+       return [args, gen, &global] {
+         if (!gen->parsed()) return flame::cli::reportError("fixtures: expected a subcommand (generate)", flame::cli::kUsageError);
+         return generate(*args, global);
+       };
+     }});
+
+}  // namespace
