@@ -1,0 +1,105 @@
+// learning_bench: EM on T = 100, n = 26, K = 2 (the flame model's size) — em-kalman and em-condensation times.
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cmath>
+#include <cstdio>
+
+#include "core/learning/ArProcess.h"
+#include "core/learning/GaussianRng.h"
+#include "core/learning/Learner.h"
+
+using namespace flame::learning;
+
+namespace {
+
+// A stable, coupled AR(2) over 26 dimensions with noisy observations, like fitted flame parameters.
+ArProcess benchProcess() {
+  const int n = 26;
+  ArProcess p(2, n);
+  GaussianRng rng(42);
+  for (int i = 0; i < n; ++i) {
+    p.A(1)(i, i) = 1.2;
+    p.A(2)(i, i) = -0.45;
+    for (int j = 0; j < n; ++j)
+      if (j != i) p.A(1)(i, j) = 0.02 * rng.normal();
+  }
+  p.stabilise(0.95);
+  for (int i = 0; i < n; ++i) p.d(i) = rng.normal();
+  Eigen::MatrixXd q = Eigen::MatrixXd::Identity(n, n) * 0.05;
+  p.setInnovationCovariance(q);
+  p.observationNoise = Eigen::MatrixXd::Identity(n, n) * 0.02;
+  return p;
+}
+
+struct Run {
+  double seconds = 0;
+  double cpuSeconds = 0;  // process CPU time: meaningful when the machine is shared
+  int iterations = 0;
+  double firstLl = 0, lastLl = 0, finalLl = 0;
+  bool ok = false;
+};
+
+Run time(const std::string& method, const Eigen::MatrixXd& y, const LearnOptions& o, int repeats) {
+  Run best;
+  best.seconds = 1e300;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
+    auto res = (*makeLearner(method))->learn(y, o);
+    const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!res) {
+      std::printf("%s failed: %s\n", method.c_str(), res.error().c_str());
+      return best;
+    }
+    if (s < best.seconds) {
+      best.seconds = s;
+      best.cpuSeconds = cpu;
+      best.iterations = res->iterations;
+      best.firstLl = res->process.logLikelihoodHistory.front();
+      best.lastLl = res->process.logLikelihoodHistory.back();
+      best.finalLl = res->finalLogLikelihood;
+      best.ok = std::isfinite(res->finalLogLikelihood) && res->process.stackedA().allFinite();
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+int main() {
+  const ArProcess truth = benchProcess();
+  const Eigen::MatrixXd y = truth.sample(100, 7, true);
+  LearnOptions o;
+  o.order = 2;
+  int status = 0;
+
+  const Run k = time("em-kalman", y, o, 3);
+  std::printf("em-kalman T=100 n=26 K=2: %.3f s wall, %.3f s CPU, %d iterations (%.2f ms/iteration), LL %.2f -> %.2f, exact final %.2f\n",
+              k.seconds, k.cpuSeconds, k.iterations, 1e3 * k.seconds / std::max(1, k.iterations), k.firstLl, k.lastLl, k.finalLl);
+  if (!k.ok || k.lastLl <= k.firstLl) {
+    std::printf("FAIL: em-kalman did not improve the likelihood\n");
+    status = 1;
+  }
+  if (std::min(k.seconds, k.cpuSeconds) > 0.5) {
+    std::printf("FAIL: em-kalman over its 0.5 s budget\n");
+    status = 1;
+  }
+
+  o.particles = 200;
+  const Run c = time("em-condensation", y, o, 1);
+  std::printf("em-condensation Nc=200 T=100 n=26 K=2: %.3f s wall, %.3f s CPU, %d iterations (%.1f ms/iteration), particle LL %.2f -> %.2f, exact final %.2f\n",
+              c.seconds, c.cpuSeconds, c.iterations, 1e3 * c.seconds / std::max(1, c.iterations), c.firstLl, c.lastLl, c.finalLl);
+  if (!c.ok) {
+    std::printf("FAIL: em-condensation produced no finite model\n");
+    status = 1;
+  }
+  if (std::min(c.seconds, c.cpuSeconds) > 5.0) {
+    std::printf("FAIL: em-condensation over its 5 s budget\n");
+    status = 1;
+  }
+  const Run l = time("least-squares", y, o, 3);
+  std::printf("least-squares T=100 n=26 K=2: %.4f s, exact LL %.2f\n", l.seconds, l.finalLl);
+  return status;
+}

@@ -1,0 +1,232 @@
+// flamectl learn: learn an auto-regressive process from a CSV series or a flame model, or predict with one.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/Command.h"
+#include "cli/Output.h"
+#include "core/learning/ArProcess.h"
+#include "core/learning/Learner.h"
+#include "core/learning/TimeSeries.h"
+
+namespace flame::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using learning::ArProcess;
+using learning::TimeSeries;
+
+struct LearnArgs {
+  std::string series, model, out, predict;
+  std::string method = "em-kalman";
+  learning::LearnOptions options;
+  double holdout = 0.2;
+  double fps = 40.0;
+  bool fpsGiven = false;
+  bool json = false;
+};
+
+struct HeldOut {
+  int rows = 0;
+  double rmse = 0.0;  // series units, over all predicted cells
+  double normalisedRmse = 0.0;  // each column divided by its training std
+  double logLikelihood = 0.0;
+};
+
+// One-step prediction error and likelihood of the rows the learner never saw.
+Result<HeldOut> scoreHeldOut(const ArProcess& p, const Eigen::MatrixXd& test) {
+  HeldOut h;
+  h.rows = static_cast<int>(test.rows());
+  auto pred = p.predict(test);
+  if (!pred) return std::move(pred).takeError();
+  const int k = p.order();
+  const Eigen::MatrixXd err = test.bottomRows(h.rows - k) - pred->bottomRows(h.rows - k);
+  h.rmse = std::sqrt(err.array().square().mean());
+  h.normalisedRmse = std::sqrt((err.array().rowwise() / p.stdev.transpose().array()).square().mean());
+  auto ll = p.logLikelihood(test);
+  if (!ll) return std::move(ll).takeError();
+  h.logLikelihood = *ll;
+  return h;
+}
+
+Result<std::string> readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(path + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Status writeTextAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return fail(path + ": cannot write");
+    out << text;
+    if (!out.good()) return fail(path + ": write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) return fail(path + ": cannot replace (" + ec.message() + ")");
+  return {};
+}
+
+int runPredict(const LearnArgs& a, const GlobalOptions& g) {
+  if (a.out.empty()) return reportError("--out: required with --predict (the predictions CSV)", kUsageError);
+  auto p = ArProcess::load(a.predict);
+  if (!p) return reportError(p.error());
+  auto ts = TimeSeries::readCsv(a.series);
+  if (!ts) return reportError(ts.error());
+  if (ts->values.cols() != p->dim())
+    return reportError(a.series + ": " + std::to_string(ts->values.cols()) + " columns, but " + a.predict + " has dim " +
+                       std::to_string(p->dim()));
+  if (!p->columns.empty() && p->columns != ts->columns)
+    return reportError(a.series + ": the column names differ from those " + a.predict + " was learned on");
+  auto pred = p->predict(ts->values);
+  if (!pred) return reportError(a.series + ": " + pred.error());
+  TimeSeries out{ts->columns, *pred};
+  if (Status st = out.writeCsv(a.out); !st) return reportError(st.error());
+  if (!g.quiet && !a.json)
+    std::printf("wrote %d one-step predictions (first %d rows empty) to %s\n",
+                static_cast<int>(pred->rows()) - p->order(), p->order(), a.out.c_str());
+  if (a.json) std::cout << json{{"predictions", a.out}, {"rows", pred->rows()}, {"order", p->order()}}.dump() << "\n";
+  return kOk;
+}
+
+int runLearn(LearnArgs a, const GlobalOptions& g) {
+  if (!a.predict.empty()) {
+    if (a.series.empty()) return reportError("--predict: needs --series (the series to predict)", kUsageError);
+    return runPredict(a, g);
+  }
+  if (a.series.empty() == a.model.empty())
+    return reportError("learn: give exactly one of --series X.csv or --model M.flmodel", kUsageError);
+  if (!a.series.empty() && a.out.empty()) return reportError("--out: required with --series (the ARP.json to write)", kUsageError);
+  if (!(a.holdout >= 0.0 && a.holdout < 0.9)) return reportError("--holdout: must be in [0, 0.9)", kUsageError);
+  if (!(a.fps > 0.0) || !std::isfinite(a.fps)) return reportError("--fps: must be > 0", kUsageError);
+  if (Status st = a.options.check(); !st) return reportError(st.error(), kUsageError);
+  auto learner = learning::makeLearner(a.method);
+  if (!learner) return reportError(learner.error(), kUsageError);
+
+  std::string source = a.series;
+  std::string modelJsonPath;
+  json modelJson;
+  if (!a.model.empty()) {
+    source = (fs::path(a.model) / "params.csv").string();
+    modelJsonPath = (fs::path(a.model) / "model.json").string();
+    auto text = readText(modelJsonPath);
+    if (!text) return reportError(text.error());
+    modelJson = json::parse(*text, nullptr, false);
+    if (modelJson.is_discarded() || !modelJson.is_object())
+      return reportError(modelJsonPath + ": not a JSON object");
+    if (!a.fpsGiven && modelJson.contains("fps") && modelJson["fps"].is_number() && modelJson["fps"].get<double>() > 0)
+      a.fps = modelJson["fps"].get<double>();
+  }
+  auto ts = TimeSeries::readCsv(source, a.model.empty() ? std::vector<std::string>{} : std::vector<std::string>{"frame_id"});
+  if (!ts) return reportError(ts.error());
+  const int total = static_cast<int>(ts->values.rows());
+  const int test = a.holdout > 0 ? static_cast<int>(std::lround(a.holdout * total)) : 0;
+  const int train = total - test;
+  if (test > 0 && test < a.options.order + 1)
+    return reportError("--holdout: " + std::to_string(test) + " held-out rows of " + source + " cannot be scored at order " +
+                           std::to_string(a.options.order) + " (need ≥ order + 1); use a larger --holdout or 0",
+                       kUsageError);
+  const Eigen::MatrixXd trainRows = ts->values.topRows(train);
+
+  a.options.progress = [&a, &g](const learning::Iteration& it) {
+    if (!a.json && !g.quiet) std::printf("iteration %3d  log-likelihood %.6f\n", it.index, it.logLikelihood);
+    std::fflush(stdout);
+  };
+  auto result = (*learner)->learn(trainRows, a.options, ts->columns);
+  if (!result) return reportError(source + ": " + result.error());
+  const ArProcess& p = result->process;
+
+  HeldOut held;
+  if (test > 0) {
+    auto h = scoreHeldOut(p, ts->values.bottomRows(test));
+    if (!h) return reportError(source + ": held-out rows: " + h.error());
+    held = *h;
+  }
+  if (!a.out.empty())
+    if (Status st = p.save(a.out); !st) return reportError(st.error());
+  if (!modelJsonPath.empty()) {
+    // Read-modify-write: only the "dynamics" object is ours; the rest of model.json is kept as is.
+    modelJson["dynamics"] = json::parse(p.toJson());
+    if (Status st = writeTextAtomically(modelJsonPath, modelJson.dump(2) + "\n"); !st) return reportError(st.error());
+  }
+
+  const double rho = p.spectralRadius();
+  const double freq = p.dominantFrequency(a.fps);
+  if (a.json) {
+    json j;
+    j["method"] = p.method;
+    j["order"] = p.order();
+    j["dim"] = p.dim();
+    j["training_rows"] = train;
+    j["held_out_rows"] = test;
+    j["iterations"] = result->iterations;
+    j["converged"] = result->converged;
+    j["log_likelihood"] = p.logLikelihoodHistory;
+    j["training_log_likelihood"] = result->finalLogLikelihood;
+    if (test > 0)
+      j["held_out"] = {{"one_step_rmse", held.rmse},
+                       {"one_step_rmse_normalised", held.normalisedRmse},
+                       {"log_likelihood", held.logLikelihood},
+                       {"log_likelihood_per_step", held.logLikelihood / held.rows}};
+    j["spectral_radius"] = rho;
+    j["stabilised"] = p.stabilisation.applied;
+    if (p.stabilisation.applied) j["spectral_radius_before"] = p.stabilisation.radiusBefore;
+    j["dominant_frequency_hz"] = freq;
+    j["fps"] = a.fps;
+    if (!a.out.empty()) j["out"] = a.out;
+    if (!modelJsonPath.empty()) j["model"] = modelJsonPath;
+    std::cout << j.dump(2) << "\n";
+  } else if (!g.quiet) {
+    std::printf("%s: order %d over %d columns, %d training rows, %d held-out rows\n", p.method.c_str(), p.order(), p.dim(),
+                train, test);
+    std::printf("iterations %d (%s)\n", result->iterations, result->converged ? "converged" : "stopped at --max-iter");
+    std::printf("training log-likelihood %.6f (exact)\n", result->finalLogLikelihood);
+    if (test > 0)
+      std::printf("held-out one-step RMSE %.6g (normalised %.4f), log-likelihood %.6f (%.4f per step)\n", held.rmse,
+                  held.normalisedRmse, held.logLikelihood, held.logLikelihood / held.rows);
+    if (p.stabilisation.applied)
+      std::printf("spectral radius %.4f (stabilised from %.4f by scaling A_k by %.4f^k)\n", rho,
+                  p.stabilisation.radiusBefore, p.stabilisation.factor);
+    else
+      std::printf("spectral radius %.4f\n", rho);
+    std::printf("dominant frequency %.3f Hz at %g fps\n", freq, a.fps);
+    if (!a.out.empty()) std::printf("wrote %s\n", a.out.c_str());
+    if (!modelJsonPath.empty()) std::printf("stored the process under \"dynamics\" in %s\n", modelJsonPath.c_str());
+  }
+  return kOk;
+}
+
+const bool registered = registerCommand(
+    {"learn", "Learn the flame's dynamics (auto-regressive process) from a series or a model", 70,
+     [](CLI::App& app, const GlobalOptions& g) -> std::function<int()> {
+       auto a = std::make_shared<LearnArgs>();
+       app.add_option("--series", a->series, "CSV time series: a header row, one row per time step");
+       app.add_option("--model", a->model, "Flame model NAME.flmodel (reads params.csv, stores \"dynamics\" in model.json)");
+       app.add_option("--out", a->out, "ARP.json to write (with --predict: the predictions CSV)");
+       app.add_option("--predict", a->predict, "ARP.json: write one-step predictions of --series to --out instead of learning");
+       app.add_option("--method", a->method, "em-kalman, em-condensation or least-squares")->capture_default_str();
+       app.add_option("--order", a->options.order, "Order K of the process")->capture_default_str();
+       app.add_option("--particles", a->options.particles, "Particles Nc (em-condensation)")->capture_default_str();
+       app.add_option("--max-iter", a->options.maxIterations, "Maximum EM iterations")->capture_default_str();
+       app.add_option("--seed", a->options.seed, "Seed of the particle filter")->capture_default_str();
+       app.add_option("--holdout", a->holdout, "Fraction of rows at the end kept out of learning and scored")
+           ->capture_default_str();
+       app.add_option("--fps", a->fps, "Frame rate for the oscillation frequencies (default 40, or model.json's fps)")
+           ->each([a](const std::string&) { a->fpsGiven = true; });
+       app.add_flag("--json", a->json, "Print the summary as JSON");
+       return [a, &g] { return runLearn(*a, g); };
+     }});
+
+}  // namespace
+}  // namespace flame::cli

@@ -1,0 +1,42 @@
+// EmCondensationLearner: the paper's EM with a Condensation (particle filter) E-step (§4.1).
+#pragma once
+
+#include <cstdint>
+
+#include "core/learning/ArProcess.h"
+#include "core/learning/Learner.h"
+#include "core/learning/SufficientStats.h"
+
+namespace flame::learning {
+
+/// "em-condensation": EM whose expectations come from Nc particles.
+///
+/// Filter: Condensation on the augmented state with the locally optimal importance density — the
+/// linear-Gaussian model gives p(x_t | x_{t−1..t−K}, y_t) in closed form, so each particle is
+/// first weighted by its predictive likelihood N(y_t; Σ A_k x_{t−k} + d, BBᵀ + R), resampled
+/// (systematic, only when the effective sample size drops below Nc/2) and then propagated by that
+/// density. Plain factored sampling (propagate by the dynamics, weight by y_t) collapses to a single
+/// particle in 26 dimensions with small observation noise; this keeps the weights usable at
+/// Nc = 50…300. The first K states are drawn from their exact posterior given y_1…y_K.
+///
+/// Smoother: ancestral-path (genealogy) smoothing — every particle at T carries its ancestry, and
+/// the expected moments over the whole sequence are the final-weight averages over these paths.
+/// Early times are represented by fewer distinct ancestors (path degeneracy), which is the price of
+/// its O(Nc·T) cost; the moments are consistent as Nc grows.
+///
+/// Initialisation §4.2; stops when the (noisy) particle likelihood has not exceeded its best for
+/// `patience` (3) consecutive iterations; returns the best-scoring parameters. Iteration i uses the
+/// seed (seed, i), so a run is deterministic for a given seed.
+class EmCondensationLearner final : public Learner {
+ public:
+  std::string name() const override { return "em-condensation"; }
+  Result<LearnResult> learn(const Eigen::MatrixXd& series, const LearnOptions& options,
+                            const std::vector<std::string>& columns = {}) const override;
+
+  /// One particle E-step: fills `stats` and returns the particle estimate of log p(series)
+  /// (working units). Exposed for the tests that compare it with the exact filter.
+  static double expectation(const ArProcess& process, const Eigen::MatrixXd& series, int particles,
+                            uint64_t seed, SufficientStats& stats);
+};
+
+}  // namespace flame::learning

@@ -1,0 +1,121 @@
+// EmDriver: series checks, §4.2 initialisation, the EM iteration with its stopping rules, rescaling.
+#include "core/learning/EmDriver.h"
+
+#include <cmath>
+#include <limits>
+
+namespace flame::learning {
+
+Result<WorkingSeries> EmDriver::prepare(const Eigen::MatrixXd& y, const LearnOptions& o,
+                                        const std::vector<std::string>& columns) {
+  FLAME_TRY(o.check());
+  const int T = static_cast<int>(y.rows());
+  const int n = static_cast<int>(y.cols());
+  if (n < 1) return fail("learn: the series has no columns");
+  // As many equations as unknowns per row of [A d]: fewer leaves A determined by the ridge alone.
+  const int needed = o.order + n * o.order + 1;
+  if (T < needed)
+    return fail("learn: the series has " + std::to_string(T) + " rows; order " + std::to_string(o.order) + " over " +
+                std::to_string(n) + " columns needs at least K + nK + 1 = " + std::to_string(needed));
+  auto name = [&](int i) {
+    return i < static_cast<int>(columns.size()) ? "'" + columns[static_cast<size_t>(i)] + "'"
+                                                 : std::to_string(i + 1);
+  };
+  WorkingSeries w;
+  w.mean = y.colwise().mean().transpose();
+  w.stdev.resize(n);
+  for (int i = 0; i < n; ++i) {
+    if (!y.col(i).allFinite()) return fail("learn: column " + name(i) + " has non-finite values");
+    const double sd = std::sqrt((y.col(i).array() - w.mean(i)).square().sum() / std::max(1, T - 1));
+    if (!(sd > 1e-12 * std::max(1.0, std::abs(w.mean(i)))))
+      return fail("learn: column " + name(i) + " is constant (a process cannot be learned for it; drop the column)");
+    w.stdev(i) = sd;
+  }
+  w.z = (y.rowwise() - w.mean.transpose()).array().rowwise() / w.stdev.transpose().array();
+  w.unitsCorrection = -static_cast<double>(T) * w.stdev.array().log().sum();
+  return w;
+}
+
+ArProcess EmDriver::initialProcess(const WorkingSeries& w, const LearnOptions& o) {
+  const int K = o.order;
+  const int n = static_cast<int>(w.z.cols());
+  const int T = static_cast<int>(w.z.rows());
+  ArProcess p(K, n);
+  // Per dimension: z_i(t) = Σ a_ik z_i(t−k), least squares with the same ridge as the M-step.
+  for (int i = 0; i < n; ++i) {
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(K, K);
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(K);
+    for (int t = K; t < T; ++t) {
+      Eigen::VectorXd phi(K);
+      for (int k = 0; k < K; ++k) phi(k) = w.z(t - k - 1, i);
+      g.noalias() += phi * phi.transpose();
+      b += phi * w.z(t, i);
+    }
+    g.diagonal().array() += o.ridge * (T - K) + 1e-12;
+    const Eigen::VectorXd a = g.llt().solve(b);
+    for (int k = 0; k < K; ++k) p.A(k + 1)(i, i) = a(k);
+  }
+  p.observationNoise = Eigen::MatrixXd::Identity(n, n) * o.initialObservationNoise;
+  return p;
+}
+
+Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const LearnOptions& o, const EStep& estep,
+                                  bool useTolerance) {
+  const int K = p.order();
+  const int n = p.dim();
+  SufficientStats stats(K, n);
+  LearnResult result;
+  ArProcess best = p;
+  std::vector<double> history;
+  double bestLl = -std::numeric_limits<double>::infinity();
+  double prevLl = bestLl;
+  int stall = 0;
+  for (int it = 1; it <= o.maxIterations; ++it) {
+    if (o.cancel && o.cancel->load()) return fail("learn: cancelled at iteration " + std::to_string(it));
+    stats.clear();
+    const double ll = estep(p, stats);
+    if (!std::isfinite(ll)) {
+      if (it == 1) return fail("learn: the initial process gives a non-finite likelihood");
+      break;  // keep the best finite parameters
+    }
+    history.push_back(ll + w.unitsCorrection);
+    result.iterations = it;
+    if (o.progress) o.progress(Iteration{it, ll + w.unitsCorrection});
+    if (ll > bestLl) {
+      bestLl = ll;
+      best = p;
+      stall = 0;
+    } else if (++stall >= o.patience) {
+      result.converged = true;
+      break;
+    }
+    if (useTolerance && it > 1 && ll >= prevLl && ll - prevLl <= o.tolerance * std::abs(ll)) {
+      result.converged = true;
+      break;
+    }
+    prevLl = ll;
+    if (it == o.maxIterations) break;
+    FLAME_TRY(stats.maximise(o, p));
+  }
+  result.process = std::move(best);
+  result.process.logLikelihoodHistory = std::move(history);
+  return result;
+}
+
+Result<LearnResult> EmDriver::finish(ArProcess working, const WorkingSeries& w, const Eigen::MatrixXd& series,
+                                     const LearnOptions& o, const std::string& method,
+                                     const std::vector<std::string>& columns, LearnResult partial) {
+  if (o.stabilise) working.stabilise(o.maxSpectralRadius);
+  else working.stabilisation.radiusBefore = working.stabilisation.radiusAfter = working.spectralRadius();
+  ArProcess p = working.rescaled(w.mean, w.stdev);
+  p.method = method;
+  if (static_cast<int>(columns.size()) == p.dim()) p.columns = columns;
+  FLAME_TRY(p.validate("learn (" + method + ")"));
+  auto ll = p.logLikelihood(series);
+  if (!ll) return std::move(ll).takeError();
+  partial.finalLogLikelihood = *ll;
+  partial.process = std::move(p);
+  return partial;
+}
+
+}  // namespace flame::learning

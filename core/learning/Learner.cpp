@@ -1,0 +1,36 @@
+// Learner: option checks and the name → learner table.
+#include "core/learning/Learner.h"
+
+#include <cmath>
+
+#include "core/learning/EmCondensationLearner.h"
+#include "core/learning/EmKalmanLearner.h"
+#include "core/learning/LeastSquaresLearner.h"
+
+namespace flame::learning {
+
+Status LearnOptions::check() const {
+  if (order < 1 || order > 16) return fail("--order: must be in 1..16, got " + std::to_string(order));
+  if (particles < 2 || particles > 1000000) return fail("--particles: must be in 2..1000000, got " + std::to_string(particles));
+  if (maxIterations < 1 || maxIterations > 100000)
+    return fail("--max-iter: must be in 1..100000, got " + std::to_string(maxIterations));
+  if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) return fail("tolerance: must be a finite number ≥ 0");
+  if (patience < 1) return fail("patience: must be ≥ 1");
+  if (!(ridge >= 0.0) || !std::isfinite(ridge)) return fail("ridge: must be a finite number ≥ 0");
+  if (!(minVariance > 0.0) || !std::isfinite(minVariance)) return fail("minVariance: must be a finite number > 0");
+  if (!(initialObservationNoise > 0.0) || !std::isfinite(initialObservationNoise))
+    return fail("initialObservationNoise: must be a finite number > 0");
+  if (!(maxSpectralRadius > 0.0 && maxSpectralRadius < 1.0)) return fail("maxSpectralRadius: must be in (0, 1)");
+  return {};
+}
+
+std::vector<std::string> learnerNames() { return {"em-kalman", "em-condensation", "least-squares"}; }
+
+Result<std::unique_ptr<Learner>> makeLearner(const std::string& name) {
+  if (name == "em-kalman") return std::unique_ptr<Learner>(std::make_unique<EmKalmanLearner>());
+  if (name == "em-condensation") return std::unique_ptr<Learner>(std::make_unique<EmCondensationLearner>());
+  if (name == "least-squares") return std::unique_ptr<Learner>(std::make_unique<LeastSquaresLearner>());
+  return fail("--method: unknown learner '" + name + "' (em-kalman, em-condensation, least-squares)");
+}
+
+}  // namespace flame::learning
