@@ -1,0 +1,102 @@
+// FlameModel: the generic flame model of §3 — fit(frames) → model + parameters X, project(frame) → x, render(x) → image.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "capture/Result.h"
+#include "capture/Frame.h"
+#include "capture/Roi.h"
+#include "core/model/FrameConditioner.h"
+#include "core/model/FrameStream.h"
+#include "core/model/ModelOptions.h"
+#include "core/model/ShapeEstimator.h"
+
+namespace flame::model {
+
+/// Where the fitted frames came from (stored in model.json "source").
+struct ModelSource {
+  std::string recording;       ///< path of the recording, as given
+  std::string recordingStart;  ///< its start time (identifies it beside the path), or ""
+  std::string selection;       ///< the selection file, or ""
+  uint64_t firstIndex = 0;     ///< frame indices of the recording that were fitted
+  uint64_t lastIndex = 0;
+  std::string dark;            ///< the dark calibration subtracted before fitting, or ""
+  capture::Roi roi;            ///< crop applied before fitting (empty: whole frame)
+  double fps = 0.0;            ///< the recording's frame rate (0: unknown); model.json "fps"
+};
+
+/// Called after each frame of each pass: pass 1 = shape, 2 = normalisation; done of total.
+using FitProgress = std::function<void(int pass, std::size_t done, std::size_t total)>;
+
+/// The 26-parameter model. x = [height, path_0..Np−1, width_0..Nw−1, eigen_0..Ne−1]; the pose
+/// that x does not hold (base, axis, intensity scale, frame geometry) is fixed per sequence and
+/// stored with the model, so render(x) alone gives an image. See docs/flame-model.md.
+class FlameModel {
+ public:
+  FlameModel() = default;
+
+  /// Fits a model to every frame of `frames` after `conditioner` (ROI, dark). Two streamed passes:
+  /// moments and pose, then shape and normalisation; PCA runs on the normalised images only.
+  /// Errors name the stream and frame; too few frames names --ne.
+  static Result<FlameModel> fit(FrameStream& frames, const ModelOptions& options,
+                                const FrameConditioner& conditioner = {}, const FitProgress& progress = {});
+
+  /// x for one conditioned frame (CV_32F, the model's geometry), with the model's pose.
+  Result<Eigen::VectorXd> project(const cv::Mat& conditioned) const;
+  /// The frame for x on the dark-subtracted scale (CV_32FC1, the model's geometry).
+  cv::Mat render(const Eigen::VectorXd& x) const;
+  /// The same into a preallocated CV_32FC1 or CV_16UC1 image (16-bit: rounded, clamped to the bit depth).
+  void render(const Eigen::VectorXd& x, cv::Mat& out) const;
+  /// The normalised image for the eigen part of x: mean + Σ e_i · eigenflame_i.
+  void canonical(const Eigen::VectorXd& x, cv::Mat& out) const;
+  FlameShape shapeOf(const Eigen::VectorXd& x) const;
+
+  const ModelOptions& options() const { return options_; }
+  int paramCount() const { return options_.paramCount(); }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int bitDepth() const { return bitDepth_; }
+  int workScale() const { return workScale_; }
+  const SequencePose& pose() const { return pose_; }
+  /// Canonical values are frame values divided by this (the sequence's mean peak).
+  double intensityScale() const { return intensityScale_; }
+  const cv::Mat& mean() const { return mean_; }
+  const std::vector<cv::Mat>& eigenflames() const { return eigenflames_; }
+  const std::vector<double>& eigenvalues() const { return eigenvalues_; }
+  /// Fraction of the normalised images' variance each eigenflame explains.
+  const std::vector<double>& explainedVariance() const { return explained_; }
+  /// T × paramCount(): one row x per fitted frame.
+  const Eigen::MatrixXd& params() const { return params_; }
+  const std::vector<uint64_t>& frameIds() const { return frameIds_; }
+  ModelSource& source() { return source_; }
+  const ModelSource& source() const { return source_; }
+  /// The learned process (flamectl learn fills it); null until then. Saved in model.json.
+  nlohmann::json& dynamics() { return dynamics_; }
+  const nlohmann::json& dynamics() const { return dynamics_; }
+  /// Column names of params.csv after frame_id: height, path_0.., width_0.., eigen_0..
+  std::vector<std::string> paramNames() const;
+
+ private:
+  friend class ModelFile;
+
+  ModelOptions options_;
+  int width_ = 0, height_ = 0, bitDepth_ = 12, workScale_ = 1;
+  SequencePose pose_;
+  double intensityScale_ = 1.0;
+  cv::Mat mean_;
+  std::vector<cv::Mat> eigenflames_;
+  std::vector<double> eigenvalues_, explained_;
+  Eigen::MatrixXd params_;
+  std::vector<uint64_t> frameIds_;
+  ModelSource source_;
+  nlohmann::json dynamics_;
+};
+
+}  // namespace flame::model

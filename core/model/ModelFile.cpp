@@ -1,0 +1,404 @@
+// ModelFile: the .flmodel folder — JSON configuration, float32 TIFF images, the parameter CSV — with full validation.
+#include "core/model/ModelFile.h"
+
+#include <tiffio.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace flame::model {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int captureTiffError(TIFF*, void* user, const char* module, const char* fmt, va_list ap) {
+  auto* out = static_cast<std::string*>(user);
+  if (out->empty()) {
+    char buf[256];
+    std::vsnprintf(buf, sizeof buf, fmt, ap);
+    *out = (module ? std::string(module) + ": " : std::string()) + buf;
+  }
+  return 1;
+}
+int ignoreTiffWarning(TIFF*, void*, const char*, const char*, va_list) { return 1; }
+
+// Opens a TIFF whose libtiff messages go into `error` instead of stderr.
+TIFF* openTiff(const std::string& file, const char* mode, std::string& error) {
+  TIFFOpenOptions* opts = TIFFOpenOptionsAlloc();
+  TIFFOpenOptionsSetErrorHandlerExtR(opts, captureTiffError, &error);
+  TIFFOpenOptionsSetWarningHandlerExtR(opts, ignoreTiffWarning, nullptr);
+  TIFFOpenOptionsSetMaxSingleMemAlloc(opts, 512 << 20);
+  TIFF* tif = TIFFOpenExt(file.c_str(), mode, opts);
+  TIFFOpenOptionsFree(opts);
+  return tif;
+}
+
+Result<std::string> slurp(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return fail(file + ": missing or unreadable");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Status writeText(const std::string& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) return fail(file + ": cannot write");
+  return {};
+}
+
+nlohmann::json point(const cv::Point2d& p) { return nlohmann::json::array({p.x, p.y}); }
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t pos = line.find(sep, start);
+    parts.push_back(line.substr(start, pos == std::string::npos ? std::string::npos : pos - start));
+    if (pos == std::string::npos) break;
+    start = pos + 1;
+  }
+  return parts;
+}
+
+}  // namespace
+
+Status ModelFile::writePages(const std::string& file, const std::vector<cv::Mat>& pages) {
+  std::string error;
+  TIFF* tif = openTiff(file, "w", error);
+  if (!tif) return fail(file + ": cannot create (" + error + ")");
+  for (const cv::Mat& page : pages) {
+    cv::Mat p;
+    page.convertTo(p, CV_32F);
+    TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, static_cast<uint32_t>(p.cols));
+    TIFFSetField(tif, TIFFTAG_IMAGELENGTH, static_cast<uint32_t>(p.rows));
+    TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, 32);
+    TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1);
+    TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_IEEEFP);
+    TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+    TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+    TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_NONE);
+    TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, static_cast<uint32_t>(p.rows));
+    for (int y = 0; y < p.rows; ++y) {
+      if (TIFFWriteScanline(tif, p.ptr<float>(y), static_cast<uint32_t>(y), 0) < 0) {
+        TIFFClose(tif);
+        return fail(file + ": write failed (" + error + ")");
+      }
+    }
+    if (!TIFFWriteDirectory(tif)) {
+      TIFFClose(tif);
+      return fail(file + ": write failed (" + error + ")");
+    }
+  }
+  TIFFClose(tif);
+  return {};
+}
+
+Result<std::vector<cv::Mat>> ModelFile::readPages(const std::string& file, int width, int height, int pages) {
+  if (!fs::exists(file)) return fail(file + ": missing");
+  std::string error;
+  TIFF* tif = openTiff(file, "r", error);
+  if (!tif) return fail(file + ": not a readable TIFF (" + error + ")");
+  std::vector<cv::Mat> out;
+  auto bad = [&](const std::string& what) -> Error {
+    TIFFClose(tif);
+    return fail(file + ": " + what);
+  };
+  do {
+    if (static_cast<int>(out.size()) >= pages)
+      return bad("holds more than the " + std::to_string(pages) + " pages model.json announces");
+    uint32_t w = 0, h = 0;
+    uint16_t bps = 0, spp = 1, fmt = SAMPLEFORMAT_UINT, planar = PLANARCONFIG_CONTIG;
+    TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w);
+    TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
+    TIFFGetField(tif, TIFFTAG_BITSPERSAMPLE, &bps);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &fmt);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_PLANARCONFIG, &planar);
+    const std::string page = "page " + std::to_string(out.size());
+    if (bps != 32 || fmt != SAMPLEFORMAT_IEEEFP || spp != 1)
+      return bad(page + " is not single-channel float32");
+    if (static_cast<int>(w) != width || static_cast<int>(h) != height)
+      return bad(page + " is " + std::to_string(w) + "x" + std::to_string(h) + " but model.json's grid is " +
+                 std::to_string(width) + "x" + std::to_string(height));
+    if (TIFFIsTiled(tif) || TIFFScanlineSize(tif) != static_cast<tmsize_t>(width) * 4)
+      return bad(page + " has an unsupported layout");
+    cv::Mat m(height, width, CV_32F);
+    for (int y = 0; y < height; ++y)
+      if (TIFFReadScanline(tif, m.ptr<float>(y), static_cast<uint32_t>(y), 0) < 0)
+        return bad(page + " is truncated or corrupt (" + error + ")");
+    if (!cv::checkRange(m)) return bad(page + " holds NaN or infinite values");
+    out.push_back(m);
+  } while (TIFFReadDirectory(tif));
+  TIFFClose(tif);
+  if (static_cast<int>(out.size()) != pages)
+    return fail(file + ": holds " + std::to_string(out.size()) + " pages but model.json announces " +
+                std::to_string(pages));
+  return out;
+}
+
+Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwrite) {
+  if (dir.empty()) return fail("--out: no model folder given");
+  fs::path target = fs::path(dir);
+  if (target.filename().empty()) target = target.parent_path();
+  std::error_code ec;
+  if (fs::exists(target, ec) && !overwrite) return fail(dir + ": already exists (remove it or choose another --out)");
+  const fs::path tmp = target.string() + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(tmp, ec);
+  if (!fs::create_directories(tmp, ec)) return fail(tmp.string() + ": cannot create (" + ec.message() + ")");
+  auto cleanup = [&](Status s) {
+    std::error_code e2;
+    fs::remove_all(tmp, e2);
+    return s;
+  };
+
+  const auto& o = m.options_;
+  nlohmann::json j;
+  j["format"] = "flame-model";
+  j["format_version"] = kModelFormatVersion;
+  j["config"] = o.toJson();
+  j["frame"] = {{"width", m.width_}, {"height", m.height_}, {"bit_depth", m.bitDepth_}};
+  j["work_scale"] = m.workScale_;
+  j["scaling"] = {{"intensity_scale", m.intensityScale_}, {"unit", "digital numbers above the dark level"}};
+  j["pose"] = {{"base", point(m.pose_.base)},
+               {"axis", point(m.pose_.axis)},
+               {"orientation_deg", std::atan2(m.pose_.axis.x, -m.pose_.axis.y) * 180.0 / M_PI}};
+  j["source"] = {{"recording", m.source_.recording},   {"recording_start", m.source_.recordingStart},
+                 {"selection", m.source_.selection},   {"first_index", m.source_.firstIndex},
+                 {"last_index", m.source_.lastIndex},  {"dark", m.source_.dark},
+                 {"roi", m.source_.roi.empty() ? std::string() : m.source_.roi.toString()}};
+  j["frames"] = m.params_.rows();
+  j["fps"] = m.source_.fps;
+  j["eigen"] = {{"eigenvalues", m.eigenvalues_}, {"explained_variance", m.explained_}};
+  j["files"] = {{"mean", "mean.tif"}, {"eigenflames", "eigenflames.tif"}, {"params", "params.csv"}};
+  j["dynamics"] = m.dynamics_;
+  if (Status s = writeText((tmp / "model.json").string(), j.dump(2) + "\n"); !s) return cleanup(s);
+  if (Status s = writePages((tmp / "mean.tif").string(), {m.mean_}); !s) return cleanup(s);
+  if (Status s = writePages((tmp / "eigenflames.tif").string(), m.eigenflames_); !s) return cleanup(s);
+
+  std::string csv = "frame_id";
+  for (const auto& name : m.paramNames()) csv += "," + name;
+  csv += "\n";
+  char buf[64];
+  for (Eigen::Index r = 0; r < m.params_.rows(); ++r) {
+    csv += std::to_string(m.frameIds_[static_cast<std::size_t>(r)]);
+    for (Eigen::Index c = 0; c < m.params_.cols(); ++c) {
+      std::snprintf(buf, sizeof buf, ",%.9g", m.params_(r, c));
+      csv += buf;
+    }
+    csv += "\n";
+  }
+  if (Status s = writeText((tmp / "params.csv").string(), csv); !s) return cleanup(s);
+
+  if (fs::exists(target, ec)) {
+    const fs::path old = target.string() + ".old-" + std::to_string(::getpid());
+    fs::rename(target, old, ec);
+    if (ec) return cleanup(fail(dir + ": cannot replace (" + ec.message() + ")"));
+    fs::rename(tmp, target, ec);
+    if (ec) {
+      std::error_code e2;
+      fs::rename(old, target, e2);
+      return cleanup(fail(dir + ": cannot replace (" + ec.message() + ")"));
+    }
+    fs::remove_all(old, ec);
+    return {};
+  }
+  fs::rename(tmp, target, ec);
+  if (ec) return cleanup(fail(dir + ": cannot create (" + ec.message() + ")"));
+  return {};
+}
+
+Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::string& file) {
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded()) return fail(file + ": not valid JSON");
+  if (!j.is_object()) return fail(file + ": not a JSON object");
+  if (!j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != "flame-model")
+    return fail(file + ": \"format\" is not \"flame-model\"");
+  if (!j.contains("format_version") || !j["format_version"].is_number_integer())
+    return fail(file + ": format_version is missing");
+  if (j["format_version"].get<int>() != kModelFormatVersion)
+    return fail(file + ": format_version " + std::to_string(j["format_version"].get<int>()) +
+                " is not supported (this build reads " + std::to_string(kModelFormatVersion) + ")");
+  FlameModel m;
+  if (!j.contains("config")) return fail(file + ": \"config\" is missing");
+  auto options = ModelOptions::fromJson(j["config"], file);
+  if (!options) return std::move(options).takeError();
+  m.options_ = *options;
+
+  auto need = [&](const nlohmann::json& obj, const char* key, const char* where) -> Result<nlohmann::json> {
+    if (!obj.is_object() || !obj.contains(key)) return fail(file + ": " + where + key + " is missing");
+    return obj[key];
+  };
+  auto integer = [&](const nlohmann::json& obj, const char* key, const char* where, long lo, long hi) -> Result<long> {
+    auto v = need(obj, key, where);
+    if (!v) return std::move(v).takeError();
+    if (!v->is_number_integer()) return fail(file + ": " + where + key + " is not an integer");
+    const long x = v->get<long>();
+    if (x < lo || x > hi) return fail(file + ": " + where + key + " = " + std::to_string(x) + " is out of range");
+    return x;
+  };
+  auto number = [&](const nlohmann::json& obj, const char* key, const char* where) -> Result<double> {
+    auto v = need(obj, key, where);
+    if (!v) return std::move(v).takeError();
+    if (!v->is_number() || !std::isfinite(v->get<double>())) return fail(file + ": " + where + key + " is not a number");
+    return v->get<double>();
+  };
+  auto pt = [&](const nlohmann::json& obj, const char* key, const char* where) -> Result<cv::Point2d> {
+    auto v = need(obj, key, where);
+    if (!v) return std::move(v).takeError();
+    if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number())
+      return fail(file + ": " + where + key + " must be [x, y]");
+    cv::Point2d p((*v)[0].get<double>(), (*v)[1].get<double>());
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return fail(file + ": " + where + key + " is not finite");
+    return p;
+  };
+#define FLAME_GET(var, expr)                                  \
+  auto var##_r = (expr);                                      \
+  if (!var##_r) return std::move(var##_r).takeError();        \
+  const auto var = *var##_r
+
+  FLAME_GET(frame, need(j, "frame", ""));
+  FLAME_GET(w, integer(frame, "width", "frame.", 8, 65535));
+  FLAME_GET(h, integer(frame, "height", "frame.", 8, 65535));
+  FLAME_GET(bits, integer(frame, "bit_depth", "frame.", 8, 16));
+  if (!capture::isSupportedBitDepth(static_cast<int>(bits))) return fail(file + ": frame.bit_depth is not 8, 10, 12 or 16");
+  m.width_ = static_cast<int>(w);
+  m.height_ = static_cast<int>(h);
+  m.bitDepth_ = static_cast<int>(bits);
+  FLAME_GET(ws, integer(j, "work_scale", "", 1, 32));
+  m.workScale_ = static_cast<int>(ws);
+  FLAME_GET(scaling, need(j, "scaling", ""));
+  FLAME_GET(scale, number(scaling, "intensity_scale", "scaling."));
+  if (!(scale > 0)) return fail(file + ": scaling.intensity_scale must be positive");
+  m.intensityScale_ = scale;
+  FLAME_GET(pose, need(j, "pose", ""));
+  FLAME_GET(base, pt(pose, "base", "pose."));
+  FLAME_GET(axis, pt(pose, "axis", "pose."));
+  if (std::abs(std::hypot(axis.x, axis.y) - 1.0) > 1e-6) return fail(file + ": pose.axis is not a unit vector");
+  m.pose_.base = base;
+  m.pose_.axis = axis;
+  FLAME_GET(source, need(j, "source", ""));
+  if (!source.is_object()) return fail(file + ": source must be an object");
+  for (const char* key : {"recording", "recording_start", "selection", "dark", "roi"})
+    if (!source.contains(key) || !source[key].is_string())
+      return fail(file + ": source." + key + " is missing or not a string");
+  m.source_.recording = source["recording"].get<std::string>();
+  m.source_.recordingStart = source["recording_start"].get<std::string>();
+  m.source_.selection = source["selection"].get<std::string>();
+  m.source_.dark = source["dark"].get<std::string>();
+  const std::string roi = source["roi"].get<std::string>();
+  if (!roi.empty()) {
+    auto r = capture::parseRoi(roi, file + ": source.roi");
+    if (!r) return std::move(r).takeError();
+    m.source_.roi = *r;
+    if (r->width != m.width_ || r->height != m.height_)
+      return fail(file + ": source.roi " + roi + " does not match the frame size");
+  }
+  FLAME_GET(first, integer(source, "first_index", "source.", 0, 1L << 40));
+  FLAME_GET(last, integer(source, "last_index", "source.", 0, 1L << 40));
+  m.source_.firstIndex = static_cast<uint64_t>(first);
+  m.source_.lastIndex = static_cast<uint64_t>(last);
+  if (j.contains("fps")) {
+    if (!j["fps"].is_number() || !std::isfinite(j["fps"].get<double>()) || j["fps"].get<double>() < 0)
+      return fail(file + ": fps is not a non-negative number");
+    m.source_.fps = j["fps"].get<double>();
+  }
+  FLAME_GET(frames, integer(j, "frames", "", 0, 10000000));
+  if (frames < m.options_.ne + 1)
+    return fail(file + ": frames = " + std::to_string(frames) + " is fewer than ne + 1 = " + std::to_string(m.options_.ne + 1));
+  m.params_ = Eigen::MatrixXd::Zero(frames, m.options_.paramCount());
+  FLAME_GET(eigen, need(j, "eigen", ""));
+  for (const char* key : {"eigenvalues", "explained_variance"}) {
+    if (!eigen.is_object() || !eigen.contains(key) || !eigen[key].is_array() ||
+        eigen[key].size() != static_cast<std::size_t>(m.options_.ne))
+      return fail(file + ": eigen." + key + " must list " + std::to_string(m.options_.ne) + " numbers (config.ne)");
+    std::vector<double> v;
+    for (const auto& x : eigen[key]) {
+      if (!x.is_number() || !std::isfinite(x.get<double>()) || x.get<double>() < 0)
+        return fail(file + ": eigen." + key + " holds a value that is not a non-negative number");
+      v.push_back(x.get<double>());
+    }
+    (std::strcmp(key, "eigenvalues") == 0 ? m.eigenvalues_ : m.explained_) = v;
+  }
+  m.dynamics_ = j.contains("dynamics") ? j["dynamics"] : nlohmann::json();
+#undef FLAME_GET
+  return m;
+}
+
+Status ModelFile::parseParams(const std::string& text, const std::string& file, FlameModel& m) {
+  std::vector<std::string> lines = split(text, '\n');
+  while (!lines.empty() && lines.back().empty()) lines.pop_back();
+  for (auto& l : lines)
+    if (!l.empty() && l.back() == '\r') l.pop_back();
+  if (lines.empty()) return fail(file + ": empty (no header row)");
+  std::string header = "frame_id";
+  for (const auto& name : m.paramNames()) header += "," + name;
+  if (lines[0] != header)
+    return fail(file + ": the header does not match model.json (expected " + std::to_string(m.paramCount() + 1) +
+                " columns frame_id,height,path_0..,width_0..,eigen_0..)");
+  const std::size_t rows = lines.size() - 1;
+  if (rows != static_cast<std::size_t>(m.params_.rows()))
+    return fail(file + ": holds " + std::to_string(rows) + " frames but model.json says " +
+                std::to_string(m.params_.rows()));
+  m.frameIds_.assign(rows, 0);
+  for (std::size_t r = 0; r < rows; ++r) {
+    const std::vector<std::string> cells = split(lines[r + 1], ',');
+    const std::string where = file + ": line " + std::to_string(r + 2);
+    if (cells.size() != static_cast<std::size_t>(m.paramCount()) + 1)
+      return fail(where + " has " + std::to_string(cells.size()) + " columns, expected " +
+                  std::to_string(m.paramCount() + 1));
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long id = std::strtoull(cells[0].c_str(), &end, 10);
+    if (cells[0].empty() || *end != '\0' || errno != 0 || cells[0][0] == '-') return fail(where + ": frame_id is not a whole number");
+    m.frameIds_[r] = id;
+    for (int c = 0; c < m.paramCount(); ++c) {
+      const std::string& cell = cells[static_cast<std::size_t>(c) + 1];
+      const double v = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || *end != '\0' || !std::isfinite(v))
+        return fail(where + ": column " + std::to_string(c + 2) + " is not a finite number");
+      m.params_(static_cast<Eigen::Index>(r), c) = v;
+    }
+    if (!(m.params_(static_cast<Eigen::Index>(r), 0) > 0)) return fail(where + ": height must be positive");
+    for (int k = 0; k < m.options_.nw; ++k)
+      if (!(m.params_(static_cast<Eigen::Index>(r), 1 + m.options_.np + k) > 0))
+        return fail(where + ": width_" + std::to_string(k) + " must be positive");
+  }
+  return {};
+}
+
+Result<FlameModel> ModelFile::load(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return fail(dir + ": not a model folder (missing or not a directory)");
+  const fs::path d(dir);
+  const std::string jsonFile = (d / "model.json").string();
+  auto text = slurp(jsonFile);
+  if (!text) return std::move(text).takeError();
+  auto m = parseJson(*text, jsonFile);
+  if (!m) return m;
+  FlameModel model = std::move(*m);
+  const auto& o = model.options_;
+  auto mean = readPages((d / "mean.tif").string(), o.gridWidth, o.gridHeight, 1);
+  if (!mean) return std::move(mean).takeError();
+  model.mean_ = (*mean)[0];
+  auto eig = readPages((d / "eigenflames.tif").string(), o.gridWidth, o.gridHeight, o.ne);
+  if (!eig) return std::move(eig).takeError();
+  model.eigenflames_ = std::move(*eig);
+  const std::string csvFile = (d / "params.csv").string();
+  auto csv = slurp(csvFile);
+  if (!csv) return std::move(csv).takeError();
+  FLAME_TRY(parseParams(*csv, csvFile, model));
+  return model;
+}
+
+}  // namespace flame::model

@@ -1,0 +1,33 @@
+// ModelFile: reads and writes NAME.flmodel/ (model.json, mean.tif, eigenflames.tif, params.csv; docs/flame-model.md).
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "capture/Result.h"
+#include "core/model/FlameModel.h"
+
+namespace flame::model {
+
+inline constexpr int kModelFormatVersion = 1;
+
+/// The model folder. save() writes a sibling temporary folder and renames it into place, so a
+/// reader never sees a half-written model. load() validates every file against model.json; each
+/// error names the file at fault. The parse functions take file contents so they can be fuzzed.
+class ModelFile {
+ public:
+  /// Writes `dir` (which must not exist unless `overwrite`).
+  static Status save(const FlameModel& model, const std::string& dir, bool overwrite = false);
+  static Result<FlameModel> load(const std::string& dir);
+
+  /// model.json → everything but the images and the parameter matrix.
+  static Result<FlameModel> parseJson(const std::string& text, const std::string& file);
+  /// params.csv for `model` (header and column count from its options); fills params and frame ids.
+  static Status parseParams(const std::string& text, const std::string& file, FlameModel& model);
+  /// Float32 pages of a TIFF, each `width` × `height`; exactly `pages` of them.
+  static Result<std::vector<cv::Mat>> readPages(const std::string& file, int width, int height, int pages);
+  static Status writePages(const std::string& file, const std::vector<cv::Mat>& pages);
+};
+
+}  // namespace flame::model

@@ -1,0 +1,37 @@
+// ModelInput: opens what fit and report read — a recording, optionally a selection's run of it, a dark and an ROI.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "capture/RecordingInfo.h"
+#include "capture/Roi.h"
+#include "core/model/FlameModel.h"
+#include "core/model/FrameConditioner.h"
+#include "core/model/SequenceFrameStream.h"
+
+namespace flame::model {
+
+/// What the user named on the command line (or the GUI chose).
+struct InputSpec {
+  std::string recording;  ///< --in: a .flrec, TIFF stack, image folder or video
+  std::string selection;  ///< --selection SEL.json (needs a .flrec), or ""
+  std::string dark;       ///< --dark CAL.fldark, or ""
+  capture::Roi roi;       ///< --roi, empty for the whole frame
+};
+
+/// The opened input: frames, their conditioning and the provenance a model records.
+struct ModelInput {
+  std::unique_ptr<SequenceFrameStream> stream;
+  FrameConditioner conditioner;
+  ModelSource source;
+  /// recording.json of a .flrec input (default-constructed for other inputs).
+  capture::RecordingInfo recordingInfo;
+  bool isRecording = false;
+
+  /// Opens and cross-checks everything: a selection made for another recording, a dark of another
+  /// camera or geometry, or an ROI outside the frame is refused with one line naming the file or option.
+  static Result<ModelInput> open(const InputSpec& spec);
+};
+
+}  // namespace flame::model

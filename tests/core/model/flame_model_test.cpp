@@ -1,0 +1,238 @@
+// Tests of FlameModel: fit, reconstruction accuracy (printed), held-out comparison with plain PCA, bad input.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <iostream>
+
+#include "core/model/FlameModel.h"
+#include "core/model/FrameStream.h"
+#include "core/model/Quality.h"
+#include "tests/core/model/SyntheticFlame.h"
+
+using namespace flame::model;
+
+namespace {
+
+cv::Mat toFloat(const cv::Mat& m) {
+  cv::Mat f;
+  m.convertTo(f, CV_32F);
+  return f;
+}
+
+QualitySummary reconstructAll(const FlameModel& model, const std::vector<cv::Mat>& frames) {
+  QualitySummary q;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const Eigen::VectorXd x = model.params().row(static_cast<Eigen::Index>(i)).transpose();
+    q.add(measureQuality(toFloat(frames[i]), model.render(x), 12), i);
+  }
+  q.finish();
+  return q;
+}
+
+}  // namespace
+
+TEST(FlameModel, FitsASwayingFlameWithThirtyDbInTheFlameRegion) {
+  flame::test::SyntheticFlame gen;
+  const auto frames = gen.frames(0, 60);
+  MatFrameStream stream(frames, 12, "synthetic");
+  auto model = FlameModel::fit(stream, ModelOptions{});
+  ASSERT_TRUE(model) << model.error();
+  EXPECT_EQ(model->params().rows(), 60);
+  EXPECT_EQ(model->params().cols(), 26);
+  EXPECT_EQ(model->paramNames().size(), 26u);
+  const QualitySummary q = reconstructAll(*model, frames);
+  std::cout << "synthetic swaying flame, 26 parameters, 60 frames:\n" << q.table();
+  double explained = 0;
+  for (double e : model->explainedVariance()) explained += e;
+  std::cout << "explained variance of 5 eigenflames: " << explained << "\n";
+  ::testing::Test::RecordProperty("psnr_flame_mean_db", std::to_string(q.mean.psnrFlame));
+  EXPECT_GE(q.mean.psnrFlame, 30.0);
+  EXPECT_GE(q.worst.psnrFlame, 27.0);
+  EXPECT_GT(q.mean.ncc, 0.98);
+  // The eigenvalues come sorted, largest first.
+  for (std::size_t i = 1; i < model->eigenvalues().size(); ++i)
+    EXPECT_GE(model->eigenvalues()[i - 1], model->eigenvalues()[i]);
+}
+
+TEST(FlameModel, ProjectOfAFittedFrameGivesItsParameters) {
+  flame::test::SyntheticFlame gen;
+  const auto frames = gen.frames(0, 30);
+  MatFrameStream stream(frames, 12);
+  auto model = FlameModel::fit(stream, ModelOptions{});
+  ASSERT_TRUE(model) << model.error();
+  auto x = model->project(toFloat(frames[7]));
+  ASSERT_TRUE(x) << x.error();
+  const Eigen::VectorXd fitted = model->params().row(7).transpose();
+  EXPECT_LT((*x - fitted).norm(), 1e-3 * fitted.norm());
+}
+
+TEST(FlameModel, ThreadsDoNotChangeTheResult) {
+  flame::test::SyntheticFlame gen;
+  const auto frames = gen.frames(0, 20);
+  MatFrameStream stream(frames, 12);
+  ModelOptions one;
+  one.threads = 1;
+  ModelOptions two;
+  two.threads = 2;
+  auto a = FlameModel::fit(stream, one);
+  auto b = FlameModel::fit(stream, two);
+  ASSERT_TRUE(a && b);
+  // Shape columns are computed per frame and must agree exactly.
+  EXPECT_EQ((a->params().leftCols(21) - b->params().leftCols(21)).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(FlameModel, RendersSixteenBitFramesWithinTheBitDepth) {
+  flame::test::SyntheticFlame gen;
+  MatFrameStream stream(gen.frames(0, 12), 12);
+  ModelOptions o;
+  o.ne = 3;
+  auto model = FlameModel::fit(stream, o);
+  ASSERT_TRUE(model) << model.error();
+  Eigen::VectorXd x = model->params().row(0).transpose();
+  x.tail(3) *= 50.0;  // an extreme appearance must still clamp to 12 bits
+  cv::Mat out(model->height(), model->width(), CV_16U);
+  model->render(x, out);
+  double maxV = 0;
+  cv::minMaxLoc(out, nullptr, &maxV);
+  EXPECT_LE(maxV, 4095.0);
+  EXPECT_GT(maxV, 0.0);
+}
+
+// The dynamic-textures baseline: PCA of the raw frames with as many components as the model has
+// parameters.
+TEST(FlameModel, BeatsPlainPcaOnHeldOutFramesByThreeDb) {
+  // The flame also leans from side to side about its burner (up to ~0.7 rad), as a flame in a
+  // gusty draught does: large deformations are what the shape normalisation is for. With small
+  // deformations plain PCA of 80 frames does as well or better (see docs/flame-model.md).
+  flame::test::SyntheticFlame gen;
+  const int total = 100, train = 80;
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k < total; ++k) {
+    gen.tilt = 0.44 * std::sin(2 * M_PI * 0.37 * k / 25.0) + 0.264 * std::sin(2 * M_PI * 1.13 * k / 25.0 + 0.5);
+    frames.push_back(gen.frame(k));
+  }
+  std::vector<cv::Mat> trainFrames(frames.begin(), frames.begin() + train);
+  MatFrameStream stream(trainFrames, 12);
+  auto model = FlameModel::fit(stream, ModelOptions{});
+  ASSERT_TRUE(model) << model.error();
+
+  const int P = frames[0].rows * frames[0].cols, K = model->paramCount();
+  Eigen::MatrixXf D(P, train);
+  for (int i = 0; i < train; ++i) {
+    cv::Mat f = toFloat(frames[i]);
+    D.col(i) = Eigen::Map<Eigen::VectorXf>(f.ptr<float>(0), P);
+  }
+  const Eigen::VectorXf mean = D.rowwise().mean();
+  D.colwise() -= mean;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXf> solver(D.transpose() * D);
+  Eigen::MatrixXf U(P, K);
+  for (int k = 0; k < K; ++k) U.col(k) = (D * solver.eigenvectors().col(train - 1 - k)).normalized();
+
+  QualitySummary ours, pca;
+  for (int i = train; i < total; ++i) {
+    cv::Mat f = toFloat(frames[i]);
+    auto x = model->project(f);
+    ASSERT_TRUE(x) << x.error();
+    ours.add(measureQuality(f, model->render(*x), 12), i);
+    Eigen::Map<Eigen::VectorXf> v(f.ptr<float>(0), P);
+    Eigen::VectorXf rec = mean + U * (U.transpose() * (v - mean));
+    cv::Mat r(f.size(), CV_32F, rec.data());
+    pca.add(measureQuality(f, r, 12), i);
+  }
+  ours.finish();
+  pca.finish();
+  std::cout << "held-out (last 20 of 100 frames), flame-region PSNR: model " << ours.mean.psnrFlame
+            << " dB, plain PCA (26 components) " << pca.mean.psnrFlame << " dB, gain "
+            << ours.mean.psnrFlame - pca.mean.psnrFlame << " dB\n";
+  ::testing::Test::RecordProperty("heldout_model_db", std::to_string(ours.mean.psnrFlame));
+  ::testing::Test::RecordProperty("heldout_pca_db", std::to_string(pca.mean.psnrFlame));
+  EXPECT_GE(ours.mean.psnrFlame - pca.mean.psnrFlame, 3.0);
+}
+
+TEST(FlameModel, FewerFramesThanEigenflamesPlusOneIsRefused) {
+  flame::test::SyntheticFlame gen;
+  MatFrameStream stream(gen.frames(0, 5), 12, "short.flrec");
+  auto r = FlameModel::fit(stream, ModelOptions{});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("--ne"), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("short.flrec"), std::string::npos) << r.error();
+}
+
+TEST(FlameModel, BlackFrameIsRefusedNamingTheFrame) {
+  flame::test::SyntheticFlame gen;
+  auto frames = gen.frames(0, 10);
+  frames[4] = cv::Mat(frames[4].size(), CV_16U, cv::Scalar(3));
+  MatFrameStream stream(frames, 12, "dark.flrec", {100, 101, 102, 103, 104, 105, 106, 107, 108, 109});
+  auto r = FlameModel::fit(stream, ModelOptions{});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("dark.flrec: frame 4 (id 104)"), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("black frame"), std::string::npos) << r.error();
+}
+
+TEST(FlameModel, EmptyFrameIsRefused) {
+  flame::test::SyntheticFlame gen;
+  auto frames = gen.frames(0, 10);
+  frames[2] = cv::Mat();
+  MatFrameStream stream(frames, 12, "holes.flrec");
+  auto r = FlameModel::fit(stream, ModelOptions{});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("holes.flrec: frame 2"), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("empty"), std::string::npos) << r.error();
+}
+
+TEST(FlameModel, FlameTouchingTheEdgeIsRefused) {
+  flame::test::SyntheticFlame gen;
+  auto frames = gen.frames(0, 10);
+  for (auto& f : frames) f = f(cv::Rect(60, 0, 100, 200)).clone();  // the left side cut off
+  MatFrameStream stream(frames, 12, "cut.flrec");
+  auto r = FlameModel::fit(stream, ModelOptions{});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("cut.flrec: frame 0"), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("touches the left edge"), std::string::npos) << r.error();
+}
+
+TEST(FlameModel, RoiThatDoesNotFitIsRefused) {
+  flame::test::SyntheticFlame gen;
+  MatFrameStream stream(gen.frames(0, 10), 12, "rec.flrec");
+  FrameConditioner cond(flame::capture::Roi{100, 0, 100, 100}, cv::Mat());
+  auto r = FlameModel::fit(stream, ModelOptions{}, cond);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("--roi"), std::string::npos) << r.error();
+}
+
+TEST(FlameModel, DarkIsSubtractedAndRoiCropped) {
+  flame::test::SyntheticFlame gen;
+  auto frames = gen.frames(0, 12);
+  cv::Mat dark(frames[0].size(), CV_32F, cv::Scalar(200));
+  for (auto& f : frames) f += cv::Scalar(200);
+  MatFrameStream stream(frames, 12);
+  FrameConditioner cond(flame::capture::Roi{10, 5, 140, 190}, dark);
+  ModelOptions o;
+  o.ne = 4;
+  auto model = FlameModel::fit(stream, o, cond);
+  ASSERT_TRUE(model) << model.error();
+  EXPECT_EQ(model->width(), 140);
+  EXPECT_EQ(model->height(), 190);
+  cv::Mat c;
+  flame::capture::Frame raw;
+  raw.image = frames[3];
+  ASSERT_TRUE(cond.apply(raw, c));
+  const QualitySummary q = [&] {
+    QualitySummary s;
+    s.add(measureQuality(c, model->render(Eigen::VectorXd(model->params().row(3).transpose())), 12), 0);
+    s.finish();
+    return s;
+  }();
+  EXPECT_GE(q.mean.psnrFlame, 28.0);
+}
+
+TEST(Quality, IdenticalImagesAreCappedAndCorrelated) {
+  cv::Mat a(50, 50, CV_32F);
+  cv::randu(a, 0, 1000);
+  const FrameQuality q = measureQuality(a, a, 12);
+  EXPECT_EQ(q.psnrFlame, kPsnrCap);
+  EXPECT_NEAR(q.ncc, 1.0, 1e-9);
+  cv::Mat b = a + 40.95f;  // constant error of 1% of full scale → 40 dB
+  const FrameQuality q2 = measureQuality(a, b, 12);
+  EXPECT_NEAR(q2.psnrFrame, 40.0, 0.01);
+}

@@ -1,0 +1,197 @@
+// Tests of the .flmodel folder: round trip, atomic replace, every missing or inconsistent file, and a mutation fuzz of the loader.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <random>
+
+#include "core/model/FlameModel.h"
+#include "core/model/ModelFile.h"
+#include "support/TestSupport.h"
+#include "tests/core/model/SyntheticFlame.h"
+
+using namespace flame::model;
+namespace fs = std::filesystem;
+
+namespace {
+
+const FlameModel& smallModel() {
+  static const FlameModel model = [] {
+    flame::test::SyntheticFlame gen;
+    MatFrameStream stream(gen.frames(0, 12), 12, "synthetic.flrec", {5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16});
+    ModelOptions o;
+    o.gridWidth = 32;
+    o.gridHeight = 64;
+    o.ne = 3;
+    auto m = FlameModel::fit(stream, o);
+    EXPECT_TRUE(m) << m.error();
+    FlameModel fitted = std::move(*m);
+    fitted.source().recording = "synthetic.flrec";
+    fitted.source().firstIndex = 0;
+    fitted.source().lastIndex = 11;
+    return fitted;
+  }();
+  return model;
+}
+
+std::string saved(const std::string& tag) {
+  const std::string dir = flame::test::scratchDir(tag) + "/m.flmodel";
+  flame::Status s = ModelFile::save(smallModel(), dir);
+  EXPECT_TRUE(s) << s.error();
+  return dir;
+}
+
+void expectLoadError(const std::string& dir, const std::string& needle) {
+  auto r = ModelFile::load(dir);
+  ASSERT_FALSE(r) << "loaded a broken model";
+  EXPECT_NE(r.error().find(needle), std::string::npos) << r.error();
+}
+
+}  // namespace
+
+TEST(ModelFile, RoundTripKeepsEverything) {
+  FlameModel m = smallModel();
+  m.dynamics() = {{"order", 2}, {"note", "learned later"}};
+  const std::string dir = flame::test::scratchDir() + "/m.flmodel";
+  ASSERT_TRUE(ModelFile::save(m, dir));
+  for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"}) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  EXPECT_EQ(flame::test::readFile(dir + "/params.csv").substr(0, 30), "frame_id,height,path_0,path_1,");
+  auto back = ModelFile::load(dir);
+  ASSERT_TRUE(back) << back.error();
+  EXPECT_EQ(back->frameIds(), m.frameIds());
+  EXPECT_LT((back->params() - m.params()).cwiseAbs().maxCoeff(), 1e-6 * m.params().cwiseAbs().maxCoeff());
+  EXPECT_EQ(back->dynamics()["order"], 2);
+  EXPECT_EQ(back->source().recording, "synthetic.flrec");
+  EXPECT_EQ(back->workScale(), m.workScale());
+  const Eigen::VectorXd x = m.params().row(4).transpose();
+  cv::Mat a = m.render(x), b = back->render(x);
+  EXPECT_LT(cv::norm(a, b, cv::NORM_INF), 1e-2);
+}
+
+TEST(ModelFile, RefusesToOverwriteUnlessAskedAndReplacesWhole) {
+  const std::string dir = saved("a");
+  flame::Status s = ModelFile::save(smallModel(), dir);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().find("already exists"), std::string::npos);
+  FlameModel m = smallModel();
+  m.dynamics() = {{"x", 1}};
+  ASSERT_TRUE(ModelFile::save(m, dir, true));
+  auto back = ModelFile::load(dir);
+  ASSERT_TRUE(back) << back.error();
+  EXPECT_EQ(back->dynamics()["x"], 1);
+  for (const auto& e : fs::directory_iterator(fs::path(dir).parent_path()))
+    EXPECT_EQ(e.path().filename(), "m.flmodel") << "left behind: " << e.path();
+}
+
+TEST(ModelFile, MissingFolderOrFileIsNamed) {
+  expectLoadError(flame::test::scratchDir() + "/none.flmodel", "none.flmodel: not a model folder");
+  for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"}) {
+    const std::string dir = saved(f);
+    fs::remove(dir + "/" + f);
+    expectLoadError(dir, std::string(f) + ": missing");
+  }
+}
+
+TEST(ModelFile, InconsistentFilesAreNamed) {
+  {
+    const std::string dir = saved("pages");
+    std::vector<cv::Mat> two(2, cv::Mat::zeros(64, 32, CV_32F));
+    ASSERT_TRUE(ModelFile::writePages(dir + "/eigenflames.tif", two));
+    expectLoadError(dir, "eigenflames.tif: holds 2 pages but model.json announces 3");
+  }
+  {
+    const std::string dir = saved("grid");
+    ASSERT_TRUE(ModelFile::writePages(dir + "/mean.tif", {cv::Mat::zeros(60, 32, CV_32F)}));
+    expectLoadError(dir, "mean.tif: page 0 is 32x60 but model.json's grid is 32x64");
+  }
+  {
+    const std::string dir = saved("rows");
+    std::string csv = flame::test::readFile(dir + "/params.csv");
+    csv = csv.substr(0, csv.rfind('\n', csv.size() - 2) + 1);  // drop the last row
+    flame::test::writeFile(dir + "/params.csv", csv);
+    expectLoadError(dir, "params.csv: holds 11 frames but model.json says 12");
+  }
+  {
+    const std::string dir = saved("header");
+    std::string csv = flame::test::readFile(dir + "/params.csv");
+    csv.replace(0, 8, "frame_no");
+    flame::test::writeFile(dir + "/params.csv", csv);
+    expectLoadError(dir, "params.csv: the header does not match model.json");
+  }
+  {
+    const std::string dir = saved("cell");
+    std::string csv = flame::test::readFile(dir + "/params.csv");
+    const std::size_t p = csv.find('\n') + 1;
+    csv.replace(csv.find(',', p) + 1, 1, "x");
+    flame::test::writeFile(dir + "/params.csv", csv);
+    expectLoadError(dir, "params.csv: line 2");
+  }
+  {
+    const std::string dir = saved("json");
+    flame::test::writeFile(dir + "/model.json", "{\"format\": \"flame-model\", ");
+    expectLoadError(dir, "model.json: not valid JSON");
+  }
+  {
+    const std::string dir = saved("version");
+    auto j = nlohmann::json::parse(flame::test::readFile(dir + "/model.json"));
+    j["format_version"] = 99;
+    flame::test::writeFile(dir + "/model.json", j.dump());
+    expectLoadError(dir, "model.json: format_version 99 is not supported");
+  }
+  {
+    const std::string dir = saved("ne");
+    auto j = nlohmann::json::parse(flame::test::readFile(dir + "/model.json"));
+    j["config"]["ne"] = 4;
+    flame::test::writeFile(dir + "/model.json", j.dump());
+    expectLoadError(dir, "model.json: eigen.eigenvalues must list 4 numbers");
+  }
+  {
+    const std::string dir = saved("axis");
+    auto j = nlohmann::json::parse(flame::test::readFile(dir + "/model.json"));
+    j["pose"]["axis"] = {0.0, -2.0};
+    flame::test::writeFile(dir + "/model.json", j.dump());
+    expectLoadError(dir, "model.json: pose.axis is not a unit vector");
+  }
+  {
+    const std::string dir = saved("notiff");
+    flame::test::writeFile(dir + "/mean.tif", "not a tiff at all");
+    expectLoadError(dir, "mean.tif: not a readable TIFF");
+  }
+}
+
+// Random byte flips, truncations and insertions in each file: load() must answer with a value or
+// an error, never crash or read out of bounds (the ASan build checks the latter).
+TEST(ModelFile, MutationFuzzNeverCrashes) {
+  const std::string dir = saved("fuzz");
+  std::map<std::string, std::string> original;
+  for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"})
+    original[f] = flame::test::readFile(dir + "/" + f);
+  std::mt19937 rng(1234);
+  int errors = 0, loaded = 0;
+  for (int iter = 0; iter < 240; ++iter) {
+    auto it = original.begin();
+    std::advance(it, iter % 4);
+    std::string bytes = it->second;
+    std::uniform_int_distribution<std::size_t> pos(0, bytes.size() - 1);
+    switch (iter / 4 % 3) {
+      case 0:
+        for (int k = 0; k < 1 + static_cast<int>(rng() % 8); ++k) bytes[pos(rng)] = static_cast<char>(rng());
+        break;
+      case 1: bytes.resize(pos(rng)); break;
+      default: bytes.insert(pos(rng), std::string(1 + rng() % 16, static_cast<char>(rng()))); break;
+    }
+    flame::test::writeFile(dir + "/" + it->first, bytes);
+    auto r = ModelFile::load(dir);
+    if (r) {
+      ++loaded;
+      // Whatever loads must render without trouble.
+      (void)r->render(Eigen::VectorXd(r->params().row(0).transpose()));
+    } else {
+      ++errors;
+      EXPECT_EQ(r.error().find('\n'), std::string::npos) << "multi-line error: " << r.error();
+    }
+    flame::test::writeFile(dir + "/" + it->first, it->second);
+  }
+  std::cout << "fuzz: " << errors << " mutations refused, " << loaded << " still valid\n";
+  EXPECT_GT(errors, 100);
+}
