@@ -4,6 +4,10 @@
 
 #include "capture/CaptureSource.h"
 #include "capture/replay/ReplaySource.h"
+#include "capture/v4l2/V4l2Source.h"
+#ifdef FLAME_HAVE_LIBCAMERA
+#include "capture/libcamera/LibcameraSource.h"
+#endif
 #ifdef FLAME_HAVE_ARAVIS
 #include "capture/aravis/AravisSource.h"
 #include "capture/aravis/DemoCamera.h"
@@ -33,12 +37,32 @@ Result<std::unique_ptr<CaptureSource>> openAravis(std::string_view rest, const S
 }
 #endif
 
+Result<std::unique_ptr<CaptureSource>> openV4l2(std::string_view rest, const SourceOptions& options) {
+  auto source = V4l2Source::open(std::string(rest), options);
+  if (!source) return std::move(source).takeError();
+  return std::unique_ptr<CaptureSource>(std::move(source).value());
+}
+
+std::vector<DeviceDescription> listV4l2(std::vector<std::string>* notes) { return V4l2Source::list(notes); }
+
+#ifdef FLAME_HAVE_LIBCAMERA
+Result<std::unique_ptr<CaptureSource>> openLibcamera(std::string_view rest, const SourceOptions& options) {
+  auto source = LibcameraSource::open(std::string(rest), options);
+  if (!source) return std::move(source).takeError();
+  return std::unique_ptr<CaptureSource>(std::move(source).value());
+}
+#endif
+
 const std::vector<Backend>& backends() {
   static const std::vector<Backend> table = {
 #ifdef FLAME_HAVE_ARAVIS
       {"fake", DemoCamera::open, DemoCamera::list},  // the demo camera lists first
 #endif
       {"replay", openReplay, nullptr},
+      {"v4l2", openV4l2, listV4l2},
+#ifdef FLAME_HAVE_LIBCAMERA
+      {"libcamera", openLibcamera, LibcameraSource::list},
+#endif
 #ifdef FLAME_HAVE_ARAVIS
       {"aravis", openAravis, AravisSource::list},
 #endif

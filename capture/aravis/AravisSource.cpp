@@ -1,0 +1,817 @@
+// AravisSource: Aravis camera control, the recycled ArvBuffer stream and the delivery thread that unpacks into frames.
+#include "capture/aravis/AravisSource.h"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <arv.h>
+
+#include "capture/aravis/DemoCamera.h"
+#include "capture/aravis/FrameIdUnwrapper.h"
+#include "capture/formats/PixelFormat.h"
+
+namespace flame::capture {
+
+namespace {
+
+std::string takeMessage(GError*& error) {
+  std::string message = error != nullptr && error->message != nullptr ? error->message : "unknown error";
+  g_clear_error(&error);
+  return message;
+}
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+int64_t realtimeNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+// What an ArvBuffer becomes. Every status but success is a failed frame, as Aravis counts it
+// (aborted too: Aravis aborts a frame still waiting for resends when newer ones crowd it out).
+enum class BufferFate { Deliver, Bad };
+
+BufferFate fateOf(ArvBufferStatus status, FrameStatus& frameStatus) {
+  switch (status) {
+    case ARV_BUFFER_STATUS_SUCCESS: frameStatus = FrameStatus::Complete; return BufferFate::Deliver;
+    case ARV_BUFFER_STATUS_MISSING_PACKETS:
+    case ARV_BUFFER_STATUS_TIMEOUT:
+    case ARV_BUFFER_STATUS_ABORTED: frameStatus = FrameStatus::Incomplete; return BufferFate::Bad;
+    default: frameStatus = FrameStatus::Corrupt; return BufferFate::Bad;
+  }
+}
+
+// Formats the unpackers handle and Aravis can name (Mono12p has no ARV_PIXEL_FORMAT_ constant in
+// 0.8.26, but cameras name it by string).
+bool isOurFormat(const char* name) { return name != nullptr && findPixelFormat(name) != nullptr && findPixelFormat(name)->pfnc != 0; }
+
+}  // namespace
+
+Status AravisOptions::check() const {
+  if (streamBuffers < 16) return fail("aravis: stream buffers must be at least 16, got " + std::to_string(streamBuffers));
+  if (dataBitDepth != 0 && !isSupportedBitDepth(dataBitDepth))
+    return fail("aravis: data bit depth must be 8, 10, 12 or 16, got " + std::to_string(dataBitDepth));
+  if (!(lostAfterS > 0.0) || lostAfterS > 60.0)
+    return fail("aravis: camera-lost timeout must be in (0, 60] s, got " + num(lostAfterS));
+  return {};
+}
+
+struct AravisSource::Impl {
+  SourceOptions options;
+  AravisOptions aravis;
+  std::string uri;
+  std::string label;  // uri plus model, for messages
+  ArvCamera* camera = nullptr;
+  ArvDevice* device = nullptr;  // borrowed from camera
+  bool gv = false;
+  gulong controlLostHandler = 0;
+  std::atomic<bool> controlLost{false};
+
+  mutable std::mutex streamMutex;  // guards `stream` against stats() from other threads
+  ArvStream* stream = nullptr;
+  AravisTransportStats lastTransport;
+
+  mutable std::mutex infoMutex;
+  SourceInfo info;
+  TriggerMode trigger = TriggerMode::FreeRun;
+  std::string priorityNote;
+
+  const PixelFormat* format = nullptr;
+  std::unique_ptr<FramePool> pool;
+  std::vector<std::unique_ptr<FramePool>> retiredPools;  // still referenced by consumers
+
+  FrameHandler onFrame;
+  EndHandler onEnd;
+  std::thread thread;
+  std::atomic<bool> running{false};
+  std::atomic<bool> stopRequested{false};
+  std::atomic<double> exposureUs{0.0};
+  std::atomic<double> gainDb{0.0};
+
+  std::atomic<uint64_t> received{0};
+  std::atomic<uint64_t> incomplete{0};
+  std::atomic<uint64_t> droppedTransport{0};
+  std::atomic<uint64_t> droppedPipeline{0};
+  std::atomic<uint64_t> idGapFrames{0};
+  std::atomic<uint64_t> failedDropped{0};
+  std::atomic<uint64_t> failedSeen{0};
+  std::atomic<bool> draining{false};
+
+  ~Impl() {
+    if (controlLostHandler != 0 && device != nullptr) g_signal_handler_disconnect(device, controlLostHandler);
+    g_clear_object(&camera);
+  }
+
+  Status error(const std::string& what) const { return fail(uri + ": " + what); }
+
+  static void onControlLost(ArvGvDevice*, gpointer data) {
+    static_cast<Impl*>(data)->controlLost.store(true);
+  }
+
+  // Runs on Aravis's stream thread: raise its priority, never touch the camera.
+  static void streamCallback(void* data, ArvStreamCallbackType type, ArvBuffer*) {
+    if (type != ARV_STREAM_CALLBACK_TYPE_INIT) return;
+    auto* self = static_cast<Impl*>(data);
+    std::string note;
+    sched_param param{};
+    param.sched_priority = 10;
+    int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+    if (rc == 0) {
+      note = "stream thread: real-time priority (SCHED_FIFO 10)";
+    } else {
+      std::string why = std::strerror(rc);
+      pid_t tid = static_cast<pid_t>(syscall(SYS_gettid));
+      if (setpriority(PRIO_PROCESS, static_cast<id_t>(tid), -10) == 0) {
+        note = "stream thread: nice -10 (real-time priority refused: " + why + ")";
+      } else {
+        note = "stream thread: normal priority (real-time refused: " + why + "; nice -10 refused: " +
+               std::strerror(errno) + ")";
+      }
+      std::cerr << "flame: " << self->uri << ": " << note << "\n";
+    }
+    std::lock_guard lock(self->infoMutex);
+    self->priorityNote = note;
+  }
+
+  AravisTransportStats readTransport() const {
+    AravisTransportStats t;
+    if (stream == nullptr) return lastTransport;
+    guint64 completed = 0, failures = 0, underruns = 0;
+    arv_stream_get_statistics(stream, &completed, &failures, &underruns);
+    t.completed = completed;
+    t.failures = failures;
+    t.underruns = underruns;
+    if (ARV_IS_GV_STREAM(stream)) {
+      guint64 resent = 0, missing = 0;
+      arv_gv_stream_get_statistics(ARV_GV_STREAM(stream), &resent, &missing);
+      t.resentPackets = resent;
+      t.missingPackets = missing;
+    }
+    return t;
+  }
+
+  // Reads back what the camera applies now. Control thread only.
+  void refreshInfo() {
+    GError* err = nullptr;
+    gint x = 0, y = 0, w = 0, h = 0;
+    arv_camera_get_region(camera, &x, &y, &w, &h, &err);
+    g_clear_error(&err);
+    gint sw = 0, sh = 0;
+    arv_camera_get_sensor_size(camera, &sw, &sh, &err);
+    g_clear_error(&err);
+    const char* pfText = arv_camera_get_pixel_format_as_string(camera, &err);
+    std::string pf = pfText != nullptr ? pfText : "";
+    g_clear_error(&err);
+    double exposure = arv_camera_is_exposure_time_available(camera, nullptr)
+                          ? arv_camera_get_exposure_time(camera, &err) : 0.0;
+    g_clear_error(&err);
+    double gain = arv_camera_is_gain_available(camera, nullptr) ? arv_camera_get_gain(camera, &err) : 0.0;
+    g_clear_error(&err);
+    double fps = arv_camera_is_frame_rate_available(camera, nullptr) ? arv_camera_get_frame_rate(camera, &err) : 0.0;
+    g_clear_error(&err);
+    exposureUs.store(exposure);
+    gainDb.store(gain);
+    std::lock_guard lock(infoMutex);
+    info.width = w;
+    info.height = h;
+    info.roi = (x == 0 && y == 0 && (sw == 0 || (w == sw && h == sh))) ? Roi{} : Roi{x, y, w, h};
+    info.pixelFormat = pf;
+    format = findPixelFormat(info.pixelFormat);
+    info.bitDepth = aravis.dataBitDepth != 0 && format != nullptr && format->bitDepth == 16
+                        ? aravis.dataBitDepth
+                        : (format != nullptr ? format->bitDepth : 0);
+    info.exposureUs = exposure;
+    info.gainDb = gain;
+    info.fps = fps;
+  }
+
+  Status refuseWhileRunning(const char* what) const {
+    if (running.load()) return error(std::string("stop the stream before changing ") + what);
+    return {};
+  }
+
+  void run();
+  Status deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids);
+};
+
+AravisSource::AravisSource() : impl_(std::make_unique<Impl>()) {}
+
+AravisSource::~AravisSource() {
+  stop();
+  impl_.reset();  // the camera connection goes before the demo camera it talks to
+}
+
+Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, const SourceOptions& options,
+                                                         const AravisOptions& aravis) {
+  std::string uri = aravis.uri.empty() ? "aravis:" + std::string(id) : aravis.uri;
+  if (Status s = aravis.check(); !s) return fail(uri + ": " + s.error());
+  if (options.poolSize < 2) return fail(uri + ": the frame pool needs at least 2 buffers");
+  std::unique_ptr<AravisSource> source(new AravisSource());
+  Impl& d = *source->impl_;
+  d.options = options;
+  d.aravis = aravis;
+  d.uri = uri;
+
+  GError* err = nullptr;
+  std::string name(id);
+  d.camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &err);
+  if (d.camera == nullptr) {
+    std::string why = err != nullptr ? takeMessage(err) : "no such camera";
+    return fail(uri + ": cannot open the camera (" + why + "); `flamectl devices` lists the cameras found");
+  }
+  d.device = arv_camera_get_device(d.camera);
+  d.gv = arv_camera_is_gv_device(d.camera);
+
+  // Aravis returns strings owned by the feature node, valid only until the next read: copy each.
+  auto text = [&](const char* value) {
+    g_clear_error(&err);
+    return std::string(value != nullptr ? value : "");
+  };
+  std::string vendor = text(arv_camera_get_vendor_name(d.camera, &err));
+  std::string model = text(arv_camera_get_model_name(d.camera, &err));
+  std::string serial = text(arv_camera_get_device_serial_number(d.camera, &err));
+  std::string deviceId = text(arv_camera_get_device_id(d.camera, &err));
+  g_clear_error(&err);
+  {
+    std::lock_guard lock(d.infoMutex);
+    d.info.uri = uri;
+    d.info.backend = aravis.backend;
+    d.info.deviceId = !deviceId.empty() ? deviceId : name;
+    d.info.model = vendor + (!vendor.empty() && !model.empty() ? " " : "") + model;
+    d.info.serial = serial;
+  }
+  d.label = uri + " (" + d.info.model + (d.info.serial.empty() ? "" : " " + d.info.serial) + ")";
+
+  if (d.gv) {
+    ArvGvDevice* gvDevice = ARV_GV_DEVICE(d.device);
+    GSocketAddress* address = arv_gv_device_get_device_address(gvDevice);
+    bool loopback = address != nullptr && G_IS_INET_SOCKET_ADDRESS(address) &&
+                    g_inet_address_get_is_loopback(g_inet_socket_address_get_address(G_INET_SOCKET_ADDRESS(address)));
+    if (loopback) arv_camera_gv_set_stream_options(d.camera, ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED);
+    guint packet = arv_camera_gv_auto_packet_size(d.camera, &err);
+    if (err != nullptr) {
+      std::cerr << "flame: " << uri << ": automatic packet size failed (" << takeMessage(err) << "), keeping "
+                << arv_camera_gv_get_packet_size(d.camera, nullptr) << " bytes\n";
+    }
+    (void)packet;
+    d.controlLostHandler = g_signal_connect(d.device, "control-lost", G_CALLBACK(Impl::onControlLost), &d);
+  }
+  // Free-run unless told otherwise: a camera left in trigger mode by another program would
+  // otherwise look lost.
+  if (arv_camera_is_feature_available(d.camera, "TriggerMode", nullptr)) {
+    arv_camera_clear_triggers(d.camera, &err);
+    g_clear_error(&err);
+  }
+  d.refreshInfo();
+  if (d.format == nullptr) {
+    // Pick the deepest format we can unpack.
+    guint n = 0;
+    const char** names = arv_camera_dup_available_pixel_formats_as_strings(d.camera, &n, &err);
+    g_clear_error(&err);
+    const PixelFormat* best = nullptr;
+    for (guint i = 0; names != nullptr && i < n; ++i) {
+      if (!isOurFormat(names[i])) continue;
+      const PixelFormat* f = findPixelFormat(names[i]);
+      if (best == nullptr || f->bitDepth > best->bitDepth) best = f;
+    }
+    g_free(names);
+    if (best == nullptr) {
+      std::string current = d.info.pixelFormat;
+      return fail(uri + ": the camera offers no pixel format Flame Studio can unpack (current: " + current + ")");
+    }
+    arv_camera_set_pixel_format_from_string(d.camera, std::string(best->name).c_str(), &err);
+    if (err != nullptr) return fail(uri + ": cannot set pixel format " + std::string(best->name) + ": " + takeMessage(err));
+    d.refreshInfo();
+  }
+  return source;
+}
+
+std::vector<DeviceDescription> AravisSource::list(std::vector<std::string>* notes) {
+  std::vector<DeviceDescription> found;
+  arv_update_device_list();
+  unsigned n = arv_get_n_devices();
+  for (unsigned i = 0; i < n; ++i) {
+    const char* id = arv_get_device_id(i);
+    if (id == nullptr) continue;
+    DeviceDescription d;
+    d.uri = std::string("aravis:") + id;
+    d.backend = "aravis";
+    const char* vendor = arv_get_device_vendor(i);
+    const char* model = arv_get_device_model(i);
+    const char* serial = arv_get_device_serial_nbr(i);
+    const char* protocol = arv_get_device_protocol(i);
+    const char* address = arv_get_device_address(i);
+    d.model = std::string(vendor != nullptr ? vendor : "") + " " + (model != nullptr ? model : "");
+    d.serial = serial != nullptr ? serial : "";
+    d.description = std::string(protocol != nullptr ? protocol : "Aravis") +
+                    (address != nullptr && *address != '\0' ? std::string(" at ") + address : "");
+    found.push_back(std::move(d));
+  }
+  if (found.empty() && notes != nullptr) notes->push_back("aravis: no GigE Vision or USB3 Vision cameras found");
+  return found;
+}
+
+SourceInfo AravisSource::info() const {
+  std::lock_guard lock(impl_->infoMutex);
+  return impl_->info;
+}
+
+SourceCapabilities AravisSource::capabilities() const {
+  Impl& d = *impl_;
+  SourceCapabilities caps;
+  GError* err = nullptr;
+  guint n = 0;
+  const char** names = arv_camera_dup_available_pixel_formats_as_strings(d.camera, &n, &err);
+  g_clear_error(&err);
+  for (guint i = 0; names != nullptr && i < n; ++i) {
+    if (!isOurFormat(names[i])) continue;
+    const PixelFormat* f = findPixelFormat(names[i]);
+    caps.pixelFormats.emplace_back(f->name);
+    int depth = d.aravis.dataBitDepth != 0 && f->bitDepth == 16 ? d.aravis.dataBitDepth : f->bitDepth;
+    if (std::find(caps.bitDepths.begin(), caps.bitDepths.end(), depth) == caps.bitDepths.end())
+      caps.bitDepths.push_back(depth);
+  }
+  g_free(names);
+  std::sort(caps.bitDepths.begin(), caps.bitDepths.end());
+  gint minW = 0, maxW = 0, minH = 0, maxH = 0;
+  arv_camera_get_width_bounds(d.camera, &minW, &maxW, &err);
+  g_clear_error(&err);
+  arv_camera_get_height_bounds(d.camera, &minH, &maxH, &err);
+  g_clear_error(&err);
+  gint sw = 0, sh = 0;
+  arv_camera_get_sensor_size(d.camera, &sw, &sh, &err);
+  g_clear_error(&err);
+  caps.maxWidth = sw > 0 ? sw : maxW;
+  caps.maxHeight = sh > 0 ? sh : maxH;
+  caps.roiStepX = std::max(1, arv_camera_get_width_increment(d.camera, &err));
+  g_clear_error(&err);
+  caps.roiStepY = std::max(1, arv_camera_get_height_increment(d.camera, &err));
+  g_clear_error(&err);
+  if (arv_camera_is_exposure_time_available(d.camera, nullptr)) {
+    arv_camera_get_exposure_time_bounds(d.camera, &caps.exposureUs.min, &caps.exposureUs.max, &err);
+    g_clear_error(&err);
+  }
+  if (arv_camera_is_gain_available(d.camera, nullptr)) {
+    arv_camera_get_gain_bounds(d.camera, &caps.gainDb.min, &caps.gainDb.max, &err);
+    g_clear_error(&err);
+  }
+  if (arv_camera_is_frame_rate_available(d.camera, nullptr)) {
+    arv_camera_get_frame_rate_bounds(d.camera, &caps.frameRate.min, &caps.frameRate.max, &err);
+    g_clear_error(&err);
+  }
+  caps.triggerModes.push_back(TriggerMode::FreeRun);
+  if (arv_camera_is_software_trigger_supported(d.camera, nullptr)) caps.triggerModes.push_back(TriggerMode::Software);
+  guint nSources = 0;
+  const char** sources = arv_camera_dup_available_trigger_sources(d.camera, &nSources, &err);
+  g_clear_error(&err);
+  for (guint i = 0; sources != nullptr && i < nSources; ++i) {
+    if (std::string_view(sources[i]).starts_with("Line")) {
+      caps.triggerModes.push_back(TriggerMode::External);
+      break;
+    }
+  }
+  g_free(sources);
+  return caps;
+}
+
+namespace {
+Status outOfRange(const std::string& uri, const char* what, double value, const Range& r, const char* unit) {
+  return fail(uri + ": " + what + " " + num(value) + " " + unit + " is out of range [" + num(r.min) + ", " +
+              num(r.max) + "] " + unit);
+}
+}  // namespace
+
+Status AravisSource::setExposureUs(double us) {
+  Impl& d = *impl_;
+  if (!arv_camera_is_exposure_time_available(d.camera, nullptr)) return d.error("this camera has no exposure control");
+  Range r;
+  GError* err = nullptr;
+  arv_camera_get_exposure_time_bounds(d.camera, &r.min, &r.max, &err);
+  if (err != nullptr) return d.error("cannot read the exposure range: " + takeMessage(err));
+  if (!std::isfinite(us) || !r.contains(us)) return outOfRange(d.uri, "exposure", us, r, "µs");
+  arv_camera_set_exposure_time(d.camera, us, &err);
+  if (err != nullptr) return d.error("cannot set exposure " + num(us) + " µs: " + takeMessage(err));
+  d.refreshInfo();
+  return {};
+}
+
+Status AravisSource::setGainDb(double db) {
+  Impl& d = *impl_;
+  if (!arv_camera_is_gain_available(d.camera, nullptr)) return d.error("this camera has no gain control");
+  Range r;
+  GError* err = nullptr;
+  arv_camera_get_gain_bounds(d.camera, &r.min, &r.max, &err);
+  if (err != nullptr) return d.error("cannot read the gain range: " + takeMessage(err));
+  if (!std::isfinite(db) || !r.contains(db)) return outOfRange(d.uri, "gain", db, r, "dB");
+  arv_camera_set_gain(d.camera, db, &err);
+  if (err != nullptr) return d.error("cannot set gain " + num(db) + " dB: " + takeMessage(err));
+  d.refreshInfo();
+  return {};
+}
+
+Status AravisSource::setFrameRate(double fps) {
+  Impl& d = *impl_;
+  if (!arv_camera_is_frame_rate_available(d.camera, nullptr)) return d.error("this camera has no frame-rate control");
+  Range r;
+  GError* err = nullptr;
+  arv_camera_get_frame_rate_bounds(d.camera, &r.min, &r.max, &err);
+  if (err != nullptr) return d.error("cannot read the frame-rate range: " + takeMessage(err));
+  if (!std::isfinite(fps) || !r.contains(fps)) return outOfRange(d.uri, "frame rate", fps, r, "fps");
+  arv_camera_set_frame_rate(d.camera, fps, &err);
+  if (err != nullptr) return d.error("cannot set frame rate " + num(fps) + " fps: " + takeMessage(err));
+  d.refreshInfo();
+  return {};
+}
+
+Status AravisSource::setRoi(const Roi& roi) {
+  Impl& d = *impl_;
+  FLAME_TRY(d.refuseWhileRunning("the ROI"));
+  GError* err = nullptr;
+  gint sw = 0, sh = 0, minW = 0, maxW = 0, minH = 0, maxH = 0;
+  arv_camera_get_sensor_size(d.camera, &sw, &sh, &err);
+  g_clear_error(&err);
+  arv_camera_get_width_bounds(d.camera, &minW, &maxW, &err);
+  g_clear_error(&err);
+  arv_camera_get_height_bounds(d.camera, &minH, &maxH, &err);
+  g_clear_error(&err);
+  int fullW = sw > 0 ? sw : maxW, fullH = sh > 0 ? sh : maxH;
+  Roi want = roi.empty() ? Roi{0, 0, fullW, fullH} : roi;
+  int stepX = std::max(1, arv_camera_get_width_increment(d.camera, nullptr));
+  int stepY = std::max(1, arv_camera_get_height_increment(d.camera, nullptr));
+  if (want.width < minW || want.height < minH || want.x < 0 || want.y < 0 || want.x + want.width > fullW ||
+      want.y + want.height > fullH)
+    return fail(d.uri + ": --roi " + want.toString() + " does not fit the sensor " + std::to_string(fullW) + "x" +
+                std::to_string(fullH) + " (width " + std::to_string(minW) + ".." + std::to_string(maxW) +
+                ", height " + std::to_string(minH) + ".." + std::to_string(maxH) + ")");
+  if (want.width % stepX != 0 || want.height % stepY != 0)
+    return fail(d.uri + ": --roi " + want.toString() + ": width must be a multiple of " + std::to_string(stepX) +
+                " and height of " + std::to_string(stepY));
+  if (arv_camera_is_region_offset_available(d.camera, nullptr)) {
+    arv_camera_set_region(d.camera, want.x, want.y, want.width, want.height, &err);
+  } else if (want.x != 0 || want.y != 0) {
+    return fail(d.uri + ": --roi " + want.toString() + ": this camera has no region offset (use x = y = 0)");
+  } else {
+    arv_camera_set_integer(d.camera, "Width", want.width, &err);
+    if (err == nullptr) arv_camera_set_integer(d.camera, "Height", want.height, &err);
+  }
+  if (err != nullptr) return fail(d.uri + ": cannot set --roi " + want.toString() + ": " + takeMessage(err));
+  d.refreshInfo();
+  return {};
+}
+
+Status AravisSource::setPixelFormat(std::string_view name) {
+  Impl& d = *impl_;
+  FLAME_TRY(d.refuseWhileRunning("the pixel format"));
+  GError* err = nullptr;
+  guint n = 0;
+  const char** names = arv_camera_dup_available_pixel_formats_as_strings(d.camera, &n, &err);
+  g_clear_error(&err);
+  std::string allowed;
+  bool offered = false;
+  for (guint i = 0; names != nullptr && i < n; ++i) {
+    if (!isOurFormat(names[i])) continue;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(names[i]);
+    if (name == names[i]) offered = true;
+  }
+  g_free(names);
+  if (!offered)
+    return fail(d.uri + ": --pixel-format " + std::string(name) + " is not offered (allowed: " +
+                (allowed.empty() ? "none" : allowed) + ")");
+  arv_camera_set_pixel_format_from_string(d.camera, std::string(name).c_str(), &err);
+  if (err != nullptr) return fail(d.uri + ": cannot set --pixel-format " + std::string(name) + ": " + takeMessage(err));
+  d.refreshInfo();
+  return {};
+}
+
+Status AravisSource::setTriggerMode(TriggerMode mode) {
+  Impl& d = *impl_;
+  FLAME_TRY(d.refuseWhileRunning("the trigger mode"));
+  GError* err = nullptr;
+  switch (mode) {
+    case TriggerMode::FreeRun:
+      if (arv_camera_is_feature_available(d.camera, "TriggerMode", nullptr)) arv_camera_clear_triggers(d.camera, &err);
+      break;
+    case TriggerMode::Software:
+      if (!arv_camera_is_software_trigger_supported(d.camera, nullptr))
+        return d.error("trigger mode software is not supported (allowed: free-run" +
+                       std::string(capabilities().triggerModes.size() > 1 ? ", external" : "") + ")");
+      arv_camera_set_trigger(d.camera, "Software", &err);
+      break;
+    case TriggerMode::External: {
+      guint n = 0;
+      const char** sources = arv_camera_dup_available_trigger_sources(d.camera, &n, &err);
+      g_clear_error(&err);
+      std::string line;
+      for (guint i = 0; sources != nullptr && i < n; ++i)
+        if (line.empty() && std::string_view(sources[i]).starts_with("Line")) line = sources[i];
+      g_free(sources);
+      if (line.empty()) return d.error("trigger mode external is not supported: the camera has no trigger line");
+      arv_camera_set_trigger(d.camera, line.c_str(), &err);
+      break;
+    }
+  }
+  if (err != nullptr) return d.error("cannot set trigger mode " + std::string(toString(mode)) + ": " + takeMessage(err));
+  {
+    std::lock_guard lock(d.infoMutex);
+    d.trigger = mode;
+  }
+  d.refreshInfo();
+  return {};
+}
+
+Status AravisSource::softwareTrigger() {
+  Impl& d = *impl_;
+  if (triggerMode() != TriggerMode::Software) return d.error("a software trigger needs trigger mode software");
+  GError* err = nullptr;
+  arv_camera_software_trigger(d.camera, &err);
+  if (err != nullptr) return d.error("software trigger failed: " + takeMessage(err));
+  return {};
+}
+
+TriggerMode AravisSource::triggerMode() const {
+  std::lock_guard lock(impl_->infoMutex);
+  return impl_->trigger;
+}
+
+Status AravisSource::start(FrameHandler onFrame, EndHandler onEnd) {
+  Impl& d = *impl_;
+  if (d.running.load() || d.thread.joinable()) return d.error("already started");
+  d.refreshInfo();
+  if (d.format == nullptr) return d.error("pixel format " + d.info.pixelFormat + " cannot be unpacked");
+  int w = 0, h = 0;
+  {
+    std::lock_guard lock(d.infoMutex);
+    w = d.info.width;
+    h = d.info.height;
+  }
+  if (w <= 0 || h <= 0) return d.error("the camera reports an empty image " + std::to_string(w) + "x" + std::to_string(h));
+  if (!d.pool || d.pool->width() != w || d.pool->height() != h) {
+    if (d.pool) d.retiredPools.push_back(std::move(d.pool));
+    d.pool = std::make_unique<FramePool>(d.options.poolSize, w, h);
+  }
+  d.received = 0;
+  d.incomplete = 0;
+  d.droppedTransport = 0;
+  d.droppedPipeline = 0;
+  d.idGapFrames = 0;
+  d.failedDropped = 0;
+  d.failedSeen = 0;
+  d.draining = false;
+  d.controlLost = false;
+  d.stopRequested = false;
+  d.onFrame = std::move(onFrame);
+  d.onEnd = std::move(onEnd);
+
+  GError* err = nullptr;
+  ArvStream* stream = arv_camera_create_stream(d.camera, Impl::streamCallback, &d, &err);
+  if (stream == nullptr) return d.error("cannot create the stream: " + (err != nullptr ? takeMessage(err) : std::string("unknown error")));
+  if (ARV_IS_GV_STREAM(stream)) {
+    g_object_set(stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_AUTO, "packet-resend",
+                 ARV_GV_STREAM_PACKET_RESEND_ALWAYS, nullptr);
+  }
+  guint payload = arv_camera_get_payload(d.camera, &err);
+  if (err != nullptr || payload == 0) {
+    g_object_unref(stream);
+    return d.error("cannot read the payload size: " + (err != nullptr ? takeMessage(err) : std::string("0 bytes")));
+  }
+  for (std::size_t i = 0; i < d.aravis.streamBuffers; ++i) arv_stream_push_buffer(stream, arv_buffer_new_allocate(payload));
+  {
+    std::lock_guard lock(d.streamMutex);
+    d.stream = stream;
+  }
+  arv_camera_set_acquisition_mode(d.camera, ARV_ACQUISITION_MODE_CONTINUOUS, &err);
+  g_clear_error(&err);
+  arv_camera_start_acquisition(d.camera, &err);
+  if (err != nullptr) {
+    std::string why = takeMessage(err);
+    std::lock_guard lock(d.streamMutex);
+    g_clear_object(&d.stream);
+    return d.error("cannot start acquisition: " + why);
+  }
+  d.running = true;
+  d.thread = std::thread([&d] { d.run(); });
+  return {};
+}
+
+void AravisSource::Impl::run() {
+  using Clock = std::chrono::steady_clock;
+  FrameIdUnwrapper ids(gv ? 16 : 64);
+  auto lastFrame = Clock::now();
+  bool first = true;
+  TriggerMode mode;
+  {
+    std::lock_guard lock(infoMutex);
+    mode = trigger;
+  }
+  Status why;
+  auto quietSince = Clock::now();
+  Clock::time_point drainStart{};
+  while (!stopRequested.load()) {
+    ArvBuffer* buffer = arv_stream_timeout_pop_buffer(stream, 100000);
+    if (buffer == nullptr) {
+      if (draining.load()) {
+        if (drainStart == Clock::time_point{}) drainStart = Clock::now();
+        if (std::chrono::duration<double>(Clock::now() - drainStart).count() > 2.0) break;
+        // The camera has been stopped: a partial frame is failed by Aravis once its
+        // frame-retention time (100 ms by default) passes; wait a little longer than that.
+        if (std::chrono::duration<double>(Clock::now() - quietSince).count() > 0.35) break;
+        continue;
+      }
+      double quiet = std::chrono::duration<double>(Clock::now() - lastFrame).count();
+      // The first frame may take longer: the camera has just been told to start.
+      double limit = aravis.lostAfterS + (first ? 1.0 : 0.0);
+      if (controlLost.load()) {
+        why = fail(label + ": camera lost (the control channel stopped answering)");
+        break;
+      }
+      if (mode == TriggerMode::FreeRun && quiet > limit) {
+        why = fail(label + ": camera lost (no frame for " + num(std::round(quiet * 10) / 10) + " s)");
+        break;
+      }
+      continue;
+    }
+    lastFrame = quietSince = Clock::now();
+    first = false;
+    if (draining.load()) {
+      if (drainStart == Clock::time_point{}) drainStart = lastFrame;
+      if (std::chrono::duration<double>(lastFrame - drainStart).count() > 2.0) {
+        arv_stream_push_buffer(stream, buffer);
+        break;
+      }
+    }
+    Status s = deliver(buffer, ids);
+    (void)s;
+  }
+  // End notification before `running` drops: a caller polling running() must not see a lost
+  // camera as a stream that simply ended.
+  if (!why.ok() && !stopRequested.load() && !draining.load() && onEnd) onEnd(why);
+  running = false;
+}
+
+Status AravisSource::Impl::deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids) {
+  FrameStatus frameStatus = FrameStatus::Complete;
+  ArvBufferStatus status = arv_buffer_get_status(buffer);
+  BufferFate fate = fateOf(status, frameStatus);
+  const uint64_t rawId = arv_buffer_get_frame_id(buffer);
+  FrameIdUnwrapper::Step step;
+  if (fate == BufferFate::Bad) {
+    failedSeen += 1;
+    if (!ids.started() && rawId == 0) {
+      // A failed buffer on its first use whose leader was lost carries no id: nothing to place it by.
+      failedDropped += 1;
+      droppedTransport += 1;
+      arv_stream_push_buffer(stream, buffer);
+      return {};
+    }
+    // Aravis stamps the id when the leader arrives; a failed buffer whose leader was lost keeps
+    // the stale id of its last use. Such a frame takes the next slot instead.
+    // Id 0 is what a never-stamped buffer holds (and no valid GigE Vision block id).
+    step = rawId != 0 && (!ids.started() || ids.plausibleNext(rawId)) ? ids.next(rawId) : ids.assumeNext();
+  } else {
+    step = ids.next(rawId);
+  }
+  droppedTransport += step.gap;
+  idGapFrames += step.gap;
+  if (fate == BufferFate::Bad && !aravis.keepIncomplete) {
+    failedDropped += 1;
+    droppedTransport += 1;
+    arv_stream_push_buffer(stream, buffer);
+    return {};
+  }
+  FrameRef frame = pool->acquire();
+  if (!frame) {
+    droppedPipeline += 1;
+    arv_stream_push_buffer(stream, buffer);
+    return {};
+  }
+  // A buffer whose leader was lost has no image part yet (asking for its geometry would only
+  // make Aravis complain).
+  ArvBufferPayloadType payload = arv_buffer_get_payload_type(buffer);
+  bool hasImage = arv_buffer_get_n_parts(buffer) > 0 &&
+                  arv_buffer_get_part_data_type(buffer, 0) == ARV_BUFFER_PART_DATA_TYPE_2D_IMAGE &&
+                  (payload == ARV_BUFFER_PAYLOAD_TYPE_IMAGE || payload == ARV_BUFFER_PAYLOAD_TYPE_EXTENDED_CHUNK_DATA ||
+                   payload == ARV_BUFFER_PAYLOAD_TYPE_MULTIPART);
+  size_t size = 0;
+  const uint8_t* data = nullptr;
+  int w = 0, h = 0;
+  const PixelFormat* bufferFormat = format;
+  if (hasImage) {
+    data = static_cast<const uint8_t*>(arv_buffer_get_image_data(buffer, &size));
+    w = arv_buffer_get_image_width(buffer);
+    h = arv_buffer_get_image_height(buffer);
+    if (const PixelFormat* f = findPixelFormatByPfnc(static_cast<uint32_t>(arv_buffer_get_image_pixel_format(buffer))))
+      bufferFormat = f;
+  }
+  if (data == nullptr || w != pool->width() || h != pool->height()) {
+    // A leader that never arrived leaves no geometry; a geometry change mid-stream cannot fit
+    // the pool. Either way the bytes cannot be placed: keep the frame as corrupt, zeroed.
+    frame->image.setTo(0);
+    if (frameStatus == FrameStatus::Complete) frameStatus = FrameStatus::Corrupt;
+    bufferFormat = format;
+  } else {
+    gint xPad = 0, yPad = 0;
+    arv_buffer_get_image_padding(buffer, &xPad, &yPad);
+    std::size_t stride = xPad > 0 && !bufferFormat->continuousRows() ? bufferFormat->minRowBytes(w) + xPad : 0;
+    auto unpacked = unpackFrame(*bufferFormat, data, size, w, h, stride, frame->image);
+    if (!unpacked.ok()) {
+      frame->image.setTo(0);
+      frameStatus = FrameStatus::Corrupt;
+    } else if (!unpacked->complete && frameStatus == FrameStatus::Complete) {
+      frameStatus = FrameStatus::Incomplete;
+    }
+  }
+  FrameInfo& fi = frame->info;
+  fi.frameId = step.id;
+  fi.deviceTimestampNs = static_cast<int64_t>(arv_buffer_get_timestamp(buffer));
+  guint64 system = arv_buffer_get_system_timestamp(buffer);
+  fi.hostTimestampNs = system != 0 ? static_cast<int64_t>(system) : realtimeNs();
+  fi.exposureUs = exposureUs.load();
+  fi.gainDb = gainDb.load();
+  fi.bitDepth = aravis.dataBitDepth != 0 && bufferFormat->bitDepth == 16 ? aravis.dataBitDepth : bufferFormat->bitDepth;
+  fi.status = frameStatus;
+  arv_stream_push_buffer(stream, buffer);
+  received += 1;
+  if (frameStatus != FrameStatus::Complete) incomplete += 1;
+  if (onFrame) onFrame(std::move(frame));
+  return {};
+}
+
+void AravisSource::stop() {
+  if (!impl_) return;
+  Impl& d = *impl_;
+  if (!d.thread.joinable() && d.stream == nullptr) return;
+  GError* err = nullptr;
+  bool lost = !d.running.load();  // the thread ended by itself
+  if (!lost) {
+    d.draining = true;
+    arv_camera_stop_acquisition(d.camera, &err);
+    g_clear_error(&err);
+  }
+  if (d.thread.joinable()) d.thread.join();
+  d.stopRequested = true;
+  // A lost camera is not told to stop: every command would wait out the GVCP timeouts.
+  {
+    std::lock_guard lock(d.streamMutex);
+    if (d.stream != nullptr) {
+      d.lastTransport = d.readTransport();
+      g_clear_object(&d.stream);
+    }
+  }
+  d.running = false;
+  d.onFrame = nullptr;
+  d.onEnd = nullptr;
+}
+
+bool AravisSource::running() const { return impl_->running.load(); }
+
+SourceStats AravisSource::stats() const {
+  const Impl& d = *impl_;
+  SourceStats s;
+  s.received = d.received.load();
+  s.incomplete = d.incomplete.load();
+  s.droppedTransport = d.droppedTransport.load();
+  s.droppedPipeline = d.droppedPipeline.load();
+  AravisTransportStats t = transportStats();
+  s.underruns = t.underruns;
+  s.resentPackets = t.resentPackets;
+  return s;
+}
+
+AravisTransportStats AravisSource::transportStats() const {
+  AravisTransportStats t;
+  {
+    std::lock_guard lock(impl_->streamMutex);
+    t = impl_->readTransport();
+  }
+  t.idGapFrames = impl_->idGapFrames.load();
+  t.failedBuffersDropped = impl_->failedDropped.load();
+  t.failedBuffersSeen = impl_->failedSeen.load();
+  return t;
+}
+
+std::string AravisSource::priorityNote() const {
+  std::lock_guard lock(impl_->infoMutex);
+  return impl_->priorityNote;
+}
+
+}  // namespace flame::capture

@@ -1,0 +1,96 @@
+// AravisSource: GigE Vision and USB3 Vision cameras through Aravis 0.8, behind the CaptureSource interface.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "capture/CaptureSource.h"
+
+namespace flame::capture {
+
+class DemoCamera;
+
+/// Settings of the Aravis backend beyond SourceOptions.
+struct AravisOptions {
+  std::size_t streamBuffers = 16;  ///< ArvBuffers recycled between Aravis's stream thread and ours (≥ 16)
+  /// Frames that arrived with missing packets or a bad size are delivered with status Incomplete /
+  /// Corrupt. When false they are dropped instead and counted in droppedTransport, so that every
+  /// frame not received whole leaves a frame-id gap.
+  bool keepIncomplete = true;
+  int dataBitDepth = 0;    ///< significant bits of 16-bit formats (the demo camera: 12); 0: the format's own
+  double lostAfterS = 2.0; ///< no frame for this long while free-running means the camera is lost
+  std::string uri;         ///< what the user asked for ("aravis:ID", "fake:NAME"), for messages; default aravis:ID
+  std::string backend = "aravis";
+  Status check() const;
+};
+
+/// Aravis's own counters for the current (or last) stream, to be checked against ours.
+struct AravisTransportStats {
+  uint64_t completed = 0;       ///< arv_stream_get_statistics: n_completed_buffers
+  uint64_t failures = 0;        ///< n_failures (missing packets, timeouts, size mismatches)
+  uint64_t underruns = 0;       ///< no ArvBuffer queued when a frame arrived
+  uint64_t resentPackets = 0;   ///< arv_gv_stream_get_statistics (GigE only)
+  uint64_t missingPackets = 0;
+  // Ours, splitting SourceStats::droppedTransport: frame ids that never arrived, and buffers
+  // Aravis delivered as failed that were dropped (keepIncomplete false).
+  uint64_t idGapFrames = 0;
+  uint64_t failedBuffersDropped = 0;
+  uint64_t failedBuffersSeen = 0;  ///< every failed buffer popped (delivered or not): equals `failures` after stop()
+};
+
+/// A camera opened by Aravis device id ("Aravis-Fake-GV01", a serial, or an IP address).
+/// Threading (beyond CaptureSource's contract): Aravis's stream thread only assembles packets into
+/// ArvBuffers; our own delivery thread pops each buffer, unpacks it into a FramePool frame, pushes
+/// the ArvBuffer back and calls the FrameHandler. Exposure and gain may be set while streaming;
+/// ROI, pixel format and trigger mode only while stopped. GigE: automatic packet size, socket
+/// buffer AUTO, packet resend on; the packet-socket receiver is disabled for loopback cameras (as
+/// root it would receive nothing there). Camera lost (control channel gone, or no frame for
+/// lostAfterS while free-running) ends the stream with an Error naming the camera.
+class AravisSource : public CaptureSource {
+ public:
+  /// `id` empty: the first camera Aravis finds.
+  static Result<std::unique_ptr<AravisSource>> open(std::string_view id, const SourceOptions& options = {},
+                                                    const AravisOptions& aravis = {});
+  /// Every GigE Vision / USB3 Vision camera on the system (not the in-process demo camera).
+  static std::vector<DeviceDescription> list(std::vector<std::string>* notes);
+  ~AravisSource() override;
+
+  SourceInfo info() const override;
+  SourceCapabilities capabilities() const override;
+
+  Status setExposureUs(double us) override;
+  Status setGainDb(double db) override;
+  Status setFrameRate(double fps) override;
+  Status setRoi(const Roi& roi) override;
+  Status setPixelFormat(std::string_view name) override;
+  Status setTriggerMode(TriggerMode mode) override;
+  Status softwareTrigger() override;
+
+  Status start(FrameHandler onFrame, EndHandler onEnd) override;
+  /// Stops the camera, then delivers what Aravis still holds (frames finish or fail within its
+  /// frame-retention time), so that after it returns our counters and Aravis's agree.
+  void stop() override;
+  bool running() const override;
+  SourceStats stats() const override;
+
+  AravisTransportStats transportStats() const;
+  /// How the stream thread's priority was raised, or why it could not be ("" before the first start).
+  std::string priorityNote() const;
+  TriggerMode triggerMode() const;
+  /// The in-process demo camera behind a fake:NAME source; nullptr for real cameras.
+  const DemoCamera* demoCamera() const { return demo_.get(); }
+  /// Makes this source own the demo camera it was opened on (kept alive until the source is gone).
+  void attachDemo(std::shared_ptr<DemoCamera> demo) { demo_ = std::move(demo); }
+
+ private:
+  struct Impl;
+  AravisSource();
+  std::shared_ptr<DemoCamera> demo_;  // declared first: destroyed after the camera connection
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace flame::capture

@@ -1,0 +1,88 @@
+// DemoCamera: the in-process GigE Vision fake camera on loopback that streams a fixture flame (fake:NAME).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "capture/CaptureSource.h"
+#include "capture/Frame.h"
+#include "capture/FrameSequence.h"
+
+namespace flame::capture {
+
+/// How to start the demo camera.
+struct DemoOptions {
+  std::string name = "demo";  ///< the camera's serial number (1–15 letters, digits, '-' or '_')
+  std::string recording;      ///< frames to stream; "" finds the bundled one (see DemoCamera::findRecording)
+  bool generate = false;      ///< send the generated flame even when a recording could be found
+  double fps = 40.0;
+  int bitDepth = 12;          ///< significant bits of the Mono16 samples sent
+  int width = 1000;           ///< size of the generated flame, used only when no recording is found
+  int height = 1000;
+  double lostPacketRatio = 0.0;  ///< fraction of GVSP packets the camera drops (it never resends them)
+  Status check() const;
+};
+
+/// An ArvGvFakeCamera listening on 127.0.0.1 (GVCP port 3956, so one per host at a time) whose fill
+/// pattern sends the frames of a recording, in order and looping, as Mono16 (or Mono8 if a client
+/// selects it) at `fps`, honouring the ROI a client sets. With no recording to be found it sends a
+/// generated flickering plume so that the studio still works out of the box. Clients reach it
+/// through the real Aravis backend at address(). The fill pattern runs on the fake camera's
+/// thread; the counters may be read from any thread.
+class DemoCamera {
+ public:
+  static Result<std::unique_ptr<DemoCamera>> start(const DemoOptions& options);
+  ~DemoCamera();
+  DemoCamera(const DemoCamera&) = delete;
+  DemoCamera& operator=(const DemoCamera&) = delete;
+
+  /// Opens "fake:NAME" (NAME optional): starts a demo camera and connects an AravisSource to it.
+  static Result<std::unique_ptr<CaptureSource>> open(std::string_view name, const SourceOptions& options = {});
+  /// The demo camera as a device entry (it is started only when opened).
+  static std::vector<DeviceDescription> list(std::vector<std::string>* notes);
+  /// $FLAME_DEMO_RECORDING, else fixtures/data/steady.flrec searched upwards from the working
+  /// directory and from the executable's folder; "" when there is none. An env var naming a
+  /// missing path is an error.
+  static Result<std::string> findRecording();
+
+  std::string address() const { return "127.0.0.1"; }
+  const std::string& name() const { return options_.name; }
+  /// The recording streamed, or "" when the frames are generated.
+  const std::string& recording() const { return recordingPath_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  std::size_t sourceFrames() const;
+  uint64_t framesSent() const { return sent_.load(); }
+  /// Which source frame (index into the recording) went out under GigE block id `rawId`, for the
+  /// last time it was used; empty when that id was not sent (or too long ago).
+  std::optional<std::size_t> sourceIndexOfId(uint16_t rawId) const;
+  /// The source frame at `index`, as sent at full size (read from the recording, or generated).
+  Status sourceFrame(std::size_t index, Frame& out) const;
+
+ private:
+  DemoCamera() = default;
+  friend struct DemoFill;  // the fill-pattern callback Aravis calls
+  void fillBuffer(void* buffer, uint32_t pixelFormat);
+  void generate(std::size_t index, cv::Mat& out) const;
+
+  DemoOptions options_;
+  std::string recordingPath_;
+  void* gv_ = nullptr;  // ArvGvFakeCamera*, kept out of this header with the rest of GLib
+  int width_ = 0;
+  int height_ = 0;
+  mutable std::mutex sourceMutex_;  // the sequence reader is not thread-safe
+  std::unique_ptr<FrameSequence> sequence_;
+  cv::Mat plume_;  // generated mode: the base plume, shifted and scaled per frame
+  Frame scratch_;
+  std::atomic<uint64_t> sent_{0};
+  mutable std::mutex logMutex_;
+  std::vector<int64_t> idToIndex_;  // 65536 entries, −1 = not sent
+};
+
+}  // namespace flame::capture
