@@ -1,0 +1,89 @@
+// Selection: the curation result on disk (SEL.json) — per-frame verdicts, clean runs, the chosen run.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "capture/Result.h"
+#include "core/curation/AnalysisRegion.h"
+#include "core/curation/CurationOptions.h"
+#include "core/curation/RunSelector.h"
+#include "core/curation/Verdict.h"
+
+namespace flame::capture {
+class RecordingReader;
+}
+
+namespace flame::curation {
+
+/// Enough of a recording to tell it from another one.
+struct RecordingIdentity {
+  std::string path;
+  uint64_t frames = 0;
+  int width = 0;
+  int height = 0;
+  std::string startTime;
+  uint64_t firstFrameId = 0;
+  uint64_t lastFrameId = 0;
+
+  static RecordingIdentity of(const capture::RecordingReader& reader);
+};
+
+/// One page's line in the selection file.
+struct FrameEntry {
+  std::size_t index = 0;
+  uint64_t frameId = 0;
+  std::vector<Reason> reasons;  ///< empty: accepted
+  int plumes = 0;
+  bool flamePresent = false;
+  int area = 0;
+  double light = 0.0;
+  int saturatedPixels = 0;
+  double saturatedFraction = 0.0;
+  cv::Rect boundingBox;
+  bool touchesEdge = false;
+
+  bool accepted() const { return reasons.empty(); }
+};
+
+/// The selection file (docs/curation.md). `fit --selection` loads it, checks it against the
+/// recording with checkMatches() and fits the `selected` frames inside region().
+struct Selection {
+  static constexpr int kFormatVersion = 1;
+
+  RecordingIdentity recording;
+  CurationOptions settings;
+  std::string roi;   ///< "x,y,w,h" when --roi restricted the analysis, else ""
+  std::string mask;  ///< mask image path when --mask did, else ""
+  std::string dark;  ///< dark calibration used, or ""
+  std::vector<FrameEntry> frames;
+  std::vector<FrameRun> runs;
+  FrameRun selected;
+  bool userSelected = false;  ///< --first/--last chose the run, not the score
+  std::string source;         ///< the file it was loaded from (for messages), "" when built in memory
+
+  /// Accepted and rejected counts; rejectedBy(r): frames carrying reason r.
+  std::size_t acceptedCount() const;
+  std::size_t rejectedBy(Reason r) const;
+
+  std::string toString() const;
+  /// Writes PATH.tmp, then renames it to `path`.
+  Status save(const std::string& path) const;
+  /// Parses and validates (frames numbered in order, runs clean and inside the recording, the
+  /// selected run inside one of them). Never throws or crashes on any input; errors name `name`.
+  static Result<Selection> fromString(const std::string& text, const std::string& name);
+  static Result<Selection> load(const std::string& path);
+
+  /// Fails when the selection was made for another recording (frame count, size, start time or
+  /// frame ids differ). The message names both.
+  Status checkMatches(const capture::RecordingReader& reader) const;
+  Status checkMatches(const RecordingIdentity& identity, const std::vector<uint64_t>& frameIds) const;
+
+  /// The analysed region rebuilt for `width`×`height` frames (reads the mask file).
+  Result<AnalysisRegion> region() const;
+};
+
+}  // namespace flame::curation

@@ -1,0 +1,116 @@
+// End-to-end tests of flamectl curate: summary, selection file, JSON output and every error exit.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "../core/curation/SyntheticFlames.h"
+#include "capture/RecordingWriter.h"
+#include "core/curation/Selection.h"
+#include "support/TestSupport.h"
+
+namespace flame {
+namespace {
+
+// Pages: '1' one flame, '2' two plumes, '.' dark.
+std::string writeRecording(const std::string& dir, const std::string& pages) {
+  capture::RecordingInfo info;
+  info.backend = "test";
+  info.width = 96;
+  info.height = 96;
+  info.fps = 40;
+  info.startTime = capture::isoTimeNow();
+  capture::RecordingWriter writer;
+  const std::string path = dir + "/rec.flrec";
+  EXPECT_TRUE(writer.open(path, info).ok());
+  for (std::size_t i = 0; i < pages.size(); ++i) {
+    test::Scene s = pages[i] == '2' ? test::twoPlumes(96, 96) : test::oneFlame(96, 96);
+    if (pages[i] == '.') s.blobs.clear();
+    EXPECT_TRUE(writer.write(test::renderScene(s, static_cast<uint32_t>(i + 7), i)).ok());
+  }
+  EXPECT_TRUE(writer.close().ok());
+  return path;
+}
+
+TEST(CurateCli, WritesTheSelectionAndPrintsTheSummary) {
+  const std::string dir = test::scratchDir();
+  const std::string rec = writeRecording(dir, "1111122111111111111111111");
+  const std::string sel = dir + "/sel.json";
+  auto r = test::runFlamectl({"curate", "--in", rec, "--length", "10", "--out", sel});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("25 frames, 23 accepted, 2 rejected"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("multiple_plumes  2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0-4 (5)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("7-24 (18)"), std::string::npos) << r.out;
+  auto s = curation::Selection::load(sel);
+  ASSERT_TRUE(s.ok()) << s.error();
+  EXPECT_EQ(s->selected.length(), 10u);
+  EXPECT_GE(s->selected.first, 7u);
+  EXPECT_FALSE(s->frames[5].accepted());
+}
+
+TEST(CurateCli, JsonSummaryAndUserChoice) {
+  const std::string dir = test::scratchDir();
+  const std::string rec = writeRecording(dir, "111112211111");
+  const std::string sel = dir + "/sel.json";
+  auto r = test::runFlamectl({"curate", "--in", rec, "--first", "0", "--last", "3", "--out", sel, "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << r.out;
+  EXPECT_EQ(j["frames"], 12);
+  EXPECT_EQ(j["rejected_by"]["multiple_plumes"], 2);
+  EXPECT_EQ(j["selected"]["first_index"], 0);
+  EXPECT_EQ(j["selected"]["last_index"], 3);
+  EXPECT_EQ(j["selected"]["by"], "user");
+  auto bad = test::runFlamectl({"curate", "--in", rec, "--first", "3", "--last", "8", "--out", sel});
+  EXPECT_EQ(bad.exitCode, 1);
+  EXPECT_NE(bad.err.find("--first 3 --last 8: not inside one clean run"), std::string::npos) << bad.err;
+}
+
+TEST(CurateCli, EmptyRecordingFails) {
+  const std::string dir = test::scratchDir();
+  const std::string rec = writeRecording(dir, "");
+  auto r = test::runFlamectl({"curate", "--in", rec, "--out", dir + "/sel.json"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find(rec + ": the recording has no frames"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/sel.json"));
+}
+
+TEST(CurateCli, AllDarkRecordingFails) {
+  const std::string dir = test::scratchDir();
+  const std::string rec = writeRecording(dir, "......");
+  auto r = test::runFlamectl({"curate", "--in", rec, "--length", "3", "--out", dir + "/sel.json"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("no flame in any of its 6 frames"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/sel.json"));
+}
+
+TEST(CurateCli, NoCleanRunOfTheLengthFails) {
+  const std::string dir = test::scratchDir();
+  const std::string rec = writeRecording(dir, "1111211112111");
+  auto r = test::runFlamectl({"curate", "--in", rec, "--out", dir + "/sel.json"});  // default length 100
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("--length 100: no clean run is that long; the longest has 4 frames"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/sel.json"));
+}
+
+TEST(CurateCli, BadOptionsAreUsageErrors) {
+  const std::string dir = test::scratchDir();
+  const std::string rec = writeRecording(dir, "1111");
+  auto both = test::runFlamectl({"curate", "--in", rec, "--roi", "0,0,10,10", "--mask", "m.png", "--out", dir + "/s.json"});
+  EXPECT_EQ(both.exitCode, 2);
+  EXPECT_NE(both.err.find("--roi and --mask"), std::string::npos) << both.err;
+  auto roi = test::runFlamectl({"curate", "--in", rec, "--roi", "0,0,x,10", "--out", dir + "/s.json"});
+  EXPECT_EQ(roi.exitCode, 2);
+  EXPECT_NE(roi.err.find("--roi"), std::string::npos) << roi.err;
+  auto k = test::runFlamectl({"curate", "--in", rec, "--noise-k", "0", "--out", dir + "/s.json"});
+  EXPECT_EQ(k.exitCode, 2);
+  EXPECT_NE(k.err.find("noise_k"), std::string::npos) << k.err;
+  auto missing = test::runFlamectl({"curate", "--in", dir + "/none.flrec", "--out", dir + "/s.json"});
+  EXPECT_EQ(missing.exitCode, 1);
+  EXPECT_NE(missing.err.find("none.flrec"), std::string::npos) << missing.err;
+}
+
+}  // namespace
+}  // namespace flame
