@@ -5,9 +5,15 @@ if(GUI_SOURCES)
   set(CMAKE_AUTOMOC ON)
   add_library(flame_gui STATIC ${GUI_SOURCES})
   target_compile_options(flame_gui PRIVATE ${FLAME_WARNINGS})
+  # moc needs no generated header of the libraries: let it run before they are built.
+  set_target_properties(flame_gui PROPERTIES AUTOGEN_ORIGIN_DEPENDS OFF)
   target_include_directories(flame_gui PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(flame_gui PUBLIC flame_core flame_calibration flame_capture Qt6::Widgets Qt6::Charts)
+  # Where the bundled fixture recordings live when FLAME_DATA_DIR is not set (the replay fallback).
+  target_compile_definitions(flame_gui PRIVATE FLAME_DATA_DIR="${PROJECT_SOURCE_DIR}/fixtures/data")
+  target_link_libraries(flame_gui PUBLIC flame_core flame_calibration flame_capture Qt6::Widgets Qt6::Charts
+                        PRIVATE opencv_imgcodecs nlohmann_json::nlohmann_json)
   add_executable(flamestudio app/main.cpp)
+  target_compile_options(flamestudio PRIVATE ${FLAME_WARNINGS})
   target_link_libraries(flamestudio PRIVATE flame_gui)
 else()
   add_custom_target(flame_gui)

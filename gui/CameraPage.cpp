@@ -1,0 +1,502 @@
+// CameraPage: the studio's camera page — pick a source, set it up, watch it live, record it.
+#include "gui/CameraPage.h"
+
+#include <cmath>
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDateTime>
+#include <QDir>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSettings>
+#include <QSpinBox>
+#include <QStandardPaths>
+#include <QVBoxLayout>
+#include <opencv2/imgcodecs.hpp>
+
+#include "gui/FrameView.h"
+#include "gui/HistogramView.h"
+#include "gui/StudioSession.h"
+
+namespace flame::gui {
+
+namespace {
+
+QString replayUri(const QString& path) { return "replay:" + path; }
+
+QString defaultFolder() {
+  return QDir(QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation)).filePath("FlameStudio");
+}
+
+}  // namespace
+
+CameraPage::CameraPage(StudioSession& session, QWidget* parent) : QWidget(parent), session_(session) {
+  controller_ = std::make_unique<SourceController>(consumer_);
+  preview_ = std::make_unique<PreviewWorker>(consumer_);
+  controller_->setDrain([worker = preview_.get()] { worker->drain(); });
+  buildUi();
+  connect(controller_.get(), &SourceController::devicesListed, this, &CameraPage::onDevicesListed);
+  connect(controller_.get(), &SourceController::opened, this, &CameraPage::onOpened);
+  connect(controller_.get(), &SourceController::liveChanged, this, [this](bool live) {
+    live_ = live;
+    if (!live && !recording_) view_->setPlaceholder("Live view stopped — press Space or Live to start");
+    updateButtons();
+  });
+  connect(controller_.get(), &SourceController::statsChanged, this, &CameraPage::onStats);
+  connect(controller_.get(), &SourceController::recordProgress, this, &CameraPage::onRecordProgress);
+  connect(controller_.get(), &SourceController::recordFinished, this, &CameraPage::onRecordFinished);
+  connect(controller_.get(), &SourceController::failed, this, &CameraPage::errorOccurred);
+  connect(preview_.get(), &PreviewWorker::frameReady, this, &CameraPage::onFrameReady);
+  controller_->requestDevices();
+}
+
+CameraPage::~CameraPage() {
+  controller_->cancelRecord();
+  controller_.reset();  // joins the control thread: no frame reaches the consumer after this
+  preview_.reset();
+}
+
+void CameraPage::buildUi() {
+  auto* controls = new QWidget;
+  auto* side = new QVBoxLayout(controls);
+
+  auto* sourceBox = new QGroupBox("Source");
+  auto* sourceLayout = new QVBoxLayout(sourceBox);
+  devices_ = new QComboBox;
+  devices_->setObjectName("devices");
+  devices_->setToolTip("Every device the built-in backends found, and replays");
+  sourceLayout->addWidget(devices_);
+  auto* sourceButtons = new QHBoxLayout;
+  replayButton_ = new QPushButton("Replay file…");
+  liveButton_ = new QPushButton("Live");
+  liveButton_->setObjectName("live");
+  liveButton_->setCheckable(true);
+  liveButton_->setToolTip("Start or stop the live view (Space)");
+  sourceButtons->addWidget(replayButton_);
+  sourceButtons->addWidget(liveButton_);
+  sourceLayout->addLayout(sourceButtons);
+  sourceLabel_ = new QLabel("No source open");
+  sourceLabel_->setWordWrap(true);
+  sourceLayout->addWidget(sourceLabel_);
+  side->addWidget(sourceBox);
+
+  auto* controlBox = new QGroupBox("Camera controls");
+  auto* form = new QFormLayout(controlBox);
+  exposure_ = new QDoubleSpinBox;
+  exposure_->setSuffix(" µs");
+  exposure_->setDecimals(0);
+  gain_ = new QDoubleSpinBox;
+  gain_->setSuffix(" dB");
+  frameRate_ = new QDoubleSpinBox;
+  frameRate_->setSuffix(" fps");
+  form->addRow("Exposure", exposure_);
+  form->addRow("Gain", gain_);
+  form->addRow("Frame rate", frameRate_);
+  auto* roiRow = new QHBoxLayout;
+  const char* roiTips[4] = {"ROI x", "ROI y", "ROI width (0: full frame)", "ROI height (0: full frame)"};
+  for (int i = 0; i < 4; ++i) {
+    roi_[i] = new QSpinBox;
+    roi_[i]->setToolTip(roiTips[i]);
+    roiRow->addWidget(roi_[i]);
+  }
+  form->addRow("ROI x,y,w,h", roiRow);
+  pixelFormat_ = new QComboBox;
+  form->addRow("Pixel format", pixelFormat_);
+  applyButton_ = new QPushButton("Apply");
+  applyButton_->setObjectName("apply");
+  form->addRow(applyButton_);
+  side->addWidget(controlBox);
+
+  auto* displayBox = new QGroupBox("Display");
+  auto* displayLayout = new QVBoxLayout(displayBox);
+  auto* rangeRow = new QHBoxLayout;
+  autoStretch_ = new QCheckBox("Auto-stretch");
+  autoStretch_->setChecked(true);
+  low_ = new QSpinBox;
+  high_ = new QSpinBox;
+  low_->setRange(0, 65535);
+  high_->setRange(0, 65535);
+  high_->setValue(4095);
+  low_->setEnabled(false);
+  high_->setEnabled(false);
+  rangeRow->addWidget(autoStretch_);
+  rangeRow->addWidget(low_);
+  rangeRow->addWidget(new QLabel("–"));
+  rangeRow->addWidget(high_);
+  displayLayout->addLayout(rangeRow);
+  markSaturated_ = new QCheckBox("Saturated pixels in red");
+  markSaturated_->setChecked(true);
+  displayLayout->addWidget(markSaturated_);
+  histogram_ = new HistogramView;
+  displayLayout->addWidget(histogram_);
+  side->addWidget(displayBox);
+
+  auto* countBox = new QGroupBox("Counters");
+  auto* countLayout = new QVBoxLayout(countBox);
+  counters_ = new QLabel("—");
+  counters_->setObjectName("counters");
+  counters_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  countLayout->addWidget(counters_);
+  side->addWidget(countBox);
+
+  auto* recordBox = new QGroupBox("Record");
+  auto* recordForm = new QFormLayout(recordBox);
+  folder_ = new QLineEdit(defaultFolder());
+  auto* browse = new QPushButton("…");
+  browse->setMaximumWidth(32);
+  auto* folderRow = new QHBoxLayout;
+  folderRow->addWidget(folder_);
+  folderRow->addWidget(browse);
+  recordForm->addRow("Folder", folderRow);
+  name_ = new QLineEdit("flame");
+  name_->setObjectName("recordName");
+  recordForm->addRow("Name", name_);
+  frames_ = new QSpinBox;
+  frames_->setRange(0, 10'000'000);
+  frames_->setValue(400);
+  frames_->setSpecialValueText("until Stop");
+  recordForm->addRow("Frames", frames_);
+  auto* recordRow = new QHBoxLayout;
+  recordButton_ = new QPushButton("Record");
+  recordButton_->setObjectName("record");
+  recordButton_->setToolTip("Start or stop recording (Ctrl+R)");
+  snapshotButton_ = new QPushButton("Snapshot");
+  snapshotButton_->setToolTip("Save the frame on screen as a 16-bit PNG (Ctrl+S)");
+  recordRow->addWidget(recordButton_);
+  recordRow->addWidget(snapshotButton_);
+  recordForm->addRow(recordRow);
+  recordStatus_ = new QLabel("Not recording");
+  recordStatus_->setObjectName("recordStatus");
+  recordForm->addRow(recordStatus_);
+  side->addWidget(recordBox);
+  side->addStretch(1);
+
+  auto* scroll = new QScrollArea;
+  scroll->setWidget(controls);
+  scroll->setWidgetResizable(true);
+  scroll->setMinimumWidth(340);
+  scroll->setMaximumWidth(420);
+
+  view_ = new FrameView;
+  view_->setPlaceholder("Opening the default source…");
+  auto* layout = new QHBoxLayout(this);
+  layout->addWidget(scroll);
+  layout->addWidget(view_, 1);
+
+  connect(devices_, &QComboBox::activated, this, [this](int index) { openSource(devices_->itemData(index).toString()); });
+  connect(replayButton_, &QPushButton::clicked, this, &CameraPage::chooseReplay);
+  connect(liveButton_, &QPushButton::clicked, this, [this](bool on) { setLive(on); });
+  connect(applyButton_, &QPushButton::clicked, this, &CameraPage::applyControls);
+  connect(autoStretch_, &QCheckBox::toggled, this, &CameraPage::updateRange);
+  connect(low_, &QSpinBox::valueChanged, this, &CameraPage::updateRange);
+  connect(high_, &QSpinBox::valueChanged, this, &CameraPage::updateRange);
+  connect(markSaturated_, &QCheckBox::toggled, this, &CameraPage::updateRange);
+  connect(recordButton_, &QPushButton::clicked, this, &CameraPage::toggleRecording);
+  connect(snapshotButton_, &QPushButton::clicked, this, [this] { snapshot(); });
+  connect(browse, &QPushButton::clicked, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, "Folder for recordings", folder_->text());
+    if (!dir.isEmpty()) folder_->setText(dir);
+  });
+  updateButtons();
+}
+
+void CameraPage::openDefaultSource() {
+  wantDefault_ = true;
+  if (devices_->count() > 0) onDevicesListed();
+}
+
+void CameraPage::onDevicesListed() {
+  const SourceSnapshot s = controller_->snapshot();
+  const QString current = devices_->currentData().toString();
+  devices_->clear();
+  bool haveDemo = false;
+  for (const auto& d : s.devices) {
+    const QString uri = QString::fromStdString(d.uri);
+    devices_->addItem(QString("%1 — %2").arg(QString::fromStdString(d.backend), QString::fromStdString(d.description.empty() ? d.model : d.description)), uri);
+    if (uri == "fake:demo" || uri == "fake:") haveDemo = true;
+  }
+  const QString bundled = StudioSession::bundledRecording();
+  if (QFileInfo::exists(bundled)) devices_->addItem("replay — bundled steady flame", replayUri(bundled));
+  if (!current.isEmpty() && devices_->findData(current) < 0) devices_->addItem(current, current);
+  if (!current.isEmpty()) devices_->setCurrentIndex(devices_->findData(current));
+  for (const auto& note : s.deviceNotes) emit message(QString::fromStdString(note));
+  if (!wantDefault_) return;
+  wantDefault_ = false;
+  if (!pendingDefault_.isEmpty()) {
+    openSource(pendingDefault_);
+  } else if (haveDemo) {
+    openSource(devices_->itemData(0).toString());
+  } else if (QFileInfo::exists(bundled)) {
+    openSource(replayUri(bundled));
+  } else {
+    emit errorOccurred(bundled + ": the bundled demo recording is missing and no camera was found (set FLAME_DATA_DIR)");
+  }
+}
+
+void CameraPage::openSource(const QString& uri) {
+  if (uri.isEmpty()) return;
+  if (recording_) {
+    emit errorOccurred("source: stop the recording before switching to " + uri);
+    return;
+  }
+  uri_ = uri;
+  if (devices_->findData(uri) < 0) devices_->addItem(uri, uri);
+  devices_->setCurrentIndex(devices_->findData(uri));
+  view_->setPlaceholder("Opening " + uri + "…");
+  controller_->requestOpen(uri, true);
+}
+
+void CameraPage::chooseReplay() {
+  const QString path = QFileDialog::getExistingDirectory(this, "Recording to replay (NAME.flrec folder)", session_.recording().isEmpty() ? folder_->text() : session_.recording());
+  if (!path.isEmpty()) openSource(replayUri(path));
+}
+
+void CameraPage::setLive(bool on) {
+  if (recording_) return;
+  controller_->requestLive(on);
+}
+
+void CameraPage::toggleLive() { setLive(!live_); }
+
+void CameraPage::onOpened(const QString& uri) {
+  const SourceSnapshot s = controller_->snapshot();
+  const auto& caps = s.caps;
+  const auto& info = s.info;
+  sourceLabel_->setText(QString("%1\n%2 %3 · %4×%5 · %6-bit · %7")
+                            .arg(uri, QString::fromStdString(info.backend), QString::fromStdString(info.model))
+                            .arg(info.width)
+                            .arg(info.height)
+                            .arg(info.bitDepth)
+                            .arg(QString::fromStdString(info.pixelFormat)));
+  auto setup = [](QDoubleSpinBox* box, const capture::Range& r, double value) {
+    const bool present = !(r.min == 0.0 && r.max == 0.0);
+    box->setEnabled(present);
+    box->setToolTip(present ? QString("%1 – %2").arg(r.min).arg(r.max) : "The device does not report this control");
+    if (present) {
+      box->setRange(r.min, r.max);
+      box->setValue(value);
+    }
+  };
+  setup(exposure_, caps.exposureUs, info.exposureUs);
+  setup(gain_, caps.gainDb, info.gainDb);
+  setup(frameRate_, caps.frameRate, info.fps);
+  const bool roi = caps.maxWidth > 0 && caps.maxHeight > 0;
+  const int maxima[4] = {caps.maxWidth, caps.maxHeight, caps.maxWidth, caps.maxHeight};
+  const int values[4] = {info.roi.x, info.roi.y, info.roi.width, info.roi.height};
+  for (int i = 0; i < 4; ++i) {
+    roi_[i]->setEnabled(roi);
+    roi_[i]->setRange(0, std::max(0, maxima[i]));
+    roi_[i]->setSingleStep(i % 2 == 0 ? std::max(1, caps.roiStepX) : std::max(1, caps.roiStepY));
+    roi_[i]->setValue(values[i]);
+  }
+  pixelFormat_->clear();
+  for (const auto& f : caps.pixelFormats) pixelFormat_->addItem(QString::fromStdString(f));
+  pixelFormat_->setEnabled(!caps.pixelFormats.empty());
+  if (!caps.pixelFormats.empty()) pixelFormat_->setCurrentText(QString::fromStdString(info.pixelFormat));
+  applyButton_->setEnabled(exposure_->isEnabled() || gain_->isEnabled() || frameRate_->isEnabled() || roi || pixelFormat_->isEnabled());
+  high_->setMaximum((1 << info.bitDepth) - 1);
+  emit sourceOpened(uri);
+  emit message("opened " + uri);
+}
+
+void CameraPage::applyControls() {
+  ControlValues v;
+  if (exposure_->isEnabled()) v.exposureUs = exposure_->value();
+  if (gain_->isEnabled()) v.gainDb = gain_->value();
+  if (frameRate_->isEnabled()) v.frameRate = frameRate_->value();
+  if (roi_[0]->isEnabled() && roi_[2]->value() > 0 && roi_[3]->value() > 0)
+    v.roi = capture::Roi{roi_[0]->value(), roi_[1]->value(), roi_[2]->value(), roi_[3]->value()};
+  if (pixelFormat_->isEnabled()) v.pixelFormat = pixelFormat_->currentText().toStdString();
+  controller_->requestControls(v);
+}
+
+void CameraPage::updateRange() {
+  DisplayRange r;
+  r.autoStretch = autoStretch_->isChecked();
+  r.low = low_->value();
+  r.high = high_->value();
+  r.markSaturated = markSaturated_->isChecked();
+  low_->setEnabled(!r.autoStretch);
+  high_->setEnabled(!r.autoStretch);
+  preview_->setRange(r);
+}
+
+void CameraPage::onFrameReady() {
+  DisplayFrame f = preview_->latest();
+  if (f.image.isNull()) return;
+  ++shown_;
+  view_->setImage(f.image);
+  histogram_->setHistogram(std::move(f.histogram), f.low, f.high, f.bitDepth);
+  if (autoStretch_->isChecked()) {
+    const QSignalBlocker b1(low_), b2(high_);
+    low_->setValue(f.low);
+    high_->setValue(f.high);
+  }
+  view_->setTitle(QString("frame %1 · range %2–%3 · %4 saturated").arg(f.frameId).arg(f.low).arg(f.high).arg(f.saturated));
+}
+
+void CameraPage::onStats() {
+  const SourceSnapshot s = controller_->snapshot();
+  if (s.recording) return;
+  counters_->setText(QString("%1 fps · received %2\ndropped %3 · incomplete %4")
+                         .arg(s.fps, 0, 'f', 1)
+                         .arg(s.stats.received)
+                         .arg(s.stats.dropped())
+                         .arg(s.stats.incomplete));
+}
+
+void CameraPage::startRecording() {
+  if (recording_) return;
+  if (uri_.isEmpty()) {
+    emit errorOccurred("record: no source is open (pick one in the device list)");
+    return;
+  }
+  QString name = name_->text().trimmed();
+  if (name.isEmpty()) {
+    emit errorOccurred("record: the name is empty");
+    return;
+  }
+  if (!name.endsWith(".flrec")) name += ".flrec";
+  const QString folder = folder_->text().trimmed();
+  if (!QDir().mkpath(folder)) {
+    emit errorOccurred(folder + ": cannot create the recordings folder");
+    return;
+  }
+  capture::RecordSettings s;
+  s.source = uri_.toStdString();
+  s.out = QDir(folder).filePath(name).toStdString();
+  s.frames = static_cast<uint64_t>(frames_->value());
+  if (s.frames == 0) s.seconds = 24.0 * 3600.0;  // until Stop
+  s.realtime = recordRealtime_;
+  const SourceSnapshot snap = controller_->snapshot();
+  if (exposure_->isEnabled() && std::abs(exposure_->value() - snap.info.exposureUs) > 0.5) s.exposureUs = exposure_->value();
+  if (gain_->isEnabled() && std::abs(gain_->value() - snap.info.gainDb) > 1e-3) s.gainDb = gain_->value();
+  if (frameRate_->isEnabled() && std::abs(frameRate_->value() - snap.info.fps) > 1e-3) s.fps = frameRate_->value();
+  if (!session_.dark().isEmpty()) s.calibration = session_.dark().toStdString();
+  if (Status st = s.check(); !st) {
+    emit errorOccurred(QString::fromStdString(st.error()));
+    return;
+  }
+  recording_ = true;
+  recordingPath_ = QString::fromStdString(s.out);
+  recordClock_.start();
+  recordStatus_->setText("Starting…");
+  updateButtons();
+  controller_->requestRecord(s);
+}
+
+void CameraPage::stopRecording() {
+  if (recording_) controller_->cancelRecord();
+}
+
+void CameraPage::toggleRecording() {
+  if (recording_)
+    stopRecording();
+  else
+    startRecording();
+}
+
+void CameraPage::onRecordProgress() {
+  const SourceSnapshot s = controller_->snapshot();
+  const double seconds = recordClock_.elapsed() / 1000.0;
+  const double rate = s.record.seconds > 0 ? static_cast<double>(s.record.bytes) / 1e6 / s.record.seconds : 0.0;
+  recordStatus_->setText(QString("● %1 s · %2 frames · %3 MB/s").arg(seconds, 0, 'f', 1).arg(s.record.written).arg(rate, 0, 'f', 1));
+  counters_->setText(QString("received %1\ndropped %2 (recorder %3) · incomplete %4")
+                         .arg(s.stats.received)
+                         .arg(s.stats.dropped() + s.record.recorderDrops)
+                         .arg(s.record.recorderDrops)
+                         .arg(s.stats.incomplete));
+}
+
+void CameraPage::onRecordFinished(bool ok, const QString& text) {
+  recording_ = false;
+  const SourceSnapshot s = controller_->snapshot();
+  recordStatus_->setText(QString("%1 · %2 frames in %3 s").arg(ok ? "Done" : "Stopped").arg(s.record.written).arg(s.record.seconds, 0, 'f', 1));
+  if (s.record.written > 0) {
+    lastRecording_ = recordingPath_;
+    session_.setRecording(recordingPath_);
+  }
+  updateButtons();
+  if (ok)
+    emit message(text);
+  else
+    emit errorOccurred(text);
+  emit recordingFinished(ok && s.record.written > 0, recordingPath_);
+}
+
+QString CameraPage::snapshot() {
+  const capture::Frame f = preview_->latestRaw();
+  if (f.image.empty()) {
+    emit errorOccurred("snapshot: no frame has arrived yet");
+    return {};
+  }
+  const QString folder = folder_->text().trimmed();
+  QDir().mkpath(folder);
+  const QString path = QDir(folder).filePath(QString("snapshot-%1-%2.png").arg(QDateTime::currentDateTime().toString("yyyyMMdd-hhmmss")).arg(f.info.frameId));
+  bool written = false;
+  try {
+    written = cv::imwrite(path.toStdString(), f.image);
+  } catch (const cv::Exception& e) {
+    emit errorOccurred(path + ": " + QString::fromStdString(e.what()));
+    return {};
+  }
+  if (!written) {
+    emit errorOccurred(path + ": cannot write the snapshot");
+    return {};
+  }
+  emit message("saved " + path);
+  return path;
+}
+
+void CameraPage::updateButtons() {
+  const QSignalBlocker block(liveButton_);
+  liveButton_->setChecked(live_);
+  liveButton_->setText(live_ ? "Pause" : "Live");
+  liveButton_->setEnabled(!recording_);
+  recordButton_->setText(recording_ ? "Stop" : "Record");
+  devices_->setEnabled(!recording_);
+  replayButton_->setEnabled(!recording_);
+}
+
+void CameraPage::setRecordFolder(const QString& folder) { folder_->setText(folder); }
+void CameraPage::setRecordName(const QString& name) { name_->setText(name); }
+void CameraPage::setRecordFrames(int frames) { frames_->setValue(frames); }
+
+void CameraPage::saveSettings(QSettings& settings) const {
+  settings.setValue("camera/lastSource", uri_);
+  settings.setValue("camera/exposureUs", exposure_->value());
+  settings.setValue("camera/gainDb", gain_->value());
+  settings.setValue("camera/frameRate", frameRate_->value());
+  settings.setValue("camera/autoStretch", autoStretch_->isChecked());
+  settings.setValue("camera/low", low_->value());
+  settings.setValue("camera/high", high_->value());
+  settings.setValue("folders/recordings", folder_->text());
+  settings.setValue("camera/recordName", name_->text());
+  settings.setValue("camera/recordFrames", frames_->value());
+}
+
+void CameraPage::loadSettings(const QSettings& settings) {
+  pendingDefault_ = settings.value("camera/lastSource").toString();
+  if (pendingDefault_.startsWith("replay:") && !QFileInfo::exists(pendingDefault_.mid(7))) pendingDefault_.clear();
+  exposure_->setValue(settings.value("camera/exposureUs", exposure_->value()).toDouble());
+  gain_->setValue(settings.value("camera/gainDb", gain_->value()).toDouble());
+  frameRate_->setValue(settings.value("camera/frameRate", frameRate_->value()).toDouble());
+  autoStretch_->setChecked(settings.value("camera/autoStretch", true).toBool());
+  high_->setValue(settings.value("camera/high", 4095).toInt());
+  low_->setValue(settings.value("camera/low", 0).toInt());
+  folder_->setText(settings.value("folders/recordings", folder_->text()).toString());
+  name_->setText(settings.value("camera/recordName", name_->text()).toString());
+  frames_->setValue(settings.value("camera/recordFrames", frames_->value()).toInt());
+  updateRange();
+}
+
+}  // namespace flame::gui

@@ -1,0 +1,248 @@
+// CurationPage: the studio's view of curation::Curator — verdict timeline, chosen run, scrubbing, selection file.
+#include "gui/CurationPage.h"
+
+#include <atomic>
+
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QSpinBox>
+#include <QTimer>
+#include <QVBoxLayout>
+
+#include "core/curation/Curator.h"
+#include "gui/BackgroundJob.h"
+#include "gui/DisplayMapper.h"
+#include "gui/FrameView.h"
+#include "gui/StudioSession.h"
+#include "gui/TimelineView.h"
+
+namespace flame::gui {
+
+CurationPage::CurationPage(StudioSession& session, QWidget* parent) : QWidget(parent), session_(session) {
+  job_ = new BackgroundJob(this);
+  done_ = std::make_shared<std::atomic<uint64_t>>(0);
+  total_ = std::make_shared<std::atomic<uint64_t>>(0);
+
+  auto* box = new QGroupBox("Recording");
+  auto* form = new QFormLayout(box);
+  recording_ = new QLineEdit;
+  recording_->setPlaceholderText("NAME.flrec (the last recording is filled in)");
+  auto* browse = new QPushButton("…");
+  browse->setMaximumWidth(32);
+  auto* row = new QHBoxLayout;
+  row->addWidget(recording_, 1);
+  row->addWidget(browse);
+  form->addRow("Recording", row);
+  roi_ = new QLineEdit;
+  roi_->setPlaceholderText("x,y,w,h (empty: whole frame)");
+  form->addRow("Analysed region", roi_);
+  runLength_ = new QSpinBox;
+  runLength_->setRange(0, 100000);
+  runLength_->setValue(100);
+  runLength_->setSpecialValueText("whole best run");
+  form->addRow("Run length", runLength_);
+  analyzeButton_ = new QPushButton("Analyse");
+  analyzeButton_->setObjectName("analyze");
+  saveButton_ = new QPushButton("Save selection");
+  saveButton_->setEnabled(false);
+  progress_ = new QProgressBar;
+  auto* buttons = new QHBoxLayout;
+  buttons->addWidget(analyzeButton_);
+  buttons->addWidget(saveButton_);
+  buttons->addWidget(progress_, 1);
+  form->addRow(buttons);
+  summary_ = new QLabel;
+  summary_->setWordWrap(true);
+  auto* legend = new QLabel(
+      "<span style='color:#3cb45a'>■</span> accepted  <span style='color:#f0961e'>■</span> multiple plumes  "
+      "<span style='color:#787878'>■</span> no flame  <span style='color:#dc3232'>■</span> saturated  "
+      "<span style='color:#9650c8'>■</span> incomplete  <span style='color:#c8c83c'>■</span> cut off  "
+      "<b>|</b> gap  <span style='color:#5a8cdc'>▬</span> clean runs  <span style='color:#ffd200'>▭</span> chosen run (drag its ends)");
+  legend->setWordWrap(true);
+
+  timeline_ = new TimelineView;
+  view_ = new FrameView;
+  view_->setPlaceholder("Scrub the timeline to see a frame with its flame outlined.");
+  frameLabel_ = new QLabel;
+
+  auto* left = new QVBoxLayout;
+  left->addWidget(box);
+  left->addWidget(summary_);
+  left->addWidget(frameLabel_);
+  left->addStretch(1);
+  auto* leftWidget = new QWidget;
+  leftWidget->setLayout(left);
+  leftWidget->setMaximumWidth(440);
+  auto* top = new QHBoxLayout;
+  top->addWidget(leftWidget);
+  top->addWidget(view_, 1);
+  auto* layout = new QVBoxLayout(this);
+  layout->addLayout(top, 1);
+  layout->addWidget(legend);
+  layout->addWidget(timeline_);
+
+  poll_ = new QTimer(this);
+  poll_->setInterval(100);
+  connect(poll_, &QTimer::timeout, this, [this] {
+    progress_->setRange(0, static_cast<int>(std::max<uint64_t>(1, total_->load())));
+    progress_->setValue(static_cast<int>(done_->load()));
+  });
+  connect(browse, &QPushButton::clicked, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, "Recording to curate (NAME.flrec)", recording_->text());
+    if (!dir.isEmpty()) setRecording(dir);
+  });
+  connect(analyzeButton_, &QPushButton::clicked, this, &CurationPage::analyze);
+  connect(saveButton_, &QPushButton::clicked, this, [this] { save(); });
+  connect(timeline_, &TimelineView::scrubbed, this, &CurationPage::scrub);
+  connect(timeline_, &TimelineView::runEdited, this, [this](std::size_t f, std::size_t l) { chooseRun(f, l); });
+  connect(&session_, &StudioSession::changed, this, [this] {
+    if (recording_->text().isEmpty() && !session_.recording().isEmpty()) recording_->setText(session_.recording());
+  });
+}
+
+CurationPage::~CurationPage() = default;
+
+bool CurationPage::busy() const { return job_->busy(); }
+
+void CurationPage::setRecording(const QString& path) { recording_->setText(path); }
+
+void CurationPage::analyze() {
+  if (job_->busy()) return;
+  curation::CurateRequest req;
+  req.recording = recording_->text().trimmed().toStdString();
+  req.dark = session_.dark().toStdString();
+  req.roi = roi_->text().trimmed().toStdString();
+  req.options.runLength = runLength_->value();
+  if (req.recording.empty()) {
+    emit errorOccurred("curation: choose a recording first (record one on the Camera page)");
+    return;
+  }
+  if (Status st = req.check(); !st) {
+    emit errorOccurred(QString::fromStdString(st.error()));
+    return;
+  }
+  analyzeButton_->setEnabled(false);
+  done_->store(0);
+  total_->store(0);
+  poll_->start();
+  auto done = done_, total = total_;
+  job_->start([this, req, done, total]() -> std::function<void()> {
+    auto sel = curation::Curator::analyze(req, [done, total](uint64_t d, uint64_t t) {
+      done->store(d);
+      total->store(t);
+    });
+    if (!sel) return [this, e = sel.error()] {
+      poll_->stop();
+      analyzeButton_->setEnabled(true);
+      emit errorOccurred(QString::fromStdString(e));
+    };
+    auto selection = std::make_shared<curation::Selection>(std::move(*sel));
+    Status chosen = curation::Curator::select(*selection, req);
+    auto reader = capture::RecordingReader::open(req.recording);
+    auto holder = std::make_shared<std::unique_ptr<capture::RecordingReader>>();
+    if (reader) *holder = std::move(*reader);
+    return [this, selection, chosen, holder] {
+      poll_->stop();
+      progress_->setValue(progress_->maximum());
+      analyzeButton_->setEnabled(true);
+      selection_ = std::make_unique<curation::Selection>(*selection);
+      reader_ = std::move(*holder);
+      timeline_->setSelection(selection_.get());
+      saveButton_->setEnabled(chosen.ok());
+      showSummary();
+      if (!chosen) emit errorOccurred(QString::fromStdString(chosen.error()));
+      if (!selection_->frames.empty()) scrub(selection_->selected.first);
+      emit analyzed();
+    };
+  });
+}
+
+void CurationPage::showSummary() {
+  if (!selection_) return;
+  QString text = QString("%1 frames: %2 accepted").arg(selection_->frames.size()).arg(selection_->acceptedCount());
+  for (curation::Reason r : curation::kAllReasons)
+    if (std::size_t n = selection_->rejectedBy(r)) text += QString(", %1 %2").arg(n).arg(QString::fromStdString(std::string(curation::toString(r))));
+  text += QString("\n%1 clean runs; chosen %2–%3 (%4 frames)%5")
+              .arg(selection_->runs.size())
+              .arg(selection_->selected.first)
+              .arg(selection_->selected.last)
+              .arg(selection_->selected.length())
+              .arg(selection_->userSelected ? ", chosen by hand" : "");
+  summary_->setText(text);
+}
+
+bool CurationPage::chooseRun(std::size_t first, std::size_t last) {
+  if (!selection_) return false;
+  curation::CurateRequest req;
+  req.recording = recording_->text().toStdString();
+  req.options = selection_->settings;
+  req.first = first;
+  req.last = last;
+  curation::Selection candidate = *selection_;
+  if (Status st = curation::Curator::select(candidate, req); !st) {
+    timeline_->setRun(selection_->selected);
+    emit errorOccurred(QString::fromStdString(st.error()));
+    return false;
+  }
+  *selection_ = std::move(candidate);
+  timeline_->setRun(selection_->selected);
+  saveButton_->setEnabled(true);
+  showSummary();
+  return true;
+}
+
+void CurationPage::scrub(std::size_t index) {
+  if (!selection_ || !reader_ || index >= selection_->frames.size()) return;
+  timeline_->setCursor(index);
+  capture::Frame frame;
+  if (Status st = reader_->read(index, frame); !st) {
+    emit errorOccurred(QString::fromStdString(st.error()));
+    return;
+  }
+  DisplayRange range;
+  view_->setImage(mapForDisplay(frame, range).image);
+  const curation::FrameEntry& e = selection_->frames[index];
+  std::vector<QRect> outlines;
+  if (e.flamePresent && e.boundingBox.area() > 0)
+    outlines.emplace_back(e.boundingBox.x, e.boundingBox.y, e.boundingBox.width, e.boundingBox.height);
+  view_->setOutlines(std::move(outlines));
+  QStringList reasons;
+  for (auto r : e.reasons) reasons << QString::fromStdString(std::string(curation::toString(r)));
+  frameLabel_->setText(QString("Frame %1 (id %2): %3 · %4 plume(s), area %5 px, %6 saturated")
+                           .arg(index)
+                           .arg(e.frameId)
+                           .arg(reasons.isEmpty() ? "accepted" : reasons.join(", "))
+                           .arg(e.plumes)
+                           .arg(e.area)
+                           .arg(e.saturatedPixels));
+}
+
+bool CurationPage::save(const QString& path) {
+  if (!selection_) {
+    emit errorOccurred("curation: analyse a recording before saving");
+    return false;
+  }
+  QString out = path;
+  if (out.isEmpty()) {
+    QString rec = recording_->text().trimmed();
+    while (rec.endsWith('/')) rec.chop(1);
+    if (rec.endsWith(".flrec")) rec.chop(6);
+    out = rec + ".sel.json";
+  }
+  if (Status st = selection_->save(out.toStdString()); !st) {
+    emit errorOccurred(QString::fromStdString(st.error()));
+    return false;
+  }
+  session_.setSelection(out);
+  emit message("saved " + out);
+  emit saved(out);
+  return true;
+}
+
+}  // namespace flame::gui

@@ -1,0 +1,72 @@
+// CurationPage: analyse a recording, show its verdict timeline, adjust the chosen run, scrub frames, save the selection.
+#pragma once
+
+#include <memory>
+
+#include <QWidget>
+
+#include "capture/RecordingReader.h"
+#include "core/curation/Selection.h"
+
+class QLabel;
+class QLineEdit;
+class QProgressBar;
+class QPushButton;
+class QSpinBox;
+class QTimer;
+
+namespace flame::gui {
+
+class BackgroundJob;
+class FrameView;
+class StudioSession;
+class TimelineView;
+
+/// GUI thread. curation::Curator runs on a BackgroundJob; scrubbing reads one page of the
+/// recording on the GUI thread (a single TIFF page).
+class CurationPage : public QWidget {
+  Q_OBJECT
+ public:
+  explicit CurationPage(StudioSession& session, QWidget* parent = nullptr);
+  ~CurationPage() override;
+
+  void setRecording(const QString& path);
+  void analyze();
+  /// Validates a user's run (inside one clean run) and keeps it, or reports why not.
+  bool chooseRun(std::size_t first, std::size_t last);
+  void scrub(std::size_t index);
+  /// Writes the selection (default: next to the recording) and hands it to the next pages.
+  bool save(const QString& path = {});
+  bool busy() const;
+  const curation::Selection* selection() const { return selection_.get(); }
+  TimelineView& timeline() { return *timeline_; }
+
+ signals:
+  void errorOccurred(QString message);
+  void message(QString text);
+  void analyzed();
+  void saved(QString path);
+
+ private:
+  void showSummary();
+
+  StudioSession& session_;
+  BackgroundJob* job_ = nullptr;
+  QLineEdit* recording_ = nullptr;
+  QLineEdit* roi_ = nullptr;
+  QSpinBox* runLength_ = nullptr;
+  QPushButton* analyzeButton_ = nullptr;
+  QPushButton* saveButton_ = nullptr;
+  QProgressBar* progress_ = nullptr;
+  QLabel* summary_ = nullptr;
+  QLabel* frameLabel_ = nullptr;
+  TimelineView* timeline_ = nullptr;
+  FrameView* view_ = nullptr;
+  QTimer* poll_ = nullptr;
+  std::shared_ptr<std::atomic<uint64_t>> done_;
+  std::shared_ptr<std::atomic<uint64_t>> total_;
+  std::unique_ptr<curation::Selection> selection_;
+  std::unique_ptr<capture::RecordingReader> reader_;
+};
+
+}  // namespace flame::gui

@@ -1,0 +1,57 @@
+// FrameView: paints one image with zoom (wheel), pan (drag) and outlines; fits the widget until the user zooms.
+#pragma once
+
+#include <QImage>
+#include <QPointF>
+#include <QRect>
+#include <QString>
+#include <QWidget>
+#include <vector>
+
+namespace flame::gui {
+
+/// GUI thread only. setImage() is cheap (implicitly shared QImage); painting scales on the fly.
+class FrameView : public QWidget {
+  Q_OBJECT
+ public:
+  explicit FrameView(QWidget* parent = nullptr);
+
+  void setImage(const QImage& image);
+  const QImage& image() const { return image_; }
+  /// Rectangles in image coordinates drawn over the image (plume outlines).
+  void setOutlines(std::vector<QRect> outlines);
+  /// Shown when there is no image ("No source running").
+  void setPlaceholder(const QString& text);
+  void setTitle(const QString& title);
+  double zoom() const { return zoom_; }
+  /// Back to fitting the widget.
+  void fitToWindow();
+  /// Images painted so far (for tests and the display-rate counter).
+  uint64_t paintedImages() const { return images_; }
+
+ protected:
+  void paintEvent(QPaintEvent* event) override;
+  void wheelEvent(QWheelEvent* event) override;
+  void mousePressEvent(QMouseEvent* event) override;
+  void mouseMoveEvent(QMouseEvent* event) override;
+  void mouseReleaseEvent(QMouseEvent* event) override;
+  void mouseDoubleClickEvent(QMouseEvent* event) override;
+  QSize sizeHint() const override { return {480, 480}; }
+
+ private:
+  double fitZoom() const;
+  QPointF imageOrigin() const;  // widget position of the image's top-left corner
+
+  QImage image_;
+  std::vector<QRect> outlines_;
+  QString placeholder_;
+  QString title_;
+  bool fit_ = true;
+  double zoom_ = 1.0;
+  QPointF offset_;  // pan, widget pixels, relative to the centred image
+  QPointF dragStart_;
+  bool dragging_ = false;
+  uint64_t images_ = 0;
+};
+
+}  // namespace flame::gui

@@ -1,0 +1,289 @@
+// SourceController: the control thread between the studio and a CaptureSource (open, live, record, darks).
+#include "gui/SourceController.h"
+
+#include <chrono>
+
+#include <QMetaObject>
+#include <QTimer>
+
+namespace flame::gui {
+
+namespace {
+
+int64_t nowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+SourceController::SourceController(capture::LatestFrameConsumer& preview) : preview_(preview) {
+  thread_.setObjectName("source-control");
+  moveToThread(&thread_);
+  thread_.start();
+  post([this] {
+    statsTimer_ = new QTimer(this);
+    statsTimer_->setInterval(250);
+    connect(statsTimer_, &QTimer::timeout, this, &SourceController::sampleStats);
+    statsTimer_->start();
+  });
+}
+
+SourceController::~SourceController() {
+  cancel_ = true;
+  // Close on the control thread (the source's contract), then let the thread go.
+  QMetaObject::invokeMethod(this, [this] {
+    doClose();
+    delete statsTimer_;
+    statsTimer_ = nullptr;
+  }, Qt::BlockingQueuedConnection);
+  thread_.quit();
+  thread_.wait();
+}
+
+void SourceController::post(std::function<void()> work) {
+  QMetaObject::invokeMethod(this, std::move(work), Qt::QueuedConnection);
+}
+
+SourceSnapshot SourceController::snapshot() const {
+  std::lock_guard lock(mutex_);
+  return snap_;
+}
+
+std::shared_ptr<const calibration::MasterDark> SourceController::lastDark() const {
+  std::lock_guard lock(mutex_);
+  return dark_;
+}
+
+void SourceController::requestDevices() {
+  post([this] {
+    std::vector<std::string> notes;
+    auto devices = capture::listDevices(&notes);
+    {
+      std::lock_guard lock(mutex_);
+      snap_.devices = std::move(devices);
+      snap_.deviceNotes = std::move(notes);
+    }
+    emit devicesListed();
+  });
+}
+
+void SourceController::requestOpen(const QString& uri, bool live) {
+  post([this, u = uri.toStdString(), live] {
+    doOpen(u);
+    if (live && source_) doLive(true);
+  });
+}
+
+void SourceController::requestLive(bool on) {
+  post([this, on] { doLive(on); });
+}
+
+bool SourceController::CopyingConsumer::offer(const capture::FrameRef& frame) {
+  if (pools_.empty() || pools_.back()->width() != frame->width() || pools_.back()->height() != frame->height())
+    pools_.push_back(std::make_unique<capture::FramePool>(4, frame->width(), frame->height()));  // once per geometry
+  capture::FrameRef copy = pools_.back()->acquire();
+  if (!copy) return false;
+  frame->image.copyTo(copy->image);
+  copy->info = frame->info;
+  return next_.offer(copy);
+}
+
+void SourceController::doClose() {
+  if (acquisition_) acquisition_->stop();
+  acquisition_.reset();
+  if (drain_) drain_();
+  source_.reset();
+  std::lock_guard lock(mutex_);
+  snap_.open = false;
+  snap_.live = false;
+}
+
+void SourceController::setLive(bool live) {
+  {
+    std::lock_guard lock(mutex_);
+    snap_.live = live;
+  }
+  emit liveChanged(live);
+}
+
+void SourceController::doOpen(const std::string& uri) {
+  const bool wasLive = acquisition_ != nullptr;
+  doClose();
+  if (wasLive) emit liveChanged(false);
+  capture::SourceOptions options;
+  options.loop = true;  // a replay keeps the preview going
+  auto source = capture::openSource(uri, options);
+  if (!source) {
+    emit failed(QString::fromStdString(source.error()));
+    return;
+  }
+  source_ = std::move(*source);
+  uri_ = uri;
+  {
+    std::lock_guard lock(mutex_);
+    snap_.open = true;
+    snap_.info = source_->info();
+    snap_.caps = source_->capabilities();
+    snap_.stats = {};
+    snap_.fps = 0.0;
+  }
+  emit opened(QString::fromStdString(uri));
+}
+
+void SourceController::doLive(bool on) {
+  if (!on) {
+    if (acquisition_) acquisition_->stop();
+    acquisition_.reset();
+    setLive(false);
+    return;
+  }
+  if (acquisition_) return;
+  if (!source_) {
+    emit failed("live view: no source is open (pick one in the device list)");
+    return;
+  }
+  endedBySource_ = false;
+  acquisition_ = std::make_unique<capture::Acquisition>(*source_);
+  acquisition_->addConsumer(preview_);
+  if (Status st = acquisition_->start(); !st) {
+    acquisition_.reset();
+    emit failed(QString::fromStdString(st.error()));
+    return;
+  }
+  lastReceived_ = source_->stats().received;
+  lastSampleNs_ = nowNs();
+  setLive(true);
+}
+
+void SourceController::sampleStats() {
+  if (!source_) return;
+  const capture::SourceStats stats = source_->stats();
+  const int64_t t = nowNs();
+  double fps = 0.0;
+  if (lastSampleNs_ > 0 && t > lastSampleNs_ && stats.received >= lastReceived_)
+    fps = static_cast<double>(stats.received - lastReceived_) * 1e9 / static_cast<double>(t - lastSampleNs_);
+  lastReceived_ = stats.received;
+  lastSampleNs_ = t;
+  {
+    std::lock_guard lock(mutex_);
+    snap_.stats = stats;
+    snap_.fps = acquisition_ ? fps : 0.0;
+    snap_.info = source_->info();
+  }
+  // A source that ended by itself (camera lost, a replay without loop) is reported once.
+  if (acquisition_ && !source_->running() && !endedBySource_.exchange(true)) {
+    Status why = acquisition_->wait(0, 0.001);
+    acquisition_->stop();
+    acquisition_.reset();
+    setLive(false);
+    if (!why) emit failed(QString::fromStdString(why.error()));
+  }
+  emit statsChanged();
+}
+
+void SourceController::requestControls(const ControlValues& values) {
+  post([this, values] {
+    if (!source_) {
+      emit failed("controls: no source is open");
+      return;
+    }
+    const bool wasLive = acquisition_ != nullptr;
+    if (wasLive) doLive(false);  // setters apply while the source is stopped
+    Status st;
+    if (values.pixelFormat.size() && values.pixelFormat != source_->info().pixelFormat) st = source_->setPixelFormat(values.pixelFormat);
+    if (st && values.roi) st = source_->setRoi(*values.roi);
+    if (st && values.frameRate) st = source_->setFrameRate(*values.frameRate);
+    if (st && values.exposureUs) st = source_->setExposureUs(*values.exposureUs);
+    if (st && values.gainDb) st = source_->setGainDb(*values.gainDb);
+    {
+      std::lock_guard lock(mutex_);
+      snap_.info = source_->info();
+    }
+    if (!st) emit failed(QString::fromStdString(st.error()));
+    emit opened(QString::fromStdString(uri_));
+    if (wasLive) doLive(true);
+  });
+}
+
+void SourceController::requestRecord(const capture::RecordSettings& settings) {
+  cancel_ = false;
+  {
+    std::lock_guard lock(mutex_);
+    snap_.recording = true;
+    snap_.record = {};
+  }
+  post([this, settings] {
+    const bool wasLive = acquisition_ != nullptr;
+    const std::string uri = uri_;
+    // record() opens the device itself; a camera (and the demo camera) can be opened only once.
+    doClose();
+    if (wasLive) setLive(false);
+    capture::RecordHooks hooks;
+    hooks.consumers = {&recordPreview_};
+    hooks.cancel = &cancel_;
+    hooks.progress = [this](const capture::RecordSummary& s) {
+      {
+        std::lock_guard lock(mutex_);
+        snap_.record = s;
+        snap_.stats = s.sourceStats;
+      }
+      emit recordProgress();
+    };
+    {
+      std::lock_guard lock(mutex_);
+      snap_.live = true;  // the recording feeds the preview
+    }
+    emit liveChanged(true);
+    auto result = capture::record(settings, hooks);
+    bool ok = true;
+    QString message;
+    {
+      std::lock_guard lock(mutex_);
+      snap_.recording = false;
+      snap_.live = false;
+      if (result) snap_.record = *result;
+    }
+    emit liveChanged(false);
+    if (drain_) drain_();
+    recordPreview_.reset();
+    if (!result) {
+      ok = false;
+      message = QString::fromStdString(result.error());
+    } else if (!result->ended) {
+      ok = false;
+      message = QString::fromStdString(result->ended.error() + " (the recording holds the " + std::to_string(result->written) +
+                                        " frames written before)");
+    } else {
+      message = QString("recorded %1 frames into %2").arg(result->written).arg(QString::fromStdString(settings.out));
+    }
+    emit recordFinished(ok, message);
+    if (!uri.empty()) {
+      doOpen(uri);
+      if (wasLive && source_) doLive(true);
+    }
+  });
+}
+
+void SourceController::requestDark(std::size_t frames, const calibration::DarkBuilderOptions& options) {
+  post([this, frames, options] {
+    if (!source_) {
+      emit darkFinished(false, "dark frames: no source is open (pick one on the Camera page)");
+      return;
+    }
+    const bool wasLive = acquisition_ != nullptr;
+    if (wasLive) doLive(false);
+    auto dark = calibration::DarkBuilder::fromSource(*source_, frames, options, 60.0);
+    if (wasLive) doLive(true);
+    if (!dark) {
+      emit darkFinished(false, QString::fromStdString(dark.error()));
+      return;
+    }
+    {
+      std::lock_guard lock(mutex_);
+      dark_ = std::make_shared<calibration::MasterDark>(std::move(*dark));
+    }
+    emit darkFinished(true, QString("captured a dark of %1 frames").arg(frames));
+  });
+}
+
+}  // namespace flame::gui

@@ -1,0 +1,132 @@
+// SourceController: owns the open CaptureSource on its own control thread — open, live view, controls, record, darks.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <QObject>
+#include <QString>
+#include <QThread>
+
+#include "calibration/DarkBuilder.h"
+#include "capture/Acquisition.h"
+#include "capture/CaptureSource.h"
+#include "capture/RecordingSession.h"
+
+class QTimer;
+
+namespace flame::gui {
+
+/// Values to apply to the source; unset fields are left as they are.
+struct ControlValues {
+  std::optional<double> exposureUs;
+  std::optional<double> gainDb;
+  std::optional<double> frameRate;
+  std::optional<capture::Roi> roi;
+  std::string pixelFormat;
+};
+
+/// What the GUI shows of the source, copied under a mutex (snapshot()).
+struct SourceSnapshot {
+  bool open = false;
+  bool live = false;
+  bool recording = false;
+  capture::SourceInfo info;
+  capture::SourceCapabilities caps;
+  capture::SourceStats stats;
+  double fps = 0.0;  ///< measured over the last half second
+  capture::RecordSummary record;  ///< progress of the running (or last) recording
+  std::vector<capture::DeviceDescription> devices;
+  std::vector<std::string> deviceNotes;
+};
+
+/// Threading (the CaptureSource contract): every call into the source is made on this object's
+/// control thread, which it starts itself; the request*() functions may be called from any thread
+/// and queue the work there. Frames go from the source's thread straight into the borrowed
+/// `preview` (a LatestFrameConsumer: one mutex-guarded slot) — the GUI never waits for the camera.
+/// Signals are emitted on the control thread; connect them with queued connections (the default
+/// across threads) to reach the GUI thread.
+class SourceController : public QObject {
+  Q_OBJECT
+ public:
+  explicit SourceController(capture::LatestFrameConsumer& preview);
+  ~SourceController() override;
+
+  SourceSnapshot snapshot() const;
+  /// Called on the control thread before a source (and its FramePool) goes away; must leave no
+  /// reference to its frames in the preview (PreviewWorker::drain). Set once, before use.
+  void setDrain(std::function<void()> drain) { drain_ = std::move(drain); }
+
+  void requestDevices();
+  /// Opens `uri` (closing what was open) and, when `live` and the open succeeded, starts live view.
+  void requestOpen(const QString& uri, bool live = false);
+  void requestLive(bool on);
+  void requestControls(const ControlValues& values);
+  /// Releases the live source, records with the preview as an extra consumer, then reopens.
+  void requestRecord(const capture::RecordSettings& settings);
+  /// Stops a running recording early (any thread).
+  void cancelRecord() { cancel_ = true; }
+  /// Stops live view, takes `frames` complete frames from the open source into a master dark.
+  void requestDark(std::size_t frames, const calibration::DarkBuilderOptions& options);
+  /// The dark from the last requestDark() (valid after darkFinished(true, …)).
+  std::shared_ptr<const calibration::MasterDark> lastDark() const;
+
+ signals:
+  void devicesListed();
+  void opened(QString uri);
+  void liveChanged(bool live);
+  void statsChanged();
+  void recordProgress();
+  void recordFinished(bool ok, QString message);
+  void darkFinished(bool ok, QString message);
+  /// A one-line error naming the device or option (open failed, setting refused, camera lost).
+  void failed(QString message);
+
+ private:
+  void post(std::function<void()> work);
+  void doOpen(const std::string& uri);
+  void doLive(bool on);
+  void doClose();
+  void sampleStats();
+  void setLive(bool live);
+
+  /// The recording's source lives inside capture::record() and its pool dies there; the preview
+  /// therefore gets copies of the recorded frames in buffers of a pool this controller owns.
+  class CopyingConsumer : public capture::FrameConsumer {
+   public:
+    explicit CopyingConsumer(capture::LatestFrameConsumer& next) : next_(next) {}
+    std::string name() const override { return "preview"; }
+    bool offer(const capture::FrameRef& frame) override;
+    /// Frees the pools; only when nothing holds their frames (after a drain).
+    void reset() { pools_.clear(); }
+
+   private:
+    capture::LatestFrameConsumer& next_;
+    std::vector<std::unique_ptr<capture::FramePool>> pools_;  // the last one is current
+  };
+
+  capture::LatestFrameConsumer& preview_;
+  CopyingConsumer recordPreview_{preview_};
+  std::function<void()> drain_;
+  QThread thread_;
+  QTimer* statsTimer_ = nullptr;  // lives on the control thread
+  // Control-thread state.
+  std::unique_ptr<capture::CaptureSource> source_;
+  std::unique_ptr<capture::Acquisition> acquisition_;
+  std::string uri_;
+  uint64_t lastReceived_ = 0;
+  int64_t lastSampleNs_ = 0;
+  std::atomic<bool> cancel_{false};
+  std::atomic<bool> endedBySource_{false};
+  // Shared with the GUI thread.
+  mutable std::mutex mutex_;
+  SourceSnapshot snap_;
+  std::shared_ptr<const calibration::MasterDark> dark_;
+};
+
+}  // namespace flame::gui

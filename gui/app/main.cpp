@@ -1,0 +1,14 @@
+// flamestudio: the Qt studio — capture, dark frames, curation, fit and learn, preview — over the flamectl libraries.
+#include <QApplication>
+
+#include "gui/MainWindow.h"
+
+int main(int argc, char** argv) {
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("FlameStudio");
+  QApplication::setApplicationName("flamestudio");
+  flame::gui::MainWindow window;
+  window.show();
+  window.startDefaultSource();
+  return QApplication::exec();
+}

@@ -1,0 +1,82 @@
+// StudioTestSupport: creates the QApplication once (offscreen) for every studio test and isolates QSettings.
+#include "StudioTestSupport.h"
+
+#include <random>
+
+#include <QApplication>
+#include <QCoreApplication>
+#include <QDir>
+#include <QSettings>
+#include <QStandardPaths>
+#include <gtest/gtest.h>
+
+#include "capture/RecordingWriter.h"
+
+namespace flame::test {
+
+namespace {
+
+class QtEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM") && qEnvironmentVariableIsEmpty("DISPLAY")) qputenv("QT_QPA_PLATFORM", "offscreen");
+    static int argc = 1;
+    static char name[] = "gui_tests";
+    static char* argv[] = {name, nullptr};
+    app_ = new QApplication(argc, argv);
+    QStandardPaths::setTestModeEnabled(true);  // settings and documents go to a test location
+    QCoreApplication::setOrganizationName("FlameStudioTests");
+    QCoreApplication::setApplicationName("gui_tests");
+    QSettings().clear();
+  }
+  void TearDown() override {
+    delete app_;
+    app_ = nullptr;
+  }
+
+ private:
+  QApplication* app_ = nullptr;
+};
+
+const auto* const environment = ::testing::AddGlobalTestEnvironment(new QtEnvironment);
+
+}  // namespace
+
+bool waitFor(const std::function<bool()>& done, double timeoutS) {
+  QElapsedTimer t;
+  t.start();
+  while (!done()) {
+    if (t.elapsed() > timeoutS * 1000.0) return false;
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
+  }
+  return true;
+}
+
+void writeDarkRecording(const std::string& dir, int width, int height, std::size_t count) {
+  capture::RecordingWriter writer;
+  capture::RecordingInfo info;
+  info.backend = "test";
+  info.model = "dark";
+  info.width = width;
+  info.height = height;
+  info.bitDepth = 12;
+  info.fps = 40.0;
+  capture::RecordingOptions options;
+  options.overwrite = true;
+  ASSERT_TRUE(writer.open(dir, info, options).ok());
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 2.0);
+  for (std::size_t i = 0; i < count; ++i) {
+    capture::Frame f;
+    f.image.create(height, width, CV_16UC1);
+    f.info.frameId = i;
+    f.info.bitDepth = 12;
+    f.info.exposureUs = 10000;
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) f.image.at<uint16_t>(y, x) = static_cast<uint16_t>(100 + (x % 7) + noise(rng));
+    ASSERT_TRUE(writer.write(f).ok());
+  }
+  ASSERT_TRUE(writer.close(count, 0).ok());
+}
+
+}  // namespace flame::test

@@ -1,0 +1,145 @@
+// Studio camera page: frames arrive from a replay and the demo camera, recording 300 frames, no event-loop stall, errors shown.
+#include <QDir>
+#include <opencv2/imgcodecs.hpp>
+#include <QLabel>
+#include <QSignalSpy>
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "StudioTestSupport.h"
+#include "support/TestSupport.h"
+#include "support/Synthetic.h"
+#include "capture/CaptureSource.h"
+#include "capture/RecordingReader.h"
+#include "gui/CameraPage.h"
+#include "gui/DisplayMapper.h"
+#include "gui/FrameView.h"
+#include "gui/MainWindow.h"
+#include "gui/StudioSession.h"
+
+namespace flame::gui {
+namespace {
+
+TEST(DisplayMapper, StretchesHighlightsSaturationAndCountsEveryPixel) {
+  capture::Frame f;
+  f.info.bitDepth = 12;
+  f.image = cv::Mat(4, 4, CV_16UC1, cv::Scalar(1000));
+  f.image.at<uint16_t>(0, 0) = 4095;
+  f.image.at<uint16_t>(1, 1) = 2000;
+  DisplayRange manual;
+  manual.autoStretch = false;
+  manual.low = 1000;
+  manual.high = 2000;
+  const DisplayFrame d = mapForDisplay(f, manual);
+  ASSERT_EQ(d.image.size(), QSize(4, 4));
+  EXPECT_EQ(d.image.pixel(0, 0), qRgb(255, 0, 0));  // saturated: red
+  EXPECT_EQ(d.image.pixel(1, 1), qRgb(255, 255, 255));
+  EXPECT_EQ(d.image.pixel(2, 2), qRgb(0, 0, 0));
+  EXPECT_EQ(d.saturated, 1u);
+  uint64_t total = 0;
+  for (uint32_t c : d.histogram) total += c;
+  EXPECT_EQ(total, 16u);
+  manual.markSaturated = false;
+  EXPECT_EQ(mapForDisplay(f, manual).image.pixel(0, 0), qRgb(255, 255, 255));
+  const DisplayFrame stretched = mapForDisplay(f, DisplayRange{});
+  EXPECT_EQ(stretched.low, 1000);
+  EXPECT_GT(stretched.high, stretched.low);
+}
+
+// Records 300 frames through the page and checks the recording on disk; the event loop must never
+// stall for more than 100 ms meanwhile.
+void recordThroughPage(MainWindow& w, const QString& uri, const std::string& scratch) {
+  CameraPage& cam = w.camera();
+  cam.openSource(uri);
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 5; }, 30.0)) << "no frames shown from " << uri.toStdString()
+                                                                          << "; last error: " << w.lastError().toStdString();
+  EXPECT_TRUE(cam.isLive());
+  EXPECT_FALSE(cam.view().image().isNull());
+
+  cam.setRecordFolder(QString::fromStdString(scratch));
+  cam.setRecordName("take");
+  cam.setRecordFrames(300);
+  QSignalSpy finished(&cam, &CameraPage::recordingFinished);
+  test::StallMeter stall;
+  const uint64_t shownBefore = cam.framesShown();
+  cam.startRecording();
+  ASSERT_TRUE(cam.isRecording()) << w.lastError().toStdString();
+  ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 90.0)) << "recording did not finish";
+  EXPECT_TRUE(finished.at(0).at(0).toBool()) << w.lastError().toStdString();
+  std::cout << uri.toStdString() << ": longest event-loop stall while recording at 40 fps: " << stall.worstMs() << " ms\n";
+  ::testing::Test::RecordProperty("stall_ms", std::to_string(stall.worstMs()));
+  EXPECT_LT(stall.worstMs(), 100.0);
+  EXPECT_GT(cam.framesShown(), shownBefore + 50) << "the preview did not follow the recording";
+
+  const std::string path = scratch + "/take.flrec";
+  EXPECT_EQ(cam.lastRecording().toStdString(), path);
+  EXPECT_EQ(w.session().recording().toStdString(), path);
+  auto rec = capture::RecordingReader::open(path);
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->size(), 300u);
+  EXPECT_FALSE((*rec)->interrupted());
+  capture::Frame f;
+  ASSERT_TRUE((*rec)->read(299, f).ok());
+  EXPECT_EQ(f.image.type(), CV_16UC1);
+  // The live view comes back after the recording.
+  EXPECT_TRUE(test::waitFor([&] { return cam.isLive(); }, 20.0));
+}
+
+TEST(CameraPage, ReplayRecords300FramesWithoutStalling) {
+  const std::string scratch = test::scratchDir();
+  const std::string replay = scratch + "/source.flrec";
+  test::writeSyntheticRecording(replay, 128, 128, 320, 40.0);
+  MainWindow w;
+  w.show();
+  recordThroughPage(w, QString::fromStdString("replay:" + replay), scratch);
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
+}
+
+TEST(CameraPage, DemoCameraRecords300FramesWithoutStalling) {
+  bool haveDemo = false;
+  for (const auto& d : capture::listDevices())
+    if (d.uri.rfind("fake:", 0) == 0) haveDemo = true;
+  if (!haveDemo) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
+  const std::string scratch = test::scratchDir();
+  const std::string replay = scratch + "/demo-source.flrec";
+  test::writeSyntheticRecording(replay, 128, 128, 40, 40.0);
+  qputenv("FLAME_DEMO_RECORDING", QByteArray::fromStdString(replay));
+  MainWindow w;
+  w.show();
+  recordThroughPage(w, "fake:demo", scratch);
+  qunsetenv("FLAME_DEMO_RECORDING");
+}
+
+TEST(CameraPage, ErrorsAreShownNamingTheSource) {
+  MainWindow w;
+  w.show();
+  w.camera().openSource("replay:/no/such/take.flrec");
+  ASSERT_TRUE(test::waitFor([&] { return w.errorCount() > 0; }, 20.0));
+  EXPECT_NE(w.lastError().toStdString().find("/no/such/take.flrec"), std::string::npos) << w.lastError().toStdString();
+  w.camera().setRecordName("   ");
+  w.camera().startRecording();
+  EXPECT_FALSE(w.camera().isRecording());
+  EXPECT_NE(w.lastError().toStdString().find("record:"), std::string::npos) << w.lastError().toStdString();
+  EXPECT_TRUE(w.camera().snapshot().isEmpty());
+  EXPECT_NE(w.lastError().toStdString().find("snapshot"), std::string::npos);
+}
+
+TEST(CameraPage, SnapshotWritesThe16BitFrame) {
+  const std::string scratch = test::scratchDir();
+  const std::string replay = scratch + "/source.flrec";
+  test::writeSyntheticRecording(replay, 64, 48, 40, 40.0);
+  MainWindow w;
+  w.camera().setRecordFolder(QString::fromStdString(scratch));
+  w.camera().openSource(QString::fromStdString("replay:" + replay));
+  ASSERT_TRUE(test::waitFor([&] { return w.camera().framesShown() >= 2; }, 20.0)) << w.lastError().toStdString();
+  const QString path = w.camera().snapshot();
+  ASSERT_FALSE(path.isEmpty()) << w.lastError().toStdString();
+  const cv::Mat png = cv::imread(path.toStdString(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(png.type(), CV_16UC1);
+  EXPECT_EQ(png.cols, 64);
+  EXPECT_EQ(png.rows, 48);
+}
+
+}  // namespace
+}  // namespace flame::gui
