@@ -41,7 +41,9 @@ class FrameRef {
 
 /// Buffers are allocated once, in the constructor, for frames of one geometry. acquire() hands out
 /// a free buffer or nothing when every buffer is in use (the caller counts that as a pipeline
-/// drop); it never blocks and never allocates. The pool must outlive every FrameRef it issued.
+/// drop); it never blocks and never allocates. A FrameRef may outlive its pool (a consumer still
+/// holding the last frame when its source is closed): the buffers are freed when the last
+/// reference goes.
 class FramePool {
  public:
   FramePool(std::size_t count, int width, int height);
@@ -52,29 +54,25 @@ class FramePool {
   /// A free frame (metadata reset, pixels as last left), or an empty FrameRef when none is free.
   FrameRef acquire();
 
-  std::size_t capacity() const { return slots_.size(); }
+  std::size_t capacity() const;
   std::size_t available() const;
   int width() const { return width_; }
   int height() const { return height_; }
   /// How many times acquire() found no free buffer.
-  uint64_t exhaustedCount() const { return exhausted_.load(std::memory_order_relaxed); }
+  uint64_t exhaustedCount() const;
 
  private:
   friend class FrameRef;
-  void release(FrameRef::Slot* slot);
-
+  struct Store;  // the buffers; outlives the pool while references remain
   int width_;
   int height_;
-  std::vector<std::unique_ptr<FrameRef::Slot>> slots_;
-  mutable std::mutex mutex_;
-  std::vector<FrameRef::Slot*> free_;  // capacity reserved up front: push/pop never allocate
-  std::atomic<uint64_t> exhausted_{0};
+  Store* store_;
 };
 
 struct FrameRef::Slot {
   Frame frame;
   std::atomic<int> refs{0};
-  FramePool* pool = nullptr;
+  FramePool::Store* store = nullptr;
 };
 
 }  // namespace flame::capture

@@ -55,3 +55,14 @@ TEST(FramePool, ReferencesDroppedOnManyThreadsAllComeBack) {
   }
   EXPECT_EQ(pool.available(), 8u);
 }
+
+TEST(FramePool, AReferenceMayOutliveItsPool) {
+  FrameRef kept;
+  {
+    FramePool pool(2, 4, 4);
+    kept = pool.acquire();
+    kept->image.setTo(7);
+  }  // pool gone while a consumer still holds a frame
+  EXPECT_EQ(kept->image.at<uint16_t>(0, 0), 7);
+  kept.reset();  // the buffers are freed now (ASan checks neither leak nor use-after-free)
+}
