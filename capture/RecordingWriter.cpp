@@ -94,9 +94,11 @@ void put64(std::vector<uint8_t>& b, uint64_t v) {
 
 }  // namespace
 
-/// A BigTIFF file written page by page. Each page is appended as [strip data][IFD], and only then
-/// linked from the previous IFD (or the header), so a crash at any point leaves a valid chain of
-/// the pages that were whole.
+/// A BigTIFF file written page by page, each page one write of [IFD][strip data]. Each IFD's
+/// next-IFD pointer already names the offset where the following page's IFD will be written; the
+/// last one is set to 0 when the file is closed. Nothing written is ever rewritten on the capture
+/// path, and a crash at any point leaves a chain of whole pages that ends at the end of the file
+/// (the reader of an interrupted recording stops there; see docs/recording-format.md).
 class RecordingWriter::Tiff {
  public:
   ~Tiff() {
@@ -108,10 +110,10 @@ class RecordingWriter::Tiff {
     fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd_ < 0) return fail(path + ": cannot create: " + errnoText(errno));
     std::vector<uint8_t> header = {'I', 'I', 43, 0, 8, 0, 0, 0};
-    put64(header, 0);  // first IFD: none yet
+    put64(header, 16);  // the first IFD follows the header
     FLAME_TRY(writeAll(fd_, header.data(), header.size(), 0, path_));
     end_ = header.size();
-    linkAt_ = 8;
+    lastNext_ = 0;
     return {};
   }
 
@@ -133,11 +135,14 @@ class RecordingWriter::Tiff {
       stripBytes = bound;
       data = compressed_.data();
     }
-    const uint64_t stripOffset = end_;
-    const uint64_t pad = stripBytes & 1;  // IFDs start on a word boundary
-    const uint64_t ifdOffset = stripOffset + stripBytes + pad;
+    constexpr uint64_t kEntries = 12;
+    const uint64_t ifdOffset = end_;
+    const uint64_t ifdBytes = 8 + kEntries * 20 + 8;
+    const uint64_t stripOffset = ifdOffset + ifdBytes;
+    const uint64_t pad = stripBytes & 1;  // the next IFD starts on a word boundary
+    const uint64_t nextIfd = stripOffset + stripBytes + pad;
 
-    const IfdEntry entries[] = {
+    const IfdEntry entries[kEntries] = {
         {254, kLong, 1, 2},  // NewSubfileType: page of a multi-page image
         {256, kLong, 1, w},
         {257, kLong, 1, h},
@@ -152,50 +157,42 @@ class RecordingWriter::Tiff {
         {339, kShort, 1, 1},  // unsigned integer samples
     };
     ifd_.clear();
-    if (pad) ifd_.push_back(0);
-    put64(ifd_, std::size(entries));
+    put64(ifd_, kEntries);
     for (const IfdEntry& e : entries) {
       put16(ifd_, e.tag);
       put16(ifd_, e.type);
       put64(ifd_, e.count);
       put64(ifd_, e.value);  // every value fits the 8-byte field (little-endian, left-justified)
     }
-    put64(ifd_, 0);  // next IFD: none yet
-
-    iovec iov[2] = {{const_cast<uint8_t*>(data), stripBytes}, {ifd_.data(), ifd_.size()}};
-    size_t total = stripBytes + ifd_.size();
-    size_t done = 0;
-    while (done < total) {
-      ssize_t n;
-      if (done == 0) {
-        n = pwritev(fd_, iov, 2, static_cast<off_t>(end_));
-      } else {
-        // Rare partial write: finish byte-wise through a flat copy of what remains.
-        std::vector<uint8_t> rest;
-        rest.insert(rest.end(), data, data + stripBytes);
-        rest.insert(rest.end(), ifd_.begin(), ifd_.end());
-        Status st = writeAll(fd_, rest.data() + done, total - done, static_cast<off_t>(end_ + done), path_);
-        if (!st) return st;
-        break;
-      }
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        return fail(path_ + ": write failed: " + errnoText(errno));
-      }
-      done += static_cast<size_t>(n);
+    put64(ifd_, nextIfd);
+    static const uint8_t zero = 0;
+    iovec iov[3] = {{ifd_.data(), ifd_.size()}, {const_cast<uint8_t*>(data), stripBytes}, {const_cast<uint8_t*>(&zero), pad}};
+    const size_t total = ifd_.size() + stripBytes + pad;
+    ssize_t n;
+    do {
+      n = pwritev(fd_, iov, pad ? 3 : 2, static_cast<off_t>(end_));
+    } while (n < 0 && errno == EINTR);
+    if (n < 0) return fail(path_ + ": write failed: " + errnoText(errno));
+    if (static_cast<size_t>(n) < total) {
+      // A short write (rare): finish it from a flat copy of what remains.
+      std::vector<uint8_t> rest(ifd_.begin(), ifd_.end());
+      rest.insert(rest.end(), data, data + stripBytes);
+      if (pad) rest.push_back(0);
+      FLAME_TRY(writeAll(fd_, rest.data() + n, total - static_cast<size_t>(n), static_cast<off_t>(end_) + n, path_));
     }
-    // Link the page: it becomes visible to readers only now, whole.
-    uint8_t link[8];
-    for (int i = 0; i < 8; ++i) link[i] = static_cast<uint8_t>(ifdOffset >> (8 * i));
-    FLAME_TRY(writeAll(fd_, link, 8, static_cast<off_t>(linkAt_), path_));
-    linkAt_ = ifdOffset + 8 + std::size(entries) * 20;
+    lastNext_ = ifdOffset + 8 + kEntries * 20;
     end_ += total;
     bytes_ = total;
     return {};
   }
 
-  Status sync() {
-    if (fd_ >= 0 && fsync(fd_) != 0) return fail(path_ + ": fsync failed: " + errnoText(errno));
+  /// Ends the page chain at the last page written (or leaves an empty file's header pointing
+  /// nowhere) and flushes the file to disk.
+  Status finish() {
+    if (fd_ < 0) return {};
+    const uint8_t zeros[8] = {};
+    FLAME_TRY(writeAll(fd_, zeros, 8, static_cast<off_t>(lastNext_ ? lastNext_ : 8), path_));
+    if (fsync(fd_) != 0) return fail(path_ + ": fsync failed: " + errnoText(errno));
     return {};
   }
 
@@ -205,7 +202,7 @@ class RecordingWriter::Tiff {
   std::string path_;
   int fd_ = -1;
   uint64_t end_ = 0;
-  uint64_t linkAt_ = 0;
+  uint64_t lastNext_ = 0;  // file offset of the last IFD's next pointer; 0 before the first page
   uint64_t bytes_ = 0;
   std::vector<uint8_t> ifd_, compressed_, contiguous_;
 };
@@ -340,7 +337,7 @@ Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUps
   if (thread_.joinable()) thread_.join();
   open_ = false;
 
-  Status st = tiff_->sync();
+  Status st = tiff_->finish();
   if (st && fsync(jsonlFd_) != 0) st = fail(dir_ + "/frames.jsonl: fsync failed: " + errnoText(errno));
   ::close(jsonlFd_);
   jsonlFd_ = -1;
