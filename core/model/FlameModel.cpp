@@ -224,4 +224,39 @@ cv::Mat FlameModel::render(const Eigen::VectorXd& x) const {
   return out;
 }
 
+Result<FlameModel> FlameModel::blendAppearance(const FlameModel& a, const FlameModel& b, double w, std::vector<int>* flipped) {
+  if (!(w >= 0.0 && w <= 1.0)) return fail("--blend: the weight must lie in [0, 1]");
+  const ModelOptions& oa = a.options_;
+  const ModelOptions& ob = b.options_;
+  if (oa.np != ob.np || oa.nw != ob.nw || oa.ne != ob.ne)
+    return fail("--blend: the models differ in Np/Nw/Ne (" + std::to_string(oa.np) + "/" + std::to_string(oa.nw) + "/" +
+                std::to_string(oa.ne) + " against " + std::to_string(ob.np) + "/" + std::to_string(ob.nw) + "/" + std::to_string(ob.ne) + ")");
+  if (a.width_ != b.width_ || a.height_ != b.height_)
+    return fail("--blend: the models' frames differ in size (" + std::to_string(a.width_) + "x" + std::to_string(a.height_) + " against " +
+                std::to_string(b.width_) + "x" + std::to_string(b.height_) + ")");
+  if (oa.gridWidth != ob.gridWidth || oa.gridHeight != ob.gridHeight || a.workScale_ != b.workScale_)
+    return fail("--blend: the models use different canonical grids or working scales");
+  if (a.bitDepth_ != b.bitDepth_) return fail("--blend: the models differ in bit depth");
+  FlameModel m = a;
+  // cv::Mat copies share pixels: give the blend its own before writing into it.
+  m.mean_ = cv::Mat();
+  for (cv::Mat& e : m.eigenflames_) e = cv::Mat();
+  std::vector<int> flips(a.eigenflames_.size(), 1);
+  cv::addWeighted(a.mean_, 1.0 - w, b.mean_, w, 0.0, m.mean_);
+  for (size_t i = 0; i < a.eigenflames_.size(); ++i) {
+    if (a.eigenflames_[i].dot(b.eigenflames_[i]) < 0) flips[i] = -1;
+    cv::addWeighted(a.eigenflames_[i], 1.0 - w, b.eigenflames_[i], w * flips[i], 0.0, m.eigenflames_[i]);
+    m.eigenvalues_[i] = (1.0 - w) * a.eigenvalues_[i] + w * b.eigenvalues_[i];
+    m.explained_[i] = (1.0 - w) * a.explained_[i] + w * b.explained_[i];
+  }
+  m.pose_.base = a.pose_.base * (1.0 - w) + b.pose_.base * w;
+  cv::Point2d axis = a.pose_.axis * (1.0 - w) + b.pose_.axis * w;
+  const double len = std::hypot(axis.x, axis.y);
+  m.pose_.axis = len > 1e-9 ? axis / len : a.pose_.axis;
+  m.intensityScale_ = (1.0 - w) * a.intensityScale_ + w * b.intensityScale_;
+  m.dynamics_ = nullptr;
+  if (flipped) *flipped = flips;
+  return m;
+}
+
 }  // namespace flame::model

@@ -83,6 +83,13 @@ class FlameModel {
   /// Column names of params.csv after frame_id: height, path_0.., width_0.., eigen_0..
   std::vector<std::string> paramNames() const;
 
+  /// The appearance and pose of (1 − w)·a + w·b, for interpolating between two learned flames.
+  /// Needs equal Np, Nw, Ne, frame and grid geometry and bit depth (the error names what differs).
+  /// Eigenflames are signed arbitrarily by PCA, so b's eigenflame i is negated where it points
+  /// away from a's; `flipped[i]` is −1 there (the caller flips b's dynamics the same way), else 1.
+  /// Parameters and frame ids are a's; dynamics are left to the caller.
+  static Result<FlameModel> blendAppearance(const FlameModel& a, const FlameModel& b, double w, std::vector<int>* flipped);
+
  private:
   friend class ModelFile;
 

@@ -1,0 +1,136 @@
+// Colormap: built-in ramps, the LUT file parser, and the table lookup.
+#include "core/synthesis/Colormap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace flame::synthesis {
+
+namespace {
+
+// Black-body colour at temperature T (Kelvin), after Tanner Helland's fit of the CIE 1964 data;
+// channels in [0, 255].
+cv::Vec3d blackbody(double t) {
+  t /= 100.0;
+  double r, g, b;
+  r = t <= 66 ? 255 : 329.698727446 * std::pow(t - 60, -0.1332047592);
+  g = t <= 66 ? 99.4708025861 * std::log(t) - 161.1195681661 : 288.1221695283 * std::pow(t - 60, -0.0755148492);
+  b = t >= 66 ? 255 : (t <= 19 ? 0 : 138.5177312231 * std::log(t - 10) - 305.0447927307);
+  auto c = [](double v) { return std::clamp(v, 0.0, 255.0); };
+  return {c(r), c(g), c(b)};
+}
+
+}  // namespace
+
+Colormap Colormap::fromPoints(const std::vector<Point>& points, std::string name) {
+  Colormap m;
+  m.name_ = std::move(name);
+  size_t seg = 0;
+  for (int i = 0; i < kSize; ++i) {
+    const double v = static_cast<double>(i) / (kSize - 1);
+    while (seg + 2 < points.size() && v > points[seg + 1].pos) ++seg;
+    const Point& a = points[seg];
+    const Point& b = points[seg + 1];
+    const double f = b.pos > a.pos ? std::clamp((v - a.pos) / (b.pos - a.pos), 0.0, 1.0) : 0.0;
+    auto mix = [&](double x, double y) { return static_cast<uchar>(std::lround(x + (y - x) * f)); };
+    m.table_[static_cast<size_t>(i)] = cv::Vec3b(mix(a.r, b.r), mix(a.g, b.g), mix(a.b, b.b));
+  }
+  return m;
+}
+
+std::vector<std::string> Colormap::names() { return {"flame", "gray", "ice"}; }
+
+Result<Colormap> Colormap::named(const std::string& name) {
+  if (name == "gray") return fromPoints({{0, 0, 0, 0}, {1, 255, 255, 255}}, name);
+  if (name == "ice") return fromPoints({{0, 0, 0, 0}, {0.4, 10, 30, 160}, {0.8, 90, 160, 255}, {1, 230, 245, 255}}, name);
+  if (name == "flame") {
+    // Glowing soot: colour of a black body from 800 K to 3000 K, brightness rising with intensity.
+    std::vector<Point> pts;
+    for (int i = 0; i <= 32; ++i) {
+      const double v = i / 32.0;
+      const cv::Vec3d c = blackbody(800.0 + 2200.0 * v);
+      const double bright = std::pow(v, 0.7);
+      const double peak = std::max({c[0], c[1], c[2], 1.0});
+      pts.push_back({v, 255 * bright * c[0] / peak, 255 * bright * c[1] / peak, 255 * bright * c[2] / peak});
+    }
+    return fromPoints(pts, name);
+  }
+  std::string known;
+  for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
+  return fail("--colormap: unknown colour map '" + name + "' (" + known + ", or a LUT file)");
+}
+
+Result<Colormap> Colormap::fromSpec(const std::string& spec) {
+  for (const auto& n : names())
+    if (spec == n) return named(spec);
+  std::ifstream probe(spec);
+  if (!probe) return named(spec);  // neither a name nor a readable file: say which names exist
+  return load(spec);
+}
+
+Result<Colormap> Colormap::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(path + ": cannot open colour map");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (ss.str().size() > (1u << 20)) return fail(path + ": colour map larger than 1 MiB");
+  return parse(ss.str(), path);
+}
+
+Result<Colormap> Colormap::parse(const std::string& text, const std::string& origin) {
+  std::vector<Point> points;
+  std::istringstream lines(text);
+  std::string line;
+  int lineNo = 0;
+  while (std::getline(lines, line)) {
+    ++lineNo;
+    if (auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::istringstream fields(line);
+    std::string first;
+    if (!(fields >> first)) continue;
+    const std::string where = origin + ":" + std::to_string(lineNo);
+    Point p{};
+    std::istringstream all(line);
+    std::string extra;
+    if (!(all >> p.pos >> p.r >> p.g >> p.b) || (all >> extra))
+      return fail(where + ": expected 'POSITION R G B' (four numbers)");
+    if (!std::isfinite(p.pos) || p.pos < 0 || p.pos > 1) return fail(where + ": position must lie in [0, 1]");
+    for (double c : {p.r, p.g, p.b})
+      if (!std::isfinite(c) || c < 0 || c > 255) return fail(where + ": R, G and B must lie in [0, 255]");
+    if (!points.empty() && p.pos <= points.back().pos) return fail(where + ": positions must increase");
+    points.push_back(p);
+    if (points.size() > 4096) return fail(where + ": more than 4096 control points");
+  }
+  if (points.size() < 2) return fail(origin + ": a colour map needs at least two control points");
+  if (points.front().pos != 0.0 || points.back().pos != 1.0)
+    return fail(origin + ": the first control point must be at 0 and the last at 1");
+  return fromPoints(points, origin);
+}
+
+void Colormap::apply(const cv::Mat& intensity, double fullScale, cv::Mat& rgb) const {
+  CV_Assert(intensity.type() == CV_32FC1 || intensity.type() == CV_16UC1);
+  rgb.create(intensity.size(), CV_8UC3);
+  const float k = fullScale > 0 ? static_cast<float>((kSize - 1) / fullScale) : 0.f;
+  for (int y = 0; y < intensity.rows; ++y) {
+    cv::Vec3b* out = rgb.ptr<cv::Vec3b>(y);
+    if (intensity.type() == CV_32FC1) {
+      const float* in = intensity.ptr<float>(y);
+      for (int x = 0; x < intensity.cols; ++x) {
+        float v = in[x] * k;
+        int i = v <= 0.f || !(v == v) ? 0 : (v >= kSize - 1 ? kSize - 1 : static_cast<int>(v));
+        out[x] = table_[static_cast<size_t>(i)];
+      }
+    } else {
+      const uint16_t* in = intensity.ptr<uint16_t>(y);
+      for (int x = 0; x < intensity.cols; ++x) {
+        float v = static_cast<float>(in[x]) * k;
+        int i = v >= kSize - 1 ? kSize - 1 : static_cast<int>(v);
+        out[x] = table_[static_cast<size_t>(i)];
+      }
+    }
+  }
+}
+
+}  // namespace flame::synthesis

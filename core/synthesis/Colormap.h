@@ -1,0 +1,46 @@
+// Colormap: the intensity-to-RGB transfer function — a black-body flame ramp, gray, or a LUT file.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "capture/Result.h"
+
+namespace flame::synthesis {
+
+/// A 4096-entry table from normalised intensity [0, 1] to 8-bit RGB. The LUT file format
+/// (docs/synthesis.md): text, one control point per line `POSITION R G B` with POSITION in [0, 1]
+/// strictly increasing and R, G, B in [0, 255]; at least two points, the first at 0 and the last
+/// at 1; `#` starts a comment; values between points are interpolated linearly.
+class Colormap {
+ public:
+  static constexpr int kSize = 4096;
+
+  /// "flame" (black-body-like, the default), "gray", "ice" (a blue gas flame).
+  static Result<Colormap> named(const std::string& name);
+  /// A name from named(), else a LUT file path.
+  static Result<Colormap> fromSpec(const std::string& nameOrPath);
+  static Result<Colormap> load(const std::string& path);
+  /// Parses LUT text; `origin` names the file in errors ("FILE:LINE: …").
+  static Result<Colormap> parse(const std::string& text, const std::string& origin);
+  static std::vector<std::string> names();
+
+  /// Maps a CV_32FC1 or CV_16UC1 image to CV_8UC3 (RGB order): value / fullScale → [0, 1].
+  void apply(const cv::Mat& intensity, double fullScale, cv::Mat& rgb) const;
+  const std::array<cv::Vec3b, kSize>& table() const { return table_; }
+  const std::string& name() const { return name_; }
+
+ private:
+  struct Point {
+    double pos;
+    double r, g, b;
+  };
+  static Colormap fromPoints(const std::vector<Point>& points, std::string name);
+  std::array<cv::Vec3b, kSize> table_{};
+  std::string name_;
+};
+
+}  // namespace flame::synthesis

@@ -1,0 +1,124 @@
+// FrameOutput: one writer for MP4, .flrec and PNG folders, each finished by a rename.
+#include "core/synthesis/FrameOutput.h"
+
+#include <cstdio>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace flame::synthesis {
+
+namespace fs = std::filesystem;
+
+FrameOutput::Kind FrameOutput::kindOf(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".mp4") return Kind::Mp4;
+  if (ext == ".flrec") return Kind::Recording;
+  return Kind::PngFolder;
+}
+
+FrameOutput::~FrameOutput() {
+  if (open_) abort();
+}
+
+Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options, const Colormap& colormap) {
+  std::string path = pathIn;
+  while (path.size() > 1 && path.back() == '/') path.pop_back();
+  if (options.width <= 0 || options.height <= 0) return fail(path + ": output size must be positive");
+  std::error_code ec;
+  if (fs::exists(path, ec) && !options.overwrite) return fail(path + ": already exists (use --overwrite)");
+  path_ = path;
+  options_ = options;
+  colormap_ = &colormap;
+  kind_ = kindOf(path);
+  written_ = 0;
+  if (kind_ == Kind::Mp4) {
+    FLAME_TRY(video_.open(path, options.width, options.height, options.fps, options.preset));
+  } else if (kind_ == Kind::Recording) {
+    tmp_ = path + ".partial";
+    fs::remove_all(tmp_, ec);
+    capture::RecordingInfo info;
+    info.backend = options.source;
+    info.deviceId = options.source;
+    info.model = options.source;
+    info.pixelFormat = "Mono16";
+    info.bitDepth = options.bitDepth;
+    info.width = options.width;
+    info.height = options.height;
+    info.fps = options.fps;
+    recording_ = std::make_unique<capture::RecordingWriter>();
+    FLAME_TRY(recording_->open(tmp_, info));
+  } else {
+    tmp_ = path + ".partial";
+    fs::remove_all(tmp_, ec);
+    fs::create_directories(tmp_, ec);
+    if (ec) return fail(tmp_ + ": cannot create folder: " + ec.message());
+  }
+  open_ = true;
+  return {};
+}
+
+Status FrameOutput::write(const cv::Mat& frame16) {
+  if (!open_) return fail(path_ + ": output not open");
+  if (frame16.type() != CV_16UC1 || frame16.cols != options_.width || frame16.rows != options_.height)
+    return fail(path_ + ": frame is not " + std::to_string(options_.width) + "x" + std::to_string(options_.height) + " 16-bit");
+  if (kind_ == Kind::Recording) {
+    capture::Frame f;
+    f.image = frame16;
+    f.info.frameId = written_;
+    f.info.bitDepth = options_.bitDepth;
+    f.info.deviceTimestampNs = static_cast<int64_t>(static_cast<double>(written_) * 1e9 / options_.fps);
+    FLAME_TRY(recording_->write(f));
+    ++written_;
+    return {};
+  }
+  colormap_->apply(frame16, (1 << options_.bitDepth) - 1, rgb_);
+  return writeRgb(rgb_);
+}
+
+Status FrameOutput::writeRgb(const cv::Mat& rgb) {
+  if (!open_) return fail(path_ + ": output not open");
+  if (kind_ == Kind::Recording) return fail(path_ + ": a recording holds grayscale frames, not colour");
+  if (kind_ == Kind::Mp4) {
+    FLAME_TRY(video_.write(rgb));
+  } else {
+    char name[32];
+    std::snprintf(name, sizeof name, "/frame_%06llu.png", static_cast<unsigned long long>(written_));
+    cv::cvtColor(rgb, bgr_, cv::COLOR_RGB2BGR);
+    if (!cv::imwrite(tmp_ + name, bgr_)) return fail(tmp_ + name + ": cannot write PNG");
+  }
+  ++written_;
+  return {};
+}
+
+Status FrameOutput::close() {
+  if (!open_) return fail(path_ + ": output not open");
+  open_ = false;
+  if (kind_ == Kind::Mp4) return video_.close();
+  Status st;
+  if (kind_ == Kind::Recording) st = recording_->close(written_, 0);
+  std::error_code ec;
+  if (!st) {
+    fs::remove_all(tmp_, ec);
+    return st;
+  }
+  if (options_.overwrite) fs::remove_all(path_, ec);
+  fs::rename(tmp_, path_, ec);
+  if (ec) {
+    fs::remove_all(tmp_, ec);
+    return fail(path_ + ": cannot move the finished output into place");
+  }
+  return {};
+}
+
+void FrameOutput::abort() {
+  open_ = false;
+  video_.abort();
+  if (recording_) (void)recording_->close(written_, 0);
+  std::error_code ec;
+  if (!tmp_.empty()) fs::remove_all(tmp_, ec);
+}
+
+}  // namespace flame::synthesis

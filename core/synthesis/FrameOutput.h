@@ -1,0 +1,57 @@
+// FrameOutput: where rendered flames go — an MP4, a .flrec recording, or a folder of RGB PNGs — chosen by the path.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "capture/RecordingWriter.h"
+#include "core/synthesis/Colormap.h"
+#include "core/synthesis/VideoEncoder.h"
+
+namespace flame::synthesis {
+
+struct OutputOptions {
+  int width = 0;
+  int height = 0;
+  int bitDepth = 12;
+  double fps = 40.0;
+  bool overwrite = false;
+  std::string preset = "veryfast";  ///< x264 preset for MP4
+  std::string source = "synthesis";  ///< recorded as the backend of a .flrec
+};
+
+/// `OUT.mp4` (H.264 of the colour-mapped frames), `OUT.flrec` (16-bit grayscale, replays like a
+/// camera) or any other path: a folder of RGB PNGs `frame_000000.png` …. Every kind is written
+/// under a temporary name and renamed into place by close(); abort() (or destruction without
+/// close) removes it, so nothing half-written passes for a whole output.
+class FrameOutput {
+ public:
+  enum class Kind { Mp4, Recording, PngFolder };
+  static Kind kindOf(const std::string& path);
+
+  ~FrameOutput();
+  Status open(const std::string& path, const OutputOptions& options, const Colormap& colormap);
+  /// A CV_16UC1 frame on [0, 2^bitDepth − 1]; colour-mapped for MP4 and PNG.
+  Status write(const cv::Mat& frame16);
+  /// An already colour-mapped CV_8UC3 RGB frame (side-by-side panels); not for recordings.
+  Status writeRgb(const cv::Mat& rgb);
+  Status close();
+  void abort();
+  uint64_t written() const { return written_; }
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_ = Kind::Mp4;
+  std::string path_, tmp_;
+  OutputOptions options_;
+  const Colormap* colormap_ = nullptr;
+  VideoEncoder video_;
+  std::unique_ptr<capture::RecordingWriter> recording_;
+  cv::Mat rgb_, bgr_;
+  uint64_t written_ = 0;
+  bool open_ = false;
+};
+
+}  // namespace flame::synthesis

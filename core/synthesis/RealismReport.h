@@ -1,0 +1,59 @@
+// RealismReport: how alike synthesized and real flames are — per parameter, in image space, and in novelty.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+#include <opencv2/core.hpp>
+
+namespace flame::synthesis {
+
+struct SeriesStats {
+  double mean = 0, stdev = 0, acf1 = 0, acf2 = 0, dominantHz = 0;
+};
+
+struct ParamComparison {
+  std::string name;
+  SeriesStats fitted, synthesized;
+  double spectralDistance = 0;  ///< see spectralDistance() in Spectrum.h
+};
+
+/// The report of `flamectl evaluate` (docs/synthesis.md defines every figure).
+struct RealismReport {
+  double fps = 0;
+  std::vector<ParamComparison> params;
+  double meanSpectralDistance = 0;       ///< over the parameters; goal ≤ 0.25
+  double flickerHzInput = 0;             ///< dominant frequency of the input's total light
+  double flickerHzSynthesized = 0;
+  double flickerRelativeError = 0;       ///< |synth − input| / input; goal ≤ 0.10
+  double lightSpectralDistance = 0;      ///< between the two total-light spectra
+  double pixelDistributionDistance = 0;  ///< total variation between flame-pixel intensity histograms
+  int window = 10;                       ///< frames per compared sub-sequence
+  double nearestWindowDistance = 0;      ///< smallest RMS distance (in fitted σ) of a synthesized window to any other
+  bool repeated = false;                 ///< a synthesized window copies another (distance < 1e-3)
+
+  nlohmann::json toJson() const;
+  std::string table() const;
+};
+
+/// Accumulates frames of both kinds, then compares. Frames are on the dark-subtracted scale
+/// (CV_32FC1 or CV_16UC1, the model's geometry).
+class RealismEvaluator {
+ public:
+  explicit RealismEvaluator(double fullScale) : fullScale_(fullScale) {}
+  void addInputFrame(const cv::Mat& frame) { add(frame, inputLight_, inputHist_); }
+  void addSynthesizedFrame(const cv::Mat& frame) { add(frame, synthLight_, synthHist_); }
+  /// `fitted` and `synthesized` are T × n parameter matrices with the given column names.
+  RealismReport compare(const Eigen::MatrixXd& fitted, const Eigen::MatrixXd& synthesized,
+                        const std::vector<std::string>& names, double fps, int window = 10) const;
+
+ private:
+  void add(const cv::Mat& frame, std::vector<double>& light, std::vector<double>& hist);
+  double fullScale_;
+  std::vector<double> inputLight_, synthLight_;
+  std::vector<double> inputHist_ = std::vector<double>(64, 0.0), synthHist_ = std::vector<double>(64, 0.0);
+};
+
+}  // namespace flame::synthesis

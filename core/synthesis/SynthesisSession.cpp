@@ -1,0 +1,223 @@
+// SynthesisSession: synthesize, side-by-side and evaluate, on top of Synthesizer, FrameOutput and RealismEvaluator.
+#include "core/synthesis/SynthesisSession.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/synthesis/FrameOutput.h"
+#include "core/synthesis/Synthesizer.h"
+
+namespace flame::synthesis {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double modelFps(const model::FlameModel& m, double requested) {
+  if (requested > 0) return requested;
+  return m.source().fps > 0 ? m.source().fps : 40.0;
+}
+
+Result<learning::ArProcess> checkedProcess(const model::FlameModel& model, const std::string& modelPath) {
+  auto process = processOf(model, modelPath);
+  if (!process) return process;
+  Status st = Synthesizer::check(model, *process);
+  if (!st) return fail(modelPath + ": " + st.error());
+  return process;
+}
+
+/// Writes the parameter CSV through a temporary file and a rename.
+class ParamsCsv {
+ public:
+  Status open(const std::string& path, const std::vector<std::string>& names, bool overwrite) {
+    if (path.empty()) return {};
+    std::error_code ec;
+    if (fs::exists(path, ec) && !overwrite) return fail(path + ": already exists (use --overwrite)");
+    path_ = path;
+    out_.open(path + ".partial");
+    if (!out_) return fail(path + ": cannot create");
+    out_ << "frame_id";
+    for (const auto& n : names) out_ << ',' << n;
+    out_ << '\n';
+    return {};
+  }
+  void write(uint64_t id, const Eigen::VectorXd& x) {
+    if (path_.empty()) return;
+    out_ << id;
+    char buf[32];
+    for (int i = 0; i < x.size(); ++i) {
+      std::snprintf(buf, sizeof buf, ",%.9g", x[i]);
+      out_ << buf;
+    }
+    out_ << '\n';
+  }
+  Status close() {
+    if (path_.empty()) return {};
+    out_.close();
+    if (!out_) return fail(path_ + ": write failed");
+    std::error_code ec;
+    fs::rename(path_ + ".partial", path_, ec);
+    if (ec) return fail(path_ + ": cannot move into place");
+    return {};
+  }
+  ~ParamsCsv() {
+    if (!path_.empty() && out_.is_open()) {
+      out_.close();
+      std::error_code ec;
+      fs::remove(path_ + ".partial", ec);
+    }
+  }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
+
+}  // namespace
+
+Status SynthJob::check() const {
+  if (frames == 0) return fail("--frames: must be greater than 0");
+  if (out.empty()) return fail("--out: required");
+  if (fps < 0 || fps > 1000) return fail("--fps: must lie in (0, 1000]");
+  return manipulation.check();
+}
+
+Status synthesize(const model::FlameModel& model, const std::string& modelPath, const SynthJob& job,
+                  const Progress& progress, const std::atomic<bool>* cancel) {
+  FLAME_TRY(job.check());
+  auto colormap = Colormap::fromSpec(job.colormap);
+  if (!colormap) return Error{colormap.error()};
+  auto process = checkedProcess(model, modelPath);
+  if (!process) return Error{process.error()};
+  Synthesizer synth(model, *process, job.seed);
+  synth.setManipulation(job.manipulation);
+
+  OutputOptions oo;
+  oo.width = model.width();
+  oo.height = model.height();
+  oo.bitDepth = model.bitDepth();
+  oo.fps = modelFps(model, job.fps);
+  oo.overwrite = job.overwrite;
+  oo.preset = job.preset;
+  oo.source = "synthesis";
+  FrameOutput output;
+  FLAME_TRY(output.open(job.out, oo, *colormap));
+  ParamsCsv csv;
+  FLAME_TRY(csv.open(job.paramsOut, model.paramNames(), job.overwrite));
+  Status st = synth.run(job.frames, 0.0, [&](const cv::Mat& frame, const Eigen::VectorXd& x, uint64_t i) -> Status {
+    FLAME_TRY(output.write(frame));
+    csv.write(i, x);
+    if (progress) progress(i + 1, job.frames);
+    return {};
+  }, cancel);
+  if (!st) {
+    output.abort();
+    return st;
+  }
+  if (cancel && cancel->load()) {
+    output.abort();
+    return fail(job.out + ": cancelled");
+  }
+  FLAME_TRY(csv.close());
+  return output.close();
+}
+
+Status sideBySide(const model::FlameModel& model, const std::string& modelPath, const SideBySideJob& job,
+                  const Progress& progress) {
+  if (job.out.empty()) return fail("--out: required");
+  auto colormap = Colormap::fromSpec(job.colormap);
+  if (!colormap) return Error{colormap.error()};
+  auto process = checkedProcess(model, modelPath);
+  if (!process) return Error{process.error()};
+  auto input = model::ModelInput::open(job.input);
+  if (!input) return Error{input.error()};
+  model::FrameStream& stream = *input->stream;
+  FLAME_TRY(input->conditioner.check(stream.width(), stream.height(), stream.name()));
+  if (FrameOutput::kindOf(job.out) == FrameOutput::Kind::Recording)
+    return fail(job.out + ": a side-by-side video is colour: give OUT.mp4 or a folder");
+
+  const int w = model.width(), h = model.height();
+  const int W = 3 * w + ((3 * w) % 2), H = h + (h % 2);  // H.264 wants even sizes
+  OutputOptions oo;
+  oo.width = W;
+  oo.height = H;
+  oo.bitDepth = model.bitDepth();
+  oo.fps = modelFps(model, 0);
+  oo.overwrite = job.overwrite;
+  oo.preset = job.preset;
+  FrameOutput output;
+  FLAME_TRY(output.open(job.out, oo, *colormap));
+  Synthesizer synth(model, *process, job.seed);
+  const double full = (1 << model.bitDepth()) - 1;
+  const uint64_t n = job.frames ? std::min<uint64_t>(job.frames, stream.size()) : stream.size();
+  capture::Frame raw;
+  cv::Mat conditioned, recon(h, w, CV_32FC1), synthFrame(h, w, CV_16UC1), panel, canvas(H, W, CV_8UC3);
+  for (uint64_t i = 0; i < n; ++i) {
+    Status st = stream.read(i, raw);
+    if (st) st = input->conditioner.apply(raw, conditioned);
+    Result<Eigen::VectorXd> x = st ? model.project(conditioned) : Result<Eigen::VectorXd>(Error{st.error()});
+    if (st && !x) st = Error{stream.name() + ": frame " + std::to_string(i) + ": " + x.error()};
+    if (st && (conditioned.cols != w || conditioned.rows != h))
+      st = fail(stream.name() + ": frames are " + std::to_string(conditioned.cols) + "x" + std::to_string(conditioned.rows) +
+                " after ROI, the model " + std::to_string(w) + "x" + std::to_string(h));
+    if (st) st = synth.next(synthFrame);
+    if (!st) {
+      output.abort();
+      return st;
+    }
+    model.render(*x, recon);
+    canvas.setTo(0);
+    colormap->apply(conditioned, full, panel);
+    panel.copyTo(canvas(cv::Rect(0, 0, w, h)));
+    colormap->apply(recon, full, panel);
+    panel.copyTo(canvas(cv::Rect(w, 0, w, h)));
+    colormap->apply(synthFrame, full, panel);
+    panel.copyTo(canvas(cv::Rect(2 * w, 0, w, h)));
+    if (st = output.writeRgb(canvas); !st) {
+      output.abort();
+      return st;
+    }
+    if (progress) progress(i + 1, n);
+  }
+  return output.close();
+}
+
+Result<RealismReport> evaluate(const model::FlameModel& model, const std::string& modelPath, const EvaluateJob& job,
+                               const Progress& progress) {
+  auto process = checkedProcess(model, modelPath);
+  if (!process) return std::move(process).takeError();
+  auto input = model::ModelInput::open(job.input);
+  if (!input) return std::move(input).takeError();
+  model::FrameStream& stream = *input->stream;
+  FLAME_TRY(input->conditioner.check(stream.width(), stream.height(), stream.name()));
+  const Eigen::MatrixXd& fitted = model.params();
+  if (fitted.rows() < 16) return fail(modelPath + ": too few fitted frames (" + std::to_string(fitted.rows()) + ") to compare spectra; need 16");
+  const uint64_t n = job.frames ? job.frames : std::max<uint64_t>(4 * static_cast<uint64_t>(fitted.rows()), 400);
+  const double full = (1 << model.bitDepth()) - 1;
+  RealismEvaluator ev(full);
+  capture::Frame raw;
+  cv::Mat conditioned;
+  const uint64_t total = stream.size() + n;
+  for (std::size_t i = 0; i < stream.size(); ++i) {
+    FLAME_TRY(stream.read(i, raw));
+    FLAME_TRY(input->conditioner.apply(raw, conditioned));
+    ev.addInputFrame(conditioned);
+    if (progress) progress(i + 1, total);
+  }
+  Synthesizer synth(model, *process, job.seed);
+  Eigen::MatrixXd synthesized(static_cast<Eigen::Index>(n), model.paramCount());
+  cv::Mat frame(model.height(), model.width(), CV_32FC1);
+  Eigen::VectorXd x;
+  for (uint64_t i = 0; i < n; ++i) {
+    FLAME_TRY(synth.next(frame, &x));
+    synthesized.row(static_cast<Eigen::Index>(i)) = x.transpose();
+    ev.addSynthesizedFrame(frame);
+    if (progress) progress(stream.size() + i + 1, total);
+  }
+  return ev.compare(fitted, synthesized, model.paramNames(), modelFps(model, 0));
+}
+
+}  // namespace flame::synthesis

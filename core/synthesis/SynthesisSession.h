@@ -1,0 +1,62 @@
+// SynthesisSession: the jobs flamectl and the studio share — synthesize to an output, side-by-side video, realism evaluation.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+
+#include "capture/Result.h"
+#include "core/model/FlameModel.h"
+#include "core/model/ModelInput.h"
+#include "core/synthesis/Colormap.h"
+#include "core/synthesis/Manipulation.h"
+#include "core/synthesis/RealismReport.h"
+
+namespace flame::synthesis {
+
+using Progress = std::function<void(uint64_t done, uint64_t total)>;
+
+struct SynthJob {
+  uint64_t frames = 400;
+  uint64_t seed = 1;
+  std::string out;        ///< OUT.mp4 | OUT.flrec | DIR
+  std::string paramsOut;  ///< CSV of the synthesized (manipulated) parameters, or ""
+  Manipulation manipulation;
+  std::string colormap = "flame";
+  double fps = 0;         ///< 0: the model's
+  bool overwrite = false;
+  std::string preset = "veryfast";
+  Status check() const;
+};
+
+/// Synthesizes job.frames frames of `model` (which must hold learned dynamics) into job.out.
+/// `modelPath` names the model in errors. Nothing is left at job.out on failure.
+Status synthesize(const model::FlameModel& model, const std::string& modelPath, const SynthJob& job,
+                  const Progress& progress = {}, const std::atomic<bool>* cancel = nullptr);
+
+struct SideBySideJob {
+  model::InputSpec input;  ///< the recording (with selection, dark, ROI as when fitting)
+  std::string out;         ///< OUT.mp4 or DIR
+  uint64_t seed = 1;
+  uint64_t frames = 0;     ///< 0: every input frame
+  std::string colormap = "flame";
+  bool overwrite = false;
+  std::string preset = "veryfast";
+};
+
+/// Writes a video whose every frame is input | fitted reconstruction | synthesized, each panel the
+/// model's geometry, at the model's rate, as many frames as the input has (or job.frames).
+Status sideBySide(const model::FlameModel& model, const std::string& modelPath, const SideBySideJob& job,
+                  const Progress& progress = {});
+
+struct EvaluateJob {
+  model::InputSpec input;
+  uint64_t frames = 0;  ///< synthesized frames to compare; 0: max(4 × fitted, 400)
+  uint64_t seed = 1;
+};
+
+/// The realism report of synthesized against fitted flames (and the input's frames).
+Result<RealismReport> evaluate(const model::FlameModel& model, const std::string& modelPath, const EvaluateJob& job,
+                               const Progress& progress = {});
+
+}  // namespace flame::synthesis

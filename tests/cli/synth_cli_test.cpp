@@ -1,0 +1,175 @@
+// flamectl synth / sidebyside / evaluate end to end on the steady fixture: outputs checked with ffprobe, the recording replayed, every option and bad option tried.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "capture/RecordingReader.h"
+#include "support/TestSupport.h"
+
+using namespace flame;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A model of the steady fixture with learned dynamics, made once for the whole file.
+const std::string& learnedModel() {
+  static const std::string path = [] {
+    std::string dir = test::binaryDir() + "/test-tmp/synth-cli-model";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+    auto fit = test::runFlamectl({"fit", "--in", fixture, "--out", dir + "/m.flmodel"});
+    EXPECT_EQ(fit.exitCode, 0) << fit.err;
+    auto learn = test::runFlamectl({"learn", "--model", dir + "/m.flmodel", "--method", "least-squares"});
+    EXPECT_EQ(learn.exitCode, 0) << learn.err;
+    return dir + "/m.flmodel";
+  }();
+  return path;
+}
+
+nlohmann::json probe(const std::string& file) {
+  auto p = test::run({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+                      "stream=codec_name,width,height,r_frame_rate,nb_read_frames", "-of", "json", file});
+  EXPECT_EQ(p.exitCode, 0) << p.err;
+  return p.exitCode == 0 ? nlohmann::json::parse(p.out)["streams"][0] : nlohmann::json();
+}
+
+}  // namespace
+
+TEST(SynthCli, Mp4RecordingAndPngsWithEveryManipulation) {
+  if (!test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
+  const std::string& m = learnedModel();
+  std::string dir = test::scratchDir();
+  auto r = test::runFlamectl({"synth", "--model", m, "--frames", "60", "--out", dir + "/a.mp4", "--seed", "3", "--wind", "0.3,180",
+                              "--height-scale", "1.2", "--width-scale", "0.8", "--intensity-scale", "0.9", "--scale", "1.1",
+                              "--colormap", "ice", "--params-out", dir + "/p.csv"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = probe(dir + "/a.mp4");
+  EXPECT_EQ(j["codec_name"], "h264");
+  EXPECT_EQ(j["width"], 128);
+  EXPECT_EQ(j["height"], 128);
+  EXPECT_EQ(j["r_frame_rate"], "40/1");
+  EXPECT_EQ(j["nb_read_frames"], "60");
+  // The parameters CSV has params.csv's header and one row per frame.
+  std::string header = test::readFile(m + "/params.csv");
+  header = header.substr(0, header.find('\n'));
+  std::string csv = test::readFile(dir + "/p.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), header);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61);
+
+  r = test::runFlamectl({"synth", "--model", m, "--frames", "30", "--out", dir + "/s.flrec"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto info = test::runFlamectl({"info", dir + "/s.flrec", "--json"});
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["frames"], 30);
+  // It replays like a camera.
+  r = test::runFlamectl({"record", "--source", "replay:" + dir + "/s.flrec", "--frames", "30", "--fast", "--out", dir + "/again.flrec"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+
+  const std::string lut = dir + "/warm.lut";
+  test::writeFile(lut, "0 0 0 0\n0.5 200 40 0\n1 255 255 220\n");
+  r = test::runFlamectl({"synth", "--model", m, "--frames", "5", "--out", dir + "/pngs", "--colormap", lut});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_FALSE(cv::imread(dir + "/pngs/frame_000004.png").empty());
+  EXPECT_FALSE(fs::exists(dir + "/pngs/frame_000005.png"));
+}
+
+TEST(SynthCli, SameSeedSameFlame) {
+  const std::string& m = learnedModel();
+  std::string dir = test::scratchDir();
+  for (const char* name : {"a", "b"})
+    ASSERT_EQ(test::runFlamectl({"synth", "--model", m, "--frames", "10", "--seed", "5", "--out", dir + "/" + name + ".flrec"}).exitCode, 0);
+  ASSERT_EQ(test::runFlamectl({"synth", "--model", m, "--frames", "10", "--seed", "6", "--out", dir + "/c.flrec"}).exitCode, 0);
+  auto a = capture::RecordingReader::open(dir + "/a.flrec"), b = capture::RecordingReader::open(dir + "/b.flrec"),
+       c = capture::RecordingReader::open(dir + "/c.flrec");
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  capture::Frame fa, fb, fc;
+  ASSERT_TRUE((*a)->read(9, fa).ok() && (*b)->read(9, fb).ok() && (*c)->read(9, fc).ok());
+  EXPECT_EQ(cv::norm(fa.image, fb.image, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(fa.image, fc.image, cv::NORM_INF), 0.0);
+}
+
+TEST(SynthCli, BlendWithItselfAndRefusesAMismatch) {
+  const std::string& m = learnedModel();
+  std::string dir = test::scratchDir();
+  auto r = test::runFlamectl({"synth", "--model", m, "--frames", "10", "--blend", m + ":0.5", "--out", dir + "/b.flrec"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  // A model with other Np cannot be blended.
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  ASSERT_EQ(test::runFlamectl({"fit", "--in", fixture, "--np", "6", "--out", dir + "/np6.flmodel"}).exitCode, 0);
+  ASSERT_EQ(test::runFlamectl({"learn", "--model", dir + "/np6.flmodel", "--method", "least-squares"}).exitCode, 0);
+  r = test::runFlamectl({"synth", "--model", m, "--frames", "10", "--blend", dir + "/np6.flmodel:0.5", "--out", dir + "/x.flrec"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("differ in Np/Nw/Ne"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/x.flrec"));
+}
+
+TEST(SynthCli, SideBySideHasThreePanelsPerInputFrame) {
+  if (!test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
+  const std::string& m = learnedModel();
+  std::string dir = test::scratchDir();
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  auto r = test::runFlamectl({"sidebyside", "--model", m, "--in", fixture, "--frames", "40", "--out", dir + "/sbs.mp4"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = probe(dir + "/sbs.mp4");
+  EXPECT_EQ(j["width"], 3 * 128);
+  EXPECT_EQ(j["height"], 128);
+  EXPECT_EQ(j["nb_read_frames"], "40");
+  EXPECT_EQ(j["r_frame_rate"], "40/1");
+}
+
+TEST(SynthCli, EvaluatePrintsTheReport) {
+  const std::string& m = learnedModel();
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  auto r = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["params"].size(), 26u);
+  EXPECT_FALSE(j["repeated_subsequence"].get<bool>());
+  std::cout << "steady fixture: flicker input " << j["flicker_hz_input"] << " Hz, synthesized " << j["flicker_hz_synthesized"]
+            << " Hz, mean spectral distance " << j["mean_spectral_distance"] << ", nearest window " << j["nearest_window_distance"] << "\n";
+  auto table = test::runFlamectl({"evaluate", "--model", m, "--in", fixture});
+  EXPECT_NE(table.out.find("flicker of total light"), std::string::npos);
+}
+
+TEST(SynthCli, BadOptionsAreNamed) {
+  const std::string& m = learnedModel();
+  std::string dir = test::scratchDir();
+  test::writeFile(dir + "/bad.lut", "0 0 0\n1 2 3 4\n");
+  struct Case {
+    std::vector<std::string> extra;
+    int code;
+    std::string needle;
+  };
+  const std::vector<Case> cases = {
+      {{"--colormap", "plaid"}, 2, "unknown colour map 'plaid'"},
+      {{"--colormap", dir + "/bad.lut"}, 2, "bad.lut:1: expected"},
+      {{"--scale", "0"}, 2, "--scale"},
+      {{"--height-scale", "-2"}, 2, "--height-scale"},
+      {{"--width-scale", "0"}, 2, "--width-scale"},
+      {{"--intensity-scale", "0"}, 2, "--intensity-scale"},
+      {{"--wind", "strong"}, 2, "--wind"},
+      {{"--blend", m}, 2, "--blend"},
+      {{"--blend", m + ":2"}, 2, "weight"},
+      {{"--blend", dir + "/none.flmodel:0.5"}, 1, "none.flmodel"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"synth", "--model", m, "--frames", "5", "--out", dir + "/o.flrec"};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    auto r = test::runFlamectl(args);
+    EXPECT_EQ(r.exitCode, c.code) << c.extra[0] << ": " << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/o.flrec"));
+  }
+  auto r = test::runFlamectl({"synth", "--model", dir + "/none.flmodel", "--frames", "5", "--out", dir + "/o.flrec"});
+  EXPECT_EQ(r.exitCode, 1);
+  // A model without dynamics says how to get them.
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  ASSERT_EQ(test::runFlamectl({"fit", "--in", fixture, "--out", dir + "/raw.flmodel"}).exitCode, 0);
+  r = test::runFlamectl({"synth", "--model", dir + "/raw.flmodel", "--frames", "5", "--out", dir + "/o.flrec"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("no learned dynamics"), std::string::npos) << r.err;
+}

@@ -1,0 +1,307 @@
+// Synthesis: manipulation, colour maps, spectra, the sampler's determinism and stability, and every output kind checked on disk.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "capture/RecordingReader.h"
+#include "core/learning/Learner.h"
+#include "core/model/FlameModel.h"
+#include "core/model/FrameStream.h"
+#include "core/synthesis/Colormap.h"
+#include "core/synthesis/FrameOutput.h"
+#include "core/synthesis/Manipulation.h"
+#include "core/synthesis/Spectrum.h"
+#include "core/synthesis/Synthesizer.h"
+#include "support/TestSupport.h"
+
+using namespace flame;
+using namespace flame::synthesis;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A flickering, swaying teardrop flame on a dark background (12-bit), 10 Hz flicker at 40 fps.
+cv::Mat flameImage(int w, int h, int t) {
+  cv::Mat img(h, w, CV_32FC1, cv::Scalar(0));
+  const double phase = 2 * M_PI * 10.0 * t / 40.0;
+  const double height = h * (0.55 + 0.08 * std::sin(phase));
+  const double sway = w * 0.04 * std::sin(0.37 * t);
+  const double baseY = h * 0.88;
+  for (int y = 0; y < h; ++y) {
+    const double s = (baseY - y) / height;  // 0 at the base, 1 at the tip
+    if (s < -0.1 || s > 1.1) continue;
+    const double cx = w * 0.5 + sway * s * s;
+    const double halfW = w * 0.12 * std::max(0.0, std::sin(M_PI * std::clamp(s, 0.0, 1.0) * 0.9 + 0.1)) + 1.0;
+    float* row = img.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      const double d = (x - cx) / halfW;
+      const double v = std::exp(-d * d * 2.0) * std::exp(-std::pow(std::max(0.0, s - 0.8) * 5, 2));
+      row[x] = static_cast<float>(3000.0 * v * (s >= 0 ? 1.0 : std::exp(-s * s * 400)));
+    }
+  }
+  return img;
+}
+
+struct Learned {
+  model::FlameModel model;
+  learning::ArProcess process;
+};
+
+const Learned& learned() {
+  static Learned* l = [] {
+    std::vector<cv::Mat> frames;
+    for (int t = 0; t < 120; ++t) frames.push_back(flameImage(64, 96, t));
+    model::MatFrameStream stream(frames, 12, "teardrop");
+    model::ModelOptions opts;
+    auto m = model::FlameModel::fit(stream, opts);
+    EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error());
+    auto learner = learning::makeLearner("least-squares");
+    learning::LearnOptions lo;
+    auto r = (*learner)->learn(m->params(), lo);
+    EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error());
+    auto* out = new Learned{std::move(m).value(), r->process};
+    out->model.source().fps = 40.0;
+    return out;
+  }();
+  return *l;
+}
+
+}  // namespace
+
+TEST(Manipulation, RefusesNonPositiveScalesAndNamesTheOption) {
+  Manipulation m;
+  EXPECT_TRUE(m.check().ok());
+  m.scale = 0;
+  EXPECT_NE(m.check().error().find("--scale"), std::string::npos);
+  m = {};
+  m.heightScale = -1;
+  EXPECT_NE(m.check().error().find("--height-scale"), std::string::npos);
+  m = {};
+  m.intensityScale = std::nan("");
+  EXPECT_FALSE(m.check().ok());
+  Manipulation w;
+  EXPECT_TRUE(parseWind("0.3,180", w).ok());
+  EXPECT_DOUBLE_EQ(w.windStrength, 0.3);
+  EXPECT_DOUBLE_EQ(w.windDirectionDeg, 180);
+  for (const char* bad : {"", "x", "0.3,", "0.3,abc", "-1", "9"}) {
+    Status st = parseWind(bad, w);
+    EXPECT_FALSE(st.ok()) << bad;
+    EXPECT_NE(st.error().find("--wind"), std::string::npos) << bad;
+  }
+}
+
+TEST(Manipulation, WindBendsThePathMoreTowardTheTip) {
+  model::ModelOptions layout;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(layout.paramCount());
+  x[0] = 100;
+  for (int j = 0; j < layout.nw; ++j) x[1 + layout.np + j] = 20;
+  Manipulation m;
+  m.windStrength = 0.5;
+  m.widthScale = 2;
+  m.apply(x, layout);
+  EXPECT_DOUBLE_EQ(x[0], 100);
+  for (int j = 1; j < layout.np; ++j) EXPECT_GT(x[1 + j], x[j]);
+  EXPECT_NEAR(x[layout.np], 0.5 * 100 * std::pow((layout.np - 0.5) / layout.np, 2), 1e-9);
+  EXPECT_DOUBLE_EQ(x[1 + layout.np], 40);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(layout.paramCount());
+  y[0] = 100;
+  Manipulation left;
+  left.windStrength = 0.5;
+  left.windDirectionDeg = 180;
+  left.scale = 1.5;
+  left.apply(y, layout);
+  EXPECT_LT(y[layout.np], 0);
+  EXPECT_DOUBLE_EQ(y[0], 150);
+}
+
+TEST(Colormap, NamedMapsAndLutFiles) {
+  auto flame = Colormap::named("flame");
+  ASSERT_TRUE(flame.ok());
+  EXPECT_EQ(flame->table().front(), cv::Vec3b(0, 0, 0));
+  const cv::Vec3b hot = flame->table()[Colormap::kSize / 2];
+  EXPECT_GT(hot[0], hot[2]);  // red over blue: a warm ramp
+  auto unknown = Colormap::fromSpec("plaid");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().find("unknown colour map 'plaid'"), std::string::npos);
+  auto lut = Colormap::parse("# ramp\n0 0 0 0\n0.5 255 0 0\n1 255 255 255\n", "ramp.lut");
+  ASSERT_TRUE(lut.ok()) << lut.error();
+  EXPECT_EQ(lut->table()[Colormap::kSize - 1], cv::Vec3b(255, 255, 255));
+  cv::Mat img(1, 2, CV_16UC1);
+  img.at<uint16_t>(0, 0) = 0;
+  img.at<uint16_t>(0, 1) = 4095;
+  cv::Mat rgb;
+  lut->apply(img, 4095, rgb);
+  EXPECT_EQ(rgb.at<cv::Vec3b>(0, 1), cv::Vec3b(255, 255, 255));
+  struct Bad {
+    const char* text;
+    const char* needle;
+  };
+  for (const Bad& b : {Bad{"0 0 0 0\n", "at least two"}, Bad{"0 0 0\n1 1 1 1\n", "bad.lut:1: expected"},
+                       Bad{"0 0 0 0\n0.5 300 0 0\n1 1 1 1\n", "bad.lut:2: R, G and B"},
+                       Bad{"0 0 0 0\n0.6 1 1 1\n0.5 1 1 1\n1 1 1 1\n", "bad.lut:3: positions must increase"},
+                       Bad{"0.1 0 0 0\n1 1 1 1\n", "first control point must be at 0"},
+                       Bad{"0 0 0 0\n1.5 1 1 1\n", "bad.lut:2: position"}, Bad{"0 0 0 0 9\n1 1 1 1\n", "bad.lut:1"}}) {
+    auto r = Colormap::parse(b.text, "bad.lut");
+    ASSERT_FALSE(r.ok()) << b.text;
+    EXPECT_NE(r.error().find(b.needle), std::string::npos) << r.error();
+  }
+}
+
+TEST(Spectrum, FindsTheFlickerAndMeasuresShapes) {
+  std::vector<double> s10, s5;
+  for (int i = 0; i < 400; ++i) {
+    s10.push_back(std::sin(2 * M_PI * 10.0 * i / 40.0) + 0.1 * std::sin(1.3 * i * i));
+    s5.push_back(std::sin(2 * M_PI * 5.0 * i / 40.0));
+  }
+  const Psd a = welch(s10, 40), b = welch(s5, 40);
+  EXPECT_NEAR(dominantFrequency(a), 10.0, 0.3);
+  EXPECT_NEAR(dominantFrequency(b), 5.0, 0.3);
+  EXPECT_NEAR(spectralDistance(a, a), 0.0, 1e-12);
+  EXPECT_GT(spectralDistance(a, b), 0.8);
+  EXPECT_NEAR(autocorrelation(s5, 8), 1.0, 0.1);  // a whole period at 5 Hz, 40 fps
+  EXPECT_NEAR(autocorrelation(s5, 4), -1.0, 0.1);
+}
+
+TEST(Synthesizer, SameSeedSameFlameOtherSeedOtherFlame) {
+  const Learned& l = learned();
+  ASSERT_TRUE(Synthesizer::check(l.model, l.process).ok());
+  Synthesizer a(l.model, l.process, 7), b(l.model, l.process, 7), c(l.model, l.process, 8);
+  cv::Mat fa, fb, fc;
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(a.next(fa).ok());
+    ASSERT_TRUE(b.next(fb).ok());
+    ASSERT_TRUE(c.next(fc).ok());
+  }
+  EXPECT_EQ(fa.type(), CV_16UC1);
+  EXPECT_EQ(fa.cols, l.model.width());
+  EXPECT_EQ(cv::norm(fa, fb, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(fa, fc, cv::NORM_INF), 0.0);
+  double mx = 0;
+  cv::minMaxLoc(fa, nullptr, &mx);
+  EXPECT_GT(mx, 100);  // a visible flame, not a black frame
+  EXPECT_LE(mx, 4095);
+}
+
+TEST(Synthesizer, StaysFiniteAndBoundedFor200000Steps) {
+  const Learned& l = learned();
+  Synthesizer s(l.model, l.process, 3);
+  Eigen::VectorXd lo = l.model.params().colwise().minCoeff(), hi = l.model.params().colwise().maxCoeff();
+  Eigen::VectorXd span = hi - lo;
+  double worst = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const Eigen::VectorXd& x = s.step();
+    ASSERT_TRUE(x.allFinite()) << "step " << i;
+    for (int k = 0; k < x.size(); ++k)
+      worst = std::max(worst, std::max(x[k] - hi[k], lo[k] - x[k]) / std::max(span[k], 1e-9));
+  }
+  std::cout << "200000 steps: furthest excursion beyond the fitted range " << worst << " ranges\n";
+  EXPECT_LT(worst, 10.0);
+}
+
+TEST(Synthesizer, IntensityScaleBrightensAndManipulationCanChangeWhileRunning) {
+  const Learned& l = learned();
+  Synthesizer a(l.model, l.process, 5), b(l.model, l.process, 5);
+  Manipulation m;
+  m.intensityScale = 0.5;
+  b.setManipulation(m);
+  cv::Mat fa, fb;
+  ASSERT_TRUE(a.next(fa).ok());
+  ASSERT_TRUE(b.next(fb).ok());
+  EXPECT_NEAR(cv::sum(fb)[0] / cv::sum(fa)[0], 0.5, 0.02);
+  m = {};
+  m.heightScale = 1.5;
+  b.setManipulation(m);
+  Eigen::VectorXd xa, xb;
+  ASSERT_TRUE(a.next(fa, &xa).ok());
+  ASSERT_TRUE(b.next(fb, &xb).ok());
+  EXPECT_NEAR(xb[0], 1.5 * xa[0], 1e-9);
+}
+
+TEST(Synthesizer, MismatchedProcessIsRefused) {
+  const Learned& l = learned();
+  learning::ArProcess wrong(2, 5);
+  Status st = Synthesizer::check(l.model, wrong);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().find("5 dimensions"), std::string::npos);
+  model::FlameModel bare = l.model;
+  bare.dynamics() = nullptr;
+  auto p = processOf(bare, "m.flmodel");
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.error().find("no learned dynamics"), std::string::npos);
+}
+
+TEST(FrameOutput, Mp4IsH264WithEveryFrameAndTheRate) {
+  if (!test::haveProgram("ffmpeg") || !test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
+  std::string dir = test::scratchDir();
+  auto cm = Colormap::named("flame");
+  OutputOptions oo;
+  oo.width = 64;
+  oo.height = 48;
+  oo.fps = 40;
+  FrameOutput out;
+  ASSERT_TRUE(out.open(dir + "/a.mp4", oo, *cm).ok());
+  cv::Mat f(48, 64, CV_16UC1);
+  for (int i = 0; i < 30; ++i) {
+    cv::randu(f, 0, 4096);
+    ASSERT_TRUE(out.write(f).ok());
+  }
+  EXPECT_FALSE(fs::exists(dir + "/a.mp4"));  // still under its temporary name
+  ASSERT_TRUE(out.close().ok());
+  auto probe = test::run({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+                          "stream=codec_name,width,height,r_frame_rate,nb_read_frames,pix_fmt", "-of", "json", dir + "/a.mp4"});
+  ASSERT_EQ(probe.exitCode, 0) << probe.err;
+  auto j = nlohmann::json::parse(probe.out)["streams"][0];
+  EXPECT_EQ(j["codec_name"], "h264");
+  EXPECT_EQ(j["width"], 64);
+  EXPECT_EQ(j["height"], 48);
+  EXPECT_EQ(j["r_frame_rate"], "40/1");
+  EXPECT_EQ(j["nb_read_frames"], "30");
+  EXPECT_EQ(j["pix_fmt"], "yuv420p");
+  EXPECT_TRUE(fs::directory_iterator(dir) != fs::directory_iterator());
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename(), "a.mp4");  // no leftovers
+}
+
+TEST(FrameOutput, RecordingAndPngFolderAndAbort) {
+  std::string dir = test::scratchDir();
+  auto cm = Colormap::named("gray");
+  OutputOptions oo;
+  oo.width = 20;
+  oo.height = 10;
+  oo.fps = 25;
+  cv::Mat f(10, 20, CV_16UC1, cv::Scalar(4095));
+  {
+    FrameOutput out;
+    ASSERT_TRUE(out.open(dir + "/s.flrec", oo, *cm).ok());
+    for (int i = 0; i < 4; ++i) ASSERT_TRUE(out.write(f).ok());
+    ASSERT_TRUE(out.close().ok());
+  }
+  auto rec = capture::RecordingReader::open(dir + "/s.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->size(), 4u);
+  EXPECT_EQ((*rec)->fps(), 25.0);
+  {
+    FrameOutput out;
+    ASSERT_TRUE(out.open(dir + "/pngs", oo, *cm).ok());
+    for (int i = 0; i < 3; ++i) ASSERT_TRUE(out.write(f).ok());
+    ASSERT_TRUE(out.close().ok());
+  }
+  cv::Mat png = cv::imread(dir + "/pngs/frame_000002.png");
+  ASSERT_FALSE(png.empty());
+  EXPECT_EQ(png.at<cv::Vec3b>(0, 0), cv::Vec3b(255, 255, 255));
+  {
+    FrameOutput out;
+    ASSERT_TRUE(out.open(dir + "/gone.flrec", oo, *cm).ok());
+    ASSERT_TRUE(out.write(f).ok());
+  }  // destroyed without close(): nothing may remain
+  EXPECT_FALSE(fs::exists(dir + "/gone.flrec"));
+  EXPECT_FALSE(fs::exists(dir + "/gone.flrec.partial"));
+  FrameOutput again;
+  Status st = again.open(dir + "/s.flrec", oo, *cm);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().find("already exists"), std::string::npos);
+}
