@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Reads a .flrec's frames.tif with tifffile page by page and compares it with a reference stack.
 
 usage: check_tifffile.py RECORDING.flrec REFERENCE.tif

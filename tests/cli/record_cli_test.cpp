@@ -34,7 +34,7 @@ TEST(RecordCli, RecordsAReplayThatTifffileReadsBitIdentical) {
   EXPECT_EQ(j["received"], 200);
   EXPECT_EQ(j["written"], 200);
   EXPECT_EQ(j["dropped"], 0);
-  auto py = test::run({"python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/x.flrec", ref});
+  auto py = test::run({"/usr/bin/python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/x.flrec", ref});
   ASSERT_EQ(py.exitCode, 0) << py.out << py.err;
   EXPECT_NE(py.out.find("pages 200 identical"), std::string::npos);
 
@@ -49,6 +49,18 @@ TEST(RecordCli, RecordsAReplayThatTifffileReadsBitIdentical) {
   EXPECT_EQ(ij["complete"], true);
   auto text = test::runFlamectl({"info", dir + "/x.flrec"});
   EXPECT_NE(text.out.find("80x60, 12-bit"), std::string::npos) << text.out;
+}
+
+TEST(RecordCli, RecordsTheSteadyFixtureBitIdentical) {
+  // The committed fixture replayed as a camera for 200 frames; tifffile compares every page with
+  // the fixture's own pages.
+  std::string dir = test::scratchDir();
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  auto r = test::runFlamectl({"record", "--source", "replay:" + fixture, "--frames", "200", "--out", dir + "/x.flrec", "--fast"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto py = test::run({"/usr/bin/python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/x.flrec", fixture + "/frames.tif"});
+  ASSERT_EQ(py.exitCode, 0) << py.out << py.err;
+  EXPECT_NE(py.out.find("pages 200 identical"), std::string::npos);
 }
 
 TEST(RecordCli, RecordBySecondsAtTheRecordedRate) {
@@ -79,7 +91,7 @@ TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
   std::string ref = writeReferenceStack(dir, 30, 20, 7);
   r = test::runFlamectl({"convert", ref, "--out", dir + "/t.flrec"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  auto py = test::run({"python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/t.flrec", ref});
+  auto py = test::run({"/usr/bin/python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/t.flrec", ref});
   EXPECT_EQ(py.exitCode, 0) << py.err;
 }
 

@@ -1,0 +1,155 @@
+// flamectl fit and report end to end on the steady fixture: the model folder, the quality figures (printed), reconstructions, and every refusal.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "capture/RecordingReader.h"
+#include "core/curation/Selection.h"
+#include "support/TestSupport.h"
+
+using namespace flame::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string fixture(const std::string& dir, const std::string& name, const std::string& kind, int frames, int seed) {
+  const std::string out = dir + "/" + name;
+  auto r = runFlamectl({"fixtures", "generate", "--kind", kind, "--frames", std::to_string(frames), "--size", "128x128",
+                        "--seed", std::to_string(seed), "--out", out});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  return out;
+}
+
+// The steady fixture, its dark and a master dark built from it, shared by the tests of this file.
+struct Scene {
+  std::string dir, steady, other, dark;
+};
+
+const Scene& scene() {
+  static const Scene s = [] {
+    Scene sc;
+    sc.dir = scratchDir("scene");
+    sc.steady = fixture(sc.dir, "steady.flrec", "steady", 60, 2);
+    sc.other = fixture(sc.dir, "other.flrec", "steady", 20, 5);
+    const std::string darkRec = fixture(sc.dir, "dark.flrec", "dark", 16, 2);
+    sc.dark = sc.dir + "/cam.fldark";
+    auto d = runFlamectl({"dark", "--source", darkRec, "--frames", "16", "--out", sc.dark});
+    EXPECT_EQ(d.exitCode, 0) << d.err;
+    return sc;
+  }();
+  return s;
+}
+
+std::string fitted() {
+  static const std::string model = [] {
+    const std::string out = scene().dir + "/steady.flmodel";
+    auto r = runFlamectl({"fit", "--in", scene().steady, "--dark", scene().dark, "--out", out});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    std::cout << r.out;
+    return out;
+  }();
+  return model;
+}
+
+}  // namespace
+
+TEST(ModelCli, FitWritesAModelFolder) {
+  const std::string m = fitted();
+  for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"}) EXPECT_TRUE(fs::exists(m + "/" + f)) << f;
+  auto j = nlohmann::json::parse(readFile(m + "/model.json"));
+  EXPECT_EQ(j["format"], "flame-model");
+  EXPECT_EQ(j["frames"], 60);
+  EXPECT_EQ(j["config"]["np"], 10);
+  EXPECT_EQ(j["source"]["dark"], scene().dark);
+  EXPECT_TRUE(j["dynamics"].is_null());
+  const std::string csv = readFile(m + "/params.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')).find("frame_id,height,path_0"), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61);
+}
+
+TEST(ModelCli, ReportOnTheSteadyFixtureReachesThirtyDb) {
+  const std::string recon = scratchDir() + "/recon.flrec";
+  auto r = runFlamectl({"report", "--model", fitted(), "--in", scene().steady, "--json", "--recon-out", recon});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  std::cout << "steady fixture (128x128, 60 frames): flame-region PSNR mean " << j["mean"]["psnr_flame_db"]
+            << " dB, worst " << j["worst"]["psnr_flame_db"] << " dB; whole frame " << j["mean"]["psnr_frame_db"]
+            << " dB; NCC " << j["mean"]["ncc"] << "\n";
+  ::testing::Test::RecordProperty("steady_psnr_flame_db", j["mean"]["psnr_flame_db"].dump());
+  EXPECT_EQ(j["fitted_frames"], 60);
+  EXPECT_EQ(j["projected_frames"], 0);
+  EXPECT_GE(j["mean"]["psnr_flame_db"].get<double>(), 30.0);
+  auto reader = flame::capture::RecordingReader::open(recon);
+  ASSERT_TRUE(reader) << reader.error();
+  EXPECT_EQ((*reader)->size(), 60u);
+  EXPECT_EQ((*reader)->width(), 128);
+  auto text = runFlamectl({"report", "--model", fitted(), "--in", scene().steady});
+  ASSERT_EQ(text.exitCode, 0) << text.err;
+  EXPECT_NE(text.out.find("PSNR flame region (dB)"), std::string::npos) << text.out;
+}
+
+TEST(ModelCli, ReportProjectsAnotherRecording) {
+  auto r = runFlamectl({"report", "--model", fitted(), "--in", scene().other, "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  std::cout << "other steady recording projected: flame-region PSNR mean " << j["mean"]["psnr_flame_db"] << " dB\n";
+  EXPECT_EQ(j["projected_frames"], 20);
+  EXPECT_GT(j["mean"]["psnr_flame_db"].get<double>(), 20.0);
+}
+
+TEST(ModelCli, SelectionForAnotherRecordingIsRefused) {
+  auto reader = flame::capture::RecordingReader::open(scene().other);
+  ASSERT_TRUE(reader) << reader.error();
+  flame::curation::Selection sel;
+  sel.recording = flame::curation::RecordingIdentity::of(**reader);
+  for (std::size_t i = 0; i < (*reader)->size(); ++i) {
+    flame::curation::FrameEntry e;
+    e.index = i;
+    e.frameId = (*reader)->frames()[i].info.frameId;
+    e.flamePresent = true;
+    sel.frames.push_back(e);
+  }
+  sel.runs = {{0, (*reader)->size() - 1}};
+  sel.selected = {2, (*reader)->size() - 3};
+  const std::string file = scratchDir() + "/other.sel.json";
+  ASSERT_TRUE(sel.save(file));
+  // Accepted for its own recording …
+  auto ok = runFlamectl({"fit", "--in", scene().other, "--selection", file, "--dark", scene().dark, "--out",
+                         scratchDir("own") + "/m.flmodel"});
+  EXPECT_EQ(ok.exitCode, 0) << ok.err;
+  EXPECT_NE(ok.out.find("fitted 16 frames (2..17)"), std::string::npos) << ok.out;
+  // … refused for another.
+  auto r = runFlamectl({"fit", "--in", scene().steady, "--selection", file, "--out", scratchDir() + "/m.flmodel"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("other.sel.json"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not for"), std::string::npos) << r.err;
+}
+
+TEST(ModelCli, TooFewFramesIsRefused) {
+  const std::string rec = fixture(scratchDir(), "short.flrec", "steady", 4, 7);
+  auto r = runFlamectl({"fit", "--in", rec, "--out", scratchDir() + "/m.flmodel"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("--ne"), std::string::npos) << r.err;
+}
+
+TEST(ModelCli, BadOptionsAreUsageErrors) {
+  auto r = runFlamectl({"fit", "--in", scene().steady, "--np", "1", "--out", scratchDir() + "/m.flmodel"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("--np"), std::string::npos) << r.err;
+  auto roi = runFlamectl({"fit", "--in", scene().steady, "--roi", "100,100,64,64", "--out", scratchDir() + "/m.flmodel"});
+  EXPECT_EQ(roi.exitCode, 1);
+  EXPECT_NE(roi.err.find("--roi"), std::string::npos) << roi.err;
+}
+
+TEST(ModelCli, BrokenModelFolderIsNamed) {
+  const std::string copy = scratchDir() + "/broken.flmodel";
+  fs::copy(fitted(), copy, fs::copy_options::recursive);
+  fs::remove(copy + "/eigenflames.tif");
+  auto r = runFlamectl({"report", "--model", copy, "--in", scene().steady});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("eigenflames.tif: missing"), std::string::npos) << r.err;
+}
