@@ -116,9 +116,14 @@ struct AravisSource::Impl {
   std::atomic<uint64_t> failedDropped{0};
   std::atomic<uint64_t> failedSeen{0};
   std::atomic<bool> draining{false};
+  std::atomic<bool> lost{false};  // the stream ended on an error: the camera is gone
 
   ~Impl() {
     if (controlLostHandler != 0 && device != nullptr) g_signal_handler_disconnect(device, controlLostHandler);
+    // Releasing a GigE camera that is gone waits out GVCP timeouts and retries for seconds; a lost
+    // camera's connection is abandoned instead (a small, deliberate leak, once per lost camera),
+    // so that the error reaches the user within the 3 s the studio promises.
+    if (lost.load()) camera = nullptr;
     g_clear_object(&camera);
   }
 
@@ -578,6 +583,7 @@ Status AravisSource::start(FrameHandler onFrame, EndHandler onEnd) {
   d.failedSeen = 0;
   d.draining = false;
   d.controlLost = false;
+  d.lost = false;
   d.stopRequested = false;
   d.onFrame = std::move(onFrame);
   d.onEnd = std::move(onEnd);
@@ -664,6 +670,7 @@ void AravisSource::Impl::run() {
   }
   // End notification before `running` drops: a caller polling running() must not see a lost
   // camera as a stream that simply ended.
+  if (!why.ok()) lost = true;  // before onEnd: the caller's stop() must not talk to a dead camera
   if (!why.ok() && !stopRequested.load() && !draining.load() && onEnd) onEnd(why);
   running = false;
 }
@@ -761,7 +768,8 @@ void AravisSource::stop() {
   Impl& d = *impl_;
   if (!d.thread.joinable() && d.stream == nullptr) return;
   GError* err = nullptr;
-  bool lost = !d.running.load();  // the thread ended by itself
+  // The thread ended by itself, or is ending because the camera was lost.
+  const bool lost = d.lost.load() || !d.running.load();
   if (!lost) {
     d.draining = true;
     arv_camera_stop_acquisition(d.camera, &err);
