@@ -41,6 +41,14 @@ int main(int argc, char** argv) {
     sub->fallthrough();
     runners.emplace_back(sub, c.setup(*sub, global));
   }
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const Command& c : sorted) known = known || c.name == argv[1];
+    if (!known) {
+      std::fprintf(stderr, "flamectl: unknown command '%s' (flamectl --help lists them)\n", argv[1]);
+      return kUsageError;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -50,8 +58,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "flamectl: %s\n", e.what());
-    std::fprintf(stderr, "Run with --help for more information.\n");
+    std::fprintf(stderr, "flamectl: %s (see --help)\n", e.what());
     return kUsageError;
   }
   for (auto& [sub, fn] : runners) {

@@ -27,9 +27,10 @@ class SlowConsumer : public QueuedConsumer {
 
 TEST(Acquisition, SlowConsumerDropsAreItsOwnAndTheRecorderGetsEveryFrame) {
   std::string in = test::scratchDir() + "/in.flrec";
-  test::writeSyntheticRecording(in, 64, 64, 60, 200.0);  // 200 fps: 5 ms per frame, far faster than 30 ms
+  test::writeSyntheticRecording(in, 64, 64, 60, 200.0);
   SourceOptions o;
   o.poolSize = 16;
+  o.realtime = false;  // as fast as buffers come back: far faster than the slow consumer
   auto src = ReplaySource::open(in, o);
   ASSERT_TRUE(src.ok());
   RecordingWriter writer;

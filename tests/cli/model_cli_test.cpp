@@ -19,12 +19,12 @@ namespace {
 std::string fixture(const std::string& dir, const std::string& name, const std::string& kind, int frames, int seed) {
   const std::string out = dir + "/" + name;
   auto r = runFlamectl({"fixtures", "generate", "--kind", kind, "--frames", std::to_string(frames), "--size", "128x128",
-                        "--seed", std::to_string(seed), "--out", out});
+                        "--seed", std::to_string(seed), "--sensor-seed", "2", "--out", out});
   EXPECT_EQ(r.exitCode, 0) << r.err;
   return out;
 }
 
-// The steady fixture, its dark and a master dark built from it, shared by the tests of this file.
+// Two steady fixtures and a dark of the same sensor (--sensor-seed 2), and a master dark built from it.
 struct Scene {
   std::string dir, steady, other, dark;
 };

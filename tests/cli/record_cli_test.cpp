@@ -19,7 +19,8 @@ std::string writeReferenceStack(const std::string& dir, int w, int h, int n) {
   std::vector<cv::Mat> pages;
   for (int i = 0; i < n; ++i) pages.push_back(test::syntheticFrame(w, h, i).image);
   std::string path = dir + "/reference.tif";
-  EXPECT_TRUE(cv::imwritemulti(path, pages));
+  // Uncompressed: Debian's tifffile decodes deflate but not OpenCV's default LZW.
+  EXPECT_TRUE(cv::imwritemulti(path, pages, {cv::IMWRITE_TIFF_COMPRESSION, 1}));
   return path;
 }
 }  // namespace

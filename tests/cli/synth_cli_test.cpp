@@ -14,14 +14,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// A model of the steady fixture with learned dynamics, made once for the whole file.
+// ctest runs each test in its own process, several at once: every test gets its own model folder.
+std::string modelDir() { return test::scratchDir("model"); }
+std::string darkPath() { return modelDir() + "/dark.fldark"; }
+
+/// A model of the steady fixture (dark-subtracted) with learned dynamics, made once per process.
 const std::string& learnedModel() {
   static const std::string path = [] {
-    std::string dir = test::binaryDir() + "/test-tmp/synth-cli-model";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    std::string dir = modelDir();
     const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-    auto fit = test::runFlamectl({"fit", "--in", fixture, "--out", dir + "/m.flmodel"});
+    auto dark = test::runFlamectl({"dark", "--source", test::sourceDir() + "/fixtures/data/dark.flrec", "--frames", "32", "--out",
+                                   darkPath()});
+    EXPECT_EQ(dark.exitCode, 0) << dark.err;
+    auto fit = test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--out", dir + "/m.flmodel"});
     EXPECT_EQ(fit.exitCode, 0) << fit.err;
     auto learn = test::runFlamectl({"learn", "--model", dir + "/m.flmodel", "--method", "least-squares"});
     EXPECT_EQ(learn.exitCode, 0) << learn.err;
@@ -99,7 +104,7 @@ TEST(SynthCli, BlendWithItselfAndRefusesAMismatch) {
   EXPECT_EQ(r.exitCode, 0) << r.err;
   // A model with other Np cannot be blended.
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-  ASSERT_EQ(test::runFlamectl({"fit", "--in", fixture, "--np", "6", "--out", dir + "/np6.flmodel"}).exitCode, 0);
+  ASSERT_EQ(test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--np", "6", "--out", dir + "/np6.flmodel"}).exitCode, 0);
   ASSERT_EQ(test::runFlamectl({"learn", "--model", dir + "/np6.flmodel", "--method", "least-squares"}).exitCode, 0);
   r = test::runFlamectl({"synth", "--model", m, "--frames", "10", "--blend", dir + "/np6.flmodel:0.5", "--out", dir + "/x.flrec"});
   EXPECT_EQ(r.exitCode, 1);
@@ -112,7 +117,7 @@ TEST(SynthCli, SideBySideHasThreePanelsPerInputFrame) {
   const std::string& m = learnedModel();
   std::string dir = test::scratchDir();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-  auto r = test::runFlamectl({"sidebyside", "--model", m, "--in", fixture, "--frames", "40", "--out", dir + "/sbs.mp4"});
+  auto r = test::runFlamectl({"sidebyside", "--model", m, "--in", fixture, "--dark", darkPath(), "--frames", "40", "--out", dir + "/sbs.mp4"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto j = probe(dir + "/sbs.mp4");
   EXPECT_EQ(j["width"], 3 * 128);
@@ -124,14 +129,14 @@ TEST(SynthCli, SideBySideHasThreePanelsPerInputFrame) {
 TEST(SynthCli, EvaluatePrintsTheReport) {
   const std::string& m = learnedModel();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-  auto r = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--json"});
+  auto r = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["params"].size(), 26u);
   EXPECT_FALSE(j["repeated_subsequence"].get<bool>());
   std::cout << "steady fixture: flicker input " << j["flicker_hz_input"] << " Hz, synthesized " << j["flicker_hz_synthesized"]
             << " Hz, mean spectral distance " << j["mean_spectral_distance"] << ", nearest window " << j["nearest_window_distance"] << "\n";
-  auto table = test::runFlamectl({"evaluate", "--model", m, "--in", fixture});
+  auto table = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath()});
   EXPECT_NE(table.out.find("flicker of total light"), std::string::npos);
 }
 
@@ -168,7 +173,7 @@ TEST(SynthCli, BadOptionsAreNamed) {
   EXPECT_EQ(r.exitCode, 1);
   // A model without dynamics says how to get them.
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-  ASSERT_EQ(test::runFlamectl({"fit", "--in", fixture, "--out", dir + "/raw.flmodel"}).exitCode, 0);
+  ASSERT_EQ(test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--out", dir + "/raw.flmodel"}).exitCode, 0);
   r = test::runFlamectl({"synth", "--model", dir + "/raw.flmodel", "--frames", "5", "--out", dir + "/o.flrec"});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("no learned dynamics"), std::string::npos) << r.err;

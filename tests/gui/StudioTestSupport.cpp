@@ -12,6 +12,9 @@
 
 #include "capture/RecordingWriter.h"
 
+// Under Xvfb, Qt's accessibility bridge leaks a libdbus buffer at exit; not ours to fix.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libdbus-1.so\n"; }
+
 namespace flame::test {
 
 namespace {

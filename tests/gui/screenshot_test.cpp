@@ -1,10 +1,11 @@
 // Studio screenshots: with FLAME_SCREENSHOTS=DIR, grabs every page after a short workflow into DIR/*.png (docs/screenshots).
+#include <filesystem>
+
 #include <QDir>
 #include <QSignalSpy>
 #include <gtest/gtest.h>
 
 #include "StudioTestSupport.h"
-#include "support/Synthetic.h"
 #include "support/TestSupport.h"
 #include "gui/CameraPage.h"
 #include "gui/CurationPage.h"
@@ -13,6 +14,7 @@
 #include "gui/MainWindow.h"
 #include "gui/PreviewPage.h"
 #include "gui/StudioSession.h"
+#include "core/synthesis/Manipulation.h"
 
 namespace flame::gui {
 namespace {
@@ -22,11 +24,14 @@ TEST(Screenshots, EveryPage) {
   if (out.isEmpty()) GTEST_SKIP() << "set FLAME_SCREENSHOTS=DIR to write the screenshots";
   ASSERT_TRUE(QDir().mkpath(out));
   const std::string scratch = test::scratchDir();
-  const std::string recording = scratch + "/flame.flrec";
-  const std::string darks = scratch + "/darks.flrec";
+  // The committed fixtures (a steady flame and darks of the same camera), copied because curation
+  // and fitting write next to the recording.
+  const std::string data = StudioSession::dataDir().toStdString();
+  const std::string recording = scratch + "/steady.flrec";
+  const std::string darks = scratch + "/dark.flrec";
+  std::filesystem::copy(data + "/steady.flrec", recording, std::filesystem::copy_options::recursive);
+  std::filesystem::copy(data + "/dark.flrec", darks, std::filesystem::copy_options::recursive);
   const QString source = qEnvironmentVariable("FLAME_SCREENSHOT_SOURCE");
-  test::writeSyntheticRecording(recording, 128, 128, 200, 40.0);
-  test::writeDarkRecording(darks, 128, 128, 16);
   MainWindow w;
   w.resize(1360, 860);
   w.show();
@@ -37,8 +42,13 @@ TEST(Screenshots, EveryPage) {
   EXPECT_TRUE(w.grab().save(out + "/camera.png"));
 
   w.dark().setRecording(QString::fromStdString(darks));
+  w.dark().setFrames(32);
   w.dark().capture(false);
   ASSERT_TRUE(test::waitFor([&] { return !w.dark().busy(); }, 60.0));
+  ASSERT_TRUE(w.dark().hasDark()) << w.lastError().toStdString();
+  QSignalSpy savedDark(&w.dark(), &DarkPage::saved);
+  w.dark().save(QString::fromStdString(scratch + "/master.fldark"), true);
+  ASSERT_TRUE(test::waitFor([&] { return savedDark.count() > 0; }, 30.0)) << w.lastError().toStdString();
   w.showPage(MainWindow::Dark);
   test::waitFor([] { return false; }, 0.2);
   EXPECT_TRUE(w.grab().save(out + "/dark.png"));
@@ -47,24 +57,32 @@ TEST(Screenshots, EveryPage) {
   w.curation().setRecording(QString::fromStdString(recording));
   w.curation().analyze();
   ASSERT_TRUE(test::waitFor([&] { return !w.curation().busy() && w.curation().selection(); }, 120.0)) << w.lastError().toStdString();
-  if (w.curation().selection()) w.curation().scrub(w.curation().selection()->selected.first + 5);
-  w.curation().save();
+  ASSERT_FALSE(w.curation().selection()->runs.empty()) << w.lastError().toStdString();
+  w.curation().scrub(w.curation().selection()->selected.first + 5);
+  ASSERT_TRUE(w.curation().save()) << w.lastError().toStdString();
   w.showPage(MainWindow::Curation);
   test::waitFor([] { return false; }, 0.2);
   EXPECT_TRUE(w.grab().save(out + "/curation.png"));
 
   w.fit().fit();
   ASSERT_TRUE(test::waitFor([&] { return !w.fit().busy(); }, 300.0));
+  ASSERT_NE(w.fit().model(), nullptr) << w.lastError().toStdString();
   w.fit().setIterations(20);
+  QSignalSpy learned(&w.fit(), &FitPage::learned);
   w.fit().learn();
   ASSERT_TRUE(test::waitFor([&] { return !w.fit().busy(); }, 300.0));
+  ASSERT_EQ(learned.count(), 1) << w.lastError().toStdString();
   w.showPage(MainWindow::Fit);
   test::waitFor([] { return false; }, 0.3);
   EXPECT_TRUE(w.grab().save(out + "/fit.png"));
 
   w.showPage(MainWindow::Preview);
+  synthesis::Manipulation steer;
+  steer.windStrength = 0.5;
+  steer.heightScale = 1.2;
+  w.preview().setManipulation(steer);
   w.preview().play();
-  test::waitFor([] { return false; }, 1.0);
+  ASSERT_TRUE(test::waitFor([&] { return w.preview().synthesizedShown() >= 20; }, 30.0)) << w.lastError().toStdString();
   EXPECT_TRUE(w.grab().save(out + "/preview.png"));
   w.preview().pause();
 }

@@ -1,15 +1,17 @@
 // Studio workflow: dark wizard, curation, fit, learn (no stall over 100 ms), preview — each page driven as a user would.
+#include <QSettings>
 #include <QSignalSpy>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <iostream>
 
 #include "StudioTestSupport.h"
-#include "support/Synthetic.h"
 #include "support/TestSupport.h"
 #include "calibration/DarkFile.h"
 #include "core/curation/Selection.h"
 #include "core/model/ModelFile.h"
+#include "core/synthesis/Manipulation.h"
 #include "gui/CurationPage.h"
 #include "gui/DarkPage.h"
 #include "gui/FitPage.h"
@@ -23,17 +25,20 @@ namespace {
 
 TEST(Workflow, DarkCurateFitLearnPreview) {
   const std::string scratch = test::scratchDir();
-  const std::string recording = scratch + "/flame.flrec";
-  const std::string darks = scratch + "/darks.flrec";
-  test::writeSyntheticRecording(recording, 96, 96, 160, 40.0);
-  test::writeDarkRecording(darks, 96, 96, 16);
+  // The committed fixtures: a steady flame and darks of the same camera (same exposure and gain).
+  // Copied, because curation and fitting write their files next to the recording.
+  const std::string data = StudioSession::dataDir().toStdString();
+  const std::string recording = scratch + "/steady.flrec";
+  const std::string darks = scratch + "/dark.flrec";
+  std::filesystem::copy(data + "/steady.flrec", recording, std::filesystem::copy_options::recursive);
+  std::filesystem::copy(data + "/dark.flrec", darks, std::filesystem::copy_options::recursive);
   MainWindow w;
   w.show();
 
   // Dark frames: from a recording of darks, checked, saved and used.
   DarkPage& dark = w.dark();
   dark.setRecording(QString::fromStdString(darks));
-  dark.setFrames(16);
+  dark.setFrames(32);
   dark.capture(false);
   ASSERT_TRUE(test::waitFor([&] { return !dark.busy(); }, 60.0));
   ASSERT_TRUE(dark.hasDark()) << w.lastError().toStdString();
@@ -53,7 +58,7 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   cur.analyze();
   ASSERT_TRUE(test::waitFor([&] { return analyzed.count() > 0 || (!cur.busy() && w.errorCount() > 0); }, 120.0));
   ASSERT_NE(cur.selection(), nullptr) << w.lastError().toStdString();
-  EXPECT_EQ(cur.selection()->frames.size(), 160u);
+  EXPECT_EQ(cur.selection()->frames.size(), 200u);
   ASSERT_FALSE(cur.selection()->runs.empty()) << w.lastError().toStdString();
   const curation::FrameRun chosen = cur.selection()->selected;
   EXPECT_GT(chosen.length(), 10u);
@@ -77,6 +82,17 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   EXPECT_NE(fit.qualityText().indexOf("PSNR"), -1) << fit.qualityText().toStdString();
   std::cout << "reconstruction quality:\n" << fit.qualityText().toStdString() << "\n";
 
+  // Before learning, the preview plays input and reconstruction but cannot synthesize.
+  {
+    PreviewPage early(w.session());
+    early.play();
+    ASSERT_TRUE(early.playing()) << w.lastError().toStdString();
+    test::waitFor([&] { return early.framesShown() >= 5; }, 10.0);
+    early.pause();
+    EXPECT_GE(early.framesShown(), 5u);
+    EXPECT_EQ(early.synthesizedShown(), 0u);
+  }
+
   fit.setMethod("em-kalman");
   fit.setIterations(15);
   QSignalSpy learned(&fit, &FitPage::learned);
@@ -91,16 +107,86 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   ASSERT_TRUE(model.ok()) << model.error();
   EXPECT_FALSE(model->dynamics().is_null());
 
-  // Preview: two seconds of input beside its reconstruction.
+  // Preview: two seconds of input beside its reconstruction and a synthesized flame, steered by the
+  // sliders halfway through.
   w.showPage(MainWindow::Preview);
   PreviewPage& preview = w.preview();
   preview.play();
   ASSERT_TRUE(preview.playing()) << w.lastError().toStdString();
-  test::waitFor([] { return false; }, 2.0);
+  test::StallMeter previewStall;
+  test::waitFor([] { return false; }, 1.0);
+  synthesis::Manipulation steer;
+  steer.windStrength = 1.5;
+  steer.windDirectionDeg = 180;
+  steer.heightScale = 1.2;
+  steer.intensityScale = 0.8;
+  preview.setManipulation(steer);
+  EXPECT_DOUBLE_EQ(preview.manipulation().windStrength, 1.5);
+  EXPECT_DOUBLE_EQ(preview.manipulation().heightScale, 1.2);
+  EXPECT_TRUE(preview.setColormap("ice"));
+  test::waitFor([] { return false; }, 1.0);
   preview.pause();
-  std::cout << "preview: " << preview.framesShown() << " frames shown in 2 s\n";
+  std::cout << "preview: " << preview.framesShown() << " frames shown in 2 s (" << preview.synthesizedShown()
+            << " synthesized), longest event-loop stall " << previewStall.worstMs() << " ms\n";
   EXPECT_GT(preview.framesShown(), 20u) << w.lastError().toStdString();
-  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
+  EXPECT_EQ(preview.synthesizedShown(), preview.framesShown()) << w.lastError().toStdString();
+  EXPECT_LT(previewStall.worstMs(), 100.0);
+
+  // A LUT file that is not there is refused naming the file; the colour map stays.
+  EXPECT_FALSE(preview.setColormap(QString::fromStdString(scratch + "/missing.lut")));
+  EXPECT_NE(w.lastError().indexOf("missing.lut"), -1) << w.lastError().toStdString();
+  EXPECT_EQ(preview.colormap(), "ice");
+  const int errorsBefore = w.errorCount();
+
+  // Export: a short MP4 of the steered flame, on a worker thread.
+  const QString mp4 = QString::fromStdString(scratch + "/synth.mp4");
+  QSignalSpy exported(&preview, &PreviewPage::exported);
+  ASSERT_TRUE(preview.exportTo(mp4, 40)) << w.lastError().toStdString();
+  EXPECT_TRUE(preview.exporting());
+  ASSERT_TRUE(test::waitFor([&] { return exported.count() > 0; }, 120.0));
+  EXPECT_TRUE(exported.at(0).at(0).toBool()) << w.lastError().toStdString();
+  ASSERT_TRUE(std::filesystem::exists(mp4.toStdString()));
+  EXPECT_GT(std::filesystem::file_size(mp4.toStdString()), 1000u);
+  if (test::haveProgram("ffprobe")) {
+    const auto probe = test::run({"ffprobe", "-v", "error", "-select_streams", "v:0", "-show_entries",
+                                  "stream=codec_name,nb_frames", "-of", "csv=p=0", mp4.toStdString()});
+    EXPECT_EQ(probe.exitCode, 0) << probe.err;
+    EXPECT_NE(probe.out.find("h264"), std::string::npos) << probe.out;
+    std::cout << "export: " << probe.out;
+  }
+  EXPECT_EQ(w.errorCount(), errorsBefore) << w.lastError().toStdString();
+
+  // The sliders and the colour map persist.
+  {
+    QSettings settings;
+    preview.saveSettings(settings);
+    PreviewPage restored(w.session());
+    restored.loadSettings(settings);
+    EXPECT_DOUBLE_EQ(restored.manipulation().windStrength, 1.5);
+    EXPECT_DOUBLE_EQ(restored.manipulation().windDirectionDeg, 180.0);
+    EXPECT_DOUBLE_EQ(restored.manipulation().heightScale, 1.2);
+    EXPECT_DOUBLE_EQ(restored.manipulation().intensityScale, 0.8);
+    EXPECT_EQ(restored.colormap(), "ice");
+  }
+}
+
+// Export and play without a fitted model are refused with a message naming what is missing.
+TEST(PreviewPage, RefusesWithoutAModel) {
+  StudioSession session;
+  PreviewPage preview(session);
+  QSignalSpy errors(&preview, &PreviewPage::errorOccurred);
+  EXPECT_FALSE(preview.exportTo(QString::fromStdString(test::scratchDir() + "/out.mp4"), 10));
+  ASSERT_EQ(errors.count(), 1);
+  EXPECT_NE(errors.at(0).at(0).toString().indexOf("export: fit a model"), -1) << errors.at(0).at(0).toString().toStdString();
+  EXPECT_FALSE(preview.exporting());
+  preview.play();
+  EXPECT_FALSE(preview.playing());
+  ASSERT_EQ(errors.count(), 2);
+  EXPECT_NE(errors.at(1).at(0).toString().indexOf("preview: fit a model"), -1);
+  EXPECT_FALSE(preview.setColormap("no-such-map"));
+  ASSERT_EQ(errors.count(), 3);
+  EXPECT_NE(errors.at(2).at(0).toString().indexOf("no-such-map"), -1) << errors.at(2).at(0).toString().toStdString();
+  EXPECT_EQ(preview.colormap(), "flame");
 }
 
 }  // namespace
