@@ -73,6 +73,9 @@ void CameraPage::buildUi() {
   auto* sourceLayout = new QVBoxLayout(sourceBox);
   devices_ = new QComboBox;
   devices_->setObjectName("devices");
+  // Long replay URIs must not widen the control column (the tooltip and the label show them whole).
+  devices_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+  devices_->setMinimumContentsLength(20);
   devices_->setToolTip("Every device the built-in backends found, and replays");
   sourceLayout->addWidget(devices_);
   auto* sourceButtons = new QHBoxLayout;
@@ -183,7 +186,9 @@ void CameraPage::buildUi() {
   auto* scroll = new QScrollArea;
   scroll->setWidget(controls);
   scroll->setWidgetResizable(true);
-  scroll->setMinimumWidth(340);
+  // Wide enough for the controls beside the vertical scroll bar: no horizontal scroll bar.
+  scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  scroll->setMinimumWidth(380);
   scroll->setMaximumWidth(420);
 
   view_ = new FrameView;

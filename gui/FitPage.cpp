@@ -82,13 +82,13 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   progressBar_ = new QProgressBar;
   form->addRow(progressBar_);
   quality_ = new QLabel("Reconstruction quality appears after a fit.");
-  quality_->setWordWrap(true);
+  quality_->setWordWrap(false);  // a monospace table: wrapping breaks its columns
   quality_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   quality_->setFont(QFont("monospace", 8));
   form->addRow(quality_);
 
   llChart_ = new QChart;
-  llChart_->setTitle("Log-likelihood per iteration");
+  llChart_->setTitle("Log-likelihood per iteration (standardised series)");
   llChart_->legend()->hide();
   llSeries_ = new QLineSeries;
   llChart_->addSeries(llSeries_);
@@ -236,7 +236,8 @@ void FitPage::fit() {
     // Reconstruction quality over the fitted frames: project, render, compare.
     model::QualitySummary summary;
     capture::Frame raw;
-    cv::Mat conditioned, rendered;
+    cv::Mat conditioned;
+    cv::Mat rendered(m->height(), m->width(), CV_32FC1);  // render() fills a preallocated image
     for (std::size_t i = 0; i < (*stream)->size(); ++i) {
       if (!(*stream)->read(i, raw).ok()) continue;
       if (!conditioner.apply(raw, conditioned).ok()) continue;
@@ -308,7 +309,7 @@ void FitPage::learn() {
       saved = model::ModelFile::save(*m, outDir, true);
     }
     const bool ok = result.ok();
-    const std::string text = ok ? "learned in " + std::to_string(result->iterations) + " iterations, final log-likelihood " +
+    const std::string text = ok ? "learned in " + std::to_string(result->iterations) + " iterations, final log-likelihood (series units) " +
                                       std::to_string(result->finalLogLikelihood)
                                 : result.error();
     return [this, ok, saved, text] {

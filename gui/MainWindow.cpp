@@ -76,6 +76,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   camera_->loadSettings(settings);
   dark_->loadSettings(settings);
   fit_->loadSettings(settings);
+  preview_->loadSettings(settings);
   sidebar_->setCurrentRow(settings.value("window/page", 0).toInt());
 }
 
@@ -115,6 +116,7 @@ void MainWindow::saveSettings() {
   camera_->saveSettings(settings);
   dark_->saveSettings(settings);
   fit_->saveSettings(settings);
+  preview_->saveSettings(settings);
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {

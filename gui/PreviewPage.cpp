@@ -1,28 +1,55 @@
-// PreviewPage: real-time side by side of the recording and model::FlameModel's reconstruction of it.
+// PreviewPage: real-time side by side of the recording, model::FlameModel's reconstruction of it and a synthesized flame.
 #include "gui/PreviewPage.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <QComboBox>
+#include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QProgressBar>
 #include <QPushButton>
+#include <QSettings>
 #include <QSlider>
 #include <QTimer>
 #include <QVBoxLayout>
+
+#include <opencv2/core.hpp>
 
 #include "calibration/DarkFile.h"
 #include "capture/RecordingReader.h"
 #include "core/model/FrameConditioner.h"
 #include "core/model/ModelFile.h"
 #include "core/model/Quality.h"
+#include "core/synthesis/SynthesisSession.h"
+#include "core/synthesis/Synthesizer.h"
+#include "gui/BackgroundJob.h"
 #include "gui/DisplayMapper.h"
 #include "gui/FrameView.h"
 #include "gui/StudioSession.h"
 
 namespace flame::gui {
+
+namespace {
+
+constexpr char kLutItem[] = "LUT file…";
+
+QSlider* percentSlider(int low, int high, int value) {
+  auto* s = new QSlider(Qt::Horizontal);
+  s->setRange(low, high);
+  s->setValue(value);
+  return s;
+}
+
+QImage rgbToImage(const cv::Mat& rgb) {
+  return QImage(rgb.data, rgb.cols, rgb.rows, static_cast<qsizetype>(rgb.step), QImage::Format_RGB888).copy();
+}
+
+}  // namespace
 
 PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(parent), session_(session) {
   slot_ = std::make_shared<Slot>();
@@ -33,28 +60,67 @@ PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(pare
   reconstruction_->setTitle("reconstruction");
   synthesized_ = new FrameView;
   synthesized_->setTitle("synthesized");
-  synthesized_->setPlaceholder("Synthesis is not available in this build:\ncore/synthesis (Synthesizer) has not landed yet.");
+  synthesized_->setPlaceholder("Learn dynamics on the Fit & learn page,\nthen press Play (Space).");
   auto* views = new QHBoxLayout;
   views->addWidget(input_);
   views->addWidget(reconstruction_);
   views->addWidget(synthesized_);
 
-  auto* controls = new QGroupBox("Synthesis controls (not available in this build)");
+  slot_->colormap = std::make_shared<const synthesis::Colormap>(*synthesis::Colormap::named("flame"));
+  auto* controls = new QGroupBox("Synthesis");
   auto* form = new QFormLayout(controls);
-  for (const char* name : {"Wind / bend", "Height", "Width", "Intensity", "Scale"}) {
-    auto* s = new QSlider(Qt::Horizontal);
-    s->setRange(-100, 100);
-    s->setEnabled(false);
-    form->addRow(name, s);
+  // Strength in hundredths of the flame's height ([0, 5]), direction in degrees, the rest in percent.
+  windStrength_ = percentSlider(0, 500, 0);
+  windDirection_ = percentSlider(-180, 180, 0);
+  height_ = percentSlider(25, 300, 100);
+  width_ = percentSlider(25, 300, 100);
+  intensity_ = percentSlider(10, 300, 100);
+  scale_ = percentSlider(25, 300, 100);
+  const std::pair<const char*, QSlider*> rows[] = {{"Wind strength", windStrength_}, {"Wind direction", windDirection_},
+                                                   {"Height", height_},          {"Width", width_},
+                                                   {"Intensity", intensity_},    {"Scale", scale_}};
+  for (const auto& [name, slider] : rows) {
+    auto* value = new QLabel;
+    value->setMinimumWidth(60);
+    auto* row = new QHBoxLayout;
+    row->addWidget(slider, 1);
+    row->addWidget(value);
+    form->addRow(name, row);
+    auto show = [value, slider = slider, this] {
+      if (slider == windStrength_)
+        value->setText(QString::number(slider->value() / 100.0, 'f', 2));
+      else if (slider == windDirection_)
+        value->setText(QString("%1°").arg(slider->value()));
+      else
+        value->setText(QString("%1 %").arg(slider->value()));
+    };
+    show();
+    connect(slider, &QSlider::valueChanged, this, show);
+    connect(slider, &QSlider::valueChanged, this, &PreviewPage::manipulationChanged);
   }
-  auto* colourMap = new QComboBox;
-  colourMap->addItem("(colour maps come with core/synthesis)");
-  colourMap->setEnabled(false);
-  form->addRow("Colour map", colourMap);
-  auto* exportButton = new QPushButton("Export…");
-  exportButton->setEnabled(false);
-  exportButton->setToolTip("MP4, PNG sequence and recording export come with core/synthesis");
-  form->addRow(exportButton);
+  colormapBox_ = new QComboBox;
+  for (const std::string& name : synthesis::Colormap::names()) colormapBox_->addItem(QString::fromStdString(name));
+  colormapBox_->addItem(kLutItem);
+  form->addRow("Colour map", colormapBox_);
+  connect(colormapBox_, &QComboBox::activated, this, &PreviewPage::colormapChosen);
+  exportButton_ = new QPushButton("Export…");
+  exportButton_->setToolTip("Synthesize to an MP4 (.mp4), a recording (.flrec) or a folder of PNGs (any other name)");
+  exportProgress_ = new QProgressBar;
+  exportProgress_->setVisible(false);
+  auto* exportRow = new QHBoxLayout;
+  exportRow->addWidget(exportButton_);
+  exportRow->addWidget(exportProgress_, 1);
+  form->addRow(exportRow);
+  exportJob_ = new BackgroundJob(this);
+  exportDone_ = std::make_shared<std::atomic<uint64_t>>(0);
+  exportTotal_ = std::make_shared<std::atomic<uint64_t>>(0);
+  exportTimer_ = new QTimer(this);
+  exportTimer_->setInterval(100);
+  connect(exportTimer_, &QTimer::timeout, this, [this] {
+    exportProgress_->setRange(0, static_cast<int>(exportTotal_->load()));
+    exportProgress_->setValue(static_cast<int>(exportDone_->load()));
+  });
+  connect(exportButton_, &QPushButton::clicked, this, &PreviewPage::chooseExport);
 
   playButton_ = new QPushButton("Play");
   playButton_->setObjectName("play");
@@ -109,14 +175,37 @@ void PreviewPage::play() {
   {
     std::lock_guard lock(slot->mutex);
     slot->error.clear();
+    slot->synthNote.clear();
   }
   worker_ = std::thread([this, slot, modelDir] {
     auto report = [slot](std::string e) {
       std::lock_guard lock(slot->mutex);
       slot->error = std::move(e);
     };
-    auto m = model::ModelFile::load(modelDir);
-    if (!m) return report(m.error());
+    auto loaded = model::ModelFile::load(modelDir);
+    if (!loaded) return report(loaded.error());
+    // The Synthesizer refers to the model: it lives here until the worker has dropped the synthesizer.
+    auto m = std::make_shared<model::FlameModel>(std::move(*loaded));
+    std::shared_ptr<synthesis::Synthesizer> synth;
+    auto process = synthesis::processOf(*m, modelDir);
+    Status usable = process ? synthesis::Synthesizer::check(*m, *process) : Status(Error{process.error()});
+    {
+      std::lock_guard lock(slot->mutex);
+      if (usable) {
+        synth = std::make_shared<synthesis::Synthesizer>(*m, *process, 1);
+        synth->setManipulation(slot->manipulation);
+        slot->synth = synth;
+      } else {
+        slot->synthNote = usable.error();
+      }
+    }
+    struct DropSynth {
+      std::shared_ptr<Slot> slot;
+      ~DropSynth() {
+        std::lock_guard lock(slot->mutex);
+        slot->synth.reset();
+      }
+    } dropSynth{slot};
     auto reader = capture::RecordingReader::open(m->source().recording);
     if (!reader) return report(reader.error());
     cv::Mat darkLevel;
@@ -129,8 +218,11 @@ void PreviewPage::play() {
     const std::size_t first = m->source().firstIndex;
     const std::size_t last = std::min<std::size_t>(m->source().lastIndex, (*reader)->size() - 1);
     capture::Frame frame;
-    cv::Mat conditioned, rendered;
+    cv::Mat conditioned, synthRgb;
+    // FlameModel::render fills a preallocated image of the model's geometry.
+    cv::Mat rendered(m->height(), m->width(), CV_32FC1), synthesized(m->height(), m->width(), CV_16UC1);
     const double full = static_cast<double>((1 << m->bitDepth()) - 1);
+    double top = 0;
     auto next = std::chrono::steady_clock::now();
     for (std::size_t i = first; !stop_; i = i >= last ? first : i + 1) {
       next += std::chrono::microseconds(25000);  // 40 fps
@@ -139,13 +231,31 @@ void PreviewPage::play() {
       auto x = m->project(conditioned);
       if (!x) return report(x.error());
       m->render(*x, rendered);
-      const double top = std::max(1.0, full * 0.5);
+      // One display range for the whole run and all three panels, from the first reconstruction (a
+      // rendering has no hot pixels): fixture flames use a fraction of the 12-bit scale.
+      if (top <= 0) {
+        double peak = 0;
+        cv::minMaxLoc(rendered, nullptr, &peak);
+        top = std::clamp(1.1 * peak, 16.0, full);
+      }
       QImage a = floatToImage(conditioned, 0.0, top), b = floatToImage(rendered, 0.0, top);
       const double psnr = model::measureQuality(conditioned, rendered, m->bitDepth()).psnrFlame;
+      QImage c;
+      if (synth) {
+        if (Status st = synth->next(synthesized); !st) return report(modelDir + ": synthesis: " + st.error());
+        std::shared_ptr<const synthesis::Colormap> colormap;
+        {
+          std::lock_guard lock(slot->mutex);
+          colormap = slot->colormap;
+        }
+        colormap->apply(synthesized, top, synthRgb);
+        c = rgbToImage(synthRgb);
+      }
       {
         std::lock_guard lock(slot->mutex);
         slot->input = std::move(a);
         slot->reconstruction = std::move(b);
+        slot->synthesized = std::move(c);
         slot->psnr = psnr;
         ++slot->sequence;
       }
@@ -158,17 +268,19 @@ void PreviewPage::play() {
 }
 
 void PreviewPage::showLatest() {
-  QImage a, b;
+  QImage a, b, c;
   double psnr = 0.0;
-  std::string error;
+  std::string error, note;
   uint64_t seq = 0;
   {
     std::lock_guard lock(slot_->mutex);
     seq = slot_->sequence;
     error = slot_->error;
+    note = slot_->synthNote;
     if (seq != lastSequence_) {
       a = slot_->input;
       b = slot_->reconstruction;
+      c = slot_->synthesized;
       psnr = slot_->psnr;
     }
   }
@@ -182,7 +294,150 @@ void PreviewPage::showLatest() {
   ++shown_;
   input_->setImage(a);
   reconstruction_->setImage(b);
+  if (!c.isNull()) {
+    synthesized_->setImage(c);
+    ++synthShown_;
+  } else if (!note.empty()) {
+    synthesized_->setPlaceholder(QString::fromStdString(note));
+  }
   status_->setText(QString("frame %1 · flame PSNR %2 dB").arg(seq).arg(psnr, 0, 'f', 1));
+}
+
+synthesis::Manipulation PreviewPage::manipulation() const {
+  synthesis::Manipulation m;
+  m.windStrength = windStrength_->value() / 100.0;
+  m.windDirectionDeg = windDirection_->value();
+  m.heightScale = height_->value() / 100.0;
+  m.widthScale = width_->value() / 100.0;
+  m.intensityScale = intensity_->value() / 100.0;
+  m.scale = scale_->value() / 100.0;
+  return m;
+}
+
+void PreviewPage::setManipulation(const synthesis::Manipulation& m) {
+  windStrength_->setValue(static_cast<int>(std::lround(m.windStrength * 100)));
+  windDirection_->setValue(static_cast<int>(std::lround(m.windDirectionDeg)));
+  height_->setValue(static_cast<int>(std::lround(m.heightScale * 100)));
+  width_->setValue(static_cast<int>(std::lround(m.widthScale * 100)));
+  intensity_->setValue(static_cast<int>(std::lround(m.intensityScale * 100)));
+  scale_->setValue(static_cast<int>(std::lround(m.scale * 100)));
+}
+
+void PreviewPage::manipulationChanged() {
+  const synthesis::Manipulation m = manipulation();
+  std::lock_guard lock(slot_->mutex);
+  slot_->manipulation = m;
+  if (slot_->synth) slot_->synth->setManipulation(m);
+}
+
+bool PreviewPage::setColormap(const QString& nameOrPath) {
+  auto colormap = synthesis::Colormap::fromSpec(nameOrPath.toStdString());
+  if (!colormap) {
+    emit errorOccurred(QString::fromStdString(colormap.error()));
+    return false;
+  }
+  colormapSpec_ = nameOrPath;
+  const int index = colormapBox_->findText(nameOrPath);
+  if (index >= 0) {
+    colormapBox_->setCurrentIndex(index);
+  } else {
+    const int lut = colormapBox_->findText(kLutItem);
+    colormapBox_->insertItem(lut, nameOrPath);
+    colormapBox_->setCurrentIndex(lut);
+  }
+  std::lock_guard lock(slot_->mutex);
+  slot_->colormap = std::make_shared<const synthesis::Colormap>(std::move(*colormap));
+  return true;
+}
+
+void PreviewPage::colormapChosen(int index) {
+  const QString text = colormapBox_->itemText(index);
+  if (text != kLutItem) {
+    setColormap(text);
+    return;
+  }
+  const QString path = QFileDialog::getOpenFileName(this, "Colour map LUT file", QString(), "LUT files (*.lut *.txt);;All files (*)");
+  if (path.isEmpty() || !setColormap(path)) colormapBox_->setCurrentIndex(colormapBox_->findText(colormapSpec_));
+}
+
+bool PreviewPage::exporting() const { return exportJob_->busy(); }
+
+void PreviewPage::chooseExport() {
+  if (exporting()) {
+    exportJob_->cancel();
+    return;
+  }
+  const QString path = QFileDialog::getSaveFileName(this, "Export synthesized flame", QString(),
+                                                    "MP4 video (*.mp4);;Recording (*.flrec);;PNG folder (*)");
+  if (!path.isEmpty()) exportTo(path, 400);
+}
+
+bool PreviewPage::exportTo(const QString& path, uint64_t frames) {
+  if (exporting()) return false;
+  const std::string modelDir = session_.model().toStdString();
+  if (modelDir.empty()) {
+    emit errorOccurred("export: fit a model and learn its dynamics first (Fit & learn page)");
+    return false;
+  }
+  synthesis::SynthJob job;
+  job.frames = frames;
+  job.out = path.toStdString();
+  job.manipulation = manipulation();
+  job.colormap = colormapSpec_.toStdString();
+  job.overwrite = true;  // the save dialog has asked already
+  if (Status st = job.check(); !st) {
+    emit errorOccurred(QString::fromStdString(st.error()));
+    return false;
+  }
+  exportDone_->store(0);
+  exportTotal_->store(frames);
+  exportProgress_->setVisible(true);
+  exportButton_->setText("Cancel export");
+  exportTimer_->start();
+  auto done = exportDone_;
+  const std::atomic<bool>* cancel = &exportJob_->cancelFlag();
+  exportJob_->start([this, job, modelDir, done, cancel, path]() -> std::function<void()> {
+    Status st;
+    auto m = model::ModelFile::load(modelDir);
+    if (!m)
+      st = Error{m.error()};
+    else
+      st = synthesis::synthesize(*m, modelDir, job, [done](uint64_t d, uint64_t) { done->store(d); }, cancel);
+    const bool cancelled = cancel->load();
+    return [this, st, path, cancelled] {
+      exportTimer_->stop();
+      exportProgress_->setVisible(false);
+      exportButton_->setText("Export…");
+      if (st) {
+        emit message(path + ": exported");
+      } else {
+        emit errorOccurred(cancelled ? path + ": export cancelled" : QString::fromStdString(st.error()));
+      }
+      emit exported(static_cast<bool>(st), path);
+    };
+  });
+  return true;
+}
+
+void PreviewPage::saveSettings(QSettings& settings) const {
+  settings.setValue("preview/windStrength", windStrength_->value());
+  settings.setValue("preview/windDirection", windDirection_->value());
+  settings.setValue("preview/height", height_->value());
+  settings.setValue("preview/width", width_->value());
+  settings.setValue("preview/intensity", intensity_->value());
+  settings.setValue("preview/scale", scale_->value());
+  settings.setValue("preview/colormap", colormapSpec_);
+}
+
+void PreviewPage::loadSettings(const QSettings& settings) {
+  windStrength_->setValue(settings.value("preview/windStrength", windStrength_->value()).toInt());
+  windDirection_->setValue(settings.value("preview/windDirection", windDirection_->value()).toInt());
+  height_->setValue(settings.value("preview/height", height_->value()).toInt());
+  width_->setValue(settings.value("preview/width", width_->value()).toInt());
+  intensity_->setValue(settings.value("preview/intensity", intensity_->value()).toInt());
+  scale_->setValue(settings.value("preview/scale", scale_->value()).toInt());
+  const QString colormap = settings.value("preview/colormap", colormapSpec_).toString();
+  if (colormap != colormapSpec_) setColormap(colormap);  // a LUT file gone since is reported
 }
 
 }  // namespace flame::gui

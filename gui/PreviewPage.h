@@ -1,4 +1,4 @@
-// PreviewPage: the input replayed beside its fitted reconstruction (and the synthesized flame once synthesis exists).
+// PreviewPage: the input replayed beside its fitted reconstruction and a synthesized flame, with manipulation and export.
 #pragma once
 
 #include <atomic>
@@ -9,18 +9,33 @@
 #include <QImage>
 #include <QWidget>
 
+#include "core/synthesis/Colormap.h"
+#include "core/synthesis/Manipulation.h"
+
+class QComboBox;
 class QLabel;
+class QProgressBar;
+class QSettings;
 class QPushButton;
+class QSlider;
 class QTimer;
+
+namespace flame::synthesis {
+class Synthesizer;
+}
 
 namespace flame::gui {
 
+class BackgroundJob;
 class FrameView;
 class StudioSession;
 
 /// GUI thread for the widgets. While playing, a worker thread reads the model's frames at 40 fps,
-/// projects and renders each with model::FlameModel and leaves the mapped pair in a mutex-guarded
-/// slot; a 25 ms GUI timer paints the newest pair.
+/// projects and renders each with model::FlameModel, draws the next synthesized frame from a
+/// synthesis::Synthesizer (when the model holds learned dynamics) and leaves the mapped images in
+/// a mutex-guarded slot; a 25 ms GUI timer paints the newest set. The sliders reach the worker's
+/// Synthesizer through its thread-safe setManipulation(); export runs synthesis::synthesize() on a
+/// BackgroundJob.
 class PreviewPage : public QWidget {
   Q_OBJECT
  public:
@@ -32,14 +47,34 @@ class PreviewPage : public QWidget {
   void togglePlay();
   bool playing() const { return playing_; }
   uint64_t framesShown() const { return shown_; }
+  uint64_t synthesizedShown() const { return synthShown_; }
+
+  /// The sliders' manipulation (GUI thread); setting it moves the sliders.
+  synthesis::Manipulation manipulation() const;
+  void setManipulation(const synthesis::Manipulation& m);
+  /// A name from synthesis::Colormap::names() or a LUT file; false (and an error) when it fails to load.
+  bool setColormap(const QString& nameOrPath);
+  QString colormap() const { return colormapSpec_; }
+  /// Synthesizes `frames` frames with the current manipulation and colour map into `path` (MP4,
+  /// .flrec or PNG folder, chosen by the path); false when it cannot start. exported() follows.
+  bool exportTo(const QString& path, uint64_t frames);
+  bool exporting() const;
+
+  /// The sliders and the colour map.
+  void saveSettings(QSettings& settings) const;
+  void loadSettings(const QSettings& settings);
 
  signals:
   void errorOccurred(QString message);
   void message(QString text);
+  void exported(bool ok, QString path);
 
  private:
   void stopWorker();
   void showLatest();
+  void manipulationChanged();
+  void chooseExport();
+  void colormapChosen(int index);
 
   StudioSession& session_;
   FrameView* input_ = nullptr;
@@ -48,6 +83,20 @@ class PreviewPage : public QWidget {
   QPushButton* playButton_ = nullptr;
   QLabel* status_ = nullptr;
   QTimer* paint_ = nullptr;
+  QSlider* windStrength_ = nullptr;
+  QSlider* windDirection_ = nullptr;
+  QSlider* height_ = nullptr;
+  QSlider* width_ = nullptr;
+  QSlider* intensity_ = nullptr;
+  QSlider* scale_ = nullptr;
+  QComboBox* colormapBox_ = nullptr;
+  QString colormapSpec_ = "flame";
+  QPushButton* exportButton_ = nullptr;
+  QProgressBar* exportProgress_ = nullptr;
+  QTimer* exportTimer_ = nullptr;
+  BackgroundJob* exportJob_ = nullptr;
+  std::shared_ptr<std::atomic<uint64_t>> exportDone_, exportTotal_;
+  uint64_t synthShown_ = 0;
   std::thread worker_;
   std::atomic<bool> stop_{false};
   bool playing_ = false;
@@ -55,7 +104,11 @@ class PreviewPage : public QWidget {
 
   struct Slot {
     std::mutex mutex;
-    QImage input, reconstruction;
+    QImage input, reconstruction, synthesized;
+    std::string synthNote;  // why there is no synthesized flame (no dynamics, …)
+    std::shared_ptr<synthesis::Synthesizer> synth;  // while the worker runs
+    std::shared_ptr<const synthesis::Colormap> colormap;
+    synthesis::Manipulation manipulation;
     uint64_t sequence = 0;
     double psnr = 0.0;
     std::string error;
