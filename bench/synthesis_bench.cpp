@@ -21,32 +21,13 @@
 #include "core/model/FrameStream.h"
 #include "core/synthesis/FrameOutput.h"
 #include "core/synthesis/Synthesizer.h"
+#include "tests/core/model/SyntheticFlame.h"
 
 using namespace flame;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-cv::Mat flameImage(int w, int h, int t) {
-  cv::Mat img(h, w, CV_32FC1, cv::Scalar(0));
-  const double phase = 2 * M_PI * 10.0 * t / 40.0;
-  const double height = h * (0.55 + 0.08 * std::sin(phase));
-  const double sway = w * 0.04 * std::sin(0.37 * t);
-  const double baseY = h * 0.88;
-  for (int y = 0; y < h; ++y) {
-    const double s = (baseY - y) / height;
-    if (s < -0.1 || s > 1.1) continue;
-    const double cx = w * 0.5 + sway * s * s;
-    const double halfW = w * 0.12 * std::max(0.0, std::sin(M_PI * std::clamp(s, 0.0, 1.0) * 0.9 + 0.1)) + 1.0;
-    float* row = img.ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
-      const double d = (x - cx) / halfW;
-      row[x] = static_cast<float>(3000.0 * std::exp(-d * d * 2.0) * std::exp(-std::pow(std::max(0.0, s - 0.8) * 5, 2)) *
-                                  (s >= 0 ? 1.0 : std::exp(-s * s * 400)));
-    }
-  }
-  return img;
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -59,9 +40,10 @@ struct Learned {
 };
 
 Learned learn(int w, int h) {
-  std::vector<cv::Mat> frames;
-  for (int t = 0; t < 100; ++t) frames.push_back(flameImage(w, h, t));
-  model::MatFrameStream stream(frames, 12, "teardrop");
+  test::SyntheticFlame flame;  // the model tests' procedural flame, at this size
+  flame.width = w;
+  flame.height = h;
+  model::MatFrameStream stream(flame.frames(0, 100), 12, "teardrop");
   auto m = model::FlameModel::fit(stream, model::ModelOptions{});
   if (!m) {
     std::fprintf(stderr, "fit failed: %s\n", m.error().c_str());

@@ -18,6 +18,7 @@
 #include "core/synthesis/Spectrum.h"
 #include "core/synthesis/Synthesizer.h"
 #include "support/TestSupport.h"
+#include "tests/core/model/SyntheticFlame.h"
 
 using namespace flame;
 using namespace flame::synthesis;
@@ -25,27 +26,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// A flickering, swaying teardrop flame on a dark background (12-bit), 10 Hz flicker at 40 fps.
-cv::Mat flameImage(int w, int h, int t) {
-  cv::Mat img(h, w, CV_32FC1, cv::Scalar(0));
-  const double phase = 2 * M_PI * 10.0 * t / 40.0;
-  const double height = h * (0.55 + 0.08 * std::sin(phase));
-  const double sway = w * 0.04 * std::sin(0.37 * t);
-  const double baseY = h * 0.88;
-  for (int y = 0; y < h; ++y) {
-    const double s = (baseY - y) / height;  // 0 at the base, 1 at the tip
-    if (s < -0.1 || s > 1.1) continue;
-    const double cx = w * 0.5 + sway * s * s;
-    const double halfW = w * 0.12 * std::max(0.0, std::sin(M_PI * std::clamp(s, 0.0, 1.0) * 0.9 + 0.1)) + 1.0;
-    float* row = img.ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
-      const double d = (x - cx) / halfW;
-      const double v = std::exp(-d * d * 2.0) * std::exp(-std::pow(std::max(0.0, s - 0.8) * 5, 2));
-      row[x] = static_cast<float>(3000.0 * v * (s >= 0 ? 1.0 : std::exp(-s * s * 400)));
-    }
-  }
-  return img;
-}
 
 struct Learned {
   model::FlameModel model;
@@ -54,9 +34,9 @@ struct Learned {
 
 const Learned& learned() {
   static Learned* l = [] {
-    std::vector<cv::Mat> frames;
-    for (int t = 0; t < 120; ++t) frames.push_back(flameImage(64, 96, t));
-    model::MatFrameStream stream(frames, 12, "teardrop");
+    test::SyntheticFlame flame;  // the model tests' procedural flame, 160x200
+    flame.noise = 0;
+    model::MatFrameStream stream(flame.frames(0, 120), 12, "teardrop");
     model::ModelOptions opts;
     auto m = model::FlameModel::fit(stream, opts);
     EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error());
