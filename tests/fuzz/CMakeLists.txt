@@ -16,7 +16,12 @@ foreach(f ${FUZZ_FILES})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(${name} PRIVATE flame_core flame_calibration flame_capture nlohmann_json::nlohmann_json)
+  # The recording reader's target needs only capture, so scripts/test can build it quickly.
+  if(short STREQUAL "recording")
+    target_link_libraries(${name} PRIVATE flame_capture nlohmann_json::nlohmann_json)
+  else()
+    target_link_libraries(${name} PRIVATE flame_core flame_calibration flame_capture nlohmann_json::nlohmann_json)
+  endif()
   set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${short})
   add_test(NAME fuzz/${short}
            COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
