@@ -19,7 +19,9 @@ namespace {
 using FrameFn = std::function<Status(std::size_t index, uint64_t frameId, const cv::Mat& work)>;
 
 // Reads are serialised (a FrameSequence is single-reader); conditioning, downsampling and the
-// per-frame work run on `threads` threads. The first error stops every thread.
+// per-frame work run on `threads` threads. An error stops every thread from taking a new frame;
+// the frames already taken finish, so the error reported is always that of the lowest failing
+// frame, whatever the number of threads.
 Status forEachFrame(FrameStream& frames, const FrameConditioner& conditioner, int scale, int threads, int pass,
                     const FitProgress& progress, const FrameFn& fn) {
   const std::size_t n = frames.size();
@@ -28,6 +30,7 @@ Status forEachFrame(FrameStream& frames, const FrameConditioner& conditioner, in
   std::atomic<std::size_t> done{0};
   std::atomic<bool> failed{false};
   Status firstError;
+  std::size_t firstIndex = n;
   auto worker = [&] {
     capture::Frame raw;
     cv::Mat conditioned, work;
@@ -50,9 +53,12 @@ Status forEachFrame(FrameStream& frames, const FrameConditioner& conditioner, in
       }
       if (!s) {
         std::lock_guard lock(errorMutex);
-        if (!failed.exchange(true))
+        failed = true;
+        if (i < firstIndex) {
+          firstIndex = i;
           firstError = fail(frames.name() + ": frame " + std::to_string(i) + " (id " + std::to_string(id) +
                             "): " + s.error());
+        }
         return;
       }
       const std::size_t d = ++done;

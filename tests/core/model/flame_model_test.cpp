@@ -184,11 +184,16 @@ TEST(FlameModel, FlameTouchingTheEdgeIsRefused) {
   flame::test::SyntheticFlame gen;
   auto frames = gen.frames(0, 10);
   for (auto& f : frames) f = f(cv::Rect(60, 0, 100, 200)).clone();  // the left side cut off
-  MatFrameStream stream(frames, 12, "cut.flrec");
-  auto r = FlameModel::fit(stream, ModelOptions{});
-  ASSERT_FALSE(r);
-  EXPECT_NE(r.error().find("cut.flrec: frame 0"), std::string::npos) << r.error();
-  EXPECT_NE(r.error().find("touches the left edge"), std::string::npos) << r.error();
+  // Every frame is bad: whatever the number of threads, the first frame is the one named.
+  for (int threads : {1, 2, 4, 8}) {
+    MatFrameStream stream(frames, 12, "cut.flrec");
+    ModelOptions options;
+    options.threads = threads;
+    auto r = FlameModel::fit(stream, options);
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().find("cut.flrec: frame 0 "), std::string::npos) << threads << " threads: " << r.error();
+    EXPECT_NE(r.error().find("touches the left edge"), std::string::npos) << r.error();
+  }
 }
 
 TEST(FlameModel, RoiThatDoesNotFitIsRefused) {
