@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/FileIo.h"
+
 namespace flame::calibration {
 
 namespace {
@@ -174,10 +176,9 @@ Status saveDark(const std::string& path, const MasterDark& dark, bool overwrite)
     std::filesystem::remove(tmp, ec);
     return fail(tiffError(path, messages, "cannot write"));
   }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
+  if (Status s = capture::commitDurably(tmp, path); !s) {
     std::filesystem::remove(tmp, ec);
-    return fail(path + ": cannot rename " + tmp + " into place: " + ec.message());
+    return s;
   }
   return {};
 }

@@ -15,18 +15,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/FileIo.h"
+
 namespace flame::capture {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string errnoText(int err) {
-  if (err == ENOSPC) return "disk full (no space left on device)";
-  if (err == EFBIG) return "file too large (file size limit reached)";
-  if (err == EDQUOT) return "disk quota exceeded";
-  return std::strerror(err);
-}
 
 Status writeAll(int fd, const void* data, size_t size, off_t offset, const std::string& file) {
   const char* p = static_cast<const char*>(data);
@@ -55,26 +50,6 @@ Status appendAll(int fd, const std::string& text, const std::string& file) {
     }
     p += n;
     size -= static_cast<size_t>(n);
-  }
-  return {};
-}
-
-// Writes `content` to `path` through a temporary file and a rename, so a reader sees the old or
-// the new file, never half of one.
-Status writeFileAtomic(const std::string& path, const std::string& content) {
-  std::string tmp = path + ".tmp";
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return fail(tmp + ": cannot create: " + errnoText(errno));
-  Status st = appendAll(fd, content, tmp);
-  if (st && fsync(fd) != 0) st = fail(tmp + ": fsync failed: " + errnoText(errno));
-  close(fd);
-  if (!st) {
-    unlink(tmp.c_str());
-    return st;
-  }
-  if (rename(tmp.c_str(), path.c_str()) != 0) {
-    unlink(tmp.c_str());
-    return fail(path + ": cannot replace: " + errnoText(errno));
   }
   return {};
 }

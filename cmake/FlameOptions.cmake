@@ -1,6 +1,7 @@
 # Compiler warnings, the sanitizer build type and helpers shared by every target.
-set(FLAME_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-missing-field-initializers)
+set(FLAME_WARNINGS -Wall -Wextra -Wpedantic -Wnon-virtual-dtor -Wno-missing-field-initializers)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND FLAME_WARNINGS -Wshadow=local)  # clang spells it differently
   # GCC 12 at -O2 reports std::string concatenation as an overlapping memcpy (a known false
   # positive, GCC bug 105329); it would fail the Release build under -Werror.
   list(APPEND FLAME_WARNINGS -Wno-restrict)

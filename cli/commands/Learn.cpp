@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/FileIo.h"
 #include "cli/Command.h"
 #include "cli/Output.h"
 #include "core/learning/ArProcess.h"
@@ -62,20 +63,6 @@ Result<std::string> readText(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-Status writeTextAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return fail(path + ": cannot write");
-    out << text;
-    if (!out.good()) return fail(path + ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return fail(path + ": cannot replace (" + ec.message() + ")");
-  return {};
 }
 
 int runPredict(const LearnArgs& a, const GlobalOptions& g) {
@@ -158,7 +145,7 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   if (!modelJsonPath.empty()) {
     // Read-modify-write: only the "dynamics" object is ours; the rest of model.json is kept as is.
     modelJson["dynamics"] = json::parse(p.toJson());
-    if (Status st = writeTextAtomically(modelJsonPath, modelJson.dump(2) + "\n"); !st) return reportError(st.error());
+    if (Status st = capture::writeFileAtomic(modelJsonPath, modelJson.dump(2) + "\n"); !st) return reportError(st.error());
   }
 
   const double rho = p.spectralRadius();

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/FileIo.h"
 #include "capture/RecordingReader.h"
 
 namespace flame::curation {
@@ -154,22 +155,7 @@ std::string Selection::toString() const {
 }
 
 Status Selection::save(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return fail(path + ": cannot write the selection file");
-    out << toString();
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      return fail(path + ": writing the selection file failed (disk full?)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return fail(path + ": cannot move the selection file into place");
-  }
-  return {};
+  return capture::writeFileAtomic(path, toString());
 }
 
 Result<Selection> Selection::load(const std::string& path) {

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/FileIo.h"
 #include "core/learning/AugmentedKalman.h"
 #include "core/learning/GaussianRng.h"
 
@@ -359,17 +360,7 @@ Result<ArProcess> ArProcess::fromJson(const std::string& text, const std::string
 
 Status ArProcess::save(const std::string& path) const {
   FLAME_TRY(validate(path));
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return fail(path + ": cannot write");
-    out << toJson() << "\n";
-    if (!out.good()) return fail(path + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return fail(path + ": cannot replace (" + ec.message() + ")");
-  return {};
+  return capture::writeFileAtomic(path, toJson() + "\n");
 }
 
 Result<ArProcess> ArProcess::load(const std::string& path) {

@@ -11,6 +11,8 @@
 #include <set>
 #include <sstream>
 
+#include "capture/FileIo.h"
+
 namespace flame::learning {
 
 namespace {
@@ -123,31 +125,23 @@ Result<TimeSeries> TimeSeries::readCsv(const std::string& path, const std::vecto
 Status TimeSeries::writeCsv(const std::string& path) const {
   if (static_cast<Eigen::Index>(columns.size()) != values.cols())
     return fail(path + ": " + std::to_string(columns.size()) + " column names for " + std::to_string(values.cols()) + " columns");
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return fail(path + ": cannot write");
-    for (size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << columns[c];
-    out << "\n";
-    char buf[32];
-    for (Eigen::Index r = 0; r < values.rows(); ++r) {
-      for (Eigen::Index c = 0; c < values.cols(); ++c) {
-        if (c) out << ",";
-        const double v = values(r, c);
-        if (std::isfinite(v)) {
-          // %.17g round-trips every double.
-          std::snprintf(buf, sizeof buf, "%.17g", v);
-          out << buf;
-        }
+  std::ostringstream out;
+  for (size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << columns[c];
+  out << "\n";
+  char buf[32];
+  for (Eigen::Index r = 0; r < values.rows(); ++r) {
+    for (Eigen::Index c = 0; c < values.cols(); ++c) {
+      if (c) out << ",";
+      const double v = values(r, c);
+      if (std::isfinite(v)) {
+        // %.17g round-trips every double.
+        std::snprintf(buf, sizeof buf, "%.17g", v);
+        out << buf;
       }
-      out << "\n";
     }
-    if (!out.good()) return fail(path + ": write failed");
+    out << "\n";
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return fail(path + ": cannot replace (" + ec.message() + ")");
-  return {};
+  return capture::writeFileAtomic(path, out.str());
 }
 
 TimeSeries TimeSeries::rows(int begin, int count) const {

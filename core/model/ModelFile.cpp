@@ -13,6 +13,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "capture/FileIo.h"
+
 namespace flame::model {
 
 namespace fs = std::filesystem;
@@ -200,21 +202,21 @@ Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwri
   }
   if (Status s = writeText((tmp / "params.csv").string(), csv); !s) return cleanup(s);
 
+  // The folder and its files are made durable before the rename: after a kill or a power cut the
+  // model is either whole under its name or absent (a left-over NAME.tmp-PID is never read).
   if (fs::exists(target, ec)) {
     const fs::path old = target.string() + ".old-" + std::to_string(::getpid());
     fs::rename(target, old, ec);
     if (ec) return cleanup(fail(dir + ": cannot replace (" + ec.message() + ")"));
-    fs::rename(tmp, target, ec);
-    if (ec) {
+    if (Status s = capture::commitDurably(tmp.string(), target.string()); !s) {
       std::error_code e2;
       fs::rename(old, target, e2);
-      return cleanup(fail(dir + ": cannot replace (" + ec.message() + ")"));
+      return cleanup(s);
     }
     fs::remove_all(old, ec);
     return {};
   }
-  fs::rename(tmp, target, ec);
-  if (ec) return cleanup(fail(dir + ": cannot create (" + ec.message() + ")"));
+  if (Status s = capture::commitDurably(tmp.string(), target.string()); !s) return cleanup(s);
   return {};
 }
 

@@ -7,6 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "capture/FileIo.h"
+
 namespace flame::synthesis {
 
 namespace fs = std::filesystem;
@@ -105,10 +107,9 @@ Status FrameOutput::close() {
     return st;
   }
   if (options_.overwrite) fs::remove_all(path_, ec);
-  fs::rename(tmp_, path_, ec);
-  if (ec) {
+  if (Status s = capture::commitDurably(tmp_, path_); !s) {
     fs::remove_all(tmp_, ec);
-    return fail(path_ + ": cannot move the finished output into place");
+    return s;
   }
   return {};
 }

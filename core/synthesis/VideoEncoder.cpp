@@ -14,6 +14,8 @@
 #include <sstream>
 #include <vector>
 
+#include "capture/FileIo.h"
+
 extern char** environ;
 
 namespace flame::synthesis {
@@ -93,9 +95,9 @@ Status VideoEncoder::close() {
     return fail(path_ + ": ffmpeg failed" + (first.empty() ? "" : ": " + first));
   }
   unlink(log_.c_str());
-  if (rename(tmp_.c_str(), path_.c_str()) != 0) {
+  if (Status s = capture::commitDurably(tmp_, path_); !s) {
     unlink(tmp_.c_str());
-    return fail(path_ + ": cannot move the finished video into place: " + std::strerror(errno));
+    return s;
   }
   return {};
 }

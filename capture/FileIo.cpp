@@ -1,0 +1,86 @@
+// Durable file writes: write to a temporary, fsync, rename, fsync the folder.
+#include "capture/FileIo.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+namespace flame::capture {
+
+namespace fs = std::filesystem;
+
+std::string errnoText(int err) {
+  if (err == ENOSPC) return "disk full (no space left on device)";
+  if (err == EFBIG) return "file too large (file size limit reached)";
+  if (err == EDQUOT) return "disk quota exceeded";
+  return std::strerror(err);
+}
+
+Status syncPath(const std::string& path) {
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return fail(path + ": cannot open to sync: " + errnoText(errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  // Some file systems refuse fsync on a folder (EINVAL); the data is then as durable as they allow.
+  if (rc != 0 && err != EINVAL) return fail(path + ": fsync failed: " + errnoText(err));
+  return {};
+}
+
+namespace {
+
+std::string parentOf(const std::string& path) {
+  fs::path parent = fs::path(path).parent_path();
+  return parent.empty() ? std::string(".") : parent.string();
+}
+
+}  // namespace
+
+Status writeFileAtomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp";
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return fail(path + ": cannot create " + tmp + ": " + errnoText(errno));
+  Status st;
+  const char* p = content.data();
+  std::size_t left = content.size();
+  while (st && left > 0) {
+    ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      st = fail(path + ": write failed: " + errnoText(n < 0 ? errno : EIO));
+      break;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (st && ::fsync(fd) != 0) st = fail(path + ": fsync failed: " + errnoText(errno));
+  if (::close(fd) != 0 && st) st = fail(path + ": write failed: " + errnoText(errno));
+  if (!st) {
+    ::unlink(tmp.c_str());
+    return st;
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    return fail(path + ": cannot replace: " + errnoText(err));
+  }
+  return syncPath(parentOf(path));
+}
+
+Status commitDurably(const std::string& tmp, const std::string& target) {
+  std::error_code ec;
+  if (fs::is_directory(tmp, ec)) {
+    for (const auto& entry : fs::directory_iterator(tmp, ec))
+      if (entry.is_regular_file()) FLAME_TRY(syncPath(entry.path().string()));
+    if (ec) return fail(tmp + ": cannot list: " + ec.message());
+  }
+  FLAME_TRY(syncPath(tmp));
+  if (std::rename(tmp.c_str(), target.c_str()) != 0) return fail(target + ": cannot rename " + tmp + " into place: " + errnoText(errno));
+  return syncPath(parentOf(target));
+}
+
+}  // namespace flame::capture

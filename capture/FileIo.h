@@ -1,0 +1,25 @@
+// Durable file writes shared by every writer: whole-file atomic replace, fsync of files and folders.
+#pragma once
+
+#include <string>
+
+#include "capture/Result.h"
+
+namespace flame::capture {
+
+/// "disk full (…)", "file too large (…)" or strerror(err): the wording every writer uses.
+std::string errnoText(int err);
+
+/// Writes `content` to `path + ".tmp"`, fsyncs it, renames it over `path` and fsyncs the folder:
+/// a reader, or whoever looks after a kill -9 or a power cut, sees the old file or the new one,
+/// never half of one. A failure removes the temporary and names the file.
+Status writeFileAtomic(const std::string& path, const std::string& content);
+
+/// fsync of a file or a folder that is already written (a folder: its entries are durable).
+Status syncPath(const std::string& path);
+
+/// Makes everything in `tmp` (a file, or a folder and the files directly in it) durable, then
+/// renames it to `target` and fsyncs the parent folder. `target` must not exist.
+Status commitDurably(const std::string& tmp, const std::string& target);
+
+}  // namespace flame::capture

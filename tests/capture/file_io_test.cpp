@@ -1,0 +1,69 @@
+// Durable writes: atomic replace, folder commit, and clear errors that name the file.
+#include <gtest/gtest.h>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+
+#include "capture/FileIo.h"
+#include "support/TestSupport.h"
+
+using namespace flame;
+namespace fs = std::filesystem;
+
+TEST(FileIo, WriteFileAtomicReplacesTheWholeFileAndLeavesNoTemporary) {
+  const std::string dir = test::scratchDir();
+  const std::string path = dir + "/a.json";
+  ASSERT_TRUE(capture::writeFileAtomic(path, "first\n").ok());
+  ASSERT_TRUE(capture::writeFileAtomic(path, "second, longer\n").ok());
+  EXPECT_EQ(test::readFile(path), "second, longer\n");
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST(FileIo, MissingFolderIsNamed) {
+  const std::string path = test::scratchDir() + "/no/such/folder/a.json";
+  auto s = capture::writeFileAtomic(path, "x");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().find(path), std::string::npos) << s.error();
+}
+
+TEST(FileIo, FileSizeLimitFailsCleanlyAndKeepsTheOldFile) {
+  const std::string path = test::scratchDir() + "/big.csv";
+  ASSERT_TRUE(capture::writeFileAtomic(path, "old\n").ok());
+  // In a child, so the limit and its SIGXFSZ stay there.
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    rlimit lim{4096, 4096};
+    setrlimit(RLIMIT_FSIZE, &lim);
+    auto s = capture::writeFileAtomic(path, std::string(100000, 'x'));
+    const bool named = !s.ok() && s.error().find(path) != std::string::npos && s.error().find("file too large") != std::string::npos;
+    _exit(named ? 0 : 1);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the error did not name the file and the cause";
+  EXPECT_EQ(test::readFile(path), "old\n");
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST(FileIo, CommitDurablyMovesAFolderIntoPlaceAndRefusesAnOccupiedName) {
+  const std::string dir = test::scratchDir();
+  fs::create_directories(dir + "/m.tmp");
+  test::writeFile(dir + "/m.tmp/model.json", "{}");
+  ASSERT_TRUE(capture::commitDurably(dir + "/m.tmp", dir + "/m.flmodel").ok());
+  EXPECT_EQ(test::readFile(dir + "/m.flmodel/model.json"), "{}");
+  EXPECT_FALSE(fs::exists(dir + "/m.tmp"));
+
+  fs::create_directories(dir + "/n.tmp");
+  test::writeFile(dir + "/n.tmp/x", "1");
+  auto s = capture::commitDurably(dir + "/n.tmp", dir + "/m.flmodel");  // a non-empty folder is there
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().find("m.flmodel"), std::string::npos) << s.error();
+  EXPECT_EQ(test::readFile(dir + "/m.flmodel/model.json"), "{}");
+}
