@@ -74,9 +74,11 @@ Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, cons
     TIFFGetFieldDefaulted(tif, TIFFTAG_PLANARCONFIG, &planar);
     std::string bad;
     if (w == 0 || h == 0 || w > 65535 || h > 65535) bad = "image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range";
+    else if (fmt == SAMPLEFORMAT_IEEEFP)
+      bad = std::to_string(bps) + "-bit floating-point samples are not unsigned integers (frames are 8- or 16-bit camera data)";
+    else if (fmt != SAMPLEFORMAT_UINT) bad = "samples are not unsigned integers";
     else if (bps != 8 && bps != 16) bad = "unsupported bits per sample " + std::to_string(bps) + " (8 or 16)";
     else if (spp != 1 && spp != 3 && spp != 4) bad = "unsupported samples per pixel " + std::to_string(spp);
-    else if (fmt != SAMPLEFORMAT_UINT) bad = "samples are not unsigned integers";
     else if (spp > 1 && planar != PLANARCONFIG_CONTIG) bad = "planar colour layout is not supported";
     else if (TIFFIsTiled(tif)) bad = "tiled TIFF is not supported";
     else if (page > 0 && (static_cast<int>(w) != stack->width_ || static_cast<int>(h) != stack->height_ ||

@@ -1,6 +1,8 @@
 // ReplaySource and FrameSequence inputs: recordings, TIFF stacks, image folders and videos played as a camera.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -165,4 +167,18 @@ TEST(Replay, UnknownSchemeIsNamed) {
   auto s = openSource("warp:drive");
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("unknown source 'warp:drive'"), std::string::npos) << s.error();
+}
+
+TEST(Replay, FloatTiffWithNaNIsRefusedByName) {
+  // Frames are integers from the camera; a float stack (which may hold NaN or infinities) is
+  // refused at the door rather than converted with a silent guess.
+  std::string file = test::scratchDir() + "/float.tif";
+  cv::Mat img(8, 8, CV_32FC1, cv::Scalar(1.5f));
+  img.at<float>(2, 3) = std::numeric_limits<float>::quiet_NaN();
+  img.at<float>(4, 4) = std::numeric_limits<float>::infinity();
+  ASSERT_TRUE(cv::imwrite(file, img));
+  auto seq = FrameSequence::open(file);
+  ASSERT_FALSE(seq.ok());
+  EXPECT_NE(seq.error().find(file), std::string::npos) << seq.error();
+  EXPECT_NE(seq.error().find("not unsigned integers"), std::string::npos) << seq.error();
 }
