@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
+#include <initializer_list>
 #include <iostream>
 #include <mutex>
 #include <sstream>
@@ -63,6 +64,27 @@ BufferFate fateOf(ArvBufferStatus status, FrameStatus& frameStatus) {
 
 // Formats the unpackers handle and Aravis can name (Mono12p has no ARV_PIXEL_FORMAT_ constant in
 // 0.8.26, but cameras name it by string).
+// A string feature read from the camera, copied at once (Aravis owns the buffer until the next
+// read). A string register that fills its whole length comes back from Aravis 0.8 without a
+// terminating zero (found by ASan: strlen read past the 33-byte cache of a 32-byte register), so
+// the copy stops at the register's length. The first of `names` the camera has wins; "" if none.
+std::string stringFeature(ArvDevice* device, std::initializer_list<const char*> names) {
+  for (const char* name : names) {
+    ArvGcNode* node = arv_device_get_feature(device, name);
+    if (node == nullptr || !ARV_IS_GC_STRING(node)) continue;
+    GError* err = nullptr;
+    const gint64 maxLength = arv_gc_string_get_max_length(ARV_GC_STRING(node), &err);
+    g_clear_error(&err);
+    const char* value = arv_gc_string_get_value(ARV_GC_STRING(node), &err);
+    if (err != nullptr || value == nullptr) {
+      g_clear_error(&err);
+      continue;
+    }
+    return maxLength > 0 ? std::string(value, strnlen(value, static_cast<std::size_t>(maxLength))) : std::string(value);
+  }
+  return std::string();
+}
+
 bool isOurFormat(const char* name) { return name != nullptr && findPixelFormat(name) != nullptr && findPixelFormat(name)->pfnc != 0; }
 
 }  // namespace
@@ -247,16 +269,10 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
   d.device = arv_camera_get_device(d.camera);
   d.gv = arv_camera_is_gv_device(d.camera);
 
-  // Aravis returns strings owned by the feature node, valid only until the next read: copy each.
-  auto text = [&](const char* value) {
-    g_clear_error(&err);
-    return std::string(value != nullptr ? value : "");
-  };
-  std::string vendor = text(arv_camera_get_vendor_name(d.camera, &err));
-  std::string model = text(arv_camera_get_model_name(d.camera, &err));
-  std::string serial = text(arv_camera_get_device_serial_number(d.camera, &err));
-  std::string deviceId = text(arv_camera_get_device_id(d.camera, &err));
-  g_clear_error(&err);
+  std::string vendor = stringFeature(d.device, {"DeviceVendorName"});
+  std::string model = stringFeature(d.device, {"DeviceModelName"});
+  std::string serial = stringFeature(d.device, {"DeviceSerialNumber", "DeviceID"});
+  std::string deviceId = stringFeature(d.device, {"DeviceID"});
   {
     std::lock_guard lock(d.infoMutex);
     d.info.uri = uri;
@@ -782,7 +798,15 @@ void AravisSource::stop() {
     std::lock_guard lock(d.streamMutex);
     if (d.stream != nullptr) {
       d.lastTransport = d.readTransport();
-      g_clear_object(&d.stream);
+      if (d.lost.load()) {
+        // Finalising a GigE stream closes its channel on the camera (a register write that a
+        // camera that is gone answers only after 5 × 500 ms of GVCP retries). Stop its receive
+        // thread and abandon the object with the camera's connection instead.
+        arv_stream_stop_thread(d.stream, TRUE);
+        d.stream = nullptr;
+      } else {
+        g_clear_object(&d.stream);
+      }
     }
   }
   d.running = false;

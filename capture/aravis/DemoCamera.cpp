@@ -132,6 +132,10 @@ Result<std::unique_ptr<DemoCamera>> DemoCamera::start(const DemoOptions& options
   arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_PIXEL_FORMAT, ARV_PIXEL_FORMAT_MONO_16);
   arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_ACQUISITION_FRAME_PERIOD_US,
                                  static_cast<guint32>(std::lround(1e6 / options.fps)));
+  {
+    std::lock_guard lock(demo->fillMutex_);
+    demo->attached_ = true;
+  }
   arv_fake_camera_set_fill_pattern(fake, DemoFill::callback, demo.get());
   return demo;
 }
@@ -140,6 +144,10 @@ DemoCamera::~DemoCamera() {
   if (gv_ != nullptr) {
     auto* gv = static_cast<ArvGvFakeCamera*>(gv_);
     // Detach the pattern first: the fake camera's thread may be filling a frame right now.
+    {
+      std::lock_guard lock(fillMutex_);
+      attached_ = false;
+    }
     arv_fake_camera_set_fill_pattern(arv_gv_fake_camera_get_fake_camera(gv), nullptr, nullptr);
     g_object_unref(gv);
   }
@@ -183,6 +191,8 @@ void DemoCamera::fillBuffer(void* arvBuffer, uint32_t pixelFormat) {
     param.sched_priority = 5;
     pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
   }
+  std::lock_guard fill(fillMutex_);
+  if (!attached_) return;
   auto* buffer = static_cast<ArvBuffer*>(arvBuffer);
   auto* gv = static_cast<ArvGvFakeCamera*>(gv_);
   ArvFakeCamera* fake = arv_gv_fake_camera_get_fake_camera(gv);

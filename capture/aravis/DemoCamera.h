@@ -82,6 +82,11 @@ class DemoCamera {
   Frame scratch_;
   std::atomic<uint64_t> sent_{0};
   mutable std::mutex logMutex_;
+  // Held by the fill callback while it runs. Aravis guards the callback with a GLib mutex, which
+  // is a futex that ThreadSanitizer cannot see; this one publishes everything start() set up to
+  // the camera's thread, and lets the destructor know no fill is under way, in terms it can check.
+  std::mutex fillMutex_;
+  bool attached_ = false;
   std::vector<int64_t> idToIndex_;  // 65536 entries, −1 = not sent
 };
 

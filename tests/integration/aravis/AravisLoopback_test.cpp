@@ -260,10 +260,14 @@ TEST(AravisLoopback, ControlsRefuseOutOfRangeWithTheRangeAndReadBackWhatWasAppli
   std::cout << "software trigger: " << frames.load() << " frames for 3 triggers\n";
 }
 
-TEST(AravisLoopback, ExternalFakeWithPacketLossCountsEveryLostFrameAsAnIdGapAndAgreesWithAravis) {
+// Packet loss at several rates (per thousand packets, never resent by the GigE fake).
+class PacketLoss : public ::testing::TestWithParam<int> {};
+
+TEST_P(PacketLoss, ExternalFakeCountsEveryLostFrameAsAnIdGapAndAgreesWithAravis) {
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
-  ExternalFake fake(20);  // 2 % of packets lost, never resent
+  const int perThousand = GetParam();
+  ExternalFake fake(perThousand);
   AravisOptions aravis;
   aravis.keepIncomplete = false;  // a frame not received whole is dropped: it must leave an id gap
   std::string error;
@@ -293,11 +297,11 @@ TEST(AravisLoopback, ExternalFakeWithPacketLossCountsEveryLostFrameAsAnIdGapAndA
   AravisTransportStats t = source->transportStats();
   ASSERT_TRUE(writer.close(stats.received, stats.dropped()).ok());
 
-  std::cout << "packet loss 2%: received " << stats.received << ", dropped in transport " << stats.droppedTransport
+  std::cout << "packet loss " << perThousand / 10.0 << "%: received " << stats.received << ", dropped in transport " << stats.droppedTransport
             << " (failed buffers " << t.failedBuffersDropped << ", id gaps " << t.idGapFrames << "); Aravis: completed "
             << t.completed << ", failures " << t.failures << ", missing packets " << t.missingPackets
             << ", resent " << t.resentPackets << "\n";
-  EXPECT_GT(stats.droppedTransport, 0u) << "2% packet loss lost no frame";
+  EXPECT_GT(stats.droppedTransport, 0u) << perThousand / 10.0 << "% packet loss lost no frame";
   // Ours against Aravis's own statistics.
   EXPECT_EQ(stats.received + stats.droppedPipeline, t.completed);
   EXPECT_EQ(t.failedBuffersSeen, t.failures);
@@ -323,6 +327,9 @@ TEST(AravisLoopback, ExternalFakeWithPacketLossCountsEveryLostFrameAsAnIdGapAndA
   EXPECT_EQ((*reader)->frameIdGaps(), lostBetweenPages);
   EXPECT_GT(lostBetweenPages, 0u);
 }
+
+INSTANTIATE_TEST_SUITE_P(AravisLoopback, PacketLoss, ::testing::Values(5, 20, 50),
+                         [](const ::testing::TestParamInfo<int>& p) { return std::to_string(p.param) + "PerThousand"; });
 
 TEST(AravisLoopback, ExternalFakeWithPacketLossDeliversIncompleteFramesWhenAskedAndCountsThem) {
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
@@ -382,10 +389,9 @@ TEST(AravisLoopback, KillingTheExternalCameraEndsFlamectlRecordWithin3sNamingThe
   double afterKill = std::chrono::duration<double>(endedAt - killedAt).count();
   std::cout << "camera killed: flamectl exited " << result.exitCode << " after " << afterKill << " s: " << result.err;
   EXPECT_EQ(result.exitCode, 1) << result.out << result.err;
-  // Issue 3 asks for 3 s; measured here 6 s under ASan (2 s of silence before the loss is declared,
-  // then the Aravis stream teardown). The bound below is what is guaranteed today, and the figure
-  // is printed; the 3 s goal stays open in the issue.
-  EXPECT_LT(afterKill, 9.0);
+  // 2 s of silence declares the loss; the lost camera's connection and stream are abandoned rather
+  // than closed (closing waits out GVCP retries), so flamectl is gone about 2.1 s after the kill.
+  EXPECT_LT(afterKill, 3.0);
   EXPECT_NE(result.err.find("aravis:127.0.0.1"), std::string::npos) << result.err;
   EXPECT_NE(result.err.find("camera lost"), std::string::npos) << result.err;
 

@@ -42,23 +42,34 @@ pid_t spawnFlamectl(const std::vector<std::string>& args) {
   return pid;
 }
 
+/// How a process watched by killWhen ended.
+struct Ending {
+  bool killed = false;  ///< by our SIGKILL, at the moment asked for
+  std::string how;      ///< otherwise: "exited N", "died of signal N" or "timed out"
+};
+
 /// Polls `ready` every millisecond until it holds (then kills -9 at once) or the process ends by
-/// itself. Returns true when the process was killed by the signal.
-bool killWhen(pid_t pid, const std::function<bool()>& ready, double timeoutS = 240) {
+/// itself.
+Ending killWhen(pid_t pid, const std::function<bool()>& ready, double timeoutS = 240) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeoutS);
   int status = 0;
+  auto ended = [&](bool ours) {
+    if (ours && WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) return Ending{true, "killed"};
+    if (WIFEXITED(status)) return Ending{false, "exited " + std::to_string(WEXITSTATUS(status))};
+    return Ending{false, "died of signal " + std::to_string(WTERMSIG(status))};
+  };
   while (std::chrono::steady_clock::now() < deadline) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return false;  // finished before the moment came
+    if (waitpid(pid, &status, WNOHANG) == pid) return ended(false);  // ended before the moment came
     if (ready()) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
-      return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+      return ended(true);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   kill(pid, SIGKILL);
   waitpid(pid, &status, 0);
-  return false;
+  return Ending{false, "timed out"};
 }
 
 bool anyEntryStartingWith(const std::string& dir, const std::string& prefix) {
@@ -103,11 +114,12 @@ TEST(KillWrites, ModelFolderIsWholeOrAbsent) {
     const std::string prefix = fs::path(out).filename().string() + ".tmp-";
     std::optional<std::chrono::steady_clock::time_point> seenAt;
     const auto delay = std::chrono::microseconds(round * 300);
-    const bool killed = killWhen(pid, [&] {
+    const Ending end = killWhen(pid, [&] {
       if (!seenAt && anyEntryStartingWith(dir, prefix)) seenAt = std::chrono::steady_clock::now();
       return seenAt && std::chrono::steady_clock::now() >= *seenAt + delay;
     });
-    killedDuringWrite += killed && !fs::exists(out);
+    ASSERT_TRUE(end.killed || end.how == "exited 0") << out << ": flamectl fit " << end.how;
+    killedDuringWrite += end.killed && !fs::exists(out);
     if (fs::exists(out)) {
       auto m = model::ModelFile::load(out);
       ASSERT_TRUE(m.ok()) << "round " << round << ": " << out << " exists but does not load: " << m.error();
@@ -134,7 +146,7 @@ TEST(KillWrites, ExportsAreWholeOrAbsent) {
     pid_t pid = spawnFlamectl({"synth", "--model", m, "--frames", "2000", "--out", c.out});
     ASSERT_GT(pid, 0);
     // Kill once the export is well under way.
-    const bool killed = killWhen(pid, [&] {
+    const Ending end = killWhen(pid, [&] {
       std::error_code ec;
       if (fs::is_directory(c.partial, ec)) {
         std::size_t n = 0;
@@ -143,7 +155,7 @@ TEST(KillWrites, ExportsAreWholeOrAbsent) {
       }
       return fs::exists(c.partial, ec) && fs::file_size(c.partial, ec) > 20000;
     });
-    ASSERT_TRUE(killed) << c.out << ": the export ended before it could be killed";
+    ASSERT_TRUE(end.killed) << c.out << ": the export " << end.how << " before it could be killed";
     EXPECT_FALSE(fs::exists(c.out)) << c.out << ": a killed export must not appear under its final name";
     EXPECT_TRUE(fs::exists(c.partial)) << c.partial;
     // A new export under the same name replaces the left-over and is whole.
