@@ -4,6 +4,7 @@
 #include <ctime>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "core/learning/ArProcess.h"
 #include "core/learning/GaussianRng.h"
@@ -40,30 +41,29 @@ struct Run {
   bool ok = false;
 };
 
+// Runs `method` `repeats` times; the figures are those of the median run by wall time.
 Run time(const std::string& method, const Eigen::MatrixXd& y, const LearnOptions& o, int repeats) {
-  Run best;
-  best.seconds = 1e300;
+  std::vector<Run> runs;
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     auto res = (*makeLearner(method))->learn(y, o);
-    const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    Run run;
+    run.cpuSeconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+    run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!res) {
       std::printf("%s failed: %s\n", method.c_str(), res.error().c_str());
-      return best;
+      return Run{};
     }
-    if (s < best.seconds) {
-      best.seconds = s;
-      best.cpuSeconds = cpu;
-      best.iterations = res->iterations;
-      best.firstLl = res->process.logLikelihoodHistory.front();
-      best.lastLl = res->process.logLikelihoodHistory.back();
-      best.finalLl = res->finalLogLikelihood;
-      best.ok = std::isfinite(res->finalLogLikelihood) && res->process.stackedA().allFinite();
-    }
+    run.iterations = res->iterations;
+    run.firstLl = res->process.logLikelihoodHistory.front();
+    run.lastLl = res->process.logLikelihoodHistory.back();
+    run.finalLl = res->finalLogLikelihood;
+    run.ok = std::isfinite(res->finalLogLikelihood) && res->process.stackedA().allFinite();
+    runs.push_back(run);
   }
-  return best;
+  std::sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.seconds < b.seconds; });
+  return runs[runs.size() / 2];
 }
 
 }  // namespace
@@ -75,8 +75,8 @@ int main() {
   o.order = 2;
   int status = 0;
 
-  const Run k = time("em-kalman", y, o, 3);
-  std::printf("em-kalman T=100 n=26 K=2: %.3f s wall, %.3f s CPU, %d iterations (%.2f ms/iteration), LL %.2f -> %.2f, exact final %.2f\n",
+  const Run k = time("em-kalman", y, o, 5);
+  std::printf("em-kalman T=100 n=26 K=2 (median of 5): %.3f s wall, %.3f s CPU, %d iterations (%.2f ms/iteration), LL %.2f -> %.2f, exact final %.2f\n",
               k.seconds, k.cpuSeconds, k.iterations, 1e3 * k.seconds / std::max(1, k.iterations), k.firstLl, k.lastLl, k.finalLl);
   if (!k.ok || k.lastLl <= k.firstLl) {
     std::printf("FAIL: em-kalman did not improve the likelihood\n");
@@ -88,8 +88,8 @@ int main() {
   }
 
   o.particles = 200;
-  const Run c = time("em-condensation", y, o, 1);
-  std::printf("em-condensation Nc=200 T=100 n=26 K=2: %.3f s wall, %.3f s CPU, %d iterations (%.1f ms/iteration), particle LL %.2f -> %.2f, exact final %.2f\n",
+  const Run c = time("em-condensation", y, o, 3);
+  std::printf("em-condensation Nc=200 T=100 n=26 K=2 (median of 3): %.3f s wall, %.3f s CPU, %d iterations (%.1f ms/iteration), particle LL %.2f -> %.2f, exact final %.2f\n",
               c.seconds, c.cpuSeconds, c.iterations, 1e3 * c.seconds / std::max(1, c.iterations), c.firstLl, c.lastLl, c.finalLl);
   if (!c.ok) {
     std::printf("FAIL: em-condensation produced no finite model\n");
@@ -99,7 +99,7 @@ int main() {
     std::printf("FAIL: em-condensation over its 5 s budget\n");
     status = 1;
   }
-  const Run l = time("least-squares", y, o, 3);
+  const Run l = time("least-squares", y, o, 5);
   std::printf("least-squares T=100 n=26 K=2: %.4f s, exact LL %.2f\n", l.seconds, l.finalLl);
   return status;
 }

@@ -6,6 +6,19 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # positive, GCC bug 105329); it would fail the Release build under -Werror.
   list(APPEND FLAME_WARNINGS -Wno-restrict)
 endif()
+# Release builds are made on the machine that runs them (scripts/studio, scripts/bench): let the
+# compiler use its vector units (AVX2/AVX-512 for Eigen's products, OpenCV-free loops). Every
+# target of a build gets the same flags, so Eigen's objects agree on alignment. Turn it off for a
+# binary meant for other machines.
+option(FLAME_NATIVE "Release builds: optimise for the building machine's CPU (-march=native)" ON)
+if(FLAME_NATIVE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native FLAME_HAVE_MARCH_NATIVE)
+  if(FLAME_HAVE_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
+
 if(FLAME_WERROR)
   list(APPEND FLAME_WARNINGS -Werror)
 endif()

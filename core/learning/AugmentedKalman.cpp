@@ -27,9 +27,16 @@ void robustLlt(Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::MatrixXd& a) {
   }
 }
 
+// In place, a ← (a + aᵀ)/2. (Written as `a = 0.5 * (a + a.transpose())` Eigen reads entries it
+// has already overwritten, and the result is not symmetric.)
+void symmetrise(Eigen::MatrixXd& a) {
+  for (Eigen::Index c = 0; c < a.cols(); ++c)
+    for (Eigen::Index r = c + 1; r < a.rows(); ++r) a(r, c) = a(c, r) = 0.5 * (a(r, c) + a(c, r));
+}
+
 bool nearlyEqual(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   const double scale = 1.0 + a.cwiseAbs().maxCoeff();
-  return (a - b).cwiseAbs().maxCoeff() <= 1e-10 * scale;
+  return (a - b).cwiseAbs().maxCoeff() <= 1e-9 * scale;
 }
 
 }  // namespace
@@ -59,7 +66,7 @@ void AugmentedKalman::initialPosterior(const Eigen::MatrixXd& yt, Eigen::VectorX
   ll = -0.5 * (m_ * kLog2Pi + logDet(llt));
   const Eigen::MatrixXd p0m = p0.asDiagonal();
   cov = p0m - p0m * llt.solve(p0m);
-  cov = 0.5 * (cov + cov.transpose());
+  symmetrise(cov);
 }
 
 double AugmentedKalman::forward(const Eigen::MatrixXd& yt, bool store, Eigen::MatrixXd* predictions) {
@@ -83,7 +90,7 @@ double AugmentedKalman::forward(const Eigen::MatrixXd& yt, bool store, Eigen::Ma
     pp_[0] = p;
   }
   Eigen::VectorXd mpred(m_), e(n_);
-  Eigen::MatrixXd fp(m_, m_), ppred(m_, m_), prevPpred, gain(m_, n_);
+  Eigen::MatrixXd fp(m_, m_), fpT(m_, m_), ppred(m_, m_), prevPpred, gain(m_, n_);
   Eigen::LLT<Eigen::MatrixXd> llt;
   double logDetS = 0.0;
   bool steady = false;
@@ -94,9 +101,10 @@ double AugmentedKalman::forward(const Eigen::MatrixXd& yt, bool store, Eigen::Ma
     if (m_ > n_) mpred.tail(m_ - n_) = m.head(m_ - n_);
     if (!steady) {
       applyF(p, fp);
-      applyF(fp.transpose(), ppred);
+      fpT = fp.transpose();
+      applyF(fpT, ppred);
       ppred.topLeftCorner(n_, n_) += q_;
-      ppred = 0.5 * (ppred + ppred.transpose());
+      symmetrise(ppred);
       if (s >= 2 && nearlyEqual(ppred, prevPpred)) {
         steady = true;
         steadyFrom_ = s;
@@ -107,7 +115,7 @@ double AugmentedKalman::forward(const Eigen::MatrixXd& yt, bool store, Eigen::Ma
       gain = llt.solve(ppred.topRows(n_)).transpose();
       p = ppred;
       p.noalias() -= gain * ppred.topRows(n_);
-      p = 0.5 * (p + p.transpose());
+      symmetrise(p);
     }
     e = yt.col(t) - mpred.head(n_);
     ll += -0.5 * (n_ * kLog2Pi + logDetS + e.dot(llt.solve(e)));
@@ -152,11 +160,13 @@ double AugmentedKalman::smooth(const Eigen::MatrixXd& series, SufficientStats& s
     msPrev = mf_[s - 1];
     msPrev.noalias() += j * (msNext - mp_[s]);
     if (!smootherSteady) {
-      tmp.noalias() = (psNext - pp_[s]) * j.transpose();
+      // P_{s−1|T} = P_{s−1|s−1} + J (P_{s|T} − P_{s|s−1}) Jᵀ, where P_{s|s−1} Jᵀ = F P_{s−1|s−1}:
+      // (P_{s|T} − P_{s|s−1}) Jᵀ = cross − fpf, one product fewer than the textbook form.
+      cross.noalias() = psNext * j.transpose();
+      tmp = cross - fpf;
       psPrev = pf_[s - 1];
       psPrev.noalias() += j * tmp;
-      psPrev = 0.5 * (psPrev + psPrev.transpose());
-      cross.noalias() = psNext * j.transpose();
+      symmetrise(psPrev);
       if (gainSteady && nearlyEqual(psPrev, psNext)) smootherSteady = true;
     }
     // Moments of the transition z_{s−1} → x_t.

@@ -300,3 +300,17 @@ TEST(Learners, CollinearColumnsStayFinite) {
     EXPECT_TRUE(std::isfinite(r->finalLogLikelihood)) << m;
   }
 }
+
+TEST(Learners, SmoothedMomentsAreExactlySymmetric) {
+  // Second moments are symmetric by definition; the filter and smoother symmetrise their
+  // covariances at every step, so rounding never accumulates into an asymmetric M-step.
+  const ArProcess p = trueAr2();
+  const Eigen::MatrixXd y = p.sample(150, 5, true);
+  AugmentedKalman kalman(p);
+  SufficientStats st(p.order(), p.dim());
+  kalman.smooth(y, st);
+  auto asymmetry = [](const Eigen::MatrixXd& m) { return (m - m.transpose()).cwiseAbs().maxCoeff() / (1.0 + m.cwiseAbs().maxCoeff()); };
+  EXPECT_LT(asymmetry(st.xx), 1e-13);
+  EXPECT_LT(asymmetry(st.phiphi), 1e-13);
+  EXPECT_LT(asymmetry(st.residual), 1e-13);
+}
