@@ -7,15 +7,16 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   list(APPEND FLAME_WARNINGS -Wno-restrict)
 endif()
 # Release builds are made on the machine that runs them (scripts/studio, scripts/bench): let the
-# compiler use its vector units (AVX2/AVX-512 for Eigen's products, OpenCV-free loops). Every
-# target of a build gets the same flags, so Eigen's objects agree on alignment. Turn it off for a
-# binary meant for other machines.
+# compiler use its vector units (AVX2 and FMA for Eigen's products: em-kalman runs in 0.46 s
+# instead of 0.76 s). AVX-512 stays off: it is no faster here, and GCC 12 warns falsely inside its
+# intrinsics under Eigen. Every target of a build gets the same flags, so Eigen's objects agree on
+# alignment. Turn it off for a binary meant for other machines.
 option(FLAME_NATIVE "Release builds: optimise for the building machine's CPU (-march=native)" ON)
 if(FLAME_NATIVE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
   include(CheckCXXCompilerFlag)
-  check_cxx_compiler_flag(-march=native FLAME_HAVE_MARCH_NATIVE)
+  check_cxx_compiler_flag("-march=native -mno-avx512f" FLAME_HAVE_MARCH_NATIVE)
   if(FLAME_HAVE_MARCH_NATIVE)
-    add_compile_options(-march=native)
+    add_compile_options(-march=native -mno-avx512f)
   endif()
 endif()
 
