@@ -1,6 +1,8 @@
 // FitPage: the studio's front end to model::FlameModel::fit, model::measureQuality and the learning::Learner family.
 #include "gui/FitPage.h"
 
+#include <cmath>
+
 #include <QComboBox>
 #include <QFileInfo>
 #include <QFormLayout>
@@ -302,16 +304,31 @@ void FitPage::learn() {
       std::lock_guard lock(progress->mutex);
       progress->ll.push_back(it.logLikelihood);
     };
-    auto result = shared->learn(m->params(), options, m->paramNames());
+    // As flamectl learn does by default: the last 20 % of the frames are held out, and EM keeps
+    // the iteration that predicts them best (docs/learning.md).
+    const Eigen::MatrixXd& all = m->params();
+    const auto total = all.rows();
+    const auto held = static_cast<Eigen::Index>(std::lround(0.2 * static_cast<double>(total)));
+    Eigen::MatrixXd train = all, validation;
+    if (held >= options.order + 1) {
+      train = all.topRows(total - held);
+      validation = all.bottomRows(held);
+      options.validation = &validation;
+    }
+    auto result = shared->learn(train, options, m->paramNames());
     Status saved;
     if (result) {
       m->dynamics() = nlohmann::json::parse(result->process.toJson());
       saved = model::ModelFile::save(*m, outDir, true);
     }
     const bool ok = result.ok();
-    const std::string text = ok ? "learned in " + std::to_string(result->iterations) + " iterations, final log-likelihood (series units) " +
-                                      std::to_string(result->finalLogLikelihood)
-                                : result.error();
+    const std::string text =
+        ok ? "learned in " + std::to_string(result->iterations) + " iterations" +
+                 (options.validation != nullptr && result->bestIteration > 0
+                      ? " (kept iteration " + std::to_string(result->bestIteration) + ", the best on the last 20 % of frames)"
+                      : std::string()) +
+                 ", training log-likelihood (series units) " + std::to_string(result->finalLogLikelihood)
+           : result.error();
     return [this, ok, saved, text] {
       poll_->stop();
       refreshPlots();

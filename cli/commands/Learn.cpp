@@ -125,6 +125,8 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
                            std::to_string(a.options.order) + " (need ≥ order + 1); use a larger --holdout or 0",
                        kUsageError);
   const Eigen::MatrixXd trainRows = ts->values.topRows(train);
+  const Eigen::MatrixXd heldOutRows = ts->values.bottomRows(test);
+  if (test > 0) a.options.validation = &heldOutRows;  // EM keeps the iteration that predicts them best
 
   a.options.progress = [&a, &g](const learning::Iteration& it) {
     if (!a.json && !g.quiet) std::printf("iteration %3d  log-likelihood %.6f\n", it.index, it.logLikelihood);
@@ -158,6 +160,7 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
     j["training_rows"] = train;
     j["held_out_rows"] = test;
     j["iterations"] = result->iterations;
+    j["best_iteration"] = result->bestIteration;
     j["converged"] = result->converged;
     j["log_likelihood"] = p.logLikelihoodHistory;
     j["training_log_likelihood"] = result->finalLogLikelihood;
@@ -177,7 +180,10 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   } else if (!g.quiet) {
     std::printf("%s: order %d over %d columns, %d training rows, %d held-out rows\n", p.method.c_str(), p.order(), p.dim(),
                 train, test);
-    std::printf("iterations %d (%s)\n", result->iterations, result->converged ? "converged" : "stopped at --max-iter");
+    std::printf("iterations %d (%s)%s\n", result->iterations, result->converged ? "converged" : "stopped at --max-iter",
+                test > 0 && a.method != "least-squares"
+                    ? (", kept iteration " + std::to_string(result->bestIteration) + ", the best on the held-out rows").c_str()
+                    : "");
     std::printf("training log-likelihood %.6f (exact)\n", result->finalLogLikelihood);
     if (test > 0)
       std::printf("held-out one-step RMSE %.6g (normalised %.4f), log-likelihood %.6f (%.4f per step)\n", held.rmse,
@@ -207,7 +213,10 @@ const bool registered = registerCommand(
        app.add_option("--particles", a->options.particles, "Particles Nc (em-condensation)")->capture_default_str();
        app.add_option("--max-iter", a->options.maxIterations, "Maximum EM iterations")->capture_default_str();
        app.add_option("--seed", a->options.seed, "Seed of the particle filter")->capture_default_str();
-       app.add_option("--holdout", a->holdout, "Fraction of rows at the end kept out of learning and scored")
+       app.add_option("--max-observation-noise", a->options.maxObservationNoise,
+                      "EM: ceiling of the observation noise, a fraction of each parameter's variance (1: none)")
+           ->capture_default_str();
+       app.add_option("--holdout", a->holdout, "Fraction of rows at the end kept out of learning, scored, and used by EM to choose its iteration")
            ->capture_default_str();
        app.add_option("--fps", a->fps, "Frame rate for the oscillation frequencies (default 40, or model.json's fps)")
            ->each([a](const std::string&) { a->fpsGiven = true; });

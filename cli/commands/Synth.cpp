@@ -161,7 +161,7 @@ const bool evalRegistered = registerCommand(
      [](CLI::App& app, const GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<InputArgs>();
        addInputOptions(app, *a);
-       app.add_option("--frames", a->frames, "Synthesized frames to compare (default max(4 x fitted, 400))");
+       app.add_option("--frames", a->frames, "Synthesized frames to compare (default max(16 x fitted, 2000))");
        app.add_flag("--json", a->json, "Print JSON");
        return [a, &g] { return runEvaluate(*a, g); };
      }});

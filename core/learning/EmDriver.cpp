@@ -1,8 +1,11 @@
 // EmDriver: series checks, §4.2 initialisation, the EM iteration with its stopping rules, rescaling.
 #include "core/learning/EmDriver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "core/learning/AugmentedKalman.h"
 
 namespace flame::learning {
 
@@ -55,7 +58,7 @@ ArProcess EmDriver::initialProcess(const WorkingSeries& w, const LearnOptions& o
     const Eigen::VectorXd a = g.llt().solve(b);
     for (int k = 0; k < K; ++k) p.A(k + 1)(i, i) = a(k);
   }
-  p.observationNoise = Eigen::MatrixXd::Identity(n, n) * o.initialObservationNoise;
+  p.observationNoise = Eigen::MatrixXd::Identity(n, n) * std::min(o.initialObservationNoise, o.maxObservationNoise);
   return p;
 }
 
@@ -70,6 +73,11 @@ Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const Lea
   double bestLl = -std::numeric_limits<double>::infinity();
   double prevLl = bestLl;
   int stall = 0;
+  // Held-out rows in working units, scored after each E-step (see LearnOptions::validation).
+  Eigen::MatrixXd zv;
+  if (o.validation != nullptr && o.validation->rows() >= K + 1 && o.validation->cols() == n)
+    zv = (o.validation->rowwise() - w.mean.transpose()).array().rowwise() / w.stdev.transpose().array();
+  const bool validating = zv.rows() > 0 && zv.allFinite();
   for (int it = 1; it <= o.maxIterations; ++it) {
     if (o.cancel && o.cancel->load()) return fail("learn: cancelled at iteration " + std::to_string(it));
     stats.clear();
@@ -81,10 +89,18 @@ Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const Lea
     history.push_back(ll + w.unitsCorrection);
     result.iterations = it;
     if (o.progress) o.progress(Iteration{it, ll + w.unitsCorrection});
-    if (ll > bestLl) {
-      bestLl = ll;
+    // The criterion: the training likelihood, or the held-out one when there are held-out rows.
+    double score = ll;
+    if (validating) {
+      AugmentedKalman kalman(p);
+      score = kalman.filter(zv);
+      if (!std::isfinite(score)) score = -std::numeric_limits<double>::infinity();
+    }
+    if (score > bestLl) {
+      bestLl = score;
       best = p;
       stall = 0;
+      result.bestIteration = it;
     } else if (++stall >= o.patience) {
       result.converged = true;
       break;

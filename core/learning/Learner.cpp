@@ -18,6 +18,8 @@ Status LearnOptions::check() const {
   if (patience < 1) return fail("patience: must be ≥ 1");
   if (!(ridge >= 0.0) || !std::isfinite(ridge)) return fail("ridge: must be a finite number ≥ 0");
   if (!(minVariance > 0.0) || !std::isfinite(minVariance)) return fail("minVariance: must be a finite number > 0");
+  if (!(maxObservationNoise >= minVariance) || !(maxObservationNoise <= 1.0))
+    return fail("--max-observation-noise: must lie in [minVariance, 1] (a fraction of each parameter's variance)");
   if (!(initialObservationNoise > 0.0) || !std::isfinite(initialObservationNoise))
     return fail("initialObservationNoise: must be a finite number > 0");
   if (!(maxSpectralRadius > 0.0 && maxSpectralRadius < 1.0)) return fail("maxSpectralRadius: must be in (0, 1)");

@@ -43,9 +43,23 @@ struct LearnOptions {
   /// Initial observation-noise variance (working units). §4.2 starts from "no" noise; a small
   /// non-zero value lets EM move it.
   double initialObservationNoise = 0.1;
+  /// Ceiling of the observation-noise variances (working units, i.e. a fraction of each
+  /// parameter's variance). The noisy observation models the errors of fitting (§4): without a
+  /// ceiling, maximum likelihood may explain a fast oscillation (a flame's 10–15 Hz flicker,
+  /// 3 frames a period at 40 fps) as white measurement noise and learn a smooth process that
+  /// never flickers. The default, 1, sets no ceiling: held-out rows (below) already keep EM from
+  /// that on the fixtures, and a ceiling biases R where the noise is genuinely large.
+  double maxObservationNoise = 1.0;
   /// Results with spectral radius ≥ 1 are scaled to this radius (ArProcess::stabilise).
   double maxSpectralRadius = 0.99;
   bool stabilise = true;
+
+  /// Held-out rows of the same series (same columns), when there are any (≥ K + 1 rows). EM then
+  /// scores every iteration's process on them by the exact likelihood, keeps the best, and stops
+  /// after `patience` iterations without a better one: with hundreds of parameters learned from
+  /// a few hundred frames, EM's later iterations fit the training frames ever closer and predict
+  /// new ones ever worse (tested in Learners.ValidationStopsEmBeforeItOverfits).
+  const Eigen::MatrixXd* validation = nullptr;
 
   /// Called after every iteration (on the learning thread).
   std::function<void(const Iteration&)> progress;
@@ -60,6 +74,7 @@ struct LearnResult {
   ArProcess process;
   int iterations = 0;
   bool converged = false;  ///< stopped by tolerance/patience rather than maxIterations
+  int bestIteration = 0;   ///< the iteration whose process is returned (the best by the criterion)
   /// Exact Kalman log-likelihood of the training series under the returned process.
   double finalLogLikelihood = 0.0;
 };

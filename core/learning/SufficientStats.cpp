@@ -61,7 +61,7 @@ Status SufficientStats::maximise(const LearnOptions& options, ArProcess& p) cons
   p.setInnovationCovariance(q);
   // Diagonal observation noise: independent measurement errors per fitted parameter.
   Eigen::VectorXd r = residual.diagonal() / std::max(1.0, observations);
-  p.observationNoise = r.cwiseMax(options.minVariance).asDiagonal();
+  p.observationNoise = r.cwiseMax(options.minVariance).cwiseMin(options.maxObservationNoise).asDiagonal();
   return {};
 }
 

@@ -195,7 +195,7 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
   FLAME_TRY(input->conditioner.check(stream.width(), stream.height(), stream.name()));
   const Eigen::MatrixXd& fitted = model.params();
   if (fitted.rows() < 16) return fail(modelPath + ": too few fitted frames (" + std::to_string(fitted.rows()) + ") to compare spectra; need 16");
-  const uint64_t n = job.frames ? job.frames : std::max<uint64_t>(4 * static_cast<uint64_t>(fitted.rows()), 400);
+  const uint64_t n = job.frames ? job.frames : std::max<uint64_t>(16 * static_cast<uint64_t>(fitted.rows()), 2000);
   const double full = (1 << model.bitDepth()) - 1;
   RealismEvaluator ev(full);
   capture::Frame raw;

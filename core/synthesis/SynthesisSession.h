@@ -51,7 +51,7 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
 
 struct EvaluateJob {
   model::InputSpec input;
-  uint64_t frames = 0;  ///< synthesized frames to compare; 0: max(4 × fitted, 400)
+  uint64_t frames = 0;  ///< synthesized frames to compare; 0: max(16 × fitted, 2000) — a long synthesized run keeps its spectrum estimate from adding noise to the comparison
   uint64_t seed = 1;
 };
 

@@ -178,3 +178,31 @@ TEST(SynthCli, BadOptionsAreNamed) {
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("no learned dynamics"), std::string::npos) << r.err;
 }
+
+// Issue goals on the steady fixture, for the model learned by each method with the defaults:
+// flicker within ±10 % of the input's, mean normalised spectral distance ≤ 0.25, no repeats.
+TEST(SynthCli, RealismGoalsOnTheSteadyFixtureForEveryLearner) {
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  const std::string dir = test::scratchDir();
+  const std::string base = dir + "/base.flmodel";
+  learnedModel();  // the dark
+  auto fit = test::runFlamectl({"--quiet", "fit", "--in", fixture, "--dark", darkPath(), "--out", base});
+  ASSERT_EQ(fit.exitCode, 0) << fit.err;
+  for (const std::string method : {"em-kalman", "em-condensation", "least-squares"}) {
+    const std::string m = dir + "/" + method + ".flmodel";
+    fs::copy(base, m, fs::copy_options::recursive);
+    auto learn = test::runFlamectl({"--quiet", "learn", "--model", m, "--method", method});
+    ASSERT_EQ(learn.exitCode, 0) << learn.err;
+    auto r = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    const double flickerError = j["flicker_relative_error"].get<double>();
+    const double distance = j["mean_spectral_distance"].get<double>();
+    std::cout << method << ": flicker " << j["flicker_hz_synthesized"] << " Hz against " << j["flicker_hz_input"]
+              << " Hz (error " << 100 * flickerError << " %), mean spectral distance " << distance
+              << ", nearest window " << j["nearest_window_distance"] << " sigma\n";
+    EXPECT_LE(flickerError, 0.10) << method;
+    EXPECT_LE(distance, 0.25) << method;
+    EXPECT_FALSE(j["repeated_subsequence"].get<bool>()) << method;
+  }
+}

@@ -10,6 +10,7 @@
 #include "core/learning/ArProcess.h"
 #include "core/learning/AugmentedKalman.h"
 #include "core/learning/EmCondensationLearner.h"
+#include "core/learning/GaussianRng.h"
 #include "core/learning/Learner.h"
 #include "core/learning/SufficientStats.h"
 
@@ -313,4 +314,36 @@ TEST(Learners, SmoothedMomentsAreExactlySymmetric) {
   EXPECT_LT(asymmetry(st.xx), 1e-13);
   EXPECT_LT(asymmetry(st.phiphi), 1e-13);
   EXPECT_LT(asymmetry(st.residual), 1e-13);
+}
+
+TEST(Learners, ValidationStopsEmBeforeItOverfits) {
+  // Twelve coupled dimensions from 90 training rows: about 300 unknowns per EM iteration. Without
+  // held-out rows EM runs on and predicts new rows worse; with them it keeps an early iteration.
+  const int n = 12;
+  ArProcess truth(2, n);
+  GaussianRng rng(5);
+  for (int i = 0; i < n; ++i) {
+    truth.A(1)(i, i) = 1.1;
+    truth.A(2)(i, i) = -0.5;
+    for (int j = 0; j < n; ++j)
+      if (j != i) truth.A(1)(i, j) = 0.03 * rng.normal();
+  }
+  truth.stabilise(0.95);
+  truth.setInnovationCovariance(Eigen::MatrixXd::Identity(n, n) * 0.1);
+  truth.observationNoise = Eigen::MatrixXd::Identity(n, n) * 0.01;
+  const Eigen::MatrixXd y = truth.sample(150, 11, true);
+  const Eigen::MatrixXd train = y.topRows(90), held = y.bottomRows(60);
+  for (const std::string method : {"em-kalman", "em-condensation"}) {
+    LearnOptions o;
+    o.maxIterations = 60;
+    LearnResult plain = learnOrDie(method, train, o);
+    o.validation = &held;
+    LearnResult validated = learnOrDie(method, train, o);
+    const double llPlain = *plain.process.logLikelihood(held);
+    const double llValidated = *validated.process.logLikelihood(held);
+    std::printf("%s: held-out log-likelihood %.2f after %d iterations without validation, %.2f keeping iteration %d of %d with it\n",
+                method.c_str(), llPlain, plain.iterations, llValidated, validated.bestIteration, validated.iterations);
+    EXPECT_GT(llValidated, llPlain) << method;
+    EXPECT_LT(validated.iterations, plain.iterations) << method;
+  }
 }
