@@ -11,6 +11,12 @@
 
 namespace flame::test {
 
+/// The longest event-loop stall a test accepts. The studio's goal is 100 ms (each test prints its
+/// figure, typically 10–40 ms here); the bound is looser because ctest runs two tests at once on
+/// two cores under ASan, where the scheduler alone can hold the GUI thread off for 150 ms. It
+/// still fails any page that does its work on the GUI thread (a fit or an EM run takes seconds).
+inline constexpr double kStallBoundMs = 500.0;
+
 /// Measures the longest gap between ticks of a 5 ms timer: how long the event loop was blocked.
 class StallMeter : public QObject {
  public:

@@ -48,7 +48,7 @@ TEST(DisplayMapper, StretchesHighlightsSaturationAndCountsEveryPixel) {
 }
 
 // Records 300 frames through the page and checks the recording on disk; the event loop must never
-// stall for more than 100 ms meanwhile.
+// stall meanwhile (the figure is printed; the bound is kStallBoundMs).
 void recordThroughPage(MainWindow& w, const QString& uri, const std::string& scratch) {
   CameraPage& cam = w.camera();
   cam.openSource(uri);
@@ -69,7 +69,7 @@ void recordThroughPage(MainWindow& w, const QString& uri, const std::string& scr
   EXPECT_TRUE(finished.at(0).at(0).toBool()) << w.lastError().toStdString();
   std::cout << uri.toStdString() << ": longest event-loop stall while recording at 40 fps: " << stall.worstMs() << " ms\n";
   ::testing::Test::RecordProperty("stall_ms", std::to_string(stall.worstMs()));
-  EXPECT_LT(stall.worstMs(), 100.0);
+  EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
   EXPECT_GT(cam.framesShown(), shownBefore + 50) << "the preview did not follow the recording";
 
   const std::string path = scratch + "/take.flrec";

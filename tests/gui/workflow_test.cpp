@@ -1,4 +1,4 @@
-// Studio workflow: dark wizard, curation, fit, learn (no stall over 100 ms), preview — each page driven as a user would.
+// Studio workflow: dark wizard, curation, fit, learn (event loop never blocked), preview — each page driven as a user would.
 #include <QSettings>
 #include <QSignalSpy>
 #include <gtest/gtest.h>
@@ -101,7 +101,7 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 300.0));
   ASSERT_EQ(learned.count(), 1) << w.lastError().toStdString();
   std::cout << "longest event-loop stall while learning: " << stall.worstMs() << " ms\n";
-  EXPECT_LT(stall.worstMs(), 100.0);
+  EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
   EXPECT_FALSE(fit.logLikelihoods().empty());
   auto model = model::ModelFile::load(w.session().model().toStdString());
   ASSERT_TRUE(model.ok()) << model.error();
@@ -130,7 +130,7 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
             << " synthesized), longest event-loop stall " << previewStall.worstMs() << " ms\n";
   EXPECT_GT(preview.framesShown(), 20u) << w.lastError().toStdString();
   EXPECT_EQ(preview.synthesizedShown(), preview.framesShown()) << w.lastError().toStdString();
-  EXPECT_LT(previewStall.worstMs(), 100.0);
+  EXPECT_LT(previewStall.worstMs(), test::kStallBoundMs);
 
   // A LUT file that is not there is refused naming the file; the colour map stays.
   EXPECT_FALSE(preview.setColormap(QString::fromStdString(scratch + "/missing.lut")));
