@@ -32,6 +32,7 @@ struct SourceCapabilities {
   int maxHeight = 0;
   int roiStepX = 1;
   int roiStepY = 1;
+  bool roiSupported = false;  ///< setRoi() can choose a sensor window
   Range exposureUs;  ///< min == max == 0 when the control is absent
   Range gainDb;
   Range frameRate;

@@ -294,7 +294,7 @@ void CameraPage::onOpened(const QString& uri) {
   setup(exposure_, caps.exposureUs, info.exposureUs);
   setup(gain_, caps.gainDb, info.gainDb);
   setup(frameRate_, caps.frameRate, info.fps);
-  const bool roi = caps.maxWidth > 0 && caps.maxHeight > 0;
+  const bool roi = caps.roiSupported && caps.maxWidth > 0 && caps.maxHeight > 0;
   const int maxima[4] = {caps.maxWidth, caps.maxHeight, caps.maxWidth, caps.maxHeight};
   const int values[4] = {info.roi.x, info.roi.y, info.roi.width, info.roi.height};
   for (int i = 0; i < 4; ++i) {

@@ -69,11 +69,17 @@ foreach(d ${FLAME_TEST_DIRS})
   if(top STREQUAL "cli" OR top STREQUAL "integration")
     add_dependencies(${name}_tests flamectl)
   endif()
+  # The studio's tests measure event-loop stalls against 100 ms: they run alone, so that another
+  # test sharing the two cores cannot be what holds the GUI thread off.
+  set(serial FALSE)
+  if(top STREQUAL "gui")
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${name}_tests
     TEST_PREFIX "${rel}/"
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${labels}" ENVIRONMENT "${FLAME_TEST_ENV}" TIMEOUT 600)
+    PROPERTIES LABELS "${labels}" ENVIRONMENT "${FLAME_TEST_ENV}" TIMEOUT 600 RUN_SERIAL ${serial})
 endforeach()
 
 # Source-tree rules that a test checks (Qt stays in gui/, every file opens with a description).

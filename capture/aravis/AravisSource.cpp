@@ -384,6 +384,7 @@ SourceCapabilities AravisSource::capabilities() const {
   g_clear_error(&err);
   caps.maxWidth = sw > 0 ? sw : maxW;
   caps.maxHeight = sh > 0 ? sh : maxH;
+  caps.roiSupported = true;
   caps.roiStepX = std::max(1, arv_camera_get_width_increment(d.camera, &err));
   g_clear_error(&err);
   caps.roiStepY = std::max(1, arv_camera_get_height_increment(d.camera, &err));

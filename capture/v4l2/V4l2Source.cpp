@@ -176,7 +176,60 @@ Status V4l2Source::negotiateFormat() {
       caps_.bitDepths.push_back(f->bitDepth);
   }
   std::sort(caps_.bitDepths.begin(), caps_.bitDepths.end());
+  // V4L2 has no trigger control of its own: a V4L2 camera free-runs.
   caps_.triggerModes = {TriggerMode::FreeRun};
+  // Cropping, where the driver offers it, is the ROI; its bounds are the sensor's.
+  v4l2_selection bounds{};
+  bounds.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  bounds.target = V4L2_SEL_TGT_CROP_BOUNDS;
+  canCrop_ = device_->ioctl(fd_, VIDIOC_G_SELECTION, &bounds) == 0 && bounds.r.width > 0 && bounds.r.height > 0;
+  if (canCrop_) {
+    cropBounds_ = Roi{bounds.r.left, bounds.r.top, static_cast<int>(bounds.r.width), static_cast<int>(bounds.r.height)};
+    caps_.maxWidth = std::max(caps_.maxWidth, cropBounds_.width);
+    caps_.maxHeight = std::max(caps_.maxHeight, cropBounds_.height);
+  }
+  caps_.roiSupported = canCrop_;
+  return {};
+}
+
+Status V4l2Source::setRoi(const Roi& roi) {
+  if (!canCrop_) return fail(info_.uri + ": the driver offers no cropping (VIDIOC_G_SELECTION), so no ROI; use --roi when fitting instead");
+  if (running()) return fail(info_.uri + ": the ROI cannot be changed while streaming");
+  const Roi& b = cropBounds_;
+  const Roi want = roi.empty() ? b : roi;
+  if (want.x < b.x || want.y < b.y || want.width <= 0 || want.height <= 0 || want.x + want.width > b.x + b.width ||
+      want.y + want.height > b.y + b.height)
+    return fail(info_.uri + ": ROI " + want.toString() + " lies outside the sensor (" + b.toString() + ")");
+  v4l2_selection sel{};
+  sel.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  sel.target = V4L2_SEL_TGT_CROP;
+  sel.r = {want.x, want.y, static_cast<uint32_t>(want.width), static_cast<uint32_t>(want.height)};
+  if (device_->ioctl(fd_, VIDIOC_S_SELECTION, &sel) != 0) {
+    const int e = errno;
+    return fail(info_.uri + ": cannot set ROI " + want.toString() + ": " +
+                (e == EBUSY ? std::string("the device is busy (streaming elsewhere?)") : errnoText(e)));
+  }
+  // Read out unscaled: the format takes the size of the crop the driver applied.
+  v4l2_format fmt{};
+  fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  FLAME_TRY(ioctlStatus(VIDIOC_G_FMT, &fmt, "VIDIOC_G_FMT"));
+  fmt.fmt.pix.width = sel.r.width;
+  fmt.fmt.pix.height = sel.r.height;
+  fmt.fmt.pix.bytesperline = 0;
+  if (device_->ioctl(fd_, VIDIOC_S_FMT, &fmt) != 0) {
+    const int e = errno;
+    return fail(info_.uri + ": cannot set the frame size of ROI " + want.toString() + ": " + errnoText(e));
+  }
+  FLAME_TRY(readFormat());
+  if (info_.width != static_cast<int>(sel.r.width) || info_.height != static_cast<int>(sel.r.height))
+    return fail(info_.uri + ": the driver cropped to " + std::to_string(sel.r.width) + "x" + std::to_string(sel.r.height) +
+                " but scales it to " + std::to_string(info_.width) + "x" + std::to_string(info_.height));
+  {
+    std::lock_guard lock(infoMutex_);
+    const Roi applied{sel.r.left, sel.r.top, static_cast<int>(sel.r.width), static_cast<int>(sel.r.height)};
+    info_.roi = applied == b ? Roi{} : applied;
+  }
+  readFrameRate();  // intervals depend on the frame size
   return {};
 }
 

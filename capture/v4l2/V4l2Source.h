@@ -44,6 +44,10 @@ class V4l2Source : public CaptureSource {
   Status setGainDb(double gain) override;
   Status setFrameRate(double fps) override;
   Status setPixelFormat(std::string_view name) override;
+  /// Through the V4L2 crop selection (VIDIOC_S_SELECTION, V4L2_SEL_TGT_CROP) with the format set to
+  /// the crop's size, so the sensor window is read out unscaled. What the driver applied (it may
+  /// align the rectangle) is read back into info().roi. An empty ROI restores the full frame.
+  Status setRoi(const Roi& roi) override;
   Status start(FrameHandler onFrame, EndHandler onEnd) override;
   void stop() override;
   bool running() const override { return running_.load(); }
@@ -82,6 +86,8 @@ class V4l2Source : public CaptureSource {
   std::size_t bytesPerLine_ = 0;
   std::size_t sizeImage_ = 0;
   bool canSetFrameRate_ = false;
+  bool canCrop_ = false;  // the driver answers VIDIOC_G_SELECTION for CROP_BOUNDS
+  Roi cropBounds_;
   Control exposure_, exposureAuto_, gain_;
   SourceCapabilities caps_;
 

@@ -11,11 +11,9 @@
 
 namespace flame::test {
 
-/// The longest event-loop stall a test accepts. The studio's goal is 100 ms (each test prints its
-/// figure, typically 10–40 ms here); the bound is looser because ctest runs two tests at once on
-/// two cores under ASan, where the scheduler alone can hold the GUI thread off for 150 ms. It
-/// still fails any page that does its work on the GUI thread (a fit or an EM run takes seconds).
-inline constexpr double kStallBoundMs = 500.0;
+/// The longest event-loop stall a test accepts: the studio's goal (issue: "fails above 100 ms").
+/// The studio's tests run alone under ctest (RUN_SERIAL), so the figure is the GUI's own.
+inline constexpr double kStallBoundMs = 100.0;
 
 /// Measures the longest gap between ticks of a 5 ms timer: how long the event loop was blocked.
 class StallMeter : public QObject {

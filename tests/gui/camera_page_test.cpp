@@ -48,7 +48,7 @@ TEST(DisplayMapper, StretchesHighlightsSaturationAndCountsEveryPixel) {
 }
 
 // Records 300 frames through the page and checks the recording on disk; the event loop must never
-// stall meanwhile (the figure is printed; the bound is kStallBoundMs).
+// stall for more than 100 ms meanwhile (the figure is printed).
 void recordThroughPage(MainWindow& w, const QString& uri, const std::string& scratch) {
   CameraPage& cam = w.camera();
   cam.openSource(uri);

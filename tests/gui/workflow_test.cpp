@@ -1,4 +1,4 @@
-// Studio workflow: dark wizard, curation, fit, learn (event loop never blocked), preview — each page driven as a user would.
+// Studio workflow: dark wizard, curation, fit, learn (no stall over 100 ms), preview — each page driven as a user would.
 #include <QSettings>
 #include <QSignalSpy>
 #include <gtest/gtest.h>

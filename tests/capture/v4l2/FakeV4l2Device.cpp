@@ -24,6 +24,7 @@ void FakeV4l2Device::addCamera(const std::string& path, FakeCameraConfig config)
   c.fmt.width = c.config.width;
   c.fmt.height = c.config.height;
   c.fmt.pixelformat = c.config.current ? c.config.current : c.config.formats.at(0);
+  c.crop = {0, 0, c.config.width, c.config.height};
   computeFormat(c, c.fmt);
   if (c.config.hasExposure) {
     c.controls[V4L2_CID_EXPOSURE_ABSOLUTE] = 100;
@@ -36,8 +37,8 @@ void FakeV4l2Device::addCamera(const std::string& path, FakeCameraConfig config)
 void FakeV4l2Device::computeFormat(Camera& c, v4l2_pix_format& f) const {
   if (std::find(c.config.formats.begin(), c.config.formats.end(), f.pixelformat) == c.config.formats.end())
     f.pixelformat = c.config.formats.at(0);  // drivers substitute, they do not refuse
-  f.width = c.config.width;                  // one sensor size
-  f.height = c.config.height;
+  f.width = c.crop.width;                    // the sensor window, read out unscaled
+  f.height = c.crop.height;
   f.field = V4L2_FIELD_NONE;
   const PixelFormat* pf = findPixelFormatByFourcc(f.pixelformat);
   const uint32_t row = pf ? static_cast<uint32_t>(pf->minRowBytes(static_cast<int>(f.width))) : f.width * 2;
@@ -115,6 +116,30 @@ int FakeV4l2Device::handle(Camera& c, unsigned long request, void* arg) {
       c.fmt = f->fmt.pix;
       return 0;
     }
+    case VIDIOC_G_SELECTION:
+    case VIDIOC_S_SELECTION: {
+      auto* sel = static_cast<v4l2_selection*>(arg);
+      if (!c.config.canCrop) return fail(ENOTTY);
+      if (sel->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return fail(EINVAL);
+      const v4l2_rect bounds{0, 0, c.config.width, c.config.height};
+      if (request == VIDIOC_G_SELECTION) {
+        if (sel->target == V4L2_SEL_TGT_CROP) sel->r = c.crop;
+        else if (sel->target == V4L2_SEL_TGT_CROP_BOUNDS || sel->target == V4L2_SEL_TGT_CROP_DEFAULT) sel->r = bounds;
+        else return fail(EINVAL);
+        return 0;
+      }
+      if (sel->target != V4L2_SEL_TGT_CROP) return fail(EINVAL);
+      if (c.streaming || !c.buffers.empty()) return fail(EBUSY);
+      // Drivers adjust rather than refuse: align to 2 pixels and clamp into the sensor.
+      v4l2_rect r = sel->r;
+      r.width = std::clamp<uint32_t>(r.width & ~1u, 2, bounds.width);
+      r.height = std::clamp<uint32_t>(r.height & ~1u, 2, bounds.height);
+      r.left = std::clamp<int32_t>(r.left & ~1, 0, static_cast<int32_t>(bounds.width - r.width));
+      r.top = std::clamp<int32_t>(r.top & ~1, 0, static_cast<int32_t>(bounds.height - r.height));
+      c.crop = sel->r = r;
+      computeFormat(c, c.fmt);
+      return 0;
+    }
     case VIDIOC_ENUM_FRAMESIZES: {
       auto* s = static_cast<v4l2_frmsizeenum*>(arg);
       if (s->index != 0) return fail(EINVAL);
@@ -124,7 +149,7 @@ int FakeV4l2Device::handle(Camera& c, unsigned long request, void* arg) {
     }
     case VIDIOC_ENUM_FRAMEINTERVALS: {
       auto* iv = static_cast<v4l2_frmivalenum*>(arg);
-      if (iv->index >= c.config.rates.size() || iv->width != c.config.width || iv->height != c.config.height)
+      if (iv->index >= c.config.rates.size() || iv->width != c.fmt.width || iv->height != c.fmt.height)
         return fail(EINVAL);
       iv->type = V4L2_FRMIVAL_TYPE_DISCRETE;
       iv->discrete = {1, c.config.rates[iv->index]};
@@ -338,6 +363,11 @@ int32_t FakeV4l2Device::control(const std::string& path, uint32_t id) {
 v4l2_pix_format FakeV4l2Device::format(const std::string& path) {
   std::lock_guard lock(mutex_);
   return cameras_.at(path).fmt;
+}
+
+v4l2_rect FakeV4l2Device::crop(const std::string& path) {
+  std::lock_guard lock(mutex_);
+  return cameras_.at(path).crop;
 }
 
 bool FakeV4l2Device::streaming(const std::string& path) {

@@ -26,6 +26,7 @@ struct FakeCameraConfig {
   bool hasExposure = true;         ///< V4L2_CID_EXPOSURE_ABSOLUTE 1..10000 (×100 µs) and EXPOSURE_AUTO
   bool hasGain = true;             ///< V4L2_CID_GAIN 0..100
   std::vector<uint32_t> rates = {10, 25, 30, 60};  ///< discrete frame rates (fps)
+  bool canCrop = true;             ///< VIDIOC_G/S_SELECTION crop (left/top/size aligned to 2 pixels)
   std::string card = "Fake Sensor";
 };
 
@@ -61,6 +62,7 @@ class FakeV4l2Device final : public V4l2Device {
   /// Current values for checks.
   int32_t control(const std::string& path, uint32_t id);
   v4l2_pix_format format(const std::string& path);
+  v4l2_rect crop(const std::string& path);
   bool streaming(const std::string& path);
   std::size_t mappedBuffers(const std::string& path);
   std::size_t allocatedBuffers(const std::string& path);
@@ -78,6 +80,7 @@ class FakeV4l2Device final : public V4l2Device {
     FakeCameraConfig config;
     v4l2_pix_format fmt{};
     v4l2_fract interval{1, 30};
+    v4l2_rect crop{};
     std::map<uint32_t, int32_t> controls;
     std::vector<Buffer> buffers;
     std::deque<uint32_t> queued, done;

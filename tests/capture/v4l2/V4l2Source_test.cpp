@@ -324,6 +324,56 @@ TEST_F(V4l2SourceTest, FrameRateIsWhatTheDriverApplied) {
   s->stop();
 }
 
+TEST_F(V4l2SourceTest, RoiCropsTheSensorAndReadsBackWhatTheDriverApplied) {
+  auto s = openCamera();
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(s->capabilities().roiSupported);
+  ASSERT_TRUE(s->setRoi(Roi{8, 4, 32, 20}).ok());
+  EXPECT_EQ(s->info().roi, (Roi{8, 4, 32, 20}));
+  EXPECT_EQ(s->info().width, 32);
+  EXPECT_EQ(s->info().height, 20);
+  EXPECT_EQ(device->format(kNode).width, 32u);
+  // The driver aligns to 2 pixels: what it applied is what info() says.
+  ASSERT_TRUE(s->setRoi(Roi{9, 5, 31, 21}).ok());
+  EXPECT_EQ(s->info().roi, (Roi{8, 4, 30, 20}));
+  const v4l2_rect c = device->crop(kNode);
+  EXPECT_EQ(c.left, 8);
+  EXPECT_EQ(c.width, 30u);
+  // Frames come at the window's size.
+  ASSERT_TRUE(s->start(sink.onFrame(), sink.onEnd()).ok());
+  for (int n = 0; n < 3; ++n) produce(frameOf(n));
+  ASSERT_TRUE(sink.waitFrames(3));
+  auto busy = s->setRoi(Roi{0, 0, 16, 16});
+  EXPECT_FALSE(busy.ok());
+  EXPECT_NE(busy.error().find("while streaming"), std::string::npos) << busy.error();
+  s->stop();
+  for (int n = 0; n < 3; ++n) {
+    const Frame& f = *sink.frames[static_cast<std::size_t>(n)];
+    EXPECT_EQ(f.width(), 30);
+    EXPECT_EQ(f.height(), 20);
+    expectPattern(f, n);
+  }
+  auto outside = s->setRoi(Roi{60, 0, 10, 10});
+  ASSERT_FALSE(outside.ok());
+  EXPECT_NE(outside.error().find("outside the sensor (0,0,64,48)"), std::string::npos) << outside.error();
+  // An empty ROI is the whole sensor again.
+  ASSERT_TRUE(s->setRoi(Roi{}).ok());
+  EXPECT_TRUE(s->info().roi.empty());
+  EXPECT_EQ(s->info().width, 64);
+}
+
+TEST_F(V4l2SourceTest, ADriverWithoutCroppingRefusesAnRoiAndSaysWhy) {
+  FakeCameraConfig config;
+  config.canCrop = false;
+  auto s = openCamera(config);
+  ASSERT_TRUE(s);
+  EXPECT_FALSE(s->capabilities().roiSupported);
+  auto r = s->setRoi(Roi{0, 0, 16, 16});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find(kNode), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("no cropping"), std::string::npos) << r.error();
+}
+
 TEST_F(V4l2SourceTest, AFullPoolCountsPipelineDrops) {
   SourceOptions o;
   o.poolSize = 2;
