@@ -107,8 +107,11 @@ PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(pare
   exportButton_->setToolTip("Synthesize to an MP4 (.mp4), a recording (.flrec) or a folder of PNGs (any other name)");
   exportProgress_ = new QProgressBar;
   exportProgress_->setVisible(false);
+  sideBySideButton_ = new QPushButton("Export side by side…");
+  sideBySideButton_->setToolTip("Input | fitted reconstruction | synthesized, one frame per fitted frame, as an MP4 (.mp4) or a folder of PNGs");
   auto* exportRow = new QHBoxLayout;
   exportRow->addWidget(exportButton_);
+  exportRow->addWidget(sideBySideButton_);
   exportRow->addWidget(exportProgress_, 1);
   form->addRow(exportRow);
   exportJob_ = new BackgroundJob(this);
@@ -121,6 +124,7 @@ PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(pare
     exportProgress_->setValue(static_cast<int>(exportDone_->load()));
   });
   connect(exportButton_, &QPushButton::clicked, this, &PreviewPage::chooseExport);
+  connect(sideBySideButton_, &QPushButton::clicked, this, &PreviewPage::chooseSideBySideExport);
 
   playButton_ = new QPushButton("Play");
   playButton_->setObjectName("play");
@@ -372,13 +376,17 @@ void PreviewPage::chooseExport() {
   if (!path.isEmpty()) exportTo(path, 400);
 }
 
-bool PreviewPage::exportTo(const QString& path, uint64_t frames) {
-  if (exporting()) return false;
-  const std::string modelDir = session_.model().toStdString();
-  if (modelDir.empty()) {
-    emit errorOccurred("export: fit a model and learn its dynamics first (Fit & learn page)");
-    return false;
+void PreviewPage::chooseSideBySideExport() {
+  if (exporting()) {
+    exportJob_->cancel();
+    return;
   }
+  const QString path = QFileDialog::getSaveFileName(this, "Export input | reconstruction | synthesized", QString(),
+                                                    "MP4 video (*.mp4);;PNG folder (*)");
+  if (!path.isEmpty()) exportSideBySideTo(path);
+}
+
+bool PreviewPage::exportTo(const QString& path, uint64_t frames) {
   synthesis::SynthJob job;
   job.frames = frames;
   job.out = path.toStdString();
@@ -389,25 +397,59 @@ bool PreviewPage::exportTo(const QString& path, uint64_t frames) {
     emit errorOccurred(QString::fromStdString(st.error()));
     return false;
   }
+  return startExport(path, frames, [job](const model::FlameModel& m, const std::string& modelDir,
+                                         const synthesis::Progress& progress, const std::atomic<bool>* cancel) {
+    return synthesis::synthesize(m, modelDir, job, progress, cancel);
+  });
+}
+
+bool PreviewPage::exportSideBySideTo(const QString& path) {
+  synthesis::SideBySideJob job;
+  job.out = path.toStdString();
+  job.manipulation = manipulation();
+  job.colormap = colormapSpec_.toStdString();
+  job.overwrite = true;
+  return startExport(path, 0, [job](const model::FlameModel& m, const std::string& modelDir,
+                                    const synthesis::Progress& progress, const std::atomic<bool>* cancel) {
+    // The frames the model was fitted on, conditioned as they were (selection, dark, ROI).
+    synthesis::SideBySideJob j = job;
+    j.input = {m.source().recording, m.source().selection, m.source().dark, m.source().roi};
+    return synthesis::sideBySide(m, modelDir, j, progress, cancel);
+  });
+}
+
+bool PreviewPage::startExport(const QString& path, uint64_t frames, ExportWork work) {
+  if (exporting()) return false;
+  const std::string modelDir = session_.model().toStdString();
+  if (modelDir.empty()) {
+    emit errorOccurred("export: fit a model and learn its dynamics first (Fit & learn page)");
+    return false;
+  }
   exportDone_->store(0);
   exportTotal_->store(frames);
   exportProgress_->setVisible(true);
   exportButton_->setText("Cancel export");
+  sideBySideButton_->setText("Cancel export");
   exportTimer_->start();
   auto done = exportDone_;
+  auto total = exportTotal_;
   const std::atomic<bool>* cancel = &exportJob_->cancelFlag();
-  exportJob_->start([this, job, modelDir, done, cancel, path]() -> std::function<void()> {
+  exportJob_->start([this, work, modelDir, done, total, cancel, path]() -> std::function<void()> {
     Status st;
     auto m = model::ModelFile::load(modelDir);
     if (!m)
       st = Error{m.error()};
     else
-      st = synthesis::synthesize(*m, modelDir, job, [done](uint64_t d, uint64_t) { done->store(d); }, cancel);
+      st = work(*m, modelDir, [done, total](uint64_t d, uint64_t t) {
+        total->store(t);
+        done->store(d);
+      }, cancel);
     const bool cancelled = cancel->load();
     return [this, st, path, cancelled] {
       exportTimer_->stop();
       exportProgress_->setVisible(false);
       exportButton_->setText("Export…");
+      sideBySideButton_->setText("Export side by side…");
       if (st) {
         emit message(path + ": exported");
       } else {

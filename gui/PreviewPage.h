@@ -2,6 +2,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -11,6 +12,7 @@
 
 #include "core/synthesis/Colormap.h"
 #include "core/synthesis/Manipulation.h"
+#include "core/synthesis/SynthesisSession.h"
 
 class QComboBox;
 class QLabel;
@@ -58,6 +60,9 @@ class PreviewPage : public QWidget {
   /// Synthesizes `frames` frames with the current manipulation and colour map into `path` (MP4,
   /// .flrec or PNG folder, chosen by the path); false when it cannot start. exported() follows.
   bool exportTo(const QString& path, uint64_t frames);
+  /// Input | fitted reconstruction | synthesized (with the current manipulation and colour map),
+  /// one frame per fitted frame, into an MP4 or a PNG folder; exported() follows.
+  bool exportSideBySideTo(const QString& path);
   bool exporting() const;
 
   /// The sliders and the colour map.
@@ -70,6 +75,10 @@ class PreviewPage : public QWidget {
   void exported(bool ok, QString path);
 
  private:
+  using ExportWork = std::function<flame::Status(const model::FlameModel&, const std::string& modelDir,
+                                          const synthesis::Progress&, const std::atomic<bool>* cancel)>;
+  bool startExport(const QString& path, uint64_t frames, ExportWork work);
+  void chooseSideBySideExport();
   void stopWorker();
   void showLatest();
   void manipulationChanged();
@@ -92,6 +101,7 @@ class PreviewPage : public QWidget {
   QComboBox* colormapBox_ = nullptr;
   QString colormapSpec_ = "flame";
   QPushButton* exportButton_ = nullptr;
+  QPushButton* sideBySideButton_ = nullptr;
   QProgressBar* exportProgress_ = nullptr;
   QTimer* exportTimer_ = nullptr;
   BackgroundJob* exportJob_ = nullptr;

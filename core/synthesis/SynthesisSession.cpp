@@ -126,8 +126,9 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
 }
 
 Status sideBySide(const model::FlameModel& model, const std::string& modelPath, const SideBySideJob& job,
-                  const Progress& progress) {
+                  const Progress& progress, const std::atomic<bool>* cancel) {
   if (job.out.empty()) return fail("--out: required");
+  FLAME_TRY(job.manipulation.check());
   auto colormap = Colormap::fromSpec(job.colormap);
   if (!colormap) return Error{colormap.error()};
   auto process = checkedProcess(model, modelPath);
@@ -151,11 +152,16 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   FrameOutput output;
   FLAME_TRY(output.open(job.out, oo, *colormap));
   Synthesizer synth(model, *process, job.seed);
+  synth.setManipulation(job.manipulation);
   const double full = (1 << model.bitDepth()) - 1;
   const uint64_t n = job.frames ? std::min<uint64_t>(job.frames, stream.size()) : stream.size();
   capture::Frame raw;
   cv::Mat conditioned, recon(h, w, CV_32FC1), synthFrame(h, w, CV_16UC1), panel, canvas(H, W, CV_8UC3);
   for (uint64_t i = 0; i < n; ++i) {
+    if (cancel && cancel->load()) {
+      output.abort();
+      return fail(job.out + ": cancelled");
+    }
     Status st = stream.read(i, raw);
     if (st) st = input->conditioner.apply(raw, conditioned);
     Result<Eigen::VectorXd> x = st ? model.project(conditioned) : Result<Eigen::VectorXd>(Error{st.error()});

@@ -40,14 +40,16 @@ struct SideBySideJob {
   uint64_t seed = 1;
   uint64_t frames = 0;     ///< 0: every input frame
   std::string colormap = "flame";
+  Manipulation manipulation;  ///< applied to the synthesized panel
   bool overwrite = false;
   std::string preset = "veryfast";
 };
 
 /// Writes a video whose every frame is input | fitted reconstruction | synthesized, each panel the
 /// model's geometry, at the model's rate, as many frames as the input has (or job.frames).
+/// `cancel` set stops it with an error "cancelled" and nothing left under job.out.
 Status sideBySide(const model::FlameModel& model, const std::string& modelPath, const SideBySideJob& job,
-                  const Progress& progress = {});
+                  const Progress& progress = {}, const std::atomic<bool>* cancel = nullptr);
 
 struct EvaluateJob {
   model::InputSpec input;

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "StudioTestSupport.h"
 #include "support/TestSupport.h"
 #include "calibration/DarkFile.h"
@@ -153,6 +155,23 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
     EXPECT_EQ(probe.exitCode, 0) << probe.err;
     EXPECT_NE(probe.out.find("h264"), std::string::npos) << probe.out;
     std::cout << "export: " << probe.out;
+  }
+  EXPECT_EQ(w.errorCount(), errorsBefore) << w.lastError().toStdString();
+
+  // Side by side: input | reconstruction | synthesized, one frame per fitted frame, three panels wide.
+  const QString sbs = QString::fromStdString(scratch + "/sidebyside.mp4");
+  ASSERT_TRUE(preview.exportSideBySideTo(sbs)) << w.lastError().toStdString();
+  ASSERT_TRUE(test::waitFor([&] { return exported.count() > 1; }, 180.0));
+  EXPECT_TRUE(exported.at(1).at(0).toBool()) << w.lastError().toStdString();
+  if (test::haveProgram("ffprobe")) {
+    const auto probe = test::run({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+                                  "stream=codec_name,width,height,nb_read_frames", "-of", "json", sbs.toStdString()});
+    ASSERT_EQ(probe.exitCode, 0) << probe.err;
+    const auto j = nlohmann::json::parse(probe.out)["streams"][0];
+    EXPECT_EQ(j["codec_name"], "h264");
+    EXPECT_EQ(j["width"].get<int>(), 3 * model->width() + (3 * model->width()) % 2);
+    EXPECT_EQ(std::stoul(j["nb_read_frames"].get<std::string>()), model->frameIds().size());
+    std::cout << "side-by-side export: " << j.dump() << "\n";
   }
   EXPECT_EQ(w.errorCount(), errorsBefore) << w.lastError().toStdString();
 
