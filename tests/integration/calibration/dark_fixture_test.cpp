@@ -109,9 +109,14 @@ TEST(DarkOnFixtures, RecoversTheCameraModel) {
   EXPECT_GE(precision, 0.99);
   EXPECT_GE(recall, 0.99);
 
-  // Fixed pattern: spatial std of the mean of M fresh frames, before and after subtraction.
-  auto fresh = generate(darkOptions(darkUs, n, 3));
-  DarkCorrector corrector(*dark);
+  // Fixed pattern: spatial std of the mean of M fresh frames, before and after subtraction. What
+  // is left after subtraction is bounded by temporal noise, σ·sqrt(1/N + 1/M) for a master of N
+  // frames and a mean of M: with N = M = 256 it sits well below the sensor's offset spread.
+  const int fpnFrames = 256;
+  auto bigDark = combine(generate(darkOptions(darkUs, fpnFrames, 4)), darkOptionsWithBias);
+  ASSERT_TRUE(bigDark) << bigDark.error();
+  auto fresh = generate(darkOptions(darkUs, fpnFrames, 3));
+  DarkCorrector corrector(*bigDark);
   cv::Mat rawMean = cv::Mat::zeros(cam.height(), cam.width(), CV_64FC1), corrMean = rawMean.clone();
   for (const auto& f : fresh) {
     cv::Mat r;
@@ -128,12 +133,11 @@ TEST(DarkOnFixtures, RecoversTheCameraModel) {
   cv::meanStdDev(corrMean, m, after);
   cv::meanStdDev(rawMean, m, beforeNoHot, cam.hotMask() == 0);
   cv::meanStdDev(corrMean, m, afterNoHot, cam.hotMask() == 0);
-  std::cout << "fixture fixed-pattern noise (64-frame mean): " << before[0] << " -> " << after[0] << " DN, lowered "
-            << before[0] / after[0] << "x; without the hot pixels " << beforeNoHot[0] << " -> " << afterNoHot[0]
-            << " DN (" << beforeNoHot[0] / afterNoHot[0] << "x, bounded by the temporal noise left in a "
-            << n << "-frame mean)\n";
+  std::cout << "fixture fixed-pattern noise (" << fpnFrames << "-frame master, " << fpnFrames << "-frame mean): " << before[0]
+            << " -> " << after[0] << " DN, lowered " << before[0] / after[0] << "x; without the hot pixels "
+            << beforeNoHot[0] << " -> " << afterNoHot[0] << " DN (" << beforeNoHot[0] / afterNoHot[0] << "x)\n";
   EXPECT_GE(before[0] / after[0], 10.0);
-  EXPECT_GT(beforeNoHot[0] / afterNoHot[0], 2.0);
+  EXPECT_GE(beforeNoHot[0] / afterNoHot[0], 10.0);
 }
 
 }  // namespace
