@@ -10,11 +10,13 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QProgressBar>
+#include <QSaveFile>
 #include <QPushButton>
 #include <QSpinBox>
 #include <QTimer>
 #include <QVBoxLayout>
 
+#include "capture/Roi.h"
 #include "core/curation/Curator.h"
 #include "gui/BackgroundJob.h"
 #include "gui/DisplayMapper.h"
@@ -42,6 +44,15 @@ CurationPage::CurationPage(StudioSession& session, QWidget* parent) : QWidget(pa
   roi_ = new QLineEdit;
   roi_->setPlaceholderText("x,y,w,h (empty: whole frame)");
   form->addRow("Analysed region", roi_);
+  editMask_ = new QPushButton("Edit mask");
+  editMask_->setCheckable(true);
+  editMask_->setToolTip("On the frame: left-drag leaves pixels out of the analysis (a wick holder, a reflection), "
+                        "right-drag puts them back, Shift-drag draws the analysed rectangle; middle-drag pans");
+  clearMask_ = new QPushButton("Clear mask");
+  auto* maskRow = new QHBoxLayout;
+  maskRow->addWidget(editMask_);
+  maskRow->addWidget(clearMask_);
+  form->addRow("Region editor", maskRow);
   runLength_ = new QSpinBox;
   runLength_->setRange(0, 100000);
   runLength_->setValue(100);
@@ -98,6 +109,14 @@ CurationPage::CurationPage(StudioSession& session, QWidget* parent) : QWidget(pa
     if (!dir.isEmpty()) setRecording(dir);
   });
   connect(analyzeButton_, &QPushButton::clicked, this, &CurationPage::analyze);
+  connect(editMask_, &QPushButton::toggled, view_, &FrameView::setMaskEditing);
+  connect(clearMask_, &QPushButton::clicked, this, [this] {
+    view_->clearMask();
+    roi_->clear();
+  });
+  connect(view_, &FrameView::roiDrawn, this, [this](QRect r) {
+    roi_->setText(QString("%1,%2,%3,%4").arg(r.x()).arg(r.y()).arg(r.width()).arg(r.height()));
+  });
   connect(saveButton_, &QPushButton::clicked, this, [this] { save(); });
   connect(timeline_, &TimelineView::scrubbed, this, &CurationPage::scrub);
   connect(timeline_, &TimelineView::runEdited, this, [this](std::size_t f, std::size_t l) { chooseRun(f, l); });
@@ -119,6 +138,10 @@ void CurationPage::analyze() {
   req.dark = session_.dark().toStdString();
   req.roi = roi_->text().trimmed().toStdString();
   req.options.runLength = runLength_->value();
+  if (Status st = writeMask(req); !st) {
+    emit errorOccurred(QString::fromStdString(st.error()));
+    return;
+  }
   if (req.recording.empty()) {
     emit errorOccurred("curation: choose a recording first (record one on the Camera page)");
     return;
@@ -161,6 +184,45 @@ void CurationPage::analyze() {
       emit analyzed();
     };
   });
+}
+
+bool CurationPage::maskHasExclusions() const {
+  const QImage& m = view_->mask();
+  for (int y = 0; y < m.height(); ++y) {
+    const uchar* row = m.constScanLine(y);
+    for (int x = 0; x < m.width(); ++x)
+      if (row[x] == 0) return true;
+  }
+  return false;
+}
+
+Status CurationPage::writeMask(curation::CurateRequest& req) {
+  maskPath_.clear();
+  if (!maskHasExclusions()) return {};
+  QImage mask = view_->mask();
+  // The rectangle, if one is given too, becomes part of the mask: the analysis takes one or the other.
+  if (!req.roi.empty()) {
+    auto roi = capture::parseRoi(req.roi, "analysed region");
+    if (!roi) return Error{roi.error()};
+    const QRect keep(roi->x, roi->y, roi->width, roi->height);
+    for (int y = 0; y < mask.height(); ++y) {
+      uchar* row = mask.scanLine(y);
+      for (int x = 0; x < mask.width(); ++x)
+        if (!keep.contains(x, y)) row[x] = 0;
+    }
+    req.roi.clear();
+  }
+  // Next to the recording, never inside it (a recording stays as it was taken).
+  QString base = QString::fromStdString(req.recording);
+  while (base.endsWith('/')) base.chop(1);
+  if (base.endsWith(".flrec")) base.chop(6);
+  const QString path = base + ".mask.png";
+  QSaveFile file(path);
+  if (!file.open(QIODevice::WriteOnly) || !mask.save(&file, "PNG") || !file.commit())
+    return fail(path.toStdString() + ": cannot write the mask (" + file.errorString().toStdString() + ")");
+  maskPath_ = path;
+  req.mask = path.toStdString();
+  return {};
 }
 
 void CurationPage::showSummary() {

@@ -6,6 +6,7 @@
 #include <QWidget>
 
 #include "capture/RecordingReader.h"
+#include "core/curation/Curator.h"
 #include "core/curation/Selection.h"
 
 class QLabel;
@@ -40,6 +41,9 @@ class CurationPage : public QWidget {
   bool busy() const;
   const curation::Selection* selection() const { return selection_.get(); }
   TimelineView& timeline() { return *timeline_; }
+  FrameView& frameView() { return *view_; }
+  /// The mask file the last analysis used ("" when the mask left nothing out).
+  QString maskPath() const { return maskPath_; }
 
  signals:
   void errorOccurred(QString message);
@@ -49,11 +53,17 @@ class CurationPage : public QWidget {
 
  private:
   void showSummary();
+  bool maskHasExclusions() const;
+  /// Writes the edited mask next to the recording and names it in `req` (folding a rectangle in).
+  Status writeMask(curation::CurateRequest& req);
 
   StudioSession& session_;
   BackgroundJob* job_ = nullptr;
   QLineEdit* recording_ = nullptr;
   QLineEdit* roi_ = nullptr;
+  QPushButton* editMask_ = nullptr;
+  QPushButton* clearMask_ = nullptr;
+  QString maskPath_;
   QSpinBox* runLength_ = nullptr;
   QPushButton* analyzeButton_ = nullptr;
   QPushButton* saveButton_ = nullptr;

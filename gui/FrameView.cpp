@@ -17,6 +17,7 @@ FrameView::FrameView(QWidget* parent) : QWidget(parent) {
 }
 
 void FrameView::setImage(const QImage& image) {
+  if (!mask_.isNull() && mask_.size() != image.size()) mask_ = QImage();  // another geometry
   image_ = image;
   ++images_;
   if (fit_) zoom_ = fitZoom();
@@ -45,6 +46,48 @@ void FrameView::fitToWindow() {
   update();
 }
 
+void FrameView::setMaskEditing(bool on) {
+  editing_ = on;
+  if (on && mask_.isNull() && !image_.isNull()) clearMask();
+  setCursor(on ? Qt::CrossCursor : Qt::ArrowCursor);
+  update();
+}
+
+void FrameView::setMask(const QImage& mask) {
+  mask_ = mask.convertToFormat(QImage::Format_Grayscale8);
+  update();
+}
+
+void FrameView::clearMask() {
+  if (image_.isNull()) {
+    mask_ = QImage();
+  } else {
+    mask_ = QImage(image_.size(), QImage::Format_Grayscale8);
+    mask_.fill(255);
+  }
+  update();
+}
+
+QPointF FrameView::imageToWidget(const QPointF& p) const { return imageOrigin() + p * zoom_; }
+
+QPointF FrameView::widgetToImage(const QPointF& p) const { return (p - imageOrigin()) / zoom_; }
+
+void FrameView::paintMask(const QPointF& widgetPos, bool exclude) {
+  if (mask_.isNull()) clearMask();
+  if (mask_.isNull()) return;
+  const QPointF c = widgetToImage(widgetPos);
+  const int r = brush_;
+  const uchar value = exclude ? 0 : 255;
+  for (int y = std::max(0, static_cast<int>(c.y()) - r); y <= std::min(mask_.height() - 1, static_cast<int>(c.y()) + r); ++y) {
+    uchar* row = mask_.scanLine(y);
+    for (int x = std::max(0, static_cast<int>(c.x()) - r); x <= std::min(mask_.width() - 1, static_cast<int>(c.x()) + r); ++x) {
+      const double dx = x + 0.5 - c.x(), dy = y + 0.5 - c.y();
+      if (dx * dx + dy * dy <= static_cast<double>(r) * r) row[x] = value;
+    }
+  }
+  update();
+}
+
 double FrameView::fitZoom() const {
   if (image_.isNull()) return 1.0;
   return std::max(1e-3, std::min(width() / static_cast<double>(image_.width()), height() / static_cast<double>(image_.height())));
@@ -67,6 +110,20 @@ void FrameView::paintEvent(QPaintEvent*) {
     const QRectF target(origin, QSizeF(image_.width() * zoom_, image_.height() * zoom_));
     p.setRenderHint(QPainter::SmoothPixmapTransform, zoom_ < 1.0);  // magnified pixels stay crisp
     p.drawImage(target, image_);
+    if (!mask_.isNull() && (editing_ || mask_.size() == image_.size())) {
+      // Left-out pixels tinted red.
+      QImage tint(mask_.size(), QImage::Format_ARGB32_Premultiplied);
+      for (int y = 0; y < mask_.height(); ++y) {
+        const uchar* m = mask_.constScanLine(y);
+        auto* t = reinterpret_cast<QRgb*>(tint.scanLine(y));
+        for (int x = 0; x < mask_.width(); ++x) t[x] = m[x] ? qRgba(0, 0, 0, 0) : qRgba(110, 0, 0, 110);
+      }
+      p.drawImage(target, tint);
+    }
+    if (stroke_ == Stroke::Rectangle) {
+      p.setPen(QPen(QColor(255, 210, 0), 1, Qt::DashLine));
+      p.drawRect(QRectF(imageToWidget(rectStart_), imageToWidget(rectEnd_)).normalized());
+    }
     if (!outlines_.empty()) {
       p.setPen(QPen(QColor(0, 230, 120), 2));
       p.setBrush(Qt::NoBrush);
@@ -96,12 +153,31 @@ void FrameView::wheelEvent(QWheelEvent* event) {
 }
 
 void FrameView::mousePressEvent(QMouseEvent* event) {
-  if (event->button() != Qt::LeftButton) return;
+  if (editing_ && !image_.isNull() && event->button() != Qt::MiddleButton) {
+    if (event->button() == Qt::LeftButton && (event->modifiers() & Qt::ShiftModifier)) {
+      stroke_ = Stroke::Rectangle;
+      rectStart_ = rectEnd_ = widgetToImage(event->position());
+      return;
+    }
+    stroke_ = event->button() == Qt::LeftButton ? Stroke::Exclude : event->button() == Qt::RightButton ? Stroke::Include : Stroke::None;
+    if (stroke_ != Stroke::None) paintMask(event->position(), stroke_ == Stroke::Exclude);
+    return;
+  }
+  if (event->button() != (editing_ ? Qt::MiddleButton : Qt::LeftButton)) return;
   dragging_ = true;
   dragStart_ = event->position() - offset_;
 }
 
 void FrameView::mouseMoveEvent(QMouseEvent* event) {
+  if (stroke_ == Stroke::Rectangle) {
+    rectEnd_ = widgetToImage(event->position());
+    update();
+    return;
+  }
+  if (stroke_ != Stroke::None) {
+    paintMask(event->position(), stroke_ == Stroke::Exclude);
+    return;
+  }
   if (!dragging_) return;
   if (fit_) {
     fit_ = false;  // panning a fitted image keeps its zoom
@@ -110,7 +186,22 @@ void FrameView::mouseMoveEvent(QMouseEvent* event) {
   update();
 }
 
-void FrameView::mouseReleaseEvent(QMouseEvent*) { dragging_ = false; }
+void FrameView::mouseReleaseEvent(QMouseEvent*) {
+  dragging_ = false;
+  const Stroke ended = stroke_;
+  stroke_ = Stroke::None;
+  if (ended == Stroke::Rectangle) {
+    const QRectF r = QRectF(rectStart_, rectEnd_).normalized();
+    const QRect bounds(QPoint(0, 0), image_.size());
+    const QRect pixels = QRect(QPoint(static_cast<int>(std::floor(r.left())), static_cast<int>(std::floor(r.top()))),
+                               QPoint(static_cast<int>(std::ceil(r.right())) - 1, static_cast<int>(std::ceil(r.bottom())) - 1))
+                             .intersected(bounds);
+    update();
+    if (pixels.width() > 1 && pixels.height() > 1) emit roiDrawn(pixels);
+  } else if (ended != Stroke::None) {
+    emit maskEdited();
+  }
+}
 
 void FrameView::mouseDoubleClickEvent(QMouseEvent*) { fitToWindow(); }
 

@@ -6,6 +6,7 @@
 #include <QRect>
 #include <QString>
 #include <QWidget>
+#include <algorithm>
 #include <vector>
 
 namespace flame::gui {
@@ -28,6 +29,25 @@ class FrameView : public QWidget {
   void fitToWindow();
   /// Images painted so far (for tests and the display-rate counter).
   uint64_t paintedImages() const { return images_; }
+
+  /// Mask editing: while on, the left button paints pixels out of the analysed region and the
+  /// right button paints them back, with a round brush of `brushRadius()` image pixels; a
+  /// Shift-drag draws a rectangle (roiDrawn). Panning is then the middle button. The mask is
+  /// Grayscale8 of the image's size, 255 = analysed, 0 = left out (the curation mask file format).
+  void setMaskEditing(bool on);
+  bool maskEditing() const { return editing_; }
+  void setMask(const QImage& mask);
+  const QImage& mask() const { return mask_; }
+  void clearMask();
+  void setBrushRadius(int pixels) { brush_ = std::max(1, pixels); }
+  int brushRadius() const { return brush_; }
+  /// Widget position of an image point, and back (the current zoom and pan).
+  QPointF imageToWidget(const QPointF& p) const;
+  QPointF widgetToImage(const QPointF& p) const;
+
+ signals:
+  void maskEdited();
+  void roiDrawn(QRect imageRect);
 
  protected:
   void paintEvent(QPaintEvent* event) override;
@@ -52,6 +72,12 @@ class FrameView : public QWidget {
   QPointF dragStart_;
   bool dragging_ = false;
   uint64_t images_ = 0;
+  void paintMask(const QPointF& widgetPos, bool exclude);
+  bool editing_ = false;
+  QImage mask_;
+  int brush_ = 6;
+  enum class Stroke { None, Exclude, Include, Rectangle } stroke_ = Stroke::None;
+  QPointF rectStart_, rectEnd_;  // image coordinates of a Shift-drag
 };
 
 }  // namespace flame::gui
