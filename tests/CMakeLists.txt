@@ -82,6 +82,18 @@ foreach(d ${FLAME_TEST_DIRS})
     PROPERTIES LABELS "${labels}" ENVIRONMENT "${FLAME_TEST_ENV}" TIMEOUT 600 RUN_SERIAL ${serial})
 endforeach()
 
+# The screenshot test, run under Xvfb (a real X server, not the offscreen platform) into the build
+# folder; docs/screenshots is refreshed by running it with FLAME_SCREENSHOTS=docs/screenshots.
+find_program(FLAME_XVFB_RUN xvfb-run)
+if(TARGET flamestudio AND FLAME_XVFB_RUN)
+  set(FLAME_XVFB_ENV ${FLAME_TEST_ENV})
+  list(FILTER FLAME_XVFB_ENV EXCLUDE REGEX "^QT_QPA_PLATFORM=")
+  add_test(NAME gui/Screenshots.UnderXvfb
+           COMMAND ${FLAME_XVFB_RUN} -a $<TARGET_FILE:gui_tests> --gtest_filter=Screenshots.EveryPage)
+  set_tests_properties(gui/Screenshots.UnderXvfb PROPERTIES LABELS gui RUN_SERIAL TRUE TIMEOUT 600
+                       ENVIRONMENT "${FLAME_XVFB_ENV};FLAME_SCREENSHOTS=${PROJECT_BINARY_DIR}/screenshots")
+endif()
+
 # Source-tree rules that a test checks (Qt stays in gui/, every file opens with a description).
 add_test(NAME layout/qt_only_in_gui COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layout/qt_only_in_gui PROPERTIES LABELS "layout;unit")

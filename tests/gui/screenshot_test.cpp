@@ -1,7 +1,9 @@
 // Studio screenshots: with FLAME_SCREENSHOTS=DIR, grabs every page after a short workflow into DIR/*.png (docs/screenshots).
 #include <filesystem>
+#include <set>
 
 #include <QDir>
+#include <QImage>
 #include <QSignalSpy>
 #include <gtest/gtest.h>
 
@@ -84,6 +86,16 @@ TEST(Screenshots, EveryPage) {
   w.preview().play();
   ASSERT_TRUE(test::waitFor([&] { return w.preview().synthesizedShown() >= 20; }, 30.0)) << w.lastError().toStdString();
   EXPECT_TRUE(w.grab().save(out + "/preview.png"));
+  // Every page was grabbed at the window's size, with more than a blank background in it.
+  for (const char* name : {"camera", "dark", "curation", "fit", "preview"}) {
+    QImage shot(out + "/" + name + ".png");
+    ASSERT_FALSE(shot.isNull()) << name;
+    EXPECT_EQ(shot.size(), w.grab().size()) << name;
+    std::set<QRgb> colours;
+    for (int y = 0; y < shot.height(); y += 7)
+      for (int x = 0; x < shot.width(); x += 7) colours.insert(shot.pixel(x, y));
+    EXPECT_GT(colours.size(), 20u) << name << ": the screenshot is nearly blank";
+  }
   w.preview().pause();
 }
 
