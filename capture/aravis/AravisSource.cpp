@@ -642,10 +642,14 @@ void AravisSource::Impl::run() {
   auto lastFrame = Clock::now();
   bool first = true;
   TriggerMode mode;
+  double fps = 0.0;
   {
     std::lock_guard lock(infoMutex);
     mode = trigger;
+    fps = info.fps;
   }
+  // Silence that means the camera is gone: lostAfterS, or ten frame periods for a slow camera.
+  const double lostAfter = std::max(aravis.lostAfterS, fps > 0.0 ? 10.0 / fps : 0.0);
   Status why;
   auto quietSince = Clock::now();
   Clock::time_point drainStart{};
@@ -662,7 +666,7 @@ void AravisSource::Impl::run() {
       }
       double quiet = std::chrono::duration<double>(Clock::now() - lastFrame).count();
       // The first frame may take longer: the camera has just been told to start.
-      double limit = aravis.lostAfterS + (first ? 1.0 : 0.0);
+      double limit = lostAfter + (first ? 1.0 : 0.0);
       if (controlLost.load()) {
         why = fail(label + ": camera lost (the control channel stopped answering)");
         break;

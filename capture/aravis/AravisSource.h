@@ -22,7 +22,9 @@ struct AravisOptions {
   /// frame not received whole leaves a frame-id gap.
   bool keepIncomplete = true;
   int dataBitDepth = 0;    ///< significant bits of 16-bit formats (the demo camera: 12); 0: the format's own
-  double lostAfterS = 2.0; ///< no frame for this long while free-running means the camera is lost
+  /// No frame for this long while free-running (or for ten frame periods, if longer) means the
+  /// camera is lost: 60 frames at 40 fps, far beyond any hiccup of a working camera.
+  double lostAfterS = 1.5;
   std::string uri;         ///< what the user asked for ("aravis:ID", "fake:NAME"), for messages; default aravis:ID
   std::string backend = "aravis";
   Status check() const;

@@ -389,8 +389,8 @@ TEST(AravisLoopback, KillingTheExternalCameraEndsFlamectlRecordWithin3sNamingThe
   double afterKill = std::chrono::duration<double>(endedAt - killedAt).count();
   std::cout << "camera killed: flamectl exited " << result.exitCode << " after " << afterKill << " s: " << result.err;
   EXPECT_EQ(result.exitCode, 1) << result.out << result.err;
-  // 2 s of silence declares the loss; the lost camera's connection and stream are abandoned rather
-  // than closed (closing waits out GVCP retries), so flamectl is gone about 2.1 s after the kill.
+  // 1.5 s of silence declares the loss; the lost camera's connection and stream are abandoned rather
+  // than closed (closing waits out GVCP retries), so flamectl is gone about 1.6 s after the kill.
   EXPECT_LT(afterKill, 3.0);
   EXPECT_NE(result.err.find("aravis:127.0.0.1"), std::string::npos) << result.err;
   EXPECT_NE(result.err.find("camera lost"), std::string::npos) << result.err;
