@@ -30,6 +30,7 @@
 #include <libcamera/request.h>
 #include <libcamera/stream.h>
 
+#include "capture/SequenceCounter.h"
 #include "capture/libcamera/LibcameraFormats.h"
 
 namespace flame::capture {
@@ -117,9 +118,7 @@ struct LibcameraSource::Impl {
 
   mutable std::mutex statsMutex;
   SourceStats stats;
-  bool haveSequence = false;
-  uint32_t lastSequence = 0;
-  uint64_t frameId = 0;
+  SequenceCounter sequence;
 
   // Called on libcamera's thread: queue and wake, nothing else (see CaptureSource.h).
   void requestComplete(lc::Request* request) {
@@ -372,7 +371,7 @@ Status LibcameraSource::start(FrameHandler onFrame, EndHandler onEnd) {
     d.completed.clear();
     d.disconnected = false;
   }
-  d.haveSequence = false;
+  d.sequence.reset();
   d.onFrame = std::move(onFrame);
   d.onEnd = std::move(onEnd);
   if (int r = d.camera->start(&startControls); r != 0) {
@@ -450,16 +449,8 @@ void LibcameraSource::Impl::process(lc::Request* request) {
   lc::FrameBuffer* buffer = request->findBuffer(stream);
   if (!buffer) return;
   const lc::FrameMetadata& meta = buffer->metadata();
-  uint64_t gap = 0;
-  if (haveSequence) {
-    const uint32_t delta = meta.sequence - lastSequence;
-    gap = delta > 0 ? delta - 1 : 0;
-    frameId += delta;
-  } else {
-    frameId = meta.sequence;
-    haveSequence = true;
-  }
-  lastSequence = meta.sequence;
+  const SequenceCounter::Step step = sequence.next(meta.sequence);
+  const uint64_t gap = step.gap;
 
   FrameRef frame = pool->acquire();
   if (!frame) {
@@ -472,7 +463,7 @@ void LibcameraSource::Impl::process(lc::Request* request) {
   const std::size_t used = meta.planes().empty() ? 0 : std::min<std::size_t>(meta.planes()[0].bytesused, m.size);
   auto r = unpackFrame(*layout, m.data, used, frame->width(), frame->height(), stride, frame->image);
   FrameInfo& fi = frame->info;
-  fi.frameId = frameId;
+  fi.frameId = step.id;
   const lc::ControlList& md = request->metadata();
   fi.deviceTimestampNs = static_cast<int64_t>(md.get(lc::controls::SensorTimestamp).value_or(static_cast<int64_t>(meta.timestamp)));
   fi.hostTimestampNs = realtimeNs();

@@ -480,8 +480,7 @@ Status V4l2Source::start(FrameHandler onFrame, EndHandler onEnd) {
     std::lock_guard lock(statsMutex_);
     stats_ = {};
   }
-  haveSequence_ = false;
-  frameId_ = 0;
+  sequence_.reset();
   onFrame_ = std::move(onFrame);
   onEnd_ = std::move(onEnd);
   stopRequested_ = false;
@@ -527,17 +526,8 @@ void V4l2Source::run() {
     if (b.index >= buffers_.size())
       return finish(fail(info_.uri + ": the driver returned unknown buffer " + std::to_string(b.index)));
 
-    // Sequence numbers count every frame the driver produced, delivered or not.
-    uint64_t gap = 0;
-    if (haveSequence_) {
-      const uint32_t delta = b.sequence - lastSequence_;
-      gap = delta > 0 ? delta - 1 : 0;
-      frameId_ += delta;
-    } else {
-      frameId_ = b.sequence;
-      haveSequence_ = true;
-    }
-    lastSequence_ = b.sequence;
+    const SequenceCounter::Step step = sequence_.next(b.sequence);
+    const uint64_t gap = step.gap;
 
     FrameRef frame = pool_->acquire();
     bool delivered = false;
@@ -547,7 +537,7 @@ void V4l2Source::run() {
       auto r = unpackFrame(*format_, static_cast<const uint8_t*>(m.addr), used, start.width, start.height,
                            bytesPerLine_, frame->image);
       FrameInfo& fi = frame->info;
-      fi.frameId = frameId_;
+      fi.frameId = step.id;
       fi.deviceTimestampNs = static_cast<int64_t>(b.timestamp.tv_sec) * 1000000000 +
                              static_cast<int64_t>(b.timestamp.tv_usec) * 1000;
       fi.hostTimestampNs = realtimeNs();

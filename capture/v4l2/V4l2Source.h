@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "capture/CaptureSource.h"
+#include "capture/SequenceCounter.h"
 #include "capture/formats/PixelFormat.h"
 #include "capture/v4l2/V4l2Device.h"
 
@@ -105,9 +106,7 @@ class V4l2Source : public CaptureSource {
 
   mutable std::mutex statsMutex_;
   SourceStats stats_;
-  bool haveSequence_ = false;
-  uint32_t lastSequence_ = 0;
-  uint64_t frameId_ = 0;
+  SequenceCounter sequence_;
 };
 
 }  // namespace flame::capture
