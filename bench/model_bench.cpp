@@ -1,4 +1,4 @@
-// model_bench: fit time (100 frames of 1000x1000, 2 threads), render time per 1000x1000 frame against a plain copy, peak RSS fitting 1000 streamed frames.
+// model_bench: fit time (100 frames of 1000x1000, 2 threads, with and without refinement), render time per 1000x1000 frame against a plain copy, peak RSS fitting 1000 streamed frames.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -111,6 +111,22 @@ int main() {
                 return getloadavg(l, 1) == 1 ? l[0] : -1.0;
               }());
   if (fitMedian > 1500.0) ++failures;
+  {
+    // The paper's fit (shape from the moments, no refinement), for the cost of the refinement.
+    ModelOptions paper;
+    paper.refine = 0;
+    std::vector<double> paperMs;
+    for (int rep = 0; rep < 3; ++rep) {
+      const auto t0 = Clock::now();
+      auto m = FlameModel::fit(stream, paper);
+      paperMs.push_back(ms(Clock::now() - t0));
+      if (!m) {
+        std::printf("fit (--refine 0) failed: %s\n", m.error().c_str());
+        return 1;
+      }
+    }
+    std::printf("  of which refinement: the same fit with --refine 0 takes %.0f ms wall\n", median(paperMs));
+  }
 
   // 3. Render one 1000x1000 frame from x on one core, next to a plain copy of the same frame.
   cv::Mat out(model.height(), model.width(), CV_16U), copy;

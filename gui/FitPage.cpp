@@ -57,9 +57,13 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   np_ = spin(2, 64, 10);
   nw_ = spin(2, 64, 10);
   ne_ = spin(1, 64, 5);
+  refine_ = spin(0, 100, model::ModelOptions{}.refine);
+  refine_->setObjectName("refine");
+  refine_->setToolTip("Levenberg-Marquardt iterations refining each frame's shape against the frame; 0: shape from the moments only, as the paper");
   form->addRow("Np (path samples)", np_);
   form->addRow("Nw (width samples)", nw_);
   form->addRow("Ne (eigenflames)", ne_);
+  form->addRow("Refinement iterations", refine_);
   method_ = new QComboBox;
   for (const auto& n : learning::learnerNames()) method_->addItem(QString::fromStdString(n));
   form->addRow("Method", method_);
@@ -167,6 +171,7 @@ void FitPage::fit() {
   options.np = np_->value();
   options.nw = nw_->value();
   options.ne = ne_->value();
+  options.refine = refine_->value();
   if (Status st = options.check(); !st) {
     emit errorOccurred(QString::fromStdString(st.error()));
     return;
@@ -179,6 +184,7 @@ void FitPage::fit() {
   {
     std::lock_guard lock(progress_->mutex);
     progress_->pass = 0;
+    progress_->passes = model::FlameModel::fitPasses(options);
     progress_->done = progress_->total = 0;
     progress_->ll.clear();
   }
@@ -235,7 +241,7 @@ void FitPage::fit() {
     m->source().lastIndex = last;
     m->source().dark = darkPath;
     m->source().roi = roi;
-    // Reconstruction quality over the fitted frames: project, render, compare.
+    // Reconstruction quality over the fitted frames: render each frame's fitted x, compare.
     model::QualitySummary summary;
     capture::Frame raw;
     cv::Mat conditioned;
@@ -243,9 +249,7 @@ void FitPage::fit() {
     for (std::size_t i = 0; i < (*stream)->size(); ++i) {
       if (!(*stream)->read(i, raw).ok()) continue;
       if (!conditioner.apply(raw, conditioned).ok()) continue;
-      auto x = m->project(conditioned);
-      if (!x) continue;
-      m->render(*x, rendered);
+      m->render(m->params().row(static_cast<Eigen::Index>(i)).transpose(), rendered);
       summary.add(model::measureQuality(conditioned, rendered, m->bitDepth()), i);
     }
     summary.finish();
@@ -349,9 +353,13 @@ void FitPage::learn() {
 void FitPage::refreshPlots() {
   std::lock_guard lock(progress_->mutex);
   if (progress_->total > 0) {
-    progressBar_->setRange(0, static_cast<int>(2 * progress_->total));
+    progressBar_->setRange(0, static_cast<int>(progress_->passes * progress_->total));
     progressBar_->setValue(static_cast<int>((progress_->pass - 1) * progress_->total + progress_->done));
-    progressBar_->setFormat(QString("pass %1: %2 of %3").arg(progress_->pass).arg(progress_->done).arg(progress_->total));
+    progressBar_->setFormat(QString("pass %1 of %2: %3 of %4")
+                                .arg(progress_->pass)
+                                .arg(progress_->passes)
+                                .arg(progress_->done)
+                                .arg(progress_->total));
   }
   const auto& ll = progress_->ll;
   if (static_cast<std::size_t>(llSeries_->count()) == ll.size()) return;
@@ -419,6 +427,7 @@ void FitPage::saveSettings(QSettings& settings) const {
   settings.setValue("fit/np", np_->value());
   settings.setValue("fit/nw", nw_->value());
   settings.setValue("fit/ne", ne_->value());
+  settings.setValue("fit/refine", refine_->value());
   settings.setValue("fit/method", method_->currentText());
   settings.setValue("fit/order", order_->value());
   settings.setValue("fit/particles", particles_->value());
@@ -429,6 +438,7 @@ void FitPage::loadSettings(const QSettings& settings) {
   np_->setValue(settings.value("fit/np", np_->value()).toInt());
   nw_->setValue(settings.value("fit/nw", nw_->value()).toInt());
   ne_->setValue(settings.value("fit/ne", ne_->value()).toInt());
+  refine_->setValue(settings.value("fit/refine", refine_->value()).toInt());
   method_->setCurrentText(settings.value("fit/method", method_->currentText()).toString());
   order_->setValue(settings.value("fit/order", order_->value()).toInt());
   particles_->setValue(settings.value("fit/particles", particles_->value()).toInt());

@@ -62,6 +62,7 @@ class FitPage : public QWidget {
   struct Progress {
     std::mutex mutex;
     int pass = 0;
+    int passes = 2;  ///< FlameModel::fitPasses of the running fit
     std::size_t done = 0, total = 0;
     std::vector<double> ll;
   };
@@ -71,6 +72,7 @@ class FitPage : public QWidget {
   QSpinBox* np_ = nullptr;
   QSpinBox* nw_ = nullptr;
   QSpinBox* ne_ = nullptr;
+  QSpinBox* refine_ = nullptr;
   QComboBox* method_ = nullptr;
   QSpinBox* order_ = nullptr;
   QSpinBox* particles_ = nullptr;

@@ -10,6 +10,7 @@
 #include <numeric>
 #include <thread>
 
+#include "core/model/ShapeRefiner.h"
 #include "core/model/ShapeWarp.h"
 
 namespace flame::model {
@@ -121,6 +122,11 @@ Result<FlameModel> FlameModel::fit(FrameStream& frames, const ModelOptions& opti
                            return {};
                          }));
   m.pose_ = ShapeEstimator::pose(moments);
+  // Borders are judged against the sequence's base (ShapeEstimator::checkBorders); the lowest
+  // frame that fails is named, as for any other error of a pass.
+  for (std::size_t i = 0; i < T; ++i)
+    if (Status s = estimator.checkBorders(moments[i], m.pose_); !s)
+      return fail(frames.name() + ": frame " + std::to_string(i) + " (id " + std::to_string(m.frameIds_[i]) + "): " + s.error());
   double peakSum = 0;
   for (const auto& mo : moments) peakSum += mo.peak;
   m.intensityScale_ = peakSum / static_cast<double>(T);
@@ -144,20 +150,49 @@ Result<FlameModel> FlameModel::fit(FrameStream& frames, const ModelOptions& opti
                            return {};
                          }));
 
-  // Eigenflames through the T × T Gram matrix (T ≪ pixels).
+  FLAME_TRY(m.computeEigenflames(D, frames.name()));
+  if (options.refine == 0) return m;
+
+  // Refinement (docs/flame-model.md, "Refinement"). Pass 3: each frame's shape refined against
+  // the first eigenflames, and normalised again with it: better-aligned images give sharper
+  // eigenflames. Pass 4: every frame's x exactly as project() computes it for a new frame.
+  FLAME_TRY(forEachFrame(frames, conditioner, m.workScale_, options.threads, 3, progress,
+                         [&](std::size_t i, uint64_t, const cv::Mat& work) -> Status {
+                           const Eigen::VectorXd x = m.paramsOf(work, moments[i]);
+                           cv::Mat canon(options.gridHeight, options.gridWidth, CV_32F, D.col(static_cast<Eigen::Index>(i)).data());
+                           ShapeWarp(options, m.pose_, m.shapeOf(x), m.workScale_).normalise(work, canon);
+                           canon *= invScale;
+                           return {};
+                         }));
+  FLAME_TRY(m.computeEigenflames(D, frames.name()));
+  FLAME_TRY(forEachFrame(frames, conditioner, m.workScale_, options.threads, 4, progress,
+                         [&](std::size_t i, uint64_t, const cv::Mat& work) -> Status {
+                           m.params_.row(static_cast<Eigen::Index>(i)) = m.paramsOf(work, moments[i]).transpose();
+                           return {};
+                         }));
+  return m;
+}
+
+Status FlameModel::computeEigenflames(Eigen::MatrixXf& D, const std::string& name) {
+  const ModelOptions& options = options_;
+  const Eigen::Index T = D.cols();
+  const Eigen::Index P = D.rows();
+  // Eigenflames through the T × T Gram matrix (T ≪ pixels). D is centred in place.
   const Eigen::VectorXf mean = D.rowwise().mean();
   D.colwise() -= mean;
   const Eigen::MatrixXd G = (D.transpose() * D).cast<double>();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(G);
-  if (solver.info() != Eigen::Success) return fail(frames.name() + ": the eigen-decomposition did not converge");
+  if (solver.info() != Eigen::Success) return fail(name + ": the eigen-decomposition did not converge");
   const Eigen::VectorXd lambda = solver.eigenvalues();  // ascending
   const double total = std::max(lambda.sum(), 0.0);
-  m.mean_ = cv::Mat(options.gridHeight, options.gridWidth, CV_32F);
-  std::copy(mean.data(), mean.data() + P, m.mean_.ptr<float>(0));
-  m.eigenflames_.clear();
+  mean_ = cv::Mat(options.gridHeight, options.gridWidth, CV_32F);
+  std::copy(mean.data(), mean.data() + P, mean_.ptr<float>(0));
+  eigenflames_.clear();
+  eigenvalues_.clear();
+  explained_.clear();
   const double denom = static_cast<double>(T > 1 ? T - 1 : 1);
   for (int e = 0; e < options.ne; ++e) {
-    const Eigen::Index k = static_cast<Eigen::Index>(T) - 1 - e;
+    const Eigen::Index k = T - 1 - e;
     const double l = std::max(lambda(k), 0.0);
     cv::Mat ef = cv::Mat::zeros(options.gridHeight, options.gridWidth, CV_32F);
     Eigen::Map<Eigen::VectorXf> u(ef.ptr<float>(0), P);
@@ -167,13 +202,28 @@ Result<FlameModel> FlameModel::fit(FrameStream& frames, const ModelOptions& opti
       u.normalize();
     }
     const Eigen::VectorXf coeff = D.transpose() * u;
-    for (Eigen::Index t = 0; t < static_cast<Eigen::Index>(T); ++t)
-      m.params_(t, 1 + options.np + options.nw + e) = coeff(t);
-    m.eigenflames_.push_back(ef);
-    m.eigenvalues_.push_back(l / denom);
-    m.explained_.push_back(total > 0 ? l / total : 0.0);
+    for (Eigen::Index t = 0; t < T; ++t) params_(t, 1 + options.np + options.nw + e) = coeff(t);
+    eigenflames_.push_back(ef);
+    eigenvalues_.push_back(l / denom);
+    explained_.push_back(total > 0 ? l / total : 0.0);
   }
-  return m;
+  return {};
+}
+
+Eigen::VectorXd FlameModel::paramsOf(const cv::Mat& work, const FrameMoments& mo) const {
+  const ShapeEstimator estimator(options_);
+  const FlameShape shape = estimator.shape(work, workScale_, mo, pose_);
+  Eigen::VectorXd x(paramCount());
+  x(0) = shape.height;
+  for (int j = 0; j < options_.np; ++j) x(1 + j) = shape.path[j];
+  for (int k = 0; k < options_.nw; ++k) x(1 + options_.np + k) = shape.width[k];
+  cv::Mat canon;
+  ShapeWarp(options_, pose_, shape, workScale_).normalise(work, canon);
+  canon *= 1.0 / intensityScale_;
+  canon -= mean_;
+  for (int e = 0; e < options_.ne; ++e) x(1 + options_.np + options_.nw + e) = canon.dot(eigenflames_[e]);
+  if (options_.refine > 0) ShapeRefiner(options_, pose_, workScale_, intensityScale_, mean_, eigenflames_).refine(work, x);
+  return x;
 }
 
 FlameShape FlameModel::shapeOf(const Eigen::VectorXd& x) const {
@@ -198,17 +248,8 @@ Result<Eigen::VectorXd> FlameModel::project(const cv::Mat& conditioned) const {
   const ShapeEstimator estimator(options_);
   auto mo = estimator.moments(work, workScale_, std::ldexp(1.0, bitDepth_) - 1.0);
   if (!mo) return std::move(mo).takeError();
-  const FlameShape shape = estimator.shape(work, workScale_, *mo, pose_);
-  Eigen::VectorXd x(paramCount());
-  x(0) = shape.height;
-  for (int j = 0; j < options_.np; ++j) x(1 + j) = shape.path[j];
-  for (int k = 0; k < options_.nw; ++k) x(1 + options_.np + k) = shape.width[k];
-  cv::Mat canon;
-  ShapeWarp(options_, pose_, shape, workScale_).normalise(work, canon);
-  canon *= 1.0 / intensityScale_;
-  canon -= mean_;
-  for (int e = 0; e < options_.ne; ++e) x(1 + options_.np + options_.nw + e) = canon.dot(eigenflames_[e]);
-  return x;
+  FLAME_TRY(estimator.checkBorders(*mo, pose_));
+  return paramsOf(work, *mo);
 }
 
 void FlameModel::canonical(const Eigen::VectorXd& x, cv::Mat& out) const {

@@ -32,7 +32,9 @@ struct ModelSource {
   double fps = 0.0;            ///< the recording's frame rate (0: unknown); model.json "fps"
 };
 
-/// Called after each frame of each pass: pass 1 = shape, 2 = normalisation; done of total.
+/// Called after each frame of each pass: pass 1 = moments, 2 = shape and normalisation, and with
+/// refinement (ModelOptions::refine > 0) 3 = refined normalisation, 4 = refined parameters; done
+/// of total. FlameModel::fitPasses tells how many passes a fit makes.
 using FitProgress = std::function<void(int pass, std::size_t done, std::size_t total)>;
 
 /// The 26-parameter model. x = [height, path_0..Np−1, width_0..Nw−1, eigen_0..Ne−1]; the pose
@@ -47,6 +49,9 @@ class FlameModel {
   /// Errors name the stream and frame; too few frames names --ne.
   static Result<FlameModel> fit(FrameStream& frames, const ModelOptions& options,
                                 const FrameConditioner& conditioner = {}, const FitProgress& progress = {});
+
+  /// Passes over the frames that fit() makes with these options (2, or 4 with refinement).
+  static int fitPasses(const ModelOptions& options) { return options.refine > 0 ? 4 : 2; }
 
   /// x for one conditioned frame (CV_32F, the model's geometry), with the model's pose.
   Result<Eigen::VectorXd> project(const cv::Mat& conditioned) const;
@@ -92,6 +97,13 @@ class FlameModel {
 
  private:
   friend class ModelFile;
+
+  /// PCA of the normalised images D (one column per frame; centred in place): mean, eigenflames,
+  /// eigenvalues, and every frame's coefficients by projection.
+  Status computeEigenflames(Eigen::MatrixXf& D, const std::string& name);
+  /// x of one working image with its moments: shape from the moments, coefficients by projection,
+  /// then the refinement (options.refine iterations). fit() and project() both use it.
+  Eigen::VectorXd paramsOf(const cv::Mat& work, const FrameMoments& mo) const;
 
   ModelOptions options_;
   int width_ = 0, height_ = 0, bitDepth_ = 12, workScale_ = 1;

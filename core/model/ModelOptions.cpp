@@ -23,11 +23,16 @@ Status ModelOptions::check() const {
   if (!(tMin < 0.0 && tMin > -1.0)) return fail("grid: t_min must lie in (-1, 0), got " + std::to_string(tMin));
   if (!(tMax > 1.0 && tMax < 3.0)) return fail("grid: t_max must lie in (1, 3), got " + std::to_string(tMax));
   if (!(uMax >= 0.5 && uMax <= 5.0)) return fail("grid: u_max must lie in [0.5, 5], got " + std::to_string(uMax));
+  if (!(sliceSpan >= 1.0 && sliceSpan <= tMax))
+    return fail("slice_span: must lie in [1, t_max = " + std::to_string(tMax) + "], got " + std::to_string(sliceSpan));
   if (!(threshold >= 0.0 && threshold < 0.5))
     return fail("threshold: must lie in [0, 0.5), got " + std::to_string(threshold));
+  if (!(fragmentShare >= 0.0 && fragmentShare < 0.5))
+    return fail("fragment_share: must lie in [0, 0.5), got " + std::to_string(fragmentShare));
   if (!(minPeak > 0.0 && minPeak < 1.0)) return fail("min_peak: must lie in (0, 1), got " + std::to_string(minPeak));
   if (!(edgeTolerance >= 0.0 && edgeTolerance <= 1.0))
     return fail("edge_tolerance: must lie in [0, 1], got " + std::to_string(edgeTolerance));
+  if (refine < 0 || refine > 100) return fail("--refine: iterations must lie in 0..100, got " + std::to_string(refine));
   if (workScale < 0 || workScale > 32) return fail("work_scale: must lie in 0..32, got " + std::to_string(workScale));
   if (threads < 1 || threads > 64) return fail("threads: must lie in 1..64, got " + std::to_string(threads));
   return {};
@@ -39,6 +44,9 @@ nlohmann::json ModelOptions::toJson() const {
           {"ne", ne},
           {"threshold", threshold},
           {"edge_tolerance", edgeTolerance},
+          {"fragment_share", fragmentShare},
+          {"refine", refine},
+          {"slice_span", sliceSpan},
           {"min_peak", minPeak},
           {"work_scale", workScale},
           {"grid", {{"width", gridWidth}, {"height", gridHeight}, {"t_min", tMin}, {"t_max", tMax}, {"u_max", uMax}}}};
@@ -65,6 +73,14 @@ Result<ModelOptions> ModelOptions::fromJson(const nlohmann::json& j, const std::
   FLAME_TRY(getNum(j, "threshold", o.threshold));
   FLAME_TRY(getNum(j, "edge_tolerance", o.edgeTolerance));
   FLAME_TRY(getNum(j, "min_peak", o.minPeak));
+  // Models written before fragments were left out, shapes refined and slices extended past the
+  // moment height kept every part of the flame, the moments' shape and slices up to the height.
+  o.fragmentShare = 0.0;
+  if (j.contains("fragment_share")) FLAME_TRY(getNum(j, "fragment_share", o.fragmentShare));
+  o.refine = 0;
+  o.sliceSpan = 1.0;
+  if (j.contains("slice_span")) FLAME_TRY(getNum(j, "slice_span", o.sliceSpan));
+  if (j.contains("refine")) FLAME_TRY(getInt(j, "refine", o.refine));
   FLAME_TRY(getInt(j, "work_scale", o.workScale));
   if (!j.contains("grid") || !j["grid"].is_object()) return fail(file + ": config.grid is missing");
   const auto& g = j["grid"];

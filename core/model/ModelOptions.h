@@ -22,13 +22,24 @@ struct ModelOptions {
   /// Lateral half-extent of the grid in units of the local flame width.
   double uMax = 1.5;
 
+  /// The slices (and so the path and width samples) cover the flame from its base up to this
+  /// multiple of the moment height (docs/flame-model.md, "Shape").
+  double sliceSpan = 1.25;
+
   /// Pixels below this fraction of a frame's peak do not count in the moments (camera noise).
   double threshold = 0.03;
+  /// Connected parts of the thresholded flame holding less than this share of its light are
+  /// fragments (a fading neighbour flame, a stray reflection) and are left out of the shape
+  /// moments; 0 keeps every part. The normalised image still samples them.
+  double fragmentShare = 0.05;
   /// A frame whose peak is below this fraction of full scale holds no flame (black or dark frame).
   double minPeak = 0.01;
   /// A frame is refused when more than this fraction of its flame mass lies on an image border
   /// other than the one its base faces (a burner at the bottom edge is normal).
   double edgeTolerance = 0.002;
+  /// Levenberg–Marquardt iterations refining each frame's moment-based shape and coefficients
+  /// against the frame (ShapeRefiner); 0 keeps the moments' shape, as the paper does (--refine).
+  int refine = 6;
   /// Downsampling factor for moments and normalisation; 0 picks one from the frame size.
   int workScale = 0;
   /// Worker threads for the two passes over the frames.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace flame::model {
 
@@ -18,13 +19,41 @@ void downsample(const cv::Mat& conditioned, int scale, cv::Mat& work) {
   cv::resize(conditioned(cv::Rect(0, 0, w * scale, h * scale)), work, cv::Size(w, h), 0, 0, cv::INTER_AREA);
 }
 
-std::vector<double> ShapeEstimator::sampleHeights(int n) {
+std::vector<double> ShapeEstimator::sampleHeights(int n, double span) {
   std::vector<double> t(n);
-  for (int j = 0; j < n; ++j) t[j] = (j + 0.5) / n;
+  for (int j = 0; j < n; ++j) t[j] = span * (j + 0.5) / n;
   return t;
 }
 
 double ShapeEstimator::minWidth(double height, int scale) { return std::max(0.03 * height, 1.5 * scale); }
+
+void ShapeEstimator::flameOnly(const cv::Mat& work, double peak, cv::Mat& flame) const {
+  flame = work;
+  if (options_.fragmentShare <= 0.0) return;
+  const float thr = static_cast<float>(options_.threshold * peak);
+  cv::Mat labels;
+  const int n = cv::connectedComponents(work >= thr, labels, 8, CV_32S);
+  if (n <= 2) return;  // the background and one part: nothing to leave out
+  std::vector<double> light(static_cast<std::size_t>(n), 0.0);
+  for (int y = 0; y < work.rows; ++y) {
+    const float* v = work.ptr<float>(y);
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < work.cols; ++x) light[static_cast<std::size_t>(l[x])] += l[x] ? v[x] : 0.0;
+  }
+  double total = 0;
+  for (double m : light) total += m;
+  std::vector<char> drop(static_cast<std::size_t>(n), 0);
+  bool any = false;
+  for (int k = 1; k < n; ++k) any |= (drop[static_cast<std::size_t>(k)] = light[static_cast<std::size_t>(k)] < options_.fragmentShare * total);
+  if (!any) return;
+  flame = work.clone();
+  for (int y = 0; y < work.rows; ++y) {
+    float* v = flame.ptr<float>(y);
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < work.cols; ++x)
+      if (drop[static_cast<std::size_t>(l[x])]) v[x] = 0.0f;
+  }
+}
 
 Result<FrameMoments> ShapeEstimator::moments(const cv::Mat& work, int scale, double fullScale) const {
   if (work.empty() || work.type() != CV_32F) return fail("the frame is empty");
@@ -34,11 +63,13 @@ Result<FrameMoments> ShapeEstimator::moments(const cv::Mat& work, int scale, dou
     return fail("no flame in the frame (black frame: peak " + std::to_string(static_cast<long>(maxV)) +
                 " is below " + std::to_string(options_.minPeak * 100.0).substr(0, 4) + "% of full scale)");
   const float thr = static_cast<float>(options_.threshold * maxV);
+  cv::Mat flame;
+  flameOnly(work, maxV, flame);
   double m00 = 0, m10 = 0, m01 = 0;
   double edge[4] = {0, 0, 0, 0};  // left, right, top, bottom
   const int W = work.cols, H = work.rows;
   for (int y = 0; y < H; ++y) {
-    const float* row = work.ptr<float>(y);
+    const float* row = flame.ptr<float>(y);
     double r0 = 0, r1 = 0;
     for (int x = 0; x < W; ++x) {
       const float v = row[x] >= thr ? row[x] : 0.0f;
@@ -57,7 +88,7 @@ Result<FrameMoments> ShapeEstimator::moments(const cv::Mat& work, int scale, dou
   const double cx = m10 / m00, cy = m01 / m00;
   double mu20 = 0, mu11 = 0, mu02 = 0;
   for (int y = 0; y < H; ++y) {
-    const float* row = work.ptr<float>(y);
+    const float* row = flame.ptr<float>(y);
     const double dy = y - cy;
     for (int x = 0; x < W; ++x) {
       if (row[x] < thr) continue;
@@ -76,7 +107,7 @@ Result<FrameMoments> ShapeEstimator::moments(const cv::Mat& work, int scale, dou
   // off towards the tip, so the skew is positive in the tip direction.
   double mu3 = 0;
   for (int y = 0; y < H; ++y) {
-    const float* row = work.ptr<float>(y);
+    const float* row = flame.ptr<float>(y);
     for (int x = 0; x < W; ++x) {
       if (row[x] < thr) continue;
       const double s = (x - cx) * axis.x + (y - cy) * axis.y;
@@ -84,20 +115,6 @@ Result<FrameMoments> ShapeEstimator::moments(const cv::Mat& work, int scale, dou
     }
   }
   if (mu3 < 0) axis = -axis;
-  // The burner may sit on (or below) the border the base faces; any other border cutting the
-  // flame would bias every moment, so such a frame is refused.
-  const char* names[4] = {"left", "right", "top", "bottom"};
-  const cv::Point2d outward[4] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
-  int baseEdge = 0;
-  for (int e = 1; e < 4; ++e)
-    if (outward[e].dot(-axis) > outward[baseEdge].dot(-axis)) baseEdge = e;
-  int worst = -1;
-  for (int e = 0; e < 4; ++e)
-    if (e != baseEdge && (worst < 0 || edge[e] > edge[worst])) worst = e;
-  if (edge[worst] > options_.edgeTolerance * m00)
-    return fail("the flame touches the " + std::string(names[worst]) + " edge of the image (" +
-                std::to_string(static_cast<int>(100.0 * edge[worst] / m00 + 0.5)) +
-                "% of its intensity on the border); choose a wider --roi or a wider view");
   FrameMoments m;
   m.mass = m00;
   m.peak = maxV;
@@ -108,8 +125,34 @@ Result<FrameMoments> ShapeEstimator::moments(const cv::Mat& work, int scale, dou
   m.cxy = mu11 * s2;
   m.cyy = mu02 * s2;
   m.axis = axis;
+  for (int e = 0; e < 4; ++e) m.border[e] = edge[e] / m00;
+  m.size = {W * scale, H * scale};
   m.sigmaAxis = std::sqrt(std::max(0.0, axis.x * axis.x * m.cxx + 2 * axis.x * axis.y * m.cxy + axis.y * axis.y * m.cyy));
   return m;
+}
+
+Status ShapeEstimator::checkBorders(const FrameMoments& m, const SequencePose& pose) const {
+  // The burner may sit on (or below) the border the flame's base rests on; any other border
+  // cutting the flame would bias every moment, so such a frame is refused. The burner is the
+  // scene's, so the sequence pose decides, not the frame: a flame bent over into a hook whose
+  // brightest part is up top still stands on its burner at the bottom. Of the borders the base
+  // faces (within 60° of the direction from the tip to the base), it is the one nearest the base.
+  const char* names[4] = {"left", "right", "top", "bottom"};
+  const cv::Point2d outward[4] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+  const double distance[4] = {pose.base.x, m.size.width - pose.base.x, pose.base.y, m.size.height - pose.base.y};
+  int baseEdge = -1;
+  for (int e = 0; e < 4; ++e)
+    if (outward[e].dot(-pose.axis) >= 0.5 && (baseEdge < 0 || distance[e] < distance[baseEdge])) baseEdge = e;
+  int worst = -1;
+  for (int e = 0; e < 4; ++e)
+    if (e != baseEdge && (worst < 0 || m.border[e] > m.border[worst])) worst = e;
+  if (m.border[worst] > options_.edgeTolerance) {
+    char share[32];
+    std::snprintf(share, sizeof share, "%.1f%%", 100.0 * m.border[worst]);
+    return fail("the flame touches the " + std::string(names[worst]) + " edge of the image (" + share +
+                " of its intensity on the border); choose a wider --roi or a wider view");
+  }
+  return {};
 }
 
 SequencePose ShapeEstimator::pose(const std::vector<FrameMoments>& frames) {
@@ -141,16 +184,20 @@ FlameShape ShapeEstimator::shape(const cv::Mat& work, int scale, const FrameMome
   const int np = options_.np, nw = options_.nw;
   std::vector<double> pw(np, 0), pl(np, 0), ww(nw, 0), wl(nw, 0), wll(nw, 0);
   const float thr = static_cast<float>(options_.threshold * m.peak);
+  cv::Mat flame;
+  flameOnly(work, m.peak, flame);
   const double off = 0.5 * (scale - 1);
-  const double invH = 1.0 / s.height;
+  // Slices cover [0, span·height): the moment height of a flame whose light tails off towards
+  // the tip falls short of the visible tip, and the tip is where a puffing flame changes most.
+  const double invH = 1.0 / (options_.sliceSpan * s.height);
   for (int y = 0; y < work.rows; ++y) {
-    const float* row = work.ptr<float>(y);
+    const float* row = flame.ptr<float>(y);
     const double py = y * scale + off - pose.base.y;
     for (int x = 0; x < work.cols; ++x) {
       if (row[x] < thr) continue;
       const double px = x * scale + off - pose.base.x;
       const double t = (px * a.x + py * a.y) * invH;
-      if (t < 0.0 || t >= 1.0) continue;
+      if (t < 0.0 || t >= 1.0) continue;  // t: fraction of the sliced extent
       const double l = px * n.x + py * n.y, v = row[x];
       const int j = static_cast<int>(t * np), k = static_cast<int>(t * nw);
       pw[j] += v;

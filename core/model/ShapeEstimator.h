@@ -18,6 +18,9 @@ struct FrameMoments {
   double cxx = 0, cxy = 0, cyy = 0;  ///< second-order central moments / m00 (pixels²)
   cv::Point2d axis;           ///< unit main axis, pointing from the base to the tip (3rd moment)
   double sigmaAxis = 0.0;     ///< standard deviation along the main axis (pixels)
+  /// Share of the thresholded light on the outermost column or row: left, right, top, bottom.
+  double border[4] = {0, 0, 0, 0};
+  cv::Size size;              ///< the frame's geometry (full resolution, a multiple of the scale)
 };
 
 /// The part of the pose that is fixed for a whole sequence, so that render(x) alone gives an
@@ -46,15 +49,24 @@ class ShapeEstimator {
   explicit ShapeEstimator(const ModelOptions& options) : options_(options) {}
 
   /// Moments of a working image (the conditioned frame downsampled by `scale`). Fails for a black
-  /// frame or one whose flame touches the border; `fullScale` is the largest pixel value.
+  /// frame; `fullScale` is the largest pixel value. Borders are checked by checkBorders.
   Result<FrameMoments> moments(const cv::Mat& work, int scale, double fullScale) const;
+  /// Refuses a frame whose flame lies on a border (more than edgeTolerance of its light) other
+  /// than the one the sequence's base rests on (the burner may be at or below it).
+  Status checkBorders(const FrameMoments& m, const SequencePose& pose) const;
   /// The sequence pose: mean tip direction and mean base (base_i = centroid_i − √3·σ_i·axis_i).
   static SequencePose pose(const std::vector<FrameMoments>& frames);
   /// Height, path and width of one frame relative to the sequence pose.
   FlameShape shape(const cv::Mat& work, int scale, const FrameMoments& m, const SequencePose& pose) const;
 
-  /// Relative heights t ∈ (0, 1) of n equidistant samples: (j + ½) / n.
-  static std::vector<double> sampleHeights(int n);
+  /// The working image with the flame's fragments set to 0: connected parts of the image above
+  /// threshold·peak that hold less than fragmentShare of its light. `flame` shares `work`'s
+  /// pixels when nothing is left out.
+  void flameOnly(const cv::Mat& work, double peak, cv::Mat& flame) const;
+
+  /// Relative heights of n equidistant samples over the slices [0, span): span·(j + ½) / n
+  /// (span = ModelOptions::sliceSpan; t = 1 is the moment height).
+  static std::vector<double> sampleHeights(int n, double span);
   /// The smallest width the warp accepts, so that a thin tip never divides by zero.
   static double minWidth(double height, int scale);
 

@@ -17,8 +17,8 @@ constexpr int kLutPerRow = 4;
 
 ShapeWarp::ShapeWarp(const ModelOptions& options, const SequencePose& pose, const FlameShape& shape, int scale)
     : o_(options), pose_(pose), height_(shape.height), scale_(scale) {
-  const CubicSpline path(ShapeEstimator::sampleHeights(static_cast<int>(shape.path.size())), shape.path);
-  const CubicSpline width(ShapeEstimator::sampleHeights(static_cast<int>(shape.width.size())), shape.width);
+  const CubicSpline path(ShapeEstimator::sampleHeights(static_cast<int>(shape.path.size()), o_.sliceSpan), shape.path);
+  const CubicSpline width(ShapeEstimator::sampleHeights(static_cast<int>(shape.width.size()), o_.sliceSpan), shape.width);
   const double wmin = ShapeEstimator::minWidth(shape.height, scale);
   const int H = o_.gridHeight;
   const double dt = (o_.tMax - o_.tMin) / (H - 1);
@@ -57,7 +57,7 @@ void ShapeWarp::normalise(const cv::Mat& work, cv::Mat& canonical) const {
     }
   }
   canonical.create(H, W, CV_32F);
-  cv::remap(work, canonical, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::remap(work, canonical, mapX, mapY, cv::INTER_CUBIC, cv::BORDER_CONSTANT, cv::Scalar(0));
 }
 
 template <typename T>

@@ -44,7 +44,7 @@ void Manipulation::apply(Eigen::VectorXd& x, const model::ModelOptions& layout) 
   double& height = x[0];
   height *= heightScale * scale * (lift > 0.05 ? lift : 0.05);
   const double bend = windStrength * std::cos(theta) * height;
-  const std::vector<double> t = model::ShapeEstimator::sampleHeights(layout.np);
+  const std::vector<double> t = model::ShapeEstimator::sampleHeights(layout.np, layout.sliceSpan);
   for (int j = 0; j < layout.np; ++j) x[1 + j] = x[1 + j] * scale + bend * t[static_cast<size_t>(j)] * t[static_cast<size_t>(j)];
   for (int j = 0; j < layout.nw; ++j) x[1 + layout.np + j] *= widthScale * scale;
 }

@@ -1,12 +1,13 @@
 // Tests of FlameModel: fit, reconstruction accuracy (printed), held-out comparison with plain PCA, bad input.
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <iostream>
 
 #include "core/model/FlameModel.h"
 #include "core/model/FrameStream.h"
+#include "core/model/HeldOut.h"
 #include "core/model/Quality.h"
+#include "core/model/ShapeEstimator.h"
 #include "tests/core/model/SyntheticFlame.h"
 
 using namespace flame::model;
@@ -98,55 +99,23 @@ TEST(FlameModel, RendersSixteenBitFramesWithinTheBitDepth) {
   EXPECT_GT(maxV, 0.0);
 }
 
-// The dynamic-textures baseline: PCA of the raw frames with as many components as the model has
-// parameters.
-TEST(FlameModel, BeatsPlainPcaOnHeldOutFramesByThreeDb) {
-  // The flame also leans from side to side about its burner (up to ~0.7 rad), as a flame in a
-  // gusty draught does: large deformations are what the shape normalisation is for. With small
-  // deformations plain PCA of 80 frames does as well or better (see docs/flame-model.md).
+// The dynamic-textures baseline (PCA of the raw frames with as many components as the model has
+// parameters) on a flame leaning from side to side about its burner (up to ~0.7 rad), as a flame
+// in a gusty draught does. The fixtures' figures are in tests/cli/model_cli_test.cpp.
+TEST(FlameModel, BeatsPlainPcaOnHeldOutFramesOfALeaningFlameByThreeDb) {
   flame::test::SyntheticFlame gen;
-  const int total = 100, train = 80;
   std::vector<cv::Mat> frames;
-  for (int k = 0; k < total; ++k) {
+  for (int k = 0; k < 100; ++k) {
     gen.tilt = 0.44 * std::sin(2 * M_PI * 0.37 * k / 25.0) + 0.264 * std::sin(2 * M_PI * 1.13 * k / 25.0 + 0.5);
     frames.push_back(gen.frame(k));
   }
-  std::vector<cv::Mat> trainFrames(frames.begin(), frames.begin() + train);
-  MatFrameStream stream(trainFrames, 12);
-  auto model = FlameModel::fit(stream, ModelOptions{});
-  ASSERT_TRUE(model) << model.error();
-
-  const int P = frames[0].rows * frames[0].cols, K = model->paramCount();
-  Eigen::MatrixXf D(P, train);
-  for (int i = 0; i < train; ++i) {
-    cv::Mat f = toFloat(frames[i]);
-    D.col(i) = Eigen::Map<Eigen::VectorXf>(f.ptr<float>(0), P);
-  }
-  const Eigen::VectorXf mean = D.rowwise().mean();
-  D.colwise() -= mean;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXf> solver(D.transpose() * D);
-  Eigen::MatrixXf U(P, K);
-  for (int k = 0; k < K; ++k) U.col(k) = (D * solver.eigenvectors().col(train - 1 - k)).normalized();
-
-  QualitySummary ours, pca;
-  for (int i = train; i < total; ++i) {
-    cv::Mat f = toFloat(frames[i]);
-    auto x = model->project(f);
-    ASSERT_TRUE(x) << x.error();
-    ours.add(measureQuality(f, model->render(*x), 12), i);
-    Eigen::Map<Eigen::VectorXf> v(f.ptr<float>(0), P);
-    Eigen::VectorXf rec = mean + U * (U.transpose() * (v - mean));
-    cv::Mat r(f.size(), CV_32F, rec.data());
-    pca.add(measureQuality(f, r, 12), i);
-  }
-  ours.finish();
-  pca.finish();
-  std::cout << "held-out (last 20 of 100 frames), flame-region PSNR: model " << ours.mean.psnrFlame
-            << " dB, plain PCA (26 components) " << pca.mean.psnrFlame << " dB, gain "
-            << ours.mean.psnrFlame - pca.mean.psnrFlame << " dB\n";
-  ::testing::Test::RecordProperty("heldout_model_db", std::to_string(ours.mean.psnrFlame));
-  ::testing::Test::RecordProperty("heldout_pca_db", std::to_string(pca.mean.psnrFlame));
-  EXPECT_GE(ours.mean.psnrFlame - pca.mean.psnrFlame, 3.0);
+  MatFrameStream stream(frames, 12);
+  auto c = compareHeldOut(stream, ModelOptions{}, FrameConditioner{}, 0.2);
+  ASSERT_TRUE(c) << c.error();
+  std::cout << "leaning synthetic flame, last 20 of 100 frames:\n" << c->table();
+  ::testing::Test::RecordProperty("heldout_model_db", std::to_string(c->model.mean.psnrFlame));
+  ::testing::Test::RecordProperty("heldout_pca_db", std::to_string(c->pca.mean.psnrFlame));
+  EXPECT_GE(c->gainDb(), 3.0);
 }
 
 TEST(FlameModel, FewerFramesThanEigenflamesPlusOneIsRefused) {
@@ -194,6 +163,27 @@ TEST(FlameModel, FlameTouchingTheEdgeIsRefused) {
     EXPECT_NE(r.error().find("cut.flrec: frame 0 "), std::string::npos) << threads << " threads: " << r.error();
     EXPECT_NE(r.error().find("touches the left edge"), std::string::npos) << r.error();
   }
+}
+
+// A flame curled over into a hook is brightest at the top, so its own third moment points its
+// tip down. The burner is the scene's: the sequence's pose decides which border the base may
+// rest on, and the hooked frame is fitted, not refused for touching the bottom border.
+TEST(FlameModel, AHookedFrameStillRestsOnTheSequencesBurner) {
+  flame::test::SyntheticFlame gen;
+  auto frames = gen.frames(0, 12);
+  for (auto& f : frames) f = f(cv::Rect(0, 0, 160, 172)).clone();  // the burner below the view
+  cv::Mat hooked = toFloat(frames[5]);
+  for (int y = 0; y < hooked.rows; ++y) hooked.row(y) *= std::exp(3.0 * (171 - y) / 120.0) / std::exp(3.0);
+  hooked.convertTo(frames[5], CV_16U);
+  ShapeEstimator est(ModelOptions{});
+  auto own = est.moments(toFloat(frames[5]), 1, 4095);
+  ASSERT_TRUE(own) << own.error();
+  ASSERT_GT(own->axis.y, 0.0) << "the hooked frame's own skew points its tip down";
+  EXPECT_FALSE(est.checkBorders(*own, ShapeEstimator::pose({*own}))) << "judged by its own pose, it would be refused";
+  MatFrameStream stream(frames, 12, "hook.flrec");
+  auto model = FlameModel::fit(stream, ModelOptions{});
+  ASSERT_TRUE(model) << model.error();
+  EXPECT_LT(model->pose().axis.y, -0.9);
 }
 
 TEST(FlameModel, RoiThatDoesNotFitIsRefused) {

@@ -86,7 +86,8 @@ TEST(Manipulation, WindBendsThePathMoreTowardTheTip) {
   m.apply(x, layout);
   EXPECT_DOUBLE_EQ(x[0], 100);
   for (int j = 1; j < layout.np; ++j) EXPECT_GT(x[1 + j], x[j]);
-  EXPECT_NEAR(x[layout.np], 0.5 * 100 * std::pow((layout.np - 0.5) / layout.np, 2), 1e-9);
+  // The top path sample sits at t = span·(Np − ½)/Np of the moment height; the bend grows as t².
+  EXPECT_NEAR(x[layout.np], 0.5 * 100 * std::pow(layout.sliceSpan * (layout.np - 0.5) / layout.np, 2), 1e-9);
   EXPECT_DOUBLE_EQ(x[1 + layout.np], 40);
   Eigen::VectorXd y = Eigen::VectorXd::Zero(layout.paramCount());
   y[0] = 100;

@@ -107,9 +107,10 @@ TEST(KillWrites, ModelFolderIsWholeOrAbsent) {
   int killedDuringWrite = 0;
   // Kill the moment the temporary folder appears, then a little later each round, so that the
   // kill lands on each file of the folder in turn; the last rounds may finish before the kill.
+  // The writing is what is tested, so the fit skips the refinement (--refine 0) to be quick.
   for (int round = 0; round < 6; ++round) {
     const std::string out = dir + "/m" + std::to_string(round) + ".flmodel";
-    pid_t pid = spawnFlamectl({"fit", "--in", fixture(), "--dark", dark, "--out", out});
+    pid_t pid = spawnFlamectl({"fit", "--in", fixture(), "--dark", dark, "--refine", "0", "--out", out});
     ASSERT_GT(pid, 0);
     const std::string prefix = fs::path(out).filename().string() + ".tmp-";
     std::optional<std::chrono::steady_clock::time_point> seenAt;
@@ -129,7 +130,8 @@ TEST(KillWrites, ModelFolderIsWholeOrAbsent) {
   std::cout << "kill -9 while writing the model folder: " << killedDuringWrite << " of 6 rounds killed mid-write, none left a partial model\n";
   EXPECT_GE(killedDuringWrite, 1);
   // A left-over temporary never blocks the next fit under the same name.
-  auto again = test::runFlamectl({"--quiet", "fit", "--in", fixture(), "--dark", dark, "--overwrite", "--out", dir + "/m0.flmodel"});
+  auto again = test::runFlamectl({"--quiet", "fit", "--in", fixture(), "--dark", dark, "--refine", "0", "--overwrite", "--out",
+                                  dir + "/m0.flmodel"});
   EXPECT_EQ(again.exitCode, 0) << again.err;
 }
 
