@@ -2,12 +2,16 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "capture/Roi.h"
 #include "cli/Command.h"
 #include "cli/Output.h"
 #include "core/model/FlameModel.h"
+#include "core/model/HeldOut.h"
 #include "core/model/ModelFile.h"
 #include "core/model/ModelInput.h"
 
@@ -19,7 +23,9 @@ using namespace flame::model;
 struct FitArgs {
   std::string in, selection, dark, roi, out;
   ModelOptions options;
+  std::optional<double> holdout;  ///< --holdout, when given
   bool overwrite = false;
+  bool json = false;
 };
 
 int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
@@ -32,29 +38,58 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
   }
   auto input = ModelInput::open(spec);
   if (!input) return cli::reportError(input.error());
-  const std::size_t n = input->stream->size();
-  cli::Progress progress("fit", 2 * n, g.quiet);
-  auto model = FlameModel::fit(*input->stream, a.options, input->conditioner,
+  FrameStream& all = *input->stream;
+  // With --holdout the model is fitted on the first frames only; the rest are kept for the comparison.
+  std::size_t n = all.size();
+  if (a.holdout) {
+    auto train = heldOutTrainFrames(all.size(), *a.holdout, a.options, all.name());
+    if (!train) return cli::reportError(train.error(), cli::kUsageError);
+    n = *train;
+  }
+  RangeFrameStream fitted(all, 0, n);
+  const int passes = FlameModel::fitPasses(a.options);
+  cli::Progress progress("fit", static_cast<std::size_t>(passes) * n, g.quiet || a.json);
+  auto model = FlameModel::fit(fitted, a.options, input->conditioner,
                                [&](int pass, std::size_t done, std::size_t) { progress.update((pass - 1) * n + done); });
   progress.finish();
   if (!model) return cli::reportError(model.error());
   model->source() = input->source;
+  model->source().lastIndex = input->source.firstIndex + n - 1;
+  std::optional<HeldOutComparison> heldOut;
+  if (a.holdout) {
+    auto c = compareHeldOut(all, *model, n, input->conditioner);
+    if (!c) return cli::reportError(c.error());
+    heldOut = *c;
+  }
   if (Status s = ModelFile::save(*model, a.out, a.overwrite); !s) return cli::reportError(s.error());
-  if (!g.quiet) {
-    const auto& o = model->options();
-    double explained = 0;
-    for (double e : model->explainedVariance()) explained += e;
-    const auto& X = model->params();
-    std::printf("fitted %zu frames (%llu..%llu) of %s%s\n", n, static_cast<unsigned long long>(input->source.firstIndex),
-                static_cast<unsigned long long>(input->source.lastIndex), a.in.c_str(),
+  const auto& o = model->options();
+  double explained = 0;
+  for (double e : model->explainedVariance()) explained += e;
+  const auto& X = model->params();
+  if (a.json) {
+    nlohmann::json j = {{"model", a.out},
+                        {"frames", n},
+                        {"first_index", model->source().firstIndex},
+                        {"last_index", model->source().lastIndex},
+                        {"params", o.paramCount()},
+                        {"explained_variance", explained},
+                        {"refine", o.refine},
+                        {"held_out", heldOut ? heldOut->toJson() : nlohmann::json(nullptr)}};
+    std::cout << j.dump(2) << "\n";
+  } else if (!g.quiet) {
+    std::printf("fitted %zu frames (%llu..%llu) of %s%s\n", n, static_cast<unsigned long long>(model->source().firstIndex),
+                static_cast<unsigned long long>(model->source().lastIndex), a.in.c_str(),
                 a.selection.empty() ? "" : (" (selection " + a.selection + ")").c_str());
     std::printf("  %d parameters: height, %d path, %d width, %d eigenflames (%.1f%% of the normalised variance)\n",
                 o.paramCount(), o.np, o.nw, o.ne, 100.0 * explained);
-    std::printf("  frame %dx%d, canonical grid %dx%d, working scale 1/%d\n", model->width(), model->height(), o.gridWidth,
-                o.gridHeight, model->workScale());
+    std::printf("  frame %dx%d, canonical grid %dx%d, working scale 1/%d, %s\n", model->width(), model->height(), o.gridWidth,
+                o.gridHeight, model->workScale(),
+                o.refine > 0 ? ("shapes refined (up to " + std::to_string(o.refine) + " iterations)").c_str()
+                             : "shapes from the moments only");
     std::printf("  base (%.1f, %.1f), axis (%.3f, %.3f), height %.1f px mean (%.1f..%.1f)\n", model->pose().base.x,
                 model->pose().base.y, model->pose().axis.x, model->pose().axis.y, X.col(0).mean(), X.col(0).minCoeff(),
                 X.col(0).maxCoeff());
+    if (heldOut) std::printf("%s", heldOut->table().c_str());
     std::printf("  written to %s\n", a.out.c_str());
   }
   return 0;
@@ -72,7 +107,13 @@ const bool registered = cli::registerCommand(
        app.add_option("--nw", a->options.nw, "Width samples")->capture_default_str();
        app.add_option("--ne", a->options.ne, "Eigenflames")->capture_default_str();
        app.add_option("--grid", a->options.gridWidth, "Canonical grid width (height is twice it)")->capture_default_str();
+       app.add_option("--refine", a->options.refine,
+                      "Refinement iterations per frame (analysis by synthesis); 0: shape from the moments only, as the paper")
+           ->capture_default_str();
        app.add_option("--threads", a->options.threads, "Worker threads")->capture_default_str();
+       app.add_option("--holdout", a->holdout,
+                      "Fit on all but the last FRACTION of the frames and compare the model with 26-component PCA on them");
+       app.add_flag("--json", a->json, "Print the summary as JSON");
        app.add_flag("--overwrite", a->overwrite, "Replace an existing model folder");
        app.add_option("--out", a->out, "Model folder to write (NAME.flmodel)")->required();
        return [a, &g] {

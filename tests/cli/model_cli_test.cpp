@@ -1,7 +1,8 @@
-// flamectl fit and report end to end on the steady fixture: the model folder, the quality figures (printed), reconstructions, and every refusal.
+// flamectl fit and report end to end on the steady fixture: the model folder, the quality figures (printed), the held-out comparison with plain PCA (printed), reconstructions, and every refusal.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -152,4 +153,105 @@ TEST(ModelCli, BrokenModelFolderIsNamed) {
   auto r = runFlamectl({"report", "--model", copy, "--in", scene().steady});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("eigenflames.tif: missing"), std::string::npos) << r.err;
+}
+
+namespace {
+
+// The committed steady fixture and a master dark from the committed dark fixture of its sensor.
+struct Committed {
+  std::string steady, dark;
+};
+
+const Committed& committed() {
+  static const Committed c = [] {
+    Committed k;
+    k.steady = sourceDir() + "/fixtures/data/steady.flrec";
+    k.dark = scratchDir("committed") + "/cam.fldark";
+    auto d = runFlamectl({"--quiet", "dark", "--source", sourceDir() + "/fixtures/data/dark.flrec", "--frames", "32", "--out", k.dark});
+    EXPECT_EQ(d.exitCode, 0) << d.err;
+    return k;
+  }();
+  return c;
+}
+
+nlohmann::json heldOut(const std::vector<std::string>& args) {
+  auto r = runFlamectl(args);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out, nullptr, false);
+  EXPECT_FALSE(j.is_discarded()) << r.out;
+  return j.is_discarded() ? nlohmann::json() : j["held_out"];
+}
+
+void print(const std::string& what, const nlohmann::json& h) {
+  std::printf("%s: fitted %d, held out %d; flame-region PSNR model %.2f dB (worst %.2f), PCA-26 %.2f dB (worst %.2f), gain %+.2f dB\n",
+              what.c_str(), h["train_frames"].get<int>(), h["test_frames"].get<int>(), h["model"]["mean"]["psnr_flame_db"].get<double>(),
+              h["model"]["worst"]["psnr_flame_db"].get<double>(), h["pca"]["mean"]["psnr_flame_db"].get<double>(),
+              h["pca"]["worst"]["psnr_flame_db"].get<double>(), h["gain_db"].get<double>());
+}
+
+}  // namespace
+
+// The goal on the steady fixture: fit on the first 80 % of the run, project the last 20 %,
+// and beat plain PCA of the raw frames with 26 components by 3 dB. The paper's fit (shape from
+// the moments only, --refine 0) is printed beside it.
+TEST(ModelCli, HeldOutBeatsPlainPcaByThreeDbOnTheSteadyFixture) {
+  const auto& c = committed();
+  const std::string dir = scratchDir("heldout");
+  const auto refined = heldOut({"fit", "--in", c.steady, "--dark", c.dark, "--holdout", "0.2", "--json", "--out", dir + "/m.flmodel"});
+  const auto paper = heldOut({"fit", "--in", c.steady, "--dark", c.dark, "--holdout", "0.2", "--refine", "0", "--json", "--out",
+                              dir + "/paper.flmodel"});
+  ASSERT_TRUE(refined.is_object() && paper.is_object());
+  print("steady fixture, refined (default)", refined);
+  print("steady fixture, --refine 0 (moments only)", paper);
+  ::testing::Test::RecordProperty("steady_heldout_gain_db", refined["gain_db"].dump());
+  EXPECT_EQ(refined["train_frames"], 160);
+  EXPECT_EQ(refined["test_frames"], 40);
+  EXPECT_GE(refined["gain_db"].get<double>(), 3.0);
+  EXPECT_GT(refined["model"]["mean"]["psnr_flame_db"].get<double>(), paper["model"]["mean"]["psnr_flame_db"].get<double>());
+  // The model folder holds the fitted 80 %.
+  auto j = nlohmann::json::parse(readFile(dir + "/m.flmodel/model.json"));
+  EXPECT_EQ(j["frames"], 160);
+  EXPECT_EQ(j["source"]["last_index"], 159);
+}
+
+// A flame in gusts of side wind (the gusty scene, without its two-plume episodes after curation):
+// the deformations the shape normalisation is for.
+TEST(ModelCli, HeldOutBeatsPlainPcaByThreeDbOnAGustyFlame) {
+  const auto& c = committed();
+  const std::string dir = scratchDir("gusty");
+  const std::string rec = dir + "/gusty.flrec", sel = dir + "/gusty.sel.json";
+  auto g = runFlamectl({"--quiet", "fixtures", "generate", "--kind", "gusty", "--frames", "400", "--size", "128x128", "--seed", "2",
+                        "--sensor-seed", "1", "--out", rec});
+  ASSERT_EQ(g.exitCode, 0) << g.err;
+  auto cur = runFlamectl({"--quiet", "curate", "--in", rec, "--dark", c.dark, "--length", "0", "--out", sel});
+  ASSERT_EQ(cur.exitCode, 0) << cur.err;
+  const auto h = heldOut({"fit", "--in", rec, "--selection", sel, "--dark", c.dark, "--holdout", "0.2", "--json", "--out",
+                          dir + "/m.flmodel"});
+  ASSERT_TRUE(h.is_object());
+  print("gusty fixture, longest clean run", h);
+  ::testing::Test::RecordProperty("gusty_heldout_gain_db", h["gain_db"].dump());
+  EXPECT_GE(h["test_frames"].get<int>(), 10);
+  EXPECT_GE(h["gain_db"].get<double>(), 3.0);
+}
+
+TEST(ModelCli, BadHoldoutAndRefineAreUsageErrorsAndWriteNothing) {
+  const std::string dir = scratchDir("badholdout");
+  struct Case {
+    std::vector<std::string> args;
+    std::string expect;
+  };
+  for (const Case& k : {Case{{"--holdout", "0.95"}, "--holdout: the held-out fraction must lie in (0, 0.9], got 0.95"},
+                        Case{{"--holdout", "-0.2"}, "--holdout: the held-out fraction"},
+                        Case{{"--holdout", "0"}, "--holdout: the held-out fraction"},
+                        Case{{"--holdout", "0.9"}, "leaves 6 to fit, but the comparison needs 27"},
+                        Case{{"--refine", "-1"}, "--refine: iterations must lie in 0..100"},
+                        Case{{"--refine", "101"}, "--refine: iterations must lie in 0..100"}}) {
+    std::vector<std::string> args{"fit", "--in", scene().steady, "--dark", scene().dark, "--out", dir + "/m.flmodel"};
+    args.insert(args.end(), k.args.begin(), k.args.end());
+    auto r = runFlamectl(args);
+    EXPECT_EQ(r.exitCode, 2) << k.args[0] << " " << k.args[1] << ": " << r.err;
+    EXPECT_NE(r.err.find(k.expect), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/m.flmodel"));
+  }
 }
