@@ -1,10 +1,9 @@
-// TiffStack: libtiff-based page index and reader with errors captured per thread instead of printed.
+// TiffStack: libtiff-based page index and reader; libtiff's messages go to the handle (TiffFile), never to stderr.
 #include "capture/TiffStack.h"
 
 #include <sys/stat.h>
 #include <tiffio.h>
 
-#include <cstdarg>
 #include <cstring>
 
 #include <opencv2/imgproc.hpp>
@@ -13,40 +12,18 @@ namespace flame::capture {
 
 namespace {
 
-thread_local std::string tiffError;
-
-void onTiffError(const char* module, const char* fmt, va_list ap) {
-  char buf[512];
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  if (tiffError.empty()) tiffError = std::string(module ? module : "") + (module ? ": " : "") + buf;
-}
-
-void onTiffWarning(const char*, const char*, va_list) {}
-
-void installHandlers() {
-  static const bool installed = [] {
-    TIFFSetErrorHandler(onTiffError);
-    TIFFSetWarningHandler(onTiffWarning);
-    return true;
-  }();
-  (void)installed;
-}
-
-std::string takeError() {
-  std::string e = tiffError.empty() ? "unreadable TIFF data" : tiffError;
-  tiffError.clear();
+// The first message libtiff reported for this handle since the last call, then cleared.
+std::string takeError(TiffFile& file) {
+  std::string e = file.message().empty() ? "unreadable TIFF data" : file.message();
+  file.clearMessage();
   return e;
 }
 
 }  // namespace
 
-TiffStack::~TiffStack() {
-  if (tif_) TIFFClose(static_cast<TIFF*>(tif_));
-}
+TiffStack::~TiffStack() = default;
 
 Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, const Options& options) {
-  installHandlers();
-  tiffError.clear();
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) return fail(path + ": no such file");
   if (!S_ISREG(st.st_mode)) return fail(path + ": not a regular file");
@@ -55,9 +32,11 @@ Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, cons
 
   std::unique_ptr<TiffStack> stack(new TiffStack());
   stack->path_ = path;
-  TIFF* tif = TIFFOpen(path.c_str(), "rm");  // no mmap: a file being appended to stays safe to read
-  if (!tif) return fail(path + ": not a readable TIFF file (" + takeError() + ")");
-  stack->tif_ = tif;
+  // "rm": no mmap, so that a file being appended to stays safe to read.
+  auto file = TiffFile::open(path, "rm", path, std::size_t{1} << 30);
+  if (!file) return std::move(file).takeError();
+  stack->file_ = std::make_unique<TiffFile>(std::move(*file));
+  TIFF* tif = static_cast<TIFF*>(stack->file_->handle());
 
   auto pageError = [&](size_t page, const std::string& what) {
     return fail(path + ": page " + std::to_string(page) + ": " + what);
@@ -113,10 +92,10 @@ Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, cons
     stack->offsets_.push_back(TIFFCurrentDirOffset(tif));
     ++page;
     if (page >= options.maxPages) break;
-    tiffError.clear();
+    stack->file_->clearMessage();
     if (!TIFFReadDirectory(tif)) {
-      if (!tiffError.empty()) {
-        std::string e = takeError();
+      if (!stack->file_->message().empty()) {
+        std::string e = takeError(*stack->file_);
         if (options.tolerateTruncation) {
           stack->truncated_ = true;
           break;
@@ -132,9 +111,9 @@ Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, cons
 Status TiffStack::read(std::size_t index, cv::Mat& out) {
   if (index >= offsets_.size())
     return fail(path_ + ": page " + std::to_string(index) + " does not exist (" + std::to_string(offsets_.size()) + " pages)");
-  TIFF* tif = static_cast<TIFF*>(tif_);
-  tiffError.clear();
-  if (!TIFFSetSubDirectory(tif, offsets_[index])) return fail(path_ + ": page " + std::to_string(index) + ": " + takeError());
+  TIFF* tif = static_cast<TIFF*>(file_->handle());
+  file_->clearMessage();
+  if (!TIFFSetSubDirectory(tif, offsets_[index])) return fail(path_ + ": page " + std::to_string(index) + ": " + takeError(*file_));
   const int type = bits_ == 8 ? CV_8UC(samples_) : CV_16UC(samples_);
   cv::Mat* target = &out;
   cv::Mat colour;
@@ -147,7 +126,7 @@ Status TiffStack::read(std::size_t index, cv::Mat& out) {
   const uint32_t strips = TIFFNumberOfStrips(tif);
   for (uint32_t s = 0; s < strips && done < total; ++s) {
     tmsize_t n = TIFFReadEncodedStrip(tif, s, dst + done, total - done);
-    if (n < 0) return fail(path_ + ": page " + std::to_string(index) + ": cannot decode image data (" + takeError() + ")");
+    if (n < 0) return fail(path_ + ": page " + std::to_string(index) + ": cannot decode image data (" + takeError(*file_) + ")");
     done += n;
   }
   if (done < total) return fail(path_ + ": page " + std::to_string(index) + ": image data is shorter than the image (truncated)");

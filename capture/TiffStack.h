@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "capture/Result.h"
+#include "capture/TiffFile.h"
 
 namespace flame::capture {
 
@@ -40,7 +41,7 @@ class TiffStack {
  private:
   TiffStack() = default;
   std::string path_;
-  void* tif_ = nullptr;  // TIFF*, kept opaque so that users need not include tiffio.h
+  std::unique_ptr<TiffFile> file_;
   std::vector<uint64_t> offsets_;
   int width_ = 0, height_ = 0, bits_ = 0, samples_ = 1;
   bool truncated_ = false;

@@ -1,12 +1,10 @@
 // ModelFile: the .flmodel folder — JSON configuration, float32 TIFF images, the parameter CSV — with full validation.
 #include "core/model/ModelFile.h"
 
-#include <tiffio.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -14,34 +12,13 @@
 #include <sstream>
 
 #include "capture/FileIo.h"
+#include "capture/TiffFile.h"
 
 namespace flame::model {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-int captureTiffError(TIFF*, void* user, const char* module, const char* fmt, va_list ap) {
-  auto* out = static_cast<std::string*>(user);
-  if (out->empty()) {
-    char buf[256];
-    std::vsnprintf(buf, sizeof buf, fmt, ap);
-    *out = (module ? std::string(module) + ": " : std::string()) + buf;
-  }
-  return 1;
-}
-int ignoreTiffWarning(TIFF*, void*, const char*, const char*, va_list) { return 1; }
-
-// Opens a TIFF whose libtiff messages go into `error` instead of stderr.
-TIFF* openTiff(const std::string& file, const char* mode, std::string& error) {
-  TIFFOpenOptions* opts = TIFFOpenOptionsAlloc();
-  TIFFOpenOptionsSetErrorHandlerExtR(opts, captureTiffError, &error);
-  TIFFOpenOptionsSetWarningHandlerExtR(opts, ignoreTiffWarning, nullptr);
-  TIFFOpenOptionsSetMaxSingleMemAlloc(opts, 512 << 20);
-  TIFF* tif = TIFFOpenExt(file.c_str(), mode, opts);
-  TIFFOpenOptionsFree(opts);
-  return tif;
-}
 
 Result<std::string> slurp(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
@@ -76,73 +53,32 @@ std::vector<std::string> split(const std::string& line, char sep) {
 }  // namespace
 
 Status ModelFile::writePages(const std::string& file, const std::vector<cv::Mat>& pages) {
-  std::string error;
-  TIFF* tif = openTiff(file, "w", error);
-  if (!tif) return fail(file + ": cannot create (" + error + ")");
-  for (const cv::Mat& page : pages) {
+  auto tif = capture::TiffFile::open(file, "w", file);
+  if (!tif) return std::move(tif).takeError();
+  Status s;
+  for (std::size_t i = 0; i < pages.size() && s; ++i) {
     cv::Mat p;
-    page.convertTo(p, CV_32F);
-    TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, static_cast<uint32_t>(p.cols));
-    TIFFSetField(tif, TIFFTAG_IMAGELENGTH, static_cast<uint32_t>(p.rows));
-    TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, 32);
-    TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1);
-    TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_IEEEFP);
-    TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
-    TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
-    TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_NONE);
-    TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, static_cast<uint32_t>(p.rows));
-    for (int y = 0; y < p.rows; ++y) {
-      if (TIFFWriteScanline(tif, p.ptr<float>(y), static_cast<uint32_t>(y), 0) < 0) {
-        TIFFClose(tif);
-        return fail(file + ": write failed (" + error + ")");
-      }
-    }
-    if (!TIFFWriteDirectory(tif)) {
-      TIFFClose(tif);
-      return fail(file + ": write failed (" + error + ")");
-    }
+    pages[i].convertTo(p, CV_32F);
+    s = tif->writePage(p, {false, nullptr, nullptr, static_cast<int>(i), static_cast<int>(pages.size())});
   }
-  TIFFClose(tif);
-  return {};
+  const Status closed = tif->close();
+  return s ? closed : s;
 }
 
 Result<std::vector<cv::Mat>> ModelFile::readPages(const std::string& file, int width, int height, int pages) {
   if (!fs::exists(file)) return fail(file + ": missing");
-  std::string error;
-  TIFF* tif = openTiff(file, "r", error);
-  if (!tif) return fail(file + ": not a readable TIFF (" + error + ")");
+  auto tif = capture::TiffFile::open(file, "r", file);
+  if (!tif) return std::move(tif).takeError();
   std::vector<cv::Mat> out;
-  auto bad = [&](const std::string& what) -> Error {
-    TIFFClose(tif);
-    return fail(file + ": " + what);
-  };
   do {
     if (static_cast<int>(out.size()) >= pages)
-      return bad("holds more than the " + std::to_string(pages) + " pages model.json announces");
-    uint32_t w = 0, h = 0;
-    uint16_t bps = 0, spp = 1, fmt = SAMPLEFORMAT_UINT, planar = PLANARCONFIG_CONTIG;
-    TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w);
-    TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
-    TIFFGetField(tif, TIFFTAG_BITSPERSAMPLE, &bps);
-    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
-    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &fmt);
-    TIFFGetFieldDefaulted(tif, TIFFTAG_PLANARCONFIG, &planar);
+      return fail(file + ": holds more than the " + std::to_string(pages) + " pages model.json announces");
     const std::string page = "page " + std::to_string(out.size());
-    if (bps != 32 || fmt != SAMPLEFORMAT_IEEEFP || spp != 1)
-      return bad(page + " is not single-channel float32");
-    if (static_cast<int>(w) != width || static_cast<int>(h) != height)
-      return bad(page + " is " + std::to_string(w) + "x" + std::to_string(h) + " but model.json's grid is " +
-                 std::to_string(width) + "x" + std::to_string(height));
-    if (TIFFIsTiled(tif) || TIFFScanlineSize(tif) != static_cast<tmsize_t>(width) * 4)
-      return bad(page + " has an unsupported layout");
-    cv::Mat m(height, width, CV_32F);
-    for (int y = 0; y < height; ++y)
-      if (TIFFReadScanline(tif, m.ptr<float>(y), static_cast<uint32_t>(y), 0) < 0)
-        return bad(page + " is truncated or corrupt (" + error + ")");
-    if (!cv::checkRange(m)) return bad(page + " holds NaN or infinite values");
-    out.push_back(m);
-  } while (TIFFReadDirectory(tif));
-  TIFFClose(tif);
+    auto m = tif->readPage(width, height, CV_32FC1, page, "model.json's grid is");
+    if (!m) return std::move(m).takeError();
+    if (!cv::checkRange(*m)) return fail(file + ": " + page + " holds NaN or infinite values");
+    out.push_back(std::move(*m));
+  } while (tif->nextPage());
   if (static_cast<int>(out.size()) != pages)
     return fail(file + ": holds " + std::to_string(out.size()) + " pages but model.json announces " +
                 std::to_string(pages));
