@@ -367,23 +367,23 @@ void PreviewPage::colormapChosen(int index) {
 bool PreviewPage::exporting() const { return exportJob_->busy(); }
 
 void PreviewPage::chooseExport() {
-  if (exporting()) {
-    exportJob_->cancel();
-    return;
-  }
-  const QString path = QFileDialog::getSaveFileName(this, "Export synthesized flame", QString(),
-                                                    "MP4 video (*.mp4);;Recording (*.flrec);;PNG folder (*)");
-  if (!path.isEmpty()) exportTo(path, 400);
+  askAndExport("Export synthesized flame", "MP4 video (*.mp4);;Recording (*.flrec);;PNG folder (*)",
+               [this](const QString& path) { exportTo(path, 400); });
 }
 
 void PreviewPage::chooseSideBySideExport() {
+  askAndExport("Export input | reconstruction | synthesized", "MP4 video (*.mp4);;PNG folder (*)",
+               [this](const QString& path) { exportSideBySideTo(path); });
+}
+
+void PreviewPage::askAndExport(const QString& title, const QString& filter, const std::function<void(const QString&)>& start) {
+  // While an export runs its button cancels it.
   if (exporting()) {
     exportJob_->cancel();
     return;
   }
-  const QString path = QFileDialog::getSaveFileName(this, "Export input | reconstruction | synthesized", QString(),
-                                                    "MP4 video (*.mp4);;PNG folder (*)");
-  if (!path.isEmpty()) exportSideBySideTo(path);
+  const QString path = QFileDialog::getSaveFileName(this, title, QString(), filter);
+  if (!path.isEmpty()) start(path);
 }
 
 bool PreviewPage::exportTo(const QString& path, uint64_t frames) {

@@ -83,6 +83,8 @@ class PreviewPage : public QWidget {
   void showLatest();
   void manipulationChanged();
   void chooseExport();
+  /// The export buttons: cancel a running export, or ask for a path and start one.
+  void askAndExport(const QString& title, const QString& filter, const std::function<void(const QString&)>& start);
   void colormapChosen(int index);
 
   StudioSession& session_;
