@@ -70,4 +70,11 @@ struct SyntheticFlame {
   }
 };
 
+/// A frame as CV_32F, as the model's conditioned frames are.
+inline cv::Mat toFloat(const cv::Mat& m) {
+  cv::Mat f;
+  m.convertTo(f, CV_32F);
+  return f;
+}
+
 }  // namespace flame::test

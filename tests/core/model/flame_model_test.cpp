@@ -11,14 +11,9 @@
 #include "tests/core/model/SyntheticFlame.h"
 
 using namespace flame::model;
+using flame::test::toFloat;
 
 namespace {
-
-cv::Mat toFloat(const cv::Mat& m) {
-  cv::Mat f;
-  m.convertTo(f, CV_32F);
-  return f;
-}
 
 QualitySummary reconstructAll(const FlameModel& model, const std::vector<cv::Mat>& frames) {
   QualitySummary q;

@@ -14,14 +14,9 @@
 #include "tests/core/model/SyntheticFlame.h"
 
 using namespace flame::model;
+using flame::test::toFloat;
 
 namespace {
-
-cv::Mat toFloat(const cv::Mat& m) {
-  cv::Mat f;
-  m.convertTo(f, CV_32F);
-  return f;
-}
 
 double sse(const cv::Mat& a, const cv::Mat& b) {
   cv::Mat d = a - b;

@@ -14,14 +14,7 @@
 #include "tests/core/model/SyntheticFlame.h"
 
 using namespace flame::model;
-
-namespace {
-cv::Mat toFloat(const cv::Mat& m) {
-  cv::Mat f;
-  m.convertTo(f, CV_32F);
-  return f;
-}
-}  // namespace
+using flame::test::toFloat;
 
 TEST(CubicSpline, PassesThroughKnotsAndIsLinearForLinearData) {
   CubicSpline s({0.1, 0.3, 0.5, 0.7, 0.9}, {1, 3, 2, 5, 4});
