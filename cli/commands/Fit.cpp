@@ -96,7 +96,7 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
 }
 
 const bool registered = cli::registerCommand(
-    {"fit", "Fit the flame model (shape from moments + eigenflames) to a recording", 60,
+    {"fit", "Fit the flame model (shape from moments, refined against each frame, + eigenflames) to a recording", 60,
      [](CLI::App& app, const cli::GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<FitArgs>();
        app.add_option("--in", a->in, "Recording (.flrec, TIFF stack, image folder or video)")->required();
@@ -112,7 +112,7 @@ const bool registered = cli::registerCommand(
            ->capture_default_str();
        app.add_option("--threads", a->options.threads, "Worker threads")->capture_default_str();
        app.add_option("--holdout", a->holdout,
-                      "Fit on all but the last FRACTION of the frames and compare the model with 26-component PCA on them");
+                      "Fit on all but the last FRACTION of the frames and compare the model on them with PCA of the raw frames (as many components as parameters)");
        app.add_flag("--json", a->json, "Print the summary as JSON");
        app.add_flag("--overwrite", a->overwrite, "Replace an existing model folder");
        app.add_option("--out", a->out, "Model folder to write (NAME.flmodel)")->required();
