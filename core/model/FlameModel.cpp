@@ -57,8 +57,7 @@ Status forEachFrame(FrameStream& frames, const FrameConditioner& conditioner, in
         failed = true;
         if (i < firstIndex) {
           firstIndex = i;
-          firstError = fail(frames.name() + ": frame " + std::to_string(i) + " (id " + std::to_string(id) +
-                            "): " + s.error());
+          firstError = frameError(frames, i, id, s.error());
         }
         return;
       }
@@ -126,7 +125,7 @@ Result<FlameModel> FlameModel::fit(FrameStream& frames, const ModelOptions& opti
   // frame that fails is named, as for any other error of a pass.
   for (std::size_t i = 0; i < T; ++i)
     if (Status s = estimator.checkBorders(moments[i], m.pose_); !s)
-      return fail(frames.name() + ": frame " + std::to_string(i) + " (id " + std::to_string(m.frameIds_[i]) + "): " + s.error());
+      return frameError(frames, i, m.frameIds_[i], s.error());
   double peakSum = 0;
   for (const auto& mo : moments) peakSum += mo.peak;
   m.intensityScale_ = peakSum / static_cast<double>(T);

@@ -30,6 +30,12 @@ class FrameStream {
   virtual Status read(std::size_t index, capture::Frame& out) = 0;
 };
 
+/// The error of frame `index` (recording id `id`) of `stream`: "NAME: frame I (id N): what" — the
+/// form every pass over a stream reports a bad frame in.
+inline Error frameError(const FrameStream& stream, std::size_t index, uint64_t id, const std::string& what) {
+  return fail(stream.name() + ": frame " + std::to_string(index) + " (id " + std::to_string(id) + "): " + what);
+}
+
 /// Frames already in memory (tests, benchmarks, the GUI's current selection). Not owning
 /// beyond the cv::Mat reference counts.
 class MatFrameStream : public FrameStream {

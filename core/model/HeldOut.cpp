@@ -57,8 +57,7 @@ Result<FramePca> FramePca::fit(FrameStream& frames, const FrameConditioner& cond
 
 cv::Mat FramePca::reconstruct(const cv::Mat& conditioned) const {
   cv::Mat f;
-  conditioned.convertTo(f, CV_32F);
-  f = f.clone();  // continuous
+  conditioned.convertTo(f, CV_32F);  // a new, continuous image
   Eigen::Map<const Eigen::VectorXf> v(f.ptr<float>(0), mean_.size());
   cv::Mat out(height_, width_, CV_32F);
   Eigen::Map<Eigen::VectorXf> r(out.ptr<float>(0), mean_.size());
@@ -124,8 +123,7 @@ Result<HeldOutComparison> compareHeldOut(FrameStream& frames, const FlameModel& 
     FLAME_TRY(frames.read(i, raw));
     FLAME_TRY(conditioner.apply(raw, f));
     auto x = model.project(f);
-    if (!x)
-      return fail(frames.name() + ": frame " + std::to_string(i) + " (id " + std::to_string(raw.info.frameId) + "): " + x.error());
+    if (!x) return frameError(frames, i, raw.info.frameId, x.error());
     c.model.add(measureQuality(f, model.render(*x), bits), i);
     c.pca.add(measureQuality(f, pca->reconstruct(f), bits), i);
   }

@@ -8,24 +8,12 @@
 #include "core/model/HeldOut.h"
 #include "core/model/Quality.h"
 #include "core/model/ShapeEstimator.h"
+#include "tests/core/model/ModelTestSupport.h"
 #include "tests/core/model/SyntheticFlame.h"
 
 using namespace flame::model;
+using flame::test::reconstructAll;
 using flame::test::toFloat;
-
-namespace {
-
-QualitySummary reconstructAll(const FlameModel& model, const std::vector<cv::Mat>& frames) {
-  QualitySummary q;
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    const Eigen::VectorXd x = model.params().row(static_cast<Eigen::Index>(i)).transpose();
-    q.add(measureQuality(toFloat(frames[i]), model.render(x), 12), i);
-  }
-  q.finish();
-  return q;
-}
-
-}  // namespace
 
 TEST(FlameModel, FitsASwayingFlameWithThirtyDbInTheFlameRegion) {
   flame::test::SyntheticFlame gen;

@@ -11,6 +11,7 @@
 #include "core/model/HeldOut.h"
 #include "core/model/Quality.h"
 #include "core/model/ShapeRefiner.h"
+#include "tests/core/model/ModelTestSupport.h"
 #include "tests/core/model/SyntheticFlame.h"
 
 using namespace flame::model;
@@ -80,11 +81,7 @@ TEST(FlameModel, RefinementLowersTheReconstructionError) {
     o.refine = refine;
     auto m = FlameModel::fit(stream, o);
     EXPECT_TRUE(m) << m.error();
-    QualitySummary q;
-    for (std::size_t i = 0; i < frames.size(); ++i)
-      q.add(measureQuality(toFloat(frames[i]), m->render(m->params().row(static_cast<Eigen::Index>(i)).transpose()), 12), i);
-    q.finish();
-    return q;
+    return flame::test::reconstructAll(*m, frames);
   };
   const QualitySummary moments = quality(0), refined = quality(ModelOptions{}.refine);
   std::cout << "fitted frames, flame-region PSNR: shape from the moments " << moments.mean.psnrFlame << " dB (worst "
