@@ -44,6 +44,18 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# ccache, where installed, keeps compiled objects across build folders and clones: relative to the
+# source folder and without the build folder in the hash, so that a fresh clone on the same machine
+# (CI) or a second work tree reuses them. FLAME_CCACHE=OFF compiles everything afresh.
+option(FLAME_CCACHE "Compile through ccache when it is installed" ON)
+find_program(FLAME_CCACHE_PROGRAM ccache)
+if(FLAME_CCACHE AND FLAME_CCACHE_PROGRAM)
+  set(FLAME_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1
+      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime ${FLAME_CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${FLAME_LAUNCHER})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${FLAME_LAUNCHER})
+endif()
+
 find_program(FLAME_LLD ld.lld)
 if(FLAME_LLD)
   add_link_options(-fuse-ld=lld)
