@@ -28,12 +28,17 @@ flame_install_deps() {
   "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# flame_build DIR BUILD_TYPE [cmake args...] — configure once, then build incrementally.
-flame_build() {
+# flame_configure DIR BUILD_TYPE [cmake args...] — configure once (later builds re-run CMake as needed).
+flame_configure() {
   local dir=$1 type=$2
   shift 2
   if [ ! -f "$dir/build.ninja" ]; then
     cmake -S "$FLAME_ROOT" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="$type" "$@"
   fi
-  cmake --build "$dir" -j "$(nproc)"
+}
+
+# flame_build DIR BUILD_TYPE [cmake args...] — configure once, then build incrementally.
+flame_build() {
+  flame_configure "$@"
+  cmake --build "$1" -j "$(nproc)"
 }

@@ -97,3 +97,8 @@ endif()
 # Source-tree rules that a test checks (Qt stays in gui/, every file opens with a description).
 add_test(NAME layout/qt_only_in_gui COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layout/qt_only_in_gui PROPERTIES LABELS "layout;unit")
+
+# scripts/check-deps on this build: every Debian package the build uses is in scripts/deps.txt or a
+# hard dependency of one there (and a package removed from the list is named).
+add_test(NAME layout/deps_listed COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_deps_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(layout/deps_listed PROPERTIES LABELS "layout;unit" TIMEOUT 300)
