@@ -2,8 +2,10 @@
 #include "capture/FileIo.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -79,8 +81,55 @@ Status commitDurably(const std::string& tmp, const std::string& target) {
     if (ec) return fail(tmp + ": cannot list: " + ec.message());
   }
   FLAME_TRY(syncPath(tmp));
-  if (std::rename(tmp.c_str(), target.c_str()) != 0) return fail(target + ": cannot rename " + tmp + " into place: " + errnoText(errno));
+  if (std::rename(tmp.c_str(), target.c_str()) != 0)
+    return fail(target + ": cannot rename " + tmp + " into place: " + errnoText(errno));
   return syncPath(parentOf(target));
+}
+
+Result<std::string> readBoundedFile(const std::string& path, std::size_t maxBytes) {
+  int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return fail(path + ": cannot open: " + errnoText(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    ::close(fd);
+    return fail(path + ": cannot read: " + errnoText(err));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return fail(path + (S_ISDIR(st.st_mode) ? ": is a folder, not a file"
+                                            : ": is not a regular file (a device, FIFO or socket)"));
+  }
+  const auto tooLarge = [&](unsigned long long size) {
+    return fail(path + ": is " + std::to_string(size) + " bytes, more than the " + std::to_string(maxBytes) +
+                " bytes such a file may hold");
+  };
+  if (static_cast<unsigned long long>(st.st_size) > maxBytes) {
+    ::close(fd);
+    return tooLarge(static_cast<unsigned long long>(st.st_size));
+  }
+  // The size can change under us (a file still being written): read at most one byte past the limit.
+  std::string out(static_cast<std::size_t>(st.st_size) + 1, '\0');
+  std::size_t got = 0;
+  for (;;) {
+    if (got == out.size()) {
+      if (out.size() > maxBytes) break;
+      out.resize(std::min<std::size_t>(maxBytes + 1, out.size() * 2 + 4096));
+    }
+    ssize_t n = ::read(fd, out.data() + got, out.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      return fail(path + ": read failed: " + errnoText(err));
+    }
+    if (n == 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  if (got > maxBytes) return tooLarge(got);
+  out.resize(got);
+  return out;
 }
 
 }  // namespace flame::capture

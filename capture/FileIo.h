@@ -1,6 +1,7 @@
 // Durable file writes shared by every writer: whole-file atomic replace, fsync of files and folders.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "capture/Result.h"
@@ -21,5 +22,11 @@ Status syncPath(const std::string& path);
 /// Makes everything in `tmp` (a file, or a folder and the files directly in it) durable, then
 /// renames it to `target` and fsyncs the parent folder. `target` must not exist.
 Status commitDurably(const std::string& tmp, const std::string& target);
+
+/// Reads a whole regular file of at most `maxBytes` bytes: a folder, a FIFO, a device (/dev/zero)
+/// or a socket is refused without being read (it is opened non-blocking, so a FIFO never hangs),
+/// and a larger file is refused before it is read, naming the file, its size and the limit. Every
+/// text reader (JSON, CSV, LUT) goes through this, so none reads forever or without bound.
+Result<std::string> readBoundedFile(const std::string& path, std::size_t maxBytes);
 
 }  // namespace flame::capture
