@@ -12,6 +12,14 @@ int reportError(const std::string& message, int code) {
   return code;
 }
 
+int checkOutput(const std::string& flag, const std::string& path, capture::OutputKind kind, bool overwrite,
+                const std::vector<std::string>& inputs) {
+  if (!overwrite && !capture::outputIsFresh(path))
+    return reportError(flag + ": " + path + " already exists (pass --overwrite to replace it)");
+  if (Status s = capture::checkReplaceable(path, kind, inputs); !s) return reportError(flag + ": " + s.error());
+  return 0;
+}
+
 Progress::Progress(std::string label, uint64_t total, bool quiet)
     : label_(std::move(label)), total_(total), enabled_(!quiet && isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()), lastDraw_(start_) {}

@@ -4,11 +4,21 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "capture/OutputPolicy.h"
 
 namespace flame::cli {
 
 /// Prints "flamectl: MESSAGE" on stderr and returns `code`.
 int reportError(const std::string& message, int code = 1);
+
+/// The output policy as flamectl states it, checked before any work: `path` (given by `flag`) must
+/// not exist unless `overwrite`, must not be or hold or lie inside one of `inputs`, and when it
+/// exists it must be a thing of `kind` (capture::checkReplaceable). Returns 0 when the output may be
+/// written, else prints one line naming the option and the path and returns kRuntimeError (1).
+int checkOutput(const std::string& flag, const std::string& path, capture::OutputKind kind, bool overwrite,
+                const std::vector<std::string>& inputs = {});
 
 /// A progress bar on stderr, drawn only when stderr is a terminal, not quiet, and the work has
 /// taken longer than a second. update() is cheap when nothing is drawn.
