@@ -8,6 +8,8 @@
 #include <mutex>
 #include <thread>
 
+#include <opencv2/imgproc.hpp>
+
 #include "calibration/RobustStats.h"
 #include "capture/Acquisition.h"
 #include "capture/RecordingInfo.h"
@@ -59,6 +61,8 @@ Status DarkBuilderOptions::check() const {
   if (!(maxMedianFraction > 0.0 && maxMedianFraction <= 1.0) || !(maxRegionFraction > 0.0 && maxRegionFraction <= 1.0) ||
       !(maxDarkCurrentFraction > 0.0 && maxDarkCurrentFraction <= 1.0))
     return fail("dark builder: light-leak limits must lie in (0, 1]");
+  if (!(lightSigma >= 1.0 && lightSigma <= 1000.0)) return fail("dark builder: light sigma must lie in [1, 1000]");
+  if (minLightCluster < 2) return fail("dark builder: a light cluster needs at least 2 pixels");
   if (bias && bias->header.imageType != ImageType::Bias)
     return fail("--bias: " + (biasPath.empty() ? std::string("the bias") : biasPath) +
                 " is a dark, not a bias (IMAGETYP must be 'bias')");
@@ -209,6 +213,41 @@ Status DarkBuilder::checkLight(const MasterDark& dark) const {
       return fail(name() + ": not a " + kind + ": the median level is " + fmt(current) + " DN above the bias, " +
                   fmt(100.0 * current / full) + "% of full scale (limit " +
                   fmt(100.0 * options_.maxDarkCurrentFraction) + "%)" + advice);
+  }
+  // Lit pixels in a cluster. Outliers in level (bright) or in temporal noise (flickering) against
+  // the sensor's own spread: hot pixels are such outliers too, but isolated; a flame, however
+  // narrow, is a connected streak of them. This catches what block medians cannot: a 2-px flame
+  // moves no 16×16 block's median.
+  {
+    RobustSpread lv = robustSpread(signal);
+    RobustSpread nz = robustSpread(dark.noise);
+    const float levelLimit = static_cast<float>(lv.median + options_.lightSigma * std::max(lv.sigma, kLevelSigmaFloor));
+    // The noise map of a median (MAD of integer samples) is coarsely quantised, its spread small
+    // beside its steps: a flicker must also double the typical noise.
+    const float noiseLimit = static_cast<float>(
+        std::max(nz.median + options_.lightSigma * std::max(nz.sigma, kNoiseSigmaFloor), 2.0 * nz.median));
+    cv::Mat lit = (signal > levelLimit) | (dark.noise > noiseLimit);
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(lit, labels, stats, centroids, 8, CV_32S);
+    int best = 0, bestArea = 0;
+    for (int i = 1; i < n; ++i) {
+      const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+      if (area > bestArea) {
+        bestArea = area;
+        best = i;
+      }
+    }
+    if (bestArea >= options_.minLightCluster) {
+      const int x = stats.at<int>(best, cv::CC_STAT_LEFT), y = stats.at<int>(best, cv::CC_STAT_TOP);
+      const int cw = stats.at<int>(best, cv::CC_STAT_WIDTH), ch = stats.at<int>(best, cv::CC_STAT_HEIGHT);
+      cv::Mat inside = labels(cv::Rect(x, y, cw, ch)) == best;
+      const double excess = cv::mean(signal(cv::Rect(x, y, cw, ch)), inside)[0] - lv.median;
+      return fail(name() + ": not a " + kind + ": " + std::to_string(bestArea) + " lit pixels together in the " +
+                  std::to_string(cw) + "x" + std::to_string(ch) + " region at (" + std::to_string(x) + "," +
+                  std::to_string(y) + "), " + fmt(excess) + " DN above the sensor's level on average or flickering " +
+                  "(hot pixels stand alone; a cluster of " + std::to_string(options_.minLightCluster) +
+                  " or more is light)" + advice);
+    }
   }
   // Block medians ignore hot pixels and temporal noise; a bright region (a flame, light through a
   // gap) moves whole blocks.

@@ -35,12 +35,17 @@ struct DarkBuilderOptions {
 
   /// Light-leak checks (a lens left uncovered, a flame burning): refuse a "dark" whose median is above
   /// maxMedianFraction of full scale, whose dark current over the bias is above
-  /// maxDarkCurrentFraction of full scale, or in which some 16×16 region's median stands more than
-  /// maxRegionFraction of full scale away from another's.
+  /// maxDarkCurrentFraction of full scale, in which some 16×16 region's median stands more than
+  /// maxRegionFraction of full scale away from another's, or which holds lit pixels in a cluster:
+  /// minLightCluster or more 8-connected pixels whose level stands lightSigma (1.4826 MAD) above
+  /// the sensor's, or whose noise stands lightSigma above its and is at least twice it. A flame however
+  /// narrow is such a cluster (bright, and flickering where a dark does not); hot pixels stand alone.
   bool checkLight = true;
   double maxMedianFraction = 0.25;
   double maxDarkCurrentFraction = 0.10;
   double maxRegionFraction = 0.05;
+  double lightSigma = 6.0;
+  int minLightCluster = 6;
 
   std::optional<double> sensorTemperatureC;
 

@@ -178,7 +178,7 @@ const bool registered = cli::registerCommand(
            "--sensor-temp", [a](double t) { a->sensorTemp = t; a->haveTemp = true; },
            "Sensor temperature in C, recorded as CCD-TEMP");
        app.add_flag("--overwrite", a->overwrite, "Replace an existing output file");
-       app.add_flag("--no-light-check", a->noLightCheck, "Accept frames that look lit (a deliberately bright pedestal)");
+       app.add_flag("--no-light-check", a->noLightCheck, "Accept frames that look lit: a bright pedestal, or a sensor whose defects cluster (a flame is refused even 2 px wide)");
        app.add_option("--timeout", a->timeout, "Seconds to wait for a camera's frames")->capture_default_str();
        app.add_option("--info", a->info, "Describe an existing .fldark instead of building one");
        app.add_flag("--json", a->json, "Print the summary as JSON");

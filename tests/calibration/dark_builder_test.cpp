@@ -279,6 +279,62 @@ TEST(DarkBuilder, RefusesALitFlameAsADark) {
   EXPECT_NE(dark.error().find("lens"), std::string::npos) << dark.error();
 }
 
+// A narrow flickering flame: a vertical streak `width` px wide and 60 px tall, its brightness
+// changing from frame to frame (a flame flickers; a dark does not).
+capture::Frame withNarrowFlame(test::SensorModel& sensor, int i, int width) {
+  capture::Frame f = sensor.frame(kDarkUs, static_cast<uint64_t>(i));
+  const double flicker = 0.55 + 0.45 * std::sin(i * 1.7);
+  for (int y = 30; y < 90; ++y)
+    for (int x = 70; x < 70 + width; ++x)
+      f.image.at<uint16_t>(y, x) += static_cast<uint16_t>(400.0 * flicker * (1.0 - (y - 30) / 90.0));
+  return f;
+}
+
+TEST(DarkBuilder, RefusesNarrowFlamesOf2And3And8PixelsThatBlockMediansMiss) {
+  for (int width : {2, 3, 8}) {
+    test::SensorModel sensor(23, 160, 128);
+    DarkBuilder builder({}, {"", "", {}, "narrow.flrec"});
+    for (int i = 0; i < 16; ++i) ASSERT_TRUE(builder.add(withNarrowFlame(sensor, i, width)));
+    auto dark = builder.finish();
+    ASSERT_FALSE(dark) << width << "-px flame accepted as a dark";
+    std::cout << width << "-px flame: " << dark.error() << "\n";
+    EXPECT_NE(dark.error().find("narrow.flrec: not a dark"), std::string::npos) << dark.error();
+    EXPECT_NE(dark.error().find("lit pixels together"), std::string::npos) << dark.error();
+    EXPECT_NE(dark.error().find("at (70,"), std::string::npos) << dark.error();
+    // Without the cluster test the 16×16 block medians alone let the narrow ones through.
+    if (width <= 3) {
+      DarkBuilderOptions blocksOnly;
+      blocksOnly.minLightCluster = 1 << 20;
+      DarkBuilder old(blocksOnly, {"", "", {}, "narrow.flrec"});
+      test::SensorModel again(23, 160, 128);
+      for (int i = 0; i < 16; ++i) ASSERT_TRUE(old.add(withNarrowFlame(again, i, width)));
+      EXPECT_TRUE(old.finish()) << width << "-px flame: the block medians were expected to miss it";
+    }
+  }
+}
+
+TEST(DarkBuilder, RealHotPixelsAloneOrInPairsAreStillAcceptedAsADark) {
+  test::SensorModel sensor(24, 256, 256);
+  sensor.hotFraction = 0.01;  // 1 %: about 650, some of them neighbours by chance
+  sensor.build();
+  // And a few pairs side by side, as defects sometimes come.
+  for (int k = 0; k < 10; ++k) {
+    const int x = 20 + 20 * k, y = 40 + 15 * k;
+    for (int dx = 0; dx < 2; ++dx) {
+      sensor.rate.at<float>(y, x + dx) = 8000.0f;
+      sensor.hot.at<uint8_t>(y, x + dx) = 255;
+    }
+  }
+  DarkBuilder builder({}, {"SimCam", "S1", {}, "hot.flrec"});
+  for (int i = 0; i < 24; ++i) ASSERT_TRUE(builder.add(sensor.frame(kDarkUs, static_cast<uint64_t>(i))));
+  auto dark = builder.finish();
+  ASSERT_TRUE(dark) << dark.error();
+  const int injected = cv::countNonZero(sensor.hot);
+  std::cout << "dark with " << injected << " injected hot pixels (10 pairs): accepted, " << dark->header.hotPixelCount
+            << " hot pixels found\n";
+  EXPECT_GE(dark->header.hotPixelCount, injected * 99 / 100);
+}
+
 TEST(DarkBuilder, RefusesAnUncoveredLensAsADark) {
   test::SensorModel sensor(18, 64, 64);
   sensor.biasLevel = 1800.0;  // uniformly bright: the whole frame lit
