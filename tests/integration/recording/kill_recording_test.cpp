@@ -5,8 +5,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
+#include <algorithm>
+#include <chrono>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "capture/RecordingReader.h"
 #include "support/Synthetic.h"
@@ -27,7 +30,24 @@ TEST(KillRecording, WhatIsOnDiskIsWholeAndReadable) {
           out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // ~60 frames at 40 fps
+  // Kill once some frames are on disk, however long the start takes: with both cores busy an ASan
+  // flamectl took longer than the fixed 1.5 s this test once slept, and was killed before it had
+  // written 10 frames. The replay paces 400 frames over 10 s, so the kill still lands mid-recording.
+  auto linesOnDisk = [&] {
+    std::string text = test::readFile(out + "/frames.jsonl");
+    return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  bool exitedEarly = false;
+  while (linesOnDisk() < 20 && std::chrono::steady_clock::now() < deadline) {
+    if (waitpid(pid, nullptr, WNOHANG) == pid) {
+      exitedEarly = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_FALSE(exitedEarly) << "flamectl record ended before it could be killed";
+  ASSERT_GE(linesOnDisk(), 20u) << "flamectl wrote fewer than 20 frames in 120 s";
   ASSERT_EQ(kill(pid, SIGKILL), 0);
   int status = 0;
   waitpid(pid, &status, 0);
