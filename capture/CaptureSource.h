@@ -71,6 +71,9 @@ struct SourceStats {
 /// Options every backend understands; backends ignore what does not apply to them.
 struct SourceOptions {
   std::size_t poolSize = 32;  ///< frame buffers in the source's FramePool
+  /// Cameras: deliver frames that arrived only in part (status Incomplete, with what did arrive and
+  /// FrameInfo::missingLines) rather than dropping them as transport losses.
+  bool keepIncomplete = true;
   // Replay:
   bool realtime = true;   ///< pace frames at the recorded rate; false: as fast as consumers take them
   bool loop = false;      ///< restart at the end instead of ending the stream

@@ -1,5 +1,7 @@
-// Frame status names, as they appear in recordings.
+// Frame status names, as they appear in recordings, and the missing-rows mask.
 #include "capture/Frame.h"
+
+#include <algorithm>
 
 namespace flame::capture {
 
@@ -20,6 +22,17 @@ bool parseFrameStatus(std::string_view text, FrameStatus& out) {
     }
   }
   return false;
+}
+
+void MissingRows::add(int y) {
+  const auto row = static_cast<uint16_t>(y);
+  if (count > 0 && ranges[count - 1][1] + 1 >= row) {
+    ranges[count - 1][1] = std::max(ranges[count - 1][1], row);
+  } else if (count < kMaxRanges) {
+    ranges[count++] = {row, row};
+  } else {
+    ranges[kMaxRanges - 1][1] = row;  // out of runs: the last one grows to cover it
+  }
 }
 
 }  // namespace flame::capture

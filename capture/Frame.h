@@ -1,6 +1,7 @@
 // Frame: one 16-bit single-channel camera image with its metadata, the unit every stage moves.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string_view>
 
@@ -19,6 +20,19 @@ std::string_view toString(FrameStatus status);
 /// Parses "complete" / "incomplete" / "corrupt"; false when the text is none of them.
 bool parseFrameStatus(std::string_view text, FrameStatus& out);
 
+/// Which rows of an incomplete frame lost pixels in transport: up to kMaxRanges runs of rows
+/// [first, last], in order. More runs than fit are merged into the last one (it then also covers
+/// rows that arrived), so the mask never claims a missing row arrived. Fixed size: it travels in
+/// FrameInfo on the capture path, which never allocates.
+struct MissingRows {
+  static constexpr int kMaxRanges = 16;
+  std::array<std::array<uint16_t, 2>, kMaxRanges> ranges{};
+  int count = 0;
+  /// Adds row `y`; rows must come in increasing order.
+  void add(int y);
+  bool empty() const { return count == 0; }
+};
+
 /// Metadata that travels with each image.
 struct FrameInfo {
   uint64_t frameId = 0;         ///< device frame counter, unwrapped to 64 bits upstream
@@ -28,6 +42,10 @@ struct FrameInfo {
   double gainDb = 0.0;          ///< analogue gain the camera applied
   int bitDepth = 12;            ///< 8, 10, 12 or 16: pixel values lie in [0, 2^bitDepth − 1]
   FrameStatus status = FrameStatus::Complete;
+  /// Rows in which some pixels never arrived (they hold 0); the other rows of an incomplete frame
+  /// are as the camera sent them. 0 for complete frames.
+  uint32_t missingLines = 0;
+  MissingRows missingRows;  ///< which rows, where the backend can tell (Aravis)
 };
 
 /// A frame: `image` is CV_16UC1 with values in [0, 2^info.bitDepth − 1]. Frames on the capture path

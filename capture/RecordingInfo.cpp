@@ -55,12 +55,16 @@ json RecordingInfo::toJson() const {
   j["height"] = height;
   j["roi"] = {roi.x, roi.y, roi.width, roi.height};
   j["fps"] = fps;
+  j["fps_measured"] = fpsMeasured > 0 ? json(fpsMeasured) : json(nullptr);
+  j["fps_clock"] = fpsClock.empty() ? json(nullptr) : json(fpsClock);
   j["start_time"] = startTime;
   j["calibration"] = calibration.empty() ? json(nullptr) : json(calibration);
   j["compression"] = compression;
   j["frames_received"] = framesReceived;
   j["frames_dropped"] = framesDropped;
   j["frames_written"] = framesWritten;
+  j["frames_incomplete"] = framesIncomplete;
+  j["incomplete_frames"] = incompleteFrames;
   j["complete"] = complete;
   if (!stopReason.empty()) j["stop_reason"] = stopReason;
   return j;
@@ -80,13 +84,22 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
       !get(*src, "model", r.model, err, file + " source", false) || !get(*src, "serial", r.serial, err, file + " source", false))
     return fail(err);
   if (!get(j, "pixel_format", r.pixelFormat, err, file, false) || !get(j, "bit_depth", r.bitDepth, err, file) ||
-      !get(j, "width", r.width, err, file) || !get(j, "height", r.height, err, file) || !get(j, "fps", r.fps, err, file) ||
-      !get(j, "start_time", r.startTime, err, file, false) || !get(j, "calibration", r.calibration, err, file, false) ||
+      !get(j, "width", r.width, err, file) || !get(j, "height", r.height, err, file) ||
+      !get(j, "fps", r.fps, err, file) || !get(j, "start_time", r.startTime, err, file, false) ||
+      !get(j, "calibration", r.calibration, err, file, false) ||
       !get(j, "compression", r.compression, err, file, false) ||
-      !get(j, "frames_received", r.framesReceived, err, file) || !get(j, "frames_dropped", r.framesDropped, err, file) ||
-      !get(j, "frames_written", r.framesWritten, err, file) || !get(j, "complete", r.complete, err, file) ||
-      !get(j, "stop_reason", r.stopReason, err, file, false))
+      !get(j, "frames_received", r.framesReceived, err, file) ||
+      !get(j, "frames_dropped", r.framesDropped, err, file) || !get(j, "frames_written", r.framesWritten, err, file) ||
+      !get(j, "complete", r.complete, err, file) || !get(j, "stop_reason", r.stopReason, err, file, false) ||
+      !get(j, "fps_measured", r.fpsMeasured, err, file, false) || !get(j, "fps_clock", r.fpsClock, err, file, false) ||
+      !get(j, "frames_incomplete", r.framesIncomplete, err, file, false) ||
+      !get(j, "incomplete_frames", r.incompleteFrames, err, file, false))
     return fail(err);
+  if (r.fpsMeasured < 0 || r.fpsMeasured > 1e6) return fail(file + ": fps_measured out of range");
+  if (!r.fpsClock.empty() && r.fpsClock != "device" && r.fpsClock != "host")
+    return fail(file + ": unknown fps_clock '" + r.fpsClock + "' (device or host)");
+  if (r.incompleteFrames != "keep" && r.incompleteFrames != "drop")
+    return fail(file + ": unknown incomplete_frames '" + r.incompleteFrames + "' (keep or drop)");
   if (!isSupportedBitDepth(r.bitDepth))
     return fail(file + ": unsupported bit_depth " + std::to_string(r.bitDepth) + " (8, 10, 12 or 16)");
   if (r.width <= 0 || r.height <= 0 || r.width > 65535 || r.height > 65535)
@@ -105,15 +118,49 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
   return r;
 }
 
+void FrameRateMeter::add(const FrameInfo& info) {
+  if (n_ == 0) {
+    firstDevice_ = lastDevice_ = info.deviceTimestampNs;
+    firstHost_ = lastHost_ = info.hostTimestampNs;
+    deviceOk_ = info.deviceTimestampNs >= 0;  // a camera clock may start at 0
+  } else {
+    if (info.deviceTimestampNs <= lastDevice_) deviceOk_ = false;
+    lastDevice_ = info.deviceTimestampNs;
+    lastHost_ = info.hostTimestampNs;
+  }
+  ++n_;
+}
+
+double FrameRateMeter::fps() const {
+  if (n_ < 2) return 0.0;
+  const int64_t span = deviceOk_ ? lastDevice_ - firstDevice_ : lastHost_ - firstHost_;
+  if (span <= 0) return 0.0;
+  return static_cast<double>(n_ - 1) * 1e9 / static_cast<double>(span);
+}
+
+std::string FrameRateMeter::clock() const {
+  if (fps() <= 0.0) return std::string();
+  return deviceOk_ ? "device" : "host";
+}
+
 json FrameRecord::toJson() const {
-  return json{{"index", index},
-              {"frame_id", info.frameId},
-              {"device_ts_ns", info.deviceTimestampNs},
-              {"host_ts_ns", info.hostTimestampNs},
-              {"exposure_us", info.exposureUs},
-              {"gain_db", info.gainDb},
-              {"bit_depth", info.bitDepth},
-              {"status", std::string(toString(info.status))}};
+  json j{{"index", index},
+         {"frame_id", info.frameId},
+         {"device_ts_ns", info.deviceTimestampNs},
+         {"host_ts_ns", info.hostTimestampNs},
+         {"exposure_us", info.exposureUs},
+         {"gain_db", info.gainDb},
+         {"bit_depth", info.bitDepth},
+         {"status", std::string(toString(info.status))}};
+  // Only frames that arrived in part carry these, so that whole recordings stay as they were.
+  if (info.status != FrameStatus::Complete || info.missingLines > 0) j["missing_lines"] = info.missingLines;
+  if (!info.missingRows.empty()) {
+    json rows = json::array();
+    for (int i = 0; i < info.missingRows.count; ++i)
+      rows.push_back({info.missingRows.ranges[i][0], info.missingRows.ranges[i][1]});
+    j["missing_rows"] = std::move(rows);
+  }
+  return j;
 }
 
 Result<FrameRecord> FrameRecord::fromJson(const json& j, const std::string& where) {
@@ -130,6 +177,20 @@ Result<FrameRecord> FrameRecord::fromJson(const json& j, const std::string& wher
     return fail(where + ": unsupported bit_depth " + std::to_string(r.info.bitDepth));
   if (!parseFrameStatus(status, r.info.status))
     return fail(where + ": unknown status '" + status + "' (complete, incomplete or corrupt)");
+  if (!get(j, "missing_lines", r.info.missingLines, err, where, false)) return fail(err);
+  if (auto rows = j.find("missing_rows"); rows != j.end() && !rows->is_null()) {
+    if (!rows->is_array() || rows->size() > static_cast<std::size_t>(MissingRows::kMaxRanges))
+      return fail(where + ": 'missing_rows' must be a list of at most " + std::to_string(MissingRows::kMaxRanges) +
+                  " [first, last] row ranges");
+    for (const auto& range : *rows) {
+      if (!range.is_array() || range.size() != 2 || !range[0].is_number_unsigned() || !range[1].is_number_unsigned() ||
+          range[0].get<uint64_t>() > range[1].get<uint64_t>() || range[1].get<uint64_t>() > 65535)
+        return fail(where + ": 'missing_rows' entries must be [first, last] with first <= last <= 65535");
+      const int count = r.info.missingRows.count;
+      r.info.missingRows.ranges[count] = {range[0].get<uint16_t>(), range[1].get<uint16_t>()};
+      r.info.missingRows.count = count + 1;
+    }
+  }
   return r;
 }
 

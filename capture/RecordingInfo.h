@@ -26,18 +26,40 @@ struct RecordingInfo {
   int width = 0;
   int height = 0;
   Roi roi;
-  double fps = 0.0;
+  double fps = 0.0;          ///< the rate asked of the source (or its nominal rate): "fps" in recording.json
+  double fpsMeasured = 0.0;  ///< the rate the frames arrived at (0: unknown, fewer than 2 frames)
+  std::string fpsClock;      ///< whose timestamps measured it: "device", "host" or "" (unknown)
   std::string startTime;     ///< ISO 8601 UTC, e.g. "2026-12-15T10:00:00.123Z"
   std::string calibration;   ///< path of the dark calibration the frames were taken with, or ""
   std::string compression = "none";  ///< "none" or "deflate"
   uint64_t framesReceived = 0;
   uint64_t framesDropped = 0;
   uint64_t framesWritten = 0;
+  uint64_t framesIncomplete = 0;  ///< of the pages written, those whose status is not complete
+  std::string incompleteFrames = "keep";  ///< "keep": frames that arrived in part are recorded; "drop": not
   bool complete = false;     ///< false until the writer closed the recording cleanly
   std::string stopReason;    ///< why the recording ended early (disk full, camera lost), or ""
 
   nlohmann::json toJson() const;
   static Result<RecordingInfo> fromJson(const nlohmann::json& j, const std::string& file);
+};
+
+/// The delivered frame rate of a run of frames: (n − 1) frames over the span between the first and
+/// the last timestamp, by the camera's clock when every frame has an increasing device timestamp,
+/// by the host's otherwise (a camera without a clock reports 0 throughout). Feed frames in arrival order.
+class FrameRateMeter {
+ public:
+  void add(const FrameInfo& info);
+  /// 0 when fewer than two frames or no time passed.
+  double fps() const;
+  /// "device", "host", or "" when fps() is 0.
+  std::string clock() const;
+  uint64_t frames() const { return n_; }
+
+ private:
+  uint64_t n_ = 0;
+  bool deviceOk_ = true;
+  int64_t firstDevice_ = 0, lastDevice_ = 0, firstHost_ = 0, lastHost_ = 0;
 };
 
 /// One line of frames.jsonl.

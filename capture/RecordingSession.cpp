@@ -6,6 +6,31 @@
 
 namespace flame::capture {
 
+namespace {
+
+// In front of the recorder: drops frames that arrived in part when the settings say so (backends
+// that cannot drop them themselves), counting them.
+class IncompleteFilter : public FrameConsumer {
+ public:
+  IncompleteFilter(FrameConsumer& next, bool keep) : next_(next), keep_(keep) {}
+  std::string name() const override { return next_.name(); }
+  bool offer(const FrameRef& frame) override {
+    if (!keep_ && frame->info.status != FrameStatus::Complete) {
+      dropped_.fetch_add(1);
+      return true;  // not the recorder's drop: counted as incompleteDropped
+    }
+    return next_.offer(frame);
+  }
+  uint64_t dropped() const { return dropped_.load(); }
+
+ private:
+  FrameConsumer& next_;
+  bool keep_;
+  std::atomic<uint64_t> dropped_{0};
+};
+
+}  // namespace
+
 Status RecordSettings::check() const {
   if (source.empty()) return fail("--source: required");
   if (out.empty()) return fail("--out: required");
@@ -34,6 +59,7 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   SourceOptions options;
   options.realtime = settings.realtime;
   options.poolSize = settings.poolSize;
+  options.keepIncomplete = settings.keepIncomplete;
   auto opened = openSource(settings.source, options);
   if (!opened) return std::move(opened).takeError();
   CaptureSource& source = **opened;
@@ -50,7 +76,8 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   info.width = si.width;
   info.height = si.height;
   info.roi = si.roi;
-  info.fps = si.fps;
+  info.fps = settings.fps ? *settings.fps : si.fps;
+  info.incompleteFrames = settings.keepIncomplete ? "keep" : "drop";
   info.calibration = settings.calibration.empty() ? si.calibration : settings.calibration;
 
   RecordingWriter writer;
@@ -61,7 +88,8 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   FLAME_TRY(writer.open(settings.out, info, ro));
 
   Acquisition acq(source);
-  acq.addConsumer(writer);
+  IncompleteFilter filter(writer, settings.keepIncomplete);
+  acq.addConsumer(filter);
   for (FrameConsumer* c : hooks.consumers) acq.addConsumer(*c);
   acq.setFrameLimit(settings.frames);
   const auto t0 = std::chrono::steady_clock::now();
@@ -73,9 +101,16 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
 
   RecordSummary summary;
   summary.source = si;
+  summary.requestedFps = info.fps;
+  summary.pixelFormatChosen = settings.pixelFormat.empty();
   auto fill = [&] {
     summary.sourceStats = source.stats();
+    summary.received = acq.delivered();
     summary.written = writer.written();
+    summary.incomplete = writer.incompleteWritten();
+    summary.incompleteDropped = filter.dropped();
+    summary.measuredFps = writer.measuredFps();
+    summary.fpsClock = writer.measuredClock();
     summary.recorderDrops = writer.dropped();
     summary.bytes = writer.bytesWritten();
     summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -106,7 +141,7 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   acq.stop();
   fill();
   const SourceStats& ss = summary.sourceStats;
-  Status closed = writer.close(acq.delivered(), ss.dropped());
+  Status closed = writer.close(acq.delivered(), ss.dropped() + filter.dropped());
   if (!closed && summary.ended.ok()) summary.ended = closed;
   fill();
   return summary;

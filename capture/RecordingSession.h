@@ -27,6 +27,9 @@ struct RecordSettings {
   bool deflate = false;
   bool overwrite = false;
   bool realtime = true;      ///< replays: pace at the recorded rate (false: as fast as the disk takes)
+  /// Frames that arrived only in part: recorded with their status and missing lines (true,
+  /// --incomplete keep), or dropped and counted as dropped (false, --incomplete drop).
+  bool keepIncomplete = true;
   std::size_t poolSize = 32;
   std::size_t queueDepth = 64;
 
@@ -34,16 +37,28 @@ struct RecordSettings {
   Status check() const;
 };
 
+/// What a recording received and wrote. received, written, incomplete and dropped() are the numbers
+/// recording.json holds (frames_received, frames_written, frames_incomplete, frames_dropped).
 struct RecordSummary {
   SourceInfo source;
-  SourceStats sourceStats;
+  SourceStats sourceStats;  ///< the source's own counters (they may include frames past the limit)
+  uint64_t received = 0;    ///< frames that reached the recorder
   uint64_t written = 0;
+  uint64_t incomplete = 0;  ///< pages written whose frame arrived in part
+  uint64_t incompleteDropped = 0;  ///< frames that arrived in part, dropped (keepIncomplete false)
   uint64_t recorderDrops = 0;
+  double requestedFps = 0.0;  ///< --fps, else the source's nominal rate (0: unknown)
+  double measuredFps = 0.0;   ///< the rate the frames arrived at (0: unknown)
+  std::string fpsClock;       ///< "device" or "host"
+  bool pixelFormatChosen = false;  ///< no pixel format was asked for: the source chose (the deepest it offers)
   std::vector<ConsumerStats> consumers;
   double seconds = 0.0;
   uint64_t bytes = 0;
   /// Why the recording ended before its limit (camera lost, disk full), or ok.
   Status ended;
+  uint64_t dropped() const { return sourceStats.dropped() + recorderDrops + incompleteDropped; }
+  /// True when the source delivered less than 95 % of the rate asked for.
+  bool rateShort() const { return requestedFps > 0 && measuredFps > 0 && measuredFps < 0.95 * requestedFps; }
 };
 
 struct RecordHooks {

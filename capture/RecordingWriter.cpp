@@ -220,7 +220,11 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
   jsonlFd_ = ::open(jsonl.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
   if (jsonlFd_ < 0) return fail(jsonl + ": cannot create: " + errnoText(errno));
   FLAME_TRY(writeInfo(false));
-  written_ = dropped_ = bytes_ = 0;
+  written_ = dropped_ = bytes_ = incompleteWritten_ = 0;
+  {
+    std::lock_guard meter(meterMutex_);
+    meter_ = FrameRateMeter{};
+  }
   failed_ = false;
   stopping_ = false;
   open_ = true;
@@ -230,6 +234,10 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
 
 bool RecordingWriter::push(const FrameRef& frame) {
   if (!frame) return false;
+  {
+    std::lock_guard meter(meterMutex_);
+    meter_.add(frame->info);
+  }
   {
     std::lock_guard lock(mutex_);
     if (!open_ || stopping_ || failed_ || queue_.size() >= options_.queueDepth) {
@@ -250,9 +258,23 @@ Status RecordingWriter::write(const Frame& frame) {
     std::unique_lock lock(mutex_);
     cv_.wait(lock, [&] { return queue_.empty() && !busy_; });
   }
+  {
+    std::lock_guard meter(meterMutex_);
+    meter_.add(frame.info);
+  }
   Status st = writePage(frame);
   if (!st) setError(st.error());
   return st;
+}
+
+double RecordingWriter::measuredFps() const {
+  std::lock_guard meter(meterMutex_);
+  return meter_.fps();
+}
+
+std::string RecordingWriter::measuredClock() const {
+  std::lock_guard meter(meterMutex_);
+  return meter_.clock();
 }
 
 void RecordingWriter::run() {
@@ -291,6 +313,7 @@ Status RecordingWriter::writePage(const Frame& frame) {
   std::string line = record.toJson().dump() + "\n";
   FLAME_TRY(appendAll(jsonlFd_, line, dir_ + "/frames.jsonl"));
   bytes_.fetch_add(tiff_->lastPageBytes() + line.size());
+  if (frame.info.status != FrameStatus::Complete) incompleteWritten_.fetch_add(1);
   written_.fetch_add(1);
   return {};
 }
@@ -298,6 +321,7 @@ Status RecordingWriter::writePage(const Frame& frame) {
 Status RecordingWriter::writeInfo(bool complete) {
   RecordingInfo out = info_;
   out.framesWritten = written_.load();
+  out.framesIncomplete = incompleteWritten_.load();
   out.complete = complete;
   return writeFileAtomic(dir_ + "/recording.json", out.toJson().dump(2) + "\n");
 }
@@ -321,6 +345,8 @@ Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUps
 
   info_.framesReceived = std::max<uint64_t>(framesReceived, written_.load() + dropped_.load());
   info_.framesDropped = framesDroppedUpstream + dropped_.load();
+  info_.fpsMeasured = measuredFps();
+  info_.fpsClock = measuredClock();
   if (failed_) info_.stopReason = error();
   Status infoStatus = writeInfo(true);
   if (failed_) return fail(error());

@@ -49,6 +49,12 @@ class RecordingWriter : public FrameConsumer {
   Status close(uint64_t framesReceived = 0, uint64_t framesDroppedUpstream = 0);
 
   uint64_t written() const { return written_.load(); }
+  /// Pages written whose frame status is not complete.
+  uint64_t incompleteWritten() const { return incompleteWritten_.load(); }
+  /// The rate of the frames offered so far (pushed, dropped or not, and written): see
+  /// FrameRateMeter. Goes into recording.json as fps_measured / fps_clock. Any thread.
+  double measuredFps() const;
+  std::string measuredClock() const;
   uint64_t dropped() const { return dropped_.load(); }
   uint64_t bytesWritten() const { return bytes_.load(); }
   /// Empty while all is well; the first write error otherwise.
@@ -77,6 +83,9 @@ class RecordingWriter : public FrameConsumer {
   std::thread thread_;
 
   std::atomic<uint64_t> written_{0};
+  std::atomic<uint64_t> incompleteWritten_{0};
+  mutable std::mutex meterMutex_;  // push() (source thread) and write() feed it; counters read it
+  FrameRateMeter meter_;
   std::atomic<uint64_t> dropped_{0};
   std::atomic<uint64_t> bytes_{0};
   std::atomic<bool> failed_{false};

@@ -31,7 +31,9 @@ Result<std::unique_ptr<CaptureSource>> openReplay(std::string_view rest, const S
 
 #ifdef FLAME_HAVE_ARAVIS
 Result<std::unique_ptr<CaptureSource>> openAravis(std::string_view rest, const SourceOptions& options) {
-  auto source = AravisSource::open(rest, options);
+  AravisOptions aravis;
+  aravis.keepIncomplete = options.keepIncomplete;
+  auto source = AravisSource::open(rest, options, aravis);
   if (!source) return std::move(source).takeError();
   return std::unique_ptr<CaptureSource>(std::move(source).value());
 }

@@ -168,6 +168,12 @@ void CameraPage::buildUi() {
   frames_->setValue(400);
   frames_->setSpecialValueText("until Stop");
   recordForm->addRow("Frames", frames_);
+  keepIncomplete_ = new QCheckBox("Keep incomplete frames");
+  keepIncomplete_->setObjectName("keepIncomplete");
+  keepIncomplete_->setChecked(true);
+  keepIncomplete_->setToolTip("Record frames that lost packets, with the lines that arrived and a list of the missing "
+                              "ones (unchecked: drop them and count them as dropped)");
+  recordForm->addRow(keepIncomplete_);
   auto* recordRow = new QHBoxLayout;
   recordButton_ = new QPushButton("Record");
   recordButton_->setObjectName("record");
@@ -382,7 +388,12 @@ void CameraPage::startRecording() {
   s.frames = static_cast<uint64_t>(frames_->value());
   if (s.frames == 0) s.seconds = 24.0 * 3600.0;  // until Stop
   s.realtime = recordRealtime_;
+  s.keepIncomplete = keepIncomplete_->isChecked();
   const SourceSnapshot snap = controller_->snapshot();
+  // The recording reopens the source, which then picks its default format again (the deepest it
+  // offers): record the one shown here.
+  if (pixelFormat_->isEnabled() && !pixelFormat_->currentText().isEmpty())
+    s.pixelFormat = pixelFormat_->currentText().toStdString();
   if (exposure_->isEnabled() && std::abs(exposure_->value() - snap.info.exposureUs) > 0.5) s.exposureUs = exposure_->value();
   if (gain_->isEnabled() && std::abs(gain_->value() - snap.info.gainDb) > 1e-3) s.gainDb = gain_->value();
   if (frameRate_->isEnabled() && std::abs(frameRate_->value() - snap.info.fps) > 1e-3) s.fps = frameRate_->value();
@@ -422,10 +433,24 @@ void CameraPage::onRecordProgress() {
                          .arg(s.stats.incomplete));
 }
 
-void CameraPage::onRecordFinished(bool ok, const QString& text) {
+void CameraPage::onRecordFinished(bool ok, const QString& finished) {
+  QString text = finished;
   recording_ = false;
   const SourceSnapshot s = controller_->snapshot();
-  recordStatus_->setText(QString("%1 · %2 frames in %3 s").arg(ok ? "Done" : "Stopped").arg(s.record.written).arg(s.record.seconds, 0, 'f', 1));
+  QString rate;
+  if (s.record.measuredFps > 0) {
+    rate = QString(" · %1 fps measured").arg(s.record.measuredFps, 0, 'f', 1);
+    if (s.record.rateShort()) rate += QString(" (%1 asked)").arg(s.record.requestedFps, 0, 'g', 4);
+  }
+  recordStatus_->setText(QString("%1 · %2 frames in %3 s%4")
+                             .arg(ok ? "Done" : "Stopped")
+                             .arg(s.record.written)
+                             .arg(s.record.seconds, 0, 'f', 1)
+                             .arg(rate));
+  if (ok && s.record.rateShort())
+    text += QString(" — the camera delivered %1 fps, below 95 % of the %2 fps asked")
+                .arg(s.record.measuredFps, 0, 'f', 1)
+                .arg(s.record.requestedFps, 0, 'g', 4);
   if (s.record.written > 0) {
     lastRecording_ = recordingPath_;
     session_.setRecording(recordingPath_);
@@ -487,6 +512,7 @@ void CameraPage::saveSettings(QSettings& settings) const {
   settings.setValue("folders/recordings", folder_->text());
   settings.setValue("camera/recordName", name_->text());
   settings.setValue("camera/recordFrames", frames_->value());
+  settings.setValue("camera/keepIncomplete", keepIncomplete_->isChecked());
 }
 
 void CameraPage::loadSettings(const QSettings& settings) {
@@ -501,6 +527,7 @@ void CameraPage::loadSettings(const QSettings& settings) {
   folder_->setText(settings.value("folders/recordings", folder_->text()).toString());
   name_->setText(settings.value("camera/recordName", name_->text()).toString());
   frames_->setValue(settings.value("camera/recordFrames", frames_->value()).toInt());
+  keepIncomplete_->setChecked(settings.value("camera/keepIncomplete", true).toBool());
   updateRange();
 }
 

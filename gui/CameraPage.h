@@ -109,6 +109,7 @@ class CameraPage : public QWidget {
   QLineEdit* folder_ = nullptr;
   QLineEdit* name_ = nullptr;
   QSpinBox* frames_ = nullptr;
+  QCheckBox* keepIncomplete_ = nullptr;
   QPushButton* recordButton_ = nullptr;
   QPushButton* snapshotButton_ = nullptr;
   QLabel* recordStatus_ = nullptr;

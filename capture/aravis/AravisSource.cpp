@@ -22,6 +22,7 @@
 
 #include <arv.h>
 
+#include "capture/aravis/ArrivedBytes.h"
 #include "capture/aravis/DemoCamera.h"
 #include "capture/aravis/FrameIdUnwrapper.h"
 #include "capture/formats/PixelFormat.h"
@@ -119,6 +120,8 @@ struct AravisSource::Impl {
   std::string priorityNote;
 
   const PixelFormat* format = nullptr;
+  std::size_t payloadBytes = 0;  // of every ArvBuffer of the current stream
+  ArrivedBytes arrived;          // delivery thread (and start(), before it runs)
   std::unique_ptr<FramePool> pool;
   std::vector<std::unique_ptr<FramePool>> retiredPools;  // still referenced by consumers
 
@@ -237,6 +240,62 @@ struct AravisSource::Impl {
     return {};
   }
 
+  // The camera that answered must be the one asked for: a second GigE camera (or fake) on the same
+  // address answers for it otherwise, and its frames would be recorded under the wrong name.
+  Status checkIdentity(const std::string& id, const std::string& serial, const std::string& deviceId) const {
+    std::string model;
+    {
+      std::lock_guard lock(infoMutex);
+      model = info.model;
+    }
+    auto found = [&](const std::string& what) {
+      return fail(uri + ": the camera that answered is " + (model.empty() ? std::string("a camera") : model) +
+                  " with serial '" + serial + "', " + what + "; refusing to record another camera's frames");
+    };
+    if (!aravis.expectedSerial.empty()) {
+      if (serial != aravis.expectedSerial)
+        return found("not '" + aravis.expectedSerial + "' (another camera holds its address)");
+      return {};
+    }
+    if (id.empty()) return {};  // the first camera, whichever it is
+    if (id == serial || id == deviceId) return {};
+    if (id.size() > serial.size() && !serial.empty() && id.ends_with("-" + serial))
+      return {};  // Aravis ids: VENDOR-[MODEL-]SERIAL
+    if (std::string user = stringFeature(device, {"DeviceUserID"}); !user.empty() && user == id) return {};
+    GInetAddress* asked = g_inet_address_new_from_string(id.c_str());
+    if (asked != nullptr) {
+      bool same = false;
+      if (gv) {
+        GSocketAddress* address = arv_gv_device_get_device_address(ARV_GV_DEVICE(device));
+        if (address != nullptr && G_IS_INET_SOCKET_ADDRESS(address))
+          same = g_inet_address_equal(asked, g_inet_socket_address_get_address(G_INET_SOCKET_ADDRESS(address)));
+      }
+      g_object_unref(asked);
+      if (same) return {};
+      return found("not the camera at " + id);
+    }
+    if (gv && std::count(id.begin(), id.end(), ':') == 5) {  // a MAC address
+      guint32 high = 0, low = 0;
+      arv_device_read_register(device, 0x0008, &high, nullptr);  // GigE Vision bootstrap: MAC high / low
+      arv_device_read_register(device, 0x000C, &low, nullptr);
+      char mac[18];
+      std::snprintf(mac, sizeof mac, "%02x:%02x:%02x:%02x:%02x:%02x", (high >> 8) & 0xFF, high & 0xFF,
+                    (low >> 24) & 0xFF, (low >> 16) & 0xFF, (low >> 8) & 0xFF, low & 0xFF);
+      std::string lower = id;
+      std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (lower == mac) return {};
+      return found("MAC " + std::string(mac) + ", not " + id);
+    }
+    return found("not '" + id + "'");
+  }
+
+  // Back to Aravis, holding the pre-fill pattern again where the transport wrote (ArrivedBytes).
+  void recycle(ArvBuffer* buffer) {
+    if (auto* bytes = static_cast<uint8_t*>(const_cast<void*>(arv_buffer_get_data(buffer, nullptr))); bytes != nullptr)
+      std::memcpy(bytes, arrived.pattern(payloadBytes).data(), payloadBytes);
+    arv_stream_push_buffer(stream, buffer);
+  }
+
   void run();
   Status deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids);
 };
@@ -303,26 +362,41 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
     arv_camera_clear_triggers(d.camera, &err);
     g_clear_error(&err);
   }
+  FLAME_TRY(d.checkIdentity(name, serial, deviceId));
   d.refreshInfo();
-  if (d.format == nullptr) {
-    // Pick the deepest format we can unpack.
+  // No pixel format asked for yet: the deepest the camera offers that we unpack, the packed one
+  // among equals (it carries the same bits in fewer bytes). A camera keeps the format it was last
+  // set to, often Mono8; recording that silently would lose bits. --pixel-format overrides this.
+  {
     guint n = 0;
     const char** names = arv_camera_dup_available_pixel_formats_as_strings(d.camera, &n, &err);
     g_clear_error(&err);
     const PixelFormat* best = nullptr;
+    auto depth = [&](const PixelFormat* f) {
+      return d.aravis.dataBitDepth != 0 && f->bitDepth == 16 ? d.aravis.dataBitDepth : f->bitDepth;
+    };
     for (guint i = 0; names != nullptr && i < n; ++i) {
       if (!isOurFormat(names[i])) continue;
       const PixelFormat* f = findPixelFormat(names[i]);
-      if (best == nullptr || f->bitDepth > best->bitDepth) best = f;
+      // Equal depth and size: PFNC's Mono12p over GigE Vision's legacy Mono12Packed.
+      const bool better =
+          best == nullptr || depth(f) > depth(best) ||
+          (depth(f) == depth(best) &&
+           (f->frameBytes(64, 64) < best->frameBytes(64, 64) ||
+            (f->frameBytes(64, 64) == best->frameBytes(64, 64) && f->packing == PixelPacking::Mono12p)));
+      if (better) best = f;
     }
     g_free(names);
     if (best == nullptr) {
       std::string current = d.info.pixelFormat;
       return fail(uri + ": the camera offers no pixel format Flame Studio can unpack (current: " + current + ")");
     }
-    arv_camera_set_pixel_format_from_string(d.camera, std::string(best->name).c_str(), &err);
-    if (err != nullptr) return fail(uri + ": cannot set pixel format " + std::string(best->name) + ": " + takeMessage(err));
-    d.refreshInfo();
+    if (best->name != d.info.pixelFormat) {
+      arv_camera_set_pixel_format_from_string(d.camera, std::string(best->name).c_str(), &err);
+      if (err != nullptr)
+        return fail(uri + ": cannot set pixel format " + std::string(best->name) + ": " + takeMessage(err));
+      d.refreshInfo();
+    }
   }
   return source;
 }
@@ -617,7 +691,17 @@ Status AravisSource::start(FrameHandler onFrame, EndHandler onEnd) {
     g_object_unref(stream);
     return d.error("cannot read the payload size: " + (err != nullptr ? takeMessage(err) : std::string("0 bytes")));
   }
-  for (std::size_t i = 0; i < d.aravis.streamBuffers; ++i) arv_stream_push_buffer(stream, arv_buffer_new_allocate(payload));
+  // Every buffer starts out holding the pattern that tells, in an incomplete frame, the bytes
+  // that never arrived (ArrivedBytes); deliver() restores it before pushing a buffer back.
+  d.payloadBytes = payload;
+  const std::vector<uint8_t>& pattern = d.arrived.pattern(payload);
+  for (std::size_t i = 0; i < d.aravis.streamBuffers; ++i) {
+    ArvBuffer* buffer = arv_buffer_new_allocate(payload);
+    std::size_t size = 0;
+    if (auto* bytes = static_cast<uint8_t*>(const_cast<void*>(arv_buffer_get_data(buffer, &size))); bytes != nullptr)
+      std::memcpy(bytes, pattern.data(), payload);
+    arv_stream_push_buffer(stream, buffer);
+  }
   {
     std::lock_guard lock(d.streamMutex);
     d.stream = stream;
@@ -682,7 +766,7 @@ void AravisSource::Impl::run() {
     if (draining.load()) {
       if (drainStart == Clock::time_point{}) drainStart = lastFrame;
       if (std::chrono::duration<double>(lastFrame - drainStart).count() > 2.0) {
-        arv_stream_push_buffer(stream, buffer);
+        recycle(buffer);
         break;
       }
     }
@@ -708,7 +792,7 @@ Status AravisSource::Impl::deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids) {
       // A failed buffer on its first use whose leader was lost carries no id: nothing to place it by.
       failedDropped += 1;
       droppedTransport += 1;
-      arv_stream_push_buffer(stream, buffer);
+      recycle(buffer);
       return {};
     }
     // Aravis stamps the id when the leader arrives; a failed buffer whose leader was lost keeps
@@ -723,49 +807,71 @@ Status AravisSource::Impl::deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids) {
   if (fate == BufferFate::Bad && !aravis.keepIncomplete) {
     failedDropped += 1;
     droppedTransport += 1;
-    arv_stream_push_buffer(stream, buffer);
+    recycle(buffer);
     return {};
   }
   FrameRef frame = pool->acquire();
   if (!frame) {
     droppedPipeline += 1;
-    arv_stream_push_buffer(stream, buffer);
+    recycle(buffer);
     return {};
   }
-  // A buffer whose leader was lost has no image part yet (asking for its geometry would only
-  // make Aravis complain).
-  ArvBufferPayloadType payload = arv_buffer_get_payload_type(buffer);
-  bool hasImage = arv_buffer_get_n_parts(buffer) > 0 &&
-                  arv_buffer_get_part_data_type(buffer, 0) == ARV_BUFFER_PART_DATA_TYPE_2D_IMAGE &&
-                  (payload == ARV_BUFFER_PAYLOAD_TYPE_IMAGE || payload == ARV_BUFFER_PAYLOAD_TYPE_EXTENDED_CHUNK_DATA ||
-                   payload == ARV_BUFFER_PAYLOAD_TYPE_MULTIPART);
-  size_t size = 0;
-  const uint8_t* data = nullptr;
-  int w = 0, h = 0;
+  const int w = pool->width(), h = pool->height();
   const PixelFormat* bufferFormat = format;
-  if (hasImage) {
-    data = static_cast<const uint8_t*>(arv_buffer_get_image_data(buffer, &size));
-    w = arv_buffer_get_image_width(buffer);
-    h = arv_buffer_get_image_height(buffer);
-    if (const PixelFormat* f = findPixelFormatByPfnc(static_cast<uint32_t>(arv_buffer_get_image_pixel_format(buffer))))
-      bufferFormat = f;
-  }
-  if (data == nullptr || w != pool->width() || h != pool->height()) {
-    // A leader that never arrived leaves no geometry; a geometry change mid-stream cannot fit
-    // the pool. Either way the bytes cannot be placed: keep the frame as corrupt, zeroed.
-    frame->image.setTo(0);
-    if (frameStatus == FrameStatus::Complete) frameStatus = FrameStatus::Corrupt;
-    bufferFormat = format;
-  } else {
-    gint xPad = 0, yPad = 0;
-    arv_buffer_get_image_padding(buffer, &xPad, &yPad);
-    std::size_t stride = xPad > 0 && !bufferFormat->continuousRows() ? bufferFormat->minRowBytes(w) + xPad : 0;
-    auto unpacked = unpackFrame(*bufferFormat, data, size, w, h, stride, frame->image);
-    if (!unpacked.ok()) {
+  frame->info.missingLines = 0;
+  frame->info.missingRows = MissingRows{};
+  if (fate == BufferFate::Deliver) {
+    // Aravis answers geometry questions only for buffers that arrived whole (it asserts
+    // arv_buffer_part_is_image, which requires status SUCCESS).
+    ArvBufferPayloadType payload = arv_buffer_get_payload_type(buffer);
+    bool hasImage =
+        arv_buffer_get_n_parts(buffer) > 0 &&
+        arv_buffer_get_part_data_type(buffer, 0) == ARV_BUFFER_PART_DATA_TYPE_2D_IMAGE &&
+        (payload == ARV_BUFFER_PAYLOAD_TYPE_IMAGE || payload == ARV_BUFFER_PAYLOAD_TYPE_EXTENDED_CHUNK_DATA ||
+         payload == ARV_BUFFER_PAYLOAD_TYPE_MULTIPART);
+    size_t size = 0;
+    const uint8_t* data = nullptr;
+    int bw = 0, bh = 0;
+    if (hasImage) {
+      data = static_cast<const uint8_t*>(arv_buffer_get_image_data(buffer, &size));
+      bw = arv_buffer_get_image_width(buffer);
+      bh = arv_buffer_get_image_height(buffer);
+      if (const PixelFormat* f =
+              findPixelFormatByPfnc(static_cast<uint32_t>(arv_buffer_get_image_pixel_format(buffer))))
+        bufferFormat = f;
+    }
+    if (data == nullptr || bw != w || bh != h) {
+      // A geometry change mid-stream cannot fit the pool: the bytes cannot be placed.
       frame->image.setTo(0);
       frameStatus = FrameStatus::Corrupt;
-    } else if (!unpacked->complete && frameStatus == FrameStatus::Complete) {
-      frameStatus = FrameStatus::Incomplete;
+      bufferFormat = format;
+    } else {
+      gint xPad = 0, yPad = 0;
+      arv_buffer_get_image_padding(buffer, &xPad, &yPad);
+      std::size_t stride = xPad > 0 && !bufferFormat->continuousRows() ? bufferFormat->minRowBytes(w) + xPad : 0;
+      auto unpacked = unpackFrame(*bufferFormat, data, size, w, h, stride, frame->image);
+      if (!unpacked.ok()) {
+        frame->image.setTo(0);
+        frameStatus = FrameStatus::Corrupt;
+      } else if (!unpacked->complete) {
+        frameStatus = FrameStatus::Incomplete;
+        frame->info.missingLines = static_cast<uint32_t>(h - unpacked->rows);
+        for (int y = unpacked->rows; y < h; ++y) frame->info.missingRows.add(y);
+      }
+    }
+  } else {
+    // Missing packets (or a lost leader, which leaves no geometry at all): the frame is what was
+    // configured when the stream started, and every packet that did arrive is in its place in the
+    // buffer. The bytes still holding the pre-fill pattern are the ones lost.
+    const auto* data = static_cast<const uint8_t*>(arv_buffer_get_data(buffer, nullptr));
+    auto unpacked = data != nullptr ? unpackFrame(*bufferFormat, data, payloadBytes, w, h, 0, frame->image)
+                                    : Result<UnpackResult>(fail("no data"));
+    if (!unpacked.ok()) {
+      frame->image.setTo(0);
+      frame->info.missingLines = static_cast<uint32_t>(h);
+      for (int y = 0; y < h; ++y) frame->info.missingRows.add(y);
+    } else {
+      ArrivedBytes::applyMissing(arrived.missing(data, payloadBytes), *bufferFormat, frame->image, frame->info);
     }
   }
   FrameInfo& fi = frame->info;
@@ -777,7 +883,7 @@ Status AravisSource::Impl::deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids) {
   fi.gainDb = gainDb.load();
   fi.bitDepth = aravis.dataBitDepth != 0 && bufferFormat->bitDepth == 16 ? aravis.dataBitDepth : bufferFormat->bitDepth;
   fi.status = frameStatus;
-  arv_stream_push_buffer(stream, buffer);
+  recycle(buffer);
   received += 1;
   if (frameStatus != FrameStatus::Complete) incomplete += 1;
   if (onFrame) onFrame(std::move(frame));

@@ -26,6 +26,9 @@ struct AravisOptions {
   /// camera is lost: 60 frames at 40 fps, far beyond any hiccup of a working camera.
   double lostAfterS = 1.5;
   std::string uri;         ///< what the user asked for ("aravis:ID", "fake:NAME"), for messages; default aravis:ID
+  /// The serial number the camera must report (the demo camera: its name); "" checks the device
+  /// that answered against the ID it was opened by instead. A mismatch is refused, naming both.
+  std::string expectedSerial;
   std::string backend = "aravis";
   Status check() const;
 };
@@ -44,7 +47,11 @@ struct AravisTransportStats {
   uint64_t failedBuffersSeen = 0;  ///< every failed buffer popped (delivered or not): equals `failures` after stop()
 };
 
-/// A camera opened by Aravis device id ("Aravis-Fake-GV01", a serial, or an IP address).
+/// A camera opened by Aravis device id ("Aravis-Fake-GV01", a serial, or an IP address). After
+/// connecting, open() checks that the camera which answered is the one named (serial, device id,
+/// user id, MAC or IP address) and refuses another, naming both. With no pixel format asked for it
+/// sets the deepest format the camera offers that the pipeline unpacks, the packed one among equals
+/// (Mono12p over Mono12: three bytes a pixel pair instead of four).
 /// Threading (beyond CaptureSource's contract): Aravis's stream thread only assembles packets into
 /// ArvBuffers; our own delivery thread pops each buffer, unpacks it into a FramePool frame, pushes
 /// the ArvBuffer back and calls the FrameHandler. Exposure and gain may be set while streaming;

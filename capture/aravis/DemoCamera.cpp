@@ -1,20 +1,25 @@
 // DemoCamera: an ArvGvFakeCamera whose fill pattern streams recording frames (or a generated plume) over loopback.
 #include "capture/aravis/DemoCamera.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include <arv.h>
 
 #include "capture/aravis/AravisSource.h"
+#include "capture/formats/PixelFormat.h"
 
 namespace flame::capture {
 
@@ -34,6 +39,32 @@ bool validName(std::string_view name) {
                      [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_'; });
 }
 
+constexpr const char* kAddress = "127.0.0.1";
+constexpr uint16_t kGvcpPort = 3956;
+
+// The formats the demo camera offers, in the order of its PixelFormat enumeration.
+constexpr const char* kDemoFormats[] = {"Mono8", "Mono12", "Mono12Packed", "Mono12p", "Mono16"};
+
+// Aravis 0.8's GigE fake only warns when it cannot bind its control port and then runs deaf, so
+// that a client reaches whatever camera holds the port. Bind it ourselves first to find out.
+Status gvcpPortFree(const std::string& uri) {
+  int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return {};
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(kGvcpPort);
+  inet_pton(AF_INET, kAddress, &a.sin_addr);
+  int rc = ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a);
+  int err = errno;
+  ::close(fd);
+  if (rc != 0 && err == EADDRINUSE)
+    return fail(uri + ": cannot start the demo camera: " + kAddress + ":" + std::to_string(kGvcpPort) +
+                " (the GigE Vision control port) is taken by another camera on this host (arv-fake-gv-camera-0.8, "
+                "another studio or flamectl); stop it, or open that camera as aravis:" +
+                kAddress);
+  return {};
+}
+
 std::string executableDir() {
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -47,6 +78,10 @@ Status DemoOptions::check() const {
   if (!(fps > 0.0 && fps <= 1000.0)) return fail("fake:" + name + ": fps must be in (0, 1000], got " + std::to_string(fps));
   if (!isSupportedBitDepth(bitDepth) || bitDepth == 8)
     return fail("fake:" + name + ": bit depth must be 10, 12 or 16, got " + std::to_string(bitDepth));
+  if (std::none_of(std::begin(kDemoFormats), std::end(kDemoFormats), [&](const char* f) { return pixelFormat == f; }))
+    return fail("fake:" + name + ": pixel format " + pixelFormat +
+                " is not one the demo camera offers (Mono8, Mono12, "
+                "Mono12Packed, Mono12p, Mono16)");
   if (width < 16 || height < 16 || width > ARV_FAKE_CAMERA_SENSOR_WIDTH || height > ARV_FAKE_CAMERA_SENSOR_HEIGHT)
     return fail("fake:" + name + ": size must be within 16x16 .. 2048x2048, got " + std::to_string(width) + "x" +
                 std::to_string(height));
@@ -76,6 +111,41 @@ Result<std::string> DemoCamera::findRecording() {
     }
   }
   return std::string();
+}
+
+std::string DemoCamera::genicamXml() {
+  static const std::string xml = [] {
+    ArvFakeCamera* probe = arv_fake_camera_new("xml");
+    if (probe == nullptr) return std::string();
+    std::size_t size = 0;
+    const char* text = arv_fake_camera_get_genicam_xml(probe, &size);
+    std::string base = text != nullptr ? std::string(text, size) : std::string();
+    g_object_unref(probe);
+    // Replace the PixelFormat enumeration (Aravis's offers Mono8, Mono16 and colour formats the
+    // fake cannot fill); its register, and everything else, stays what the fake implements.
+    const std::size_t begin = base.find("<Enumeration Name=\"PixelFormat\"");
+    const std::size_t end = begin == std::string::npos ? begin : base.find("</Enumeration>", begin);
+    if (end == std::string::npos) return std::string();
+    std::string entries =
+        "<Enumeration Name=\"PixelFormat\" NameSpace=\"Standard\">\n\t\t<DisplayName>Pixel format</DisplayName>\n";
+    for (const char* name : kDemoFormats) {
+      entries += "\t\t<EnumEntry Name=\"" + std::string(name) + "\" NameSpace=\"Standard\">\n\t\t\t<Value>" +
+                 std::to_string(findPixelFormat(name)->pfnc) + "</Value>\n\t\t</EnumEntry>\n";
+    }
+    entries += "\t\t<pValue>PixelFormatRegister</pValue>\n\t";
+    return base.substr(0, begin) + entries + base.substr(end);
+  }();
+  return xml;
+}
+
+Status DemoCamera::writeGenicamXml(const std::string& path) {
+  const std::string xml = genicamXml();
+  if (xml.empty()) return fail(path + ": Aravis's fake-camera description has no PixelFormat enumeration to replace");
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << xml;
+  out.close();
+  if (!out) return fail(path + ": cannot write the demo camera's GenICam XML");
+  return {};
 }
 
 Result<std::unique_ptr<DemoCamera>> DemoCamera::start(const DemoOptions& options) {
@@ -118,18 +188,32 @@ Result<std::unique_ptr<DemoCamera>> DemoCamera::start(const DemoOptions& options
   }
   demo->idToIndex_.assign(65536, -1);
 
-  ArvGvFakeCamera* gv = arv_gv_fake_camera_new_full("127.0.0.1", options.name.c_str(), nullptr);
+  FLAME_TRY(gvcpPortFree(uri));
+  // The fake reads its GenICam file once, when it is created.
+  const char* tmp = std::getenv("TMPDIR");
+  std::string xmlPath = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/flame-demo-XXXXXX.xml";
+  int fd = mkstemps(xmlPath.data(), 4);
+  if (fd < 0) return fail(uri + ": cannot create a temporary file for the demo camera's GenICam XML in " + xmlPath);
+  ::close(fd);
+  Status written = writeGenicamXml(xmlPath);
+  if (!written) {
+    ::unlink(xmlPath.c_str());
+    return fail(uri + ": " + written.error());
+  }
+  ArvGvFakeCamera* gv = arv_gv_fake_camera_new_full(kAddress, options.name.c_str(), xmlPath.c_str());
+  ::unlink(xmlPath.c_str());
   if (gv == nullptr || !arv_gv_fake_camera_is_running(gv)) {
     if (gv != nullptr) g_object_unref(gv);
-    return fail(uri + ": cannot start the demo camera on 127.0.0.1:3956 (is another GigE Vision fake camera "
-                "running on this host?)");
+    return fail(uri + ": cannot start the demo camera on " + kAddress + ":" + std::to_string(kGvcpPort) +
+                " (is another GigE Vision camera running on this host?)");
   }
   demo->gv_ = gv;
   if (options.lostPacketRatio > 0.0) g_object_set(gv, "gvsp-lost-packet-ratio", options.lostPacketRatio, nullptr);
   ArvFakeCamera* fake = arv_gv_fake_camera_get_fake_camera(gv);
   arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_WIDTH, static_cast<guint32>(demo->width_));
   arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_HEIGHT, static_cast<guint32>(demo->height_));
-  arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_PIXEL_FORMAT, ARV_PIXEL_FORMAT_MONO_16);
+  arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_PIXEL_FORMAT,
+                                 findPixelFormat(options.pixelFormat)->pfnc);
   arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_ACQUISITION_FRAME_PERIOD_US,
                                  static_cast<guint32>(std::lround(1e6 / options.fps)));
   {
@@ -218,31 +302,73 @@ void DemoCamera::fillBuffer(void* arvBuffer, uint32_t pixelFormat) {
       generate(index, scratch_.image);
     }
   }
-  const cv::Mat& src = scratch_.image;
-  bool mono8 = pixelFormat == ARV_PIXEL_FORMAT_MONO_8;
-  std::size_t bpp = mono8 ? 1 : 2;
-  int shift = std::max(0, options_.bitDepth - 8);
-  for (guint32 y = 0; y < h; ++y) {
-    std::size_t rowStart = static_cast<std::size_t>(y) * w * bpp;
-    if (rowStart + w * bpp > capacity) break;
-    uint8_t* row = data + rowStart;
-    int sy = static_cast<int>(y + y0);
-    for (guint32 x = 0; x < w; ++x) {
-      int sx = static_cast<int>(x + x0);
-      uint16_t v = (sy < src.rows && sx < src.cols) ? src.at<uint16_t>(sy, sx) : 0;
-      if (mono8) {
-        row[x] = static_cast<uint8_t>(std::min(255, v >> shift));
-      } else {
-        row[2 * x] = static_cast<uint8_t>(v & 0xFF);  // GigE Vision Mono16 is little-endian
-        row[2 * x + 1] = static_cast<uint8_t>(v >> 8);
-      }
-    }
-  }
+  packRows(scratch_.image, pixelFormat, data, capacity, static_cast<int>(w), static_cast<int>(h), static_cast<int>(x0),
+           static_cast<int>(y0));
   {
     std::lock_guard lock(logMutex_);
     idToIndex_[arv_buffer_get_frame_id(buffer) & 0xFFFF] = static_cast<int64_t>(index);
   }
   sent_.fetch_add(1);
+}
+
+void DemoCamera::packRows(const cv::Mat& src, uint32_t pixelFormat, uint8_t* data, std::size_t capacity, int w, int h,
+                          int x0, int y0) {
+  const PixelFormat* format = findPixelFormatByPfnc(pixelFormat);
+  if (format == nullptr || w <= 0 || h <= 0) return;
+  // Values in the format's own depth: the source's numbers unless the format is shallower.
+  const int shift = std::max(0, options_.bitDepth - format->bitDepth);
+  auto value = [&](int y, int x) -> uint16_t {
+    const int sy = y + y0, sx = x + x0;
+    const uint16_t v = (sy < src.rows && sx < src.cols) ? src.at<uint16_t>(sy, sx) : 0;
+    return static_cast<uint16_t>(v >> shift);
+  };
+  const std::size_t pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  switch (format->packing) {
+    case PixelPacking::Byte:
+      for (int y = 0; y < h; ++y) {
+        if (static_cast<std::size_t>(y + 1) * w > capacity) break;
+        uint8_t* row = data + static_cast<std::size_t>(y) * w;
+        for (int x = 0; x < w; ++x) row[x] = static_cast<uint8_t>(std::min<int>(255, value(y, x)));
+      }
+      break;
+    case PixelPacking::Word16:  // GigE Vision Mono12 / Mono16: little-endian words
+      for (int y = 0; y < h; ++y) {
+        if (static_cast<std::size_t>(y + 1) * w * 2 > capacity) break;
+        uint8_t* row = data + static_cast<std::size_t>(y) * w * 2;
+        for (int x = 0; x < w; ++x) {
+          const uint16_t v = value(y, x);
+          row[2 * x] = static_cast<uint8_t>(v & 0xFF);
+          row[2 * x + 1] = static_cast<uint8_t>(v >> 8);
+        }
+      }
+      break;
+    case PixelPacking::Mono12Packed:
+    case PixelPacking::Mono12p: {
+      // One bit stream of w·h pixels across rows (no line padding), two pixels in three bytes.
+      rowScratch_.resize(pixels + 1);
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) rowScratch_[static_cast<std::size_t>(y) * w + x] = value(y, x) & 0x0FFF;
+      rowScratch_[pixels] = 0;
+      const bool legacy = format->packing == PixelPacking::Mono12Packed;
+      for (std::size_t i = 0, o = 0; i < pixels && o < capacity; i += 2, o += 3) {
+        const uint16_t p0 = rowScratch_[i], p1 = rowScratch_[i + 1];
+        uint8_t b[3];
+        if (legacy) {  // GigE Vision Mono12Packed: high bits first, low nibbles share the middle byte
+          b[0] = static_cast<uint8_t>(p0 >> 4);
+          b[1] = static_cast<uint8_t>((p0 & 0x0F) | (p1 & 0x0F) << 4);
+          b[2] = static_cast<uint8_t>(p1 >> 4);
+        } else {  // PFNC Mono12p: an LSB-first bit stream
+          b[0] = static_cast<uint8_t>(p0 & 0xFF);
+          b[1] = static_cast<uint8_t>(p0 >> 8 | (p1 & 0x0F) << 4);
+          b[2] = static_cast<uint8_t>(p1 >> 4);
+        }
+        for (std::size_t k = 0; k < 3 && o + k < capacity; ++k) data[o + k] = b[k];
+      }
+      break;
+    }
+    default:
+      break;  // not a format the demo camera offers
+  }
 }
 
 Result<std::unique_ptr<CaptureSource>> DemoCamera::open(std::string_view name, const SourceOptions& options) {
@@ -256,6 +382,8 @@ Result<std::unique_ptr<CaptureSource>> DemoCamera::open(std::string_view name, c
   aravis.uri = "fake:" + demoOptions.name;
   aravis.backend = "fake";
   aravis.dataBitDepth = demoOptions.bitDepth;
+  aravis.expectedSerial = demoOptions.name;  // refuse any other camera that answers at the address
+  aravis.keepIncomplete = options.keepIncomplete;
   auto source = AravisSource::open(camera->address(), options, aravis);
   if (!source) return std::move(source).takeError();
   (*source)->attachDemo(camera);
@@ -266,16 +394,16 @@ std::vector<DeviceDescription> DemoCamera::list(std::vector<std::string>* notes)
   DeviceDescription d;
   d.uri = "fake:demo";
   d.backend = "fake";
-  d.model = "Aravis GigE Vision fake camera (in-process, 127.0.0.1)";
+  d.model = "Aravis GigE Vision fake camera (in-process, 127.0.0.1), 12-bit";
   d.serial = "demo";
   auto recording = findRecording();
   if (!recording) {
     if (notes != nullptr) notes->push_back("fake: " + recording.error());
-    d.description = "demo camera: 40 fps Mono16, 12-bit";
+    d.description = "demo camera: 40 fps, Mono12p 12-bit (also Mono8, Mono12, Mono12Packed, Mono16)";
   } else if (recording->empty()) {
-    d.description = "demo camera: 40 fps Mono16, 12-bit generated flame (no fixtures/data/steady.flrec found)";
+    d.description = "demo camera: 40 fps, Mono12p 12-bit, generated flame (no fixtures/data/steady.flrec found)";
   } else {
-    d.description = "demo camera: 40 fps Mono16, 12-bit frames of " + *recording;
+    d.description = "demo camera: 40 fps, Mono12p 12-bit, frames of " + *recording;
   }
   return {d};
 }

@@ -22,19 +22,25 @@ struct DemoOptions {
   std::string recording;      ///< frames to stream; "" finds the bundled one (see DemoCamera::findRecording)
   bool generate = false;      ///< send the generated flame even when a recording could be found
   double fps = 40.0;
-  int bitDepth = 12;          ///< significant bits of the Mono16 samples sent
+  int bitDepth = 12;          ///< significant bits of the source frames (12: the camera's own numbers in every 12-bit format)
+  /// The pixel format the camera is in when a client connects (a real camera keeps what it was last
+  /// set to): Mono8, Mono12, Mono12Packed, Mono12p (the default) or Mono16.
+  std::string pixelFormat = "Mono12p";
   int width = 1000;           ///< size of the generated flame, used only when no recording is found
   int height = 1000;
   double lostPacketRatio = 0.0;  ///< fraction of GVSP packets the camera drops (it never resends them)
   Status check() const;
 };
 
-/// An ArvGvFakeCamera listening on 127.0.0.1 (GVCP port 3956, so one per host at a time) whose fill
-/// pattern sends the frames of a recording, in order and looping, as Mono16 (or Mono8 if a client
-/// selects it) at `fps`, honouring the ROI a client sets. With no recording to be found it sends a
-/// generated flickering plume so that the studio still works out of the box. Clients reach it
-/// through the real Aravis backend at address(). The fill pattern runs on the fake camera's
-/// thread; the counters may be read from any thread.
+/// A 12-bit GigE Vision camera: an ArvGvFakeCamera listening on 127.0.0.1 (GVCP port 3956, so one
+/// per host at a time; start() refuses, saying so, when another camera holds that port) with a
+/// GenICam description of its own (genicamXml()) whose PixelFormat offers Mono8, Mono12,
+/// Mono12Packed, Mono12p and Mono16. Its fill pattern sends the frames of a recording, in order and
+/// looping, packed in whichever of those formats a client selected, at `fps`, honouring the ROI a
+/// client sets. With no recording to be found it sends a generated flickering plume so that the
+/// studio still works out of the box. Clients reach it through the real Aravis backend at
+/// address(), which checks that the camera answering there is this one (serial = name). The fill
+/// pattern runs on the fake camera's thread; the counters may be read from any thread.
 class DemoCamera {
  public:
   static Result<std::unique_ptr<DemoCamera>> start(const DemoOptions& options);
@@ -50,6 +56,12 @@ class DemoCamera {
   /// directory and from the executable's folder; "" when there is none. An env var naming a
   /// missing path is an error.
   static Result<std::string> findRecording();
+  /// The demo camera's GenICam XML: Aravis's fake-camera description (its registers are what the
+  /// fake implements) with the PixelFormat enumeration replaced by the five formats above. Also
+  /// handed to arv-fake-gv-camera-0.8 -g by the tests, for a camera that comes up in Mono8.
+  static std::string genicamXml();
+  /// Writes genicamXml() to `path`; errors name the file.
+  static Status writeGenicamXml(const std::string& path);
 
   std::string address() const { return "127.0.0.1"; }
   const std::string& name() const { return options_.name; }
@@ -69,6 +81,8 @@ class DemoCamera {
   DemoCamera() = default;
   friend struct DemoFill;  // the fill-pattern callback Aravis calls
   void fillBuffer(void* buffer, uint32_t pixelFormat);
+  void packRows(const cv::Mat& src, uint32_t pixelFormat, uint8_t* data, std::size_t capacity, int w, int h, int x0,
+                int y0);
   void generate(std::size_t index, cv::Mat& out) const;
 
   DemoOptions options_;
@@ -88,6 +102,7 @@ class DemoCamera {
   std::mutex fillMutex_;
   bool attached_ = false;
   std::vector<int64_t> idToIndex_;  // 65536 entries, −1 = not sent
+  std::vector<uint16_t> rowScratch_;  // one row of values before packing (fill thread only)
 };
 
 }  // namespace flame::capture

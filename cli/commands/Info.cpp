@@ -35,6 +35,11 @@ int runInfo(const InfoArgs& a) {
     j["kind"] = "recording";
     j["source"] = {{"backend", info.backend}, {"device_id", info.deviceId}, {"model", info.model}, {"serial", info.serial}};
     j["start_time"] = info.startTime;
+    j["pixel_format"] = info.pixelFormat;
+    j["fps_requested"] = info.fps;
+    j["fps_measured"] = info.fpsMeasured > 0 ? nlohmann::json(info.fpsMeasured) : nlohmann::json(nullptr);
+    j["fps_clock"] = info.fpsClock.empty() ? nlohmann::json(nullptr) : nlohmann::json(info.fpsClock);
+    j["incomplete_frames"] = info.incompleteFrames;
     j["frames_received"] = info.framesReceived;
     j["frames_dropped"] = info.framesDropped;
     j["frames_written"] = info.framesWritten;
@@ -43,14 +48,19 @@ int runInfo(const InfoArgs& a) {
     j["interrupted"] = rec->interrupted();
     if (!info.stopReason.empty()) j["stop_reason"] = info.stopReason;
     if (!info.calibration.empty()) j["calibration"] = info.calibration;
-    uint64_t incomplete = 0;
-    for (const auto& f : frames) incomplete += f.info.status != capture::FrameStatus::Complete;
+    uint64_t incomplete = 0, missingLines = 0;
+    for (const auto& f : frames) {
+      incomplete += f.info.status != capture::FrameStatus::Complete;
+      missingLines += f.info.missingLines;
+    }
     j["frames_incomplete"] = incomplete;
+    j["missing_lines"] = missingLines;
     if (!frames.empty()) {
       j["first_frame_id"] = frames.front().info.frameId;
       j["last_frame_id"] = frames.back().info.frameId;
       const int64_t t0 = frames.front().info.deviceTimestampNs, t1 = frames.back().info.deviceTimestampNs;
-      if (t1 > t0 && info.fps > 0) duration = static_cast<double>(t1 - t0) * 1e-9 + 1.0 / info.fps;
+      const double rate = info.fpsMeasured > 0 ? info.fpsMeasured : info.fps;
+      if (t1 > t0 && rate > 0) duration = static_cast<double>(t1 - t0) * 1e-9 + 1.0 / rate;
     }
   } else {
     j["kind"] = "file";
@@ -63,18 +73,26 @@ int runInfo(const InfoArgs& a) {
   std::printf("%-10s %s\n", "path", s.path().c_str());
   std::printf("%-10s %zu\n", "frames", s.size());
   std::printf("%-10s %dx%d, %d-bit\n", "size", s.width(), s.height(), s.bitDepth());
-  std::printf("%-10s %g\n", "fps", s.fps());
+  if (j["kind"] == "recording" && !j["fps_measured"].is_null())
+    std::printf("%-10s %.2f measured (%s clock), %g requested\n", "fps", j["fps_measured"].get<double>(),
+                j["fps_clock"].get<std::string>().c_str(), j["fps_requested"].get<double>());
+  else
+    std::printf("%-10s %g%s\n", "fps", s.fps(), j["kind"] == "recording" ? " requested (not measured)" : "");
   std::printf("%-10s %.3f s\n", "duration", duration);
   if (j["kind"] == "recording") {
     std::printf("%-10s %s %s\n", "source", j["source"]["backend"].get<std::string>().c_str(),
                 j["source"]["device_id"].get<std::string>().c_str());
     std::printf("%-10s %s\n", "started", j["start_time"].get<std::string>().c_str());
-    std::printf("%-10s received %llu, written %llu, dropped %llu, frame-id gaps %llu, incomplete %llu\n", "counters",
-                static_cast<unsigned long long>(j["frames_received"].get<uint64_t>()),
+    std::printf("%-10s %s\n", "format", j["pixel_format"].get<std::string>().c_str());
+    std::printf("%-10s received %llu, written %llu, dropped %llu, frame-id gaps %llu, incomplete %llu (%s)\n",
+                "counters", static_cast<unsigned long long>(j["frames_received"].get<uint64_t>()),
                 static_cast<unsigned long long>(j["frames_written"].get<uint64_t>()),
                 static_cast<unsigned long long>(j["frames_dropped"].get<uint64_t>()),
                 static_cast<unsigned long long>(j["frame_id_gaps"].get<uint64_t>()),
-                static_cast<unsigned long long>(j["frames_incomplete"].get<uint64_t>()));
+                static_cast<unsigned long long>(j["frames_incomplete"].get<uint64_t>()),
+                j["incomplete_frames"].get<std::string>() == "drop"
+                    ? "dropped when they arrived"
+                    : ("kept, " + std::to_string(j["missing_lines"].get<uint64_t>()) + " lines missing").c_str());
     if (j["interrupted"].get<bool>())
       std::printf("%-10s interrupted: the writer never closed it; %zu whole frames are readable\n", "state", s.size());
     else if (j.contains("stop_reason"))

@@ -22,6 +22,7 @@ struct RecordArgs {
   bool haveFps = false, haveExposure = false, haveGain = false;
   bool fast = false;
   bool json = false;
+  std::string incomplete = "keep";
 };
 
 int runRecord(RecordArgs& a, const GlobalOptions& g) {
@@ -34,6 +35,9 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (a.haveExposure) a.s.exposureUs = a.exposure;
   if (a.haveGain) a.s.gainDb = a.gain;
   a.s.realtime = !a.fast;
+  if (a.incomplete != "keep" && a.incomplete != "drop")
+    return reportError("--incomplete: '" + a.incomplete + "' is neither keep nor drop", kUsageError);
+  a.s.keepIncomplete = a.incomplete == "keep";
   if (Status st = a.s.check(); !st) return reportError(st.error(), kUsageError);
 
   std::signal(SIGINT, onSignal);
@@ -47,19 +51,27 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (!result) return reportError(result.error());
   const capture::RecordSummary& r = *result;
   const auto& st = r.sourceStats;
-  uint64_t consumerDrops = r.recorderDrops;
+  const std::string formatNote = r.pixelFormatChosen ? "the deepest the camera offers" : "as asked";
+  // The counters are recording.json's: received, written, incomplete and dropped agree with it.
   if (a.json) {
     nlohmann::json j = {{"out", a.s.out},
                         {"source", r.source.uri},
-                        {"received", st.received},
+                        {"pixel_format", r.source.pixelFormat},
+                        {"bit_depth", r.source.bitDepth},
+                        {"received", r.received},
                         {"written", r.written},
-                        {"dropped", st.dropped() + consumerDrops},
+                        {"dropped", r.dropped()},
                         {"dropped_transport", st.droppedTransport},
                         {"dropped_pipeline", st.droppedPipeline},
-                        {"dropped_recorder", consumerDrops},
-                        {"incomplete", st.incomplete},
+                        {"dropped_recorder", r.recorderDrops},
+                        {"dropped_incomplete", r.incompleteDropped},
+                        {"incomplete", r.incomplete},
+                        {"incomplete_frames", a.incomplete},
                         {"underruns", st.underruns},
                         {"resent_packets", st.resentPackets},
+                        {"fps_requested", r.requestedFps},
+                        {"fps_measured", r.measuredFps > 0 ? nlohmann::json(r.measuredFps) : nlohmann::json(nullptr)},
+                        {"fps_clock", r.fpsClock.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.fpsClock)},
                         {"seconds", r.seconds},
                         {"bytes", r.bytes},
                         {"ok", r.ended.ok()}};
@@ -67,13 +79,22 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
     std::printf("%s\n", j.dump(2).c_str());
   } else if (!g.quiet) {
     std::printf("recorded %s from %s\n", a.s.out.c_str(), r.source.uri.c_str());
-    std::printf("received %llu, written %llu, dropped %llu (transport %llu, pipeline %llu, recorder %llu), incomplete %llu\n",
-                static_cast<unsigned long long>(st.received), static_cast<unsigned long long>(r.written),
-                static_cast<unsigned long long>(st.dropped() + consumerDrops),
-                static_cast<unsigned long long>(st.droppedTransport), static_cast<unsigned long long>(st.droppedPipeline),
-                static_cast<unsigned long long>(consumerDrops), static_cast<unsigned long long>(st.incomplete));
+    std::printf("pixel format %s, %d-bit (%s)\n", r.source.pixelFormat.c_str(), r.source.bitDepth, formatNote.c_str());
+    std::printf(
+        "received %llu, written %llu, dropped %llu (transport %llu, pipeline %llu, recorder %llu, incomplete %llu), "
+        "incomplete %llu kept\n",
+        static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.written),
+        static_cast<unsigned long long>(r.dropped()), static_cast<unsigned long long>(st.droppedTransport),
+        static_cast<unsigned long long>(st.droppedPipeline), static_cast<unsigned long long>(r.recorderDrops),
+        static_cast<unsigned long long>(r.incompleteDropped), static_cast<unsigned long long>(r.incomplete));
+    if (r.measuredFps > 0)
+      std::printf("%.1f fps measured (%s clock), %g fps requested\n", r.measuredFps, r.fpsClock.c_str(),
+                  r.requestedFps);
     std::printf("%.2f s, %.1f MB/s\n", r.seconds, r.seconds > 0 ? static_cast<double>(r.bytes) / 1e6 / r.seconds : 0.0);
   }
+  if (r.rateShort())
+    std::fprintf(stderr, "flamectl: warning: %s delivered %.1f fps (%s clock), below 95%% of the %g fps requested\n",
+                 r.source.uri.c_str(), r.measuredFps, r.fpsClock.c_str(), r.requestedFps);
   if (!r.ended) return reportError(r.ended.error() + " (the recording holds the " + std::to_string(r.written) + " frames written before)");
   if (interrupted) return reportError("interrupted (the recording holds " + std::to_string(r.written) + " frames)");
   return kOk;
@@ -87,11 +108,16 @@ const bool registered = registerCommand(
        app.add_option("--frames", a->s.frames, "Stop after N frames");
        app.add_option("--seconds", a->s.seconds, "Stop after S seconds");
        app.add_option("--out", a->s.out, "Output recording NAME.flrec")->required();
-       app.add_option("--fps", a->fps, "Frame rate to set")->each([a](const std::string&) { a->haveFps = true; });
+       app.add_option("--fps", a->fps, "Frame rate to set (a warning when the camera delivers under 95 % of it)")
+           ->each([a](const std::string&) { a->haveFps = true; });
        app.add_option("--exposure-us", a->exposure, "Exposure time to set (µs)")->each([a](const std::string&) { a->haveExposure = true; });
        app.add_option("--gain-db", a->gain, "Gain to set (dB)")->each([a](const std::string&) { a->haveGain = true; });
        app.add_option("--roi", a->roi, "Sensor region x,y,w,h");
-       app.add_option("--pixel-format", a->s.pixelFormat, "Pixel format (Mono12p, Mono16, Y12P, …)");
+       app.add_option("--pixel-format", a->s.pixelFormat,
+                      "Pixel format (Mono12p, Mono16, Y12P, …); default: the deepest the camera offers, packed where "
+                      "that saves bandwidth");
+       app.add_option("--incomplete", a->incomplete,
+                      "Frames that arrived in part: keep (recorded with their missing lines; the default) or drop");
        app.add_option("--dark", a->s.calibration, "Dark calibration to note in recording.json");
        app.add_flag("--deflate", a->s.deflate, "Compress pages with deflate");
        app.add_flag("--overwrite", a->s.overwrite, "Replace OUT if it exists");

@@ -245,3 +245,66 @@ TEST(RecordingInterrupted, ReadsEveryFrameWithACompleteLine) {
     EXPECT_EQ(cv::norm(f.image, test::syntheticFrame(16, 16, i).image, cv::NORM_INF), 0.0);
   }
 }
+
+TEST(Recording, MeasuredRateComesFromDeviceTimestampsElseHostOnes) {
+  capture::FrameRateMeter device;
+  for (int i = 0; i < 11; ++i) {
+    capture::FrameInfo f;
+    f.deviceTimestampNs = 1000 + static_cast<int64_t>(i) * 7'692'308;  // 130 fps
+    f.hostTimestampNs = static_cast<int64_t>(i) * 25'000'000;          // a host that saw 40 fps
+    device.add(f);
+  }
+  EXPECT_NEAR(device.fps(), 130.0, 1e-3);
+  EXPECT_EQ(device.clock(), "device");
+  capture::FrameRateMeter host;
+  for (int i = 0; i < 11; ++i) {
+    capture::FrameInfo f;
+    f.hostTimestampNs = static_cast<int64_t>(i) * 25'000'000;  // no device clock
+    host.add(f);
+  }
+  EXPECT_NEAR(host.fps(), 40.0, 1e-9);
+  EXPECT_EQ(host.clock(), "host");
+  capture::FrameRateMeter one;
+  one.add({});
+  EXPECT_EQ(one.fps(), 0.0);
+  EXPECT_EQ(one.clock(), "");
+}
+
+TEST(Recording, MeasuredRateAndMissingRowsRoundTrip) {
+  std::string dir = test::scratchDir() + "/rate.flrec";
+  capture::RecordingInfo info;
+  info.backend = "test";
+  info.width = 16;
+  info.height = 8;
+  info.fps = 1000.0;  // asked for
+  capture::RecordingWriter writer;
+  ASSERT_TRUE(writer.open(dir, info).ok());
+  for (int i = 0; i < 5; ++i) {
+    capture::Frame f = test::syntheticFrame(16, 8, static_cast<uint64_t>(i));
+    f.info.deviceTimestampNs = 5'000'000'000 + static_cast<int64_t>(i) * 10'000'000;  // 100 fps delivered
+    if (i == 2) {
+      f.info.status = capture::FrameStatus::Incomplete;
+      f.info.missingRows.add(3);
+      f.info.missingRows.add(4);
+      f.info.missingRows.add(6);
+      f.info.missingLines = 3;
+    }
+    ASSERT_TRUE(writer.write(f).ok());
+  }
+  ASSERT_TRUE(writer.close(5, 0).ok());
+  auto rec = capture::RecordingReader::open(dir);
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->info().fps, 1000.0);
+  EXPECT_NEAR((*rec)->info().fpsMeasured, 100.0, 1e-9);
+  EXPECT_EQ((*rec)->info().fpsClock, "device");
+  EXPECT_EQ((*rec)->info().framesIncomplete, 1u);
+  const capture::FrameInfo& f2 = (*rec)->frames()[2].info;
+  EXPECT_EQ(f2.missingLines, 3u);
+  ASSERT_EQ(f2.missingRows.count, 2);
+  EXPECT_EQ(f2.missingRows.ranges[0], (std::array<uint16_t, 2>{3, 4}));
+  EXPECT_EQ(f2.missingRows.ranges[1], (std::array<uint16_t, 2>{6, 6}));
+  EXPECT_EQ((*rec)->frames()[1].info.missingLines, 0u);
+  // Complete frames carry no missing-lines keys: whole recordings read as before.
+  std::string jsonl = test::readFile(dir + "/frames.jsonl");
+  EXPECT_EQ(jsonl.find("\"missing"), jsonl.find("\"missing_lines\":3"));
+}

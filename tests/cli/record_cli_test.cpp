@@ -118,6 +118,7 @@ TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
       {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--exposure-us", "100", "--out", dir + "/o2.flrec"}, 1, "exposure cannot be set"},
       {{"record", "--source", "nonsense:thing", "--frames", "3", "--out", dir + "/o3.flrec"}, 1, "unknown source"},
       {{"record", "--frames", "3"}, 2, "--source"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--incomplete", "sometimes", "--out", dir + "/o.flrec"}, 2, "--incomplete: 'sometimes' is neither keep nor drop"},
       {{"convert", dir + "/ok.flrec", "--out", dir + "/c.flrec", "--bit-depth", "14"}, 2, "--bit-depth"},
       {{"frobnicate"}, 2, "frobnicate"},
   };

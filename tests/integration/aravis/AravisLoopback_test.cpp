@@ -54,14 +54,20 @@ class LoopbackLock {
 // arv-fake-gv-camera-0.8 as a child process.
 class ExternalFake {
  public:
-  explicit ExternalFake(int lostPerThousand) {
+  /// `genicam`: an XML file for -g ("" for Aravis's own description).
+  explicit ExternalFake(int lostPerThousand, const std::string& genicam = "") {
+    std::string ratio = std::to_string(lostPerThousand);
+    std::vector<std::string> args{kFakeTool, "-i", "127.0.0.1", "-r", ratio};
+    if (!genicam.empty()) args.insert(args.end(), {"-g", genicam});
     pid_ = fork();
     if (pid_ == 0) {
       int null = ::open("/dev/null", O_RDWR);
       dup2(null, 1);
       dup2(null, 2);
-      std::string ratio = std::to_string(lostPerThousand);
-      execlp(kFakeTool, kFakeTool, "-i", "127.0.0.1", "-r", ratio.c_str(), static_cast<char*>(nullptr));
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execvp(kFakeTool, argv.data());
       _exit(127);
     }
   }
@@ -165,7 +171,7 @@ TEST(AravisLoopback, DemoCameraRecords200FramesAt40FpsWithNoDropsAndPagesEqualTh
   EXPECT_EQ(summary->sourceStats.incomplete, 0u);
   EXPECT_EQ(summary->recorderDrops, 0u);
   EXPECT_EQ(summary->source.backend, "fake");
-  EXPECT_EQ(summary->source.pixelFormat, "Mono16");
+  EXPECT_EQ(summary->source.pixelFormat, "Mono12p");  // the deepest it offers, packed: nothing was asked
   EXPECT_EQ(summary->source.bitDepth, 12);
 
   auto reader = RecordingReader::open(settings.out);
@@ -235,9 +241,10 @@ TEST(AravisLoopback, ControlsRefuseOutOfRangeWithTheRangeAndReadBackWhatWasAppli
   EXPECT_EQ(s.info().width, 160);
   EXPECT_EQ(s.info().height, 120);
 
-  Status pf = s.setPixelFormat("Mono12p");
+  EXPECT_EQ(s.info().pixelFormat, "Mono12p");
+  Status pf = s.setPixelFormat("Mono10");
   ASSERT_FALSE(pf.ok());
-  EXPECT_NE(pf.error().find("allowed:"), std::string::npos) << pf.error();
+  EXPECT_NE(pf.error().find("allowed: Mono8, Mono12, Mono12Packed, Mono12p, Mono16"), std::string::npos) << pf.error();
   ASSERT_TRUE(s.setPixelFormat("Mono8").ok());
   EXPECT_EQ(s.info().pixelFormat, "Mono8");
   EXPECT_EQ(s.info().bitDepth, 8);
@@ -437,4 +444,278 @@ TEST(AravisLoopback, BadDemoNamesAndMissingRecordingsAreRefusedByName) {
   auto tooFew = AravisSource::open("127.0.0.1", {}, few);
   ASSERT_FALSE(tooFew.ok());
   EXPECT_NE(tooFew.error().find("at least 16"), std::string::npos) << tooFew.error();
+}
+
+// Each pixel format of the demo camera, packed by its fill pattern, sent through GVSP, received by
+// Aravis, unpacked by capture/formats: the pages equal the source frames, bit for bit.
+class DemoFormat : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(DemoFormat, RecordsThroughGvspAndUnpacksToTheSourceBitForBit) {
+  LoopbackLock lock;
+  std::string dir = scratchDir();
+  // An odd width: in the packed formats every other row then starts in the middle of a 3-byte group.
+  const int w = 321, h = 240, n = 8;
+  std::string source = writeDemoRecording(dir, n, w, h);
+  setenv("FLAME_DEMO_RECORDING", source.c_str(), 1);
+  RecordSettings settings;
+  settings.source = "fake:fmt";
+  settings.out = dir + "/out.flrec";
+  settings.frames = 24;
+  settings.pixelFormat = GetParam();
+  auto summary = record(settings);
+  unsetenv("FLAME_DEMO_RECORDING");
+  ASSERT_TRUE(summary.ok()) << summary.error();
+  ASSERT_TRUE(summary->ended.ok()) << summary->ended.error();
+  const bool mono8 = std::string(GetParam()) == "Mono8";
+  EXPECT_EQ(summary->source.pixelFormat, GetParam());
+  EXPECT_EQ(summary->source.bitDepth, mono8 ? 8 : 12);
+  EXPECT_EQ(summary->written, 24u);
+
+  auto reader = RecordingReader::open(settings.out);
+  ASSERT_TRUE(reader.ok()) << reader.error();
+  EXPECT_EQ((*reader)->info().pixelFormat, GetParam());
+  EXPECT_EQ((*reader)->info().bitDepth, mono8 ? 8 : 12);
+  auto expected = [&](int k) {
+    cv::Mat m = testImage(k, w, h);
+    if (mono8) m.forEach<uint16_t>([](uint16_t& v, const int*) { v = static_cast<uint16_t>(v >> 4); });
+    return m;
+  };
+  std::vector<cv::Mat> sources;
+  for (int i = 0; i < n; ++i) sources.push_back(expected(i));
+  // Every page that arrived whole equals one of the source frames, bit for bit. (With both cores
+  // busy a frame may still lose a packet on loopback; such a page is incomplete and not compared.)
+  int complete = 0, unmatched = 0;
+  Frame page;
+  for (std::size_t k = 0; k < (*reader)->size(); ++k) {
+    ASSERT_TRUE((*reader)->read(k, page).ok());
+    if ((*reader)->frames()[k].info.status != FrameStatus::Complete) continue;
+    ++complete;
+    bool found = false;
+    for (const cv::Mat& src : sources) found = found || cv::countNonZero(page.image != src) == 0;
+    if (!found) ++unmatched;
+  }
+  std::cout << GetParam() << ": " << complete << " of " << (*reader)->size() << " frames " << w << "x" << h
+            << " arrived whole through GVSP; differing from every source frame: " << unmatched << "\n";
+  EXPECT_GE(complete, 12);
+  EXPECT_EQ(unmatched, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(AravisLoopback, DemoFormat,
+                         ::testing::Values("Mono8", "Mono12", "Mono12Packed", "Mono12p", "Mono16"),
+                         [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
+
+TEST(AravisLoopback, ACameraThatComesUpInMono8Records12Bit) {
+  LoopbackLock lock;
+  {
+    // The demo camera left in Mono8, as a real camera keeps the format it was last set to.
+    DemoOptions options;
+    options.name = "mono8";
+    options.pixelFormat = "Mono8";
+    options.generate = true;
+    options.width = 64;
+    options.height = 64;
+    auto demo = DemoCamera::start(options);
+    ASSERT_TRUE(demo.ok()) << demo.error();
+    AravisOptions aravis;
+    aravis.uri = "fake:mono8";
+    aravis.expectedSerial = "mono8";
+    aravis.dataBitDepth = 12;
+    auto source = AravisSource::open((*demo)->address(), {}, aravis);
+    ASSERT_TRUE(source.ok()) << source.error();
+    EXPECT_EQ((*source)->info().pixelFormat, "Mono12p");
+    EXPECT_EQ((*source)->info().bitDepth, 12);
+  }
+  // Aravis's own fake camera described as a 12-bit camera (the demo's GenICam XML without Mono16):
+  // it comes up in Mono8 and offers Mono12, Mono12Packed and Mono12p too. flamectl record, asked
+  // for no format, records Mono12p and says so.
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  std::string dir = scratchDir();
+  const std::string xml = dir + "/camera12-genicam.xml";
+  {
+    std::string text = DemoCamera::genicamXml();
+    const std::size_t entry = text.find("<EnumEntry Name=\"Mono16\"");
+    ASSERT_NE(entry, std::string::npos);
+    text.erase(entry, text.find("</EnumEntry>", entry) + std::string("</EnumEntry>").size() - entry);
+    flame::test::writeFile(xml, text);
+  }
+  ExternalFake fake(0, xml);
+  {
+    std::string error;
+    auto probe = openExternal({}, &error);
+    ASSERT_TRUE(probe) << error;
+    auto caps = probe->capabilities().pixelFormats;
+    EXPECT_EQ(caps, (std::vector<std::string>{"Mono8", "Mono12", "Mono12Packed", "Mono12p"}));
+  }
+  const std::string out = dir + "/mono8.flrec";
+  auto result = flame::test::runFlamectl({"record", "--source", "aravis:127.0.0.1", "--frames", "5", "--out", out});
+  ASSERT_EQ(result.exitCode, 0) << result.out << result.err;
+  EXPECT_NE(result.out.find("pixel format Mono12p, 12-bit (the deepest the camera offers)"), std::string::npos)
+      << result.out;
+  auto j = nlohmann::json::parse(flame::test::readFile(out + "/recording.json"));
+  EXPECT_EQ(j["pixel_format"], "Mono12p");
+  EXPECT_EQ(j["bit_depth"], 12);
+}
+
+TEST(AravisLoopback, TheDemoCameraBesideAnExternalFakeRefusesNamingBothInsteadOfRecordingIt) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake fake(0);  // serial GV01, on 127.0.0.1:3956
+  {
+    std::string error;
+    auto probe = openExternal({}, &error);
+    ASSERT_TRUE(probe) << error;
+  }
+  auto demo = openSource("fake:demo");
+  ASSERT_FALSE(demo.ok()) << "fake:demo opened beside another GigE camera on its port";
+  EXPECT_NE(demo.error().find("fake:demo"), std::string::npos) << demo.error();
+  EXPECT_NE(demo.error().find("127.0.0.1:3956"), std::string::npos) << demo.error();
+  EXPECT_NE(demo.error().find("taken"), std::string::npos) << demo.error();
+  // Past the port (the other camera could take it between the check and the bind): the camera
+  // that answers is checked by serial, and refused naming both.
+  AravisOptions aravis;
+  aravis.uri = "fake:demo";
+  aravis.expectedSerial = "demo";
+  auto wrong = AravisSource::open("127.0.0.1", {}, aravis);
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.error().find("GV01"), std::string::npos) << wrong.error();
+  EXPECT_NE(wrong.error().find("'demo'"), std::string::npos) << wrong.error();
+  std::cout << wrong.error() << "\n";
+  // The camera at that address, asked for by address or serial, is what it claims.
+  EXPECT_TRUE(AravisSource::open("127.0.0.1").ok());
+  // flamectl record says so and writes nothing.
+  std::string dir = scratchDir();
+  auto result = flame::test::runFlamectl({"record", "--source", "fake:demo", "--frames", "5", "--out", dir + "/x.flrec"});
+  EXPECT_EQ(result.exitCode, 1) << result.out << result.err;
+  EXPECT_NE(result.err.find("taken"), std::string::npos) << result.err;
+  EXPECT_FALSE(fs::exists(dir + "/x.flrec"));
+}
+
+TEST(AravisLoopback, Fps1000FromASlowerCameraRecordsTheMeasuredRateAndWarns) {
+  LoopbackLock lock;
+  std::string dir = scratchDir();
+  // 1024×1024 Mono12p: 1.5 MB a frame, far more than loopback carries 1000 times a second here.
+  std::string source = writeDemoRecording(dir, 2, 1024, 1024);
+  setenv("FLAME_DEMO_RECORDING", source.c_str(), 1);
+  const std::string out = dir + "/rate.flrec";
+  auto result = flame::test::runFlamectl({"record", "--source", "fake:rate", "--fps", "1000", "--frames", "40", "--out", out});
+  unsetenv("FLAME_DEMO_RECORDING");
+  ASSERT_EQ(result.exitCode, 0) << result.out << result.err;
+  auto j = nlohmann::json::parse(flame::test::readFile(out + "/recording.json"));
+  EXPECT_EQ(j["fps"].get<double>(), 1000.0);
+  ASSERT_TRUE(j["fps_measured"].is_number()) << j.dump();
+  const double measured = j["fps_measured"].get<double>();
+  EXPECT_EQ(j["fps_clock"], "device");
+  EXPECT_GT(measured, 1.0);
+  EXPECT_LT(measured, 950.0);
+  // The measured rate is what the device timestamps of the frames say.
+  auto reader = RecordingReader::open(out);
+  ASSERT_TRUE(reader.ok()) << reader.error();
+  const auto& frames = (*reader)->frames();
+  ASSERT_GE(frames.size(), 2u);
+  const double span = (frames.back().info.deviceTimestampNs - frames.front().info.deviceTimestampNs) * 1e-9;
+  EXPECT_NEAR(measured, (frames.size() - 1) / span, 1e-6 * measured);
+  EXPECT_NE(result.err.find("warning"), std::string::npos) << result.err;
+  EXPECT_NE(result.err.find("below 95% of the 1000 fps requested"), std::string::npos) << result.err;
+  char figure[32];
+  std::snprintf(figure, sizeof figure, "%.1f fps", measured);
+  EXPECT_NE(result.err.find(figure), std::string::npos) << result.err;
+  auto info = flame::test::runFlamectl({"info", out});
+  EXPECT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_NE(info.out.find("measured (device clock), 1000 requested"), std::string::npos) << info.out;
+  std::cout << "--fps 1000 from the demo camera at 1024x1024: " << measured << " fps measured (device clock)\n";
+}
+
+// The external fake's diagonal ramp: Mono8 pixel (x, y) of a frame is (x + y + c) % 255.
+static bool rowIsRamp(const cv::Mat& image, int y, int c) {
+  const uint16_t* row = image.ptr<uint16_t>(y);
+  for (int x = 0; x < image.cols; ++x)
+    if (row[x] != (x + y + c) % 255) return false;
+  return true;
+}
+
+static bool rowMissing(const FrameInfo& info, int y) {
+  for (int i = 0; i < info.missingRows.count; ++i)
+    if (y >= info.missingRows.ranges[i][0] && y <= info.missingRows.ranges[i][1]) return true;
+  return false;
+}
+
+TEST(AravisLoopback, IncompleteFramesKeepTheLinesThatArrivedAndListTheOnesThatDidNot) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake fake(20);  // 2 % of packets lost, never resent
+  {
+    std::string error;
+    auto probe = openExternal({}, &error);
+    ASSERT_TRUE(probe) << error;
+  }
+  std::string dir = scratchDir();
+  const std::string out = dir + "/lossy.flrec";
+  auto result = flame::test::runFlamectl(
+      {"record", "--source", "aravis:127.0.0.1", "--pixel-format", "Mono8", "--frames", "60", "--json", "--out", out});
+  ASSERT_EQ(result.exitCode, 0) << result.out << result.err;
+  EXPECT_EQ(result.err.find("CRITICAL"), std::string::npos) << result.err;
+  auto summary = nlohmann::json::parse(result.out);
+  auto reader = RecordingReader::open(out);
+  ASSERT_TRUE(reader.ok()) << reader.error();
+  const RecordingInfo& info = (*reader)->info();
+  // The summary and recording.json agree.
+  EXPECT_EQ(summary["received"].get<uint64_t>(), info.framesReceived);
+  EXPECT_EQ(summary["written"].get<uint64_t>(), info.framesWritten);
+  EXPECT_EQ(summary["dropped"].get<uint64_t>(), info.framesDropped);
+  EXPECT_EQ(summary["incomplete"].get<uint64_t>(), info.framesIncomplete);
+  EXPECT_EQ(info.incompleteFrames, "keep");
+
+  uint64_t incomplete = 0, withLines = 0, keptLines = 0, missingLines = 0, badRows = 0;
+  Frame page;
+  for (std::size_t k = 0; k < (*reader)->size(); ++k) {
+    ASSERT_TRUE((*reader)->read(k, page).ok());
+    const FrameInfo& fi = (*reader)->frames()[k].info;
+    const int h = page.image.rows;
+    int y0 = -1;
+    for (int y = 0; y < h && y0 < 0; ++y)
+      if (!rowMissing(fi, y)) y0 = y;
+    if (fi.status == FrameStatus::Complete) {
+      EXPECT_EQ(fi.missingLines, 0u);
+    } else {
+      ++incomplete;
+      missingLines += fi.missingLines;
+      uint32_t listed = 0;
+      for (int y = 0; y < h; ++y) listed += rowMissing(fi, y);
+      EXPECT_EQ(listed, fi.missingLines) << "page " << k;
+    }
+    if (y0 < 0) continue;  // nothing of this frame arrived
+    const int c = ((page.image.at<uint16_t>(y0, 0) - y0) % 255 + 255) % 255;
+    int kept = 0;
+    for (int y = 0; y < h; ++y) {
+      if (rowMissing(fi, y)) continue;
+      ++kept;
+      if (!rowIsRamp(page.image, y, c)) ++badRows;  // a row said to have arrived must be what was sent
+    }
+    if (fi.status != FrameStatus::Complete && kept > 0) {
+      ++withLines;
+      keptLines += static_cast<uint64_t>(kept);
+    }
+  }
+  std::cout << "2% packet loss, 512x512 Mono8: " << incomplete << " of " << (*reader)->size()
+            << " frames incomplete, " << withLines << " of them kept " << keptLines << " received lines ("
+            << missingLines << " lines missing); rows marked received but wrong: " << badRows << "\n";
+  EXPECT_EQ(info.framesIncomplete, incomplete);
+  EXPECT_GT(incomplete, 0u);
+  EXPECT_GT(withLines, 0u);
+  EXPECT_EQ(badRows, 0u);
+  EXPECT_GT(keptLines, 9 * missingLines) << "most lines of an incomplete frame arrive";
+
+  // --incomplete drop: none recorded, each counted as dropped.
+  const std::string dropped = dir + "/dropped.flrec";
+  auto drop = flame::test::runFlamectl({"record", "--source", "aravis:127.0.0.1", "--pixel-format", "Mono8", "--frames",
+                                        "30", "--incomplete", "drop", "--json", "--out", dropped});
+  ASSERT_EQ(drop.exitCode, 0) << drop.out << drop.err;
+  auto dropSummary = nlohmann::json::parse(drop.out);
+  auto dropReader = RecordingReader::open(dropped);
+  ASSERT_TRUE(dropReader.ok()) << dropReader.error();
+  EXPECT_EQ((*dropReader)->info().framesIncomplete, 0u);
+  EXPECT_EQ((*dropReader)->info().incompleteFrames, "drop");
+  EXPECT_GT((*dropReader)->info().framesDropped, 0u);
+  EXPECT_EQ(dropSummary["dropped"].get<uint64_t>(), (*dropReader)->info().framesDropped);
+  for (const auto& f : (*dropReader)->frames()) EXPECT_EQ(f.info.status, FrameStatus::Complete);
 }
