@@ -12,6 +12,15 @@ int reportError(const std::string& message, int code) {
   return code;
 }
 
+std::string asFlag(const std::string& message, std::initializer_list<std::pair<const char*, const char*>> fields) {
+  for (const auto& [field, flag] : fields) {
+    const std::string prefix = std::string(field) + ":";
+    if (message.compare(0, prefix.size(), prefix) == 0)
+      return std::string("--") + flag + message.substr(prefix.size() - 1);
+  }
+  return message;
+}
+
 Progress::Progress(std::string label, uint64_t total, bool quiet)
     : label_(std::move(label)), total_(total), enabled_(!quiet && isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()), lastDraw_(start_) {}

@@ -3,12 +3,19 @@
 
 #include <chrono>
 #include <cstdint>
+#include <initializer_list>
 #include <string>
+#include <utility>
 
 namespace flame::cli {
 
 /// Prints "flamectl: MESSAGE" on stderr and returns `code`.
 int reportError(const std::string& message, int code = 1);
+
+/// The library names the field at fault ("np: must lie in ...", "roi: ... does not fit"); the
+/// command line names its flag. Rewrites a leading "FIELD:" into "--FLAG:" for each (field, flag)
+/// pair given; other messages are returned as they are.
+std::string asFlag(const std::string& message, std::initializer_list<std::pair<const char*, const char*>> fields);
 
 /// A progress bar on stderr, drawn only when stderr is a terminal, not quiet, and the work has
 /// taken longer than a second. update() is cheap when nothing is drawn.

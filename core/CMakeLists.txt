@@ -17,7 +17,7 @@ flame_core_module(curation PUBLIC_DEPS flame_capture flame_calibration opencv_co
                   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 flame_core_module(learning PUBLIC_DEPS flame_capture Eigen3::Eigen
                   PRIVATE_DEPS nlohmann_json::nlohmann_json)
-flame_core_module(model PUBLIC_DEPS flame_capture flame_calibration flame_core_curation opencv_core Eigen3::Eigen
+flame_core_module(model PUBLIC_DEPS flame_capture flame_calibration flame_core_curation flame_core_learning opencv_core Eigen3::Eigen
                   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json Threads::Threads)
 flame_core_module(synthesis PUBLIC_DEPS flame_core_model flame_core_learning opencv_core
                   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json Threads::Threads)

@@ -262,7 +262,9 @@ void CameraPage::openSource(const QString& uri) {
 
 void CameraPage::chooseReplay() {
   const QString path = QFileDialog::getExistingDirectory(this, "Recording to replay (NAME.flrec folder)", session_.recording().isEmpty() ? folder_->text() : session_.recording());
-  if (!path.isEmpty()) openSource(replayUri(path));
+  if (path.isEmpty()) return;
+  openSource(replayUri(path));
+  session_.setRecording(path);  // the replayed file is the one curation, fit and preview work on
 }
 
 void CameraPage::setLive(bool on) {

@@ -34,7 +34,10 @@ CurationPage::CurationPage(StudioSession& session, QWidget* parent) : QWidget(pa
   auto* box = new QGroupBox("Recording");
   auto* form = new QFormLayout(box);
   recording_ = new QLineEdit;
+  recording_->setObjectName("recording");
   recording_->setPlaceholderText("NAME.flrec (the last recording is filled in)");
+  recording_->setToolTip(
+      "The recording every page works on: the one opened here, recorded or replayed on the Camera page");
   auto* browse = new QPushButton("…");
   browse->setMaximumWidth(32);
   auto* row = new QHBoxLayout;
@@ -61,6 +64,7 @@ CurationPage::CurationPage(StudioSession& session, QWidget* parent) : QWidget(pa
   analyzeButton_ = new QPushButton("Analyse");
   analyzeButton_->setObjectName("analyze");
   saveButton_ = new QPushButton("Save selection");
+  saveButton_->setObjectName("saveSelection");
   saveButton_->setEnabled(false);
   progress_ = new QProgressBar;
   auto* buttons = new QHBoxLayout;
@@ -120,21 +124,47 @@ CurationPage::CurationPage(StudioSession& session, QWidget* parent) : QWidget(pa
   connect(saveButton_, &QPushButton::clicked, this, [this] { save(); });
   connect(timeline_, &TimelineView::scrubbed, this, &CurationPage::scrub);
   connect(timeline_, &TimelineView::runEdited, this, [this](std::size_t f, std::size_t l) { chooseRun(f, l); });
-  connect(&session_, &StudioSession::changed, this, [this] {
-    if (recording_->text().isEmpty() && !session_.recording().isEmpty()) recording_->setText(session_.recording());
+  // Typing or pasting a path and pressing Enter (or leaving the field) opens it for every page.
+  connect(recording_, &QLineEdit::editingFinished, this, [this] {
+    if (!recording_->text().trimmed().isEmpty()) session_.setRecording(recording_->text().trimmed());
   });
+  connect(&session_, &StudioSession::recordingChanged, this, [this](const QString& path) {
+    if (recording_->text().trimmed() != path) recording_->setText(path);
+    dropSelection();
+  });
+  if (!session_.recording().isEmpty()) recording_->setText(session_.recording());
 }
 
 CurationPage::~CurationPage() = default;
 
 bool CurationPage::busy() const { return job_->busy(); }
 
-void CurationPage::setRecording(const QString& path) { recording_->setText(path); }
+void CurationPage::setRecording(const QString& path) {
+  recording_->setText(path);
+  session_.setRecording(path);
+}
+
+QString CurationPage::recording() const { return analyzedRecording_; }
+
+void CurationPage::dropSelection() {
+  selection_.reset();
+  reader_.reset();
+  analyzedRecording_.clear();
+  timeline_->setSelection(nullptr);
+  saveButton_->setEnabled(false);
+  summary_->clear();
+  frameLabel_->clear();
+}
 
 void CurationPage::analyze() {
   if (job_->busy()) return;
+  const QString recording = recording_->text().trimmed();
+  if (!recording.isEmpty()) session_.setRecording(recording);
+  // Whatever this analysis gives, the previous one is gone: Save never writes a selection of
+  // another recording (or of settings since changed) under this recording's name.
+  dropSelection();
   curation::CurateRequest req;
-  req.recording = recording_->text().trimmed().toStdString();
+  req.recording = recording.isEmpty() ? std::string() : session_.recording().toStdString();
   req.dark = session_.dark().toStdString();
   req.roi = roi_->text().trimmed().toStdString();
   req.options.runLength = runLength_->value();
@@ -170,10 +200,13 @@ void CurationPage::analyze() {
     auto reader = capture::RecordingReader::open(req.recording);
     auto holder = std::make_shared<std::unique_ptr<capture::RecordingReader>>();
     if (reader) *holder = std::move(*reader);
-    return [this, selection, chosen, holder] {
+    const QString analysed = QString::fromStdString(req.recording);
+    return [this, selection, chosen, holder, analysed] {
       poll_->stop();
       progress_->setValue(progress_->maximum());
       analyzeButton_->setEnabled(true);
+      if (analysed != session_.recording()) return;  // the user opened another recording meanwhile
+      analyzedRecording_ = analysed;
       selection_ = std::make_unique<curation::Selection>(*selection);
       reader_ = std::move(*holder);
       timeline_->setSelection(selection_.get());
@@ -292,7 +325,7 @@ bool CurationPage::save(const QString& path) {
   }
   QString out = path;
   if (out.isEmpty()) {
-    QString rec = recording_->text().trimmed();
+    QString rec = analyzedRecording_;
     while (rec.endsWith('/')) rec.chop(1);
     if (rec.endsWith(".flrec")) rec.chop(6);
     out = rec + ".sel.json";
@@ -301,7 +334,7 @@ bool CurationPage::save(const QString& path) {
     emit errorOccurred(QString::fromStdString(st.error()));
     return false;
   }
-  session_.setSelection(out);
+  if (analyzedRecording_ == session_.recording()) session_.setSelection(out);
   emit message("saved " + out);
   emit saved(out);
   return true;

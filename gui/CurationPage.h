@@ -31,7 +31,10 @@ class CurationPage : public QWidget {
   explicit CurationPage(StudioSession& session, QWidget* parent = nullptr);
   ~CurationPage() override;
 
+  /// Opens `path` for every page (StudioSession::setRecording), as the field and "…" do.
   void setRecording(const QString& path);
+  /// The recording the shown analysis is of ("" when there is none).
+  QString recording() const;
   void analyze();
   /// Validates a user's run (inside one clean run) and keeps it, or reports why not.
   bool chooseRun(std::size_t first, std::size_t last);
@@ -53,6 +56,8 @@ class CurationPage : public QWidget {
 
  private:
   void showSummary();
+  /// Forgets the analysis shown (another recording, or a new analysis starting).
+  void dropSelection();
   bool maskHasExclusions() const;
   /// Writes the edited mask next to the recording and names it in `req` (folding a rectangle in).
   Status writeMask(curation::CurateRequest& req);
@@ -76,6 +81,7 @@ class CurationPage : public QWidget {
   std::shared_ptr<std::atomic<uint64_t>> done_;
   std::shared_ptr<std::atomic<uint64_t>> total_;
   std::unique_ptr<curation::Selection> selection_;
+  QString analyzedRecording_;  ///< the recording selection_ is of
   std::unique_ptr<capture::RecordingReader> reader_;
 };
 

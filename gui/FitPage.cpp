@@ -18,16 +18,12 @@
 #include <QtCharts/QChart>
 #include <QtCharts/QChartView>
 #include <QtCharts/QLineSeries>
+#include <QtCharts/QScatterSeries>
 #include <QtCharts/QValueAxis>
-#include <nlohmann/json.hpp>
 
-#include "calibration/DarkFile.h"
-#include "capture/RecordingReader.h"
-#include "core/curation/Selection.h"
 #include "core/learning/Learner.h"
+#include "core/model/FitSession.h"
 #include "core/model/ModelFile.h"
-#include "core/model/Quality.h"
-#include "core/model/SequenceFrameStream.h"
 #include "gui/BackgroundJob.h"
 #include "gui/DisplayMapper.h"
 #include "gui/StudioSession.h"
@@ -94,11 +90,36 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   form->addRow(quality_);
 
   llChart_ = new QChart;
-  llChart_->setTitle("Log-likelihood per iteration (standardised series)");
-  llChart_->legend()->hide();
+  llChart_->setTitle("Log-likelihood per iteration");
   llSeries_ = new QLineSeries;
+  llSeries_->setName("training");
+  heldOutSeries_ = new QLineSeries;
+  heldOutSeries_->setName("held-out");
+  keptSeries_ = new QScatterSeries;
+  keptSeries_->setName("kept iteration");
+  keptSeries_->setMarkerSize(10);
   llChart_->addSeries(llSeries_);
-  llChart_->createDefaultAxes();
+  llChart_->addSeries(heldOutSeries_);
+  llChart_->addSeries(keptSeries_);
+  llAxisX_ = new QValueAxis;
+  llAxisX_->setTitleText("iteration");
+  llAxisX_->setLabelFormat("%d");
+  llAxisY_ = new QValueAxis;
+  llAxisY_->setTitleText("training");
+  heldOutAxisY_ = new QValueAxis;
+  heldOutAxisY_->setTitleText("held-out");
+  heldOutAxisY_->setVisible(false);
+  llChart_->addAxis(llAxisX_, Qt::AlignBottom);
+  llChart_->addAxis(llAxisY_, Qt::AlignLeft);
+  llChart_->addAxis(heldOutAxisY_, Qt::AlignRight);
+  for (QAbstractSeries* series :
+       {static_cast<QAbstractSeries*>(llSeries_), static_cast<QAbstractSeries*>(keptSeries_)}) {
+    series->attachAxis(llAxisX_);
+    series->attachAxis(llAxisY_);
+  }
+  heldOutSeries_->attachAxis(llAxisX_);
+  heldOutSeries_->attachAxis(heldOutAxisY_);
+  llChart_->legend()->setAlignment(Qt::AlignBottom);
   auto* llView = new QChartView(llChart_);
   llView->setRenderHint(QPainter::Antialiasing);
   traceChart_ = new QChart;
@@ -131,17 +152,30 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   connect(fitButton_, &QPushButton::clicked, this, &FitPage::fit);
   connect(learnButton_, &QPushButton::clicked, this, &FitPage::learn);
   connect(cancelButton_, &QPushButton::clicked, this, &FitPage::cancel);
-  auto showInputs = [this] {
-    inputs_->setText(QString("Recording: %1\nSelection: %2\nDark: %3")
-                         .arg(session_.recording().isEmpty() ? "—" : session_.recording(),
-                              session_.selection().isEmpty() ? "— (whole recording)" : session_.selection(),
-                              session_.dark().isEmpty() ? "— (none)" : session_.dark()));
-  };
-  connect(&session_, &StudioSession::changed, this, showInputs);
+  connect(&session_, &StudioSession::changed, this, &FitPage::showInputs);
+  // A model belongs to its recording: another recording leaves nothing to learn from here.
+  connect(&session_, &StudioSession::recordingChanged, this, [this] {
+    if (job_->busy()) return;  // the running job's continuation checks the recording itself
+    model_.reset();
+    modelPath_.clear();
+    learnButton_->setEnabled(false);
+    showInputs();
+  });
   showInputs();
 }
 
 FitPage::~FitPage() = default;
+
+void FitPage::showInputs() {
+  const QString model = model_ ? QString::fromStdString(model_->source().recording) : QString();
+  inputs_->setText(QString("Recording: %1\nSelection: %2\nDark: %3%4")
+                       .arg(session_.recording().isEmpty() ? "—" : session_.recording(),
+                            session_.selection().isEmpty() ? "— (whole recording)" : session_.selection(),
+                            session_.dark().isEmpty() ? "— (none)" : session_.dark(),
+                            model.isEmpty() ? QString() : "\nModel: " + modelPath_ + " (fitted on " + model + ")"));
+}
+
+QString FitPage::inputsText() const { return inputs_->text(); }
 
 bool FitPage::busy() const { return job_->busy(); }
 
@@ -153,7 +187,26 @@ void FitPage::setIterations(int n) { iterations_->setValue(n); }
 
 std::vector<double> FitPage::logLikelihoods() const {
   std::lock_guard lock(progress_->mutex);
-  return progress_->ll;
+  std::vector<double> out;
+  for (const auto& p : progress_->curve) out.push_back(p.training);
+  return out;
+}
+
+std::vector<model::LearnPoint> FitPage::likelihoodCurve() const {
+  std::lock_guard lock(progress_->mutex);
+  return progress_->curve;
+}
+
+int FitPage::keptIteration() const {
+  std::lock_guard lock(progress_->mutex);
+  return progress_->kept;
+}
+
+int FitPage::chartPoints(const QString& series) const {
+  if (series == "training") return llSeries_->count();
+  if (series == "held-out") return heldOutSeries_->count();
+  if (series == "kept") return keptSeries_->count();
+  return -1;
 }
 
 QString FitPage::qualityText() const { return qualityText_; }
@@ -161,189 +214,151 @@ QString FitPage::qualityText() const { return qualityText_; }
 void FitPage::fit() {
   if (job_->busy()) return;
   const std::string recording = session_.recording().toStdString();
-  const std::string selectionPath = session_.selection().toStdString();
-  const std::string darkPath = session_.dark().toStdString();
   if (recording.empty()) {
-    emit errorOccurred("fit: record or choose a recording first (Camera or Curation page)");
+    emit errorOccurred("fit: open, record or replay a recording first (Camera or Curation page)");
     return;
   }
-  model::ModelOptions options;
-  options.np = np_->value();
-  options.nw = nw_->value();
-  options.ne = ne_->value();
-  options.refine = refine_->value();
-  if (Status st = options.check(); !st) {
+  // The same request flamectl fit builds: the dark goes through its DarkCorrector (hot pixels
+  // repaired, camera and geometry checked), the selection's run and ROI apply.
+  model::FitRequest request;
+  request.input = {recording, session_.selection().toStdString(), session_.dark().toStdString(), {}};
+  request.options.np = np_->value();
+  request.options.nw = nw_->value();
+  request.options.ne = ne_->value();
+  request.options.refine = refine_->value();
+  request.measureQuality = true;
+  request.out = modelPathFor(session_.recording()).toStdString();
+  request.overwrite = true;
+  if (Status st = request.check(); !st) {
     emit errorOccurred(QString::fromStdString(st.error()));
     return;
   }
-  QString out = session_.recording();
-  while (out.endsWith('/')) out.chop(1);
-  if (out.endsWith(".flrec")) out.chop(6);
-  out += ".flmodel";
-  modelPath_ = out;
+  auto session = std::make_shared<const model::FitSession>(request);
   {
     std::lock_guard lock(progress_->mutex);
-    progress_->pass = 0;
-    progress_->passes = model::FlameModel::fitPasses(options);
-    progress_->done = progress_->total = 0;
-    progress_->ll.clear();
-  }
-  fitButton_->setEnabled(false);
-  learnButton_->setEnabled(false);
-  poll_->start();
-  auto progress = progress_;
-  const std::string outDir = out.toStdString();
-  job_->start([this, recording, selectionPath, darkPath, options, progress, outDir]() -> std::function<void()> {
-    auto failWith = [this](std::string e) -> std::function<void()> {
-      return [this, e] {
-        poll_->stop();
-        fitButton_->setEnabled(true);
-        emit errorOccurred(QString::fromStdString(e));
-      };
-    };
-    auto reader = capture::RecordingReader::open(recording);
-    if (!reader) return failWith(reader.error());
-    std::size_t first = 0, last = (*reader)->size() ? (*reader)->size() - 1 : 0;
-    capture::Roi roi;
-    if (!selectionPath.empty()) {
-      auto sel = curation::Selection::load(selectionPath);
-      if (!sel) return failWith(sel.error());
-      if (Status st = sel->checkMatches(**reader); !st) return failWith(st.error());
-      first = sel->selected.first;
-      last = sel->selected.last;
-      if (!sel->roi.empty()) {
-        auto r = capture::parseRoi(sel->roi, selectionPath + ": roi");
-        if (!r) return failWith(r.error());
-        roi = *r;
-      }
-    }
-    cv::Mat darkLevel;
-    if (!darkPath.empty()) {
-      auto dark = calibration::loadDark(darkPath);
-      if (!dark) return failWith(dark.error());
-      darkLevel = dark->level;
-    }
-    model::FrameConditioner conditioner(roi, darkLevel);
-    std::unique_ptr<capture::FrameSequence> seq = std::move(*reader);
-    auto stream = model::SequenceFrameStream::create(std::move(seq), first, last);
-    if (!stream) return failWith(stream.error());
-    auto result = model::FlameModel::fit(**stream, options, conditioner, [progress](int pass, std::size_t d, std::size_t t) {
-      std::lock_guard lock(progress->mutex);
-      progress->pass = pass;
-      progress->done = d;
-      progress->total = t;
-    });
-    if (!result) return failWith(result.error());
-    auto m = std::make_shared<model::FlameModel>(std::move(*result));
-    m->source().recording = recording;
-    m->source().selection = selectionPath;
-    m->source().firstIndex = first;
-    m->source().lastIndex = last;
-    m->source().dark = darkPath;
-    m->source().roi = roi;
-    // Reconstruction quality over the fitted frames: render each frame's fitted x, compare.
-    model::QualitySummary summary;
-    capture::Frame raw;
-    cv::Mat conditioned;
-    cv::Mat rendered(m->height(), m->width(), CV_32FC1);  // render() fills a preallocated image
-    for (std::size_t i = 0; i < (*stream)->size(); ++i) {
-      if (!(*stream)->read(i, raw).ok()) continue;
-      if (!conditioner.apply(raw, conditioned).ok()) continue;
-      m->render(m->params().row(static_cast<Eigen::Index>(i)).transpose(), rendered);
-      summary.add(model::measureQuality(conditioned, rendered, m->bitDepth()), i);
-    }
-    summary.finish();
-    Status saved = model::ModelFile::save(*m, outDir, true);
-    const std::string table = summary.table();
-    return [this, m, saved, table, outDir] {
-      poll_->stop();
-      fitButton_->setEnabled(true);
-      model_ = m;
-      qualityText_ = QString::fromStdString(table);
-      quality_->setText(qualityText_);
-      learnButton_->setEnabled(true);
-      showModel();
-      if (!saved) {
-        emit errorOccurred(QString::fromStdString(saved.error()));
-        return;
-      }
-      session_.setModel(QString::fromStdString(outDir));
-      emit message("fitted and saved " + QString::fromStdString(outDir));
-      emit fitted(QString::fromStdString(outDir));
-    };
-  });
-}
-
-void FitPage::learn() {
-  if (job_->busy() || !model_) return;
-  auto learner = learning::makeLearner(method_->currentText().toStdString());
-  if (!learner) {
-    emit errorOccurred(QString::fromStdString(learner.error()));
-    return;
-  }
-  learning::LearnOptions options;
-  options.order = order_->value();
-  options.particles = particles_->value();
-  options.maxIterations = iterations_->value();
-  if (Status st = options.check(); !st) {
-    emit errorOccurred(QString::fromStdString(st.error()));
-    return;
-  }
-  {
-    std::lock_guard lock(progress_->mutex);
-    progress_->ll.clear();
+    progress_->step = {};
+    progress_->step.stages = session->stages();
+    progress_->curve.clear();
+    progress_->kept = 0;
   }
   fitButton_->setEnabled(false);
   learnButton_->setEnabled(false);
   cancelButton_->setEnabled(true);
   poll_->start();
   auto progress = progress_;
-  auto m = model_;
-  std::shared_ptr<learning::Learner> shared(std::move(*learner));
-  const std::string outDir = modelPath_.toStdString();
   const std::atomic<bool>* cancelFlag = &job_->cancelFlag();
-  job_->start([this, m, shared, options, progress, outDir, cancelFlag]() mutable -> std::function<void()> {
-    options.cancel = cancelFlag;
-    options.progress = [progress](const learning::Iteration& it) {
-      std::lock_guard lock(progress->mutex);
-      progress->ll.push_back(it.logLikelihood);
-    };
-    // As flamectl learn does by default: the last 20 % of the frames are held out, and EM keeps
-    // the iteration that predicts them best (docs/learning.md).
-    const Eigen::MatrixXd& all = m->params();
-    const auto total = all.rows();
-    const auto held = static_cast<Eigen::Index>(std::lround(0.2 * static_cast<double>(total)));
-    Eigen::MatrixXd train = all, validation;
-    if (held >= options.order + 1) {
-      train = all.topRows(total - held);
-      validation = all.bottomRows(held);
-      options.validation = &validation;
+  job_->start([this, session, progress, cancelFlag]() -> std::function<void()> {
+    auto result = session->run(
+        [progress](const model::StepProgress& p) {
+          std::lock_guard lock(progress->mutex);
+          progress->step = p;
+        },
+        cancelFlag);
+    if (!result) {
+      const std::string e = result.error();
+      return [this, e] {
+        finishJob();
+        emit errorOccurred(QString::fromStdString(e));
+      };
     }
-    auto result = shared->learn(train, options, m->paramNames());
-    Status saved;
-    if (result) {
-      m->dynamics() = nlohmann::json::parse(result->process.toJson());
-      saved = model::ModelFile::save(*m, outDir, true);
-    }
-    const bool ok = result.ok();
-    const std::string text =
-        ok ? "learned in " + std::to_string(result->iterations) + " iterations" +
-                 (options.validation != nullptr && result->bestIteration > 0
-                      ? " (kept iteration " + std::to_string(result->bestIteration) + ", the best on the last 20 % of frames)"
-                      : std::string()) +
-                 ", training log-likelihood (series units) " + std::to_string(result->finalLogLikelihood)
-           : result.error();
-    return [this, ok, saved, text] {
-      poll_->stop();
-      refreshPlots();
-      fitButton_->setEnabled(true);
-      learnButton_->setEnabled(true);
-      cancelButton_->setEnabled(false);
-      if (!ok) {
-        emit errorOccurred(QString::fromStdString(text));
+    auto m = std::make_shared<model::FlameModel>(std::move(result->model));
+    const std::string table = result->quality ? result->quality->table() : std::string();
+    const std::string outDir = session->request().out;
+    return [this, m, table, outDir] {
+      if (QString::fromStdString(m->source().recording) != session_.recording()) {
+        finishJob();
+        emit message("fitted and saved " + QString::fromStdString(outDir) + " (of a recording no longer chosen)");
         return;
       }
-      if (!saved) emit errorOccurred(QString::fromStdString(saved.error()));
+      finishJob();
+      model_ = m;
+      modelPath_ = QString::fromStdString(outDir);
+      qualityText_ = QString::fromStdString(table);
+      quality_->setText(qualityText_);
+      learnButton_->setEnabled(true);
+      showModel();
+      showInputs();
+      session_.setModel(modelPath_);
+      emit message("fitted and saved " + modelPath_);
+      emit fitted(modelPath_);
+    };
+  });
+}
+
+QString FitPage::modelPathFor(QString recording) {
+  while (recording.endsWith('/')) recording.chop(1);
+  if (recording.endsWith(".flrec")) recording.chop(6);
+  return recording + ".flmodel";
+}
+
+void FitPage::finishJob() {
+  poll_->stop();
+  refreshPlots();
+  fitButton_->setEnabled(true);
+  learnButton_->setEnabled(model_ != nullptr);
+  cancelButton_->setEnabled(false);
+}
+
+void FitPage::learn() {
+  if (job_->busy() || !model_) return;
+  // As flamectl learn does by default: the last 20 % of the frames are held out, EM keeps the
+  // iteration that predicts them best (docs/learning.md), and they are scored.
+  model::LearnRequest request;
+  request.method = method_->currentText().toStdString();
+  request.options.order = order_->value();
+  request.options.particles = particles_->value();
+  request.options.maxIterations = iterations_->value();
+  request.holdout = 0.2;
+  if (Status st = request.check(); !st) {
+    emit errorOccurred(QString::fromStdString(st.error()));
+    return;
+  }
+  {
+    std::lock_guard lock(progress_->mutex);
+    progress_->step = {};
+    progress_->curve.clear();
+    progress_->kept = 0;
+  }
+  fitButton_->setEnabled(false);
+  learnButton_->setEnabled(false);
+  cancelButton_->setEnabled(true);
+  poll_->start();
+  auto progress = progress_;
+  std::shared_ptr<const model::FlameModel> fitted = model_;
+  const std::string outDir = modelPath_.toStdString();
+  const std::atomic<bool>* cancelFlag = &job_->cancelFlag();
+  job_->start([this, request, fitted, progress, outDir, cancelFlag]() -> std::function<void()> {
+    // The worker learns into its own copy: the page keeps showing the fitted model meanwhile.
+    auto m = std::make_shared<model::FlameModel>(*fitted);
+    const model::LearnSession session(request);
+    auto outcome = session.learn(
+        *m, outDir,
+        [progress](const model::LearnPoint& p) {
+          std::lock_guard lock(progress->mutex);
+          progress->curve.push_back(p);
+        },
+        cancelFlag);
+    Status saved = outcome ? model::ModelFile::save(*m, outDir, true) : Status(Error{outcome.error()});
+    if (!saved) {
+      const std::string e = saved.error();
+      return [this, e] {
+        finishJob();
+        emit errorOccurred(QString::fromStdString(e));
+      };
+    }
+    {
+      std::lock_guard lock(progress->mutex);
+      progress->kept = outcome->result.bestIteration;
+    }
+    std::string text = "learned in " + std::to_string(outcome->result.iterations) + " iterations";
+    if (outcome->heldOutRows > 0 && outcome->result.bestIteration > 0)
+      text += " (kept iteration " + std::to_string(outcome->result.bestIteration) +
+              ", the best on the last 20 % of frames)";
+    text += ", training log-likelihood (series units) " + std::to_string(outcome->result.finalLogLikelihood);
+    if (outcome->heldOut) text += ", held-out " + std::to_string(outcome->heldOut->logLikelihood);
+    return [this, m, text] {
+      if (QString::fromStdString(m->source().recording) == session_.recording()) model_ = m;
+      finishJob();
       emit message(QString::fromStdString(text));
       emit learned();
     };
@@ -352,33 +367,48 @@ void FitPage::learn() {
 
 void FitPage::refreshPlots() {
   std::lock_guard lock(progress_->mutex);
-  if (progress_->total > 0) {
-    progressBar_->setRange(0, static_cast<int>(progress_->passes * progress_->total));
-    progressBar_->setValue(static_cast<int>((progress_->pass - 1) * progress_->total + progress_->done));
-    progressBar_->setFormat(QString("pass %1 of %2: %3 of %4")
-                                .arg(progress_->pass)
-                                .arg(progress_->passes)
-                                .arg(progress_->done)
-                                .arg(progress_->total));
+  const model::StepProgress& step = progress_->step;
+  if (step.total > 0 && progress_->curve.empty()) {
+    progressBar_->setRange(0, static_cast<int>(step.stages * step.total));
+    progressBar_->setValue(static_cast<int>((step.stage - 1) * step.total + step.done));
+    progressBar_->setFormat(
+        QString("stage %1 of %2: %3 of %4").arg(step.stage).arg(step.stages).arg(step.done).arg(step.total));
   }
-  const auto& ll = progress_->ll;
-  if (static_cast<std::size_t>(llSeries_->count()) == ll.size()) return;
-  QList<QPointF> points;
-  double lo = 0, hi = 0;
-  for (std::size_t i = 0; i < ll.size(); ++i) {
-    points.append(QPointF(static_cast<double>(i + 1), ll[i]));
-    lo = i == 0 ? ll[i] : std::min(lo, ll[i]);
-    hi = i == 0 ? ll[i] : std::max(hi, ll[i]);
+  const auto& curve = progress_->curve;
+  if (static_cast<std::size_t>(llSeries_->count()) == curve.size() && keptShown_ == progress_->kept) return;
+  // Training and (when the learner reports it) held-out log-likelihood per iteration, and the
+  // iteration EM kept. The held-out figure is over fewer rows: each curve is drawn on its own
+  // axis so that both shapes show.
+  QList<QPointF> training, heldOut;
+  for (const model::LearnPoint& p : curve) {
+    training.append(QPointF(p.iteration, p.training));
+    if (p.heldOut) heldOut.append(QPointF(p.iteration, *p.heldOut));
   }
-  llSeries_->replace(points);
-  if (!ll.empty()) {
-    llChart_->axes(Qt::Horizontal).first()->setRange(1, std::max<double>(2, static_cast<double>(ll.size())));
+  llSeries_->replace(training);
+  heldOutSeries_->replace(heldOut);
+  keptSeries_->clear();
+  keptShown_ = progress_->kept;
+  for (const model::LearnPoint& p : curve)
+    if (p.iteration == progress_->kept) keptSeries_->append(p.iteration, p.training);
+  auto range = [](const QList<QPointF>& points, QAbstractAxis* axis) {
+    if (points.isEmpty() || axis == nullptr) return;
+    double lo = points.front().y(), hi = lo;
+    for (const QPointF& q : points) {
+      lo = std::min(lo, q.y());
+      hi = std::max(hi, q.y());
+    }
     const double pad = std::max(1e-6, 0.05 * (hi - lo));
-    llChart_->axes(Qt::Vertical).first()->setRange(lo - pad, hi + pad);
+    axis->setRange(lo - pad, hi + pad);
+  };
+  if (!curve.empty()) {
+    llAxisX_->setRange(1, std::max<double>(2, static_cast<double>(curve.back().iteration)));
+    range(training, llAxisY_);
+    range(heldOut, heldOutAxisY_);
   }
+  heldOutAxisY_->setVisible(!heldOut.isEmpty());
   progressBar_->setRange(0, iterations_->value());
-  progressBar_->setValue(static_cast<int>(ll.size()));
-  progressBar_->setFormat(QString("iteration %1").arg(ll.size()));
+  progressBar_->setValue(static_cast<int>(curve.size()));
+  progressBar_->setFormat(QString("iteration %1").arg(curve.size()));
 }
 
 void FitPage::showModel() {

@@ -8,6 +8,8 @@
 #include <QWidget>
 
 #include "core/model/FlameModel.h"
+#include "core/model/LearnSession.h"
+#include "core/model/StepProgress.h"
 
 class QChart;
 class QChartView;
@@ -15,6 +17,8 @@ class QComboBox;
 class QHBoxLayout;
 class QLabel;
 class QLineSeries;
+class QScatterSeries;
+class QValueAxis;
 class QProgressBar;
 class QPushButton;
 class QSettings;
@@ -26,8 +30,9 @@ namespace flame::gui {
 class BackgroundJob;
 class StudioSession;
 
-/// GUI thread. FlameModel::fit and the learners run on a BackgroundJob; their progress callbacks
-/// (on the worker) only store numbers under a mutex, which a GUI timer plots.
+/// GUI thread. The page builds the same model::FitSession and model::LearnSession requests that
+/// flamectl fit and learn build, and runs them on a BackgroundJob; their progress callbacks (on
+/// the worker) only store numbers under a mutex, which a GUI timer plots.
 class FitPage : public QWidget {
   Q_OBJECT
  public:
@@ -41,7 +46,17 @@ class FitPage : public QWidget {
   void cancel();
   bool busy() const;
   const model::FlameModel* model() const { return model_.get(); }
+  /// Training log-likelihood per iteration of the last learn.
   std::vector<double> logLikelihoods() const;
+  /// The whole curve (training, held-out where reported) and the iteration EM kept (0: none yet).
+  std::vector<model::LearnPoint> likelihoodCurve() const;
+  int keptIteration() const;
+  /// Points drawn in the likelihood chart's "training", "held-out" or "kept" series (-1: no such series).
+  int chartPoints(const QString& series) const;
+  /// The recording, selection and dark the page works on, as shown.
+  QString inputsText() const;
+  /// NAME.flmodel beside NAME.flrec.
+  static QString modelPathFor(QString recording);
   QString qualityText() const;
   void setMethod(const QString& name);
   void setIterations(int n);
@@ -58,13 +73,15 @@ class FitPage : public QWidget {
  private:
   void refreshPlots();
   void showModel();
+  void showInputs();
+  /// The end of a fit or learn job, on the GUI thread: buttons back, plots final.
+  void finishJob();
 
   struct Progress {
     std::mutex mutex;
-    int pass = 0;
-    int passes = 2;  ///< FlameModel::fitPasses of the running fit
-    std::size_t done = 0, total = 0;
-    std::vector<double> ll;
+    model::StepProgress step;              ///< of the running fit
+    std::vector<model::LearnPoint> curve;  ///< of the running learn
+    int kept = 0;                          ///< the iteration EM kept, once known
   };
 
   StudioSession& session_;
@@ -85,6 +102,12 @@ class FitPage : public QWidget {
   QLabel* quality_ = nullptr;
   QChart* llChart_ = nullptr;
   QLineSeries* llSeries_ = nullptr;
+  QLineSeries* heldOutSeries_ = nullptr;
+  QScatterSeries* keptSeries_ = nullptr;
+  QValueAxis* llAxisX_ = nullptr;
+  QValueAxis* llAxisY_ = nullptr;
+  QValueAxis* heldOutAxisY_ = nullptr;
+  int keptShown_ = -1;
   QChart* traceChart_ = nullptr;
   QHBoxLayout* eigenRow_ = nullptr;
   QTimer* poll_ = nullptr;

@@ -11,6 +11,7 @@
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QMetaObject>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
@@ -20,11 +21,11 @@
 
 #include <opencv2/core.hpp>
 
-#include "calibration/DarkFile.h"
-#include "capture/RecordingReader.h"
-#include "core/model/FrameConditioner.h"
+#include "core/model/HeldOut.h"
 #include "core/model/ModelFile.h"
-#include "core/model/Quality.h"
+#include "core/model/ModelInput.h"
+#include "core/model/Reconstructor.h"
+#include "core/model/ReportSession.h"
 #include "core/synthesis/SynthesisSession.h"
 #include "core/synthesis/Synthesizer.h"
 #include "gui/BackgroundJob.h"
@@ -134,18 +135,33 @@ PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(pare
   bar->addWidget(playButton_);
   bar->addWidget(status_, 1);
 
+  source_ = new QLabel;
+  source_->setObjectName("previewSource");
+  source_->setWordWrap(true);
+  auto showSource = [this] {
+    source_->setText(
+        session_.model().isEmpty()
+            ? QString("Recording: %1 · no model yet").arg(session_.recording().isEmpty() ? "—" : session_.recording())
+            : QString("Model: %1 · recording: %2").arg(session_.model(), session_.recording()));
+  };
+  connect(&session_, &StudioSession::changed, this, showSource);
+  // The model belongs to the recording: a player of the old one stops.
+  connect(&session_, &StudioSession::recordingChanged, this, [this] {
+    if (playing_) pause();
+  });
+  showSource();
   auto* layout = new QVBoxLayout(this);
+  layout->addWidget(source_);
   layout->addLayout(views, 1);
   layout->addLayout(bar);
   layout->addWidget(controls);
 
-  paint_ = new QTimer(this);
-  paint_->setInterval(25);
-  connect(paint_, &QTimer::timeout, this, &PreviewPage::showLatest);
   connect(playButton_, &QPushButton::clicked, this, &PreviewPage::togglePlay);
 }
 
 PreviewPage::~PreviewPage() { stopWorker(); }
+
+QString PreviewPage::sourceText() const { return source_->text(); }
 
 void PreviewPage::togglePlay() {
   if (playing_)
@@ -161,7 +177,6 @@ void PreviewPage::stopWorker() {
 
 void PreviewPage::pause() {
   stopWorker();
-  paint_->stop();
   playing_ = false;
   playButton_->setText("Play");
 }
@@ -182,9 +197,20 @@ void PreviewPage::play() {
     slot->synthNote.clear();
   }
   worker_ = std::thread([this, slot, modelDir] {
-    auto report = [slot](std::string e) {
-      std::lock_guard lock(slot->mutex);
-      slot->error = std::move(e);
+    // As qcam hands a finished request over: the slot is filled under its mutex and one queued
+    // call asks the GUI thread to paint; frames that arrive before it ran are coalesced. The
+    // destructor joins this thread first, and Qt drops calls queued for a deleted page.
+    auto post = [this, slot] {
+      if (!slot->posted.exchange(true))
+        QMetaObject::invokeMethod(
+            this, [this] { showLatest(); }, Qt::QueuedConnection);
+    };
+    auto report = [slot, post](std::string e) {
+      {
+        std::lock_guard lock(slot->mutex);
+        slot->error = std::move(e);
+      }
+      post();
     };
     auto loaded = model::ModelFile::load(modelDir);
     if (!loaded) return report(loaded.error());
@@ -210,31 +236,31 @@ void PreviewPage::play() {
         slot->synth.reset();
       }
     } dropSynth{slot};
-    auto reader = capture::RecordingReader::open(m->source().recording);
-    if (!reader) return report(reader.error());
-    cv::Mat darkLevel;
-    if (!m->source().dark.empty()) {
-      auto dark = calibration::loadDark(m->source().dark);
-      if (!dark) return report(dark.error());
-      darkLevel = dark->level;
-    }
-    const model::FrameConditioner conditioner(m->source().roi, darkLevel);
-    const std::size_t first = m->source().firstIndex;
-    const std::size_t last = std::min<std::size_t>(m->source().lastIndex, (*reader)->size() - 1);
-    capture::Frame frame;
-    cv::Mat conditioned, synthRgb;
-    // FlameModel::render fills a preallocated image of the model's geometry.
-    cv::Mat rendered(m->height(), m->width(), CV_32FC1), synthesized(m->height(), m->width(), CV_16UC1);
+    // The frames the model was fitted on, conditioned as flamectl report conditions them (the
+    // model's ROI and dark, hot pixels repaired); fitted frames keep their x. The fitted range is
+    // taken from the model, not from the selection file, which may have changed since.
+    const model::InputSpec spec =
+        model::ReportSession::inputFor(*m, {m->source().recording, {}, m->source().dark, m->source().roi});
+    auto input = model::ModelInput::open(spec);
+    if (!input) return report(input.error());
+    const std::size_t first = std::min<std::size_t>(m->source().firstIndex, input->stream->size() - 1);
+    const std::size_t last = std::clamp<std::size_t>(m->source().lastIndex, first, input->stream->size() - 1);
+    model::RangeFrameStream fitted(*input->stream, first, last - first + 1);
+    model::Reconstructor recon(*m, fitted, input->conditioner, model::ReportSession::isFittedRecording(*m, *input));
+    if (recon.size() == 0) return report(m->source().recording + ": no frames to replay");
+    model::Reconstruction f;
+    cv::Mat synthRgb, synthesized(m->height(), m->width(), CV_16UC1);
     const double full = static_cast<double>((1 << m->bitDepth()) - 1);
+    // Paced at the recording's rate (40 fps when the model does not know it).
+    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(1.0 / (m->source().fps > 0 ? m->source().fps : 40.0)));
     double top = 0;
     auto next = std::chrono::steady_clock::now();
-    for (std::size_t i = first; !stop_; i = i >= last ? first : i + 1) {
-      next += std::chrono::microseconds(25000);  // 40 fps
-      if (Status st = (*reader)->read(i, frame); !st) return report(st.error());
-      if (Status st = conditioner.apply(frame, conditioned); !st) return report(st.error());
-      auto x = m->project(conditioned);
-      if (!x) return report(x.error());
-      m->render(*x, rendered);
+    for (std::size_t i = 0; !stop_; i = i + 1 >= recon.size() ? 0 : i + 1) {
+      next += period;
+      if (Status st = recon.read(i, f); !st) return report(st.error());
+      const cv::Mat& conditioned = f.conditioned;
+      const cv::Mat& rendered = f.rendered;
       // One display range for the whole run and all three panels, from the first reconstruction (a
       // rendering has no hot pixels): fixture flames use a fraction of the 12-bit scale.
       if (top <= 0) {
@@ -243,7 +269,7 @@ void PreviewPage::play() {
         top = std::clamp(1.1 * peak, 16.0, full);
       }
       QImage a = floatToImage(conditioned, 0.0, top), b = floatToImage(rendered, 0.0, top);
-      const double psnr = model::measureQuality(conditioned, rendered, m->bitDepth()).psnrFlame;
+      const double psnr = f.quality.psnrFlame;
       QImage c;
       if (synth) {
         if (Status st = synth->next(synthesized); !st) return report(modelDir + ": synthesis: " + st.error());
@@ -263,15 +289,16 @@ void PreviewPage::play() {
         slot->psnr = psnr;
         ++slot->sequence;
       }
+      post();
       std::this_thread::sleep_until(next);
     }
   });
   playing_ = true;
   playButton_->setText("Pause");
-  paint_->start();
 }
 
 void PreviewPage::showLatest() {
+  slot_->posted = false;
   QImage a, b, c;
   double psnr = 0.0;
   std::string error, note;

@@ -32,10 +32,11 @@ class BackgroundJob;
 class FrameView;
 class StudioSession;
 
-/// GUI thread for the widgets. While playing, a worker thread reads the model's frames at 40 fps,
-/// projects and renders each with model::FlameModel, draws the next synthesized frame from a
+/// GUI thread for the widgets. While playing, a worker thread reads the model's frames at the
+/// recording's rate (model source fps; 40 without one), reconstructs each with
+/// model::Reconstructor (as flamectl report does), draws the next synthesized frame from a
 /// synthesis::Synthesizer (when the model holds learned dynamics) and leaves the mapped images in
-/// a mutex-guarded slot; a 25 ms GUI timer paints the newest set. The sliders reach the worker's
+/// a mutex-guarded slot, then posts one queued paint to the GUI thread (no polling). The sliders reach the worker's
 /// Synthesizer through its thread-safe setManipulation(); export runs synthesis::synthesize() on a
 /// BackgroundJob.
 class PreviewPage : public QWidget {
@@ -64,6 +65,8 @@ class PreviewPage : public QWidget {
   /// one frame per fitted frame, into an MP4 or a PNG folder; exported() follows.
   bool exportSideBySideTo(const QString& path);
   bool exporting() const;
+  /// Which model and recording the page works on, as shown above the panels.
+  QString sourceText() const;
 
   /// The sliders and the colour map.
   void saveSettings(QSettings& settings) const;
@@ -93,7 +96,7 @@ class PreviewPage : public QWidget {
   FrameView* synthesized_ = nullptr;
   QPushButton* playButton_ = nullptr;
   QLabel* status_ = nullptr;
-  QTimer* paint_ = nullptr;
+  QLabel* source_ = nullptr;
   QSlider* windStrength_ = nullptr;
   QSlider* windDirection_ = nullptr;
   QSlider* height_ = nullptr;
@@ -122,6 +125,7 @@ class PreviewPage : public QWidget {
     std::shared_ptr<const synthesis::Colormap> colormap;
     synthesis::Manipulation manipulation;
     uint64_t sequence = 0;
+    std::atomic<bool> posted{false};  // a paint is queued on the GUI thread
     double psnr = 0.0;
     std::string error;
   };

@@ -2,11 +2,30 @@
 #include "gui/StudioSession.h"
 
 #include <QDir>
+#include <QFileInfo>
 
 namespace flame::gui {
 
+namespace {
+
+/// The same recording, however the path is spelled (trailing slash, relative).
+bool samePath(const QString& a, const QString& b) {
+  if (a == b) return true;
+  if (a.isEmpty() || b.isEmpty()) return false;
+  return QFileInfo(a).absoluteFilePath() == QFileInfo(b).absoluteFilePath() ||
+         QDir::cleanPath(QFileInfo(a).absoluteFilePath()) == QDir::cleanPath(QFileInfo(b).absoluteFilePath());
+}
+
+}  // namespace
+
 void StudioSession::setRecording(const QString& path) {
-  recording_ = path;
+  QString p = path.trimmed();
+  while (p.size() > 1 && p.endsWith('/')) p.chop(1);
+  if (samePath(p, recording_)) return;
+  recording_ = p;
+  selection_.clear();
+  model_.clear();
+  emit recordingChanged(recording_);
   emit changed();
 }
 

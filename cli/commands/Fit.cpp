@@ -10,10 +10,8 @@
 #include "capture/Roi.h"
 #include "cli/Command.h"
 #include "cli/Output.h"
+#include "core/model/FitSession.h"
 #include "core/model/FlameModel.h"
-#include "core/model/HeldOut.h"
-#include "core/model/ModelFile.h"
-#include "core/model/ModelInput.h"
 
 namespace {
 
@@ -28,40 +26,54 @@ struct FitArgs {
   bool json = false;
 };
 
+/// The model library names its fields; the command line names its flags.
+std::string flagged(const std::string& message) {
+  return cli::asFlag(message, {{"np", "np"},
+                               {"nw", "nw"},
+                               {"ne", "ne"},
+                               {"refine", "refine"},
+                               {"threads", "threads"},
+                               {"roi", "roi"},
+                               {"dark", "dark"},
+                               {"holdout", "holdout"},
+                               {"recording", "in"}});
+}
+
 int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
-  if (Status s = a.options.check(); !s) return cli::reportError(s.error(), cli::kUsageError);
-  InputSpec spec{a.in, a.selection, a.dark, {}};
+  FitRequest request;
+  request.input = {a.in, a.selection, a.dark, {}};
+  request.options = a.options;
+  request.holdout = a.holdout;
+  request.out = a.out;
+  request.overwrite = a.overwrite;
+  if (Status s = request.check(); !s) return cli::reportError(flagged(s.error()), cli::kUsageError);
   if (!a.roi.empty()) {
     auto roi = capture::parseRoi(a.roi, "--roi");
     if (!roi) return cli::reportError(roi.error(), cli::kUsageError);
-    spec.roi = *roi;
+    request.input.roi = *roi;
   }
-  auto input = ModelInput::open(spec);
-  if (!input) return cli::reportError(input.error());
-  FrameStream& all = *input->stream;
-  // With --holdout the model is fitted on the first frames only; the rest are kept for the comparison.
-  std::size_t n = all.size();
-  if (a.holdout) {
-    auto train = heldOutTrainFrames(all.size(), *a.holdout, a.options, all.name());
-    if (!train) return cli::reportError(train.error(), cli::kUsageError);
-    n = *train;
+  const FitSession session(request);
+  std::unique_ptr<cli::Progress> bar;
+  int stage = 0;
+  auto fit = session.run([&](const StepProgress& p) {
+    if (p.stage != stage) {
+      if (bar) bar->finish();
+      stage = p.stage;
+      bar = std::make_unique<cli::Progress>("fit " + std::to_string(p.stage) + "/" + std::to_string(p.stages), p.total,
+                                            g.quiet || a.json);
+    }
+    bar->update(p.done);
+  });
+  if (bar) bar->finish();
+  if (!fit) {
+    const std::string e = flagged(fit.error());
+    // Options the data cannot satisfy (too few frames for --ne or --holdout) are usage errors.
+    const bool usage = e.rfind("--holdout:", 0) == 0;
+    return cli::reportError(e, usage ? cli::kUsageError : 1);
   }
-  RangeFrameStream fitted(all, 0, n);
-  const int passes = FlameModel::fitPasses(a.options);
-  cli::Progress progress("fit", static_cast<std::size_t>(passes) * n, g.quiet || a.json);
-  auto model = FlameModel::fit(fitted, a.options, input->conditioner,
-                               [&](int pass, std::size_t done, std::size_t) { progress.update((pass - 1) * n + done); });
-  progress.finish();
-  if (!model) return cli::reportError(model.error());
-  model->source() = input->source;
-  model->source().lastIndex = input->source.firstIndex + n - 1;
-  std::optional<HeldOutComparison> heldOut;
-  if (a.holdout) {
-    auto c = compareHeldOut(all, *model, n, input->conditioner);
-    if (!c) return cli::reportError(c.error());
-    heldOut = *c;
-  }
-  if (Status s = ModelFile::save(*model, a.out, a.overwrite); !s) return cli::reportError(s.error());
+  const FlameModel* model = &fit->model;
+  const std::size_t n = fit->frames;
+  const std::optional<HeldOutComparison>& heldOut = fit->heldOut;
   const auto& o = model->options();
   double explained = 0;
   for (double e : model->explainedVariance()) explained += e;

@@ -2,19 +2,20 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
-#include "capture/FileIo.h"
 #include "cli/Command.h"
 #include "cli/Output.h"
 #include "core/learning/ArProcess.h"
 #include "core/learning/Learner.h"
 #include "core/learning/TimeSeries.h"
+#include "core/model/FlameModel.h"
+#include "core/model/LearnSession.h"
+#include "core/model/ModelFile.h"
 
 namespace flame::cli {
 namespace {
@@ -33,37 +34,6 @@ struct LearnArgs {
   bool fpsGiven = false;
   bool json = false;
 };
-
-struct HeldOut {
-  int rows = 0;
-  double rmse = 0.0;  // series units, over all predicted cells
-  double normalisedRmse = 0.0;  // each column divided by its training std
-  double logLikelihood = 0.0;
-};
-
-// One-step prediction error and likelihood of the rows the learner never saw.
-Result<HeldOut> scoreHeldOut(const ArProcess& p, const Eigen::MatrixXd& test) {
-  HeldOut h;
-  h.rows = static_cast<int>(test.rows());
-  auto pred = p.predict(test);
-  if (!pred) return std::move(pred).takeError();
-  const int k = p.order();
-  const Eigen::MatrixXd err = test.bottomRows(h.rows - k) - pred->bottomRows(h.rows - k);
-  h.rmse = std::sqrt(err.array().square().mean());
-  h.normalisedRmse = std::sqrt((err.array().rowwise() / p.stdev.transpose().array()).square().mean());
-  auto ll = p.logLikelihood(test);
-  if (!ll) return std::move(ll).takeError();
-  h.logLikelihood = *ll;
-  return h;
-}
-
-Result<std::string> readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 int runPredict(const LearnArgs& a, const GlobalOptions& g) {
   if (a.out.empty()) return reportError("--out: required with --predict (the predictions CSV)", kUsageError);
@@ -94,61 +64,50 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   }
   if (a.series.empty() == a.model.empty())
     return reportError("learn: give exactly one of --series X.csv or --model M.flmodel", kUsageError);
-  if (!a.series.empty() && a.out.empty()) return reportError("--out: required with --series (the ARP.json to write)", kUsageError);
-  if (!(a.holdout >= 0.0 && a.holdout < 0.9)) return reportError("--holdout: must be in [0, 0.9)", kUsageError);
+  if (!a.series.empty() && a.out.empty())
+    return reportError("--out: required with --series (the ARP.json to write)", kUsageError);
   if (!(a.fps > 0.0) || !std::isfinite(a.fps)) return reportError("--fps: must be > 0", kUsageError);
-  if (Status st = a.options.check(); !st) return reportError(st.error(), kUsageError);
-  auto learner = learning::makeLearner(a.method);
-  if (!learner) return reportError(learner.error(), kUsageError);
+  model::LearnRequest request;
+  request.method = a.method;
+  request.options = a.options;
+  request.holdout = a.holdout;
+  if (Status st = request.check(); !st) return reportError(asFlag(st.error(), {{"holdout", "holdout"}}), kUsageError);
 
+  // A model is read and written by ModelFile only: its process is a typed member of the model.
+  std::optional<model::FlameModel> flameModel;
   std::string source = a.series;
-  std::string modelJsonPath;
-  json modelJson;
+  TimeSeries ts;
   if (!a.model.empty()) {
+    auto m = model::ModelFile::load(a.model);
+    if (!m) return reportError(m.error());
+    flameModel = std::move(*m);
     source = (fs::path(a.model) / "params.csv").string();
-    modelJsonPath = (fs::path(a.model) / "model.json").string();
-    auto text = readText(modelJsonPath);
-    if (!text) return reportError(text.error());
-    modelJson = json::parse(*text, nullptr, false);
-    if (modelJson.is_discarded() || !modelJson.is_object())
-      return reportError(modelJsonPath + ": not a JSON object");
-    if (!a.fpsGiven && modelJson.contains("fps") && modelJson["fps"].is_number() && modelJson["fps"].get<double>() > 0)
-      a.fps = modelJson["fps"].get<double>();
+    if (!a.fpsGiven && flameModel->source().fps > 0) a.fps = flameModel->source().fps;
+  } else {
+    auto series = TimeSeries::readCsv(source);
+    if (!series) return reportError(series.error());
+    ts = std::move(*series);
   }
-  auto ts = TimeSeries::readCsv(source, a.model.empty() ? std::vector<std::string>{} : std::vector<std::string>{"frame_id"});
-  if (!ts) return reportError(ts.error());
-  const int total = static_cast<int>(ts->values.rows());
-  const int test = a.holdout > 0 ? static_cast<int>(std::lround(a.holdout * total)) : 0;
-  const int train = total - test;
-  if (test > 0 && test < a.options.order + 1)
-    return reportError("--holdout: " + std::to_string(test) + " held-out rows of " + source + " cannot be scored at order " +
-                           std::to_string(a.options.order) + " (need ≥ order + 1); use a larger --holdout or 0",
-                       kUsageError);
-  const Eigen::MatrixXd trainRows = ts->values.topRows(train);
-  const Eigen::MatrixXd heldOutRows = ts->values.bottomRows(test);
-  if (test > 0) a.options.validation = &heldOutRows;  // EM keeps the iteration that predicts them best
-
-  a.options.progress = [&a, &g](const learning::Iteration& it) {
-    if (!a.json && !g.quiet) std::printf("iteration %3d  log-likelihood %.6f\n", it.index, it.logLikelihood);
+  const model::LearnSession session(request);
+  auto progress = [&a, &g](const model::LearnPoint& p) {
+    if (!a.json && !g.quiet) std::printf("iteration %3d  log-likelihood %.6f\n", p.iteration, p.training);
     std::fflush(stdout);
   };
-  auto result = (*learner)->learn(trainRows, a.options, ts->columns);
-  if (!result) return reportError(source + ": " + result.error());
-  const ArProcess& p = result->process;
-
-  HeldOut held;
-  if (test > 0) {
-    auto h = scoreHeldOut(p, ts->values.bottomRows(test));
-    if (!h) return reportError(source + ": held-out rows: " + h.error());
-    held = *h;
+  auto outcome = flameModel ? session.learn(*flameModel, source, progress)
+                            : session.learn(ts.values, ts.columns, source, progress);
+  if (!outcome) {
+    const std::string e = asFlag(outcome.error(), {{"holdout", "holdout"}});
+    return reportError(e, e.rfind("--holdout:", 0) == 0 ? kUsageError : 1);
   }
+  const learning::LearnResult* result = &outcome->result;
+  const ArProcess& p = result->process;
+  const int train = outcome->trainingRows, test = outcome->heldOutRows;
+  const model::HeldOutScore held = outcome->heldOut.value_or(model::HeldOutScore{});
   if (!a.out.empty())
     if (Status st = p.save(a.out); !st) return reportError(st.error());
-  if (!modelJsonPath.empty()) {
-    // Read-modify-write: only the "dynamics" object is ours; the rest of model.json is kept as is.
-    modelJson["dynamics"] = json::parse(p.toJson());
-    if (Status st = capture::writeFileAtomic(modelJsonPath, modelJson.dump(2) + "\n"); !st) return reportError(st.error());
-  }
+  if (flameModel)
+    if (Status st = model::ModelFile::save(*flameModel, a.model, /*overwrite=*/true); !st)
+      return reportError(st.error());
 
   const double rho = p.spectralRadius();
   const double freq = p.dominantFrequency(a.fps);
@@ -175,7 +134,7 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
     j["dominant_frequency_hz"] = freq;
     j["fps"] = a.fps;
     if (!a.out.empty()) j["out"] = a.out;
-    if (!modelJsonPath.empty()) j["model"] = modelJsonPath;
+    if (!a.model.empty()) j["model"] = a.model;
     std::cout << j.dump(2) << "\n";
   } else if (!g.quiet) {
     std::printf("%s: order %d over %d columns, %d training rows, %d held-out rows\n", p.method.c_str(), p.order(), p.dim(),
@@ -195,7 +154,7 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
       std::printf("spectral radius %.4f\n", rho);
     std::printf("dominant frequency %.3f Hz at %g fps\n", freq, a.fps);
     if (!a.out.empty()) std::printf("wrote %s\n", a.out.c_str());
-    if (!modelJsonPath.empty()) std::printf("stored the process under \"dynamics\" in %s\n", modelJsonPath.c_str());
+    if (!a.model.empty()) std::printf("stored the process in %s\n", a.model.c_str());
   }
   return kOk;
 }
@@ -205,7 +164,8 @@ const bool registered = registerCommand(
      [](CLI::App& app, const GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<LearnArgs>();
        app.add_option("--series", a->series, "CSV time series: a header row, one row per time step");
-       app.add_option("--model", a->model, "Flame model NAME.flmodel (reads params.csv, stores \"dynamics\" in model.json)");
+       app.add_option("--model", a->model,
+                      "Flame model NAME.flmodel: learns its parameters' dynamics and stores the process in the model");
        app.add_option("--out", a->out, "ARP.json to write (with --predict: the predictions CSV)");
        app.add_option("--predict", a->predict, "ARP.json: write one-step predictions of --series to --out instead of learning");
        app.add_option("--method", a->method, "em-kalman, em-condensation or least-squares")->capture_default_str();

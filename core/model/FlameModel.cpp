@@ -91,7 +91,7 @@ Result<FlameModel> FlameModel::fit(FrameStream& frames, const ModelOptions& opti
   FLAME_TRY(options.check());
   const std::size_t T = frames.size();
   if (T < static_cast<std::size_t>(options.ne) + 1)
-    return fail("--ne: " + std::to_string(options.ne) + " eigenflames need at least " + std::to_string(options.ne + 1) +
+    return fail("ne: " + std::to_string(options.ne) + " eigenflames need at least " + std::to_string(options.ne + 1) +
                 " frames, but " + frames.name() + " gives " + std::to_string(T));
   if (!capture::isSupportedBitDepth(frames.bitDepth()))
     return fail(frames.name() + ": unsupported bit depth " + std::to_string(frames.bitDepth()));
@@ -300,7 +300,7 @@ Result<FlameModel> FlameModel::blendAppearance(const FlameModel& a, const FlameM
   const double len = std::hypot(axis.x, axis.y);
   m.pose_.axis = len > 1e-9 ? axis / len : a.pose_.axis;
   m.intensityScale_ = (1.0 - w) * a.intensityScale_ + w * b.intensityScale_;
-  m.dynamics_ = nullptr;
+  m.dynamics_.reset();
   if (flipped) *flipped = flips;
   return m;
 }

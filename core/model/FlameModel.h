@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,9 +11,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "capture/Result.h"
 #include "capture/Frame.h"
+#include "capture/Result.h"
 #include "capture/Roi.h"
+#include "core/learning/ArProcess.h"
 #include "core/model/FrameConditioner.h"
 #include "core/model/FrameStream.h"
 #include "core/model/ModelOptions.h"
@@ -82,9 +84,10 @@ class FlameModel {
   const std::vector<uint64_t>& frameIds() const { return frameIds_; }
   ModelSource& source() { return source_; }
   const ModelSource& source() const { return source_; }
-  /// The learned process (flamectl learn fills it); null until then. Saved in model.json.
-  nlohmann::json& dynamics() { return dynamics_; }
-  const nlohmann::json& dynamics() const { return dynamics_; }
+  /// The learned process (LearnSession fills it); empty until then. ModelFile saves it in
+  /// model.json "dynamics" and loads it back, validated.
+  std::optional<learning::ArProcess>& dynamics() { return dynamics_; }
+  const std::optional<learning::ArProcess>& dynamics() const { return dynamics_; }
   /// Column names of params.csv after frame_id: height, path_0.., width_0.., eigen_0..
   std::vector<std::string> paramNames() const;
 
@@ -115,7 +118,7 @@ class FlameModel {
   Eigen::MatrixXd params_;
   std::vector<uint64_t> frameIds_;
   ModelSource source_;
-  nlohmann::json dynamics_;
+  std::optional<learning::ArProcess> dynamics_;
 };
 
 }  // namespace flame::model

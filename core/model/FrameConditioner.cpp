@@ -12,15 +12,15 @@ FrameConditioner::FrameConditioner(capture::Roi roi, std::shared_ptr<const calib
 
 Status FrameConditioner::check(int width, int height, const std::string& what) const {
   if (!roi_.empty() && (roi_.x + roi_.width > width || roi_.y + roi_.height > height))
-    return fail("--roi: " + roi_.toString() + " does not fit the " + std::to_string(width) + "x" +
+    return fail("roi: " + roi_.toString() + " does not fit the " + std::to_string(width) + "x" +
                 std::to_string(height) + " frames of " + what);
   if (!dark_.empty() && (dark_.cols != width || dark_.rows != height))
-    return fail("--dark: the dark is " + std::to_string(dark_.cols) + "x" + std::to_string(dark_.rows) + " but " +
-                what + " has " + std::to_string(width) + "x" + std::to_string(height) + " frames");
+    return fail("dark: the dark is " + std::to_string(dark_.cols) + "x" + std::to_string(dark_.rows) + " but " + what +
+                " has " + std::to_string(width) + "x" + std::to_string(height) + " frames");
   if (corrector_) {
     const auto& h = corrector_->dark().header;
     if (h.width != width || h.height != height)
-      return fail("--dark: " + corrector_->name() + " is " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+      return fail("dark: " + corrector_->name() + " is " + std::to_string(h.width) + "x" + std::to_string(h.height) +
                   " but " + what + " has " + std::to_string(width) + "x" + std::to_string(height) + " frames");
   }
   return {};
@@ -41,7 +41,7 @@ Status FrameConditioner::apply(const capture::Frame& raw, cv::Mat& out) const {
   } else {
     raw.image.convertTo(sub, CV_32F);
     if (!dark_.empty()) {
-      if (dark_.size() != sub.size()) return fail("--dark: the dark does not match the frame geometry");
+      if (dark_.size() != sub.size()) return fail("dark: the dark does not match the frame geometry");
       cv::subtract(sub, dark_, sub);
     }
   }
@@ -50,7 +50,7 @@ Status FrameConditioner::apply(const capture::Frame& raw, cv::Mat& out) const {
     return {};
   }
   const cv::Rect r(roi_.x, roi_.y, roi_.width, roi_.height);
-  if ((r & cv::Rect(0, 0, sub.cols, sub.rows)) != r) return fail("--roi: " + roi_.toString() + " does not fit the frame");
+  if ((r & cv::Rect(0, 0, sub.cols, sub.rows)) != r) return fail("roi: " + roi_.toString() + " does not fit the frame");
   sub(r).copyTo(out);
   return {};
 }

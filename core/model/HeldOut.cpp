@@ -1,6 +1,8 @@
 // HeldOut: a range view of a frame stream, the raw-frame PCA baseline, and the held-out comparison.
 #include "core/model/HeldOut.h"
 
+#include "core/model/Reconstructor.h"
+
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
@@ -23,9 +25,10 @@ Result<FramePca> FramePca::fit(FrameStream& frames, const FrameConditioner& cond
   const cv::Size size = conditioner.outputSize(frames.width(), frames.height());
   const double bytes = static_cast<double>(size.area()) * static_cast<double>(T) * sizeof(float);
   if (bytes > static_cast<double>(kMaxBaselineBytes))
-    return fail("--holdout: the PCA baseline would hold " + std::to_string(T) + " frames of " + std::to_string(size.width) +
-                "x" + std::to_string(size.height) + " (" + std::to_string(static_cast<long long>(bytes / (1 << 20))) +
-                " MiB, more than " + std::to_string(kMaxBaselineBytes >> 20) + " MiB); fit fewer frames or crop with --roi");
+    return fail("holdout: the PCA baseline would hold " + std::to_string(T) + " frames of " +
+                std::to_string(size.width) + "x" + std::to_string(size.height) + " (" +
+                std::to_string(static_cast<long long>(bytes / (1 << 20))) + " MiB, more than " +
+                std::to_string(kMaxBaselineBytes >> 20) + " MiB); fit fewer frames or crop with an ROI");
   FramePca p;
   p.width_ = size.width;
   p.height_ = size.height;
@@ -92,13 +95,13 @@ Result<std::size_t> heldOutTrainFrames(std::size_t T, double holdout, const Mode
   {
     char text[64];
     std::snprintf(text, sizeof text, "%g", holdout);
-    return fail(std::string("--holdout: the held-out fraction must lie in (0, 0.9], got ") + text);
+    return fail(std::string("holdout: the held-out fraction must lie in (0, 0.9], got ") + text);
   }
   const auto test = static_cast<std::size_t>(std::floor(holdout * static_cast<double>(T)));
   const std::size_t train = T - test;
   const auto need = static_cast<std::size_t>(options.paramCount()) + 1;
   if (test < 1 || train < need)
-    return fail("--holdout: " + name + " gives " + std::to_string(T) + " frames; holding out " + std::to_string(test) +
+    return fail("holdout: " + name + " gives " + std::to_string(T) + " frames; holding out " + std::to_string(test) +
                 " leaves " + std::to_string(train) + " to fit, but the comparison needs " + std::to_string(need) +
                 " to fit and at least 1 held out");
   return train;
@@ -116,16 +119,13 @@ Result<HeldOutComparison> compareHeldOut(FrameStream& frames, const FlameModel& 
   c.trainFrames = train;
   c.testFrames = T - train;
   c.params = model.paramCount();
-  capture::Frame raw;
-  cv::Mat f;
   const int bits = frames.bitDepth();
+  Reconstructor recon(model, frames, conditioner, /*useFitted=*/false);
+  Reconstruction f;
   for (std::size_t i = train; i < T; ++i) {
-    FLAME_TRY(frames.read(i, raw));
-    FLAME_TRY(conditioner.apply(raw, f));
-    auto x = model.project(f);
-    if (!x) return frameError(frames, i, raw.info.frameId, x.error());
-    c.model.add(measureQuality(f, model.render(*x), bits), i);
-    c.pca.add(measureQuality(f, pca->reconstruct(f), bits), i);
+    FLAME_TRY(recon.read(i, f));
+    c.model.add(f.quality, i);
+    c.pca.add(measureQuality(f.conditioned, pca->reconstruct(f.conditioned), bits), i);
   }
   c.model.finish();
   c.pca.finish();

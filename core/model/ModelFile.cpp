@@ -86,11 +86,11 @@ Result<std::vector<cv::Mat>> ModelFile::readPages(const std::string& file, int w
 }
 
 Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwrite) {
-  if (dir.empty()) return fail("--out: no model folder given");
+  if (dir.empty()) return fail("model: no folder given to save it in");
   fs::path target = fs::path(dir);
   if (target.filename().empty()) target = target.parent_path();
   std::error_code ec;
-  if (fs::exists(target, ec) && !overwrite) return fail(dir + ": already exists (remove it or choose another --out)");
+  if (fs::exists(target, ec) && !overwrite) return fail(dir + ": already exists (remove it or choose another folder)");
   const fs::path tmp = target.string() + ".tmp-" + std::to_string(::getpid());
   fs::remove_all(tmp, ec);
   if (!fs::create_directories(tmp, ec)) return fail(tmp.string() + ": cannot create (" + ec.message() + ")");
@@ -119,7 +119,7 @@ Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwri
   j["fps"] = m.source_.fps;
   j["eigen"] = {{"eigenvalues", m.eigenvalues_}, {"explained_variance", m.explained_}};
   j["files"] = {{"mean", "mean.tif"}, {"eigenflames", "eigenflames.tif"}, {"params", "params.csv"}};
-  j["dynamics"] = m.dynamics_;
+  j["dynamics"] = m.dynamics_ ? nlohmann::json::parse(m.dynamics_->toJson()) : nlohmann::json();
   if (Status s = writeText((tmp / "model.json").string(), j.dump(2) + "\n"); !s) return cleanup(s);
   if (Status s = writePages((tmp / "mean.tif").string(), {m.mean_}); !s) return cleanup(s);
   if (Status s = writePages((tmp / "eigenflames.tif").string(), m.eigenflames_); !s) return cleanup(s);
@@ -268,7 +268,14 @@ Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::stri
     }
     (std::strcmp(key, "eigenvalues") == 0 ? m.eigenvalues_ : m.explained_) = v;
   }
-  m.dynamics_ = j.contains("dynamics") ? j["dynamics"] : nlohmann::json();
+  if (j.contains("dynamics") && !j["dynamics"].is_null()) {
+    auto process = learning::ArProcess::fromJson(j["dynamics"].dump(), file + ": dynamics");
+    if (!process) return std::move(process).takeError();
+    if (process->dim() != m.options_.paramCount())
+      return fail(file + ": dynamics has " + std::to_string(process->dim()) + " dimensions but config gives " +
+                  std::to_string(m.options_.paramCount()) + " parameters");
+    m.dynamics_ = std::move(*process);
+  }
 #undef FLAME_GET
   return m;
 }

@@ -13,11 +13,12 @@ namespace flame::model {
 namespace fs = std::filesystem;
 
 Result<ModelInput> ModelInput::open(const InputSpec& spec) {
-  if (spec.recording.empty()) return fail("--in: no recording given");
+  if (spec.recording.empty()) return fail("recording: none given");
   std::error_code ec;
-  if (!fs::exists(spec.recording, ec)) return fail(spec.recording + ": no such recording (--in)");
+  if (!fs::exists(spec.recording, ec)) return fail(spec.recording + ": no such recording");
   ModelInput in;
   in.source.recording = spec.recording;
+  capture::Roi roi = spec.roi;
   std::unique_ptr<capture::FrameSequence> sequence;
   std::size_t first = 0, last = 0;
   const bool isFlrec = fs::is_directory(spec.recording, ec) && fs::exists(fs::path(spec.recording) / "recording.json", ec);
@@ -39,11 +40,17 @@ Result<ModelInput> ModelInput::open(const InputSpec& spec) {
         return fail(spec.selection + ": the selected run " + std::to_string(first) + ".." + std::to_string(last) +
                     " lies outside " + spec.recording);
       in.source.selection = spec.selection;
+      // Without an ROI of its own the fit crops to the region curation analysed (both front ends).
+      if (roi.empty() && !sel->roi.empty()) {
+        auto r = capture::parseRoi(sel->roi, spec.selection + ": roi");
+        if (!r) return std::move(r).takeError();
+        roi = *r;
+      }
     }
     sequence = std::move(*reader);
   } else {
     if (!spec.selection.empty())
-      return fail("--selection: " + spec.selection + " needs a .flrec recording, but " + spec.recording + " is not one");
+      return fail(spec.selection + ": a selection needs a .flrec recording, but " + spec.recording + " is not one");
     auto seq = capture::FrameSequence::open(spec.recording);
     if (!seq) return std::move(seq).takeError();
     sequence = std::move(*seq);
@@ -61,12 +68,12 @@ Result<ModelInput> ModelInput::open(const InputSpec& spec) {
     auto corrector = calibration::DarkCorrector::open(spec.dark);
     if (!corrector) return std::move(corrector).takeError();
     if (in.isRecording) FLAME_TRY((*corrector)->matchRecording(in.recordingInfo));
-    in.conditioner = FrameConditioner(spec.roi, std::shared_ptr<const calibration::DarkCorrector>(std::move(*corrector)));
+    in.conditioner = FrameConditioner(roi, std::shared_ptr<const calibration::DarkCorrector>(std::move(*corrector)));
     in.source.dark = spec.dark;
   } else {
-    in.conditioner = FrameConditioner(spec.roi, cv::Mat());
+    in.conditioner = FrameConditioner(roi, cv::Mat());
   }
-  in.source.roi = spec.roi;
+  in.source.roi = roi;
   FLAME_TRY(in.conditioner.check(in.stream->width(), in.stream->height(), spec.recording));
   return in;
 }

@@ -12,12 +12,13 @@
 
 namespace flame::model {
 
-/// What the user named on the command line (or the GUI chose).
+/// What the user named on the command line or chose in the studio: the same four inputs for fit,
+/// report, side-by-side and evaluation.
 struct InputSpec {
   std::string recording;  ///< --in: a .flrec, TIFF stack, image folder or video
   std::string selection;  ///< --selection SEL.json (needs a .flrec), or ""
   std::string dark;       ///< --dark CAL.fldark, or ""
-  capture::Roi roi;       ///< --roi, empty for the whole frame
+  capture::Roi roi;       ///< --roi, empty for the whole frame (or the selection's ROI when it has one)
 };
 
 /// The opened input: frames, their conditioning and the provenance a model records.

@@ -14,9 +14,9 @@ int ModelOptions::workScaleFor(int width, int height) const {
 }
 
 Status ModelOptions::check() const {
-  if (np < 2 || np > 64) return fail("--np: path samples must lie in 2..64, got " + std::to_string(np));
-  if (nw < 2 || nw > 64) return fail("--nw: width samples must lie in 2..64, got " + std::to_string(nw));
-  if (ne < 1 || ne > 256) return fail("--ne: eigenflames must lie in 1..256, got " + std::to_string(ne));
+  if (np < 2 || np > 64) return fail("np: path samples must lie in 2..64, got " + std::to_string(np));
+  if (nw < 2 || nw > 64) return fail("nw: width samples must lie in 2..64, got " + std::to_string(nw));
+  if (ne < 1 || ne > 256) return fail("ne: eigenflames must lie in 1..256, got " + std::to_string(ne));
   if (gridWidth < 8 || gridWidth > 2048 || gridHeight < 8 || gridHeight > 4096)
     return fail("grid: canonical grid must be 8..2048 x 8..4096, got " + std::to_string(gridWidth) + "x" +
                 std::to_string(gridHeight));
@@ -32,7 +32,7 @@ Status ModelOptions::check() const {
   if (!(minPeak > 0.0 && minPeak < 1.0)) return fail("min_peak: must lie in (0, 1), got " + std::to_string(minPeak));
   if (!(edgeTolerance >= 0.0 && edgeTolerance <= 1.0))
     return fail("edge_tolerance: must lie in [0, 1], got " + std::to_string(edgeTolerance));
-  if (refine < 0 || refine > 100) return fail("--refine: iterations must lie in 0..100, got " + std::to_string(refine));
+  if (refine < 0 || refine > 100) return fail("refine: iterations must lie in 0..100, got " + std::to_string(refine));
   if (workScale < 0 || workScale > 32) return fail("work_scale: must lie in 0..32, got " + std::to_string(workScale));
   if (threads < 1 || threads > 64) return fail("threads: must lie in 1..64, got " + std::to_string(threads));
   return {};

@@ -4,8 +4,6 @@
 #include <charconv>
 #include <cmath>
 
-#include <nlohmann/json.hpp>
-
 #include "core/synthesis/Synthesizer.h"
 
 namespace flame::synthesis {
@@ -53,7 +51,7 @@ Result<model::FlameModel> blendFlames(const model::FlameModel& a, const std::str
   out.logLikelihoodHistory.clear();
   out.stabilise();
   FLAME_TRY(out.validate("--blend"));
-  m->dynamics() = nlohmann::json::parse(out.toJson());
+  m->dynamics() = std::move(out);
   return m;
 }
 

@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/model/Reconstructor.h"
 #include "core/synthesis/FrameOutput.h"
 #include "core/synthesis/Synthesizer.h"
 
@@ -155,30 +156,24 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   synth.setManipulation(job.manipulation);
   const double full = (1 << model.bitDepth()) - 1;
   const uint64_t n = job.frames ? std::min<uint64_t>(job.frames, stream.size()) : stream.size();
-  capture::Frame raw;
-  cv::Mat conditioned, recon(h, w, CV_32FC1), synthFrame(h, w, CV_16UC1), panel, canvas(H, W, CV_8UC3);
+  model::Reconstructor recon(model, stream, input->conditioner, /*useFitted=*/false, /*measure=*/false);
+  model::Reconstruction f;
+  cv::Mat synthFrame(h, w, CV_16UC1), panel, canvas(H, W, CV_8UC3);
   for (uint64_t i = 0; i < n; ++i) {
     if (cancel && cancel->load()) {
       output.abort();
       return fail(job.out + ": cancelled");
     }
-    Status st = stream.read(i, raw);
-    if (st) st = input->conditioner.apply(raw, conditioned);
-    Result<Eigen::VectorXd> x = st ? model.project(conditioned) : Result<Eigen::VectorXd>(Error{st.error()});
-    if (st && !x) st = Error{stream.name() + ": frame " + std::to_string(i) + ": " + x.error()};
-    if (st && (conditioned.cols != w || conditioned.rows != h))
-      st = fail(stream.name() + ": frames are " + std::to_string(conditioned.cols) + "x" + std::to_string(conditioned.rows) +
-                " after ROI, the model " + std::to_string(w) + "x" + std::to_string(h));
+    Status st = recon.read(i, f);
     if (st) st = synth.next(synthFrame);
     if (!st) {
       output.abort();
       return st;
     }
-    model.render(*x, recon);
     canvas.setTo(0);
-    colormap->apply(conditioned, full, panel);
+    colormap->apply(f.conditioned, full, panel);
     panel.copyTo(canvas(cv::Rect(0, 0, w, h)));
-    colormap->apply(recon, full, panel);
+    colormap->apply(f.rendered, full, panel);
     panel.copyTo(canvas(cv::Rect(w, 0, w, h)));
     colormap->apply(synthFrame, full, panel);
     panel.copyTo(canvas(cv::Rect(2 * w, 0, w, h)));

@@ -4,14 +4,11 @@
 #include <chrono>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
 namespace flame::synthesis {
 
 Result<learning::ArProcess> processOf(const model::FlameModel& model, const std::string& modelPath) {
-  if (model.dynamics().is_null() || model.dynamics().empty())
-    return fail(modelPath + ": the model has no learned dynamics (run flamectl learn --model " + modelPath + ")");
-  return learning::ArProcess::fromJson(model.dynamics().dump(), modelPath + "/model.json dynamics");
+  if (!model.dynamics()) return fail(modelPath + ": the model has no learned dynamics (learn them first)");
+  return *model.dynamics();
 }
 
 Status Synthesizer::check(const model::FlameModel& model, const learning::ArProcess& process) {

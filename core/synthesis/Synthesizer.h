@@ -19,7 +19,7 @@
 
 namespace flame::synthesis {
 
-/// The dynamics stored in a model by `flamectl learn`; an error naming the model when it has none.
+/// The dynamics learned for a model (LearnSession); an error naming the model when it has none.
 Result<learning::ArProcess> processOf(const model::FlameModel& model, const std::string& modelPath);
 
 /// Draws x_t = Σ A_k x_{t−k} + d + B w_t from a seeded generator (the same seed gives the same

@@ -7,7 +7,11 @@
 
 #include "core/learning/ArProcess.h"
 #include "core/learning/TimeSeries.h"
+#include "core/model/FlameModel.h"
+#include "core/model/FrameStream.h"
+#include "core/model/ModelFile.h"
 #include "support/TestSupport.h"
+#include "tests/core/model/SyntheticFlame.h"
 
 using flame::learning::ArProcess;
 using flame::learning::TimeSeries;
@@ -86,29 +90,47 @@ TEST(LearnCli, JsonSummaryForEveryMethod) {
 }
 
 TEST(LearnCli, StoresDynamicsInTheModel) {
+  // A real model folder (read and written by ModelFile only): 60 frames of the procedural flame.
   const std::string dir = flame::test::scratchDir();
   const std::string model = dir + "/M.flmodel";
-  std::filesystem::create_directories(model);
-  TimeSeries ts = makeSeries(150, {"height", "path_0", "width_0"});
-  TimeSeries withId;
-  withId.columns = {"frame_id", "height", "path_0", "width_0"};
-  withId.values.resize(ts.values.rows(), 4);
-  for (int t = 0; t < ts.values.rows(); ++t) withId.values(t, 0) = t;
-  withId.values.rightCols(3) = ts.values;
-  ASSERT_TRUE(withId.writeCsv(model + "/params.csv").ok());
-  flame::test::writeFile(model + "/model.json", R"({"name": "candle", "fps": 30, "dynamics": null})");
-  auto r = runFlamectl({"learn", "--model", model, "--order", "1", "--json"});
+  flame::test::SyntheticFlame gen;
+  flame::model::MatFrameStream stream(gen.frames(0, 60), 12, "synthetic");
+  flame::model::ModelOptions o;
+  o.gridWidth = 32;
+  o.gridHeight = 64;
+  o.np = o.nw = 4;
+  o.ne = 3;
+  o.refine = 0;
+  auto fitted = flame::model::FlameModel::fit(stream, o);
+  ASSERT_TRUE(fitted) << fitted.error();
+  fitted->source().recording = "synthetic";
+  fitted->source().fps = 30.0;
+  ASSERT_TRUE(flame::model::ModelFile::save(*fitted, model));
+  auto before = flame::model::ModelFile::load(model);
+  ASSERT_TRUE(before) << before.error();
+  auto r = runFlamectl({"learn", "--model", model, "--order", "1", "--method", "least-squares", "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto back = flame::model::ModelFile::load(model);
+  ASSERT_TRUE(back) << back.error();
+  ASSERT_TRUE(back->dynamics().has_value());
+  EXPECT_EQ(back->dynamics()->dim(), fitted->paramCount());
+  EXPECT_EQ(back->dynamics()->columns.front(), "height");
+  EXPECT_EQ(back->params(), before->params()) << "the parameters are kept as they were";
+  EXPECT_EQ(back->source().recording, "synthetic");
   auto j = nlohmann::json::parse(flame::test::readFile(model + "/model.json"), nullptr, false);
-  ASSERT_TRUE(j.is_object());
-  EXPECT_EQ(j["name"], "candle");
   ASSERT_TRUE(j["dynamics"].is_object());
-  EXPECT_EQ(j["dynamics"]["dim"], 3);
-  EXPECT_EQ(j["dynamics"]["columns"][0], "height");
-  EXPECT_TRUE(ArProcess::fromJson(j["dynamics"].dump(), "dynamics").ok());
+  EXPECT_EQ(j["dynamics"]["dim"], fitted->paramCount());
   auto s = nlohmann::json::parse(r.out, nullptr, false);
   EXPECT_EQ(s["fps"], 30.0);
-  EXPECT_FALSE(std::filesystem::exists(model + "/model.json.tmp"));
+  EXPECT_EQ(s["held_out_rows"], 12);
+  // A folder that is not a model is refused naming it; nothing is written into it.
+  const std::string fake = dir + "/fake.flmodel";
+  std::filesystem::create_directories(fake);
+  flame::test::writeFile(fake + "/model.json", R"({"name": "candle", "fps": 30, "dynamics": null})");
+  auto bad = runFlamectl({"learn", "--model", fake, "--order", "1"});
+  EXPECT_EQ(bad.exitCode, 1);
+  EXPECT_NE(bad.err.find("fake.flmodel/model.json"), std::string::npos) << bad.err;
+  EXPECT_EQ(flame::test::readFile(fake + "/model.json"), R"({"name": "candle", "fps": 30, "dynamics": null})");
 }
 
 TEST(LearnCli, BadInputsNameTheFileOrOption) {

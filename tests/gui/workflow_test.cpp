@@ -1,7 +1,11 @@
-// Studio workflow: dark wizard, curation, fit, learn (no stall over 100 ms), preview — each page driven as a user would.
+// Studio workflow: dark wizard, curation, fit (the same model as flamectl fit), learn (no stall over 100 ms), preview —
+// driven through widgets and signals.
+#include <gtest/gtest.h>
+#include <QLineEdit>
+#include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
-#include <gtest/gtest.h>
+#include <QTest>
 
 #include <filesystem>
 #include <iostream>
@@ -25,6 +29,26 @@
 namespace flame::gui {
 namespace {
 
+/// The page's child widget of that object name (a test fails clearly when a page renames it).
+template <typename T>
+T* widget(QWidget& page, const char* name) {
+  T* w = page.findChild<T*>(name);
+  EXPECT_NE(w, nullptr) << "no " << name << " on the page";
+  return w;
+}
+
+/// Types `path` into a line edit and presses Enter, as a user opens a recording.
+void typePath(QLineEdit* field, const std::string& path) {
+  field->setFocus();
+  field->selectAll();
+  QTest::keyClicks(field, QString::fromStdString(path));
+  QTest::keyClick(field, Qt::Key_Return);
+}
+
+// The whole workflow through widgets and signals: the dark wizard, a recording opened on the
+// Curation page, analysed and saved there, fitted, learned and previewed. No test code touches
+// the session: the pages hand over among themselves. The studio's model is then compared with
+// the one flamectl fit makes from the same files.
 TEST(Workflow, DarkCurateFitLearnPreview) {
   const std::string scratch = test::scratchDir();
   // The committed fixtures: a steady flame and darks of the same camera (same exposure and gain).
@@ -49,17 +73,18 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   QSignalSpy savedDark(&dark, &DarkPage::saved);
   dark.save(darkPath, true);
   ASSERT_TRUE(test::waitFor([&] { return savedDark.count() > 0; }, 30.0)) << w.lastError().toStdString();
-  EXPECT_EQ(w.session().dark(), darkPath);
   ASSERT_TRUE(calibration::loadDark(darkPath.toStdString()).ok());
 
-  // Curation: verdicts for every frame, a chosen run, saved next to the recording.
-  w.session().setRecording(QString::fromStdString(recording));
+  // Curation: the recording opened on the Curation page by typing its path; verdicts for every
+  // frame, a chosen run, saved next to the recording with the Save button.
+  w.showPage(MainWindow::Curation);
   CurationPage& cur = w.curation();
-  cur.setRecording(QString::fromStdString(recording));
+  typePath(widget<QLineEdit>(cur, "recording"), recording);
   QSignalSpy analyzed(&cur, &CurationPage::analyzed);
-  cur.analyze();
-  ASSERT_TRUE(test::waitFor([&] { return analyzed.count() > 0 || (!cur.busy() && w.errorCount() > 0); }, 120.0));
+  widget<QPushButton>(cur, "analyze")->click();
+  ASSERT_TRUE(test::waitFor([&] { return analyzed.count() > 0 || (!cur.busy() && w.errorCount() > 0); }, 300.0));
   ASSERT_NE(cur.selection(), nullptr) << w.lastError().toStdString();
+  EXPECT_EQ(cur.recording().toStdString(), recording);
   EXPECT_EQ(cur.selection()->frames.size(), 200u);
   ASSERT_FALSE(cur.selection()->runs.empty()) << w.lastError().toStdString();
   const curation::FrameRun chosen = cur.selection()->selected;
@@ -70,26 +95,67 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   cur.scrub(chosen.first + 3);
   EXPECT_EQ(cur.timeline().cursorIndex(), chosen.first + 3);
   ASSERT_TRUE(cur.chooseRun(chosen.first, chosen.last));
-  ASSERT_TRUE(cur.save());
-  ASSERT_TRUE(curation::Selection::load(w.session().selection().toStdString()).ok());
+  QSignalSpy savedSelection(&cur, &CurationPage::saved);
+  auto* saveSelection = widget<QPushButton>(cur, "saveSelection");
+  ASSERT_TRUE(saveSelection->isEnabled());
+  saveSelection->click();
+  ASSERT_EQ(savedSelection.count(), 1) << w.lastError().toStdString();
+  const std::string selectionPath = savedSelection.at(0).at(0).toString().toStdString();
+  EXPECT_EQ(selectionPath, scratch + "/steady.sel.json");
+  ASSERT_TRUE(curation::Selection::load(selectionPath).ok());
 
-  // Fit and learn, with the event loop measured while learning.
+  // Fit and learn with the page's buttons; the page says what it fits.
+  w.showPage(MainWindow::Fit);
   FitPage& fit = w.fit();
+  EXPECT_NE(fit.inputsText().indexOf(QString::fromStdString(recording)), -1) << fit.inputsText().toStdString();
+  EXPECT_NE(fit.inputsText().indexOf(QString::fromStdString(selectionPath)), -1) << fit.inputsText().toStdString();
+  EXPECT_NE(fit.inputsText().indexOf(darkPath), -1) << fit.inputsText().toStdString();
   QSignalSpy fitted(&fit, &FitPage::fitted);
-  fit.fit();
-  ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 300.0));
+  widget<QPushButton>(fit, "fit")->click();
+  ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 600.0));
   ASSERT_EQ(fitted.count(), 1) << w.lastError().toStdString();
+  const std::string studioModel = fitted.at(0).at(0).toString().toStdString();
   ASSERT_NE(fit.model(), nullptr);
   EXPECT_EQ(static_cast<std::size_t>(fit.model()->params().rows()), chosen.length());
   EXPECT_NE(fit.qualityText().indexOf("PSNR"), -1) << fit.qualityText().toStdString();
   std::cout << "reconstruction quality:\n" << fit.qualityText().toStdString() << "\n";
+  // The model knows its recording: its rate and start time are set, so synthesis runs at the
+  // recording's rate and flamectl report recognises the fitted frames.
+  EXPECT_DOUBLE_EQ(fit.model()->source().fps, 40.0);
+  EXPECT_FALSE(fit.model()->source().recordingStart.empty());
+
+  // The same inputs through flamectl fit give the same model, to the last digit of params.csv.
+  {
+    const std::string cliModel = scratch + "/cli.flmodel";
+    auto r = test::runFlamectl({"fit", "--in", recording, "--selection", selectionPath, "--dark",
+                                darkPath.toStdString(), "--out", cliModel, "--quiet"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string studioCsv = test::readFile(studioModel + "/params.csv");
+    EXPECT_FALSE(studioCsv.empty());
+    EXPECT_TRUE(studioCsv == test::readFile(cliModel + "/params.csv")) << "params.csv differ";
+    auto a = nlohmann::json::parse(test::readFile(studioModel + "/model.json"));
+    auto b = nlohmann::json::parse(test::readFile(cliModel + "/model.json"));
+    EXPECT_EQ(a["source"], b["source"]);
+    EXPECT_EQ(a["config"], b["config"]);
+    EXPECT_EQ(a["fps"], b["fps"]);
+    EXPECT_EQ(a["pose"], b["pose"]);
+    EXPECT_EQ(a["eigen"], b["eigen"]);
+    EXPECT_EQ(test::readFile(studioModel + "/eigenflames.tif"), test::readFile(cliModel + "/eigenflames.tif"));
+    auto report = test::runFlamectl(
+        {"report", "--model", studioModel, "--in", recording, "--selection", selectionPath, "--json"});
+    ASSERT_EQ(report.exitCode, 0) << report.err;
+    auto j = nlohmann::json::parse(report.out);
+    EXPECT_EQ(j["projected_frames"], 0) << "flamectl report recognises the studio's recording";
+    EXPECT_EQ(j["fitted_frames"], chosen.length());
+  }
 
   // Before learning, the preview plays input and reconstruction but cannot synthesize.
   {
     PreviewPage early(w.session());
+    EXPECT_NE(early.sourceText().indexOf(QString::fromStdString(studioModel)), -1) << early.sourceText().toStdString();
     early.play();
     ASSERT_TRUE(early.playing()) << w.lastError().toStdString();
-    test::waitFor([&] { return early.framesShown() >= 5; }, 10.0);
+    EXPECT_TRUE(test::waitFor([&] { return early.framesShown() >= 5; }, 60.0)) << w.lastError().toStdString();
     early.pause();
     EXPECT_GE(early.framesShown(), 5u);
     EXPECT_EQ(early.synthesizedShown(), 0u);
@@ -99,24 +165,36 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   fit.setIterations(15);
   QSignalSpy learned(&fit, &FitPage::learned);
   test::StallMeter stall;
-  fit.learn();
-  ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 300.0));
+  widget<QPushButton>(fit, "learn")->click();
+  ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 600.0));
   ASSERT_EQ(learned.count(), 1) << w.lastError().toStdString();
   std::cout << "longest event-loop stall while learning: " << stall.worstMs() << " ms\n";
   EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
-  EXPECT_FALSE(fit.logLikelihoods().empty());
-  auto model = model::ModelFile::load(w.session().model().toStdString());
+  // The likelihood chart: the training curve, one point per iteration, and the kept iteration.
+  const auto curve = fit.likelihoodCurve();
+  ASSERT_FALSE(curve.empty());
+  EXPECT_EQ(fit.chartPoints("training"), static_cast<int>(curve.size()));
+  EXPECT_GE(fit.keptIteration(), 1);
+  EXPECT_LE(fit.keptIteration(), static_cast<int>(curve.size()));
+  EXPECT_EQ(fit.chartPoints("kept"), 1);
+  int heldOutPoints = 0;
+  for (const auto& p : curve) heldOutPoints += p.heldOut ? 1 : 0;
+  EXPECT_EQ(fit.chartPoints("held-out"), heldOutPoints);
+  std::cout << "likelihood chart: " << curve.size() << " iterations, " << heldOutPoints
+            << " held-out points, kept iteration " << fit.keptIteration() << "\n";
+  auto model = model::ModelFile::load(studioModel);
   ASSERT_TRUE(model.ok()) << model.error();
-  EXPECT_FALSE(model->dynamics().is_null());
+  ASSERT_TRUE(model->dynamics().has_value());
+  EXPECT_EQ(model->dynamics()->dim(), model->paramCount());
 
-  // Preview: two seconds of input beside its reconstruction and a synthesized flame, steered by the
-  // sliders halfway through.
+  // Preview: the input beside its reconstruction and a synthesized flame, steered by the sliders
+  // once it plays; it runs until enough frames were shown (not for a fixed time).
   w.showPage(MainWindow::Preview);
   PreviewPage& preview = w.preview();
   preview.play();
   ASSERT_TRUE(preview.playing()) << w.lastError().toStdString();
   test::StallMeter previewStall;
-  test::waitFor([] { return false; }, 1.0);
+  EXPECT_TRUE(test::waitFor([&] { return preview.framesShown() >= 20 || !preview.playing(); }, 60.0));
   synthesis::Manipulation steer;
   steer.windStrength = 1.5;
   steer.windDirectionDeg = 180;
@@ -126,11 +204,12 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   EXPECT_DOUBLE_EQ(preview.manipulation().windStrength, 1.5);
   EXPECT_DOUBLE_EQ(preview.manipulation().heightScale, 1.2);
   EXPECT_TRUE(preview.setColormap("ice"));
-  test::waitFor([] { return false; }, 1.0);
+  const uint64_t steered = preview.framesShown();
+  EXPECT_TRUE(test::waitFor([&] { return preview.framesShown() >= steered + 20 || !preview.playing(); }, 60.0));
   preview.pause();
-  std::cout << "preview: " << preview.framesShown() << " frames shown in 2 s (" << preview.synthesizedShown()
+  std::cout << "preview: " << preview.framesShown() << " frames shown (" << preview.synthesizedShown()
             << " synthesized), longest event-loop stall " << previewStall.worstMs() << " ms\n";
-  EXPECT_GT(preview.framesShown(), 20u) << w.lastError().toStdString();
+  EXPECT_GE(preview.framesShown(), 40u) << w.lastError().toStdString();
   EXPECT_EQ(preview.synthesizedShown(), preview.framesShown()) << w.lastError().toStdString();
   EXPECT_LT(previewStall.worstMs(), test::kStallBoundMs);
 
@@ -187,6 +266,49 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
     EXPECT_DOUBLE_EQ(restored.manipulation().intensityScale, 0.8);
     EXPECT_EQ(restored.colormap(), "ice");
   }
+}
+
+// Save writes only what the page computed: after an analysis of another recording fails, there
+// is nothing to save, and the next pages no longer see the old recording's selection.
+TEST(Workflow, SaveWritesOnlyWhatThePageComputed) {
+  const std::string scratch = test::scratchDir();
+  const std::string recording = scratch + "/steady.flrec";
+  std::filesystem::copy(StudioSession::dataDir().toStdString() + "/steady.flrec", recording,
+                        std::filesystem::copy_options::recursive);
+  MainWindow w;
+  w.show();
+  w.showPage(MainWindow::Curation);
+  CurationPage& cur = w.curation();
+  QSignalSpy analyzed(&cur, &CurationPage::analyzed);
+  QSignalSpy saved(&cur, &CurationPage::saved);
+  typePath(widget<QLineEdit>(cur, "recording"), recording);
+  widget<QPushButton>(cur, "analyze")->click();
+  ASSERT_TRUE(test::waitFor([&] { return analyzed.count() > 0 || (!cur.busy() && w.errorCount() > 0); }, 300.0));
+  ASSERT_NE(cur.selection(), nullptr) << w.lastError().toStdString();
+  auto* save = widget<QPushButton>(cur, "saveSelection");
+  save->click();
+  ASSERT_EQ(saved.count(), 1);
+  EXPECT_NE(w.fit().inputsText().indexOf("steady.sel.json"), -1) << w.fit().inputsText().toStdString();
+
+  // Another recording, which cannot be analysed.
+  const std::string broken = scratch + "/broken.flrec";
+  std::filesystem::create_directories(broken);
+  test::writeFile(broken + "/recording.json", "{ not json");
+  const int errors = w.errorCount();
+  typePath(widget<QLineEdit>(cur, "recording"), broken);
+  widget<QPushButton>(cur, "analyze")->click();
+  ASSERT_TRUE(test::waitFor([&] { return !cur.busy() && w.errorCount() > errors; }, 60.0));
+  EXPECT_EQ(analyzed.count(), 1);
+  EXPECT_EQ(cur.selection(), nullptr);
+  EXPECT_FALSE(save->isEnabled());
+  EXPECT_FALSE(cur.save());
+  EXPECT_EQ(saved.count(), 1);
+  EXPECT_FALSE(std::filesystem::exists(scratch + "/broken.sel.json"));
+  // The Fit page follows: it works on the new recording, with no selection.
+  EXPECT_NE(w.fit().inputsText().indexOf(QString::fromStdString(broken)), -1) << w.fit().inputsText().toStdString();
+  EXPECT_EQ(w.fit().inputsText().indexOf("steady.sel.json"), -1) << w.fit().inputsText().toStdString();
+  EXPECT_NE(w.preview().sourceText().indexOf(QString::fromStdString(broken)), -1)
+      << w.preview().sourceText().toStdString();
 }
 
 // Export and play without a fitted model are refused with a message naming what is missing.

@@ -106,7 +106,9 @@ TEST(FlameModel, FewerFramesThanEigenflamesPlusOneIsRefused) {
   MatFrameStream stream(gen.frames(0, 5), 12, "short.flrec");
   auto r = FlameModel::fit(stream, ModelOptions{});
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().find("--ne"), std::string::npos) << r.error();
+  // The library names the field; flamectl maps it to --ne.
+  EXPECT_EQ(r.error().rfind("ne: ", 0), 0u) << r.error();
+  EXPECT_EQ(r.error().find("--"), std::string::npos) << r.error();
   EXPECT_NE(r.error().find("short.flrec"), std::string::npos) << r.error();
 }
 
@@ -175,7 +177,7 @@ TEST(FlameModel, RoiThatDoesNotFitIsRefused) {
   FrameConditioner cond(flame::capture::Roi{100, 0, 100, 100}, cv::Mat());
   auto r = FlameModel::fit(stream, ModelOptions{}, cond);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().find("--roi"), std::string::npos) << r.error();
+  EXPECT_EQ(r.error().rfind("roi: ", 0), 0u) << r.error();
 }
 
 TEST(FlameModel, DarkIsSubtractedAndRoiCropped) {

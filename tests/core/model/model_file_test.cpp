@@ -34,6 +34,17 @@ const FlameModel& smallModel() {
   return model;
 }
 
+/// A process over the small model's parameters, as a learner would leave it.
+flame::learning::ArProcess someProcess(int order, double a) {
+  flame::learning::ArProcess p(order, smallModel().paramCount());
+  p.A(1).diagonal().setConstant(a);
+  p.mean = smallModel().params().colwise().mean().transpose();
+  p.stdev = Eigen::VectorXd::Ones(p.dim());
+  p.method = "test";
+  p.columns = smallModel().paramNames();
+  return p;
+}
+
 std::string saved(const std::string& tag) {
   const std::string dir = flame::test::scratchDir(tag) + "/m.flmodel";
   flame::Status s = ModelFile::save(smallModel(), dir);
@@ -51,7 +62,7 @@ void expectLoadError(const std::string& dir, const std::string& needle) {
 
 TEST(ModelFile, RoundTripKeepsEverything) {
   FlameModel m = smallModel();
-  m.dynamics() = {{"order", 2}, {"note", "learned later"}};
+  m.dynamics() = someProcess(2, 0.5);
   const std::string dir = flame::test::scratchDir() + "/m.flmodel";
   ASSERT_TRUE(ModelFile::save(m, dir));
   for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"}) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
@@ -60,7 +71,11 @@ TEST(ModelFile, RoundTripKeepsEverything) {
   ASSERT_TRUE(back) << back.error();
   EXPECT_EQ(back->frameIds(), m.frameIds());
   EXPECT_LT((back->params() - m.params()).cwiseAbs().maxCoeff(), 1e-6 * m.params().cwiseAbs().maxCoeff());
-  EXPECT_EQ(back->dynamics()["order"], 2);
+  ASSERT_TRUE(back->dynamics().has_value());
+  EXPECT_EQ(back->dynamics()->order(), 2);
+  EXPECT_EQ(back->dynamics()->method, "test");
+  EXPECT_EQ(back->dynamics()->A(1), m.dynamics()->A(1));
+  EXPECT_EQ(back->dynamics()->columns, m.paramNames());
   EXPECT_EQ(back->source().recording, "synthetic.flrec");
   EXPECT_EQ(back->workScale(), m.workScale());
   const Eigen::VectorXd x = m.params().row(4).transpose();
@@ -74,11 +89,13 @@ TEST(ModelFile, RefusesToOverwriteUnlessAskedAndReplacesWhole) {
   ASSERT_FALSE(s);
   EXPECT_NE(s.error().find("already exists"), std::string::npos);
   FlameModel m = smallModel();
-  m.dynamics() = {{"x", 1}};
+  m.dynamics() = someProcess(1, 0.25);
   ASSERT_TRUE(ModelFile::save(m, dir, true));
   auto back = ModelFile::load(dir);
   ASSERT_TRUE(back) << back.error();
-  EXPECT_EQ(back->dynamics()["x"], 1);
+  ASSERT_TRUE(back->dynamics().has_value());
+  EXPECT_EQ(back->dynamics()->order(), 1);
+  EXPECT_DOUBLE_EQ(back->dynamics()->A(1)(0, 0), 0.25);
   for (const auto& e : fs::directory_iterator(fs::path(dir).parent_path()))
     EXPECT_EQ(e.path().filename(), "m.flmodel") << "left behind: " << e.path();
 }

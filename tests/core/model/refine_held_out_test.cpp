@@ -117,7 +117,7 @@ TEST(HeldOut, TrainFramesAreCheckedNamingTheOption) {
   for (double h : {0.0, -0.2, 0.95, std::nan("")}) {
     auto r = heldOutTrainFrames(200, h, o, "rec");
     ASSERT_FALSE(r) << h;
-    EXPECT_NE(r.error().find("--holdout: the held-out fraction must lie in (0, 0.9]"), std::string::npos) << r.error();
+    EXPECT_NE(r.error().find("holdout: the held-out fraction must lie in (0, 0.9]"), std::string::npos) << r.error();
   }
   auto few = heldOutTrainFrames(30, 0.2, o, "short.flrec");  // 24 left, 27 needed
   ASSERT_FALSE(few);
@@ -169,7 +169,7 @@ TEST(HeldOut, BaselineRefusesTooFewFramesAndTooMuchMemory) {
   HugeStream huge;
   auto m = FramePca::fit(huge, FrameConditioner{}, 26);
   ASSERT_FALSE(m);
-  EXPECT_NE(m.error().find("--holdout: the PCA baseline would hold 600 frames of 1000x1000"), std::string::npos) << m.error();
+  EXPECT_NE(m.error().find("holdout: the PCA baseline would hold 600 frames of 1000x1000"), std::string::npos) << m.error();
 }
 
 TEST(HeldOut, ComparisonCountsItsFramesAndNamesABadHeldOutFrame) {

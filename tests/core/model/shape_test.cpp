@@ -33,13 +33,13 @@ TEST(ModelOptions, CheckNamesTheOption) {
   EXPECT_TRUE(o.check());
   EXPECT_EQ(o.paramCount(), 26);
   o.np = 1;
-  EXPECT_NE(o.check().error().find("--np"), std::string::npos);
+  EXPECT_EQ(o.check().error().rfind("np: ", 0), 0u);
   o = {};
   o.nw = 0;
-  EXPECT_NE(o.check().error().find("--nw"), std::string::npos);
+  EXPECT_EQ(o.check().error().rfind("nw: ", 0), 0u);
   o = {};
   o.ne = 0;
-  EXPECT_NE(o.check().error().find("--ne"), std::string::npos);
+  EXPECT_EQ(o.check().error().rfind("ne: ", 0), 0u);
   o = {};
   o.gridWidth = 4;
   EXPECT_NE(o.check().error().find("grid"), std::string::npos);
@@ -181,10 +181,10 @@ TEST(ShapeWarp, RenderInvertsNormalise) {
 TEST(ModelOptions, NewFieldsAreCheckedAndOldModelsKeepTheirMeaning) {
   ModelOptions o;
   o.refine = -1;
-  EXPECT_NE(o.check().error().find("--refine"), std::string::npos);
+  EXPECT_EQ(o.check().error().rfind("refine: ", 0), 0u);
   o = {};
   o.refine = 101;
-  EXPECT_NE(o.check().error().find("--refine"), std::string::npos);
+  EXPECT_EQ(o.check().error().rfind("refine: ", 0), 0u);
   o = {};
   o.fragmentShare = 0.5;
   EXPECT_NE(o.check().error().find("fragment_share"), std::string::npos);

@@ -210,7 +210,7 @@ TEST(Synthesizer, MismatchedProcessIsRefused) {
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.error().find("5 dimensions"), std::string::npos);
   model::FlameModel bare = l.model;
-  bare.dynamics() = nullptr;
+  bare.dynamics().reset();
   auto p = processOf(bare, "m.flmodel");
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().find("no learned dynamics"), std::string::npos);

@@ -1,0 +1,72 @@
+// ConvertSession: FrameSequence → RecordingWriter, frame ids and timestamps renumbered at the chosen rate.
+#include "capture/ConvertSession.h"
+
+#include <filesystem>
+
+#include "capture/FrameSequence.h"
+#include "capture/RecordingWriter.h"
+
+namespace flame::capture {
+
+namespace fs = std::filesystem;
+
+Status ConvertSettings::check() const {
+  if (bitDepth != 8 && bitDepth != 10 && bitDepth != 12)
+    return fail("bit_depth: " + std::to_string(bitDepth) + " is not supported (8, 10 or 12)");
+  if (fps < 0) return fail("fps: must not be negative");
+  if (input.empty()) return fail("input: none given");
+  if (out.empty()) return fail("out: no recording given to write");
+  return {};
+}
+
+Result<ConvertSummary> convert(const ConvertSettings& s, const std::function<void(uint64_t, uint64_t)>& progress,
+                               const std::atomic<bool>* cancel) {
+  FLAME_TRY(s.check());
+  std::error_code ec;
+  if (fs::exists(s.out, ec) && !s.overwrite) return fail(s.out + ": already exists");
+  SequenceOptions so;
+  so.bitDepth = s.bitDepth;
+  auto seq = FrameSequence::open(s.input, so);
+  if (!seq) return std::move(seq).takeError();
+  FrameSequence& frames = **seq;
+  if (frames.size() == 0) return fail(s.input + ": holds no frames");
+
+  RecordingInfo info;
+  info.backend = "file";
+  info.deviceId = fs::absolute(s.input, ec).string();
+  info.model = "converted";
+  info.pixelFormat = "Mono16";
+  info.bitDepth = frames.bitDepth();
+  info.width = frames.width();
+  info.height = frames.height();
+  info.fps = s.fps > 0 ? s.fps : (frames.fps() > 0 ? frames.fps() : 40.0);
+  const std::string partial = s.out + ".partial";
+  fs::remove_all(partial, ec);
+  RecordingWriter writer;
+  RecordingOptions ro;
+  ro.deflate = s.deflate;
+  FLAME_TRY(writer.open(partial, info, ro));
+  Frame frame;
+  Status st;
+  for (std::size_t i = 0; i < frames.size() && st; ++i) {
+    if (cancel != nullptr && cancel->load()) st = fail(s.input + ": conversion cancelled");
+    if (st) st = frames.read(i, frame);
+    if (st) {
+      frame.info.frameId = i;
+      frame.info.deviceTimestampNs = static_cast<int64_t>(static_cast<double>(i) * 1e9 / info.fps);
+      st = writer.write(frame);
+    }
+    if (progress) progress(i + 1, frames.size());
+  }
+  Status closed = writer.close(frames.size(), 0);
+  if (!st || !closed) {
+    fs::remove_all(partial, ec);
+    return Error{!st ? st.error() : closed.error()};
+  }
+  if (s.overwrite) fs::remove_all(s.out, ec);
+  fs::rename(partial, s.out, ec);
+  if (ec) return fail(s.out + ": cannot rename the finished recording into place: " + ec.message());
+  return ConvertSummary{frames.size(), frames.width(), frames.height(), frames.bitDepth(), info.fps};
+}
+
+}  // namespace flame::capture

@@ -1,0 +1,58 @@
+// FitSession: the fit step flamectl fit and the studio's Fit page both run — inputs, fit, quality, held-out comparison,
+// save.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <optional>
+#include <string>
+
+#include "capture/Result.h"
+#include "core/model/FlameModel.h"
+#include "core/model/HeldOut.h"
+#include "core/model/ModelInput.h"
+#include "core/model/ModelOptions.h"
+#include "core/model/Quality.h"
+#include "core/model/StepProgress.h"
+
+namespace flame::model {
+
+/// Everything a fit needs, the same in both front ends.
+struct FitRequest {
+  InputSpec input;  ///< recording, selection, dark (hot pixels repaired, camera checked), ROI
+  ModelOptions options;
+  std::optional<double> holdout;  ///< fit on all but this fraction at the end; compare them with PCA
+  bool measureQuality = false;    ///< also reconstruct every fitted frame and measure it
+  std::string out;                ///< NAME.flmodel to save, or "" to keep the model in memory only
+  bool overwrite = false;
+
+  /// The options' check (messages name the field: "np: ...").
+  Status check() const { return options.check(); }
+};
+
+struct FitResult {
+  FlameModel model;        ///< with its source: recording, start time, selection, range, dark, ROI, fps
+  std::size_t frames = 0;  ///< fitted
+  std::optional<HeldOutComparison> heldOut;
+  std::optional<QualitySummary> quality;  ///< of the fitted frames, with measureQuality
+};
+
+/// COLMAP's controller for the fit: flamectl runs it on its own thread, the studio on a worker
+/// with the callback feeding its progress bar. Stages: the fit's passes
+/// (FlameModel::fitPasses), then one for the quality and one for the held-out comparison when
+/// asked. Cancel stops between frames with an error ending in "cancelled"; nothing is saved then.
+class FitSession {
+ public:
+  explicit FitSession(FitRequest request) : request_(std::move(request)) {}
+
+  /// How many stages run() reports.
+  int stages() const;
+  Result<FitResult> run(const StepCallback& progress = {}, const std::atomic<bool>* cancel = nullptr) const;
+
+  const FitRequest& request() const { return request_; }
+
+ private:
+  FitRequest request_;
+};
+
+}  // namespace flame::model

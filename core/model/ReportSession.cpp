@@ -1,0 +1,98 @@
+// ReportSession: ModelInput → Reconstructor over every frame → QualitySummary (+ a .flrec of the reconstructions).
+#include "core/model/ReportSession.h"
+
+#include <filesystem>
+
+#include "capture/RecordingWriter.h"
+#include "core/model/Reconstructor.h"
+
+namespace flame::model {
+
+namespace fs = std::filesystem;
+
+ReportSession::ReportSession(const FlameModel& model, std::string modelPath, ReportRequest request)
+    : model_(model), modelPath_(std::move(modelPath)), request_(std::move(request)) {}
+
+InputSpec ReportSession::inputFor(const FlameModel& model, InputSpec input) {
+  if (input.dark.empty()) input.dark = model.source().dark;
+  input.roi = model.source().roi;
+  return input;
+}
+
+bool ReportSession::isFittedRecording(const FlameModel& model, const ModelInput& input) {
+  const std::string& a = input.source.recording;
+  const std::string& b = model.source().recording;
+  std::error_code ec;
+  return !a.empty() && !b.empty() && fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec) &&
+         input.source.recordingStart == model.source().recordingStart;
+}
+
+Result<ReportResult> ReportSession::run(const StepCallback& progress, const std::atomic<bool>* cancel) const {
+  const InputSpec spec = inputFor(model_, request_.input);
+  auto input = ModelInput::open(spec);
+  if (!input) return std::move(input).takeError();
+  auto& stream = *input->stream;
+  const cv::Size size = input->conditioner.outputSize(stream.width(), stream.height());
+  if (size.width != model_.width() || size.height != model_.height())
+    return fail(spec.recording + ": frames are " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                " after the model's ROI, but " + modelPath_ + " was fitted on " + std::to_string(model_.width()) + "x" +
+                std::to_string(model_.height()));
+
+  capture::RecordingWriter writer;
+  const bool writing = !request_.reconOut.empty();
+  if (writing) {
+    capture::RecordingInfo info = input->recordingInfo;
+    info.backend = "flame-model";
+    info.model = "reconstruction of " + spec.recording + " by " + modelPath_;
+    info.width = model_.width();
+    info.height = model_.height();
+    info.bitDepth = model_.bitDepth();
+    if (!input->isRecording) info.fps = stream.sequence().fps();
+    if (!model_.source().roi.empty()) {
+      // The reconstruction covers the model's crop of the sensor.
+      capture::Roi r = model_.source().roi;
+      r.x += info.roi.x;
+      r.y += info.roi.y;
+      info.roi = r;
+    }
+    info.calibration = "";
+    info.startTime = capture::isoTimeNow();
+    capture::RecordingOptions ro;
+    ro.overwrite = request_.overwrite;
+    FLAME_TRY(writer.open(request_.reconOut, info, ro));
+  }
+  auto abandon = [&](Status s) -> Result<ReportResult> {
+    if (writing) {
+      (void)writer.close(0, 0);
+      std::error_code ec;
+      fs::remove_all(request_.reconOut, ec);
+    }
+    return Error{s.error()};
+  };
+
+  ReportResult out;
+  out.frames = stream.size();
+  Reconstructor recon(model_, stream, input->conditioner, isFittedRecording(model_, *input));
+  Reconstruction frame;
+  cv::Mat out16(model_.height(), model_.width(), CV_16U);
+  for (std::size_t i = 0; i < stream.size(); ++i) {
+    if (cancelled(cancel)) return abandon(fail(spec.recording + ": report cancelled"));
+    if (Status s = recon.read(i, frame); !s) return abandon(s);
+    if (!frame.fitted) ++out.projected;
+    out.summary.add(frame.quality, input->source.firstIndex + i);
+    if (writing) {
+      model_.render(frame.x, out16);
+      capture::Frame f;
+      f.image = out16;
+      f.info = frame.raw.info;
+      f.info.bitDepth = model_.bitDepth();
+      if (Status s = writer.write(f); !s) return abandon(s);
+    }
+    if (progress) progress({1, 1, i + 1, stream.size()});
+  }
+  out.summary.finish();
+  if (writing) FLAME_TRY(writer.close(stream.size(), 0));
+  return out;
+}
+
+}  // namespace flame::model
