@@ -167,7 +167,7 @@ TEST(LearnCli, BadInputsNameTheFileOrOption) {
       {{"--out", out}, 2, "--series"},
       {{"--series", x, "--predict", dir + "/bad.json", "--out", dir + "/p.csv"}, 1, "bad.json: missing key"},
       {{"--series", dir + "/one.csv", "--out", out, "--model", dir}, 2, "exactly one"},
-      {{"--model", dir + "/none.flmodel"}, 1, "none.flmodel/model.json: cannot open"},
+      {{"--model", dir + "/none.flmodel"}, 1, "none.flmodel: not a model folder"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args{"learn"};
