@@ -3,7 +3,9 @@
 
 #include <chrono>
 #include <cstdint>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "capture/OutputPolicy.h"
@@ -19,6 +21,10 @@ int reportError(const std::string& message, int code = 1);
 /// written, else prints one line naming the option and the path and returns kRuntimeError (1).
 int checkOutput(const std::string& flag, const std::string& path, capture::OutputKind kind, bool overwrite,
                 const std::vector<std::string>& inputs = {});
+/// The library names the field at fault ("np: must lie in ...", "roi: ... does not fit"); the
+/// command line names its flag. Rewrites a leading "FIELD:" into "--FLAG:" for each (field, flag)
+/// pair given; other messages are returned as they are.
+std::string asFlag(const std::string& message, std::initializer_list<std::pair<const char*, const char*>> fields);
 
 /// A progress bar on stderr, drawn only when stderr is a terminal, not quiet, and the work has
 /// taken longer than a second. update() is cheap when nothing is drawn.
