@@ -1,4 +1,5 @@
-// learning_bench: EM on T = 100, n = 26, K = 2 (the flame model's size) — em-kalman and em-condensation times.
+// learning_bench: EM on T = 100, n = 26, K = 2 (the flame model's size) — em-kalman and em-condensation times, the
+// choice of the regularisation included.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -38,6 +39,8 @@ struct Run {
   double cpuSeconds = 0;  // process CPU time: meaningful when the machine is shared
   int iterations = 0;
   double firstLl = 0, lastLl = 0, finalLl = 0;
+  double coupling = 0, rho = 0;
+  int kept = 0;
   bool ok = false;
 };
 
@@ -59,6 +62,9 @@ Run time(const std::string& method, const Eigen::MatrixXd& y, const LearnOptions
     run.firstLl = res->process.logLikelihoodHistory.front();
     run.lastLl = res->process.logLikelihoodHistory.back();
     run.finalLl = res->finalLogLikelihood;
+    run.coupling = res->prior.coupling;
+    run.rho = res->prior.covarianceShrinkage;
+    run.kept = res->bestIteration;
     run.ok = std::isfinite(res->finalLogLikelihood) && res->process.stackedA().allFinite();
     runs.push_back(run);
   }
@@ -70,14 +76,21 @@ Run time(const std::string& method, const Eigen::MatrixXd& y, const LearnOptions
 
 int main() {
   const ArProcess truth = benchProcess();
-  const Eigen::MatrixXd y = truth.sample(100, 7, true);
+  // T = 100 as `flamectl learn` splits it: 80 training rows, the last 20 held out to choose EM's iteration.
+  const Eigen::MatrixXd all = truth.sample(100, 7, true);
+  const Eigen::MatrixXd y = all.topRows(80), held = all.bottomRows(20);
   LearnOptions o;
   o.order = 2;
+  o.validation = &held;
   int status = 0;
 
   const Run k = time("em-kalman", y, o, 5);
-  std::printf("em-kalman T=100 n=26 K=2 (median of 5): %.3f s wall, %.3f s CPU, %d iterations (%.2f ms/iteration), LL %.2f -> %.2f, exact final %.2f\n",
-              k.seconds, k.cpuSeconds, k.iterations, 1e3 * k.seconds / std::max(1, k.iterations), k.firstLl, k.lastLl, k.finalLl);
+  std::printf(
+      "em-kalman T=100 n=26 K=2, regularisation auto (median of 5): %.3f s wall, %.3f s CPU, %d iterations (%.2f "
+      "ms/iteration), kept %d, "
+      "coupling penalty %.3g, rho %.2f, LL %.2f -> %.2f, exact final %.2f\n",
+      k.seconds, k.cpuSeconds, k.iterations, 1e3 * k.seconds / std::max(1, k.iterations), k.kept, k.coupling, k.rho,
+      k.firstLl, k.lastLl, k.finalLl);
   if (!k.ok || k.lastLl <= k.firstLl) {
     std::printf("FAIL: em-kalman did not improve the likelihood\n");
     status = 1;
@@ -87,10 +100,19 @@ int main() {
     status = 1;
   }
 
+  LearnOptions plain = o;
+  plain.regularisation = Regularisation::None;
+  const Run kn = time("em-kalman", y, plain, 5);
+  std::printf("em-kalman, regularisation none (median of 5): %.3f s wall, %.3f s CPU, %d iterations, kept %d\n",
+              kn.seconds, kn.cpuSeconds, kn.iterations, kn.kept);
+
   o.particles = 200;
   const Run c = time("em-condensation", y, o, 3);
-  std::printf("em-condensation Nc=200 T=100 n=26 K=2 (median of 3): %.3f s wall, %.3f s CPU, %d iterations (%.1f ms/iteration), particle LL %.2f -> %.2f, exact final %.2f\n",
-              c.seconds, c.cpuSeconds, c.iterations, 1e3 * c.seconds / std::max(1, c.iterations), c.firstLl, c.lastLl, c.finalLl);
+  std::printf(
+      "em-condensation Nc=200 T=100 n=26 K=2, FFBSi smoother, regularisation auto (median of 3): %.3f s wall, %.3f s "
+      "CPU, %d iterations (%.1f ms/iteration), kept %d, particle LL %.2f -> %.2f, exact final %.2f\n",
+      c.seconds, c.cpuSeconds, c.iterations, 1e3 * c.seconds / std::max(1, c.iterations), c.kept, c.firstLl, c.lastLl,
+      c.finalLl);
   if (!c.ok) {
     std::printf("FAIL: em-condensation produced no finite model\n");
     status = 1;
@@ -99,6 +121,11 @@ int main() {
     std::printf("FAIL: em-condensation over its 5 s budget\n");
     status = 1;
   }
+  LearnOptions genealogy = o;
+  genealogy.smoother = ParticleSmoother::Genealogy;
+  const Run cg = time("em-condensation", y, genealogy, 3);
+  std::printf("em-condensation Nc=200, genealogy smoother (median of 3): %.3f s wall, %.3f s CPU, %d iterations\n",
+              cg.seconds, cg.cpuSeconds, cg.iterations);
   const Run l = time("least-squares", y, o, 5);
   std::printf("least-squares T=100 n=26 K=2: %.4f s, exact LL %.2f\n", l.seconds, l.finalLl);
   return status;

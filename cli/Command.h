@@ -10,7 +10,8 @@
 namespace flame::cli {
 
 /// Exit codes of flamectl.
-enum ExitCode : int { kOk = 0, kRuntimeError = 1, kUsageError = 2 };
+/// kGoalsMissed: `evaluate --strict` ran, but the realism report misses a goal.
+enum ExitCode : int { kOk = 0, kRuntimeError = 1, kUsageError = 2, kGoalsMissed = 3 };
 
 /// Options every subcommand sees.
 struct GlobalOptions {

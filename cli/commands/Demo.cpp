@@ -70,29 +70,30 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
   if (!a.recordOnly) {
     std::vector<Step> rest = {
         {"master dark: the same camera with the lens covered",
-         {"dark", "--source", fakeCamera ? source : "replay:" + darkFrames, "--frames", "32", "--method", "sigma-clip", "--out",
-          d + "dark.fldark", "--overwrite"}},
+         {"dark", "--source", fakeCamera ? source : "replay:" + darkFrames, "--frames", "32", "--method", "sigma-clip",
+          "--out", d + "dark.fldark", "--overwrite"}},
         {"curate: reject multi-plume, empty, saturated frames; pick a clean run",
-         {"curate", "--in", d + "capture.flrec", "--dark", d + "dark.fldark", "--length", std::to_string(a.length), "--out",
-          d + "selection.json"}},
+         {"curate", "--in", d + "capture.flrec", "--dark", d + "dark.fldark", "--length", std::to_string(a.length),
+          "--out", d + "selection.json"}},
         {"fit the 26-parameter flame model",
          {"fit", "--in", d + "capture.flrec", "--selection", d + "selection.json", "--dark", d + "dark.fldark", "--out",
           d + "flame.flmodel", "--overwrite"}},
         {"learn the dynamics (" + a.method + ")", {"learn", "--model", d + "flame.flmodel", "--method", a.method}},
         {"synthesize " + std::to_string(a.synthFrames) + " new frames",
-         {"synth", "--model", d + "flame.flmodel", "--frames", std::to_string(a.synthFrames), "--out", d + "synthesized.mp4",
-          "--overwrite"}},
+         {"synth", "--model", d + "flame.flmodel", "--frames", std::to_string(a.synthFrames), "--out",
+          d + "synthesized.mp4", "--overwrite"}},
         {"side-by-side video: input | reconstruction | synthesized",
-         {"sidebyside", "--model", d + "flame.flmodel", "--in", d + "capture.flrec", "--selection", d + "selection.json", "--dark",
-          d + "dark.fldark", "--out", d + "sidebyside.mp4", "--overwrite"}},
+         {"sidebyside", "--model", d + "flame.flmodel", "--in", d + "capture.flrec", "--selection",
+          d + "selection.json", "--dark", d + "dark.fldark", "--out", d + "sidebyside.mp4", "--overwrite"}},
         {"realism report",
-         {"evaluate", "--model", d + "flame.flmodel", "--in", d + "capture.flrec", "--selection", d + "selection.json", "--dark",
-          d + "dark.fldark"}},
+         {"evaluate", "--model", d + "flame.flmodel", "--in", d + "capture.flrec", "--selection", d + "selection.json",
+          "--dark", d + "dark.fldark", "--strict"}},
     };
     steps.insert(steps.end(), rest.begin(), rest.end());
   }
   const auto t0 = std::chrono::steady_clock::now();
   int index = 0;
+  bool goalsMissed = false;
   for (const Step& s : steps) {
     ++index;
     if (!g.quiet) std::printf("\n[%d/%zu] %s\n$ flamectl", index, steps.size(), s.title.c_str());
@@ -108,11 +109,20 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
     if (covered) setenv("FLAME_DEMO_RECORDING", darkFrames.c_str(), 1);
     int rc = runInherited(argv);
     if (covered) unsetenv("FLAME_DEMO_RECORDING");
+    // The realism report ran but misses a goal: its warning lines are above; say so again at the end.
+    if (rc == kGoalsMissed && s.args[0] == "evaluate") {
+      goalsMissed = true;
+      continue;
+    }
     if (rc != 0) return reportError("demo: step " + std::to_string(index) + " (" + s.args[0] + ") failed with exit code " + std::to_string(rc));
   }
+  if (goalsMissed)
+    std::fprintf(stderr,
+                 "\ndemo: warning: the synthesized flame misses realism goals (the report's warning lines above)\n");
   if (!g.quiet) {
-    std::printf("\ndemo: done in %.1f s; outputs in %s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-                a.out.c_str());
+    std::printf("\ndemo: done in %.1f s%s; outputs in %s\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                goalsMissed ? ", with realism goals missed" : "", a.out.c_str());
     for (const char* f : {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4", "sidebyside.mp4"})
       if (fs::exists(d + f)) std::printf("  %s%s\n", d.c_str(), f);
   }

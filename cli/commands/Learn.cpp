@@ -27,6 +27,7 @@ using learning::TimeSeries;
 struct LearnArgs {
   std::string series, model, out, predict;
   std::string method = "em-kalman";
+  std::string regularisation = "auto", smoother = "ffbsi";
   learning::LearnOptions options;
   double holdout = 0.2;
   double fps = 40.0;
@@ -97,6 +98,12 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   if (!a.series.empty() && a.out.empty()) return reportError("--out: required with --series (the ARP.json to write)", kUsageError);
   if (!(a.holdout >= 0.0 && a.holdout < 0.9)) return reportError("--holdout: must be in [0, 0.9)", kUsageError);
   if (!(a.fps > 0.0) || !std::isfinite(a.fps)) return reportError("--fps: must be > 0", kUsageError);
+  auto regularisation = learning::parseRegularisation(a.regularisation);
+  if (!regularisation) return reportError(regularisation.error(), kUsageError);
+  a.options.regularisation = *regularisation;
+  auto smoother = learning::parseSmoother(a.smoother);
+  if (!smoother) return reportError(smoother.error(), kUsageError);
+  a.options.smoother = *smoother;
   if (Status st = a.options.check(); !st) return reportError(st.error(), kUsageError);
   auto learner = learning::makeLearner(a.method);
   if (!learner) return reportError(learner.error(), kUsageError);
@@ -129,7 +136,13 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   if (test > 0) a.options.validation = &heldOutRows;  // EM keeps the iteration that predicts them best
 
   a.options.progress = [&a, &g](const learning::Iteration& it) {
-    if (!a.json && !g.quiet) std::printf("iteration %3d  log-likelihood %.6f\n", it.index, it.logLikelihood);
+    if (!a.json && !g.quiet) {
+      if (std::isfinite(it.heldOutLogLikelihood))
+        std::printf("iteration %3d  log-likelihood %.6f  held-out %.6f\n", it.index, it.logLikelihood,
+                    it.heldOutLogLikelihood);
+      else
+        std::printf("iteration %3d  log-likelihood %.6f\n", it.index, it.logLikelihood);
+    }
     std::fflush(stdout);
   };
   auto result = (*learner)->learn(trainRows, a.options, ts->columns);
@@ -163,6 +176,8 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
     j["best_iteration"] = result->bestIteration;
     j["converged"] = result->converged;
     j["log_likelihood"] = p.logLikelihoodHistory;
+    j["held_out_log_likelihood_per_iteration"] = p.heldOutLogLikelihoodHistory;
+    j["regularisation"] = json::parse(p.toJson())["regularisation"];
     j["training_log_likelihood"] = result->finalLogLikelihood;
     if (test > 0)
       j["held_out"] = {{"one_step_rmse", held.rmse},
@@ -185,6 +200,12 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
                     ? (", kept iteration " + std::to_string(result->bestIteration) + ", the best on the held-out rows").c_str()
                     : "");
     std::printf("training log-likelihood %.6f (exact)\n", result->finalLogLikelihood);
+    if (result->prior.active)
+      std::printf(
+          "regularisation %s: coupling penalty %.3g across groups, %.3g within, innovation correlations shrunk by "
+          "%.2f\n",
+          learning::regularisationName(a.options.regularisation).c_str(), result->prior.coupling,
+          result->prior.withinGroup, result->prior.covarianceShrinkage);
     if (test > 0)
       std::printf("held-out one-step RMSE %.6g (normalised %.4f), log-likelihood %.6f (%.4f per step)\n", held.rmse,
                   held.normalisedRmse, held.logLikelihood, held.logLikelihood / held.rows);
@@ -211,6 +232,12 @@ const bool registered = registerCommand(
        app.add_option("--method", a->method, "em-kalman, em-condensation or least-squares")->capture_default_str();
        app.add_option("--order", a->options.order, "Order K of the process")->capture_default_str();
        app.add_option("--particles", a->options.particles, "Particles Nc (em-condensation)")->capture_default_str();
+       app.add_option(
+              "--regularisation", a->regularisation,
+              "auto: MAP-EM, coupling and covariance shrinkage chosen by blocked cross-validation; none: plain ML")
+           ->capture_default_str();
+       app.add_option("--smoother", a->smoother, "em-condensation's smoother: ffbsi (backward simulation) or genealogy")
+           ->capture_default_str();
        app.add_option("--max-iter", a->options.maxIterations, "Maximum EM iterations")->capture_default_str();
        app.add_option("--seed", a->options.seed, "Seed of the particle filter")->capture_default_str();
        app.add_option("--max-observation-noise", a->options.maxObservationNoise,

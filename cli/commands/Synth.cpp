@@ -22,7 +22,7 @@ struct SynthArgs {
 struct InputArgs {
   std::string model, recording, selection, dark, roi, out, colormap = "flame";
   uint64_t frames = 0, seed = 1;
-  bool json = false, overwrite = false;
+  bool json = false, overwrite = false, strict = false;
   std::string preset = "veryfast";
 };
 
@@ -108,7 +108,10 @@ int runEvaluate(const InputArgs& a, const GlobalOptions& g) {
   if (!r) return reportError(r.error());
   if (a.json) std::printf("%s\n", r->toJson().dump(2).c_str());
   else std::printf("%s", r->table().c_str());
-  return kOk;
+  std::fflush(stdout);
+  const auto warnings = r->warnings();
+  for (const auto& w : warnings) std::fprintf(stderr, "%s\n", w.c_str());
+  return a.strict && !warnings.empty() ? kGoalsMissed : kOk;
 }
 
 void addInputOptions(CLI::App& app, InputArgs& a) {
@@ -163,6 +166,8 @@ const bool evalRegistered = registerCommand(
        addInputOptions(app, *a);
        app.add_option("--frames", a->frames, "Synthesized frames to compare (default max(16 x fitted, 2000))");
        app.add_flag("--json", a->json, "Print JSON");
+       app.add_flag("--strict", a->strict,
+                    "Exit with code 3 when a realism goal is missed (a warning line each, always)");
        return [a, &g] { return runEvaluate(*a, g); };
      }});
 

@@ -116,6 +116,54 @@ void ArProcess::stabilise(double maxRadius) {
   stabilisation.radiusAfter = spectralRadius();
 }
 
+Eigen::MatrixXd ArProcess::stationaryCovariance() const {
+  if (!isStable()) return {};
+  const int m = dim_ * order_;
+  // Doubling: Σ = Σ_j F^j G F^jᵀ, summed as S ← S + F S Fᵀ, F ← F², which doubles the terms per step.
+  Eigen::MatrixXd f = companion();
+  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(m, m);
+  s.topLeftCorner(dim_, dim_) = innovationCovariance();
+  for (int i = 0; i < 60; ++i) {
+    const Eigen::MatrixXd add = f * s * f.transpose();
+    s += add;
+    f = f * f;
+    if (add.cwiseAbs().maxCoeff() <= 1e-13 * s.cwiseAbs().maxCoeff() || f.cwiseAbs().maxCoeff() < 1e-300) break;
+  }
+  Eigen::MatrixXd x = s.topLeftCorner(dim_, dim_);
+  return 0.5 * (x + x.transpose());
+}
+
+bool ArProcess::matchStationaryVariance(const Eigen::VectorXd& variances) {
+  if (variances.size() != dim_ || !isStable()) return false;
+  const Eigen::MatrixXd b0 = B;
+  for (int it = 0; it < 8; ++it) {
+    const Eigen::MatrixXd sigma = stationaryCovariance();
+    if (sigma.size() == 0) {
+      B = b0;
+      return false;
+    }
+    double worst = 0.0;
+    for (int i = 0; i < dim_; ++i) {
+      if (!(sigma(i, i) > 0) || !(variances(i) > 0)) continue;
+      const double f = std::sqrt(variances(i) / sigma(i, i));
+      B.row(i) *= f;
+      worst = std::max(worst, std::abs(f - 1.0));
+    }
+    if (worst < 1e-3) break;
+  }
+  // Row scaling keeps B lower-triangular.
+  return B.allFinite();
+}
+
+ArProcess ArProcess::forSynthesis() const {
+  ArProcess out = *this;
+  if (!isStable() || stdev.size() != dim_) return out;
+  const Eigen::ArrayXd var = stdev.array().square();
+  const Eigen::VectorXd target = (var - observationNoise.diagonal().array()).max(0.05 * var).matrix();
+  out.matchStationaryVariance(target);
+  return out;
+}
+
 Eigen::MatrixXd ArProcess::sample(int steps, uint64_t seed, bool observed, int burnIn) const {
   GaussianRng rng(seed);
   const int total = steps + burnIn;
@@ -272,6 +320,12 @@ std::string ArProcess::toJson(int indent) const {
   j["B"] = matrixJson(B);
   j["observation_noise"] = matrixJson(observationNoise);
   j["log_likelihood"] = logLikelihoodHistory;
+  j["held_out_log_likelihood"] = heldOutLogLikelihoodHistory;
+  j["kept_iteration"] = keptIteration;
+  j["regularisation"] = {{"mode", regularisation.mode},
+                         {"coupling", regularisation.coupling},
+                         {"within_group", regularisation.withinGroup},
+                         {"covariance_shrinkage", regularisation.covarianceShrinkage}};
   j["method"] = method;
   j["scaling"] = {{"mean", vectorJson(mean)}, {"std", vectorJson(stdev)}};
   j["columns"] = columns;
@@ -336,6 +390,33 @@ Result<ArProcess> ArProcess::fromJson(const std::string& text, const std::string
       if (!v.is_number()) return fail(origin + ": 'log_likelihood' must be a list of numbers");
       p.logLikelihoodHistory.push_back(v.get<double>());
     }
+  }
+  if (j.contains("held_out_log_likelihood")) {
+    const json& h = j["held_out_log_likelihood"];
+    if (!h.is_array()) return fail(origin + ": 'held_out_log_likelihood' must be a list of numbers");
+    for (const auto& v : h) {
+      // JSON has no NaN: an iteration without a finite score is written as null.
+      if (v.is_null())
+        p.heldOutLogLikelihoodHistory.push_back(std::numeric_limits<double>::quiet_NaN());
+      else if (v.is_number())
+        p.heldOutLogLikelihoodHistory.push_back(v.get<double>());
+      else
+        return fail(origin + ": 'held_out_log_likelihood' must be a list of numbers");
+    }
+  }
+  if (j.contains("kept_iteration")) {
+    if (!j["kept_iteration"].is_number_integer() || j["kept_iteration"].get<int64_t>() < 0 ||
+        j["kept_iteration"].get<int64_t>() > 100000000)
+      return fail(origin + ": 'kept_iteration' must be an integer ≥ 0");
+    p.keptIteration = static_cast<int>(j["kept_iteration"].get<int64_t>());
+  }
+  if (j.contains("regularisation") && j["regularisation"].is_object()) {
+    const json& r = j["regularisation"];
+    auto number = [&](const char* key) { return r.contains(key) && r[key].is_number() ? r[key].get<double>() : 0.0; };
+    if (r.contains("mode") && r["mode"].is_string()) p.regularisation.mode = r["mode"].get<std::string>();
+    p.regularisation.coupling = number("coupling");
+    p.regularisation.withinGroup = number("within_group");
+    p.regularisation.covarianceShrinkage = number("covariance_shrinkage");
   }
   if (j.contains("columns")) {
     if (!j["columns"].is_array()) return fail(origin + ": 'columns' must be a list of strings");

@@ -20,6 +20,14 @@ struct Stabilisation {
   double factor = 1.0;  ///< s: A_k was replaced by s^k A_k
 };
 
+/// How the M-step was regularised (see core/learning/Regularisation.h), as stored in ARP.json.
+struct RegularisationRecord {
+  std::string mode = "none";         ///< none, auto or fixed
+  double coupling = 0.0;             ///< λ_c
+  double withinGroup = 0.0;          ///< λ_g
+  double covarianceShrinkage = 0.0;  ///< ρ
+};
+
 /// A K-th order vector auto-regressive process with Gaussian observation noise (paper §4, eq. 2):
 ///   x_t = Σ_{k=1..K} A_k x_{t−k} + d + B w_t,   w_t ~ N(0, I)
 ///   y_t = x_t + v_t,                             v_t ~ N(0, R)   (R = observation_noise)
@@ -54,6 +62,10 @@ class ArProcess {
   // Learning record (stored in ARP.json).
   std::string method;
   std::vector<double> logLikelihoodHistory;  ///< per EM iteration, series units
+  /// Per EM iteration, the held-out rows' exact log-likelihood (empty without held-out rows).
+  std::vector<double> heldOutLogLikelihoodHistory;
+  int keptIteration = 0;  ///< 1-based index of the iteration whose parameters these are (0: unknown)
+  RegularisationRecord regularisation;
   std::vector<std::string> columns;  ///< names of the dimensions (CSV header), may be empty
   Stabilisation stabilisation;
 
@@ -80,6 +92,21 @@ class ArProcess {
   /// ρ becomes exactly maxRadius); d is kept. Records what was done in `stabilisation`.
   void stabilise(double maxRadius = 0.99);
 
+  /// Stationary covariance of x_t (n × n) of a stable process: the top-left block of the solution
+  /// of Σ = F Σ Fᵀ + diag(BBᵀ, 0) (doubling algorithm). Empty when the process is not stable.
+  Eigen::MatrixXd stationaryCovariance() const;
+  /// Scales the rows of B (innovation scale of each dimension) so that the stationary variances of
+  /// x equal `variances` (a fixed-point iteration; exact for uncoupled dimensions). A and d stay.
+  /// Returns false (and changes nothing) when the process is not stable.
+  bool matchStationaryVariance(const Eigen::VectorXd& variances);
+  /// The process synthesis samples: this one with its innovations scaled so that each stationary
+  /// variance equals the training series' variance (stdev²) less the observation noise (at least
+  /// 5 % of it). The learned B is the likelihood's; but with 80 rows of a strongly periodic
+  /// flicker EM's roots sit at |λ| ≈ 1 where the stationary variance hangs on the third decimal of
+  /// the radius, and stabilisation to 0.99 then shrinks it (the steady fixture's 100 frames
+  /// synthesized 0.2–0.75× the fitted std without this). Unchanged when not stable.
+  ArProcess forSynthesis() const;
+
   /// Draws `steps` states (T × n) after `burnIn` steps from the stationary mean; adds observation
   /// noise when `observed`. Deterministic for a given seed (own Gaussian generator, portable).
   Eigen::MatrixXd sample(int steps, uint64_t seed, bool observed = false, int burnIn = 200) const;
@@ -98,8 +125,9 @@ class ArProcess {
   /// Checks shapes and finiteness; the loader and learners call it. `origin` prefixes messages.
   Status validate(const std::string& origin) const;
 
-  /// ARP.json text (keys: order, dim, A, d, B, observation_noise, log_likelihood, method, scaling,
-  /// columns, stabilisation, spectral_radius).
+  /// ARP.json text (keys: order, dim, A, d, B, observation_noise, log_likelihood,
+  /// held_out_log_likelihood, kept_iteration, regularisation, method, scaling, columns,
+  /// stabilisation, spectral_radius).
   std::string toJson(int indent = 2) const;
   /// Parses and validates ARP.json text; errors are one line prefixed with `origin`.
   static Result<ArProcess> fromJson(const std::string& text, const std::string& origin);

@@ -1,4 +1,4 @@
-// EmCondensationLearner: fully adapted particle filter + genealogy smoother as the EM E-step.
+// EmCondensationLearner: fully adapted particle filter + backward-simulation (or genealogy) smoother as the EM E-step.
 #include "core/learning/EmCondensationLearner.h"
 
 #include <algorithm>
@@ -42,10 +42,79 @@ void systematicResample(const Eigen::VectorXd& w, double u, std::vector<int>& id
   }
 }
 
+// Forward-filtering backward-simulation (Godsill, Doucet & West 2004) on the augmented state.
+// zs[t] (nK × Np) and ws[t] are the filter's particles and weights at t = K−1…T−1; zs[K−1] holds
+// [x_{K−1}; …; x_0]. Each of the `paths` trajectories is drawn backwards: x_{T−1} from the final
+// weights, then x_t from p(x_t | x*_{t+1:T−1}, y_{1:t}) ∝ Σ_i w_t^i δ(x_t − x_t^i) ∏_{k=1..K}
+// N(x*_{t+k}; Σ_l A_l x_{t+k−l} + d, BBᵀ), where lags at or before t come from particle i's own
+// history. Only x_t is kept of the chosen particle (its older blocks are drawn at the next steps),
+// except at t = K−1, whose particle also gives x_{K−2}…x_0. The Gaussian terms are evaluated for
+// all (trajectory, particle) pairs at once as whitened squared distances (one matrix product).
+void backwardSimulation(const ArProcess& p, const std::vector<Eigen::MatrixXd>& zs,
+                        const std::vector<Eigen::VectorXd>& ws, int paths, GaussianRng& rng,
+                        std::vector<Eigen::MatrixXd>& path) {
+  const int K = p.order(), n = p.dim();
+  const int T = static_cast<int>(zs.size());
+  const int np = static_cast<int>(zs[static_cast<size_t>(T - 1)].cols());
+  const Eigen::MatrixXd lq = choleskyL(p.innovationCovariance());
+  const auto lqv = lq.triangularView<Eigen::Lower>();
+  path.assign(static_cast<size_t>(T), Eigen::MatrixXd(n, paths));
+  std::vector<int> choice(static_cast<size_t>(paths));
+  auto draw = [&](const Eigen::VectorXd& logw, int j) {
+    const double mx = logw.maxCoeff();
+    const Eigen::ArrayXd pw = (logw.array() - mx).exp();
+    const double target = rng.uniform() * pw.sum();
+    double cum = 0.0;
+    int i = 0;
+    for (; i < np - 1; ++i) {
+      cum += pw(i);
+      if (cum >= target) break;
+    }
+    choice[static_cast<size_t>(j)] = i;
+  };
+  {
+    const Eigen::VectorXd logw = ws[static_cast<size_t>(T - 1)].array().max(1e-300).log();
+    for (int j = 0; j < paths; ++j) draw(logw, j);
+    for (int j = 0; j < paths; ++j)
+      path[static_cast<size_t>(T - 1)].col(j) =
+          zs[static_cast<size_t>(T - 1)].col(choice[static_cast<size_t>(j)]).head(n);
+  }
+  Eigen::MatrixXd g(n, np), target(n, paths), logw(paths, np);
+  for (int t = T - 2; t >= K - 1; --t) {
+    const Eigen::MatrixXd& zt = zs[static_cast<size_t>(t)];
+    logw.setZero();
+    for (int k = 1; k <= K && t + k <= T - 1; ++k) {
+      // Mean of x_{t+k}: the lags l = k…K reach particle i's blocks (block l − k is x_{t+k−l}),
+      // the lags l < k the trajectory's own x*_{t+k−l}.
+      g.setZero();
+      for (int l = k; l <= K; ++l) g.noalias() += p.A(l) * zt.middleRows((l - k) * n, n);
+      target = path[static_cast<size_t>(t + k)];
+      target.colwise() -= p.d;
+      for (int l = 1; l < k; ++l) target.noalias() -= p.A(l) * path[static_cast<size_t>(t + k - l)];
+      lqv.solveInPlace(g);
+      lqv.solveInPlace(target);
+      // −½‖target_j − g_i‖² = target_j·g_i − ½‖g_i‖² − ½‖target_j‖²; the last term is constant in i.
+      logw.noalias() += target.transpose() * g;
+      logw.rowwise() -= 0.5 * g.colwise().squaredNorm();
+    }
+    const Eigen::RowVectorXd logFilter = ws[static_cast<size_t>(t)].array().max(1e-300).log().transpose();
+    for (int j = 0; j < paths; ++j) {
+      const Eigen::VectorXd lw = (logw.row(j) + logFilter).transpose();
+      draw(lw, j);
+    }
+    for (int j = 0; j < paths; ++j)
+      path[static_cast<size_t>(t)].col(j) = zt.col(choice[static_cast<size_t>(j)]).head(n);
+    if (t == K - 1)
+      for (int b = 1; b < K; ++b)
+        for (int j = 0; j < paths; ++j)
+          path[static_cast<size_t>(K - 1 - b)].col(j) = zt.col(choice[static_cast<size_t>(j)]).segment(b * n, n);
+  }
+}
+
 }  // namespace
 
 double EmCondensationLearner::expectation(const ArProcess& p, const Eigen::MatrixXd& series, int np, uint64_t seed,
-                                          SufficientStats& st) {
+                                          SufficientStats& st, ParticleSmoother smoother, int backwardPaths) {
   const int K = p.order();
   const int n = p.dim();
   const int m = n * K;
@@ -75,6 +144,10 @@ double EmCondensationLearner::expectation(const ArProcess& p, const Eigen::Matri
 
   std::vector<Eigen::MatrixXd> xs(static_cast<size_t>(T), Eigen::MatrixXd(n, np));
   std::vector<std::vector<int>> parent(static_cast<size_t>(T));
+  const bool backward = smoother == ParticleSmoother::BackwardSimulation;
+  // Backward simulation needs every filter distribution: the augmented particles and their weights.
+  std::vector<Eigen::MatrixXd> zs(backward ? static_cast<size_t>(T) : 0);
+  std::vector<Eigen::VectorXd> ws(backward ? static_cast<size_t>(T) : 0);
   Eigen::MatrixXd z(m, np), znew(m, np), f(n, np), e(n, np), eps(std::max(n, m), np);
   for (int i = 0; i < np; ++i) {
     Eigen::VectorXd w0(m);
@@ -84,6 +157,10 @@ double EmCondensationLearner::expectation(const ArProcess& p, const Eigen::Matri
   for (int t = 0; t < K; ++t) xs[static_cast<size_t>(t)] = z.middleRows((K - 1 - t) * n, n);
 
   Eigen::VectorXd w = Eigen::VectorXd::Constant(np, 1.0 / np), logLam(np), lam(np);
+  if (backward) {
+    zs[static_cast<size_t>(K - 1)] = z;
+    ws[static_cast<size_t>(K - 1)] = w;
+  }
   std::vector<int> idx(static_cast<size_t>(np));
   for (int t = K; t < T; ++t) {
     f.noalias() = a * z;
@@ -119,19 +196,37 @@ double EmCondensationLearner::expectation(const ArProcess& p, const Eigen::Matri
     znew.topRows(n) = x;
     z.swap(znew);
     parent[static_cast<size_t>(t)] = idx;
+    if (backward) {
+      zs[static_cast<size_t>(t)] = z;
+      ws[static_cast<size_t>(t)] = w;
+    }
   }
 
-  // Genealogy smoothing: trace every final particle's ancestry back and average with the final weights.
-  std::vector<Eigen::MatrixXd> path(static_cast<size_t>(T), Eigen::MatrixXd(n, np));
-  std::vector<int> cur(static_cast<size_t>(np));
-  for (int i = 0; i < np; ++i) cur[static_cast<size_t>(i)] = i;
-  for (int t = T - 1; t >= 0; --t) {
-    for (int i = 0; i < np; ++i) path[static_cast<size_t>(t)].col(i) = xs[static_cast<size_t>(t)].col(cur[static_cast<size_t>(i)]);
-    if (t >= K)
-      for (int i = 0; i < np; ++i) cur[static_cast<size_t>(i)] = parent[static_cast<size_t>(t)][static_cast<size_t>(cur[static_cast<size_t>(i)])];
+  // path[t] (n × P) holds P smoothed trajectories, each weighted by pathWeight.
+  std::vector<Eigen::MatrixXd> path;
+  Eigen::VectorXd pathWeight;
+  if (backward) {
+    const int paths = backwardPaths > 0 ? backwardPaths : np;
+    backwardSimulation(p, zs, ws, paths, rng, path);
+    pathWeight = Eigen::VectorXd::Constant(paths, 1.0 / paths);
+  } else {
+    // Genealogy smoothing: trace every final particle's ancestry back and average with the final weights.
+    path.assign(static_cast<size_t>(T), Eigen::MatrixXd(n, np));
+    std::vector<int> cur(static_cast<size_t>(np));
+    for (int i = 0; i < np; ++i) cur[static_cast<size_t>(i)] = i;
+    for (int t = T - 1; t >= 0; --t) {
+      for (int i = 0; i < np; ++i)
+        path[static_cast<size_t>(t)].col(i) = xs[static_cast<size_t>(t)].col(cur[static_cast<size_t>(i)]);
+      if (t >= K)
+        for (int i = 0; i < np; ++i)
+          cur[static_cast<size_t>(i)] =
+              parent[static_cast<size_t>(t)][static_cast<size_t>(cur[static_cast<size_t>(i)])];
+    }
+    pathWeight = w;
   }
-  const Eigen::VectorXd sw = w.cwiseSqrt();
-  Eigen::MatrixXd stacked(n + m + 1, np);
+  const Eigen::VectorXd sw = pathWeight.cwiseSqrt();
+  const Eigen::Index cols = pathWeight.size();
+  Eigen::MatrixXd stacked(n + m + 1, cols);
   Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(n + m + 1, n + m + 1);
   for (int t = K; t < T; ++t) {
     for (int k = 0; k <= K; ++k) stacked.middleRows(k * n, n) = path[static_cast<size_t>(t - k)];
@@ -144,7 +239,7 @@ double EmCondensationLearner::expectation(const ArProcess& p, const Eigen::Matri
   st.xphi += full.block(0, n, n, m + 1);
   st.phiphi += full.bottomRightCorner(m + 1, m + 1);
   st.transitions += T - K;
-  Eigen::MatrixXd res(n, np);
+  Eigen::MatrixXd res(n, cols);
   for (int t = 0; t < T; ++t) {
     res = ((-path[static_cast<size_t>(t)]).colwise() + yt.col(t)) * sw.asDiagonal();
     st.residual.noalias() += res * res.transpose();
@@ -162,7 +257,7 @@ Result<LearnResult> EmCondensationLearner::learn(const Eigen::MatrixXd& series, 
   auto estep = [&](const ArProcess& p, SufficientStats& stats) {
     ++iteration;
     const uint64_t seed = options.seed * 0x9E3779B97F4A7C15ull + iteration;
-    return expectation(p, z, options.particles, seed, stats);
+    return expectation(p, z, options.particles, seed, stats, options.smoother, options.backwardPaths);
   };
   auto run = EmDriver::run(*w, EmDriver::initialProcess(*w, options), options, estep, false);
   if (!run) return std::move(run).takeError();

@@ -19,10 +19,12 @@ namespace flame::learning {
 /// particle in 26 dimensions with small observation noise; this keeps the weights usable at
 /// Nc = 50…300. The first K states are drawn from their exact posterior given y_1…y_K.
 ///
-/// Smoother: ancestral-path (genealogy) smoothing — every particle at T carries its ancestry, and
-/// the expected moments over the whole sequence are the final-weight averages over these paths.
-/// Early times are represented by fewer distinct ancestors (path degeneracy), which is the price of
-/// its O(Nc·T) cost; the moments are consistent as Nc grows.
+/// Smoother (LearnOptions::smoother): forward-filtering backward-simulation (FFBSi, Godsill, Doucet
+/// & West 2004) by default — `backwardPaths` trajectories are drawn backwards through every filter
+/// distribution, each step reweighting the particles at t by how well they explain the trajectory's
+/// next K states; O(Nc·paths·T·n). Or ancestral-path (genealogy) smoothing, the first release's —
+/// every particle at T carries its ancestry; early times are represented by few distinct ancestors
+/// (path degeneracy). Tests measure both against the exact RTS moments.
 ///
 /// Initialisation §4.2; stops when the (noisy) particle likelihood has not exceeded its best for
 /// `patience` (3) consecutive iterations; returns the best-scoring parameters. Iteration i uses the
@@ -35,8 +37,9 @@ class EmCondensationLearner final : public Learner {
 
   /// One particle E-step: fills `stats` and returns the particle estimate of log p(series)
   /// (working units). Exposed for the tests that compare it with the exact filter.
-  static double expectation(const ArProcess& process, const Eigen::MatrixXd& series, int particles,
-                            uint64_t seed, SufficientStats& stats);
+  static double expectation(const ArProcess& process, const Eigen::MatrixXd& series, int particles, uint64_t seed,
+                            SufficientStats& stats, ParticleSmoother smoother = ParticleSmoother::BackwardSimulation,
+                            int backwardPaths = 0);
 };
 
 }  // namespace flame::learning

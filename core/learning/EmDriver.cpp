@@ -36,6 +36,9 @@ Result<WorkingSeries> EmDriver::prepare(const Eigen::MatrixXd& y, const LearnOpt
   }
   w.z = (y.rowwise() - w.mean.transpose()).array().rowwise() / w.stdev.transpose().array();
   w.unitsCorrection = -static_cast<double>(T) * w.stdev.array().log().sum();
+  auto prior = choosePrior(w.z, o, parameterGroups(columns, n));
+  if (!prior) return std::move(prior).takeError();
+  w.prior = std::move(*prior);
   return w;
 }
 
@@ -59,6 +62,15 @@ ArProcess EmDriver::initialProcess(const WorkingSeries& w, const LearnOptions& o
     for (int k = 0; k < K; ++k) p.A(k + 1)(i, i) = a(k);
   }
   p.observationNoise = Eigen::MatrixXd::Identity(n, n) * std::min(o.initialObservationNoise, o.maxObservationNoise);
+  if (w.prior.active && w.prior.startCoefficients.size() > 0) {
+    // MAP-EM starts from the penalised regression on the observations (the prior's own fit), with
+    // its innovations reduced by the assumed observation noise.
+    p.setStackedA(w.prior.startCoefficients.leftCols(n * K));
+    p.d = w.prior.startCoefficients.col(n * K);
+    Eigen::MatrixXd q = w.prior.startCovariance;
+    q.diagonal() = (q.diagonal().array() - p.observationNoise.diagonal().array()).max(0.1 * q.diagonal().array());
+    p.setInnovationCovariance(q);
+  }
   return p;
 }
 
@@ -78,6 +90,7 @@ Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const Lea
   if (o.validation != nullptr && o.validation->rows() >= K + 1 && o.validation->cols() == n)
     zv = (o.validation->rowwise() - w.mean.transpose()).array().rowwise() / w.stdev.transpose().array();
   const bool validating = zv.rows() > 0 && zv.allFinite();
+  const double heldOutCorrection = -static_cast<double>(zv.rows()) * w.stdev.array().log().sum();
   for (int it = 1; it <= o.maxIterations; ++it) {
     if (o.cancel && o.cancel->load()) return fail("learn: cancelled at iteration " + std::to_string(it));
     stats.clear();
@@ -88,19 +101,27 @@ Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const Lea
     }
     history.push_back(ll + w.unitsCorrection);
     result.iterations = it;
-    if (o.progress) o.progress(Iteration{it, ll + w.unitsCorrection});
+    Iteration record{it, ll + w.unitsCorrection};
     // The criterion: the training likelihood, or the held-out one when there are held-out rows.
     double score = ll;
     if (validating) {
       AugmentedKalman kalman(p);
       score = kalman.filter(zv);
       if (!std::isfinite(score)) score = -std::numeric_limits<double>::infinity();
+      else
+        record.heldOutLogLikelihood = score + heldOutCorrection;
     }
+    result.trace.push_back(record);
+    if (o.progress) o.progress(record);
+    const double margin = validating ? o.heldOutTolerance * static_cast<double>(zv.rows()) : 0.0;
+    const bool gain = !std::isfinite(bestLl) || score > bestLl + margin;
     if (score > bestLl) {
       bestLl = score;
       best = p;
-      stall = 0;
       result.bestIteration = it;
+    }
+    if (gain) {
+      stall = 0;
     } else if (++stall >= o.patience) {
       result.converged = true;
       break;
@@ -111,10 +132,11 @@ Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const Lea
     }
     prevLl = ll;
     if (it == o.maxIterations) break;
-    FLAME_TRY(stats.maximise(o, p));
+    FLAME_TRY(stats.maximise(o, p, &w.prior));
   }
   result.process = std::move(best);
   result.process.logLikelihoodHistory = std::move(history);
+  result.prior = w.prior;
   return result;
 }
 
@@ -126,6 +148,14 @@ Result<LearnResult> EmDriver::finish(ArProcess working, const WorkingSeries& w, 
   ArProcess p = working.rescaled(w.mean, w.stdev);
   p.method = method;
   if (static_cast<int>(columns.size()) == p.dim()) p.columns = columns;
+  p.keptIteration = partial.bestIteration;
+  p.heldOutLogLikelihoodHistory.clear();
+  if (o.validation != nullptr)
+    for (const auto& it : partial.trace) p.heldOutLogLikelihoodHistory.push_back(it.heldOutLogLikelihood);
+  p.regularisation.mode = regularisationName(o.regularisation);
+  p.regularisation.coupling = w.prior.coupling;
+  p.regularisation.withinGroup = w.prior.withinGroup;
+  p.regularisation.covarianceShrinkage = w.prior.covarianceShrinkage;
   FLAME_TRY(p.validate("learn (" + method + ")"));
   auto ll = p.logLikelihood(series);
   if (!ll) return std::move(ll).takeError();

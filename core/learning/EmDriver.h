@@ -20,12 +20,15 @@ struct WorkingSeries {
   Eigen::VectorXd mean, stdev;
   /// log p(y) = log p(z) + unitsCorrection, with unitsCorrection = −T Σ log stdev.
   double unitsCorrection = 0.0;
+  /// The M-step's prior for this series (LearnOptions::regularisation), chosen on these rows only.
+  Prior prior;
 };
 
 /// Drives a learner: validates, scales, initialises, iterates and rescales.
 class EmDriver {
  public:
-  /// Checks `series` (finite, long enough for the order, no constant column) and scales it.
+  /// Checks `series` (finite, long enough for the order, no constant column), scales it and
+  /// chooses the prior (choosePrior; groups from `columns`).
   static Result<WorkingSeries> prepare(const Eigen::MatrixXd& series, const LearnOptions& options,
                                        const std::vector<std::string>& columns);
 

@@ -23,8 +23,40 @@ Status LearnOptions::check() const {
   if (!(initialObservationNoise > 0.0) || !std::isfinite(initialObservationNoise))
     return fail("initialObservationNoise: must be a finite number > 0");
   if (!(maxSpectralRadius > 0.0 && maxSpectralRadius < 1.0)) return fail("maxSpectralRadius: must be in (0, 1)");
+  if (!(couplingPenalty >= 0.0) || !std::isfinite(couplingPenalty))
+    return fail("couplingPenalty: must be a finite number ≥ 0");
+  if (!(groupPenalty >= 0.0) || !std::isfinite(groupPenalty)) return fail("groupPenalty: must be a finite number ≥ 0");
+  if (!(covarianceShrinkage <= 1.0) || !std::isfinite(covarianceShrinkage))
+    return fail("covarianceShrinkage: must be at most 1 (< 0: estimated)");
+  if (backwardPaths < 0 || backwardPaths > 1000000) return fail("backwardPaths: must be in 0..1000000");
   return {};
 }
+
+Result<Regularisation> parseRegularisation(const std::string& name) {
+  if (name == "auto") return Regularisation::Auto;
+  if (name == "none") return Regularisation::None;
+  return fail("--regularisation: unknown value '" + name + "' (auto, none)");
+}
+
+std::string regularisationName(Regularisation r) {
+  switch (r) {
+    case Regularisation::None:
+      return "none";
+    case Regularisation::Auto:
+      return "auto";
+    case Regularisation::Fixed:
+      return "fixed";
+  }
+  return "?";
+}
+
+Result<ParticleSmoother> parseSmoother(const std::string& name) {
+  if (name == "ffbsi") return ParticleSmoother::BackwardSimulation;
+  if (name == "genealogy") return ParticleSmoother::Genealogy;
+  return fail("--smoother: unknown value '" + name + "' (ffbsi, genealogy)");
+}
+
+std::string smootherName(ParticleSmoother s) { return s == ParticleSmoother::Genealogy ? "genealogy" : "ffbsi"; }
 
 std::vector<std::string> learnerNames() { return {"em-kalman", "em-condensation", "least-squares"}; }
 

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,8 +13,28 @@
 
 #include "capture/Result.h"
 #include "core/learning/ArProcess.h"
+#include "core/learning/Regularisation.h"
 
 namespace flame::learning {
+
+/// How the M-step is regularised (docs/learning.md, "Regularisation").
+enum class Regularisation {
+  None,   ///< plain maximum likelihood (the first release's learner), kept for comparison
+  Auto,   ///< MAP-EM with the strengths chosen by blocked cross-validation over time
+  Fixed,  ///< MAP-EM with LearnOptions' couplingPenalty, groupPenalty and covarianceShrinkage
+};
+/// "none" or "auto" (the command line's values); an unknown name is an error naming --regularisation.
+Result<Regularisation> parseRegularisation(const std::string& name);
+std::string regularisationName(Regularisation r);
+
+/// em-condensation's smoother of the particle filter's output.
+enum class ParticleSmoother {
+  BackwardSimulation,  ///< forward-filtering backward-simulation (Godsill, Doucet & West 2004)
+  Genealogy,           ///< the ancestral paths of the final particles (the first release's)
+};
+/// "ffbsi" or "genealogy"; an unknown name is an error naming --smoother.
+Result<ParticleSmoother> parseSmoother(const std::string& name);
+std::string smootherName(ParticleSmoother s);
 
 /// One EM iteration as reported to the progress callback (the GUI plots it; the CLI prints it).
 struct Iteration {
@@ -21,6 +42,9 @@ struct Iteration {
   double logLikelihood = 0.0;  ///< of the training series under the parameters entering this
                                ///< iteration, series units (exact for em-kalman, particle estimate
                                ///< for em-condensation)
+  /// Exact log-likelihood of the held-out rows (LearnOptions::validation) under the same
+  /// parameters, series units; NaN when there are no held-out rows.
+  double heldOutLogLikelihood = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Options shared by all learners. Units of the regularisers are the learners' working units
@@ -50,6 +74,10 @@ struct LearnOptions {
   /// never flickers. The default, 1, sets no ceiling: held-out rows (below) already keep EM from
   /// that on the fixtures, and a ceiling biases R where the noise is genuinely large.
   double maxObservationNoise = 1.0;
+  /// With held-out rows: an iteration counts toward `patience` unless it raises the best held-out
+  /// log-likelihood by more than this many nats per held-out row (MAP-EM creeps up for hundreds
+  /// of iterations by hundredths of a nat).
+  double heldOutTolerance = 0.01;
   /// Results with spectral radius ≥ 1 are scaled to this radius (ArProcess::stabilise).
   double maxSpectralRadius = 0.99;
   bool stabilise = true;
@@ -60,6 +88,16 @@ struct LearnOptions {
   /// a few hundred frames, EM's later iterations fit the training frames ever closer and predict
   /// new ones ever worse (tested in Learners.ValidationStopsEmBeforeItOverfits).
   const Eigen::MatrixXd* validation = nullptr;
+
+  /// MAP-EM (Auto, the default) or plain ML (None); Fixed uses the three strengths below.
+  Regularisation regularisation = Regularisation::Auto;
+  double couplingPenalty = 0.0;       ///< Fixed: λ_c, penalty (× N) on coefficients across parameter groups
+  double groupPenalty = 0.0;          ///< Fixed: λ_g, penalty (× N) on coefficients within a group
+  double covarianceShrinkage = -1.0;  ///< Fixed: ρ ∈ [0, 1] for BBᵀ; < 0: the Schäfer–Strimmer estimate
+
+  /// em-condensation: the smoother, and its number of backward trajectories (0: as many as particles).
+  ParticleSmoother smoother = ParticleSmoother::BackwardSimulation;
+  int backwardPaths = 0;
 
   /// Called after every iteration (on the learning thread).
   std::function<void(const Iteration&)> progress;
@@ -77,6 +115,11 @@ struct LearnResult {
   int bestIteration = 0;   ///< the iteration whose process is returned (the best by the criterion)
   /// Exact Kalman log-likelihood of the training series under the returned process.
   double finalLogLikelihood = 0.0;
+  /// Every iteration's training and held-out log-likelihood, in order (trace[i].index == i + 1);
+  /// trace[bestIteration − 1] is the kept one. What the studio charts.
+  std::vector<Iteration> trace;
+  /// The M-step's prior (inactive for --regularisation none) and how it was chosen.
+  Prior prior;
 };
 
 /// A learner of ArProcess from one multivariate series (T × n, rows are time steps).

@@ -29,7 +29,10 @@ Result<LearnResult> LeastSquaresLearner::learn(const Eigen::MatrixXd& series, co
   st.xphi = full.block(0, n, n, m + 1);
   st.phiphi = full.bottomRightCorner(m + 1, m + 1);
   Eigen::MatrixXd coef, q;
-  solveRegression(st, options.ridge, options.minVariance, coef, q);
+  if (w->prior.active)
+    solvePenalisedRegression(st, w->prior, options.minVariance, coef, q);
+  else
+    solveRegression(st, options.ridge, options.minVariance, coef, q);
   ArProcess p(K, n);
   p.setStackedA(coef.leftCols(m));
   p.d = coef.col(m);
@@ -38,6 +41,8 @@ Result<LearnResult> LeastSquaresLearner::learn(const Eigen::MatrixXd& series, co
   LearnResult r;
   r.iterations = 1;
   r.converged = true;
+  r.bestIteration = 1;
+  r.prior = w->prior;
   auto out = EmDriver::finish(std::move(p), *w, series, options, name(), columns, std::move(r));
   if (out) out->process.logLikelihoodHistory = {out->finalLogLikelihood};
   return out;

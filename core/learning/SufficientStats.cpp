@@ -50,12 +50,28 @@ void solveRegression(const SufficientStats& s, double ridge, double minVariance,
   cov = floorCovariance(q, minVariance);
 }
 
-Status SufficientStats::maximise(const LearnOptions& options, ArProcess& p) const {
+void solvePenalisedRegression(const SufficientStats& s, const Prior& prior, double minVariance, Eigen::MatrixXd& coef,
+                              Eigen::MatrixXd& cov) {
+  coef = penalisedCoefficients(s.xphi, s.phiphi, s.transitions, prior.penalty);
+  Eigen::MatrixXd q = s.xx - coef * s.xphi.transpose() - s.xphi * coef.transpose() + coef * s.phiphi * coef.transpose();
+  q /= std::max(1.0, s.transitions);
+  // Shrink the correlations toward 0, keep the variances.
+  const double rho = std::clamp(prior.covarianceShrinkage, 0.0, 1.0);
+  const Eigen::VectorXd diag = q.diagonal();
+  q *= 1.0 - rho;
+  q.diagonal() = diag;
+  cov = floorCovariance(q, minVariance);
+}
+
+Status SufficientStats::maximise(const LearnOptions& options, ArProcess& p, const Prior* prior) const {
   if (!xx.allFinite() || !xphi.allFinite() || !phiphi.allFinite() || !residual.allFinite())
     return fail("learn: the E-step produced non-finite moments");
   const int m = order * dim;
   Eigen::MatrixXd coef, q;
-  solveRegression(*this, options.ridge, options.minVariance, coef, q);
+  if (prior != nullptr && prior->active)
+    solvePenalisedRegression(*this, *prior, options.minVariance, coef, q);
+  else
+    solveRegression(*this, options.ridge, options.minVariance, coef, q);
   p.setStackedA(coef.leftCols(m));
   p.d = coef.col(m);
   p.setInnovationCovariance(q);

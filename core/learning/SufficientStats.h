@@ -6,6 +6,7 @@
 #include "capture/Result.h"
 #include "core/learning/ArProcess.h"
 #include "core/learning/Learner.h"
+#include "core/learning/Regularisation.h"
 
 namespace flame::learning {
 
@@ -28,14 +29,18 @@ struct SufficientStats {
   Eigen::MatrixXd residual;  ///< Σ E[(y_t − x_t)(y_t − x_t)ᵀ]   n × n
 
   /// Maximum-likelihood A_k, d, BBᵀ and diagonal R from these moments (ridge and variance floors
-  /// from `options`), written into `process` (whose order/dim must match). Fails only on
-  /// non-finite moments.
-  Status maximise(const LearnOptions& options, ArProcess& process) const;
+  /// from `options`), written into `process` (whose order/dim must match). With an active `prior`
+  /// the coefficients are its penalised (MAP) estimate and BBᵀ is shrunk toward its diagonal (see
+  /// Prior). Fails only on non-finite moments.
+  Status maximise(const LearnOptions& options, ArProcess& process, const Prior* prior = nullptr) const;
 };
 
 /// Least-squares [A d] and residual covariance for regressing x on φ given the moments; the ridge
 /// is ridge·N on the A part. Shared by the M-step and the least-squares learner.
 void solveRegression(const SufficientStats& stats, double ridge, double minVariance,
                      Eigen::MatrixXd& coefficients, Eigen::MatrixXd& covariance);
+/// The same under an active prior: per-row penalised coefficients, BBᵀ shrunk by prior.covarianceShrinkage.
+void solvePenalisedRegression(const SufficientStats& stats, const Prior& prior, double minVariance,
+                              Eigen::MatrixXd& coefficients, Eigen::MatrixXd& covariance);
 
 }  // namespace flame::learning

@@ -14,6 +14,11 @@ namespace flame::synthesis {
 
 namespace {
 
+constexpr double kStdBandLow = 0.75, kStdBandHigh = 1.33;
+constexpr double kStdBandGoal = 0.9;
+constexpr double kFlickerGoal = 0.05;
+constexpr double kMedianDistanceGoal = 0.2;
+
 SeriesStats statsOf(const std::vector<double>& s, double fps) {
   SeriesStats st;
   if (s.empty()) return st;
@@ -74,6 +79,18 @@ RealismReport RealismEvaluator::compare(const Eigen::MatrixXd& fitted, const Eig
     r.params.push_back(p);
   }
   r.meanSpectralDistance = n ? sumDist / n : 0;
+  if (n > 0) {
+    std::vector<double> d;
+    int inBand = 0;
+    for (const auto& p : r.params) {
+      d.push_back(p.spectralDistance);
+      const double ratio = p.fitted.stdev > 0 ? p.synthesized.stdev / p.fitted.stdev : 0.0;
+      if (ratio >= kStdBandLow && ratio <= kStdBandHigh) ++inBand;
+    }
+    std::sort(d.begin(), d.end());
+    r.medianSpectralDistance = d.size() % 2 ? d[d.size() / 2] : 0.5 * (d[d.size() / 2 - 1] + d[d.size() / 2]);
+    r.stdWithinBand = static_cast<double>(inBand) / n;
+  }
 
   const Psd li = welch(inputLight_, fps), ls = welch(synthLight_, fps);
   r.flickerHzInput = dominantFrequency(li);
@@ -113,10 +130,39 @@ RealismReport RealismEvaluator::compare(const Eigen::MatrixXd& fitted, const Eig
   return r;
 }
 
+std::vector<RealismGoal> RealismReport::goals() const {
+  std::vector<RealismGoal> g;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "flicker of total light %.2f Hz against the input's %.2f Hz: error %.1f %% (goal <= %.0f %%)",
+                flickerHzSynthesized, flickerHzInput, 100 * flickerRelativeError, 100 * kFlickerGoal);
+  g.push_back({"flicker_within_5_percent", line, flickerRelativeError <= kFlickerGoal});
+  std::snprintf(line, sizeof line, "median normalised spectral distance %.3f (goal <= %.2f)", medianSpectralDistance,
+                kMedianDistanceGoal);
+  g.push_back({"median_spectral_distance_at_most_0_2", line, medianSpectralDistance <= kMedianDistanceGoal});
+  std::snprintf(line, sizeof line,
+                "synthesized std within [%.2f, %.2f]x the fitted std for %.0f %% of the parameters (goal >= %.0f %%)",
+                kStdBandLow, kStdBandHigh, 100 * stdWithinBand, 100 * kStdBandGoal);
+  g.push_back({"std_within_band_for_90_percent", line, stdWithinBand >= kStdBandGoal - 1e-12});
+  std::snprintf(line, sizeof line, "no repeated %d-frame sub-sequence (nearest window %.3f sigma)", window,
+                nearestWindowDistance);
+  g.push_back({"no_repeated_subsequence", line, !repeated});
+  return g;
+}
+
+std::vector<std::string> RealismReport::warnings() const {
+  std::vector<std::string> w;
+  for (const auto& g : goals())
+    if (!g.met) w.push_back("warning: realism goal missed: " + g.description);
+  return w;
+}
+
 nlohmann::json RealismReport::toJson() const {
   nlohmann::json j;
   j["fps"] = fps;
   j["mean_spectral_distance"] = meanSpectralDistance;
+  j["median_spectral_distance"] = medianSpectralDistance;
+  j["std_within_band"] = stdWithinBand;
   j["flicker_hz_input"] = flickerHzInput;
   j["flicker_hz_synthesized"] = flickerHzSynthesized;
   j["flicker_relative_error"] = flickerRelativeError;
@@ -125,9 +171,13 @@ nlohmann::json RealismReport::toJson() const {
   j["window"] = window;
   j["nearest_window_distance"] = nearestWindowDistance;
   j["repeated_subsequence"] = repeated;
-  j["goals"] = {{"flicker_within_10_percent", flickerRelativeError <= 0.10},
-                {"spectral_distance_at_most_0_25", meanSpectralDistance <= 0.25},
-                {"no_repeated_subsequence", !repeated}};
+  j["goals"] = nlohmann::json::object();
+  bool all = true;
+  for (const auto& g : goals()) {
+    j["goals"][g.key] = g.met;
+    all = all && g.met;
+  }
+  j["goals_met"] = all;
   for (const auto& p : params)
     j["params"].push_back({{"name", p.name}, {"fitted", statsJson(p.fitted)}, {"synthesized", statsJson(p.synthesized)},
                            {"spectral_distance", p.spectralDistance}});
@@ -147,17 +197,18 @@ std::string RealismReport::table() const {
     out += line;
   }
   out += "(* synthesized)\n";
-  std::snprintf(line, sizeof line, "flicker of total light: input %.2f Hz, synthesized %.2f Hz (error %.1f %%, goal <= 10 %%)\n",
+  std::snprintf(line, sizeof line, "flicker of total light: input %.2f Hz, synthesized %.2f Hz (error %.1f %%)\n",
                 flickerHzInput, flickerHzSynthesized, 100 * flickerRelativeError);
   out += line;
-  std::snprintf(line, sizeof line, "mean normalised spectral distance %.3f (goal <= 0.25); total light %.3f\n", meanSpectralDistance,
-                lightSpectralDistance);
+  std::snprintf(line, sizeof line, "normalised spectral distance: median %.3f, mean %.3f; total light %.3f\n",
+                medianSpectralDistance, meanSpectralDistance, lightSpectralDistance);
   out += line;
   std::snprintf(line, sizeof line, "flame-pixel intensity distribution distance %.3f\n", pixelDistributionDistance);
   out += line;
   std::snprintf(line, sizeof line, "nearest %d-frame window %.3f sigma: %s\n", window, nearestWindowDistance,
                 repeated ? "REPEATED sub-sequence" : "no repeated sub-sequence");
   out += line;
+  for (const auto& g : goals()) out += std::string(g.met ? "goal met:    " : "goal MISSED: ") + g.description + "\n";
   return out;
 }
 

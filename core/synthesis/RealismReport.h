@@ -20,21 +20,37 @@ struct ParamComparison {
   double spectralDistance = 0;  ///< see spectralDistance() in Spectrum.h
 };
 
+/// One realism goal of the report: what is measured, its limit, and whether it is met.
+struct RealismGoal {
+  std::string key;          ///< JSON key, e.g. "flicker_within_5_percent"
+  std::string description;  ///< one line with the measured figure and the limit
+  bool met = false;
+};
+
 /// The report of `flamectl evaluate` (docs/synthesis.md defines every figure).
 struct RealismReport {
   double fps = 0;
   std::vector<ParamComparison> params;
-  double meanSpectralDistance = 0;       ///< over the parameters; goal ≤ 0.25
+  double meanSpectralDistance = 0;    ///< over the parameters
+  double medianSpectralDistance = 0;  ///< over the parameters; goal ≤ 0.2
+  /// Fraction of the parameters whose synthesized std is within [0.75, 1.33]× the fitted one; goal ≥ 0.9.
+  double stdWithinBand = 0;
   double flickerHzInput = 0;             ///< dominant frequency of the input's total light
   double flickerHzSynthesized = 0;
-  double flickerRelativeError = 0;       ///< |synth − input| / input; goal ≤ 0.10
+  double flickerRelativeError = 0;       ///< |synth − input| / input; goal ≤ 0.05
   double lightSpectralDistance = 0;      ///< between the two total-light spectra
   double pixelDistributionDistance = 0;  ///< total variation between flame-pixel intensity histograms
   int window = 10;                       ///< frames per compared sub-sequence
   double nearestWindowDistance = 0;      ///< smallest RMS distance (in fitted σ) of a synthesized window to any other
   bool repeated = false;                 ///< a synthesized window copies another (distance < 1e-3)
 
+  /// The goals, in a fixed order: flicker, spectral distance, spread, novelty.
+  std::vector<RealismGoal> goals() const;
+  /// "warning: realism goal missed: …" for every goal missed (empty when all are met).
+  std::vector<std::string> warnings() const;
+
   nlohmann::json toJson() const;
+  /// The per-parameter table, the summary figures and one line per goal (met or MISSED).
   std::string table() const;
 };
 

@@ -26,7 +26,8 @@ Status Synthesizer::check(const model::FlameModel& model, const learning::ArProc
 }
 
 Synthesizer::Synthesizer(const model::FlameModel& model, const learning::ArProcess& process, uint64_t seed, int burnIn)
-    : model_(model), process_(process), rng_(seed) {
+    // The innovation scale that reproduces the training variance (ArProcess::forSynthesis, docs/learning.md).
+    : model_(model), process_(process.forSynthesis()), rng_(seed) {
   const int n = process_.dim(), k = process_.order();
   Eigen::VectorXd start = process_.stationaryMean();
   if (!start.allFinite()) start = process_.mean;

@@ -100,6 +100,8 @@ TEST(Learners, EmKalmanLikelihoodNeverDecreases) {
   o.maxIterations = 60;
   o.tolerance = 0;
   o.patience = 1000;
+  // Plain ML: EM's monotonicity is a property of the likelihood, not of the penalised M-step.
+  o.regularisation = Regularisation::None;
   LearnResult r = learnOrDie("em-kalman", y, o);
   const auto& h = r.process.logLikelihoodHistory;
   ASSERT_GE(h.size(), 10u);
@@ -254,6 +256,10 @@ TEST(Learners, BadInputGivesClearErrors) {
       {[](LearnOptions& x) { x.minVariance = 0; }, "minVariance"},
       {[](LearnOptions& x) { x.maxSpectralRadius = 1.0; }, "maxSpectralRadius"},
   };
+  EXPECT_NE(parseRegularisation("map").error().find("--regularisation"), std::string::npos);
+  EXPECT_NE(parseSmoother("fixed-lag").error().find("--smoother"), std::string::npos);
+  EXPECT_EQ(*parseRegularisation("none"), Regularisation::None);
+  EXPECT_EQ(*parseSmoother("genealogy"), ParticleSmoother::Genealogy);
   for (const auto& c : bad) {
     LearnOptions x;
     c.edit(x);
@@ -336,6 +342,7 @@ TEST(Learners, ValidationStopsEmBeforeItOverfits) {
   for (const std::string method : {"em-kalman", "em-condensation"}) {
     LearnOptions o;
     o.maxIterations = 60;
+    o.regularisation = Regularisation::None;  // plain ML overfits; MAP-EM is tested in Regularisation_test
     LearnResult plain = learnOrDie(method, train, o);
     o.validation = &held;
     LearnResult validated = learnOrDie(method, train, o);
