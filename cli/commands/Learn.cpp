@@ -28,6 +28,7 @@ using learning::TimeSeries;
 struct LearnArgs {
   std::string series, model, out, predict;
   std::string method = "em-kalman";
+  std::string regularisation = "auto", smoother = "ffbsi";
   learning::LearnOptions options;
   double holdout = 0.2;
   double fps = 40.0;
@@ -67,6 +68,13 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   if (!a.series.empty() && a.out.empty())
     return reportError("--out: required with --series (the ARP.json to write)", kUsageError);
   if (!(a.fps > 0.0) || !std::isfinite(a.fps)) return reportError("--fps: must be > 0", kUsageError);
+  auto regularisation = learning::parseRegularisation(a.regularisation);
+  if (!regularisation) return reportError(regularisation.error(), kUsageError);
+  a.options.regularisation = *regularisation;
+  auto smoother = learning::parseSmoother(a.smoother);
+  if (!smoother) return reportError(smoother.error(), kUsageError);
+  a.options.smoother = *smoother;
+  if (Status st = a.options.check(); !st) return reportError(st.error(), kUsageError);
   model::LearnRequest request;
   request.method = a.method;
   request.options = a.options;
@@ -90,7 +98,12 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   }
   const model::LearnSession session(request);
   auto progress = [&a, &g](const model::LearnPoint& p) {
-    if (!a.json && !g.quiet) std::printf("iteration %3d  log-likelihood %.6f\n", p.iteration, p.training);
+    if (!a.json && !g.quiet) {
+      if (p.heldOut && std::isfinite(*p.heldOut))
+        std::printf("iteration %3d  log-likelihood %.6f  held-out %.6f\n", p.iteration, p.training, *p.heldOut);
+      else
+        std::printf("iteration %3d  log-likelihood %.6f\n", p.iteration, p.training);
+    }
     std::fflush(stdout);
   };
   auto outcome = flameModel ? session.learn(*flameModel, source, progress)
@@ -122,6 +135,8 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
     j["best_iteration"] = result->bestIteration;
     j["converged"] = result->converged;
     j["log_likelihood"] = p.logLikelihoodHistory;
+    j["held_out_log_likelihood_per_iteration"] = p.heldOutLogLikelihoodHistory;
+    j["regularisation"] = json::parse(p.toJson())["regularisation"];
     j["training_log_likelihood"] = result->finalLogLikelihood;
     if (test > 0)
       j["held_out"] = {{"one_step_rmse", held.rmse},
@@ -144,6 +159,12 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
                     ? (", kept iteration " + std::to_string(result->bestIteration) + ", the best on the held-out rows").c_str()
                     : "");
     std::printf("training log-likelihood %.6f (exact)\n", result->finalLogLikelihood);
+    if (result->prior.active)
+      std::printf(
+          "regularisation %s: coupling penalty %.3g across groups, %.3g within, innovation correlations shrunk by "
+          "%.2f\n",
+          learning::regularisationName(a.options.regularisation).c_str(), result->prior.coupling,
+          result->prior.withinGroup, result->prior.covarianceShrinkage);
     if (test > 0)
       std::printf("held-out one-step RMSE %.6g (normalised %.4f), log-likelihood %.6f (%.4f per step)\n", held.rmse,
                   held.normalisedRmse, held.logLikelihood, held.logLikelihood / held.rows);
@@ -171,6 +192,12 @@ const bool registered = registerCommand(
        app.add_option("--method", a->method, "em-kalman, em-condensation or least-squares")->capture_default_str();
        app.add_option("--order", a->options.order, "Order K of the process")->capture_default_str();
        app.add_option("--particles", a->options.particles, "Particles Nc (em-condensation)")->capture_default_str();
+       app.add_option(
+              "--regularisation", a->regularisation,
+              "auto: MAP-EM, coupling and covariance shrinkage chosen by blocked cross-validation; none: plain ML")
+           ->capture_default_str();
+       app.add_option("--smoother", a->smoother, "em-condensation's smoother: ffbsi (backward simulation) or genealogy")
+           ->capture_default_str();
        app.add_option("--max-iter", a->options.maxIterations, "Maximum EM iterations")->capture_default_str();
        app.add_option("--seed", a->options.seed, "Seed of the particle filter")->capture_default_str();
        app.add_option("--max-observation-noise", a->options.maxObservationNoise,
