@@ -24,6 +24,9 @@ struct FixtureArgs {
   double dropRate = 0.0;
   double exposureUs = 10000.0;
   double gainDb = 0.0;
+  int bitDepth = 0;           // 0: the kind's
+  double clipFraction = -1;  // < 0: the kind's
+  std::string video;
   bool deflate = false;
   bool overwrite = false;
 };
@@ -31,10 +34,18 @@ struct FixtureArgs {
 int generate(const FixtureArgs& a, const flame::cli::GlobalOptions& global) {
   using namespace flame;
   using flame::cli::reportError;
-  fixtures::FixtureOptions o;
   const auto kind = fixtures::parseKind(a.kind);
-  if (!kind) return reportError("--kind: unknown kind '" + a.kind + "' (expected steady, gusty or dark)", cli::kUsageError);
-  o.kind = *kind;
+  if (!kind)
+    return reportError("--kind: unknown kind '" + a.kind + "' (expected " + fixtures::kindList() + ")", cli::kUsageError);
+  fixtures::FixtureOptions o = fixtures::FixtureOptions::forKind(*kind);
+  if (a.bitDepth == 8 && o.camera.bitDepth != 8) o.camera = fixtures::eightBitCamera();
+  else if (a.bitDepth == 12 && o.camera.bitDepth != 12) o.camera = fixtures::CameraParams{};
+  else if (a.bitDepth != 0 && a.bitDepth != 8 && a.bitDepth != 12)
+    return reportError("--bit-depth: must be 8 or 12, got " + std::to_string(a.bitDepth), cli::kUsageError);
+  if (a.clipFraction >= 0) o.clipFraction = a.clipFraction;
+  else if (a.clipFraction != -1)
+    return reportError("--clip-fraction: must lie in [0, 0.6]", cli::kUsageError);
+  o.video = a.video;
   auto size = capture::parseSize(a.size, "--size");
   if (!size) return reportError(size.error(), cli::kUsageError);
   if (a.out.empty()) return reportError("--out: the output recording (OUT.flrec) is required", cli::kUsageError);
@@ -59,8 +70,10 @@ int generate(const FixtureArgs& a, const flame::cli::GlobalOptions& global) {
   if (!s) return reportError(s.error(), cli::kRuntimeError);
   if (!global.quiet) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("wrote %s: %d frames %dx%d, kind %s, seed %llu, %.1f s\n", a.out.c_str(), o.frames, o.width,
-                o.height, std::string(fixtures::toString(o.kind)).c_str(), static_cast<unsigned long long>(o.seed), secs);
+    std::printf("wrote %s: %d frames %dx%d %d-bit, kind %s, seed %llu, %.1f s\n", a.out.c_str(), o.frames, o.width,
+                o.height, o.camera.bitDepth, std::string(fixtures::toString(o.kind)).c_str(),
+                static_cast<unsigned long long>(o.seed), secs);
+    if (!o.video.empty()) std::printf("wrote %s: 8-bit colour video of the same frames\n", o.video.c_str());
   }
   return cli::kOk;
 }
@@ -71,7 +84,14 @@ const bool registered = flame::cli::registerCommand(
        auto args = std::make_shared<FixtureArgs>();
        app.require_subcommand(1);
        CLI::App* gen = app.add_subcommand("generate", "Simulate a flame (or a covered lens) and record it as OUT.flrec");
-       gen->add_option("--kind", args->kind, "steady, gusty or dark")->capture_default_str();
+       gen->add_option("--kind", args->kind,
+                       "steady, gusty, dark; real-footage conditions: clipped (8-bit, clipped core), jar (8-bit, lit "
+                       "glass background), smoke (streaks, flamelets, dim bridges), bending (8-bit, draft)")
+           ->capture_default_str();
+       gen->add_option("--bit-depth", args->bitDepth, "8 or 12 (default: the kind's; clipped, jar and bending are 8-bit)");
+       gen->add_option("--clip-fraction", args->clipFraction,
+                       "Share of the flame clipped at full scale (default: 0.27 for clipped and bending, else 0)");
+       gen->add_option("--video", args->video, "Also write the frames as 8-bit colour video OUT.avi (lossless) or OUT.mp4");
        gen->add_option("--frames", args->frames, "Pages to write")->capture_default_str();
        gen->add_option("--size", args->size, "Output size WxH")->capture_default_str();
        gen->add_option("--seed", args->seed, "Seed of the scene and the noise")->capture_default_str();

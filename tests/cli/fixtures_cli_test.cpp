@@ -42,6 +42,34 @@ TEST(FixturesCli, GeneratesARecordingWithTruth) {
   EXPECT_EQ(forced.out, "");
 }
 
+TEST(FixturesCli, EightBitColourVideoOfRealFootageConditions) {
+  if (!flame::test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
+  const std::string dir = scratchDir();
+  auto r = runFlamectl({"fixtures", "generate", "--kind", "clipped", "--frames", "12", "--size", "64x64", "--out",
+                        dir + "/c.flrec", "--video", dir + "/c.avi"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("64x64 8-bit, kind clipped"), std::string::npos) << r.out;
+  const std::string truth = readFile(dir + "/c.flrec/truth.jsonl");
+  EXPECT_NE(truth.find("\"clipped_fraction\":0."), std::string::npos) << truth;
+  EXPECT_NE(truth.find("\"smoke\":false"), std::string::npos) << truth;
+  EXPECT_NE(readFile(dir + "/c.flrec/fixture.json").find("\"dark_frames\": false"), std::string::npos);
+  auto probe = flame::test::run({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+                                 "stream=codec_name,width,height,pix_fmt,nb_read_frames", "-of", "csv=p=0", dir + "/c.avi"});
+  ASSERT_EQ(probe.exitCode, 0) << probe.err;
+  EXPECT_NE(probe.out.find("ffv1,64,64,"), std::string::npos) << probe.out;
+  EXPECT_NE(probe.out.find(",12"), std::string::npos) << probe.out;
+  EXPECT_EQ(probe.out.find("gray"), std::string::npos) << "colour, not grey: " << probe.out;
+  // The video converts like real footage: colour to luminance, 8 bits.
+  auto conv = runFlamectl({"convert", dir + "/c.avi", "--out", dir + "/v.flrec", "--bit-depth", "8"});
+  ASSERT_EQ(conv.exitCode, 0) << conv.err;
+  EXPECT_NE(conv.out.find("12 frames of 64x64 8-bit"), std::string::npos) << conv.out;
+  // Smoke is 12-bit unless asked.
+  auto smoke = runFlamectl({"fixtures", "generate", "--kind", "smoke", "--frames", "3", "--size", "64x64", "--bit-depth",
+                            "8", "--out", dir + "/s.flrec"});
+  ASSERT_EQ(smoke.exitCode, 0) << smoke.err;
+  EXPECT_NE(smoke.out.find("8-bit, kind smoke"), std::string::npos) << smoke.out;
+}
+
 struct BadCase {
   std::vector<std::string> args;
   std::string option;
@@ -56,6 +84,9 @@ TEST(FixturesCli, BadOptionsGiveOneLineUsageErrors) {
       {{"--kind", "windy"}, "--kind"},
       {{"--flicker-hz", "25"}, "--flicker-hz"},
       {{"--drop-rate", "2"}, "--drop-rate"},
+      {{"--bit-depth", "10"}, "--bit-depth"},
+      {{"--clip-fraction", "0.9"}, "--clip-fraction"},
+      {{"--video", "x.mkv"}, "--video"},
   };
   for (const BadCase& c : cases) {
     std::vector<std::string> args = {"fixtures", "generate", "--out", out};
