@@ -104,12 +104,21 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
   oo.overwrite = job.overwrite;
   oo.preset = job.preset;
   oo.source = "synthesis";
-  FrameOutput output;
-  FLAME_TRY(output.open(job.out, oo, *colormap));
+  // The parameters are written whatever the video does: a video that cannot be opened or fails
+  // midway still leaves the whole CSV, and the error is returned after it.
   ParamsCsv csv;
   FLAME_TRY(csv.open(job.paramsOut, model.paramNames(), job.overwrite));
+  FrameOutput output;
+  Status video = output.open(job.out, oo, *colormap);
+  if (!video && job.paramsOut.empty()) return video;
   Status st = synth.run(job.frames, 0.0, [&](const cv::Mat& frame, const Eigen::VectorXd& x, uint64_t i) -> Status {
-    FLAME_TRY(output.write(frame));
+    if (video) {
+      video = output.write(frame);
+      if (!video) {
+        output.abort();
+        if (job.paramsOut.empty()) return video;
+      }
+    }
     csv.write(i, x);
     if (progress) progress(i + 1, job.frames);
     return {};
@@ -123,6 +132,7 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
     return fail(job.out + ": cancelled");
   }
   FLAME_TRY(csv.close());
+  if (!video) return video;
   return output.close();
 }
 

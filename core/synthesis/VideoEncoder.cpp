@@ -23,8 +23,8 @@ namespace flame::synthesis {
 VideoEncoder::~VideoEncoder() { abort(); }
 
 Status VideoEncoder::open(const std::string& path, int width, int height, double fps, const std::string& preset) {
-  if (width <= 0 || height <= 0 || (width % 2) || (height % 2))
-    return fail(path + ": H.264 needs an even frame size, got " + std::to_string(width) + "x" + std::to_string(height));
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+    return fail(path + ": frame size must lie in 1..16384 each way, got " + std::to_string(width) + "x" + std::to_string(height));
   if (!(fps > 0 && fps <= 1000)) return fail(path + ": frame rate must lie in (0, 1000]");
   path_ = path;
   width_ = width;
@@ -43,8 +43,18 @@ Status VideoEncoder::open(const std::string& path, int width, int height, double
   std::snprintf(size, sizeof size, "%dx%d", width, height);
   std::snprintf(rate, sizeof rate, "%.6g", fps);
   std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24",
-                                   "-s", size, "-r", rate, "-i", "-", "-an", "-c:v", "libx264", "-preset", preset,
-                                   "-pix_fmt", "yuv420p", "-movflags", "+faststart", tmp_};
+                                   "-s", size, "-r", rate, "-i", "-", "-an"};
+  // yuv420p halves the chroma each way, so H.264 needs an even size: an odd width or height gets
+  // one black column or row on the right or at the bottom.
+  if (width % 2 || height % 2) {
+    const std::vector<std::string> pad = {"-vf", "pad=" + std::to_string(paddedWidth()) + ":" + std::to_string(paddedHeight()) +
+                                                     ":0:0:black"};
+    args.insert(args.end(), pad.begin(), pad.end());
+  }
+  for (const char* a : {"-c:v", "libx264", "-preset"}) args.emplace_back(a);
+  args.push_back(preset);
+  for (const char* a : {"-pix_fmt", "yuv420p", "-movflags", "+faststart"}) args.emplace_back(a);
+  args.push_back(tmp_);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -13,7 +13,9 @@ namespace flame::synthesis {
 
 /// Writes `path` as H.264 (yuv420p, playable everywhere) at `fps`. The file is encoded under a
 /// temporary name and renamed into place by close(), so a killed or failed export never leaves a
-/// file that looks finished. Frames are CV_8UC3 in RGB order, all of the size given to open().
+/// file that looks finished. Frames are CV_8UC3 in RGB order, all of the size given to open(). An
+/// odd width or height is padded to even (H.264 in yuv420p needs it) with a black column on the
+/// right or a black row at the bottom: the video is paddedWidth() × paddedHeight().
 class VideoEncoder {
  public:
   VideoEncoder() = default;
@@ -25,6 +27,8 @@ class VideoEncoder {
   Status open(const std::string& path, int width, int height, double fps, const std::string& preset = "veryfast");
   Status write(const cv::Mat& rgb);
   Status close();
+  int paddedWidth() const { return width_ + width_ % 2; }
+  int paddedHeight() const { return height_ + height_ % 2; }
   /// Stops ffmpeg and removes the temporary file (the destructor does this if close() was not called).
   void abort();
 

@@ -82,6 +82,37 @@ TEST(SynthCli, Mp4RecordingAndPngsWithEveryManipulation) {
   EXPECT_FALSE(fs::exists(dir + "/pngs/frame_000005.png"));
 }
 
+TEST(SynthCli, OddFrameSizePadsTheMp4AndTheCsvIsWrittenWhateverTheVideoDoes) {
+  if (!test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
+  const std::string dir = test::scratchDir();
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  // A model of an odd-sized region (101x95), as an ROI around a real flame gives.
+  learnedModel();  // makes the dark
+  auto fit = test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--roi", "14,33,101,95", "--out",
+                                dir + "/odd.flmodel"});
+  ASSERT_EQ(fit.exitCode, 0) << fit.err;
+  auto learn = test::runFlamectl({"learn", "--model", dir + "/odd.flmodel", "--method", "least-squares"});
+  ASSERT_EQ(learn.exitCode, 0) << learn.err;
+  auto r = test::runFlamectl({"synth", "--model", dir + "/odd.flmodel", "--frames", "20", "--out", dir + "/odd.mp4",
+                              "--params-out", dir + "/odd.csv"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = probe(dir + "/odd.mp4");
+  EXPECT_EQ(j["codec_name"], "h264");
+  EXPECT_EQ(j["width"], 102);
+  EXPECT_EQ(j["height"], 96);
+  EXPECT_EQ(j["nb_read_frames"], "20");
+  std::string csv = test::readFile(dir + "/odd.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 21);
+  // A video that cannot be written (its folder does not exist): the error names it, the CSV is whole.
+  r = test::runFlamectl({"synth", "--model", dir + "/odd.flmodel", "--frames", "20", "--out", dir + "/none/odd.mp4",
+                         "--params-out", dir + "/again.csv"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("none/odd.mp4"), std::string::npos) << r.err;
+  csv = test::readFile(dir + "/again.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 21);
+  EXPECT_FALSE(fs::exists(dir + "/none"));
+}
+
 TEST(SynthCli, SameSeedSameFlame) {
   const std::string& m = learnedModel();
   std::string dir = test::scratchDir();
