@@ -22,7 +22,12 @@ Status CaptureSource::setExposureUs(double) { return unsupported(*this, "exposur
 Status CaptureSource::setGainDb(double) { return unsupported(*this, "gain"); }
 Status CaptureSource::setFrameRate(double) { return unsupported(*this, "frame rate"); }
 Status CaptureSource::setRoi(const Roi&) { return unsupported(*this, "the ROI"); }
-Status CaptureSource::setPixelFormat(std::string_view) { return unsupported(*this, "the pixel format"); }
+// A source with one fixed format (a replay, a video) accepts that format, so that a recording asked
+// for the format shown is not refused; any other is refused.
+Status CaptureSource::setPixelFormat(std::string_view name) {
+  if (name == info().pixelFormat) return {};
+  return unsupported(*this, "the pixel format");
+}
 Status CaptureSource::setTriggerMode(TriggerMode) { return unsupported(*this, "the trigger mode"); }
 Status CaptureSource::softwareTrigger() { return unsupported(*this, "a software trigger"); }
 

@@ -60,6 +60,23 @@ TEST(Replay, PlaysARecordingWithItsMetadataAndGaps) {
     EXPECT_EQ(cv::norm(c.frames[i].image, test::syntheticFrame(32, 24, i).image, cv::NORM_INF), 0.0);
 }
 
+// A replay has one pixel format: asking for it (as a recording of what the studio shows does) is
+// accepted, asking for another is refused naming the source.
+TEST(Replay, AcceptsItsOwnPixelFormatAndRefusesAnother) {
+  std::string dir = test::scratchDir() + "/fmt.flrec";
+  test::writeSyntheticRecording(dir, 16, 8, 2, 40.0);
+  auto src = ReplaySource::open(dir, SourceOptions{});
+  ASSERT_TRUE(src.ok()) << src.error();
+  const std::string own = (*src)->info().pixelFormat;
+  ASSERT_FALSE(own.empty());
+  EXPECT_EQ((*src)->capabilities().pixelFormats, std::vector<std::string>{own});
+  EXPECT_TRUE((*src)->setPixelFormat(own).ok());
+  const Status other = (*src)->setPixelFormat(own == "Mono8" ? "Mono16" : "Mono8");
+  ASSERT_FALSE(other.ok());
+  EXPECT_NE(other.error().find(dir), std::string::npos) << other.error();
+  EXPECT_NE(other.error().find("pixel format"), std::string::npos) << other.error();
+}
+
 TEST(Replay, PacesAtTheRecordedRate) {
   std::string dir = test::scratchDir() + "/p.flrec";
   test::writeSyntheticRecording(dir, 8, 8, 9);  // 40 fps: 8 intervals = 200 ms
