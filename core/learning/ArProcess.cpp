@@ -135,23 +135,28 @@ Eigen::MatrixXd ArProcess::stationaryCovariance() const {
 
 bool ArProcess::matchStationaryVariance(const Eigen::VectorXd& variances) {
   if (variances.size() != dim_ || !isStable()) return false;
-  const Eigen::MatrixXd b0 = B;
-  for (int it = 0; it < 8; ++it) {
-    const Eigen::MatrixXd sigma = stationaryCovariance();
-    if (sigma.size() == 0) {
-      B = b0;
-      return false;
-    }
-    double worst = 0.0;
-    for (int i = 0; i < dim_; ++i) {
-      if (!(sigma(i, i) > 0) || !(variances(i) > 0)) continue;
-      const double f = std::sqrt(variances(i) / sigma(i, i));
-      B.row(i) *= f;
-      worst = std::max(worst, std::abs(f - 1.0));
-    }
-    if (worst < 1e-3) break;
+  const Eigen::MatrixXd sigma = stationaryCovariance();
+  if (sigma.size() == 0) return false;
+  // A change of units about the stationary mean m: x' = m + D (x − m) with D diagonal is the
+  // process A_k' = D A_k D⁻¹, B' = D B, d' = (I − Σ A_k') m. Its stationary covariance is D Σ D,
+  // so D_ii = sqrt(target_i / Σ_ii) matches every variance exactly, and it keeps the eigenvalues,
+  // every dimension's normalised spectrum and every correlation (scaling rows of B alone reshaped
+  // the spectra of coupled dimensions).
+  Eigen::VectorXd D = Eigen::VectorXd::Ones(dim_);
+  for (int i = 0; i < dim_; ++i)
+    if (sigma(i, i) > 0 && variances(i) > 0 && std::isfinite(variances(i))) D(i) = std::sqrt(variances(i) / sigma(i, i));
+  if (!D.allFinite()) return false;
+  const Eigen::VectorXd m = stationaryMean();
+  if (!m.allFinite()) return false;
+  const Eigen::VectorXd inv = D.cwiseInverse();
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(dim_, dim_);
+  for (auto& a : a_) {
+    a = D.asDiagonal() * a * inv.asDiagonal();
+    sum += a;
   }
-  // Row scaling keeps B lower-triangular.
+  B = D.asDiagonal() * B;  // lower-triangular stays lower-triangular
+  if (observationNoise.rows() == dim_) observationNoise = D.asDiagonal() * observationNoise * D.asDiagonal();
+  d = (Eigen::MatrixXd::Identity(dim_, dim_) - sum) * m;
   return B.allFinite();
 }
 

@@ -95,11 +95,12 @@ class ArProcess {
   /// Stationary covariance of x_t (n × n) of a stable process: the top-left block of the solution
   /// of Σ = F Σ Fᵀ + diag(BBᵀ, 0) (doubling algorithm). Empty when the process is not stable.
   Eigen::MatrixXd stationaryCovariance() const;
-  /// Scales the rows of B (innovation scale of each dimension) so that the stationary variances of
-  /// x equal `variances` (a fixed-point iteration; exact for uncoupled dimensions). A and d stay.
-  /// Returns false (and changes nothing) when the process is not stable.
+  /// Changes the units of each dimension about the stationary mean (x' = m + D(x − m), D diagonal:
+  /// A_k' = D A_k D⁻¹, B' = D B, R' = D R D, d' = (I − Σ A_k') m) so that the stationary variances
+  /// equal `variances` exactly. Eigenvalues, the stationary mean, each dimension's normalised
+  /// spectrum and all correlations stay. Returns false (and changes nothing) when not stable.
   bool matchStationaryVariance(const Eigen::VectorXd& variances);
-  /// The process synthesis samples: this one with its innovations scaled so that each stationary
+  /// The process synthesis samples: this one in units in which each stationary
   /// variance equals the training series' variance (stdev²) less the observation noise (at least
   /// 5 % of it). The learned B is the likelihood's; but with 80 rows of a strongly periodic
   /// flicker EM's roots sit at |λ| ≈ 1 where the stationary variance hangs on the third decimal of

@@ -118,6 +118,45 @@ TEST(ArProcess, RescalingShiftsTheLikelihoodByTheJacobian) {
   EXPECT_NEAR(q.stationaryMean()(0), 4.0 + 2.5 * p.stationaryMean()(0), 1e-9);
 }
 
+// Variance matching (what synthesis samples) is a change of units about the stationary mean: on a
+// coupled process the stationary variances become the targets exactly, the eigenvalues and the
+// stationary mean stay, and a path drawn with the same seed is the old path rescaled about the
+// mean, so every dimension's spectrum and every correlation is what it was.
+TEST(ArProcess, VarianceMatchingIsAChangeOfUnitsThatKeepsEverySpectrum) {
+  ArProcess p(2, 3);
+  p.A(1) << 0.9, 0.3, 0.0, -0.2, 0.6, 0.25, 0.1, 0.0, 1.2;
+  p.A(2) << -0.4, 0.0, 0.1, 0.05, -0.3, 0.0, 0.0, 0.1, -0.6;
+  p.d << 0.5, -1.0, 2.0;
+  p.B << 0.7, 0, 0, 0.2, 0.4, 0, -0.1, 0.3, 0.9;
+  p.observationNoise = 0.01 * Eigen::MatrixXd::Identity(3, 3);
+  ASSERT_TRUE(p.isStable());
+  const Eigen::VectorXd target = (Eigen::VectorXd(3) << 2.0, 0.05, 30.0).finished();
+  const Eigen::MatrixXd before = p.stationaryCovariance();
+  ASSERT_GT((before.diagonal() - target).cwiseAbs().minCoeff(), 0.01);  // a real change
+  ArProcess q = p;
+  ASSERT_TRUE(q.matchStationaryVariance(target));
+  const Eigen::MatrixXd after = q.stationaryCovariance();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(after(i, i) / target(i), 1.0, 1e-9) << i;
+  EXPECT_NEAR((q.stationaryMean() - p.stationaryMean()).cwiseAbs().maxCoeff(), 0.0, 1e-9);
+  EXPECT_NEAR(q.spectralRadius(), p.spectralRadius(), 1e-12);
+  EXPECT_NEAR(q.dominantFrequency(40.0), p.dominantFrequency(40.0), 1e-9);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(after(i, j) / std::sqrt(after(i, i) * after(j, j)), before(i, j) / std::sqrt(before(i, i) * before(j, j)), 1e-9);
+  EXPECT_TRUE(q.B.isLowerTriangular());
+  const Eigen::MatrixXd x = p.sample(400, 7), y = q.sample(400, 7);
+  const Eigen::VectorXd m = p.stationaryMean();
+  for (int i = 0; i < 3; ++i) {
+    const double scale = std::sqrt(target(i) / before(i, i));
+    const Eigen::VectorXd expected = ((x.col(i).array() - m(i)) * scale + m(i)).matrix();
+    EXPECT_NEAR((y.col(i) - expected).cwiseAbs().maxCoeff(), 0.0, 1e-6 * std::max(1.0, scale)) << i;
+  }
+  ArProcess unstable = oscillator(1.05, 0.4);
+  const ArProcess kept = unstable;
+  EXPECT_FALSE(unstable.matchStationaryVariance(Eigen::VectorXd::Ones(1)));
+  EXPECT_EQ(unstable.B, kept.B);
+}
+
 TEST(ArProcess, SamplingIsDeterministicPerSeed) {
   ArProcess p = oscillator(0.9, 0.3);
   EXPECT_EQ(p.sample(20, 11, true), p.sample(20, 11, true));
