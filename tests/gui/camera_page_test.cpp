@@ -67,7 +67,7 @@ void recordThroughPage(MainWindow& w, const QString& uri, const std::string& scr
   ASSERT_TRUE(cam.isRecording()) << w.lastError().toStdString();
   ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 90.0)) << "recording did not finish";
   EXPECT_TRUE(finished.at(0).at(0).toBool()) << w.lastError().toStdString();
-  std::cout << uri.toStdString() << ": longest event-loop stall while recording at 40 fps: " << stall.worstMs() << " ms\n";
+  std::cout << uri.toStdString() << ": longest event-loop stall while recording at 40 fps: " << stall.describe() << "\n";
   ::testing::Test::RecordProperty("stall_ms", std::to_string(stall.worstMs()));
   EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
   EXPECT_GT(cam.framesShown(), shownBefore + 50) << "the preview did not follow the recording";

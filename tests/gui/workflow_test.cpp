@@ -168,7 +168,7 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   widget<QPushButton>(fit, "learn")->click();
   ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 600.0));
   ASSERT_EQ(learned.count(), 1) << w.lastError().toStdString();
-  std::cout << "longest event-loop stall while learning: " << stall.worstMs() << " ms\n";
+  std::cout << "longest event-loop stall while learning: " << stall.describe() << "\n";
   EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
   // The likelihood chart: the training curve, one point per iteration, and the kept iteration.
   const auto curve = fit.likelihoodCurve();
@@ -208,7 +208,7 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   EXPECT_TRUE(test::waitFor([&] { return preview.framesShown() >= steered + 20 || !preview.playing(); }, 60.0));
   preview.pause();
   std::cout << "preview: " << preview.framesShown() << " frames shown (" << preview.synthesizedShown()
-            << " synthesized), longest event-loop stall " << previewStall.worstMs() << " ms\n";
+            << " synthesized), longest event-loop stall " << previewStall.describe() << "\n";
   EXPECT_GE(preview.framesShown(), 40u) << w.lastError().toStdString();
   EXPECT_EQ(preview.synthesizedShown(), preview.framesShown()) << w.lastError().toStdString();
   EXPECT_LT(previewStall.worstMs(), test::kStallBoundMs);
