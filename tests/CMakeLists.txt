@@ -102,3 +102,7 @@ set_tests_properties(layout/qt_only_in_gui PROPERTIES LABELS "layout;unit")
 # hard dependency of one there (and a package removed from the list is named).
 add_test(NAME layout/deps_listed COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_deps_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(layout/deps_listed PROPERTIES LABELS "layout;unit" TIMEOUT 300)
+
+# scripts/check-skips (run by scripts/test after ctest): a skip not in tests/allowed-skips.txt fails.
+add_test(NAME layout/skips_allowed COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_skips_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layout/skips_allowed PROPERTIES LABELS "layout;unit")
