@@ -1,11 +1,14 @@
 // StudioTestSupport: creates the QApplication once (offscreen) for every studio test and isolates QSettings.
 #include "StudioTestSupport.h"
 
+#include <algorithm>
 #include <random>
 
 #include <QApplication>
 #include <QCoreApplication>
 #include <QDir>
+#include <QEventLoop>
+#include <QTimer>
 #include <QSettings>
 #include <QStandardPaths>
 #include <gtest/gtest.h>
@@ -46,13 +49,25 @@ const auto* const environment = ::testing::AddGlobalTestEnvironment(new QtEnviro
 }  // namespace
 
 bool waitFor(const std::function<bool()>& done, double timeoutS) {
-  QElapsedTimer t;
-  t.start();
-  while (!done()) {
-    if (t.elapsed() > timeoutS * 1000.0) return false;
-    QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
-  }
-  return true;
+  if (done()) return true;
+  // A real event loop, as QApplication::exec runs it: the GUI thread sleeps in the dispatcher until
+  // an event or timer is due (the condition is checked every 5 ms). Spinning processEvents instead
+  // kept the GUI thread busy on one of the two cores, starving the workers it waits for, and under
+  // the glib dispatcher let 100 ms pass without a timer firing.
+  QEventLoop loop;
+  QTimer check;
+  check.setTimerType(Qt::PreciseTimer);
+  check.setInterval(5);
+  QObject::connect(&check, &QTimer::timeout, &loop, [&] {
+    if (done()) loop.quit();
+  });
+  QTimer limit;
+  limit.setSingleShot(true);
+  QObject::connect(&limit, &QTimer::timeout, &loop, &QEventLoop::quit);
+  check.start();
+  limit.start(static_cast<int>(std::min(timeoutS * 1000.0, 2.0e9)));
+  loop.exec();
+  return done();
 }
 
 void writeDarkRecording(const std::string& dir, int width, int height, std::size_t count) {

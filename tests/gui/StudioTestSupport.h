@@ -27,6 +27,7 @@ inline constexpr double kStallBoundMs = 100.0;
 class StallMeter : public QObject {
  public:
   StallMeter() {
+    timer_.setTimerType(Qt::PreciseTimer);
     timer_.setInterval(5);
     QObject::connect(&timer_, &QTimer::timeout, this, [this] {
       const qint64 now = clock_.nsecsElapsed();
@@ -77,7 +78,8 @@ class StallMeter : public QObject {
   double worstQueuedMs_ = 0.0;
 };
 
-/// Spins the event loop until `done` or `timeoutS`; true when done.
+/// Runs the event loop (sleeping between events, as exec() does) until `done` or `timeoutS`; true
+/// when done.
 bool waitFor(const std::function<bool()>& done, double timeoutS);
 
 /// A recording of `count` dark frames (level ~100 DN with noise) for the dark wizard.
