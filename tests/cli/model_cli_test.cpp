@@ -30,31 +30,31 @@ struct Scene {
   std::string dir, steady, other, dark;
 };
 
+// Made once per ctest run for every test process (sharedOnce) and only read.
 const Scene& scene() {
   static const Scene s = [] {
     Scene sc;
-    sc.dir = scratchDir("scene");
-    sc.steady = fixture(sc.dir, "steady.flrec", "steady", 60, 2);
-    sc.other = fixture(sc.dir, "other.flrec", "steady", 20, 5);
-    const std::string darkRec = fixture(sc.dir, "dark.flrec", "dark", 16, 2);
+    sc.dir = sharedOnce("model-scene", [](const std::string& d) {
+      fixture(d, "steady.flrec", "steady", 60, 2);
+      fixture(d, "other.flrec", "steady", 20, 5);
+      const std::string darkRec = fixture(d, "dark.flrec", "dark", 16, 2);
+      auto dk = runFlamectl({"dark", "--source", darkRec, "--frames", "16", "--out", d + "/cam.fldark"});
+      EXPECT_EQ(dk.exitCode, 0) << dk.err;
+      auto r = runFlamectl({"fit", "--in", d + "/steady.flrec", "--dark", d + "/cam.fldark", "--out", d + "/steady.flmodel"});
+      EXPECT_EQ(r.exitCode, 0) << r.err;
+      std::cout << r.out;
+      return dk.exitCode == 0 && r.exitCode == 0 && fs::exists(d + "/steady.flrec") && fs::exists(d + "/other.flrec");
+    });
+    sc.steady = sc.dir + "/steady.flrec";
+    sc.other = sc.dir + "/other.flrec";
     sc.dark = sc.dir + "/cam.fldark";
-    auto d = runFlamectl({"dark", "--source", darkRec, "--frames", "16", "--out", sc.dark});
-    EXPECT_EQ(d.exitCode, 0) << d.err;
     return sc;
   }();
   return s;
 }
 
-std::string fitted() {
-  static const std::string model = [] {
-    const std::string out = scene().dir + "/steady.flmodel";
-    auto r = runFlamectl({"fit", "--in", scene().steady, "--dark", scene().dark, "--out", out});
-    EXPECT_EQ(r.exitCode, 0) << r.err;
-    std::cout << r.out;
-    return out;
-  }();
-  return model;
-}
+/// The steady scene's model (dark-subtracted), fitted with the defaults.
+std::string fitted() { return scene().dir + "/steady.flmodel"; }
 
 }  // namespace
 

@@ -14,26 +14,29 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// ctest runs each test in its own process, several at once: every test gets its own model folder.
-std::string modelDir() { return test::scratchDir("model"); }
-std::string darkPath() { return modelDir() + "/dark.fldark"; }
-
-/// A model of the steady fixture (dark-subtracted) with learned dynamics, made once per process.
-const std::string& learnedModel() {
-  static const std::string path = [] {
-    std::string dir = modelDir();
+// The steady fixture's dark, its model (fitted, no dynamics) and that model with least-squares
+// dynamics: made once per ctest run for every test process (test::sharedOnce) and only read.
+const std::string& steady() {
+  static const std::string dir = test::sharedOnce("synth-steady", [](const std::string& d) {
     const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
     auto dark = test::runFlamectl({"dark", "--source", test::sourceDir() + "/fixtures/data/dark.flrec", "--frames", "32", "--out",
-                                   darkPath()});
+                                   d + "/dark.fldark"});
     EXPECT_EQ(dark.exitCode, 0) << dark.err;
-    auto fit = test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--out", dir + "/m.flmodel"});
+    auto fit = test::runFlamectl({"--quiet", "fit", "--in", fixture, "--dark", d + "/dark.fldark", "--out", d + "/fit.flmodel"});
     EXPECT_EQ(fit.exitCode, 0) << fit.err;
-    auto learn = test::runFlamectl({"learn", "--model", dir + "/m.flmodel", "--method", "least-squares"});
+    std::error_code ec;
+    fs::copy(d + "/fit.flmodel", d + "/m.flmodel", fs::copy_options::recursive, ec);
+    auto learn = test::runFlamectl({"learn", "--model", d + "/m.flmodel", "--method", "least-squares"});
     EXPECT_EQ(learn.exitCode, 0) << learn.err;
-    return dir + "/m.flmodel";
-  }();
-  return path;
+    return dark.exitCode == 0 && fit.exitCode == 0 && !ec && learn.exitCode == 0;
+  });
+  return dir;
 }
+std::string darkPath() { return steady() + "/dark.fldark"; }
+/// The steady fixture's model without dynamics.
+std::string fittedModel() { return steady() + "/fit.flmodel"; }
+/// The steady fixture's model with least-squares dynamics.
+std::string learnedModel() { return steady() + "/m.flmodel"; }
 
 nlohmann::json probe(const std::string& file) {
   auto p = test::run({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
@@ -46,7 +49,7 @@ nlohmann::json probe(const std::string& file) {
 
 TEST(SynthCli, Mp4RecordingAndPngsWithEveryManipulation) {
   if (!test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
-  const std::string& m = learnedModel();
+  const std::string m = learnedModel();
   std::string dir = test::scratchDir();
   auto r = test::runFlamectl({"synth", "--model", m, "--frames", "60", "--out", dir + "/a.mp4", "--seed", "3", "--wind", "0.3,180",
                               "--height-scale", "1.2", "--width-scale", "0.8", "--intensity-scale", "0.9", "--scale", "1.1",
@@ -87,7 +90,6 @@ TEST(SynthCli, OddFrameSizePadsTheMp4AndTheCsvIsWrittenWhateverTheVideoDoes) {
   const std::string dir = test::scratchDir();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
   // A model of an odd-sized region (101x95), as an ROI around a real flame gives.
-  learnedModel();  // makes the dark
   auto fit = test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--roi", "14,33,101,95", "--out",
                                 dir + "/odd.flmodel"});
   ASSERT_EQ(fit.exitCode, 0) << fit.err;
@@ -114,7 +116,7 @@ TEST(SynthCli, OddFrameSizePadsTheMp4AndTheCsvIsWrittenWhateverTheVideoDoes) {
 }
 
 TEST(SynthCli, SameSeedSameFlame) {
-  const std::string& m = learnedModel();
+  const std::string m = learnedModel();
   std::string dir = test::scratchDir();
   for (const char* name : {"a", "b"})
     ASSERT_EQ(test::runFlamectl({"synth", "--model", m, "--frames", "10", "--seed", "5", "--out", dir + "/" + name + ".flrec"}).exitCode, 0);
@@ -129,7 +131,7 @@ TEST(SynthCli, SameSeedSameFlame) {
 }
 
 TEST(SynthCli, BlendWithItselfAndRefusesAMismatch) {
-  const std::string& m = learnedModel();
+  const std::string m = learnedModel();
   std::string dir = test::scratchDir();
   auto r = test::runFlamectl({"synth", "--model", m, "--frames", "10", "--blend", m + ":0.5", "--out", dir + "/b.flrec"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
@@ -145,7 +147,7 @@ TEST(SynthCli, BlendWithItselfAndRefusesAMismatch) {
 
 TEST(SynthCli, SideBySideHasThreePanelsPerInputFrame) {
   if (!test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
-  const std::string& m = learnedModel();
+  const std::string m = learnedModel();
   std::string dir = test::scratchDir();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
   auto r = test::runFlamectl({"sidebyside", "--model", m, "--in", fixture, "--dark", darkPath(), "--frames", "40", "--out", dir + "/sbs.mp4"});
@@ -158,7 +160,7 @@ TEST(SynthCli, SideBySideHasThreePanelsPerInputFrame) {
 }
 
 TEST(SynthCli, EvaluatePrintsTheReport) {
-  const std::string& m = learnedModel();
+  const std::string m = learnedModel();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
   auto r = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -172,7 +174,7 @@ TEST(SynthCli, EvaluatePrintsTheReport) {
 }
 
 TEST(SynthCli, BadOptionsAreNamed) {
-  const std::string& m = learnedModel();
+  const std::string m = learnedModel();
   std::string dir = test::scratchDir();
   test::writeFile(dir + "/bad.lut", "0 0 0\n1 2 3 4\n");
   struct Case {
@@ -203,9 +205,7 @@ TEST(SynthCli, BadOptionsAreNamed) {
   auto r = test::runFlamectl({"synth", "--model", dir + "/none.flmodel", "--frames", "5", "--out", dir + "/o.flrec"});
   EXPECT_EQ(r.exitCode, 1);
   // A model without dynamics says how to get them.
-  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-  ASSERT_EQ(test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--out", dir + "/raw.flmodel"}).exitCode, 0);
-  r = test::runFlamectl({"synth", "--model", dir + "/raw.flmodel", "--frames", "5", "--out", dir + "/o.flrec"});
+  r = test::runFlamectl({"synth", "--model", fittedModel(), "--frames", "5", "--out", dir + "/o.flrec"});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("no learned dynamics"), std::string::npos) << r.err;
 }
@@ -216,9 +216,7 @@ TEST(SynthCli, RealismGoalsOnTheSteadyFixtureForEveryLearner) {
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
   const std::string dir = test::scratchDir();
   const std::string base = dir + "/base.flmodel";
-  learnedModel();  // the dark
-  auto fit = test::runFlamectl({"--quiet", "fit", "--in", fixture, "--dark", darkPath(), "--out", base});
-  ASSERT_EQ(fit.exitCode, 0) << fit.err;
+  fs::copy(fittedModel(), base, fs::copy_options::recursive);
   for (const std::string method : {"em-kalman", "em-condensation", "least-squares"}) {
     const std::string m = dir + "/" + method + ".flmodel";
     fs::copy(base, m, fs::copy_options::recursive);

@@ -5,10 +5,13 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +29,41 @@ namespace fs = std::filesystem;
 std::string sourceDir() { return FLAME_SOURCE_DIR; }
 std::string binaryDir() { return FLAME_BINARY_DIR; }
 std::string flamectl() { return FLAMECTL_PATH; }
+
+std::string sharedOnce(const std::string& key, const std::function<bool(const std::string& dir)>& make) {
+  const char* base = std::getenv("FLAME_TEST_TMP");
+  const fs::path root = (base ? fs::path(base) : fs::temp_directory_path() / "flame-tests") / "shared";
+  std::error_code ec;
+  fs::create_directories(root, ec);
+  const fs::path dir = root / key, stampFile = root / (key + ".done");
+  struct stat st {};
+  std::string stamp = "missing flamectl";
+  if (::stat(FLAMECTL_PATH, &st) == 0)
+    stamp = std::to_string(st.st_size) + " " + std::to_string(st.st_mtim.tv_sec) + "." + std::to_string(st.st_mtim.tv_nsec);
+  const std::string lockPath = (root / (key + ".lock")).string();
+  const int fd = ::open(lockPath.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    ADD_FAILURE() << lockPath << ": cannot open the lock";
+    return {};
+  }
+  while (::flock(fd, LOCK_EX) != 0 && errno == EINTR) {
+  }
+  bool ok = readFile(stampFile.string()) == stamp && fs::is_directory(dir);
+  if (!ok) {
+    fs::remove(stampFile, ec);
+    fs::remove_all(dir, ec);
+    fs::create_directories(dir, ec);
+    ok = make(dir.string());
+    if (ok) writeFile(stampFile.string(), stamp);
+  }
+  ::flock(fd, LOCK_UN);
+  ::close(fd);
+  if (!ok) {
+    ADD_FAILURE() << dir.string() << ": making the shared " << key << " failed (see above)";
+    return {};
+  }
+  return dir.string();
+}
 
 std::string scratchDir(const std::string& tag) {
   const char* base = std::getenv("FLAME_TEST_TMP");

@@ -1,6 +1,7 @@
 // Shared test helpers: scratch folders, running flamectl and other programs, reading outputs.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,14 @@ namespace flame::test {
 /// A fresh, empty folder for one test, under $FLAME_TEST_TMP (or the system temp dir), named after
 /// the running test (and tag). Emptied at its first call in a run; kept afterwards for inspection.
 std::string scratchDir(const std::string& tag = "");
+
+/// A folder made once for all the test processes of a run: the first process that asks for `key`
+/// calls `make(dir)` under an exclusive lock (flock on KEY.lock) while the others wait, then reuse
+/// it. The folder is under $FLAME_TEST_TMP/shared (or the system temp dir) and is made again when
+/// the flamectl binary changed since (size and mtime are stamped) or a previous `make` failed.
+/// Read-only by convention: a test that changes it copies it first. Returns "" and adds a test
+/// failure when `make` fails.
+std::string sharedOnce(const std::string& key, const std::function<bool(const std::string& dir)>& make);
 
 /// The repository root and the build folder.
 std::string sourceDir();
