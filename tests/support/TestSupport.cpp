@@ -36,10 +36,14 @@ std::string sharedOnce(const std::string& key, const std::function<bool(const st
   std::error_code ec;
   fs::create_directories(root, ec);
   const fs::path dir = root / key, stampFile = root / (key + ".done");
-  struct stat st {};
-  std::string stamp = "missing flamectl";
-  if (::stat(FLAMECTL_PATH, &st) == 0)
-    stamp = std::to_string(st.st_size) + " " + std::to_string(st.st_mtim.tv_sec) + "." + std::to_string(st.st_mtim.tv_nsec);
+  // Remade when flamectl or the test program itself (which may make it with library code) changed.
+  std::string stamp;
+  for (const char* file : {FLAMECTL_PATH, "/proc/self/exe"}) {
+    struct stat st {};
+    stamp += ::stat(file, &st) == 0 ? std::to_string(st.st_size) + " " + std::to_string(st.st_mtim.tv_sec) + "." +
+                                          std::to_string(st.st_mtim.tv_nsec) + "\n"
+                                    : std::string("missing ") + file + "\n";
+  }
   const std::string lockPath = (root / (key + ".lock")).string();
   const int fd = ::open(lockPath.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) {

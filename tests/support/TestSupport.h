@@ -14,7 +14,8 @@ std::string scratchDir(const std::string& tag = "");
 /// A folder made once for all the test processes of a run: the first process that asks for `key`
 /// calls `make(dir)` under an exclusive lock (flock on KEY.lock) while the others wait, then reuse
 /// it. The folder is under $FLAME_TEST_TMP/shared (or the system temp dir) and is made again when
-/// the flamectl binary changed since (size and mtime are stamped) or a previous `make` failed.
+/// flamectl or the test program changed since (their sizes and mtimes are stamped) or a previous
+/// `make` failed.
 /// Read-only by convention: a test that changes it copies it first. Returns "" and adds a test
 /// failure when `make` fails.
 std::string sharedOnce(const std::string& key, const std::function<bool(const std::string& dir)>& make);

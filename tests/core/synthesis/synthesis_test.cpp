@@ -17,6 +17,7 @@
 #include "core/synthesis/Manipulation.h"
 #include "core/synthesis/Spectrum.h"
 #include "core/synthesis/Synthesizer.h"
+#include "core/model/ModelFile.h"
 #include "support/TestSupport.h"
 #include "tests/core/model/SyntheticFlame.h"
 
@@ -32,21 +33,34 @@ struct Learned {
   learning::ArProcess process;
 };
 
+// Fitted and learned once per ctest run for every test process (test::sharedOnce), saved with
+// ModelFile; each process loads it.
 const Learned& learned() {
   static Learned* l = [] {
-    test::SyntheticFlame flame;  // the model tests' procedural flame, 160x200
-    flame.noise = 0;
-    model::MatFrameStream stream(flame.frames(0, 120), 12, "teardrop");
-    model::ModelOptions opts;
-    auto m = model::FlameModel::fit(stream, opts);
+    const std::string dir = test::sharedOnce("synthesis-teardrop", [](const std::string& d) {
+      test::SyntheticFlame flame;  // the model tests' procedural flame, 160x200
+      flame.noise = 0;
+      model::MatFrameStream stream(flame.frames(0, 120), 12, "teardrop");
+      model::ModelOptions opts;
+      auto m = model::FlameModel::fit(stream, opts);
+      EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error());
+      if (!m) return false;
+      auto learner = learning::makeLearner("least-squares");
+      learning::LearnOptions lo;
+      auto r = (*learner)->learn(m->params(), lo);
+      EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error());
+      if (!r) return false;
+      m->dynamics() = r->process;
+      m->source().fps = 40.0;
+      const Status saved = model::ModelFile::save(*m, d + "/teardrop.flmodel");
+      EXPECT_TRUE(saved.ok()) << saved.error();
+      return saved.ok();
+    });
+    auto m = model::ModelFile::load(dir + "/teardrop.flmodel");
     EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error());
-    auto learner = learning::makeLearner("least-squares");
-    learning::LearnOptions lo;
-    auto r = (*learner)->learn(m->params(), lo);
-    EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error());
-    auto* out = new Learned{std::move(m).value(), r->process};
-    out->model.source().fps = 40.0;
-    return out;
+    EXPECT_TRUE(m.ok() && m->dynamics().has_value());
+    learning::ArProcess process = m.ok() && m->dynamics() ? *m->dynamics() : learning::ArProcess();
+    return new Learned{std::move(m).value(), std::move(process)};
   }();
   return *l;
 }
