@@ -113,6 +113,7 @@ void CameraPage::buildUi() {
   }
   form->addRow("ROI x,y,w,h", roiRow);
   pixelFormat_ = new QComboBox;
+  pixelFormat_->setObjectName("pixelFormat");
   form->addRow("Pixel format", pixelFormat_);
   applyButton_ = new QPushButton("Apply");
   applyButton_->setObjectName("apply");

@@ -1,6 +1,7 @@
 // Studio camera page: frames arrive from a replay and the demo camera, recording 300 frames, no event-loop stall, errors shown.
 #include <QDir>
 #include <opencv2/imgcodecs.hpp>
+#include <QComboBox>
 #include <QLabel>
 #include <QSignalSpy>
 #include <gtest/gtest.h>
@@ -109,6 +110,19 @@ TEST(CameraPage, DemoCameraRecords300FramesWithoutStalling) {
   w.show();
   recordThroughPage(w, "fake:demo", scratch);
   qunsetenv("FLAME_DEMO_RECORDING");
+  // 12-bit by default, as flamectl record: the page shows the demo camera's five formats with the
+  // packed 12-bit one chosen, records it, and shows the measured rate.
+  auto* format = w.camera().findChild<QComboBox*>("pixelFormat");
+  ASSERT_NE(format, nullptr);
+  EXPECT_EQ(format->currentText().toStdString(), "Mono12p");
+  for (const char* f : {"Mono8", "Mono12", "Mono12Packed", "Mono12p", "Mono16"}) EXPECT_GE(format->findText(f), 0) << f;
+  auto rec = capture::RecordingReader::open(scratch + "/take.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->info().pixelFormat, "Mono12p");
+  EXPECT_EQ((*rec)->info().bitDepth, 12);
+  auto* status = w.camera().findChild<QLabel*>("recordStatus");
+  ASSERT_NE(status, nullptr);
+  EXPECT_NE(status->text().indexOf("fps measured"), -1) << status->text().toStdString();
 }
 
 TEST(CameraPage, ErrorsAreShownNamingTheSource) {
