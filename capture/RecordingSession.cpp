@@ -103,6 +103,7 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   summary.source = si;
   summary.requestedFps = info.fps;
   summary.pixelFormatChosen = settings.pixelFormat.empty();
+  summary.pixelFormatOnly = source.capabilities().pixelFormats.size() <= 1;
   auto fill = [&] {
     summary.sourceStats = source.stats();
     summary.received = acq.delivered();

@@ -51,6 +51,7 @@ struct RecordSummary {
   double measuredFps = 0.0;   ///< the rate the frames arrived at (0: unknown)
   std::string fpsClock;       ///< "device" or "host"
   bool pixelFormatChosen = false;  ///< no pixel format was asked for: the source chose (the deepest it offers)
+  bool pixelFormatOnly = false;    ///< the source offers no other format (a replay, a video): nothing was chosen
   std::vector<ConsumerStats> consumers;
   double seconds = 0.0;
   uint64_t bytes = 0;

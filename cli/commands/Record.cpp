@@ -51,7 +51,9 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (!result) return reportError(result.error());
   const capture::RecordSummary& r = *result;
   const auto& st = r.sourceStats;
-  const std::string formatNote = r.pixelFormatChosen ? "the deepest the camera offers" : "as asked";
+  const std::string formatNote = r.pixelFormatOnly     ? "the only one the source offers"
+                                 : r.pixelFormatChosen ? "the deepest the camera offers"
+                                                       : "as asked";
   // The counters are recording.json's: received, written, incomplete and dropped agree with it.
   if (a.json) {
     nlohmann::json j = {{"out", a.s.out},

@@ -59,6 +59,8 @@ TEST(RecordCli, RecordsTheSteadyFixtureBitIdentical) {
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
   auto r = test::runFlamectl({"record", "--source", "replay:" + fixture, "--frames", "200", "--out", dir + "/x.flrec", "--fast"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
+  // A replay has one format: nothing was chosen, and the summary does not say otherwise.
+  EXPECT_NE(r.out.find("pixel format Mono12, 12-bit (the only one the source offers)"), std::string::npos) << r.out;
   auto py = test::run({"/usr/bin/python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/x.flrec", fixture + "/frames.tif"});
   ASSERT_EQ(py.exitCode, 0) << py.out << py.err;
   EXPECT_NE(py.out.find("pages 200 identical"), std::string::npos);
