@@ -171,6 +171,21 @@ TEST(SynthCli, EvaluatePrintsTheReport) {
             << " Hz, mean spectral distance " << j["mean_spectral_distance"] << ", nearest window " << j["nearest_window_distance"] << "\n";
   auto table = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath()});
   EXPECT_NE(table.out.find("flicker of total light"), std::string::npos);
+  // Each missed goal is one warning line on stderr; the exit is 0 unless --strict, which exits 3.
+  int missed = 0;
+  for (const auto& [key, met] : j["goals"].items()) missed += met.get<bool>() ? 0 : 1;
+  EXPECT_FALSE(j["goals"].empty());
+  EXPECT_EQ(j["goals_met"].get<bool>(), missed == 0);
+  auto count = [](const std::string& text) {
+    int n = 0;
+    for (std::size_t p = text.find("warning: realism goal missed"); p != std::string::npos; p = text.find("warning: realism goal missed", p + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count(r.err), missed) << r.err;
+  auto strict = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--strict"});
+  EXPECT_EQ(strict.exitCode, missed ? 3 : 0) << strict.err;
+  EXPECT_EQ(count(strict.err), missed) << strict.err;
+  std::cout << "realism goals missed: " << missed << " (evaluate --strict exit " << strict.exitCode << ")\n";
 }
 
 TEST(SynthCli, BadOptionsAreNamed) {
