@@ -58,8 +58,11 @@ const Learned& learned() {
     });
     auto m = model::ModelFile::load(dir + "/teardrop.flmodel");
     EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error());
-    EXPECT_TRUE(m.ok() && m->dynamics().has_value());
-    learning::ArProcess process = m.ok() && m->dynamics() ? *m->dynamics() : learning::ArProcess();
+    if (!m.ok() || !m->dynamics()) {
+      ADD_FAILURE() << dir << ": the shared model has no learned dynamics";
+      return new Learned{};
+    }
+    learning::ArProcess process = *m->dynamics();
     return new Learned{std::move(m).value(), std::move(process)};
   }();
   return *l;
