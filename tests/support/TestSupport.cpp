@@ -30,9 +30,16 @@ std::string sourceDir() { return FLAME_SOURCE_DIR; }
 std::string binaryDir() { return FLAME_BINARY_DIR; }
 std::string flamectl() { return FLAMECTL_PATH; }
 
-std::string sharedOnce(const std::string& key, const std::function<bool(const std::string& dir)>& make) {
+namespace {
+/// Where every test folder lives: $FLAME_TEST_TMP, or flame-tests in the system temp dir.
+fs::path testRoot() {
   const char* base = std::getenv("FLAME_TEST_TMP");
-  const fs::path root = (base ? fs::path(base) : fs::temp_directory_path() / "flame-tests") / "shared";
+  return base ? fs::path(base) : fs::temp_directory_path() / "flame-tests";
+}
+}  // namespace
+
+std::string sharedOnce(const std::string& key, const std::function<bool(const std::string& dir)>& make) {
+  const fs::path root = testRoot() / "shared";
   std::error_code ec;
   fs::create_directories(root, ec);
   const fs::path dir = root / key, stampFile = root / (key + ".done");
@@ -70,8 +77,7 @@ std::string sharedOnce(const std::string& key, const std::function<bool(const st
 }
 
 std::string scratchDir(const std::string& tag) {
-  const char* base = std::getenv("FLAME_TEST_TMP");
-  fs::path root = base ? fs::path(base) : fs::temp_directory_path() / "flame-tests";
+  const fs::path root = testRoot();
   std::string name = "test";
   if (const auto* info = ::testing::UnitTest::GetInstance()->current_test_info())
     name = std::string(info->test_suite_name()) + "." + info->name();
