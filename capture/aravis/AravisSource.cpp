@@ -255,6 +255,19 @@ struct AravisSource::Impl {
     if (!aravis.expectedSerial.empty()) {
       if (serial != aravis.expectedSerial)
         return found("not '" + aravis.expectedSerial + "' (another camera holds its address)");
+      if (!aravis.expectedUserName.empty()) {
+        char name[17] = {};
+        GError* err = nullptr;
+        if (!gv || !arv_device_read_memory(device, 0x00E8, 16, name, &err)) {
+          std::string why = err != nullptr ? takeMessage(err) : "not a GigE Vision camera";
+          return fail(uri + ": cannot read the camera's user-defined name to check it is this one (" + why + ")");
+        }
+        if (aravis.expectedUserName != name)
+          return fail(uri + ": the camera that answered is another demo camera with serial '" + serial +
+                      "' (instance '" + name + "', not this one's '" + aravis.expectedUserName +
+                      "'): another studio or flamectl started one on the same address at the same moment; "
+                      "refusing to record another camera's frames");
+      }
       return {};
     }
     if (id.empty()) return {};  // the first camera, whichever it is
@@ -321,6 +334,19 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
   GError* err = nullptr;
   std::string name(id);
   d.camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &err);
+  if (d.camera == nullptr && !name.empty()) {
+    // Aravis 0.8 finds a camera by its id (VENDOR-[MODEL-]SERIAL), user id, MAC or address, not by
+    // its serial number alone, which is what a label on the camera says: look the serial up.
+    arv_update_device_list();
+    for (unsigned i = 0; i < arv_get_n_devices(); ++i) {
+      const char* serial = arv_get_device_serial_nbr(i);
+      const char* deviceId = arv_get_device_id(i);
+      if (serial == nullptr || deviceId == nullptr || name != serial) continue;
+      g_clear_error(&err);
+      d.camera = arv_camera_new(deviceId, &err);
+      break;
+    }
+  }
   if (d.camera == nullptr) {
     std::string why = err != nullptr ? takeMessage(err) : "no such camera";
     return fail(uri + ": cannot open the camera (" + why + "); `flamectl devices` lists the cameras found");
@@ -341,6 +367,8 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
     d.info.serial = serial;
   }
   d.label = uri + " (" + d.info.model + (d.info.serial.empty() ? "" : " " + d.info.serial) + ")";
+  // Before anything is written to it: a camera that is not the one asked for is left as it was.
+  FLAME_TRY(d.checkIdentity(name, serial, deviceId));
 
   if (d.gv) {
     ArvGvDevice* gvDevice = ARV_GV_DEVICE(d.device);
@@ -362,7 +390,6 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
     arv_camera_clear_triggers(d.camera, &err);
     g_clear_error(&err);
   }
-  FLAME_TRY(d.checkIdentity(name, serial, deviceId));
   d.refreshInfo();
   // No pixel format asked for yet: the deepest the camera offers that we unpack, the packed one
   // among equals (it carries the same bits in fewer bytes). A camera keeps the format it was last

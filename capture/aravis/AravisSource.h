@@ -29,6 +29,9 @@ struct AravisOptions {
   /// The serial number the camera must report (the demo camera: its name); "" checks the device
   /// that answered against the ID it was opened by instead. A mismatch is refused, naming both.
   std::string expectedSerial;
+  /// The GigE Vision user-defined name (bootstrap register 0xE8) the camera must hold: the demo
+  /// camera's per-instance token, which tells two demo cameras of the same name apart. "" skips it.
+  std::string expectedUserName;
   std::string backend = "aravis";
   Status check() const;
 };

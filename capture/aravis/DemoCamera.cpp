@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -41,6 +42,9 @@ bool validName(std::string_view name) {
 
 constexpr const char* kAddress = "127.0.0.1";
 constexpr uint16_t kGvcpPort = 3956;
+// GigE Vision bootstrap register "user-defined name": 16 bytes, NUL-terminated.
+constexpr guint32 kUserNameAddress = 0x00E8;
+constexpr guint32 kUserNameBytes = 16;
 
 // The formats the demo camera offers, in the order of its PixelFormat enumeration.
 constexpr const char* kDemoFormats[] = {"Mono8", "Mono12", "Mono12Packed", "Mono12p", "Mono16"};
@@ -210,6 +214,17 @@ Result<std::unique_ptr<DemoCamera>> DemoCamera::start(const DemoOptions& options
   demo->gv_ = gv;
   if (options.lostPacketRatio > 0.0) g_object_set(gv, "gvsp-lost-packet-ratio", options.lostPacketRatio, nullptr);
   ArvFakeCamera* fake = arv_gv_fake_camera_get_fake_camera(gv);
+  // The port probe above and the fake's own bind are two steps: a demo camera started at the same
+  // instant elsewhere may have bound in between, leaving this one deaf and its client talking to the
+  // other, whose serial is the same name. Mark this instance so that its client can tell.
+  {
+    static std::atomic<unsigned> instances{0};
+    char token[kUserNameBytes] = {};
+    std::snprintf(token, sizeof token, "fl%x-%x", static_cast<unsigned>(::getpid()) & 0xFFFFFFu,
+                  instances.fetch_add(1) & 0xFFFFu);
+    demo->token_ = token;
+    arv_fake_camera_write_memory(fake, kUserNameAddress, kUserNameBytes, token);
+  }
   arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_WIDTH, static_cast<guint32>(demo->width_));
   arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_HEIGHT, static_cast<guint32>(demo->height_));
   arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_PIXEL_FORMAT,
@@ -383,6 +398,7 @@ Result<std::unique_ptr<CaptureSource>> DemoCamera::open(std::string_view name, c
   aravis.backend = "fake";
   aravis.dataBitDepth = demoOptions.bitDepth;
   aravis.expectedSerial = demoOptions.name;  // refuse any other camera that answers at the address
+  aravis.expectedUserName = camera->token();  // ... and any other demo camera of the same name
   aravis.keepIncomplete = options.keepIncomplete;
   auto source = AravisSource::open(camera->address(), options, aravis);
   if (!source) return std::move(source).takeError();

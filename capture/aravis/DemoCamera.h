@@ -39,7 +39,9 @@ struct DemoOptions {
 /// looping, packed in whichever of those formats a client selected, at `fps`, honouring the ROI a
 /// client sets. With no recording to be found it sends a generated flickering plume so that the
 /// studio still works out of the box. Clients reach it through the real Aravis backend at
-/// address(), which checks that the camera answering there is this one (serial = name). The fill
+/// address(), which checks that the camera answering there is this one: its serial is the name, and
+/// its GigE Vision user-defined name a token of this instance (token()), so that two demo cameras
+/// started at the same instant (two studios) cannot answer for each other either. The fill
 /// pattern runs on the fake camera's thread; the counters may be read from any thread.
 class DemoCamera {
  public:
@@ -65,6 +67,9 @@ class DemoCamera {
 
   std::string address() const { return "127.0.0.1"; }
   const std::string& name() const { return options_.name; }
+  /// What this instance wrote to its GigE Vision user-defined name register: unique per process
+  /// and instance ("fl" + pid + "-" + count, at most 15 characters).
+  const std::string& token() const { return token_; }
   /// The recording streamed, or "" when the frames are generated.
   const std::string& recording() const { return recordingPath_; }
   int width() const { return width_; }
@@ -87,6 +92,7 @@ class DemoCamera {
 
   DemoOptions options_;
   std::string recordingPath_;
+  std::string token_;
   void* gv_ = nullptr;  // ArvGvFakeCamera*, kept out of this header with the rest of GLib
   int width_ = 0;
   int height_ = 0;
