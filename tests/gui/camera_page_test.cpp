@@ -1,6 +1,7 @@
 // Studio camera page: frames arrive from a replay and the demo camera, recording 300 frames, no event-loop stall, errors shown.
 #include <QDir>
 #include <opencv2/imgcodecs.hpp>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QLabel>
 #include <QSignalSpy>
@@ -9,10 +10,12 @@
 #include <iostream>
 
 #include "StudioTestSupport.h"
+#include "support/GigeFakes.h"
 #include "support/TestSupport.h"
 #include "support/Synthetic.h"
 #include "capture/CaptureSource.h"
 #include "capture/RecordingReader.h"
+#include "capture/aravis/AravisSource.h"
 #include "gui/CameraPage.h"
 #include "gui/DisplayMapper.h"
 #include "gui/FrameView.h"
@@ -102,6 +105,7 @@ TEST(CameraPage, DemoCameraRecords300FramesWithoutStalling) {
   for (const auto& d : capture::listDevices())
     if (d.uri.rfind("fake:", 0) == 0) haveDemo = true;
   if (!haveDemo) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
+  test::LoopbackLock lock;  // the demo camera binds 127.0.0.1:3956, as the other GigE tests' fakes do
   const std::string scratch = test::scratchDir();
   const std::string replay = scratch + "/demo-source.flrec";
   test::writeSyntheticRecording(replay, 128, 128, 40, 40.0);
@@ -123,6 +127,55 @@ TEST(CameraPage, DemoCameraRecords300FramesWithoutStalling) {
   auto* status = w.camera().findChild<QLabel*>("recordStatus");
   ASSERT_NE(status, nullptr);
   EXPECT_NE(status->text().indexOf("fps measured"), -1) << status->text().toStdString();
+}
+
+// The "Keep incomplete frames" box decides what a camera that loses packets records: with it
+// unchecked, frames that lost packets are dropped (and counted); checked, they are kept with the
+// lines that arrived. Against arv-fake-gv-camera-0.8 losing 0.2 % of its packets, through the box.
+TEST(CameraPage, KeepIncompleteFramesDecidesWhatALossyCameraRecords) {
+  test::LoopbackLock lock;
+  test::ExternalFake fake(2);
+  ASSERT_TRUE(test::waitUntil([] { return capture::AravisSource::open("127.0.0.1").ok(); }, 10.0))
+      << test::kFakeTool << " did not come up";
+  const std::string scratch = test::scratchDir();
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  cam.openSource("aravis:127.0.0.1");
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 3; }, 30.0)) << w.lastError().toStdString();
+  auto* keep = cam.findChild<QCheckBox*>("keepIncomplete");
+  ASSERT_NE(keep, nullptr);
+  EXPECT_TRUE(keep->isChecked()) << "keeping incomplete frames is the default";
+  cam.setRecordFolder(QString::fromStdString(scratch));
+  cam.setRecordFrames(40);
+  for (const bool keepThem : {false, true}) {
+    if (keep->isChecked() != keepThem) keep->click();
+    ASSERT_EQ(keep->isChecked(), keepThem);
+    const std::string name = keepThem ? "keep" : "drop";
+    cam.setRecordName(QString::fromStdString(name));
+    QSignalSpy finished(&cam, &CameraPage::recordingFinished);
+    cam.startRecording();
+    ASSERT_TRUE(cam.isRecording()) << w.lastError().toStdString();
+    ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 120.0)) << name << ": the recording did not finish";
+    ASSERT_TRUE(finished.at(0).at(0).toBool()) << name << ": " << w.lastError().toStdString();
+    auto rec = capture::RecordingReader::open(scratch + "/" + name + ".flrec");
+    ASSERT_TRUE(rec.ok()) << rec.error();
+    const capture::RecordingInfo& info = (*rec)->info();
+    EXPECT_EQ(info.incompleteFrames, name);
+    EXPECT_EQ((*rec)->size(), 40u);
+    uint64_t incompletePages = 0;
+    for (const auto& page : (*rec)->frames()) incompletePages += page.info.status != capture::FrameStatus::Complete;
+    EXPECT_EQ(incompletePages, info.framesIncomplete) << name;
+    std::cout << name << ": " << (*rec)->size() << " pages, " << incompletePages << " incomplete, "
+              << info.framesDropped << " dropped\n";
+    if (keepThem) {
+      EXPECT_GT(incompletePages, 0u) << "no frame lost a packet at 0.2 % loss: the test shows nothing";
+    } else {
+      EXPECT_EQ(incompletePages, 0u) << "an incomplete frame was recorded with the box unchecked";
+      EXPECT_GT(info.framesDropped, 0u) << "the frames that lost packets were not counted as dropped";
+    }
+    ASSERT_TRUE(test::waitFor([&] { return cam.isLive(); }, 20.0));
+  }
 }
 
 TEST(CameraPage, ErrorsAreShownNamingTheSource) {

@@ -17,6 +17,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -174,6 +175,15 @@ bool haveProgram(const std::string& program) {
   while (std::getline(ss, dir, ':'))
     if (!dir.empty() && access((fs::path(dir) / program).c_str(), X_OK) == 0) return true;
   return false;
+}
+
+bool waitUntil(const std::function<bool()>& condition, double timeoutS, double pollS) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeoutS);
+  while (true) {
+    if (condition()) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::duration<double>(pollS));
+  }
 }
 
 }  // namespace flame::test

@@ -43,4 +43,8 @@ void writeFile(const std::string& path, const std::string& content);
 /// True when `program` is found on PATH.
 bool haveProgram(const std::string& program);
 
+/// Checks `condition` every `pollS` seconds until it holds (true) or `timeoutS` have passed (false):
+/// for conditions outside this process (another program starting up), never a fixed wait.
+bool waitUntil(const std::function<bool()>& condition, double timeoutS, double pollS = 0.05);
+
 }  // namespace flame::test

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -23,6 +24,7 @@
 #include "capture/RecordingWriter.h"
 #include "capture/aravis/AravisSource.h"
 #include "capture/aravis/DemoCamera.h"
+#include "support/GigeFakes.h"
 #include "support/TestSupport.h"
 
 namespace fs = std::filesystem;
@@ -33,57 +35,9 @@ using flame::test::scratchDir;
 
 namespace {
 
-constexpr const char* kFakeTool = "arv-fake-gv-camera-0.8";
-
-// Every GigE fake on this host binds 127.0.0.1:3956: tests that start one take this lock so that
-// ctest -j cannot run two at once.
-class LoopbackLock {
- public:
-  LoopbackLock() {
-    fd_ = ::open("/tmp/flame-gige-loopback.lock", O_CREAT | O_RDWR, 0666);
-    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
-  }
-  ~LoopbackLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-
- private:
-  int fd_ = -1;
-};
-
-// arv-fake-gv-camera-0.8 as a child process.
-class ExternalFake {
- public:
-  /// `genicam`: an XML file for -g ("" for Aravis's own description).
-  explicit ExternalFake(int lostPerThousand, const std::string& genicam = "") {
-    std::string ratio = std::to_string(lostPerThousand);
-    std::vector<std::string> args{kFakeTool, "-i", "127.0.0.1", "-r", ratio};
-    if (!genicam.empty()) args.insert(args.end(), {"-g", genicam});
-    pid_ = fork();
-    if (pid_ == 0) {
-      int null = ::open("/dev/null", O_RDWR);
-      dup2(null, 1);
-      dup2(null, 2);
-      std::vector<char*> argv;
-      for (std::string& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execvp(kFakeTool, argv.data());
-      _exit(127);
-    }
-  }
-  ~ExternalFake() { kill(); }
-  void kill() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-      pid_ = -1;
-    }
-  }
-  pid_t pid() const { return pid_; }
-
- private:
-  pid_t pid_ = -1;
-};
+using flame::test::ExternalFake;
+using flame::test::kFakeTool;
+using flame::test::LoopbackLock;
 
 // Opens the external fake, retrying while it starts up.
 std::unique_ptr<AravisSource> openExternal(const AravisOptions& aravis, std::string* error) {
@@ -590,6 +544,113 @@ TEST(AravisLoopback, TheDemoCameraBesideAnExternalFakeRefusesNamingBothInsteadOf
   EXPECT_FALSE(fs::exists(dir + "/x.flrec"));
 }
 
+// Two GigE fakes on 127.0.0.1: the first holds the control port; the second binds only the
+// broadcast socket, so it answers discovery under its own serial while every packet sent to the
+// address reaches the first. Opening the second by its ID reaches the first camera, which must be
+// refused naming both, before anything is written to it.
+TEST(AravisLoopback, AnAravisIdIsCheckedAgainstTheCameraThatAnswers) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake holder(0, "", "GV02");
+  {
+    std::string error;
+    auto probe = openExternal({}, &error);
+    ASSERT_TRUE(probe) << error;
+    EXPECT_EQ(probe->info().serial, "GV02");
+  }
+  ExternalFake deaf(0, "", "GV01");
+  bool listed = flame::test::waitUntil(
+      [] {
+        for (const auto& d : AravisSource::list(nullptr))
+          if (d.serial == "GV01") return true;
+        return false;
+      },
+      10.0);
+  ASSERT_TRUE(listed) << "the second fake never answered discovery";
+  for (const char* id : {"GV01", "Aravis-Fake-GV01"}) {
+    auto wrong = AravisSource::open(id);
+    ASSERT_FALSE(wrong.ok()) << id << " opened the camera with serial GV02";
+    EXPECT_NE(wrong.error().find(std::string("aravis:") + id), std::string::npos) << wrong.error();
+    EXPECT_NE(wrong.error().find("'GV02'"), std::string::npos) << wrong.error();
+    EXPECT_NE(wrong.error().find("refusing"), std::string::npos) << wrong.error();
+    std::cout << wrong.error() << "\n";
+  }
+  // The camera that holds the address, asked for by serial, Aravis ID or address, is accepted.
+  for (const char* id : {"GV02", "Aravis-Fake-GV02", "127.0.0.1"}) {
+    auto right = AravisSource::open(id);
+    ASSERT_TRUE(right.ok()) << id << ": " << right.error();
+    EXPECT_EQ((*right)->info().serial, "GV02") << id;
+  }
+  // flamectl record says so in one line and writes nothing.
+  std::string dir = scratchDir();
+  auto result = flame::test::runFlamectl({"record", "--source", "aravis:GV01", "--frames", "5", "--out", dir + "/x.flrec"});
+  EXPECT_EQ(result.exitCode, 1) << result.out << result.err;
+  EXPECT_NE(result.err.find("aravis:GV01: the camera that answered"), std::string::npos) << result.err;
+  EXPECT_FALSE(fs::exists(dir + "/x.flrec"));
+}
+
+// Every demo camera is named "demo" (its serial): one started at the same instant as another, in
+// the gap between the port check and the fake's own bind, runs deaf while its client reaches the
+// other. Each instance's token, in its user-defined-name register, tells them apart.
+TEST(AravisLoopback, TwoDemoCamerasOfTheSameNameNeverAnswerForEachOther) {
+  LoopbackLock lock;
+  std::string dir = scratchDir();
+  std::string source = writeDemoRecording(dir, 4, 64, 48);
+  setenv("FLAME_DEMO_RECORDING", source.c_str(), 1);
+  {
+    auto a = DemoCamera::start(DemoOptions{});
+    ASSERT_TRUE(a.ok()) << a.error();
+    EXPECT_EQ((*a)->token().rfind("fl", 0), 0u) << (*a)->token();
+    AravisOptions other;
+    other.uri = "fake:demo";
+    other.expectedSerial = "demo";
+    other.expectedUserName = "fl0-0";  // a demo camera of another process
+    auto crossed = AravisSource::open("127.0.0.1", {}, other);
+    ASSERT_FALSE(crossed.ok()) << "a client of another demo camera was accepted";
+    EXPECT_NE(crossed.error().find("another demo camera"), std::string::npos) << crossed.error();
+    EXPECT_NE(crossed.error().find((*a)->token()), std::string::npos) << crossed.error();
+    EXPECT_NE(crossed.error().find("fl0-0"), std::string::npos) << crossed.error();
+    std::cout << crossed.error() << "\n";
+    AravisOptions own = other;
+    own.expectedUserName = (*a)->token();
+    EXPECT_TRUE(AravisSource::open("127.0.0.1", {}, own).ok());
+  }
+  // Two opened at the same instant, again and again: never both, and a refusal says why.
+  int opened = 0, refusedAtPort = 0, refusedByToken = 0;
+  for (int round = 0; round < 6; ++round) {
+    std::atomic<int> ready{0};
+    std::optional<flame::Result<std::unique_ptr<CaptureSource>>> results[2];
+    std::thread threads[2];
+    for (int i = 0; i < 2; ++i)
+      threads[i] = std::thread([&, i] {
+        ready.fetch_add(1);
+        while (ready.load() < 2) {
+        }
+        results[i].emplace(openSource("fake:demo"));
+      });
+    for (auto& t : threads) t.join();
+    int ok = 0;
+    for (auto& slot : results) {
+      auto& r = *slot;
+      if (r.ok()) {
+        ++ok;
+        continue;
+      }
+      const bool port = r.error().find("is taken") != std::string::npos;
+      const bool token = r.error().find("another demo camera") != std::string::npos;
+      EXPECT_TRUE(port || token) << r.error();
+      refusedAtPort += port;
+      refusedByToken += token;
+    }
+    EXPECT_LE(ok, 1) << "round " << round << ": two demo cameras opened at once";
+    opened += ok;
+  }
+  unsetenv("FLAME_DEMO_RECORDING");
+  std::cout << "6 rounds of two demo cameras at once: " << opened << " opened, " << refusedAtPort
+            << " refused at the port check, " << refusedByToken << " by the instance token\n";
+  EXPECT_GE(opened, 1);
+}
+
 TEST(AravisLoopback, Fps1000FromASlowerCameraRecordsTheMeasuredRateAndWarns) {
   LoopbackLock lock;
   std::string dir = scratchDir();
@@ -718,4 +779,26 @@ TEST(AravisLoopback, IncompleteFramesKeepTheLinesThatArrivedAndListTheOnesThatDi
   EXPECT_GT((*dropReader)->info().framesDropped, 0u);
   EXPECT_EQ(dropSummary["dropped"].get<uint64_t>(), (*dropReader)->info().framesDropped);
   for (const auto& f : (*dropReader)->frames()) EXPECT_EQ(f.info.status, FrameStatus::Complete);
+}
+
+// The first thing a new user runs (scripts/studio without a display runs it): the demo camera,
+// recorded, darked, curated, fitted, learned, synthesized and judged, every step through flamectl.
+// The demo's 100-frame selection must meet every realism goal its report prints.
+TEST(AravisLoopback, FlamectlDemoRunsThePipelineAndMeetsEveryRealismGoalItPrints) {
+  LoopbackLock lock;
+  const std::string dir = scratchDir() + "/demo";
+  auto r = flame::test::runFlamectl({"demo", "--out", dir}, 600.0);
+  ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("[1/8] record 300 frames from fake:demo"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("demo: done in"), std::string::npos) << r.out;
+  for (const char* f : {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4", "sidebyside.mp4"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  std::size_t missed = 0;
+  for (std::size_t p = r.err.find("realism goal missed"); p != std::string::npos; p = r.err.find("realism goal missed", p + 1))
+    ++missed;
+  const std::size_t report = r.out.rfind("realism report");
+  std::cout << "flamectl demo: " << missed << " realism goals missed\n"
+            << (report == std::string::npos ? r.out : r.out.substr(report)) << "\n";
+  EXPECT_EQ(missed, 0u) << r.err;
+  EXPECT_EQ(r.err.find("misses realism goals"), std::string::npos) << r.err;
 }

@@ -1,0 +1,71 @@
+// GigE Vision fakes for tests: a lock that keeps fakes of concurrent tests apart, and
+// arv-fake-gv-camera-0.8 run as a child process.
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <string>
+#include <vector>
+
+namespace flame::test {
+
+constexpr const char* kFakeTool = "arv-fake-gv-camera-0.8";
+
+// Every GigE fake on this host binds 127.0.0.1:3956: tests that start one take this lock so that
+// ctest -j cannot run two at once.
+class LoopbackLock {
+ public:
+  LoopbackLock() {
+    fd_ = ::open("/tmp/flame-gige-loopback.lock", O_CREAT | O_RDWR, 0666);
+    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  }
+  ~LoopbackLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+// arv-fake-gv-camera-0.8 as a child process.
+class ExternalFake {
+ public:
+  /// `genicam`: an XML file for -g ("" for Aravis's own description).
+  /// `serial`: its serial number ("" for the tool's own, GV01).
+  explicit ExternalFake(int lostPerThousand, const std::string& genicam = "", const std::string& serial = "") {
+    std::string ratio = std::to_string(lostPerThousand);
+    std::vector<std::string> args{kFakeTool, "-i", "127.0.0.1", "-r", ratio};
+    if (!genicam.empty()) args.insert(args.end(), {"-g", genicam});
+    if (!serial.empty()) args.insert(args.end(), {"-s", serial});
+    // Everything the child needs is allocated before fork(): the parent may have other threads.
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_ = fork();
+    if (pid_ == 0) {
+      int null = ::open("/dev/null", O_RDWR);
+      dup2(null, 1);
+      dup2(null, 2);
+      execvp(kFakeTool, argv.data());
+      _exit(127);
+    }
+  }
+  ~ExternalFake() { kill(); }
+  void kill() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+      pid_ = -1;
+    }
+  }
+  pid_t pid() const { return pid_; }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+}  // namespace flame::test
