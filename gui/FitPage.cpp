@@ -24,6 +24,7 @@
 #include "core/learning/Learner.h"
 #include "core/model/FitSession.h"
 #include "core/model/ModelFile.h"
+#include "core/synthesis/SynthesisSession.h"
 #include "gui/BackgroundJob.h"
 #include "gui/DisplayMapper.h"
 #include "gui/StudioSession.h"
@@ -88,6 +89,13 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   quality_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   quality_->setFont(QFont("monospace", 8));
   form->addRow(quality_);
+  realism_ = new QLabel("The realism report appears after learning.");
+  realism_->setObjectName("realism");
+  realism_->setTextFormat(Qt::RichText);
+  realism_->setWordWrap(true);
+  realism_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  realism_->setToolTip("flamectl evaluate's goals: synthesized flames against the fitted ones (docs/learning.md)");
+  form->addRow(realism_);
 
   llChart_ = new QChart;
   llChart_->setTitle("Log-likelihood per iteration");
@@ -264,7 +272,8 @@ void FitPage::fit() {
     auto m = std::make_shared<model::FlameModel>(std::move(result->model));
     const std::string table = result->quality ? result->quality->table() : std::string();
     const std::string outDir = session->request().out;
-    return [this, m, table, outDir] {
+    const model::InputSpec input = session->request().input;
+    return [this, m, table, outDir, input] {
       if (QString::fromStdString(m->source().recording) != session_.recording()) {
         finishJob();
         emit message("fitted and saved " + QString::fromStdString(outDir) + " (of a recording no longer chosen)");
@@ -273,6 +282,9 @@ void FitPage::fit() {
       finishJob();
       model_ = m;
       modelPath_ = QString::fromStdString(outDir);
+      fittedInput_ = input;
+      realismMissed_ = -1;
+      realism_->setText("The realism report appears after learning.");
       qualityText_ = QString::fromStdString(table);
       quality_->setText(qualityText_);
       learnButton_->setEnabled(true);
@@ -284,6 +296,35 @@ void FitPage::fit() {
     };
   });
 }
+
+void FitPage::showRealism(const std::vector<synthesis::RealismGoal>& goals, const std::string& error) {
+  if (!error.empty()) {
+    realismMissed_ = -1;
+    realism_->setText("<b>Realism report:</b> not made (" + QString::fromStdString(error).toHtmlEscaped() + ")");
+    emit errorOccurred("realism report: " + QString::fromStdString(error));
+    return;
+  }
+  realismMissed_ = 0;
+  QString html = "<b>Realism goals</b> (synthesized against fitted flames):";
+  for (const auto& g : goals) {
+    const QString line = QString::fromStdString(g.description).toHtmlEscaped();
+    if (g.met) {
+      html += "<br><span style='color:#2a7a2a'>&#10003; " + line + "</span>";
+    } else {
+      ++realismMissed_;
+      html += "<br><span style='color:#c0392b'><b>&#10007; missed:</b> " + line + "</span>";
+      emit message("warning: realism goal missed: " + QString::fromStdString(g.description));
+    }
+  }
+  if (realismMissed_ > 0)
+    html += QString("<br><b style='color:#c0392b'>%1 of %2 goals missed</b>: the synthesized flame does not move like "
+                    "the input yet (more frames, another method, or docs/learning.md)")
+                .arg(realismMissed_)
+                .arg(goals.size());
+  realism_->setText(html);
+}
+
+QString FitPage::realismText() const { return realismMissed_ < 0 ? QString() : realism_->text(); }
 
 QString FitPage::modelPathFor(QString recording) {
   while (recording.endsWith('/')) recording.chop(1);
@@ -327,7 +368,8 @@ void FitPage::learn() {
   std::shared_ptr<const model::FlameModel> fitted = model_;
   const std::string outDir = modelPath_.toStdString();
   const std::atomic<bool>* cancelFlag = &job_->cancelFlag();
-  job_->start([this, request, fitted, progress, outDir, cancelFlag]() -> std::function<void()> {
+  const model::InputSpec input = fittedInput_;
+  job_->start([this, request, fitted, progress, outDir, cancelFlag, input]() -> std::function<void()> {
     // The worker learns into its own copy: the page keeps showing the fitted model meanwhile.
     auto m = std::make_shared<model::FlameModel>(*fitted);
     const model::LearnSession session(request);
@@ -356,10 +398,22 @@ void FitPage::learn() {
               ", the best on the last 20 % of frames)";
     text += ", training log-likelihood (series units) " + std::to_string(outcome->result.finalLogLikelihood);
     if (outcome->heldOut) text += ", held-out " + std::to_string(outcome->heldOut->logLikelihood);
-    return [this, m, text] {
+    // The realism report flamectl evaluate prints for the same model and frames: whether flames
+    // synthesized from the learned process move like the fitted ones.
+    synthesis::EvaluateJob evaluation;
+    evaluation.input = input;
+    auto report = synthesis::evaluate(*m, outDir, evaluation);
+    std::vector<synthesis::RealismGoal> goals;
+    std::string reportError;
+    if (report)
+      goals = report->goals();
+    else
+      reportError = report.error();
+    return [this, m, text, goals, reportError] {
       if (QString::fromStdString(m->source().recording) == session_.recording()) model_ = m;
       finishJob();
       emit message(QString::fromStdString(text));
+      showRealism(goals, reportError);
       emit learned();
     };
   });

@@ -9,7 +9,9 @@
 
 #include "core/model/FlameModel.h"
 #include "core/model/LearnSession.h"
+#include "core/model/ModelInput.h"
 #include "core/model/StepProgress.h"
+#include "core/synthesis/RealismReport.h"
 
 class QChart;
 class QChartView;
@@ -58,6 +60,10 @@ class FitPage : public QWidget {
   /// NAME.flmodel beside NAME.flrec.
   static QString modelPathFor(QString recording);
   QString qualityText() const;
+  /// After a learn: the realism report's goals (flamectl evaluate's, on the fitted frames), one
+  /// line each, met or MISSED; "" before. realismGoalsMissed() is -1 until a report is shown.
+  QString realismText() const;
+  int realismGoalsMissed() const { return realismMissed_; }
   void setMethod(const QString& name);
   void setIterations(int n);
 
@@ -76,6 +82,8 @@ class FitPage : public QWidget {
   void showInputs();
   /// The end of a fit or learn job, on the GUI thread: buttons back, plots final.
   void finishJob();
+  /// The realism report's goals in the panel, and a warning message for each one missed.
+  void showRealism(const std::vector<synthesis::RealismGoal>& goals, const std::string& error);
 
   struct Progress {
     std::mutex mutex;
@@ -100,6 +108,7 @@ class FitPage : public QWidget {
   QProgressBar* progressBar_ = nullptr;
   QLabel* inputs_ = nullptr;
   QLabel* quality_ = nullptr;
+  QLabel* realism_ = nullptr;
   QChart* llChart_ = nullptr;
   QLineSeries* llSeries_ = nullptr;
   QLineSeries* heldOutSeries_ = nullptr;
@@ -115,6 +124,8 @@ class FitPage : public QWidget {
   std::shared_ptr<model::FlameModel> model_;
   QString modelPath_;
   QString qualityText_;
+  model::InputSpec fittedInput_;  ///< what the shown model was fitted on (the realism report reads it)
+  int realismMissed_ = -1;
 };
 
 }  // namespace flame::gui

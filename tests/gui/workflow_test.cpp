@@ -1,6 +1,7 @@
 // Studio workflow: dark wizard, curation, fit (the same model as flamectl fit), learn (no stall over 100 ms), preview —
 // driven through widgets and signals.
 #include <gtest/gtest.h>
+#include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
 #include <QSettings>
@@ -164,10 +165,23 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   fit.setMethod("em-kalman");
   fit.setIterations(15);
   QSignalSpy learned(&fit, &FitPage::learned);
+  QSignalSpy messages(&fit, &FitPage::message);
   test::StallMeter stall;
   widget<QPushButton>(fit, "learn")->click();
   ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 600.0));
   ASSERT_EQ(learned.count(), 1) << w.lastError().toStdString();
+  // The page shows the realism report's goals, as flamectl evaluate prints them, and warns of each
+  // one missed.
+  ASSERT_GE(fit.realismGoalsMissed(), 0) << w.lastError().toStdString();
+  auto* realism = fit.findChild<QLabel*>("realism");
+  ASSERT_NE(realism, nullptr);
+  EXPECT_NE(realism->text().indexOf("Realism goals"), -1) << realism->text().toStdString();
+  EXPECT_NE(realism->text().indexOf("flicker"), -1) << realism->text().toStdString();
+  int warned = 0;
+  for (const auto& m : messages) warned += m.at(0).toString().startsWith("warning: realism goal missed") ? 1 : 0;
+  EXPECT_EQ(warned, fit.realismGoalsMissed());
+  EXPECT_EQ(realism->text().count("missed:"), fit.realismGoalsMissed());
+  std::cout << "realism goals missed on the Fit page: " << fit.realismGoalsMissed() << "\n";
   std::cout << "longest event-loop stall while learning: " << stall.describe() << "\n";
   EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
   // The likelihood chart: the training curve, one point per iteration, and the kept iteration.
