@@ -75,11 +75,18 @@ foreach(d ${FLAME_TEST_DIRS})
   if(top STREQUAL "gui")
     set(serial TRUE)
   endif()
+  # The Aravis tests each start a GigE camera on 127.0.0.1:3956, one at a time (they also take a
+  # file lock, support/GigeFakes.h, for runs outside ctest). Told so, ctest runs another test in the
+  # second slot instead of one that would wait on the lock; they mostly wait on 40 fps streams.
+  set(locks "")
+  if(rel STREQUAL "integration/aravis")
+    set(locks RESOURCE_LOCK gige_loopback)
+  endif()
   gtest_discover_tests(${name}_tests
     TEST_PREFIX "${rel}/"
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${labels}" ENVIRONMENT "${FLAME_TEST_ENV}" TIMEOUT 600 RUN_SERIAL ${serial})
+    PROPERTIES LABELS "${labels}" ENVIRONMENT "${FLAME_TEST_ENV}" TIMEOUT 600 RUN_SERIAL ${serial} ${locks})
 endforeach()
 
 # The screenshot test, run under Xvfb (a real X server, not the offscreen platform) into the build

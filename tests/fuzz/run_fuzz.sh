@@ -10,7 +10,7 @@ rm -rf "$work" && mkdir -p "$work/corpus" "$work/crashes"
 rc=$?
 execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/log.txt" | grep -o '[0-9]*$')
 crashes=$(ls "$work/crashes" | wc -l)
-echo "$(basename "$target"): ${execs:-0} executions in ${seconds}s, $crashes findings (exit $rc)"
+echo "$(basename "$target"): ${execs:-0} executions in ${seconds}s, $crashes findings (exit $rc)" | tee "$work/summary.txt"
 if [ $rc -ne 0 ] || [ "$crashes" -ne 0 ]; then
   tail -40 "$work/log.txt"
   exit 1
