@@ -31,7 +31,9 @@ bool isRegular(const fs::path& p) {
 }
 
 /// The JSON in a small regular file, or a discarded value.
-nlohmann::json smallJson(const fs::path& p, std::size_t limit = 16u << 20) {
+constexpr std::size_t kSmallJsonBytes = std::size_t{16} << 20;
+
+nlohmann::json smallJson(const fs::path& p, std::size_t limit = kSmallJsonBytes) {
   std::error_code ec;
   const auto size = isRegular(p) ? fs::file_size(p, ec) : 0;
   if (!isRegular(p) || ec || size > limit) return nlohmann::json::value_t::discarded;
@@ -126,7 +128,10 @@ bool isOutputOfKind(const std::string& path, OutputKind kind) {
       if (!fs::is_directory(st)) return false;
       const auto j = smallJson(p / "recording.json");
       if (!j.is_object() || !j.contains("format_version")) return false;
-      return entriesAre(p, [](const std::string& n) { return n == "recording.json" || n.rfind("frames", 0) == 0; });
+      // The fixture generator adds its ground truth (fixture.json, truth.jsonl) to the recording.
+      return entriesAre(p, [](const std::string& n) {
+        return n == "recording.json" || n.rfind("frames", 0) == 0 || n == "fixture.json" || n == "truth.jsonl";
+      });
     }
     case OutputKind::Model: {
       if (!fs::is_directory(st)) return false;
@@ -149,8 +154,18 @@ bool isOutputOfKind(const std::string& path, OutputKind kind) {
       if (!fs::is_regular_file(st) || !readHead(p, 12, head) || head.size() < 8) return false;
       return head.compare(4, 4, "ftyp") == 0;
     }
-    case OutputKind::JsonFile:
-      return fs::is_regular_file(st) && !smallJson(p).is_discarded();
+    case OutputKind::JsonFile: {
+      if (!fs::is_regular_file(st)) return false;
+      const auto size = fs::file_size(p, ec);
+      if (ec) return false;
+      if (size <= kSmallJsonBytes) return !smallJson(p).is_discarded();
+      // Too large to parse for a marker (a selection of a long recording): it opens with '{' or '['
+      // and holds no NUL in its first 64 KiB.
+      std::string head;
+      if (!readHead(p, 64 * 1024, head) || head.find('\0') != std::string::npos) return false;
+      const auto first = head.find_first_not_of(" \t\r\n");
+      return first != std::string::npos && (head[first] == '{' || head[first] == '[');
+    }
     case OutputKind::CsvFile: {
       std::string head;
       if (!fs::is_regular_file(st) || !readHead(p, 64 * 1024, head)) return false;

@@ -10,12 +10,14 @@ namespace flame::capture {
 
 /// The kinds of thing Flame Studio writes. Each has a marker that says a thing on disk is one.
 enum class OutputKind {
-  Recording,    ///< a .flrec folder: recording.json (with format_version) and frames.* files only
+  Recording,    ///< a .flrec folder: recording.json (with format_version) and frames.* files only (and a
+                ///< fixture's fixture.json and truth.jsonl)
   Model,        ///< a .flmodel folder: model.json with "format": "flame-model", and .json/.tif/.csv files
   Dark,         ///< a .fldark file: a TIFF (or BigTIFF) file
   Video,        ///< an MP4/MOV file: an "ftyp" box at byte 4
   ImageFolder,  ///< a folder of exported frames: frame_*.png files only
-  JsonFile,     ///< a selection, a learned process, a report: a regular file holding one JSON value
+  JsonFile,     ///< a selection, a learned process, a report: a regular file holding one JSON value (over
+                ///< 16 MiB: one that opens with '{' or '[' and holds no NUL)
   CsvFile,      ///< parameters or predictions: a regular text file whose first line has a comma
 };
 

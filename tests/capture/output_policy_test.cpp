@@ -153,3 +153,25 @@ TEST(BoundedRead, RefusesDevicesFifosFoldersAndLargeFiles) {
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().find("none.json: cannot open"), std::string::npos) << missing.error();
 }
+
+TEST(OutputPolicy, AFixtureRecordingWithItsGroundTruthIsARecording) {
+  // flamectl fixtures generate --overwrite replaces its own recordings, which hold the ground truth.
+  const fs::path root = test::scratchDir();
+  const fs::path rec = recordingAt(root / "f.flrec");
+  writeText(rec / "fixture.json", "{}");
+  writeText(rec / "truth.jsonl", "{}\n");
+  EXPECT_TRUE(capture::checkReplaceable(rec.string(), OutputKind::Recording).ok());
+  EXPECT_EQ(capture::describePath(rec.string()), "a recording");
+}
+
+TEST(OutputPolicy, ALargeJsonFileIsStillAJsonFile) {
+  // A selection of a long recording is larger than what is parsed for a marker: it is recognised
+  // by its opening bracket; a large binary file is not.
+  const fs::path root = test::scratchDir();
+  const fs::path big = root / "long.sel.json";
+  writeText(big, "{\n \"frames\": [" + std::string(17u << 20, ' ') + "]}\n");
+  EXPECT_TRUE(capture::checkReplaceable(big.string(), OutputKind::JsonFile).ok());
+  const fs::path blob = root / "blob.json";
+  writeText(blob, std::string(17u << 20, '\0'));
+  EXPECT_FALSE(capture::checkReplaceable(blob.string(), OutputKind::JsonFile).ok());
+}
