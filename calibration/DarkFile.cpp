@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/FileIo.h"
+#include "capture/OutputPolicy.h"
 #include "capture/TiffFile.h"
 
 namespace flame::calibration {
@@ -30,6 +31,7 @@ Status saveDark(const std::string& path, const MasterDark& dark, bool overwrite)
   std::error_code ec;
   if (!overwrite && std::filesystem::exists(path, ec))
     return fail(path + ": already exists (choose another name or allow overwriting)");
+  FLAME_TRY(capture::checkReplaceable(path, capture::OutputKind::Dark));  // replaces only a dark (a TIFF file)
   std::string tmp = path + ".tmp";
   {
     auto tif = capture::TiffFile::open(tmp, "w", path, kMaxPixels * 4);

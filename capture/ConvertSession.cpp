@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "capture/FrameSequence.h"
+#include "capture/OutputPolicy.h"
 #include "capture/RecordingWriter.h"
 
 namespace flame::capture {
@@ -23,7 +24,9 @@ Result<ConvertSummary> convert(const ConvertSettings& s, const std::function<voi
                                const std::atomic<bool>* cancel) {
   FLAME_TRY(s.check());
   std::error_code ec;
-  if (fs::exists(s.out, ec) && !s.overwrite) return fail(s.out + ": already exists");
+  if (!outputIsFresh(s.out) && !s.overwrite) return fail(s.out + ": already exists");
+  // The output policy: never over (or inside) the input, and with overwrite only over a recording.
+  FLAME_TRY(checkReplaceable(s.out, OutputKind::Recording, {s.input}));
   SequenceOptions so;
   so.bitDepth = s.bitDepth;
   auto seq = FrameSequence::open(s.input, so);

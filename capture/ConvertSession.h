@@ -29,7 +29,8 @@ struct ConvertSummary {
 };
 
 /// Converts frame by frame under NAME.flrec.partial and renames it into place when whole: a
-/// failed or cancelled conversion leaves nothing that could pass for a finished recording.
+/// failed or cancelled conversion leaves nothing that could pass for a finished recording. NAME.flrec
+/// must not be, hold or lie inside the input, and overwrite replaces only a recording.
 /// `progress(done, total)` runs on the calling thread.
 Result<ConvertSummary> convert(const ConvertSettings& settings,
                                const std::function<void(uint64_t done, uint64_t total)>& progress = {},

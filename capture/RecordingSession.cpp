@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "capture/OutputPolicy.h"
+
 namespace flame::capture {
 
 namespace {
@@ -56,6 +58,14 @@ Status applyControls(CaptureSource& source, const RecordSettings& s) {
 
 Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& hooks) {
   FLAME_TRY(settings.check());
+  // The output policy, before the source is opened: never over the replayed recording or the
+  // dark, and with overwrite only over a recording.
+  std::vector<std::string> inputs;
+  for (const std::string& in : {sourceFile(settings.source), settings.calibration})
+    if (!in.empty()) inputs.push_back(in);
+  if (!settings.overwrite && !outputIsFresh(settings.out))
+    return fail(settings.out + ": already exists (choose another name or remove it)");
+  FLAME_TRY(checkReplaceable(settings.out, OutputKind::Recording, inputs));
   SourceOptions options;
   options.realtime = settings.realtime;
   options.poolSize = settings.poolSize;
@@ -84,6 +94,7 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   RecordingOptions ro;
   ro.deflate = settings.deflate;
   ro.overwrite = settings.overwrite;
+  ro.inputs = inputs;
   ro.queueDepth = settings.queueDepth;
   FLAME_TRY(writer.open(settings.out, info, ro));
 

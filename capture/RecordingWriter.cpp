@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/FileIo.h"
+#include "capture/OutputPolicy.h"
 
 namespace flame::capture {
 
@@ -198,8 +199,10 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
   signal(SIGXFSZ, SIG_IGN);
 
   std::error_code ec;
-  if (fs::exists(dir, ec)) {
-    if (!options.overwrite) return fail(dir + ": already exists (choose another name or remove it)");
+  const bool exists = !outputIsFresh(dir);
+  if (exists && !options.overwrite) return fail(dir + ": already exists (choose another name or remove it)");
+  FLAME_TRY(checkReplaceable(dir, OutputKind::Recording, options.inputs));
+  if (exists) {
     fs::remove_all(dir, ec);
     if (ec) return fail(dir + ": cannot remove the old recording: " + ec.message());
   }

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "capture/Acquisition.h"
 #include "capture/FramePool.h"
@@ -19,7 +20,10 @@ namespace flame::capture {
 struct RecordingOptions {
   bool deflate = false;        ///< compress pages with deflate (slower, smaller)
   std::size_t queueDepth = 64; ///< frames waiting for the disk before new ones are dropped
-  bool overwrite = false;      ///< replace an existing recording of the same name
+  bool overwrite = false;      ///< replace an existing recording of the same name (never anything else)
+  /// Files and folders the writer's caller reads: the recording must not be one, lie inside one or
+  /// hold one (capture::checkReplaceable).
+  std::vector<std::string> inputs;
 };
 
 /// Threading: open(), close() and counters from the control thread; push() from the source's
@@ -34,7 +38,8 @@ class RecordingWriter : public FrameConsumer {
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
-  /// Creates DIR.flrec/ (the folder must not exist unless overwrite) and writes recording.json
+  /// Creates DIR.flrec/ (the folder must not exist unless overwrite, and then must be a recording
+  /// that is none of options.inputs: the output policy) and writes recording.json
   /// marked incomplete. `info` gives source, geometry and fps; counters are the writer's own.
   Status open(const std::string& dir, const RecordingInfo& info, const RecordingOptions& options = {});
   /// Queues a frame; false when it was dropped (queue full or writer stopped by an error).

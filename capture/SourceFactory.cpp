@@ -87,6 +87,16 @@ Result<std::unique_ptr<CaptureSource>> openSource(std::string_view uri, const So
   return fail("--source: unknown source '" + std::string(uri) + "' (known: " + known + ")");
 }
 
+std::string sourceFile(std::string_view uri) {
+  const auto colon = uri.find(':');
+  const std::string_view scheme = colon == std::string_view::npos ? std::string_view() : uri.substr(0, colon);
+  if (scheme == "replay") return std::string(uri.substr(colon + 1));
+  for (const Backend& b : backends())
+    if (scheme == b.scheme) return {};
+  if (colon == std::string_view::npos || scheme.find('/') != std::string_view::npos) return std::string(uri);
+  return {};
+}
+
 std::vector<DeviceDescription> listDevices(std::vector<std::string>* notes) {
   std::vector<DeviceDescription> all;
   for (const Backend& b : backends()) {

@@ -22,6 +22,7 @@ int runConvert(const ConvertArgs& a, const GlobalOptions& g) {
     return asFlag(e, {{"bit_depth", "bit-depth"}, {"fps", "fps"}, {"out", "out"}});
   };
   if (Status st = settings.check(); !st) return reportError(flagged(st.error()), kUsageError);
+  if (int rc = checkOutput("--out", a.out, capture::OutputKind::Recording, a.overwrite, {a.input})) return rc;
   std::unique_ptr<Progress> progress;
   auto done = capture::convert(settings, [&](uint64_t d, uint64_t total) {
     if (!progress) progress = std::make_unique<Progress>("converting", total, g.quiet);
@@ -48,7 +49,7 @@ const bool registered = registerCommand(
        app.add_option("--bit-depth", a->bitDepth, "Depth 8-bit data is scaled into (8, 10, 12)")->capture_default_str();
        app.add_option("--fps", a->fps, "Frame rate to record (default: the input's, else 40)");
        app.add_flag("--deflate", a->deflate, "Compress pages with deflate");
-       app.add_flag("--overwrite", a->overwrite, "Replace OUT if it exists");
+       app.add_flag("--overwrite", a->overwrite, "Replace OUT if it is a recording (anything else is refused)");
        return [a, &g] { return runConvert(*a, g); };
      }});
 

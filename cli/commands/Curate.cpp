@@ -20,6 +20,7 @@ struct CurateArgs {
   long long last = -1;
   bool keepCutOff = false;
   bool json = false;
+  bool overwrite = false;
 };
 
 std::string runText(const curation::FrameRun& r) {
@@ -35,6 +36,8 @@ int runCurate(CurateArgs& a, const GlobalOptions& g) {
   if (Status st = r.check(); !st) return reportError(st.error(), kUsageError);
   if (!r.roi.empty())
     if (auto roi = capture::parseRoi(r.roi, "--roi"); !roi) return reportError(roi.error(), kUsageError);
+  if (int rc = checkOutput("--out", a.out, capture::OutputKind::JsonFile, a.overwrite, {r.recording, r.dark, r.mask}))
+    return rc;
 
   std::optional<Progress> progress;  // made on the first callback, when the frame count is known
   auto analysed = curation::Curator::analyze(r, [&](uint64_t done, uint64_t total) {
@@ -102,6 +105,7 @@ const bool registered = registerCommand(
        app.add_option("--min-area", o.minComponentArea, "Smaller components are specks (pixels)")->capture_default_str();
        app.add_option("--max-saturated", o.maxSaturatedFraction, "Largest clipped share of the flame accepted")->capture_default_str();
        app.add_flag("--keep-cut-off", a->keepCutOff, "Accept frames whose flame touches the region's edge");
+       app.add_flag("--overwrite", a->overwrite, "Replace an existing selection file (anything but a JSON file is refused)");
        app.add_flag("--json", a->json, "Print the summary as JSON");
        return [a, &g] { return runCurate(*a, g); };
      }});

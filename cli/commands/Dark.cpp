@@ -127,12 +127,8 @@ int runBuild(const DarkArgs& a, const cli::GlobalOptions& g) {
     o.biasPath = a.bias;
   }
   if (Status s = o.check(); !s) return cli::reportError(s.error(), cli::kUsageError);
-  if (!a.overwrite) {
-    if (FILE* f = std::fopen(a.out.c_str(), "rb")) {
-      std::fclose(f);
-      return cli::reportError("--out: " + a.out + " already exists (pass --overwrite to replace it)");
-    }
-  }
+  const std::string sourcePath = isLiveUri(a.source) ? std::string() : capture::sourceFile(a.source);
+  if (int rc = cli::checkOutput("--out", a.out, capture::OutputKind::Dark, a.overwrite, {sourcePath, a.bias})) return rc;
 
   Result<MasterDark> dark = Error{""};
   if (isLiveUri(a.source)) {
@@ -177,7 +173,7 @@ const bool registered = cli::registerCommand(
        app.add_option_function<double>(
            "--sensor-temp", [a](double t) { a->sensorTemp = t; a->haveTemp = true; },
            "Sensor temperature in C, recorded as CCD-TEMP");
-       app.add_flag("--overwrite", a->overwrite, "Replace an existing output file");
+       app.add_flag("--overwrite", a->overwrite, "Replace an existing dark file (anything else is refused)");
        app.add_flag("--no-light-check", a->noLightCheck, "Accept frames that look lit: a bright pedestal, or a sensor whose defects cluster (a flame is refused even 2 px wide)");
        app.add_option("--timeout", a->timeout, "Seconds to wait for a camera's frames")->capture_default_str();
        app.add_option("--info", a->info, "Describe an existing .fldark instead of building one");

@@ -74,7 +74,7 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
           "--out", d + "dark.fldark", "--overwrite"}},
         {"curate: reject multi-plume, empty, saturated frames; pick a clean run",
          {"curate", "--in", d + "capture.flrec", "--dark", d + "dark.fldark", "--length", std::to_string(a.length),
-          "--out", d + "selection.json"}},
+          "--out", d + "selection.json", "--overwrite"}},
         {"fit the 26-parameter flame model",
          {"fit", "--in", d + "capture.flrec", "--selection", d + "selection.json", "--dark", d + "dark.fldark", "--out",
           d + "flame.flmodel", "--overwrite"}},

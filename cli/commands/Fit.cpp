@@ -52,6 +52,8 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
     if (!roi) return cli::reportError(roi.error(), cli::kUsageError);
     request.input.roi = *roi;
   }
+  if (int rc = cli::checkOutput("--out", a.out, capture::OutputKind::Model, a.overwrite, {a.in, a.selection, a.dark}))
+    return rc;
   const FitSession session(request);
   std::unique_ptr<cli::Progress> bar;
   int stage = 0;
@@ -126,7 +128,7 @@ const bool registered = cli::registerCommand(
        app.add_option("--holdout", a->holdout,
                       "Fit on all but the last FRACTION of the frames and compare the model on them with PCA of the raw frames (as many components as parameters)");
        app.add_flag("--json", a->json, "Print the summary as JSON");
-       app.add_flag("--overwrite", a->overwrite, "Replace an existing model folder");
+       app.add_flag("--overwrite", a->overwrite, "Replace an existing model folder (anything else is refused)");
        app.add_option("--out", a->out, "Model folder to write (NAME.flmodel)")->required();
        return [a, &g] {
          a->options.gridHeight = 2 * a->options.gridWidth;

@@ -62,6 +62,7 @@ int generate(const FixtureArgs& a, const flame::cli::GlobalOptions& global) {
   o.deflate = a.deflate;
   o.overwrite = a.overwrite;
   if (Status s = o.check(); !s) return reportError(s.error(), cli::kUsageError);
+  if (int rc = cli::checkOutput("--out", a.out, capture::OutputKind::Recording, a.overwrite)) return rc;
 
   const auto start = std::chrono::steady_clock::now();
   cli::Progress progress("fixtures", static_cast<uint64_t>(o.frames), global.quiet);
@@ -103,7 +104,7 @@ const bool registered = flame::cli::registerCommand(
        gen->add_option("--exposure-us", args->exposureUs, "Exposure time")->capture_default_str();
        gen->add_option("--gain-db", args->gainDb, "Analogue gain")->capture_default_str();
        gen->add_flag("--deflate", args->deflate, "Compress the pages with deflate");
-       gen->add_flag("--overwrite", args->overwrite, "Replace an existing recording");
+       gen->add_flag("--overwrite", args->overwrite, "Replace an existing recording (anything else is refused)");
        return [args, gen, &global] {
          if (!gen->parsed()) return flame::cli::reportError("fixtures: expected a subcommand (generate)", flame::cli::kUsageError);
          return generate(*args, global);

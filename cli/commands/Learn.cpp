@@ -34,10 +34,12 @@ struct LearnArgs {
   double fps = 40.0;
   bool fpsGiven = false;
   bool json = false;
+  bool overwrite = false;
 };
 
 int runPredict(const LearnArgs& a, const GlobalOptions& g) {
   if (a.out.empty()) return reportError("--out: required with --predict (the predictions CSV)", kUsageError);
+  if (int rc = checkOutput("--out", a.out, capture::OutputKind::CsvFile, a.overwrite, {a.predict, a.series})) return rc;
   auto p = ArProcess::load(a.predict);
   if (!p) return reportError(p.error());
   auto ts = TimeSeries::readCsv(a.series);
@@ -80,6 +82,8 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   request.options = a.options;
   request.holdout = a.holdout;
   if (Status st = request.check(); !st) return reportError(asFlag(st.error(), {{"holdout", "holdout"}}), kUsageError);
+  if (!a.out.empty())
+    if (int rc = checkOutput("--out", a.out, capture::OutputKind::JsonFile, a.overwrite, {a.series, a.model})) return rc;
 
   // A model is read and written by ModelFile only: its process is a typed member of the model.
   std::optional<model::FlameModel> flameModel;
@@ -207,6 +211,8 @@ const bool registered = registerCommand(
            ->capture_default_str();
        app.add_option("--fps", a->fps, "Frame rate for the oscillation frequencies (default 40, or model.json's fps)")
            ->each([a](const std::string&) { a->fpsGiven = true; });
+       app.add_flag("--overwrite", a->overwrite,
+                    "Replace an existing --out file of the kind written (ARP.json, or the predictions CSV); anything else is refused");
        app.add_flag("--json", a->json, "Print the summary as JSON");
        return [a, &g] { return runLearn(*a, g); };
      }});

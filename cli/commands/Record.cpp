@@ -39,6 +39,9 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
     return reportError("--incomplete: '" + a.incomplete + "' is neither keep nor drop", kUsageError);
   a.s.keepIncomplete = a.incomplete == "keep";
   if (Status st = a.s.check(); !st) return reportError(st.error(), kUsageError);
+  if (int rc = checkOutput("--out", a.s.out, capture::OutputKind::Recording, a.s.overwrite,
+                           {capture::sourceFile(a.s.source), a.s.calibration}))
+    return rc;
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
@@ -122,7 +125,7 @@ const bool registered = registerCommand(
                       "Frames that arrived in part: keep (recorded with their missing lines; the default) or drop");
        app.add_option("--dark", a->s.calibration, "Dark calibration to note in recording.json");
        app.add_flag("--deflate", a->s.deflate, "Compress pages with deflate");
-       app.add_flag("--overwrite", a->s.overwrite, "Replace OUT if it exists");
+       app.add_flag("--overwrite", a->s.overwrite, "Replace OUT if it is a recording (anything else is refused)");
        app.add_flag("--fast", a->fast, "Replays: as fast as the disk takes frames instead of at the recorded rate");
        app.add_flag("--json", a->json, "Print the counters as JSON");
        return [a, &g] { return runRecord(*a, g); };

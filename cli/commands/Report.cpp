@@ -25,6 +25,10 @@ struct ReportArgs {
 };
 
 int runReport(const ReportArgs& a, const cli::GlobalOptions& g) {
+  if (!a.reconOut.empty())
+    if (int rc = cli::checkOutput("--recon-out", a.reconOut, capture::OutputKind::Recording, a.overwrite,
+                                  {a.model, a.in, a.selection, a.dark}))
+      return rc;
   auto model = ModelFile::load(a.model);
   if (!model) return cli::reportError(model.error());
   // The model remembers its ROI and dark: the frames are conditioned exactly as when fitted.
@@ -67,7 +71,7 @@ const bool registered = cli::registerCommand(
        app.add_option("--selection", a->selection, "Only the selected run of a selection file");
        app.add_option("--dark", a->dark, "Master dark (default: the one the model was fitted with)");
        app.add_option("--recon-out", a->reconOut, "Write the reconstructions as a .flrec recording");
-       app.add_flag("--overwrite", a->overwrite, "Replace an existing --recon-out recording");
+       app.add_flag("--overwrite", a->overwrite, "Replace an existing --recon-out recording (anything else is refused)");
        app.add_flag("--json", a->json, "Print the figures as JSON");
        return [a, &g] { return runReport(*a, g); };
      }});

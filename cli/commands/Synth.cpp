@@ -1,4 +1,5 @@
 // flamectl synth / sidebyside / evaluate: new flames from a learned model, the comparison video, and the realism report.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -9,6 +10,7 @@
 #include "cli/Output.h"
 #include "core/model/ModelFile.h"
 #include "core/synthesis/FlameBlend.h"
+#include "core/synthesis/FrameOutput.h"
 #include "core/synthesis/SynthesisSession.h"
 
 namespace flame::cli {
@@ -28,6 +30,15 @@ struct InputArgs {
 
 Result<model::FlameModel> loadModel(const std::string& path) { return model::ModelFile::load(path); }
 
+/// The file a --colormap names, or "" for a built-in colour map.
+std::string colormapFile(const std::string& spec) {
+  const auto names = synthesis::Colormap::names();
+  return std::find(names.begin(), names.end(), spec) == names.end() ? spec : std::string();
+}
+
+/// A LUT file's error, naming the option (a built-in name's error names it already).
+std::string colormapError(const std::string& e) { return e.rfind("--colormap", 0) == 0 ? e : "--colormap: " + e; }
+
 Result<model::InputSpec> inputSpec(const InputArgs& a) {
   model::InputSpec spec;
   spec.recording = a.recording;
@@ -46,12 +57,22 @@ int runSynth(SynthArgs& a, const GlobalOptions& g) {
     if (Status st = synthesis::parseWind(a.wind, a.job.manipulation); !st) return reportError(st.error(), kUsageError);
   }
   if (Status st = a.job.check(); !st) return reportError(st.error(), kUsageError);
-  if (auto cm = synthesis::Colormap::fromSpec(a.job.colormap); !cm) return reportError(cm.error(), kUsageError);
+  if (auto cm = synthesis::Colormap::fromSpec(a.job.colormap); !cm)
+    return reportError(colormapError(cm.error()), kUsageError);
   std::string otherPath;
   double weight = 0;
   if (!a.blend.empty()) {
     if (Status st = synthesis::parseBlend(a.blend, otherPath, weight); !st) return reportError(st.error(), kUsageError);
   }
+  // The output policy, before anything is read: no output over an input, --overwrite only over
+  // an output of the kind written.
+  const std::vector<std::string> inputs = {a.model, otherPath, colormapFile(a.job.colormap)};
+  if (int rc = checkOutput("--out", a.job.out, synthesis::FrameOutput::outputKindOf(a.job.out), a.job.overwrite, inputs))
+    return rc;
+  if (!a.job.paramsOut.empty())
+    if (int rc = checkOutput("--params-out", a.job.paramsOut, capture::OutputKind::CsvFile, a.job.overwrite, inputs))
+      return rc;
+  if (!otherPath.empty()) a.job.inputs.push_back(otherPath);
   auto m = loadModel(a.model);
   if (!m) return reportError(m.error());
   if (!a.blend.empty()) {
@@ -72,9 +93,12 @@ int runSynth(SynthArgs& a, const GlobalOptions& g) {
 }
 
 int runSideBySide(const InputArgs& a, const GlobalOptions& g) {
-  if (auto cm = synthesis::Colormap::fromSpec(a.colormap); !cm) return reportError(cm.error(), kUsageError);
+  if (auto cm = synthesis::Colormap::fromSpec(a.colormap); !cm) return reportError(colormapError(cm.error()), kUsageError);
   auto spec = inputSpec(a);
   if (!spec) return reportError(spec.error(), kUsageError);
+  if (int rc = checkOutput("--out", a.out, synthesis::FrameOutput::outputKindOf(a.out), a.overwrite,
+                           {a.model, a.recording, a.selection, a.dark, colormapFile(a.colormap)}))
+    return rc;
   auto m = loadModel(a.model);
   if (!m) return reportError(m.error());
   synthesis::SideBySideJob job;
@@ -142,7 +166,8 @@ const bool synthRegistered = registerCommand(
        app.add_option("--blend", a->blend, "Blend with OTHER.flmodel:W (weight W in [0, 1])");
        app.add_option("--fps", j.fps, "Frame rate of the output (default: the model's)");
        app.add_option("--preset", j.preset, "x264 preset for MP4")->capture_default_str();
-       app.add_flag("--overwrite", j.overwrite, "Replace existing outputs");
+       app.add_flag("--overwrite", j.overwrite,
+                    "Replace existing outputs of the kind written (a video, a recording, a PNG folder, a CSV file); anything else is refused");
        return [a, &g] { return runSynth(*a, g); };
      }});
 
@@ -155,7 +180,7 @@ const bool sbsRegistered = registerCommand(
        app.add_option("--frames", a->frames, "At most this many frames (default: every input frame)");
        app.add_option("--colormap", a->colormap, "flame, gray, ice, or a LUT file")->capture_default_str();
        app.add_option("--preset", a->preset, "x264 preset for MP4")->capture_default_str();
-       app.add_flag("--overwrite", a->overwrite, "Replace an existing output");
+       app.add_flag("--overwrite", a->overwrite, "Replace an existing video or PNG folder (anything else is refused)");
        return [a, &g] { return runSideBySide(*a, g); };
      }});
 

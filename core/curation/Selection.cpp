@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/FileIo.h"
+#include "capture/OutputPolicy.h"
 #include "capture/RecordingReader.h"
 
 namespace flame::curation {
@@ -155,15 +156,15 @@ std::string Selection::toString() const {
 }
 
 Status Selection::save(const std::string& path) const {
+  // The output policy: replaces only a JSON file, never the recording, its dark or its mask.
+  FLAME_TRY(capture::checkReplaceable(path, capture::OutputKind::JsonFile, {recording.path, dark, mask}));
   return capture::writeFileAtomic(path, toString());
 }
 
 Result<Selection> Selection::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(path + ": cannot open the selection file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return fromString(text.str(), path);
+  auto text = capture::readBoundedFile(path, kMaxFileBytes);
+  if (!text) return std::move(text).takeError();
+  return fromString(*text, path);
 }
 
 Result<Selection> Selection::fromString(const std::string& text, const std::string& name) {

@@ -1,6 +1,7 @@
 // Selection: the curation result on disk (SEL.json) — per-frame verdicts, clean runs, the chosen run.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -53,6 +54,8 @@ struct FrameEntry {
 /// recording with checkMatches() and fits the `selected` frames inside region().
 struct Selection {
   static constexpr int kFormatVersion = 1;
+  /// A selection file is refused above this size (about 330 bytes a frame: 3 million frames).
+  static constexpr std::size_t kMaxFileBytes = std::size_t{1} << 30;
 
   RecordingIdentity recording;
   CurationOptions settings;
@@ -70,11 +73,13 @@ struct Selection {
   std::size_t rejectedBy(Reason r) const;
 
   std::string toString() const;
-  /// Writes PATH.tmp, then renames it to `path`.
+  /// Writes PATH.tmp, then renames it to `path`. An existing `path` is replaced only when it is a
+  /// JSON file, and never when it is (or lies inside, or holds) the recording, the dark or the mask.
   Status save(const std::string& path) const;
   /// Parses and validates (frames numbered in order, runs clean and inside the recording, the
   /// selected run inside one of them). Never throws or crashes on any input; errors name `name`.
   static Result<Selection> fromString(const std::string& text, const std::string& name);
+  /// Reads `path` through capture::readBoundedFile (a regular file of at most kMaxFileBytes).
   static Result<Selection> load(const std::string& path);
 
   /// Fails when the selection was made for another recording (frame count, size, start time or

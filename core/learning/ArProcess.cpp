@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/FileIo.h"
+#include "capture/OutputPolicy.h"
 #include "core/learning/AugmentedKalman.h"
 #include "core/learning/GaussianRng.h"
 
@@ -446,15 +447,14 @@ Result<ArProcess> ArProcess::fromJson(const std::string& text, const std::string
 
 Status ArProcess::save(const std::string& path) const {
   FLAME_TRY(validate(path));
+  FLAME_TRY(capture::checkReplaceable(path, capture::OutputKind::JsonFile));  // replaces only a JSON file
   return capture::writeFileAtomic(path, toJson() + "\n");
 }
 
 Result<ArProcess> ArProcess::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return fromJson(ss.str(), path);
+  auto text = capture::readBoundedFile(path, kMaxFileBytes);
+  if (!text) return std::move(text).takeError();
+  return fromJson(*text, path);
 }
 
 }  // namespace flame::learning

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <complex>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -132,8 +133,11 @@ class ArProcess {
   std::string toJson(int indent = 2) const;
   /// Parses and validates ARP.json text; errors are one line prefixed with `origin`.
   static Result<ArProcess> fromJson(const std::string& text, const std::string& origin);
+  /// Writes ARP.json atomically; an existing `path` is replaced only when it is a JSON file.
   Status save(const std::string& path) const;
+  /// Reads through capture::readBoundedFile: a regular file of at most kMaxFileBytes.
   static Result<ArProcess> load(const std::string& path);
+  static constexpr std::size_t kMaxFileBytes = std::size_t{64} << 20;
 
  private:
   int order_ = 0;

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "capture/FileIo.h"
+#include "capture/OutputPolicy.h"
 
 namespace flame::learning {
 
@@ -115,11 +116,9 @@ Result<TimeSeries> TimeSeries::parseCsv(const std::string& text, const std::stri
 }
 
 Result<TimeSeries> TimeSeries::readCsv(const std::string& path, const std::vector<std::string>& skip) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parseCsv(ss.str(), path, skip);
+  auto text = capture::readBoundedFile(path, kMaxFileBytes);
+  if (!text) return std::move(text).takeError();
+  return parseCsv(*text, path, skip);
 }
 
 Status TimeSeries::writeCsv(const std::string& path) const {
@@ -141,6 +140,7 @@ Status TimeSeries::writeCsv(const std::string& path) const {
     }
     out << "\n";
   }
+  FLAME_TRY(capture::checkReplaceable(path, capture::OutputKind::CsvFile));  // replaces only a CSV file
   return capture::writeFileAtomic(path, out.str());
 }
 

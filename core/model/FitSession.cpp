@@ -1,6 +1,7 @@
 // FitSession: ModelInput → FlameModel::fit → Reconstructor (quality) → compareHeldOut → ModelFile::save.
 #include "core/model/FitSession.h"
 
+#include "capture/OutputPolicy.h"
 #include "core/model/ModelFile.h"
 #include "core/model/Reconstructor.h"
 
@@ -37,6 +38,14 @@ int FitSession::stages() const {
 Result<FitResult> FitSession::run(const StepCallback& progress, const std::atomic<bool>* cancel) const {
   const FitRequest& r = request_;
   FLAME_TRY(r.check());
+  // The output policy, before the fit: the model folder is none of the inputs, and is replaced
+  // (with overwrite) only when it is a model folder.
+  if (!r.out.empty()) {
+    if (!r.overwrite && !capture::outputIsFresh(r.out))
+      return fail(r.out + ": already exists (remove it or choose another folder)");
+    FLAME_TRY(capture::checkReplaceable(r.out, capture::OutputKind::Model,
+                                        {r.input.recording, r.input.selection, r.input.dark}));
+  }
   auto input = ModelInput::open(r.input);
   if (!input) return std::move(input).takeError();
   CancellableStream all(*input->stream, cancel);

@@ -24,7 +24,7 @@ struct FitRequest {
   std::optional<double> holdout;  ///< fit on all but this fraction at the end; compare them with PCA
   bool measureQuality = false;    ///< also reconstruct every fitted frame and measure it
   std::string out;                ///< NAME.flmodel to save, or "" to keep the model in memory only
-  bool overwrite = false;
+  bool overwrite = false;         ///< replace an existing model folder (never anything else, never an input)
 
   /// The options' check (messages name the field: "np: ...").
   Status check() const { return options.check(); }

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "capture/FileIo.h"
+#include "capture/OutputPolicy.h"
 #include "capture/TiffFile.h"
 
 namespace flame::model {
@@ -20,12 +21,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Result<std::string> slurp(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return fail(file + ": missing or unreadable");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+/// A text file of the model, bounded: a FIFO, a device or a folder is refused without being read.
+Result<std::string> slurp(const std::string& file, std::size_t maxBytes) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(file, ec))) return fail(file + ": missing or unreadable");
+  return capture::readBoundedFile(file, maxBytes);
 }
 
 Status writeText(const std::string& file, const std::string& text) {
@@ -51,6 +51,12 @@ std::vector<std::string> split(const std::string& line, char sep) {
 }
 
 }  // namespace
+
+std::size_t ModelFile::maxParamsBytes(std::size_t frames, int params) {
+  // A row: frame_id and each parameter, 40 bytes a cell (params.csv writes %.9g: at most 16 and a
+  // comma), plus the header and slack for a file edited by hand.
+  return (frames + 1) * (static_cast<std::size_t>(params) + 1) * 40 + (std::size_t{1} << 20);
+}
 
 Status ModelFile::writePages(const std::string& file, const std::vector<cv::Mat>& pages) {
   auto tif = capture::TiffFile::open(file, "w", file);
@@ -91,6 +97,7 @@ Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwri
   if (target.filename().empty()) target = target.parent_path();
   std::error_code ec;
   if (fs::exists(target, ec) && !overwrite) return fail(dir + ": already exists (remove it or choose another folder)");
+  FLAME_TRY(capture::checkReplaceable(target.string(), capture::OutputKind::Model));  // only a model is replaced
   const fs::path tmp = target.string() + ".tmp-" + std::to_string(::getpid());
   fs::remove_all(tmp, ec);
   if (!fs::create_directories(tmp, ec)) return fail(tmp.string() + ": cannot create (" + ec.message() + ")");
@@ -327,7 +334,7 @@ Result<FlameModel> ModelFile::load(const std::string& dir) {
   if (!fs::is_directory(dir, ec)) return fail(dir + ": not a model folder (missing or not a directory)");
   const fs::path d(dir);
   const std::string jsonFile = (d / "model.json").string();
-  auto text = slurp(jsonFile);
+  auto text = slurp(jsonFile, kMaxModelJsonBytes);
   if (!text) return std::move(text).takeError();
   auto m = parseJson(*text, jsonFile);
   if (!m) return m;
@@ -340,7 +347,7 @@ Result<FlameModel> ModelFile::load(const std::string& dir) {
   if (!eig) return std::move(eig).takeError();
   model.eigenflames_ = std::move(*eig);
   const std::string csvFile = (d / "params.csv").string();
-  auto csv = slurp(csvFile);
+  auto csv = slurp(csvFile, maxParamsBytes(static_cast<std::size_t>(model.params_.rows()), model.paramCount()));
   if (!csv) return std::move(csv).takeError();
   FLAME_TRY(parseParams(*csv, csvFile, model));
   return model;

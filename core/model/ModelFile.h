@@ -1,6 +1,7 @@
 // ModelFile: reads and writes NAME.flmodel/ (model.json, mean.tif, eigenflames.tif, params.csv; docs/flame-model.md).
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -11,15 +12,23 @@
 namespace flame::model {
 
 inline constexpr int kModelFormatVersion = 1;
+/// model.json is refused above this size (it holds the configuration and the learned process).
+inline constexpr std::size_t kMaxModelJsonBytes = std::size_t{64} << 20;
 
 /// The model folder. save() writes a sibling temporary folder and renames it into place, so a
 /// reader never sees a half-written model. load() validates every file against model.json; each
 /// error names the file at fault. The parse functions take file contents so they can be fuzzed.
 class ModelFile {
  public:
-  /// Writes `dir` (which must not exist unless `overwrite`).
+  /// Writes `dir` (which must not exist unless `overwrite`, and then must be a model folder: nothing
+  /// else is replaced).
   static Status save(const FlameModel& model, const std::string& dir, bool overwrite = false);
+  /// Reads model.json and params.csv through capture::readBoundedFile: a device, a FIFO or a
+  /// folder in their place is refused, and so is a file larger than its limit (kMaxModelJsonBytes,
+  /// maxParamsBytes of the frames model.json announces).
   static Result<FlameModel> load(const std::string& dir);
+  /// The largest params.csv accepted for `frames` rows of `params` parameters.
+  static std::size_t maxParamsBytes(std::size_t frames, int params);
 
   /// model.json → everything but the images and the parameter matrix.
   static Result<FlameModel> parseJson(const std::string& text, const std::string& file);

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "capture/OutputPolicy.h"
 #include "capture/RecordingWriter.h"
 #include "core/model/Reconstructor.h"
 
@@ -29,6 +30,15 @@ bool ReportSession::isFittedRecording(const FlameModel& model, const ModelInput&
 
 Result<ReportResult> ReportSession::run(const StepCallback& progress, const std::atomic<bool>* cancel) const {
   const InputSpec spec = inputFor(model_, request_.input);
+  const bool writing = !request_.reconOut.empty();
+  // The output policy, before any frame is read: the reconstruction is none of the inputs, and is
+  // replaced (with overwrite) only when it is a recording.
+  const std::vector<std::string> inputs = {modelPath_, spec.recording, spec.selection, spec.dark};
+  if (writing) {
+    if (!request_.overwrite && !capture::outputIsFresh(request_.reconOut))
+      return fail(request_.reconOut + ": already exists (choose another name or remove it)");
+    FLAME_TRY(capture::checkReplaceable(request_.reconOut, capture::OutputKind::Recording, inputs));
+  }
   auto input = ModelInput::open(spec);
   if (!input) return std::move(input).takeError();
   auto& stream = *input->stream;
@@ -39,7 +49,6 @@ Result<ReportResult> ReportSession::run(const StepCallback& progress, const std:
                 std::to_string(model_.height()));
 
   capture::RecordingWriter writer;
-  const bool writing = !request_.reconOut.empty();
   if (writing) {
     capture::RecordingInfo info = input->recordingInfo;
     info.backend = "flame-model";
@@ -59,6 +68,7 @@ Result<ReportResult> ReportSession::run(const StepCallback& progress, const std:
     info.startTime = capture::isoTimeNow();
     capture::RecordingOptions ro;
     ro.overwrite = request_.overwrite;
+    ro.inputs = inputs;
     FLAME_TRY(writer.open(request_.reconOut, info, ro));
   }
   auto abandon = [&](Status s) -> Result<ReportResult> {

@@ -3,8 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "capture/FileIo.h"
 
 namespace flame::synthesis {
 
@@ -65,18 +68,17 @@ Result<Colormap> Colormap::named(const std::string& name) {
 Result<Colormap> Colormap::fromSpec(const std::string& spec) {
   for (const auto& n : names())
     if (spec == n) return named(spec);
-  std::ifstream probe(spec);
-  if (!probe) return named(spec);  // neither a name nor a readable file: say which names exist
+  // Neither a name nor an existing path: say which names exist. (Not opened to probe it: opening
+  // a FIFO would wait for a writer.)
+  std::error_code ec;
+  if (!std::filesystem::exists(spec, ec)) return named(spec);
   return load(spec);
 }
 
 Result<Colormap> Colormap::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(path + ": cannot open colour map");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (ss.str().size() > (1u << 20)) return fail(path + ": colour map larger than 1 MiB");
-  return parse(ss.str(), path);
+  auto text = capture::readBoundedFile(path, kMaxFileBytes);
+  if (!text) return std::move(text).takeError();
+  return parse(*text, path);
 }
 
 Result<Colormap> Colormap::parse(const std::string& text, const std::string& origin) {

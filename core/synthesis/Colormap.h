@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,8 @@ namespace flame::synthesis {
 class Colormap {
  public:
   static constexpr int kSize = 4096;
+  /// A LUT file is refused above this size (and when it is not a regular file).
+  static constexpr std::size_t kMaxFileBytes = std::size_t{1} << 20;
 
   /// "flame" (black-body-like, the default), "gray", "ice" (a blue gas flame).
   static Result<Colormap> named(const std::string& name);

@@ -21,6 +21,18 @@ FrameOutput::Kind FrameOutput::kindOf(const std::string& path) {
   return Kind::PngFolder;
 }
 
+capture::OutputKind FrameOutput::outputKindOf(const std::string& path) {
+  switch (kindOf(path)) {
+    case Kind::Mp4:
+      return capture::OutputKind::Video;
+    case Kind::Recording:
+      return capture::OutputKind::Recording;
+    case Kind::PngFolder:
+      break;
+  }
+  return capture::OutputKind::ImageFolder;
+}
+
 FrameOutput::~FrameOutput() {
   if (open_) abort();
 }
@@ -31,10 +43,12 @@ Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options
   if (options.width <= 0 || options.height <= 0) return fail(path + ": output size must be positive");
   std::error_code ec;
   if (fs::exists(path, ec) && !options.overwrite) return fail(path + ": already exists (use --overwrite)");
+  kind_ = kindOf(path);
+  // Overwrite replaces only an output of the kind written: never a user's folder or file.
+  FLAME_TRY(capture::checkReplaceable(path, outputKindOf(path)));
   path_ = path;
   options_ = options;
   colormap_ = &colormap;
-  kind_ = kindOf(path);
   written_ = 0;
   if (kind_ == Kind::Mp4) {
     FLAME_TRY(video_.open(path, options.width, options.height, options.fps, options.preset));

@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "capture/OutputPolicy.h"
 #include "capture/RecordingWriter.h"
 #include "core/synthesis/Colormap.h"
 #include "core/synthesis/VideoEncoder.h"
@@ -17,7 +18,7 @@ struct OutputOptions {
   int height = 0;
   int bitDepth = 12;
   double fps = 40.0;
-  bool overwrite = false;
+  bool overwrite = false;  ///< replace an existing output of the same kind (a video, a recording, a PNG folder)
   std::string preset = "veryfast";  ///< x264 preset for MP4
   std::string source = "synthesis";  ///< recorded as the backend of a .flrec
 };
@@ -30,6 +31,9 @@ class FrameOutput {
  public:
   enum class Kind { Mp4, Recording, PngFolder };
   static Kind kindOf(const std::string& path);
+  /// What the output policy calls the kind written at `path` (a video, a recording, a folder of
+  /// exported frames): an existing thing there is replaced only when it is one.
+  static capture::OutputKind outputKindOf(const std::string& path);
 
   ~FrameOutput();
   Status open(const std::string& path, const OutputOptions& options, const Colormap& colormap);

@@ -1,12 +1,14 @@
 // SynthesisSession: synthesize, side-by-side and evaluate, on top of Synthesizer, FrameOutput and RealismEvaluator.
 #include "core/synthesis/SynthesisSession.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include <opencv2/imgproc.hpp>
 
+#include "capture/OutputPolicy.h"
 #include "core/model/Reconstructor.h"
 #include "core/synthesis/FrameOutput.h"
 #include "core/synthesis/Synthesizer.h"
@@ -30,6 +32,23 @@ Result<learning::ArProcess> checkedProcess(const model::FlameModel& model, const
   return process;
 }
 
+/// The output policy for one output of a job, checked before anything is written.
+Status checkJobOutput(const std::string& out, capture::OutputKind kind, bool overwrite,
+                      const std::vector<std::string>& inputs) {
+  if (out.empty()) return {};
+  if (!overwrite && !capture::outputIsFresh(out)) return fail(out + ": already exists (use --overwrite)");
+  return capture::checkReplaceable(out, kind, inputs);
+}
+
+/// What a job reads: the model, a colour map file, and the job's own list.
+std::vector<std::string> jobInputs(const std::string& modelPath, const std::string& colormap,
+                                   std::vector<std::string> inputs) {
+  inputs.push_back(modelPath);
+  const auto names = Colormap::names();
+  if (std::find(names.begin(), names.end(), colormap) == names.end()) inputs.push_back(colormap);
+  return inputs;
+}
+
 /// Writes the parameter CSV through a temporary file and a rename.
 class ParamsCsv {
  public:
@@ -37,6 +56,7 @@ class ParamsCsv {
     if (path.empty()) return {};
     std::error_code ec;
     if (fs::exists(path, ec) && !overwrite) return fail(path + ": already exists (use --overwrite)");
+    FLAME_TRY(capture::checkReplaceable(path, capture::OutputKind::CsvFile));
     path_ = path;
     out_.open(path + ".partial");
     if (!out_) return fail(path + ": cannot create");
@@ -89,6 +109,9 @@ Status SynthJob::check() const {
 Status synthesize(const model::FlameModel& model, const std::string& modelPath, const SynthJob& job,
                   const Progress& progress, const std::atomic<bool>* cancel) {
   FLAME_TRY(job.check());
+  const std::vector<std::string> inputs = jobInputs(modelPath, job.colormap, job.inputs);
+  FLAME_TRY(checkJobOutput(job.out, FrameOutput::outputKindOf(job.out), job.overwrite, inputs));
+  FLAME_TRY(checkJobOutput(job.paramsOut, capture::OutputKind::CsvFile, job.overwrite, inputs));
   auto colormap = Colormap::fromSpec(job.colormap);
   if (!colormap) return Error{colormap.error()};
   auto process = checkedProcess(model, modelPath);
@@ -139,6 +162,11 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
 Status sideBySide(const model::FlameModel& model, const std::string& modelPath, const SideBySideJob& job,
                   const Progress& progress, const std::atomic<bool>* cancel) {
   if (job.out.empty()) return fail("--out: required");
+  if (FrameOutput::kindOf(job.out) == FrameOutput::Kind::Recording)
+    return fail(job.out + ": a side-by-side video is colour: give OUT.mp4 or a folder");
+  std::vector<std::string> inputs = jobInputs(modelPath, job.colormap, job.inputs);
+  for (const std::string& in : {job.input.recording, job.input.selection, job.input.dark}) inputs.push_back(in);
+  FLAME_TRY(checkJobOutput(job.out, FrameOutput::outputKindOf(job.out), job.overwrite, inputs));
   FLAME_TRY(job.manipulation.check());
   auto colormap = Colormap::fromSpec(job.colormap);
   if (!colormap) return Error{colormap.error()};
@@ -148,8 +176,6 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   if (!input) return Error{input.error()};
   model::FrameStream& stream = *input->stream;
   FLAME_TRY(input->conditioner.check(stream.width(), stream.height(), stream.name()));
-  if (FrameOutput::kindOf(job.out) == FrameOutput::Kind::Recording)
-    return fail(job.out + ": a side-by-side video is colour: give OUT.mp4 or a folder");
 
   const int w = model.width(), h = model.height();
   const int W = 3 * w + ((3 * w) % 2), H = h + (h % 2);  // H.264 wants even sizes

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "capture/Result.h"
 #include "core/model/FlameModel.h"
@@ -24,13 +25,17 @@ struct SynthJob {
   Manipulation manipulation;
   std::string colormap = "flame";
   double fps = 0;         ///< 0: the model's
-  bool overwrite = false;
+  bool overwrite = false;  ///< replace existing outputs of the same kind (never anything else, never an input)
   std::string preset = "veryfast";
+  /// Files the job reads besides the model (a blended model): no output may be written over them.
+  std::vector<std::string> inputs;
   Status check() const;
 };
 
 /// Synthesizes job.frames frames of `model` (which must hold learned dynamics) into job.out.
-/// `modelPath` names the model in errors. Nothing is left at job.out on failure.
+/// `modelPath` names the model in errors. Nothing is left at job.out on failure. The outputs are
+/// checked first (capture::checkReplaceable): neither is the model, a LUT file or job.inputs, and
+/// an existing one is replaced, with overwrite, only when it is of the kind written.
 Status synthesize(const model::FlameModel& model, const std::string& modelPath, const SynthJob& job,
                   const Progress& progress = {}, const std::atomic<bool>* cancel = nullptr);
 
@@ -41,8 +46,9 @@ struct SideBySideJob {
   uint64_t frames = 0;     ///< 0: every input frame
   std::string colormap = "flame";
   Manipulation manipulation;  ///< applied to the synthesized panel
-  bool overwrite = false;
+  bool overwrite = false;     ///< replace an existing video or PNG folder (never anything else, never an input)
   std::string preset = "veryfast";
+  std::vector<std::string> inputs;  ///< more files the job reads, never written over
 };
 
 /// Writes a video whose every frame is input | fitted reconstruction | synthesized, each panel the

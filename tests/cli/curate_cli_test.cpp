@@ -63,7 +63,7 @@ TEST(CurateCli, JsonSummaryAndUserChoice) {
   EXPECT_EQ(j["selected"]["first_index"], 0);
   EXPECT_EQ(j["selected"]["last_index"], 3);
   EXPECT_EQ(j["selected"]["by"], "user");
-  auto bad = test::runFlamectl({"curate", "--in", rec, "--first", "3", "--last", "8", "--out", sel});
+  auto bad = test::runFlamectl({"curate", "--in", rec, "--first", "3", "--last", "8", "--out", sel, "--overwrite"});
   EXPECT_EQ(bad.exitCode, 1);
   EXPECT_NE(bad.err.find("--first 3 --last 8: not inside one clean run"), std::string::npos) << bad.err;
 }

@@ -100,6 +100,37 @@ TEST(ModelFile, RefusesToOverwriteUnlessAskedAndReplacesWhole) {
     EXPECT_EQ(e.path().filename(), "m.flmodel") << "left behind: " << e.path();
 }
 
+TEST(ModelFile, OverwriteReplacesOnlyAModelFolder) {
+  const std::string dir = flame::test::scratchDir() + "/P1";
+  fs::create_directories(dir + "/sub");
+  flame::test::writeFile(dir + "/notes.txt", "my notes");
+  flame::test::writeFile(dir + "/sub/data.bin", "data");
+  flame::Status s = ModelFile::save(smallModel(), dir, true);
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error(), dir + ": is a folder holding notes.txt and 1 more, not a model folder; it was not replaced");
+  EXPECT_EQ(flame::test::readFile(dir + "/notes.txt"), "my notes");
+  EXPECT_EQ(flame::test::readFile(dir + "/sub/data.bin"), "data");
+}
+
+TEST(ModelFile, ParamsOfAMillionFramesAreWithinTheReadLimit) {
+  // The widest row params.csv writes: a 7-digit frame id and 26 cells of %.9g at their longest.
+  const std::size_t row = std::string("9999999").size() + 26 * std::string(",-1.23456789e-100").size() + 1;
+  const std::size_t header = 400;
+  EXPECT_GE(ModelFile::maxParamsBytes(1000000, 26), header + 1000000 * row);
+  // A file far larger than its rows can be is not read: 200 frames' worth is a few MB at most.
+  EXPECT_LT(ModelFile::maxParamsBytes(200, 26), std::size_t{4} << 20);
+}
+
+TEST(ModelFile, NonRegularFilesAreRefusedUnread) {
+  const std::string dir = saved("fifo");
+  fs::remove(dir + "/params.csv");
+  fs::create_symlink("/dev/zero", dir + "/params.csv");
+  expectLoadError(dir, "params.csv: is not a regular file");
+  fs::remove(dir + "/model.json");
+  fs::create_directory(dir + "/model.json");
+  expectLoadError(dir, "model.json: is a folder, not a file");
+}
+
 TEST(ModelFile, MissingFolderOrFileIsNamed) {
   expectLoadError(flame::test::scratchDir() + "/none.flmodel", "none.flmodel: not a model folder");
   for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"}) {
