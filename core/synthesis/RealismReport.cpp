@@ -18,8 +18,12 @@ constexpr double kStdBandLow = 0.75, kStdBandHigh = 1.33;
 constexpr double kStdBandGoal = 0.9;
 constexpr double kFlickerGoal = 0.05;
 constexpr double kMedianDistanceGoal = 0.2;
+// Flicker is the flame's puffing, 10-15 Hz for a candle: the dominant frequency of its total light
+// above 2 Hz. Slower changes (drafts, gusts, drift) are not flicker, and a 100-frame input at 40 fps
+// holds under five of their periods, too few to place a spectral peak.
+constexpr double kFlickerMinHz = 2.0;
 
-SeriesStats statsOf(const std::vector<double>& s, double fps) {
+SeriesStats statsOf(const std::vector<double>& s, double fps, int segment) {
   SeriesStats st;
   if (s.empty()) return st;
   for (double v : s) st.mean += v;
@@ -28,7 +32,7 @@ SeriesStats statsOf(const std::vector<double>& s, double fps) {
   st.stdev = std::sqrt(st.stdev / std::max<size_t>(s.size() - 1, 1));
   st.acf1 = autocorrelation(s, 1);
   st.acf2 = autocorrelation(s, 2);
-  st.dominantHz = dominantFrequency(welch(s, fps));
+  st.dominantHz = dominantFrequency(welch(s, fps, segment));
   return st;
 }
 
@@ -67,14 +71,20 @@ RealismReport RealismEvaluator::compare(const Eigen::MatrixXd& fitted, const Eig
   r.fps = fps;
   r.window = window;
   const int n = static_cast<int>(std::min(fitted.cols(), synth.cols()));
+  // One segment length for every spectrum, fitted to the shortest series compared.
+  long shortest = std::min<long>(fitted.rows(), synth.rows());
+  if (!inputLight_.empty()) shortest = std::min<long>(shortest, static_cast<long>(inputLight_.size()));
+  if (!synthLight_.empty()) shortest = std::min<long>(shortest, static_cast<long>(synthLight_.size()));
+  const int L = welchSegmentFor(static_cast<int>(std::min<long>(shortest, 1 << 20)));
+  r.welchSegment = L;
   double sumDist = 0;
   for (int c = 0; c < n; ++c) {
     ParamComparison p;
     p.name = c < static_cast<int>(names.size()) ? names[static_cast<size_t>(c)] : "p" + std::to_string(c);
     auto a = column(fitted, c), b = column(synth, c);
-    p.fitted = statsOf(a, fps);
-    p.synthesized = statsOf(b, fps);
-    p.spectralDistance = spectralDistance(welch(a, fps), welch(b, fps));
+    p.fitted = statsOf(a, fps, L);
+    p.synthesized = statsOf(b, fps, L);
+    p.spectralDistance = spectralDistance(welch(a, fps, L), welch(b, fps, L));
     sumDist += p.spectralDistance;
     r.params.push_back(p);
   }
@@ -92,9 +102,9 @@ RealismReport RealismEvaluator::compare(const Eigen::MatrixXd& fitted, const Eig
     r.stdWithinBand = static_cast<double>(inBand) / n;
   }
 
-  const Psd li = welch(inputLight_, fps), ls = welch(synthLight_, fps);
-  r.flickerHzInput = dominantFrequency(li);
-  r.flickerHzSynthesized = dominantFrequency(ls);
+  const Psd li = welch(inputLight_, fps, L), ls = welch(synthLight_, fps, L);
+  r.flickerHzInput = dominantFrequency(li, kFlickerMinHz);
+  r.flickerHzSynthesized = dominantFrequency(ls, kFlickerMinHz);
   r.flickerRelativeError = r.flickerHzInput > 0 ? std::abs(r.flickerHzSynthesized - r.flickerHzInput) / r.flickerHzInput : 1.0;
   r.lightSpectralDistance = spectralDistance(li, ls);
   double hi = 0, hs = 0, tv = 0;
@@ -169,6 +179,7 @@ nlohmann::json RealismReport::toJson() const {
   j["light_spectral_distance"] = lightSpectralDistance;
   j["pixel_distribution_distance"] = pixelDistributionDistance;
   j["window"] = window;
+  j["welch_segment"] = welchSegment;
   j["nearest_window_distance"] = nearestWindowDistance;
   j["repeated_subsequence"] = repeated;
   j["goals"] = nlohmann::json::object();
@@ -197,11 +208,12 @@ std::string RealismReport::table() const {
     out += line;
   }
   out += "(* synthesized)\n";
-  std::snprintf(line, sizeof line, "flicker of total light: input %.2f Hz, synthesized %.2f Hz (error %.1f %%)\n",
+  std::snprintf(line, sizeof line, "flicker of total light (above 2 Hz): input %.2f Hz, synthesized %.2f Hz (error %.1f %%)\n",
                 flickerHzInput, flickerHzSynthesized, 100 * flickerRelativeError);
   out += line;
-  std::snprintf(line, sizeof line, "normalised spectral distance: median %.3f, mean %.3f; total light %.3f\n",
-                medianSpectralDistance, meanSpectralDistance, lightSpectralDistance);
+  std::snprintf(line, sizeof line,
+                "normalised spectral distance: median %.3f, mean %.3f; total light %.3f (Welch segments of %d frames)\n",
+                medianSpectralDistance, meanSpectralDistance, lightSpectralDistance, welchSegment);
   out += line;
   std::snprintf(line, sizeof line, "flame-pixel intensity distribution distance %.3f\n", pixelDistributionDistance);
   out += line;

@@ -41,6 +41,7 @@ struct RealismReport {
   double lightSpectralDistance = 0;      ///< between the two total-light spectra
   double pixelDistributionDistance = 0;  ///< total variation between flame-pixel intensity histograms
   int window = 10;                       ///< frames per compared sub-sequence
+  int welchSegment = 64;                 ///< samples per Welch segment of every spectrum (welchSegmentFor)
   double nearestWindowDistance = 0;      ///< smallest RMS distance (in fitted σ) of a synthesized window to any other
   bool repeated = false;                 ///< a synthesized window copies another (distance < 1e-3)
 

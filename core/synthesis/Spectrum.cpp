@@ -46,6 +46,12 @@ Psd welch(const std::vector<double>& series, double fps, int segment) {
   return psd;
 }
 
+int welchSegmentFor(int samples) {
+  int segment = 16;
+  while (segment < 64 && 2 * segment <= samples / 3) segment *= 2;
+  return segment;
+}
+
 double dominantFrequency(const Psd& psd, double minHz) {
   size_t best = 0;
   double bestP = -1;

@@ -14,6 +14,13 @@ struct Psd {
 };
 Psd welch(const std::vector<double>& series, double fps, int segment = 64);
 
+/// The Welch segment for comparing spectra of a series of `samples` and a longer one: the largest
+/// power of two ≤ samples / 3, within [16, 64], so that the shorter side averages at least five
+/// half-overlapping segments. One segment length serves both sides (the bins must match). 64 for
+/// 200 or more samples; 32 for the paper's 100, where 64 would leave two segments (four degrees
+/// of freedom a bin) and a spectral distance of 0.24 between two runs of one process.
+int welchSegmentFor(int samples);
+
 /// The frequency of the largest power above `minHz` (the DC bin is never chosen); 0 for an empty PSD.
 /// Refined by fitting a parabola through the peak bin and its neighbours.
 double dominantFrequency(const Psd& psd, double minHz = 0.5);

@@ -1,7 +1,9 @@
 // Synthesis: manipulation, colour maps, spectra, the sampler's determinism and stability, and every output kind checked on disk.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -163,6 +165,45 @@ TEST(Spectrum, FindsTheFlickerAndMeasuresShapes) {
   EXPECT_GT(spectralDistance(a, b), 0.8);
   EXPECT_NEAR(autocorrelation(s5, 8), 1.0, 0.1);  // a whole period at 5 Hz, 40 fps
   EXPECT_NEAR(autocorrelation(s5, 4), -1.0, 0.1);
+}
+
+// The noise floor of the spectral distance at the paper's 100 frames: two runs of one process
+// (damped 12 Hz oscillators, as a flame's parameters), 100 frames against 2000. With 64-sample
+// Welch segments the 100-frame side averages two segments and scores far from 0 though nothing
+// differs; welchSegmentFor(100) = 32 gives it five.
+TEST(Spectrum, TheSegmentFollowsTheShorterSeriesAndLowersTheNoiseFloor) {
+  EXPECT_EQ(welchSegmentFor(100), 32);
+  EXPECT_EQ(welchSegmentFor(200), 64);
+  EXPECT_EQ(welchSegmentFor(5000), 64);
+  EXPECT_EQ(welchSegmentFor(40), 16);
+  EXPECT_EQ(welchSegmentFor(10), 16);
+  std::vector<double> d64, d32;
+  uint64_t state = 12345;
+  auto normal = [&state] {  // Box-Muller on a 64-bit LCG: deterministic, no library RNG
+    auto u = [&state] {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return ((state >> 11) + 0.5) / 9007199254740992.0;
+    };
+    return std::sqrt(-2 * std::log(u())) * std::cos(2 * M_PI * u());
+  };
+  for (int trial = 0; trial < 26; ++trial) {
+    const double r = 0.85, th = 2 * M_PI * (10.0 + 0.2 * trial) / 40.0;
+    auto run = [&](int n) {
+      std::vector<double> x(static_cast<size_t>(n + 200), 0.0);
+      for (size_t t = 2; t < x.size(); ++t) x[t] = 2 * r * std::cos(th) * x[t - 1] - r * r * x[t - 2] + normal();
+      return std::vector<double>(x.begin() + 200, x.end());
+    };
+    const auto shortRun = run(100), longRun = run(2000);
+    d64.push_back(spectralDistance(welch(shortRun, 40, 64), welch(longRun, 40, 64)));
+    d32.push_back(spectralDistance(welch(shortRun, 40, 32), welch(longRun, 40, 32)));
+  }
+  std::sort(d64.begin(), d64.end());
+  std::sort(d32.begin(), d32.end());
+  const double m64 = 0.5 * (d64[12] + d64[13]), m32 = 0.5 * (d32[12] + d32[13]);
+  std::printf("median spectral distance between 100 and 2000 frames of one process: %.3f with 64-sample segments, "
+              "%.3f with 32\n", m64, m32);
+  EXPECT_LT(m32, m64);
+  EXPECT_LT(m32, 0.2);
 }
 
 TEST(Synthesizer, SameSeedSameFlameOtherSeedOtherFlame) {
