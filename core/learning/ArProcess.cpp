@@ -163,8 +163,9 @@ bool ArProcess::matchStationaryVariance(const Eigen::VectorXd& variances) {
 
 ArProcess ArProcess::forSynthesis() const {
   ArProcess out = *this;
-  if (!isStable() || stdev.size() != dim_) return out;
-  const Eigen::ArrayXd var = stdev.array().square();
+  const Eigen::VectorXd& sd = spread.size() == dim_ ? spread : stdev;
+  if (!isStable() || sd.size() != dim_) return out;
+  const Eigen::ArrayXd var = sd.array().square();
   const Eigen::VectorXd target = (var - observationNoise.diagonal().array()).max(0.05 * var).matrix();
   out.matchStationaryVariance(target);
   return out;
@@ -256,6 +257,10 @@ Status ArProcess::validate(const std::string& origin) const {
   FLAME_TRY(shape(mean, dim_, 1, "scaling.mean"));
   FLAME_TRY(shape(stdev, dim_, 1, "scaling.std"));
   if ((stdev.array() <= 0.0).any()) return fail(origin + ": scaling.std must be > 0");
+  if (spread.size() != 0) {
+    FLAME_TRY(shape(spread, dim_, 1, "scaling.spread"));
+    if (!((spread.array() > 0.0).all() && spread.allFinite())) return fail(origin + ": scaling.spread must be finite and > 0");
+  }
   const double scale = 1.0 + observationNoise.cwiseAbs().maxCoeff();
   if ((observationNoise - observationNoise.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
     return fail(origin + ": observation_noise is not symmetric");
@@ -334,6 +339,7 @@ std::string ArProcess::toJson(int indent) const {
                          {"covariance_shrinkage", regularisation.covarianceShrinkage}};
   j["method"] = method;
   j["scaling"] = {{"mean", vectorJson(mean)}, {"std", vectorJson(stdev)}};
+  if (spread.size() == dim_) j["scaling"]["spread"] = vectorJson(spread);
   j["columns"] = columns;
   j["spectral_radius"] = spectralRadius();
   j["stabilisation"] = {{"applied", stabilisation.applied},
@@ -385,6 +391,11 @@ Result<ArProcess> ArProcess::fromJson(const std::string& text, const std::string
     if (!sv) return wrap(std::move(sv).takeError());
     p.mean = *mv;
     p.stdev = *sv;
+    if (s.contains("spread")) {
+      auto spread = parseVector(s["spread"], n, "scaling.spread");
+      if (!spread) return wrap(std::move(spread).takeError());
+      p.spread = *spread;
+    }
   }
   if (j.contains("method")) {
     if (!j["method"].is_string()) return fail(origin + ": 'method' must be a string");

@@ -59,6 +59,9 @@ class ArProcess {
   Eigen::MatrixXd observationNoise;  ///< R, symmetric positive semi-definite
   Eigen::VectorXd mean;  ///< per-dimension scaling of the training series
   Eigen::VectorXd stdev;
+  /// Standard deviation of every row the process describes, its held-out rows included (set by
+  /// model::LearnSession; ARP.json scaling.spread): the spread synthesis reproduces. Empty: stdev.
+  Eigen::VectorXd spread;
 
   // Learning record (stored in ARP.json).
   std::string method;
@@ -102,7 +105,7 @@ class ArProcess {
   /// spectrum and all correlations stay. Returns false (and changes nothing) when not stable.
   bool matchStationaryVariance(const Eigen::VectorXd& variances);
   /// The process synthesis samples: this one in units in which each stationary
-  /// variance equals the training series' variance (stdev²) less the observation noise (at least
+  /// variance equals the series' variance (spread², or stdev² without it) less the observation noise (at least
   /// 5 % of it). The learned B is the likelihood's; but with 80 rows of a strongly periodic
   /// flicker EM's roots sit at |λ| ≈ 1 where the stationary variance hangs on the third decimal of
   /// the radius, and stabilisation to 0.99 then shrinks it (the steady fixture's 100 frames

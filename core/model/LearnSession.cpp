@@ -71,6 +71,15 @@ Result<LearnOutcome> LearnSession::learn(const Eigen::MatrixXd& series, const st
   auto result = (*learner)->learn(trainRows, options, columns);
   if (!result) return fail(name + ": " + result.error());
   out.result = std::move(*result);
+  // The held-out rows only choose EM's iteration and score it: they are frames of the same flame,
+  // and synthesis reproduces the spread of all of them (in a 100-frame selection the last 20 may
+  // vary twice as much as the first 80).
+  if (total >= 2) {
+    const Eigen::RowVectorXd mean = series.colwise().mean();
+    const Eigen::VectorXd sd =
+        ((series.rowwise() - mean).array().square().colwise().sum() / (total - 1)).sqrt().transpose();
+    if ((sd.array() > 0.0).all() && sd.allFinite()) out.result.process.spread = sd;
+  }
   if (test > 0) {
     auto h = score(out.result.process, heldOutRows);
     if (!h) return fail(name + ": held-out rows: " + h.error());

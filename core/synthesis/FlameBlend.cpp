@@ -47,6 +47,8 @@ Result<model::FlameModel> blendFlames(const model::FlameModel& a, const std::str
   out.observationNoise = (1 - w) * pa->observationNoise + w * (S * pb->observationNoise * S);
   out.mean = (1 - w) * pa->mean + w * (S * pb->mean);
   out.stdev = (1 - w) * pa->stdev + w * pb->stdev;
+  out.spread = pa->spread.size() == n && pb->spread.size() == n ? Eigen::VectorXd((1 - w) * pa->spread + w * pb->spread)
+                                                                : Eigen::VectorXd();
   out.method = "blend(" + pa->method + ", " + pb->method + ", " + std::to_string(w) + ")";
   out.logLikelihoodHistory.clear();
   out.stabilise();

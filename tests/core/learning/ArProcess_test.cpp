@@ -157,6 +157,29 @@ TEST(ArProcess, VarianceMatchingIsAChangeOfUnitsThatKeepsEverySpectrum) {
   EXPECT_EQ(unstable.B, kept.B);
 }
 
+// Synthesis samples the process in units where each stationary variance is the spread of every
+// row the process describes (spread², held-out rows included) less the observation noise; without
+// a spread (older ARP.json files) the training rows' stdev² stands in.
+TEST(ArProcess, SynthesisReproducesTheSpreadOfEveryRowLessTheObservationNoise) {
+  ArProcess p(2, 2);
+  p.A(1) << 1.2, 0.1, 0.0, 0.5;
+  p.A(2) << -0.5, 0.0, 0.0, -0.2;
+  p.B << 0.3, 0, 0.05, 0.2;
+  p.observationNoise = Eigen::Vector2d(0.04, 0.01).asDiagonal();
+  p.mean = Eigen::Vector2d(0, 0);
+  p.stdev = Eigen::Vector2d(1.0, 0.5);
+  ASSERT_TRUE(p.isStable());
+  const Eigen::VectorXd fromStdev = p.forSynthesis().stationaryCovariance().diagonal();
+  EXPECT_NEAR(fromStdev(0), 1.0 - 0.04, 1e-9);
+  EXPECT_NEAR(fromStdev(1), 0.25 - 0.01, 1e-9);
+  p.spread = Eigen::Vector2d(2.0, 0.5);
+  const Eigen::VectorXd fromSpread = p.forSynthesis().stationaryCovariance().diagonal();
+  EXPECT_NEAR(fromSpread(0), 4.0 - 0.04, 1e-9);
+  EXPECT_NEAR(fromSpread(1), 0.25 - 0.01, 1e-9);
+  p.spread = Eigen::Vector2d(0.1, 0.5);  // noisier than it varies: 5 % of the variance is kept
+  EXPECT_NEAR(p.forSynthesis().stationaryCovariance()(0, 0), 0.05 * 0.01, 1e-12);
+}
+
 TEST(ArProcess, SamplingIsDeterministicPerSeed) {
   ArProcess p = oscillator(0.9, 0.3);
   EXPECT_EQ(p.sample(20, 11, true), p.sample(20, 11, true));
@@ -172,6 +195,7 @@ TEST(ArProcess, JsonRoundTrip) {
   p.observationNoise = Eigen::MatrixXd::Identity(3, 3) * 0.01;
   p.mean << 1, 1, 1;
   p.stdev << 2, 3, 4;
+  p.spread = (Eigen::VectorXd(3) << 2.5, 3, 6).finished();
   p.method = "em-kalman";
   p.columns = {"a", "b", "c"};
   p.logLikelihoodHistory = {-10, -5.5};
@@ -187,6 +211,7 @@ TEST(ArProcess, JsonRoundTrip) {
   EXPECT_EQ(q->B, p.B);
   EXPECT_EQ(q->observationNoise, p.observationNoise);
   EXPECT_EQ(q->stdev, p.stdev);
+  EXPECT_EQ(q->spread, p.spread);
   EXPECT_EQ(q->columns, p.columns);
   EXPECT_EQ(q->logLikelihoodHistory, p.logLikelihoodHistory);
   EXPECT_EQ(q->method, "em-kalman");
@@ -207,6 +232,8 @@ TEST(ArProcess, LoaderRejectsBadFiles) {
       {R"({"order":2,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]]})", "'A' must be a list of 2"},
       {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"observation_noise":[[-1]]})", "positive semi-definite"},
       {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"scaling":{"mean":[0],"std":[0]}})", "scaling.std"},
+      {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"scaling":{"mean":[0],"std":[1],"spread":[0]}})", "scaling.spread"},
+      {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"scaling":{"mean":[0],"std":[1],"spread":[1,2]}})", "scaling.spread"},
       {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"stabilisation":{"applied":"yes"},"columns":[1]})", "columns"},
   };
   for (const Case& c : cases) {

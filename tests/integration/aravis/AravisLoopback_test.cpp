@@ -783,10 +783,9 @@ TEST(AravisLoopback, IncompleteFramesKeepTheLinesThatArrivedAndListTheOnesThatDi
 
 // The first thing a new user runs (scripts/studio without a display runs it): the demo camera,
 // recorded, darked, curated, fitted, learned, synthesized and judged, every step through flamectl.
-// The report's goals are printed; each missed one is a warning line on stderr, and the demo then
-// ends saying so, still exiting 0 (issue #14's goal, every goal met on the demo's 100 frames, is
-// printed here: on this release the spread goal is missed, 81 % of the parameters in band).
-TEST(AravisLoopback, FlamectlDemoRunsThePipelineAndSaysWhichRealismGoalsItMissed) {
+// The report's goals are printed, and the demo's 100 frames meet every one (issue #14); a missed
+// one would be a warning line on stderr and the demo would end saying so, still exiting 0.
+TEST(AravisLoopback, FlamectlDemoRunsThePipelineAndMeetsEveryRealismGoal) {
   LoopbackLock lock;
   const std::string dir = scratchDir() + "/demo";
   auto r = flame::test::runFlamectl({"demo", "--out", dir}, 600.0);
@@ -802,6 +801,7 @@ TEST(AravisLoopback, FlamectlDemoRunsThePipelineAndSaysWhichRealismGoalsItMissed
   };
   const std::size_t met = count(r.out, "goal met:"), missed = count(r.out, "goal MISSED:");
   EXPECT_EQ(met + missed, 4u) << r.out;
+  EXPECT_EQ(missed, 0u) << r.out;
   EXPECT_EQ(count(r.err, "warning: realism goal missed:"), missed) << r.err;
   EXPECT_EQ(count(r.err, "demo: warning: the synthesized flame misses realism goals"), missed > 0 ? 1u : 0u) << r.err;
   EXPECT_EQ(count(r.out, "with realism goals missed"), missed > 0 ? 1u : 0u) << r.out;
