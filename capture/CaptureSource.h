@@ -128,11 +128,11 @@ struct DeviceDescription {
   std::string description;
 };
 
-/// Opens "replay:PATH", "fake:NAME", "aravis:ID", "v4l2:/dev/videoN" or "libcamera:ID". A bare
+/// Opens "replay:PATH", "fake:NAME[?recording=PATH]", "aravis:ID", "v4l2:/dev/videoN" or "libcamera:ID". A bare
 /// path is taken as replay:PATH. Errors name the URI and say why.
 Result<std::unique_ptr<CaptureSource>> openSource(std::string_view uri, const SourceOptions& options = {});
-/// The file or folder a source URI reads (the PATH of replay:PATH or of a bare path), or "" for a
-/// camera: an output must never be written over it.
+/// The file or folder a source URI reads (the PATH of replay:PATH, of fake:NAME?recording=PATH or
+/// of a bare path), or "" for a camera: an output must never be written over it.
 std::string sourceFile(std::string_view uri);
 
 /// Every device of every backend built in, demo camera first. `notes` receives one line per backend

@@ -91,6 +91,11 @@ std::string sourceFile(std::string_view uri) {
   const auto colon = uri.find(':');
   const std::string_view scheme = colon == std::string_view::npos ? std::string_view() : uri.substr(0, colon);
   if (scheme == "replay") return std::string(uri.substr(colon + 1));
+  if (scheme == "fake") {  // the demo camera streaming a recording of the user's: fake:NAME?recording=PATH
+    constexpr std::string_view key = "?recording=";
+    const std::size_t at = uri.find(key);
+    return at == std::string_view::npos ? std::string() : std::string(uri.substr(at + key.size()));
+  }
   for (const Backend& b : backends())
     if (scheme == b.scheme) return {};
   if (colon == std::string_view::npos || scheme.find('/') != std::string_view::npos) return std::string(uri);

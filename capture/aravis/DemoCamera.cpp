@@ -94,12 +94,7 @@ Status DemoOptions::check() const {
   return {};
 }
 
-Result<std::string> DemoCamera::findRecording() {
-  if (const char* env = std::getenv("FLAME_DEMO_RECORDING"); env != nullptr && *env != '\0') {
-    std::error_code ec;
-    if (!fs::exists(env, ec)) return fail(std::string("FLAME_DEMO_RECORDING: no recording at ") + env);
-    return std::string(env);
-  }
+std::string DemoCamera::findRecording() {
   std::vector<fs::path> roots;
   std::error_code ec;
   roots.push_back(fs::current_path(ec));
@@ -158,12 +153,10 @@ Result<std::unique_ptr<DemoCamera>> DemoCamera::start(const DemoOptions& options
   demo->options_ = options;
   const std::string uri = "fake:" + options.name;
   std::string path = options.recording;
-  if (path.empty() && !options.generate) {
-    auto found = findRecording();
-    if (!found) return std::move(found).takeError();
-    path = *found;
-  }
+  if (path.empty() && !options.generate) path = findRecording();
   if (!path.empty()) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) return fail(uri + ": no recording at " + path);
     auto sequence = FrameSequence::open(path, SequenceOptions{options.bitDepth});
     if (!sequence) return fail(uri + ": cannot read the demo recording: " + sequence.error());
     if ((*sequence)->size() == 0) return fail(uri + ": the demo recording " + path + " holds no frames");
@@ -386,9 +379,24 @@ void DemoCamera::packRows(const cv::Mat& src, uint32_t pixelFormat, uint8_t* dat
   }
 }
 
-Result<std::unique_ptr<CaptureSource>> DemoCamera::open(std::string_view name, const SourceOptions& options) {
-  DemoOptions demoOptions;
-  if (!name.empty()) demoOptions.name = std::string(name);
+Result<DemoOptions> DemoCamera::parseUri(std::string_view rest) {
+  DemoOptions out;
+  const std::size_t query = rest.find('?');
+  const std::string_view name = rest.substr(0, query);
+  if (!name.empty()) out.name = std::string(name);
+  if (query == std::string_view::npos) return out;
+  constexpr std::string_view key = "recording=";
+  const std::string_view q = rest.substr(query + 1);
+  if (q.substr(0, key.size()) != key || q.size() == key.size())
+    return fail("fake:" + std::string(rest) + ": the only option is ?recording=PATH (the frames the camera streams)");
+  out.recording = std::string(q.substr(key.size()));
+  return out;
+}
+
+Result<std::unique_ptr<CaptureSource>> DemoCamera::open(std::string_view rest, const SourceOptions& options) {
+  auto parsed = parseUri(rest);
+  if (!parsed) return std::move(parsed).takeError();
+  DemoOptions demoOptions = std::move(parsed).value();
   if (options.fps > 0.0) demoOptions.fps = options.fps;
   auto demo = DemoCamera::start(demoOptions);
   if (!demo) return std::move(demo).takeError();
@@ -412,14 +420,12 @@ std::vector<DeviceDescription> DemoCamera::list(std::vector<std::string>* notes)
   d.backend = "fake";
   d.model = "Aravis GigE Vision fake camera (in-process, 127.0.0.1), 12-bit";
   d.serial = "demo";
-  auto recording = findRecording();
-  if (!recording) {
-    if (notes != nullptr) notes->push_back("fake: " + recording.error());
-    d.description = "demo camera: 40 fps, Mono12p 12-bit (also Mono8, Mono12, Mono12Packed, Mono16)";
-  } else if (recording->empty()) {
+  (void)notes;
+  const std::string recording = findRecording();
+  if (recording.empty()) {
     d.description = "demo camera: 40 fps, Mono12p 12-bit, generated flame (no fixtures/data/steady.flrec found)";
   } else {
-    d.description = "demo camera: 40 fps, Mono12p 12-bit, frames of " + *recording;
+    d.description = "demo camera: 40 fps, Mono12p 12-bit, frames of " + recording;
   }
   return {d};
 }

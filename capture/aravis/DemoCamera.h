@@ -50,14 +50,17 @@ class DemoCamera {
   DemoCamera(const DemoCamera&) = delete;
   DemoCamera& operator=(const DemoCamera&) = delete;
 
-  /// Opens "fake:NAME" (NAME optional): starts a demo camera and connects an AravisSource to it.
-  static Result<std::unique_ptr<CaptureSource>> open(std::string_view name, const SourceOptions& options = {});
+  /// Opens "fake:NAME" (NAME optional, then optionally "?recording=PATH": the frames to stream,
+  /// else the bundled flame): starts a demo camera and connects an AravisSource to it. `rest` is
+  /// what follows "fake:".
+  static Result<std::unique_ptr<CaptureSource>> open(std::string_view rest, const SourceOptions& options = {});
+  /// The name and recording of what follows "fake:" ("NAME[?recording=PATH]"); errors name the URI.
+  static Result<DemoOptions> parseUri(std::string_view rest);
   /// The demo camera as a device entry (it is started only when opened).
   static std::vector<DeviceDescription> list(std::vector<std::string>* notes);
-  /// $FLAME_DEMO_RECORDING, else fixtures/data/steady.flrec searched upwards from the working
-  /// directory and from the executable's folder; "" when there is none. An env var naming a
-  /// missing path is an error.
-  static Result<std::string> findRecording();
+  /// The bundled flame: fixtures/data/steady.flrec (or share/flamestudio/steady.flrec) searched
+  /// upwards from the working directory and from the executable's folder; "" when there is none.
+  static std::string findRecording();
   /// The demo camera's GenICam XML: Aravis's fake-camera description (its registers are what the
   /// fake implements) with the PixelFormat enumeration replaced by the five formats above. Also
   /// handed to arv-fake-gv-camera-0.8 -g by the tests, for a camera that comes up in Mono8.

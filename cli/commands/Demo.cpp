@@ -52,6 +52,7 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
   const std::string darkFrames = bundledFixture("dark.flrec");
   // Covering the demo camera's lens: the same in-process camera, streaming the bundled dark frames.
   const bool fakeCamera = source.rfind("fake:", 0) == 0;
+  const std::string coveredCamera = source.substr(0, source.find('?')) + "?recording=" + darkFrames;
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec) return reportError(a.out + ": cannot create folder: " + ec.message());
@@ -70,7 +71,7 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
   if (!a.recordOnly) {
     std::vector<Step> rest = {
         {"master dark: the same camera with the lens covered",
-         {"dark", "--source", fakeCamera ? source : "replay:" + darkFrames, "--frames", "32", "--method", "sigma-clip",
+         {"dark", "--source", fakeCamera ? coveredCamera : "replay:" + darkFrames, "--frames", "32", "--method", "sigma-clip",
           "--out", d + "dark.fldark", "--overwrite"}},
         {"curate: reject multi-plume, empty, saturated frames; pick a clean run",
          {"curate", "--in", d + "capture.flrec", "--dark", d + "dark.fldark", "--length", std::to_string(a.length),
@@ -105,10 +106,7 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
     std::vector<std::string> argv{self};
     if (g.quiet) argv.push_back("--quiet");
     argv.insert(argv.end(), s.args.begin(), s.args.end());
-    const bool covered = fakeCamera && s.args[0] == "dark";
-    if (covered) setenv("FLAME_DEMO_RECORDING", darkFrames.c_str(), 1);
     int rc = runInherited(argv);
-    if (covered) unsetenv("FLAME_DEMO_RECORDING");
     // The realism report ran but misses a goal: its warning lines are above; say so again at the end.
     if (rc == kGoalsMissed && s.args[0] == "evaluate") {
       goalsMissed = true;

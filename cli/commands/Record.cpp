@@ -109,7 +109,7 @@ const bool registered = registerCommand(
     {"record", "Record frames from a camera, the demo camera or a replay into NAME.flrec", 20,
      [](CLI::App& app, const GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<RecordArgs>();
-       app.add_option("--source", a->s.source, "aravis:ID | v4l2:/dev/videoN | libcamera:ID | fake:NAME | replay:PATH")->required();
+       app.add_option("--source", a->s.source, "aravis:ID | v4l2:/dev/videoN | libcamera:ID | fake:NAME[?recording=PATH] | replay:PATH")->required();
        app.add_option("--frames", a->s.frames, "Stop after N frames");
        app.add_option("--seconds", a->s.seconds, "Stop after S seconds");
        app.add_option("--out", a->s.out, "Output recording NAME.flrec")->required();

@@ -109,11 +109,9 @@ TEST(CameraPage, DemoCameraRecords300FramesWithoutStalling) {
   const std::string scratch = test::scratchDir();
   const std::string replay = scratch + "/demo-source.flrec";
   test::writeSyntheticRecording(replay, 128, 128, 40, 40.0);
-  qputenv("FLAME_DEMO_RECORDING", QByteArray::fromStdString(replay));
   MainWindow w;
   w.show();
-  recordThroughPage(w, "fake:demo", scratch);
-  qunsetenv("FLAME_DEMO_RECORDING");
+  recordThroughPage(w, QString::fromStdString("fake:demo?recording=" + replay), scratch);
   // 12-bit by default, as flamectl record: the page shows the demo camera's five formats with the
   // packed 12-bit one chosen, records it, and shows the measured rate.
   auto* format = w.camera().findChild<QComboBox*>("pixelFormat");

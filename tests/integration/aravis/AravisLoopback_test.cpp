@@ -110,14 +110,11 @@ TEST(AravisLoopback, DemoCameraRecords200FramesAt40FpsWithNoDropsAndPagesEqualTh
   std::string dir = scratchDir();
   const int w = 320, h = 240, n = 40;
   std::string source = writeDemoRecording(dir, n, w, h);
-  setenv("FLAME_DEMO_RECORDING", source.c_str(), 1);
-
   RecordSettings settings;
-  settings.source = "fake:itest";
+  settings.source = "fake:itest?recording=" + source;
   settings.out = dir + "/out.flrec";
   settings.frames = 200;
   auto summary = record(settings);
-  unsetenv("FLAME_DEMO_RECORDING");
   ASSERT_TRUE(summary.ok()) << summary.error();
   EXPECT_TRUE(summary->ended.ok()) << summary->ended.error();
   EXPECT_EQ(summary->written, 200u);
@@ -385,11 +382,19 @@ TEST(AravisLoopback, BadDemoNamesAndMissingRecordingsAreRefusedByName) {
   auto bad = openSource("fake:this-name-is-far-too-long");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().find("fake:this-name-is-far-too-long"), std::string::npos) << bad.error();
-  setenv("FLAME_DEMO_RECORDING", "/nonexistent/steady.flrec", 1);
-  auto missing = openSource("fake:demo");
-  unsetenv("FLAME_DEMO_RECORDING");
+  auto missing = openSource("fake:demo?recording=/nonexistent/steady.flrec");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().find("FLAME_DEMO_RECORDING"), std::string::npos) << missing.error();
+  EXPECT_NE(missing.error().find("fake:demo"), std::string::npos) << missing.error();
+  EXPECT_NE(missing.error().find("no recording at /nonexistent/steady.flrec"), std::string::npos) << missing.error();
+  for (const char* uri : {"fake:demo?", "fake:demo?recording=", "fake:demo?fps=40"}) {
+    auto option = openSource(uri);
+    ASSERT_FALSE(option.ok()) << uri;
+    EXPECT_NE(option.error().find(uri), std::string::npos) << option.error();
+    EXPECT_NE(option.error().find("?recording=PATH"), std::string::npos) << option.error();
+  }
+  // What the camera streams is an input: sourceFile() names it, so no output is written over it.
+  EXPECT_EQ(sourceFile("fake:demo?recording=/data/take.flrec"), "/data/take.flrec");
+  EXPECT_EQ(sourceFile("fake:demo"), "");
   auto noCamera = AravisSource::open("203.0.113.77");  // TEST-NET-3: nobody answers
   ASSERT_FALSE(noCamera.ok());
   EXPECT_NE(noCamera.error().find("aravis:203.0.113.77"), std::string::npos) << noCamera.error();
@@ -410,14 +415,12 @@ TEST_P(DemoFormat, RecordsThroughGvspAndUnpacksToTheSourceBitForBit) {
   // An odd width: in the packed formats every other row then starts in the middle of a 3-byte group.
   const int w = 321, h = 240, n = 8;
   std::string source = writeDemoRecording(dir, n, w, h);
-  setenv("FLAME_DEMO_RECORDING", source.c_str(), 1);
   RecordSettings settings;
-  settings.source = "fake:fmt";
+  settings.source = "fake:fmt?recording=" + source;
   settings.out = dir + "/out.flrec";
   settings.frames = 24;
   settings.pixelFormat = GetParam();
   auto summary = record(settings);
-  unsetenv("FLAME_DEMO_RECORDING");
   ASSERT_TRUE(summary.ok()) << summary.error();
   ASSERT_TRUE(summary->ended.ok()) << summary->ended.error();
   const bool mono8 = std::string(GetParam()) == "Mono8";
@@ -596,9 +599,10 @@ TEST(AravisLoopback, TwoDemoCamerasOfTheSameNameNeverAnswerForEachOther) {
   LoopbackLock lock;
   std::string dir = scratchDir();
   std::string source = writeDemoRecording(dir, 4, 64, 48);
-  setenv("FLAME_DEMO_RECORDING", source.c_str(), 1);
+  DemoOptions small;
+  small.recording = source;
   {
-    auto a = DemoCamera::start(DemoOptions{});
+    auto a = DemoCamera::start(small);
     ASSERT_TRUE(a.ok()) << a.error();
     EXPECT_EQ((*a)->token().rfind("fl", 0), 0u) << (*a)->token();
     AravisOptions other;
@@ -626,7 +630,7 @@ TEST(AravisLoopback, TwoDemoCamerasOfTheSameNameNeverAnswerForEachOther) {
         ready.fetch_add(1);
         while (ready.load() < 2) {
         }
-        results[i].emplace(openSource("fake:demo"));
+        results[i].emplace(openSource("fake:demo?recording=" + source));
       });
     for (auto& t : threads) t.join();
     int ok = 0;
@@ -645,7 +649,6 @@ TEST(AravisLoopback, TwoDemoCamerasOfTheSameNameNeverAnswerForEachOther) {
     EXPECT_LE(ok, 1) << "round " << round << ": two demo cameras opened at once";
     opened += ok;
   }
-  unsetenv("FLAME_DEMO_RECORDING");
   std::cout << "6 rounds of two demo cameras at once: " << opened << " opened, " << refusedAtPort
             << " refused at the port check, " << refusedByToken << " by the instance token\n";
   EXPECT_GE(opened, 1);
@@ -656,10 +659,9 @@ TEST(AravisLoopback, Fps1000FromASlowerCameraRecordsTheMeasuredRateAndWarns) {
   std::string dir = scratchDir();
   // 1024×1024 Mono12p: 1.5 MB a frame, far more than loopback carries 1000 times a second here.
   std::string source = writeDemoRecording(dir, 2, 1024, 1024);
-  setenv("FLAME_DEMO_RECORDING", source.c_str(), 1);
   const std::string out = dir + "/rate.flrec";
-  auto result = flame::test::runFlamectl({"record", "--source", "fake:rate", "--fps", "1000", "--frames", "40", "--out", out});
-  unsetenv("FLAME_DEMO_RECORDING");
+  auto result = flame::test::runFlamectl(
+      {"record", "--source", "fake:rate?recording=" + source, "--fps", "1000", "--frames", "40", "--out", out});
   ASSERT_EQ(result.exitCode, 0) << result.out << result.err;
   auto j = nlohmann::json::parse(flame::test::readFile(out + "/recording.json"));
   EXPECT_EQ(j["fps"].get<double>(), 1000.0);
