@@ -7,6 +7,8 @@ target_link_libraries(flame_capture
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json PkgConfig::TIFF
           ZLIB::ZLIB Threads::Threads)
 target_link_libraries(flame_capture PUBLIC nlohmann_json::nlohmann_json)
+# The bundled fixture recordings of this source tree (capture/DataDir.h; $FLAME_DATA_DIR overrides).
+set_source_files_properties(DataDir.cpp PROPERTIES COMPILE_DEFINITIONS FLAME_DATA_DIR="${PROJECT_SOURCE_DIR}/fixtures/data")
 
 if(ARAVIS_FOUND)
   file(GLOB CAPTURE_ARAVIS CONFIGURE_DEPENDS aravis/*.cpp)

@@ -5,4 +5,3 @@ target_compile_options(flamectl PRIVATE ${FLAME_WARNINGS})
 target_include_directories(flamectl PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flamectl PRIVATE flame_core flame_calibration flame_capture flame_fixtures
                       CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
-target_compile_definitions(flamectl PRIVATE FLAME_DATA_DIR="${PROJECT_SOURCE_DIR}/fixtures/data")

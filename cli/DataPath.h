@@ -1,16 +1,17 @@
-// Where flamectl finds its bundled data (fixture recordings): $FLAME_DATA_DIR, else the source tree's fixtures/data.
+// Where flamectl finds its bundled data (fixture recordings): capture::dataDir(), the one resolver.
 #pragma once
 
-#include <cstdlib>
 #include <string>
+
+#include "capture/DataDir.h"
 
 namespace flame::cli {
 
-inline std::string dataDir() {
-  if (const char* env = std::getenv("FLAME_DATA_DIR"); env && *env) return env;
-  return FLAME_DATA_DIR;
+/// The bundled recording `name` (steady.flrec, dark.flrec), or a path under "fixtures/data" that
+/// names the missing folder in the error that follows when no data folder can be found.
+inline std::string bundledFixture(const std::string& name) {
+  const std::string path = capture::bundledFile(name);
+  return path.empty() ? "fixtures/data/" + name : path;
 }
-
-inline std::string bundledFixture(const std::string& name) { return dataDir() + "/" + name; }
 
 }  // namespace flame::cli

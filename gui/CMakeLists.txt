@@ -8,8 +8,6 @@ if(GUI_SOURCES)
   # moc needs no generated header of the libraries: let it run before they are built.
   set_target_properties(flame_gui PROPERTIES AUTOGEN_ORIGIN_DEPENDS OFF)
   target_include_directories(flame_gui PUBLIC ${PROJECT_SOURCE_DIR})
-  # Where the bundled fixture recordings live when FLAME_DATA_DIR is not set (the replay fallback).
-  target_compile_definitions(flame_gui PRIVATE FLAME_DATA_DIR="${PROJECT_SOURCE_DIR}/fixtures/data")
   target_link_libraries(flame_gui PUBLIC flame_core flame_calibration flame_capture Qt6::Widgets Qt6::Charts
                         PRIVATE opencv_imgcodecs nlohmann_json::nlohmann_json)
   add_executable(flamestudio app/main.cpp)

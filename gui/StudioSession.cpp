@@ -4,6 +4,8 @@
 #include <QDir>
 #include <QFileInfo>
 
+#include "capture/DataDir.h"
+
 namespace flame::gui {
 
 namespace {
@@ -44,11 +46,7 @@ void StudioSession::setModel(const QString& path) {
   emit changed();
 }
 
-QString StudioSession::dataDir() {
-  const QByteArray env = qgetenv("FLAME_DATA_DIR");
-  if (!env.isEmpty()) return QString::fromLocal8Bit(env);
-  return QStringLiteral(FLAME_DATA_DIR);
-}
+QString StudioSession::dataDir() { return QString::fromStdString(capture::dataDir()); }
 
 QString StudioSession::bundledRecording() { return QDir(dataDir()).filePath("steady.flrec"); }
 

@@ -28,7 +28,8 @@ class StudioSession : public QObject {
   void setSelection(const QString& path);
   void setModel(const QString& path);
 
-  /// $FLAME_DATA_DIR, else the source tree's fixtures/data.
+  /// The bundled data folder (capture::dataDir(): $FLAME_DATA_DIR, the source tree's fixtures/data, or
+  /// one found up from the executable); "" when there is none.
   static QString dataDir();
   /// The replay the studio falls back on without a demo camera.
   static QString bundledRecording();

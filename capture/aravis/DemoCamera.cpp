@@ -19,6 +19,7 @@
 
 #include <arv.h>
 
+#include "capture/DataDir.h"
 #include "capture/aravis/AravisSource.h"
 #include "capture/formats/PixelFormat.h"
 
@@ -69,12 +70,6 @@ Status gvcpPortFree(const std::string& uri) {
   return {};
 }
 
-std::string executableDir() {
-  std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : exe.parent_path().string();
-}
-
 }  // namespace
 
 Status DemoOptions::check() const {
@@ -95,21 +90,9 @@ Status DemoOptions::check() const {
 }
 
 std::string DemoCamera::findRecording() {
-  std::vector<fs::path> roots;
+  const std::string path = bundledFile("steady.flrec");
   std::error_code ec;
-  roots.push_back(fs::current_path(ec));
-  if (std::string exe = executableDir(); !exe.empty()) roots.emplace_back(exe);
-  for (fs::path dir : roots) {
-    for (int up = 0; up < 8 && !dir.empty(); ++up) {
-      for (const char* rel : {"fixtures/data/steady.flrec", "share/flamestudio/steady.flrec"}) {
-        fs::path candidate = dir / rel;
-        if (fs::exists(candidate / "recording.json", ec)) return candidate.string();
-      }
-      if (dir == dir.parent_path()) break;
-      dir = dir.parent_path();
-    }
-  }
-  return std::string();
+  return !path.empty() && fs::exists(fs::path(path) / "recording.json", ec) ? path : std::string();
 }
 
 std::string DemoCamera::genicamXml() {
