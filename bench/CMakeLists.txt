@@ -1,6 +1,17 @@
-# Benchmarks: each bench/*_bench.cpp is one executable that measures, checks its output and prints its figures.
+# Benchmarks: each bench/*_bench.cpp listed here is one executable that measures, checks its output and prints its figures.
 find_package(benchmark REQUIRED)
-file(GLOB BENCH_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+set(BENCH_FILES
+    aravis_pipeline_bench.cpp
+    aravis_soak_bench.cpp
+    curation_bench.cpp
+    dark_apply_bench.cpp
+    fixtures_bench.cpp
+    learning_bench.cpp
+    model_bench.cpp
+    recording_bench.cpp
+    synthesis_bench.cpp
+    unpack_bench.cpp
+)
 foreach(f ${BENCH_FILES})
   get_filename_component(name ${f} NAME_WE)
   add_executable(${name} ${f})

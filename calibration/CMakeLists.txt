@@ -1,5 +1,12 @@
 # calibration: master darks, noise and hot-pixel maps, the .fldark file. Qt-free.
-file(GLOB CALIBRATION_SOURCES CONFIGURE_DEPENDS *.cpp)
+set(CALIBRATION_SOURCES
+    DarkBuilder.cpp
+    DarkCorrector.cpp
+    DarkFile.cpp
+    DarkHeader.cpp
+    MasterDark.cpp
+    RobustStats.cpp
+)
 if(CALIBRATION_SOURCES)
   add_library(flame_calibration STATIC ${CALIBRATION_SOURCES})
 else()

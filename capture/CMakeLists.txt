@@ -1,5 +1,28 @@
 # capture: frames, the frame pool, sources (replay, demo, Aravis, V4L2, libcamera), recordings. Qt-free.
-file(GLOB CAPTURE_SOURCES CONFIGURE_DEPENDS *.cpp replay/*.cpp formats/*.cpp v4l2/*.cpp)
+set(CAPTURE_SOURCES
+    Acquisition.cpp
+    CaptureSource.cpp
+    ConvertSession.cpp
+    DataDir.cpp
+    FileIo.cpp
+    Frame.cpp
+    FramePool.cpp
+    FrameSequence.cpp
+    OutputPolicy.cpp
+    RecordingInfo.cpp
+    RecordingReader.cpp
+    RecordingSession.cpp
+    RecordingWriter.cpp
+    Roi.cpp
+    SourceFactory.cpp
+    TiffFile.cpp
+    TiffStack.cpp
+    replay/ReplaySource.cpp
+    formats/PixelFormat.cpp
+    formats/Unpackers.cpp
+    v4l2/V4l2Device.cpp
+    v4l2/V4l2Source.cpp
+)
 add_library(flame_capture STATIC ${CAPTURE_SOURCES})
 flame_target_defaults(flame_capture)
 target_link_libraries(flame_capture
@@ -11,13 +34,21 @@ target_link_libraries(flame_capture PUBLIC nlohmann_json::nlohmann_json)
 set_source_files_properties(DataDir.cpp PROPERTIES COMPILE_DEFINITIONS FLAME_DATA_DIR="${PROJECT_SOURCE_DIR}/fixtures/data")
 
 if(ARAVIS_FOUND)
-  file(GLOB CAPTURE_ARAVIS CONFIGURE_DEPENDS aravis/*.cpp)
+  set(CAPTURE_ARAVIS
+      aravis/AravisSource.cpp
+      aravis/ArrivedBytes.cpp
+      aravis/DemoCamera.cpp
+      aravis/FrameIdUnwrapper.cpp
+  )
   target_sources(flame_capture PRIVATE ${CAPTURE_ARAVIS})
   target_link_libraries(flame_capture PRIVATE PkgConfig::ARAVIS)
   target_compile_definitions(flame_capture PUBLIC FLAME_HAVE_ARAVIS=1)
 endif()
 if(LIBCAMERA_FOUND)
-  file(GLOB CAPTURE_LIBCAMERA CONFIGURE_DEPENDS libcamera/*.cpp)
+  set(CAPTURE_LIBCAMERA
+      libcamera/LibcameraFormats.cpp
+      libcamera/LibcameraSource.cpp
+  )
   target_sources(flame_capture PRIVATE ${CAPTURE_LIBCAMERA})
   target_link_libraries(flame_capture PRIVATE PkgConfig::LIBCAMERA)
   target_compile_definitions(flame_capture PUBLIC FLAME_HAVE_LIBCAMERA=1)

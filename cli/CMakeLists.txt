@@ -1,5 +1,20 @@
 # flamectl: one binary, one file per subcommand (each registers itself in the command table).
-file(GLOB CLI_SOURCES CONFIGURE_DEPENDS *.cpp commands/*.cpp)
+set(CLI_SOURCES
+    Output.cpp
+    main.cpp
+    commands/Convert.cpp
+    commands/Curate.cpp
+    commands/Dark.cpp
+    commands/Demo.cpp
+    commands/Devices.cpp
+    commands/Fit.cpp
+    commands/Fixtures.cpp
+    commands/Info.cpp
+    commands/Learn.cpp
+    commands/Record.cpp
+    commands/Report.cpp
+    commands/Synth.cpp
+)
 add_executable(flamectl ${CLI_SOURCES})
 target_compile_options(flamectl PRIVATE ${FLAME_WARNINGS})
 target_include_directories(flamectl PRIVATE ${PROJECT_SOURCE_DIR})

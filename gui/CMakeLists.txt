@@ -1,5 +1,20 @@
 # gui: flamestudio, the Qt6 front end over the same libraries flamectl uses.
-file(GLOB GUI_SOURCES CONFIGURE_DEPENDS *.cpp)
+set(GUI_SOURCES
+    BackgroundJob.cpp
+    CameraPage.cpp
+    CurationPage.cpp
+    DarkPage.cpp
+    DisplayMapper.cpp
+    FitPage.cpp
+    FrameView.cpp
+    HistogramView.cpp
+    MainWindow.cpp
+    PreviewPage.cpp
+    PreviewWorker.cpp
+    SourceController.cpp
+    StudioSession.cpp
+    TimelineView.cpp
+)
 if(GUI_SOURCES)
   find_package(Qt6 REQUIRED COMPONENTS Widgets Charts Test)
   set(CMAKE_AUTOMOC ON)

@@ -19,24 +19,21 @@ set(FLAME_TEST_ENV
   "QT_QPA_PLATFORM=offscreen"
   "FLAME_TEST_TMP=${PROJECT_BINARY_DIR}/test-tmp")
 
-file(GLOB_RECURSE FLAME_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-set(FLAME_TEST_DIRS "")
-foreach(f ${FLAME_TEST_FILES})
-  get_filename_component(d ${f} DIRECTORY)
-  list(APPEND FLAME_TEST_DIRS ${d})
-endforeach()
-list(REMOVE_DUPLICATES FLAME_TEST_DIRS)
+set(FLAME_TEST_SUPPORT_SOURCES
+    support/Synthetic.cpp
+    support/TestSupport.cpp
+)
 
-file(GLOB FLAME_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
-
-foreach(d ${FLAME_TEST_DIRS})
-  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${d})
+# flame_test_folder(REL FILE...): one test binary per folder, REL_tests (tests/core/model →
+# core_model_tests), built from the files named (within the folder) and the support sources.
+function(flame_test_folder rel)
   string(REPLACE "/" "_" name ${rel})
   string(REGEX MATCH "^[^/]+" top ${rel})
   if(top STREQUAL "gui" AND NOT TARGET flamestudio)
-    continue()
+    return()
   endif()
-  file(GLOB srcs CONFIGURE_DEPENDS ${d}/*.cpp)
+  set(srcs ${ARGN})
+  list(TRANSFORM srcs PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${rel}/)
   add_executable(${name}_tests ${srcs} ${FLAME_TEST_SUPPORT_SOURCES})
   target_compile_options(${name}_tests PRIVATE ${FLAME_WARNINGS})
   # A folder's tests link the library of the same name when there is one (tests/core/model →
@@ -87,7 +84,70 @@ foreach(d ${FLAME_TEST_DIRS})
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "${labels}" ENVIRONMENT "${FLAME_TEST_ENV}" TIMEOUT 600 RUN_SERIAL ${serial} ${locks})
-endforeach()
+endfunction()
+
+flame_test_folder(calibration dark_builder_test.cpp dark_corrector_test.cpp dark_file_test.cpp)
+flame_test_folder(capture
+    acquisition_test.cpp
+    data_dir_test.cpp
+    file_io_test.cpp
+    frame_pool_test.cpp
+    output_policy_test.cpp
+    recording_mutation_test.cpp
+    recording_test.cpp
+    replay_test.cpp
+    roi_test.cpp
+)
+flame_test_folder(capture/aravis ArrivedBytes_test.cpp FrameIdUnwrapper_test.cpp)
+flame_test_folder(capture/formats PixelFormat_test.cpp)
+flame_test_folder(capture/libcamera LibcameraFormats_test.cpp)
+flame_test_folder(capture/v4l2 FakeV4l2Device.cpp V4l2RealDevice_test.cpp V4l2Source_test.cpp)
+flame_test_folder(cli
+    curate_cli_test.cpp
+    dark_cli_test.cpp
+    fixtures_cli_test.cpp
+    learn_cli_test.cpp
+    model_cli_test.cpp
+    output_policy_cli_test.cpp
+    record_cli_test.cpp
+    synth_cli_test.cpp
+)
+flame_test_folder(core/curation
+    analysis_consumer_test.cpp
+    analysis_region_test.cpp
+    curator_test.cpp
+    frame_analyzer_test.cpp
+    run_selector_test.cpp
+    selection_test.cpp
+)
+flame_test_folder(core/learning
+    ArProcess_test.cpp
+    Learner_test.cpp
+    Regularisation_test.cpp
+    TimeSeries_test.cpp
+)
+flame_test_folder(core/model
+    flame_model_test.cpp
+    learn_session_test.cpp
+    model_file_test.cpp
+    refine_held_out_test.cpp
+    sessions_test.cpp
+    shape_test.cpp
+)
+flame_test_folder(core/synthesis synthesis_test.cpp)
+flame_test_folder(fixtures fixture_generator_test.cpp fixture_parts_test.cpp)
+flame_test_folder(gui
+    StudioTestSupport.cpp
+    camera_page_test.cpp
+    curation_mask_test.cpp
+    screenshot_test.cpp
+    workflow_test.cpp
+)
+flame_test_folder(integration/aravis AravisLoopback_test.cpp)
+flame_test_folder(integration/calibration dark_fixture_test.cpp)
+flame_test_folder(integration/curation curation_accuracy_test.cpp)
+flame_test_folder(integration/learning learning_accuracy_test.cpp)
+flame_test_folder(integration/recording disk_full_test.cpp kill_recording_test.cpp kill_writes_test.cpp)
 
 # The screenshot test, run under Xvfb (a real X server, not the offscreen platform) into the build
 # folder; docs/screenshots is refreshed by running it with FLAME_SCREENSHOTS=docs/screenshots.

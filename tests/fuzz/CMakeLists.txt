@@ -40,7 +40,15 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Fuzz")
   endwhile()
 endif()
 add_custom_target(flame_fuzz_all)
-file(GLOB FUZZ_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+set(FUZZ_FILES
+    fuzz_calibration.cpp
+    fuzz_lut.cpp
+    fuzz_model.cpp
+    fuzz_options.cpp
+    fuzz_recording.cpp
+    fuzz_selection.cpp
+    fuzz_series.cpp
+)
 foreach(f ${FUZZ_FILES})
   get_filename_component(name ${f} NAME_WE)
   string(REPLACE "fuzz_" "" short ${name})
