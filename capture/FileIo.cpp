@@ -132,4 +132,30 @@ Result<std::string> readBoundedFile(const std::string& path, std::size_t maxByte
   return out;
 }
 
+Result<std::string> pathInFile(const std::string& file, const std::string& key, const std::string& value,
+                               const std::string& option) {
+  if (value.empty()) return std::string();
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::path(file).parent_path();
+  const std::string folderName = folder.empty() ? std::string(".") : folder.string();
+  const auto refuse = [&] {
+    return fail(file + ": " + key + ": " + value + " lies outside " + folderName + "; pass " + option +
+                " to use it");
+  };
+  const fs::path p(value);
+  if (p.is_absolute() || p.has_root_name() || p.has_root_directory()) return refuse();
+  const fs::path rel = p.lexically_normal();
+  if (rel.empty() || *rel.begin() == "..") return refuse();
+  const fs::path joined = (folder / rel).lexically_normal();
+  // A symbolic link inside the folder may still lead out of it.
+  std::error_code ec;
+  const fs::path base = fs::weakly_canonical(folder.empty() ? fs::path(".") : folder, ec);
+  const fs::path real = fs::weakly_canonical(joined, ec);
+  if (!ec) {
+    const fs::path inside = real.lexically_relative(base);
+    if (inside.empty() || *inside.begin() == "..") return refuse();
+  }
+  return joined.string();
+}
+
 }  // namespace flame::capture

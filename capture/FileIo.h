@@ -29,4 +29,13 @@ Status commitDurably(const std::string& tmp, const std::string& target);
 /// text reader (JSON, CSV, LUT) goes through this, so none reads forever or without bound.
 Result<std::string> readBoundedFile(const std::string& path, std::size_t maxBytes);
 
+/// A path written inside `file` under `key` (model.json's source.dark, …), as the path to open: a
+/// relative one is resolved against the folder holding `file`, never against the current folder.
+/// A path that leads outside that folder — absolute, through "..", or through a symbolic link — is
+/// refused with one line naming the file and the key ("M.flmodel/model.json: source.dark:
+/// /etc/x lies outside M.flmodel; pass --dark to use it"), `option` naming how the user can give
+/// the path themselves. An empty value stays empty (nothing named).
+Result<std::string> pathInFile(const std::string& file, const std::string& key, const std::string& value,
+                               const std::string& option);
+
 }  // namespace flame::capture

@@ -196,7 +196,10 @@ void PreviewPage::play() {
     slot->error.clear();
     slot->synthNote.clear();
   }
-  worker_ = std::thread([this, slot, modelDir] {
+  // The recording the user works on (the model's: the session drops a model with its recording);
+  // model.json's paths are only opened inside the model folder (ModelSource::pathOf).
+  const std::string recording = session_.recording().toStdString();
+  worker_ = std::thread([this, slot, modelDir, recording] {
     // As qcam hands a finished request over: the slot is filled under its mutex and one queued
     // call asks the GUI thread to paint; frames that arrive before it ran are coalesced. The
     // destructor joins this thread first, and Qt drops calls queued for a deleted page.
@@ -239,15 +242,15 @@ void PreviewPage::play() {
     // The frames the model was fitted on, conditioned as flamectl report conditions them (the
     // model's ROI and dark, hot pixels repaired); fitted frames keep their x. The fitted range is
     // taken from the model, not from the selection file, which may have changed since.
-    const model::InputSpec spec =
-        model::ReportSession::inputFor(*m, {m->source().recording, {}, m->source().dark, m->source().roi});
-    auto input = model::ModelInput::open(spec);
+    auto spec = model::ReportSession::inputFor(*m, {recording, {}, {}, m->source().roi});
+    if (!spec) return report(spec.error());
+    auto input = model::ModelInput::open(*spec);
     if (!input) return report(input.error());
     const std::size_t first = std::min<std::size_t>(m->source().firstIndex, input->stream->size() - 1);
     const std::size_t last = std::clamp<std::size_t>(m->source().lastIndex, first, input->stream->size() - 1);
     model::RangeFrameStream fitted(*input->stream, first, last - first + 1);
     model::Reconstructor recon(*m, fitted, input->conditioner, model::ReportSession::isFittedRecording(*m, *input));
-    if (recon.size() == 0) return report(m->source().recording + ": no frames to replay");
+    if (recon.size() == 0) return report(recording + ": no frames to replay");
     model::Reconstruction f;
     cv::Mat synthRgb, synthesized(m->height(), m->width(), CV_16UC1);
     const double full = static_cast<double>((1 << m->bitDepth()) - 1);
@@ -436,11 +439,18 @@ bool PreviewPage::exportSideBySideTo(const QString& path) {
   job.manipulation = manipulation();
   job.colormap = colormapSpec_.toStdString();
   job.overwrite = true;
-  return startExport(path, 0, [job](const model::FlameModel& m, const std::string& modelDir,
-                                    const synthesis::Progress& progress, const std::atomic<bool>* cancel) {
-    // The frames the model was fitted on, conditioned as they were (selection, dark, ROI).
+  // The user's recording and selection (the model's: the session drops a model with its recording).
+  const std::string recording = session_.recording().toStdString();
+  const std::string selection = session_.selection().toStdString();
+  return startExport(path, 0, [job, recording, selection](const model::FlameModel& m, const std::string& modelDir,
+                                                          const synthesis::Progress& progress,
+                                                          const std::atomic<bool>* cancel) -> Status {
+    // The frames the model was fitted on, conditioned as they were (selection, the model's dark, ROI).
     synthesis::SideBySideJob j = job;
-    j.input = {m.source().recording, m.source().selection, m.source().dark, m.source().roi};
+    auto spec = model::ReportSession::inputFor(
+        m, {recording, m.source().selection.empty() ? std::string() : selection, {}, m.source().roi});
+    if (!spec) return Error{spec.error()};
+    j.input = *spec;
     return synthesis::sideBySide(m, modelDir, j, progress, cancel);
   });
 }

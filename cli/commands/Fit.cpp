@@ -115,7 +115,7 @@ const bool registered = cli::registerCommand(
        auto a = std::make_shared<FitArgs>();
        app.add_option("--in", a->in, "Recording (.flrec, TIFF stack, image folder or video)")->required();
        app.add_option("--selection", a->selection, "Selection file from flamectl curate: fit its selected run");
-       app.add_option("--dark", a->dark, "Master dark (.fldark) to subtract first");
+       app.add_option("--dark", a->dark, "Master dark (.fldark) to subtract first (copied into the model as dark.fldark)");
        app.add_option("--roi", a->roi, "Crop x,y,w,h before fitting");
        app.add_option("--np", a->options.np, "Path samples")->capture_default_str();
        app.add_option("--nw", a->options.nw, "Width samples")->capture_default_str();

@@ -69,7 +69,7 @@ const bool registered = cli::registerCommand(
        app.add_option("--model", a->model, "Model folder (NAME.flmodel)")->required();
        app.add_option("--in", a->in, "Recording to reconstruct (the fitted one or one of the same geometry)")->required();
        app.add_option("--selection", a->selection, "Only the selected run of a selection file");
-       app.add_option("--dark", a->dark, "Master dark (default: the one the model was fitted with)");
+       app.add_option("--dark", a->dark, "Master dark (default: the model's own copy, dark.fldark, of the one it was fitted with)");
        app.add_option("--recon-out", a->reconOut, "Write the reconstructions as a .flrec recording");
        app.add_flag("--overwrite", a->overwrite, "Replace an existing --recon-out recording (anything else is refused)");
        app.add_flag("--json", a->json, "Print the figures as JSON");

@@ -10,10 +10,17 @@
 #include <numeric>
 #include <thread>
 
+#include "capture/FileIo.h"
 #include "core/model/ShapeRefiner.h"
 #include "core/model/ShapeWarp.h"
 
 namespace flame::model {
+
+Result<std::string> ModelSource::pathOf(const std::string& key, const std::string& option) const {
+  const std::string& value = key == "recording" ? recording : key == "selection" ? selection : dark;
+  if (file.empty()) return value;
+  return capture::pathInFile(file, "source." + key, value, option);
+}
 
 namespace {
 

@@ -24,14 +24,25 @@ namespace flame::model {
 
 /// Where the fitted frames came from (stored in model.json "source").
 struct ModelSource {
-  std::string recording;       ///< path of the recording, as given
+  std::string recording;       ///< path of the recording, as given to the fit (provenance: never opened from a file)
   std::string recordingStart;  ///< its start time (identifies it beside the path), or ""
+  std::string recordingSource; ///< its recording.json source, "BACKEND DEVICE_ID SERIAL" (identifies it too), or ""
   std::string selection;       ///< the selection file, or ""
   uint64_t firstIndex = 0;     ///< frame indices of the recording that were fitted
   uint64_t lastIndex = 0;
-  std::string dark;            ///< the dark calibration subtracted before fitting, or ""
+  std::string dark;            ///< the dark calibration subtracted before fitting, or "" (saved as dark.fldark)
+  std::string darkOrigin;      ///< where that dark was when the model was fitted (provenance), or ""
   capture::Roi roi;            ///< crop applied before fitting (empty: whole frame)
   double fps = 0.0;            ///< the recording's frame rate (0: unknown); model.json "fps"
+  /// The model.json these paths were read from, or "" for a model fitted in this process, whose
+  /// paths are the user's own (as given, relative to the current folder).
+  std::string file;
+
+  /// `key` ("recording", "selection" or "dark") as a path to open: the user's own path for a model
+  /// fitted in this process; for a loaded model resolved against its folder, and refused (one line
+  /// naming model.json and source.KEY, and `option`) when it leads outside it
+  /// (capture::pathInFile). "" when the model names none.
+  Result<std::string> pathOf(const std::string& key, const std::string& option) const;
 };
 
 /// Called after each frame of each pass: pass 1 = moments, 2 = shape and normalisation, and with

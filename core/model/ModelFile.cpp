@@ -118,10 +118,25 @@ Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwri
   j["pose"] = {{"base", point(m.pose_.base)},
                {"axis", point(m.pose_.axis)},
                {"orientation_deg", std::atan2(m.pose_.axis.x, -m.pose_.axis.y) * 180.0 / M_PI}};
+  // The master dark travels with the model (dark.fldark), so that report finds it from any folder:
+  // a path inside model.json is only ever resolved inside the model folder (ModelSource::pathOf).
+  // A loaded model whose dark lies outside its folder (written before) keeps its entry as it was.
+  std::string dark = m.source_.dark;
+  if (!dark.empty()) {
+    auto from = m.source_.pathOf("dark", "--dark");
+    if (from && fs::is_regular_file(*from, ec)) {
+      fs::copy_file(*from, tmp / kModelDarkFile, fs::copy_options::overwrite_existing, ec);
+      if (ec) return cleanup(fail(*from + ": cannot copy into " + dir + " (" + ec.message() + ")"));
+      dark = kModelDarkFile;
+    }
+  }
   j["source"] = {{"recording", m.source_.recording},   {"recording_start", m.source_.recordingStart},
                  {"selection", m.source_.selection},   {"first_index", m.source_.firstIndex},
-                 {"last_index", m.source_.lastIndex},  {"dark", m.source_.dark},
+                 {"last_index", m.source_.lastIndex},  {"dark", dark},
                  {"roi", m.source_.roi.empty() ? std::string() : m.source_.roi.toString()}};
+  if (!m.source_.recordingSource.empty()) j["source"]["recording_source"] = m.source_.recordingSource;
+  if (!m.source_.darkOrigin.empty() || dark != m.source_.dark)
+    j["source"]["dark_origin"] = m.source_.darkOrigin.empty() ? m.source_.dark : m.source_.darkOrigin;
   j["frames"] = m.params_.rows();
   j["fps"] = m.source_.fps;
   j["eigen"] = {{"eigenvalues", m.eigenvalues_}, {"explained_variance", m.explained_}};
@@ -241,6 +256,11 @@ Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::stri
   m.source_.recordingStart = source["recording_start"].get<std::string>();
   m.source_.selection = source["selection"].get<std::string>();
   m.source_.dark = source["dark"].get<std::string>();
+  if (source.contains("recording_source") && source["recording_source"].is_string())
+    m.source_.recordingSource = source["recording_source"].get<std::string>();
+  if (source.contains("dark_origin") && source["dark_origin"].is_string())
+    m.source_.darkOrigin = source["dark_origin"].get<std::string>();
+  m.source_.file = file;
   const std::string roi = source["roi"].get<std::string>();
   if (!roi.empty()) {
     auto r = capture::parseRoi(roi, file + ": source.roi");

@@ -14,6 +14,8 @@ namespace flame::model {
 inline constexpr int kModelFormatVersion = 1;
 /// model.json is refused above this size (it holds the configuration and the learned process).
 inline constexpr std::size_t kMaxModelJsonBytes = std::size_t{64} << 20;
+/// The copy of the master dark a model was fitted with, inside its folder (model.json source.dark).
+inline constexpr const char* kModelDarkFile = "dark.fldark";
 
 /// The model folder. save() writes a sibling temporary folder and renames it into place, so a
 /// reader never sees a half-written model. load() validates every file against model.json; each

@@ -28,6 +28,8 @@ Result<ModelInput> ModelInput::open(const InputSpec& spec) {
     in.recordingInfo = (*reader)->info();
     in.isRecording = true;
     in.source.recordingStart = in.recordingInfo.startTime;
+    in.source.recordingSource =
+        in.recordingInfo.backend + " " + in.recordingInfo.deviceId + " " + in.recordingInfo.serial;
     if ((*reader)->size() == 0) return fail(spec.recording + ": the recording holds no frames");
     last = (*reader)->size() - 1;
     if (!spec.selection.empty()) {

@@ -14,22 +14,39 @@ namespace fs = std::filesystem;
 ReportSession::ReportSession(const FlameModel& model, std::string modelPath, ReportRequest request)
     : model_(model), modelPath_(std::move(modelPath)), request_(std::move(request)) {}
 
-InputSpec ReportSession::inputFor(const FlameModel& model, InputSpec input) {
-  if (input.dark.empty()) input.dark = model.source().dark;
+Result<InputSpec> ReportSession::inputFor(const FlameModel& model, InputSpec input) {
+  if (input.dark.empty()) {
+    auto dark = model.source().pathOf("dark", "--dark");
+    if (!dark) return std::move(dark).takeError();
+    input.dark = *dark;
+  }
   input.roi = model.source().roi;
   return input;
 }
 
 bool ReportSession::isFittedRecording(const FlameModel& model, const ModelInput& input) {
+  const ModelSource& fitted = model.source();
   const std::string& a = input.source.recording;
-  const std::string& b = model.source().recording;
+  if (a.empty() || fitted.recording.empty() || input.source.recordingStart != fitted.recordingStart) return false;
   std::error_code ec;
-  return !a.empty() && !b.empty() && fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec) &&
-         input.source.recordingStart == model.source().recordingStart;
+  // A .flrec carries its start time and source: with its name they identify the recording wherever
+  // either lies (a fixture's start time is fixed, its source names its seed).
+  const auto nameOf = [](const std::string& p) {
+    fs::path n = fs::path(p).lexically_normal();
+    return n.has_filename() ? n.filename() : n.parent_path().filename();
+  };
+  const bool sameSource = fitted.recordingSource.empty() || input.source.recordingSource == fitted.recordingSource;
+  if (!fitted.recordingStart.empty() && sameSource && nameOf(a) == nameOf(fitted.recording)) return true;
+  // Otherwise the same file: the user's own path (a model fitted in this process), or one inside
+  // the model folder.
+  auto b = fitted.pathOf("recording", "--in");
+  return b && !b->empty() && fs::exists(a, ec) && fs::exists(*b, ec) && fs::equivalent(a, *b, ec);
 }
 
 Result<ReportResult> ReportSession::run(const StepCallback& progress, const std::atomic<bool>* cancel) const {
-  const InputSpec spec = inputFor(model_, request_.input);
+  auto resolved = inputFor(model_, request_.input);
+  if (!resolved) return std::move(resolved).takeError();
+  const InputSpec spec = *resolved;
   const bool writing = !request_.reconOut.empty();
   // The output policy, before any frame is read: the reconstruction is none of the inputs, and is
   // replaced (with overwrite) only when it is a recording.

@@ -38,9 +38,13 @@ class ReportSession {
 
   Result<ReportResult> run(const StepCallback& progress = {}, const std::atomic<bool>* cancel = nullptr) const;
 
-  /// The input as the model was fitted: its ROI, and its dark unless the request names one.
-  static InputSpec inputFor(const FlameModel& model, InputSpec input);
-  /// True when `input` (opened) is the recording the model was fitted on: same file, same start time.
+  /// The input as the model was fitted: its ROI, and its dark unless the request names one (the
+  /// model's dark.fldark, through ModelSource::pathOf: a dark model.json places outside the model
+  /// folder is refused, naming model.json and source.dark, unless the request names one).
+  static Result<InputSpec> inputFor(const FlameModel& model, InputSpec input);
+  /// True when `input` (opened) is the recording the model was fitted on: the same start time and
+  /// name (a .flrec), or the same file. The model's own path is never opened and never resolved
+  /// against the current folder, so the answer does not depend on where report runs.
   static bool isFittedRecording(const FlameModel& model, const ModelInput& input);
 
  private:

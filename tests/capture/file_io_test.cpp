@@ -67,3 +67,29 @@ TEST(FileIo, CommitDurablyMovesAFolderIntoPlaceAndRefusesAnOccupiedName) {
   EXPECT_NE(s.error().find("m.flmodel"), std::string::npos) << s.error();
   EXPECT_EQ(test::readFile(dir + "/m.flmodel/model.json"), "{}");
 }
+
+// #17 item 7: a path read from a file is resolved against the file's folder and never leads out of it.
+TEST(FileIo, PathInFileResolvesInsideTheFilesFolderOnly) {
+  namespace fs = std::filesystem;
+  const std::string dir = flame::test::scratchDir();
+  fs::create_directories(dir + "/m.flmodel/sub");
+  const std::string file = dir + "/m.flmodel/model.json";
+  using flame::capture::pathInFile;
+  auto inside = pathInFile(file, "source.dark", "dark.fldark", "--dark");
+  ASSERT_TRUE(inside) << inside.error();
+  EXPECT_EQ(*inside, dir + "/m.flmodel/dark.fldark");
+  auto nested = pathInFile(file, "source.dark", "sub/../sub/d.fldark", "--dark");
+  ASSERT_TRUE(nested) << nested.error();
+  EXPECT_EQ(*nested, dir + "/m.flmodel/sub/d.fldark");
+  auto none = pathInFile(file, "source.dark", "", "--dark");
+  ASSERT_TRUE(none);
+  EXPECT_EQ(*none, "");
+  fs::create_symlink("/etc", dir + "/m.flmodel/etc");
+  for (const std::string& bad : {std::string("/etc/passwd"), std::string("../x.fldark"), std::string("sub/../../x"),
+                                 std::string(".."), std::string("etc/passwd")}) {
+    auto r = pathInFile(file, "source.dark", bad, "--dark");
+    ASSERT_FALSE(r) << bad;
+    EXPECT_EQ(r.error(), file + ": source.dark: " + bad + " lies outside " + dir + "/m.flmodel; pass --dark to use it");
+  }
+}
+

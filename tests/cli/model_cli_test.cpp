@@ -65,7 +65,11 @@ TEST(ModelCli, FitWritesAModelFolder) {
   EXPECT_EQ(j["format"], "flame-model");
   EXPECT_EQ(j["frames"], 60);
   EXPECT_EQ(j["config"]["np"], 10);
-  EXPECT_EQ(j["source"]["dark"], scene().dark);
+  // The dark travels with the model; where it came from is kept beside.
+  EXPECT_EQ(j["source"]["dark"], "dark.fldark");
+  EXPECT_EQ(j["source"]["dark_origin"], scene().dark);
+  EXPECT_TRUE(fs::is_regular_file(m + "/dark.fldark"));
+  EXPECT_EQ(fs::file_size(m + "/dark.fldark"), fs::file_size(scene().dark));
   EXPECT_TRUE(j["dynamics"].is_null());
   const std::string csv = readFile(m + "/params.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')).find("frame_id,height,path_0"), 0u);
@@ -153,6 +157,78 @@ TEST(ModelCli, BrokenModelFolderIsNamed) {
   auto r = runFlamectl({"report", "--model", copy, "--in", scene().steady});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("eigenflames.tif: missing"), std::string::npos) << r.err;
+}
+
+namespace {
+
+/// flamectl run in `cwd` (coreutils env -C), as a user in another folder runs it.
+RunResult runFlamectlIn(const std::string& cwd, std::vector<std::string> args) {
+  args.insert(args.begin(), {"env", "-C", cwd, flamectl()});
+  return run(args);
+}
+
+/// One line of stderr (a trailing newline allowed).
+bool oneLine(const std::string& err) {
+  return !err.empty() && err.find('\n') == err.size() - 1;
+}
+
+}  // namespace
+
+// #17 item 7: a model fitted with relative paths reports the same figures from any folder (its
+// dark travels with it as dark.fldark, resolved against the model folder, not the current one).
+TEST(ModelCli, ReportGivesTheSameFiguresFromAnyWorkingFolder) {
+  const std::string work = scratchDir("work"), elsewhere = scratchDir("elsewhere");
+  fs::copy(scene().steady, work + "/steady.flrec", fs::copy_options::recursive);
+  fs::copy_file(scene().dark, work + "/cam.fldark");
+  auto fit = runFlamectlIn(work, {"--quiet", "fit", "--in", "steady.flrec", "--dark", "cam.fldark", "--out", "m.flmodel"});
+  ASSERT_EQ(fit.exitCode, 0) << fit.err;
+  auto j = nlohmann::json::parse(readFile(work + "/m.flmodel/model.json"));
+  EXPECT_EQ(j["source"]["dark"], "dark.fldark");
+  EXPECT_EQ(j["source"]["dark_origin"], "cam.fldark");
+  // The dark as the fit found it is gone: the model's copy is what report uses.
+  fs::remove(work + "/cam.fldark");
+  auto here = runFlamectlIn(work, {"report", "--model", "m.flmodel", "--in", "steady.flrec", "--json"});
+  ASSERT_EQ(here.exitCode, 0) << here.err;
+  auto there = runFlamectlIn(elsewhere, {"report", "--model", work + "/m.flmodel", "--in", work + "/steady.flrec", "--json"});
+  ASSERT_EQ(there.exitCode, 0) << there.err;
+  const auto a = nlohmann::json::parse(here.out), b = nlohmann::json::parse(there.out);
+  std::cout << "report in the model's folder: " << a["mean"]["psnr_flame_db"] << " dB, from another folder: "
+            << b["mean"]["psnr_flame_db"] << " dB\n";
+  EXPECT_EQ(a["mean"], b["mean"]);
+  EXPECT_EQ(a["worst"], b["worst"]);
+  EXPECT_EQ(a["fitted_frames"], 60);
+  EXPECT_EQ(b["fitted_frames"], 60) << "the fitted recording is recognised from another folder";
+  // The same figures as with the dark given by hand.
+  auto given = runFlamectl({"report", "--model", work + "/m.flmodel", "--in", work + "/steady.flrec", "--dark",
+                            scene().dark, "--json"});
+  ASSERT_EQ(given.exitCode, 0) << given.err;
+  EXPECT_EQ(nlohmann::json::parse(given.out)["mean"], a["mean"]);
+}
+
+// #17 item 7: a path in model.json that leads outside the model folder is never opened unless the
+// user gives it.
+TEST(ModelCli, AModelJsonPathOutsideTheModelFolderIsRefused) {
+  const std::string copy = scratchDir() + "/m.flmodel";
+  fs::copy(fitted(), copy, fs::copy_options::recursive);
+  const std::string jsonFile = copy + "/model.json";
+  const std::string original = readFile(jsonFile);
+  fs::copy_file(scene().dark, scratchDir() + "/cam.fldark");
+  const std::string outsideLink = copy + "/link.fldark";
+  fs::create_symlink(scene().dark, outsideLink);
+  for (const std::string& dark : {scene().dark, std::string("../cam.fldark"), std::string("sub/../../cam.fldark"),
+                                  std::string("link.fldark")}) {
+    auto j = nlohmann::json::parse(original);
+    j["source"]["dark"] = dark;
+    writeFile(jsonFile, j.dump(2));
+    auto r = runFlamectl({"report", "--model", copy, "--in", scene().steady});
+    EXPECT_EQ(r.exitCode, 1) << dark;
+    EXPECT_TRUE(oneLine(r.err)) << r.err;
+    EXPECT_NE(r.err.find(jsonFile + ": source.dark: " + dark + " lies outside " + copy), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--dark"), std::string::npos) << r.err;
+    // Given by the user, the same dark is used.
+    auto ok = runFlamectl({"--quiet", "report", "--model", copy, "--in", scene().steady, "--dark", scene().dark});
+    EXPECT_EQ(ok.exitCode, 0) << ok.err;
+  }
 }
 
 namespace {
