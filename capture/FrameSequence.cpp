@@ -61,6 +61,35 @@ void fillInfo(Frame& out, std::size_t index, int bitDepth, double fps) {
   out.info.deviceTimestampNs = fps > 0 ? static_cast<int64_t>(static_cast<double>(index) * 1e9 / fps) : 0;
 }
 
+bool isDigit(char c) { return c >= '0' && c <= '9'; }
+
+/// Natural comparison: <0, 0 (the same, up to zeros leading a number) or >0.
+int naturalCompare(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (isDigit(a[i]) && isDigit(b[j])) {
+      std::size_t ie = i, je = j;
+      while (ie < a.size() && isDigit(a[ie])) ++ie;
+      while (je < b.size() && isDigit(b[je])) ++je;
+      // Compared as numbers of any length: without leading zeros, the longer is larger.
+      std::size_t is = i, js = j;
+      while (is + 1 < ie && a[is] == '0') ++is;
+      while (js + 1 < je && b[js] == '0') ++js;
+      if (ie - is != je - js) return ie - is < je - js ? -1 : 1;
+      if (int c = a.compare(is, ie - is, b, js, je - js); c != 0) return c < 0 ? -1 : 1;
+      i = ie;
+      j = je;
+    } else {
+      if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]) ? -1 : 1;
+      ++i;
+      ++j;
+    }
+  }
+  if (i < a.size()) return 1;
+  if (j < b.size()) return -1;
+  return 0;
+}
+
 class TiffSequence : public FrameSequence {
  public:
   static Result<std::unique_ptr<FrameSequence>> open(const std::string& path, const SequenceOptions& options) {
@@ -99,14 +128,17 @@ class FolderSequence : public FrameSequence {
     std::unique_ptr<FolderSequence> s(new FolderSequence());
     s->dir_ = dir;
     std::error_code ec;
+    std::vector<std::string> names;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
       if (!e.is_regular_file()) continue;
       std::string ext = lower(e.path().extension().string());
-      if (ext == ".png" || ext == ".tif" || ext == ".tiff") s->files_.push_back(e.path().string());
+      if (ext == ".png" || ext == ".tif" || ext == ".tiff") names.push_back(e.path().filename().string());
     }
     if (ec) return fail(dir + ": cannot list folder: " + ec.message());
-    if (s->files_.empty()) return fail(dir + ": folder holds no PNG or TIFF images");
-    std::sort(s->files_.begin(), s->files_.end());
+    if (names.empty()) return fail(dir + ": folder holds no PNG or TIFF images");
+    auto ordered = naturalOrder(std::move(names), dir);
+    if (!ordered) return std::move(ordered).takeError();
+    for (const std::string& n : *ordered) s->files_.push_back((fs::path(dir) / n).string());
     cv::Mat first;
     FLAME_TRY(s->load(0, first));
     s->width_ = first.cols;
@@ -208,6 +240,18 @@ class VideoSequence : public FrameSequence {
 };
 
 }  // namespace
+
+Result<std::vector<std::string>> naturalOrder(std::vector<std::string> names, const std::string& folder) {
+  std::sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
+    const int c = naturalCompare(a, b);
+    return c != 0 ? c < 0 : a < b;
+  });
+  for (std::size_t i = 1; i < names.size(); ++i)
+    if (naturalCompare(names[i - 1], names[i]) == 0)
+      return fail(folder + ": " + names[i - 1] + " and " + names[i] +
+                  " differ only in leading zeros, so the frame order is unclear; rename one of them");
+  return names;
+}
 
 Result<std::unique_ptr<FrameSequence>> FrameSequence::open(const std::string& pathIn, const SequenceOptions& options) {
   if (!isSupportedBitDepth(options.bitDepth) || options.bitDepth == 16)

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "capture/Frame.h"
 #include "capture/Result.h"
@@ -32,8 +33,14 @@ class FrameSequence {
   virtual Status read(std::size_t index, Frame& out) = 0;
 
   /// Opens any supported input: NAME.flrec/, a (Big)TIFF stack, a folder of 16-bit PNG/TIFF
-  /// images (sorted by name), or a video OpenCV can decode.
+  /// images (in natural order of their names: naturalOrder), or a video OpenCV can decode.
   static Result<std::unique_ptr<FrameSequence>> open(const std::string& path, const SequenceOptions& options = {});
 };
+
+/// The frame order of an image folder's file names: natural order, where a run of digits compares
+/// as the number it spells (f2 before f10, frame_9 before frame_10) and the rest as text. Two names
+/// that differ only in zeros leading a number (f01.png and f1.png) have no clear order: refused with
+/// one line naming `folder` and both files.
+Result<std::vector<std::string>> naturalOrder(std::vector<std::string> names, const std::string& folder);
 
 }  // namespace flame::capture

@@ -127,6 +127,43 @@ TEST(Replay, ImageFolderOf16BitPngsKeepsValues) {
   EXPECT_EQ(cv::norm(f.image, test::syntheticFrame(20, 10, 2).image, cv::NORM_INF), 0.0);
 }
 
+// #17 item 10: an image folder is read in natural order (f1, f2, …, f10), not as text (f1, f10, f2).
+TEST(Replay, ImageFolderIsReadInNaturalOrder) {
+  auto ordered = naturalOrder({"f10.png", "f2.png", "f1.png", "f11.png", "g1.png", "f9.tif", "f100.png"}, "DIR");
+  ASSERT_TRUE(ordered) << ordered.error();
+  EXPECT_EQ(*ordered, (std::vector<std::string>{"f1.png", "f2.png", "f9.tif", "f10.png", "f11.png", "f100.png", "g1.png"}));
+  auto multi = naturalOrder({"run2_f10.png", "run10_f1.png", "run2_f9.png", "run2_f010x.png"}, "DIR");
+  ASSERT_TRUE(multi) << multi.error();
+  EXPECT_EQ(*multi, (std::vector<std::string>{"run2_f9.png", "run2_f10.png", "run2_f010x.png", "run10_f1.png"}));
+  // Numbers longer than any integer still compare as numbers.
+  auto longer = naturalOrder({"f100000000000000000000001.png", "f99999999999999999999999.png"}, "DIR");
+  ASSERT_TRUE(longer) << longer.error();
+  EXPECT_EQ(longer->front(), "f99999999999999999999999.png");
+  // f01 and f1 name the same number: no order is guessed.
+  auto ambiguous = naturalOrder({"f2.png", "f01.png", "f1.png"}, "DIR");
+  ASSERT_FALSE(ambiguous);
+  EXPECT_EQ(ambiguous.error(),
+            "DIR: f01.png and f1.png differ only in leading zeros, so the frame order is unclear; rename one of them");
+
+  // On disk: frame k holds the value k, whatever the text order of the names.
+  const std::string dir = test::scratchDir();
+  for (int i = 1; i <= 12; ++i)
+    ASSERT_TRUE(cv::imwrite(dir + "/f" + std::to_string(i) + ".png", cv::Mat(6, 8, CV_16UC1, cv::Scalar(i * 100))));
+  auto seq = FrameSequence::open(dir);
+  ASSERT_TRUE(seq) << seq.error();
+  ASSERT_EQ((*seq)->size(), 12u);
+  Frame f;
+  for (std::size_t i = 0; i < 12; ++i) {
+    ASSERT_TRUE((*seq)->read(i, f));
+    EXPECT_EQ(f.image.at<uint16_t>(0, 0), (i + 1) * 100) << "frame " << i;
+  }
+  ASSERT_TRUE(cv::imwrite(dir + "/f01.png", cv::Mat(6, 8, CV_16UC1, cv::Scalar(1))));
+  auto refused = FrameSequence::open(dir);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error(), dir + ": f01.png and f1.png differ only in leading zeros, so the frame order is unclear; "
+                                   "rename one of them");
+}
+
 TEST(Replay, SixteenBitDataBeyondTheDepthIsReadAs16Bit) {
   std::string dir = test::scratchDir();
   cv::Mat img(4, 4, CV_16UC1, cv::Scalar(60000));

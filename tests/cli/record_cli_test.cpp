@@ -98,6 +98,37 @@ TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
   EXPECT_EQ(py.exitCode, 0) << py.err;
 }
 
+// #17 item 10: a folder of f1..f12 (PNG and TIFF mixed) is converted in natural order, checked by
+// each frame's content; f01 beside f1 is refused naming the folder and both files.
+TEST(RecordCli, ConvertsAnImageFolderInNaturalOrder) {
+  std::string dir = test::scratchDir();
+  fs::create_directories(dir + "/imgs");
+  for (int i = 1; i <= 12; ++i) {
+    const std::string ext = i % 3 == 0 ? ".tif" : ".png";
+    ASSERT_TRUE(cv::imwrite(dir + "/imgs/f" + std::to_string(i) + ext, cv::Mat(20, 30, CV_16UC1, cv::Scalar(i * 300))));
+  }
+  auto info = test::runFlamectl({"info", dir + "/imgs", "--json"});
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["frames"], 12);
+  auto r = test::runFlamectl({"convert", dir + "/imgs", "--out", dir + "/c.flrec"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto rec = capture::RecordingReader::open(dir + "/c.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  ASSERT_EQ((*rec)->size(), 12u);
+  capture::Frame f;
+  for (std::size_t i = 0; i < 12; ++i) {
+    ASSERT_TRUE((*rec)->read(i, f).ok());
+    EXPECT_EQ(f.image.at<uint16_t>(5, 5), (i + 1) * 300) << "frame " << i << " should be f" << i + 1;
+  }
+
+  ASSERT_TRUE(cv::imwrite(dir + "/imgs/f01.png", cv::Mat(20, 30, CV_16UC1, cv::Scalar(1))));
+  auto bad = test::runFlamectl({"convert", dir + "/imgs", "--out", dir + "/d.flrec"});
+  EXPECT_EQ(bad.exitCode, 1);
+  EXPECT_EQ(bad.err, "flamectl: " + dir + "/imgs: f01.png and f1.png differ only in leading zeros, so the frame order is unclear; "
+                           "rename one of them\n");
+  EXPECT_FALSE(fs::exists(dir + "/d.flrec"));
+}
+
 TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
   std::string dir = test::scratchDir();
   struct Case {
