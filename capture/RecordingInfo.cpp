@@ -67,7 +67,13 @@ json RecordingInfo::toJson() const {
   j["incomplete_frames"] = incompleteFrames;
   j["complete"] = complete;
   if (!stopReason.empty()) j["stop_reason"] = stopReason;
+  if (!stopDetail.empty()) j["stop_detail"] = stopDetail;
   return j;
+}
+
+bool RecordingInfo::endedEarly() const {
+  return !stopReason.empty() && stopReason != kStopFrameCount && stopReason != kStopDuration &&
+         stopReason != kStopEndOfInput;
 }
 
 Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& file) {
@@ -91,6 +97,7 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
       !get(j, "frames_received", r.framesReceived, err, file) ||
       !get(j, "frames_dropped", r.framesDropped, err, file) || !get(j, "frames_written", r.framesWritten, err, file) ||
       !get(j, "complete", r.complete, err, file) || !get(j, "stop_reason", r.stopReason, err, file, false) ||
+      !get(j, "stop_detail", r.stopDetail, err, file, false) ||
       !get(j, "fps_measured", r.fpsMeasured, err, file, false) || !get(j, "fps_clock", r.fpsClock, err, file, false) ||
       !get(j, "frames_incomplete", r.framesIncomplete, err, file, false) ||
       !get(j, "incomplete_frames", r.incompleteFrames, err, file, false))

@@ -14,6 +14,19 @@ namespace flame::capture {
 
 inline constexpr int kRecordingFormatVersion = 1;
 
+/// recording.json's stop_reason: how a recording ended. Written "interrupted" when it opens (so a
+/// recording whose writer was killed says so), then one of the others when it is closed.
+inline constexpr const char* kStopInterrupted = "interrupted";    ///< never closed (kill -9, power cut)
+inline constexpr const char* kStopFrameCount = "frame_count";     ///< the --frames limit was reached
+inline constexpr const char* kStopDuration = "duration";          ///< the --seconds limit was reached
+inline constexpr const char* kStopEndOfInput = "end_of_input";    ///< the source or the writer's input ran out
+inline constexpr const char* kStopRequested = "requested";        ///< stopped by the user (the studio's Stop)
+inline constexpr const char* kStopSignal = "signal";              ///< SIGINT, SIGTERM or SIGHUP (stop_detail names it)
+inline constexpr const char* kStopCameraLost = "camera_lost";     ///< the source failed (stop_detail: its error)
+inline constexpr const char* kStopDiskFull = "disk_full";         ///< no space left, or quota exceeded
+inline constexpr const char* kStopFileTooLarge = "file_too_large";  ///< the file-size limit (RLIMIT_FSIZE)
+inline constexpr const char* kStopWriteError = "write_error";     ///< any other write failure
+
 /// recording.json.
 struct RecordingInfo {
   int formatVersion = kRecordingFormatVersion;
@@ -38,7 +51,13 @@ struct RecordingInfo {
   uint64_t framesIncomplete = 0;  ///< of the pages written, those whose status is not complete
   std::string incompleteFrames = "keep";  ///< "keep": frames that arrived in part are recorded; "drop": not
   bool complete = false;     ///< false until the writer closed the recording cleanly
-  std::string stopReason;    ///< why the recording ended early (disk full, camera lost), or ""
+  /// How the recording ended (stop_reason): one of the kStop… codes below; "" only in a
+  /// recording.json written before the field existed.
+  std::string stopReason;
+  std::string stopDetail;    ///< the message behind it (the error, the signal), or "" (stop_detail)
+
+  /// Ended before its limit or its input ran out: a signal, the user, the camera, the disk.
+  bool endedEarly() const;
 
   nlohmann::json toJson() const;
   static Result<RecordingInfo> fromJson(const nlohmann::json& j, const std::string& file);

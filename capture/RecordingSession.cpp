@@ -129,22 +129,43 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
     summary.consumers = acq.consumerStats();
   };
   const double limitS = settings.seconds;
+  // How it ended, for recording.json (a write error of the writer's own overrides it on close).
+  std::string reason = kStopEndOfInput, detail;
+  auto lastCheckpoint = t0;
   while (true) {
     double left = limitS > 0 ? limitS - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() : 0.1;
-    if (limitS > 0 && left <= 0) break;
+    if (limitS > 0 && left <= 0) {
+      reason = kStopDuration;
+      break;
+    }
     Status st = acq.wait(settings.frames, std::min(0.1, left > 0 ? left : 0.1));
     if (!st) {
       summary.ended = st;
+      reason = kStopCameraLost;
+      detail = st.error();
       break;
     }
-    if (settings.frames && acq.delivered() >= settings.frames) break;
+    if (settings.frames && acq.delivered() >= settings.frames) {
+      reason = kStopFrameCount;
+      break;
+    }
     if (writer.failed()) {
       summary.ended = Error{writer.error()};
       break;
     }
-    if (hooks.cancel && hooks.cancel->load()) break;
+    if (hooks.cancel && hooks.cancel->load()) {
+      reason = hooks.cancelReason;
+      if (hooks.cancelDetail) detail = hooks.cancelDetail();
+      break;
+    }
     // A replay that ended by itself: wait() returned ok with no limit reached.
     if (!source.running() && acq.delivered() < (settings.frames ? settings.frames : UINT64_MAX)) break;
+    // About once a second recording.json gets the counters so far: a kill -9 leaves them, not zeros.
+    const auto now = std::chrono::steady_clock::now();
+    if (now - lastCheckpoint >= std::chrono::seconds(1)) {
+      lastCheckpoint = now;
+      (void)writer.checkpoint(acq.delivered(), source.stats().dropped() + filter.dropped());
+    }
     if (hooks.progress) {
       fill();
       hooks.progress(summary);
@@ -153,9 +174,12 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   acq.stop();
   fill();
   const SourceStats& ss = summary.sourceStats;
+  writer.setStopReason(reason, detail);
   Status closed = writer.close(acq.delivered(), ss.dropped() + filter.dropped());
   if (!closed && summary.ended.ok()) summary.ended = closed;
   fill();
+  summary.stopReason = writer.stopReason();
+  summary.stopDetail = writer.stopDetail();
   return summary;
 }
 

@@ -57,6 +57,8 @@ struct RecordSummary {
   uint64_t bytes = 0;
   /// Why the recording ended before its limit (camera lost, disk full), or ok.
   Status ended;
+  /// How it ended, as recording.json's stop_reason and stop_detail say (kStop… in RecordingInfo.h).
+  std::string stopReason, stopDetail;
   uint64_t dropped() const { return sourceStats.dropped() + recorderDrops + incompleteDropped; }
   /// True when the source delivered less than 95 % of the rate asked for.
   bool rateShort() const { return requestedFps > 0 && measuredFps > 0 && measuredFps < 0.95 * requestedFps; }
@@ -67,6 +69,10 @@ struct RecordHooks {
   std::vector<FrameConsumer*> consumers;
   /// Set to true from any thread to stop early (Ctrl-C, the studio's Stop button).
   const std::atomic<bool>* cancel = nullptr;
+  /// The stop_reason a cancel is recorded with ("requested"; flamectl: "signal"), and the detail
+  /// (asked when the cancel is seen; flamectl names the signal).
+  std::string cancelReason = kStopRequested;
+  std::function<std::string()> cancelDetail;
   /// Called about every 100 ms on the calling thread with the frames written so far.
   std::function<void(const RecordSummary&)> progress;
 };

@@ -212,8 +212,15 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
   dir_ = dir;
   info_ = info;
   info_.compression = options.deflate ? "deflate" : "none";
-  info_.framesWritten = info_.framesDropped = info_.framesReceived = 0;
+  info_.framesWritten = info_.framesDropped = info_.framesReceived = info_.framesIncomplete = 0;
   info_.complete = false;
+  info_.fpsMeasured = 0;
+  info_.fpsClock.clear();
+  // Until close() says otherwise: a recording whose writer is killed says how it ended.
+  info_.stopReason = kStopInterrupted;
+  info_.stopDetail = "the writer never closed it";
+  stopReason_.clear();
+  stopDetail_.clear();
   if (info_.startTime.empty()) info_.startTime = isoTimeNow();
   options_ = options;
 
@@ -329,6 +336,20 @@ Status RecordingWriter::writeInfo(bool complete) {
   return writeFileAtomic(dir_ + "/recording.json", out.toJson().dump(2) + "\n");
 }
 
+void RecordingWriter::setStopReason(std::string reason, std::string detail) {
+  stopReason_ = std::move(reason);
+  stopDetail_ = std::move(detail);
+}
+
+Status RecordingWriter::checkpoint(uint64_t framesReceived, uint64_t framesDroppedUpstream) {
+  if (!open_) return fail("recording writer: not open");
+  info_.framesReceived = std::max<uint64_t>(framesReceived, written_.load() + dropped_.load());
+  info_.framesDropped = framesDroppedUpstream + dropped_.load();
+  info_.fpsMeasured = measuredFps();
+  info_.fpsClock = measuredClock();
+  return writeInfo(false);
+}
+
 Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUpstream) {
   if (!open_) return fail("recording writer: not open");
   {
@@ -350,7 +371,17 @@ Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUps
   info_.framesDropped = framesDroppedUpstream + dropped_.load();
   info_.fpsMeasured = measuredFps();
   info_.fpsClock = measuredClock();
-  if (failed_) info_.stopReason = error();
+  if (failed_) {
+    std::lock_guard lock(errorMutex_);
+    info_.stopReason = errorReason_;
+    info_.stopDetail = error_;
+  } else if (!stopReason_.empty()) {
+    info_.stopReason = stopReason_;
+    info_.stopDetail = stopDetail_;
+  } else {
+    info_.stopReason = kStopEndOfInput;
+    info_.stopDetail.clear();
+  }
   Status infoStatus = writeInfo(true);
   if (failed_) return fail(error());
   return infoStatus;
@@ -363,7 +394,12 @@ std::string RecordingWriter::error() const {
 
 void RecordingWriter::setError(const std::string& message) {
   std::lock_guard lock(errorMutex_);
-  if (error_.empty()) error_ = message;
+  if (error_.empty()) {
+    error_ = message;
+    // Every writer words errno through errnoText, so its wording tells the cause.
+    const auto says = [&](int err) { return message.find(errnoText(err)) != std::string::npos; };
+    errorReason_ = says(ENOSPC) || says(EDQUOT) ? kStopDiskFull : says(EFBIG) ? kStopFileTooLarge : kStopWriteError;
+  }
   failed_ = true;
 }
 

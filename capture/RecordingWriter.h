@@ -49,6 +49,14 @@ class RecordingWriter : public FrameConsumer {
   bool offer(const FrameRef& frame) override { return push(frame); }
   /// Writes a frame synchronously on the calling thread (tools, tests, the fixture generator).
   Status write(const Frame& frame);
+  /// How the recording ended, for recording.json's stop_reason and stop_detail (a kStop… code of
+  /// RecordingInfo.h), set before close(). A write error of the writer's own overrides it
+  /// (disk_full, file_too_large, write_error); without either, close() writes end_of_input.
+  void setStopReason(std::string reason, std::string detail = {});
+  /// Rewrites recording.json, still marked incomplete and "interrupted", with the counters so far,
+  /// so that a recording whose process is killed holds counts up to its last checkpoint rather
+  /// than zeros. Control thread; the session calls it about once a second.
+  Status checkpoint(uint64_t framesReceived, uint64_t framesDroppedUpstream);
   /// Drains the queue, writes the final recording.json and closes. `framesReceived` and
   /// `framesDroppedUpstream` (transport and pipeline drops before the writer) go into recording.json.
   Status close(uint64_t framesReceived = 0, uint64_t framesDroppedUpstream = 0);
@@ -65,6 +73,10 @@ class RecordingWriter : public FrameConsumer {
   /// Empty while all is well; the first write error otherwise.
   std::string error() const;
   bool failed() const { return failed_.load(); }
+  /// recording.json's stop_reason and stop_detail as last written ("interrupted" until close()).
+  /// Control thread.
+  const std::string& stopReason() const { return info_.stopReason; }
+  const std::string& stopDetail() const { return info_.stopDetail; }
   const std::string& path() const { return dir_; }
 
  private:
@@ -96,6 +108,8 @@ class RecordingWriter : public FrameConsumer {
   std::atomic<bool> failed_{false};
   mutable std::mutex errorMutex_;
   std::string error_;
+  std::string errorReason_;  // the stop_reason of error_ (disk_full, file_too_large, write_error)
+  std::string stopReason_, stopDetail_;
   bool open_ = false;
 };
 

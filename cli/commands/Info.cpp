@@ -1,4 +1,5 @@
 // flamectl info: what a recording (or any frame input) holds — frames, size, depth, rate, drops, duration.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -40,13 +41,18 @@ int runInfo(const InfoArgs& a) {
     j["fps_measured"] = info.fpsMeasured > 0 ? nlohmann::json(info.fpsMeasured) : nlohmann::json(nullptr);
     j["fps_clock"] = info.fpsClock.empty() ? nlohmann::json(nullptr) : nlohmann::json(info.fpsClock);
     j["incomplete_frames"] = info.incompleteFrames;
-    j["frames_received"] = info.framesReceived;
+    // A recording never closed holds the counters of the writer's last checkpoint (about a second
+    // old): what was written is what is readable, and at least that many frames were received.
+    const bool interrupted = rec->interrupted();
+    j["frames_received"] = interrupted ? std::max<uint64_t>(info.framesReceived, s.size()) : info.framesReceived;
     j["frames_dropped"] = info.framesDropped;
-    j["frames_written"] = info.framesWritten;
+    j["frames_written"] = interrupted ? static_cast<uint64_t>(s.size()) : info.framesWritten;
     j["frame_id_gaps"] = rec->frameIdGaps();
     j["complete"] = info.complete;
-    j["interrupted"] = rec->interrupted();
+    j["interrupted"] = interrupted;
     if (!info.stopReason.empty()) j["stop_reason"] = info.stopReason;
+    if (!info.stopDetail.empty()) j["stop_detail"] = info.stopDetail;
+    j["ended_early"] = interrupted || info.endedEarly();
     if (!info.calibration.empty()) j["calibration"] = info.calibration;
     uint64_t incomplete = 0, missingLines = 0;
     for (const auto& f : frames) {
@@ -84,21 +90,25 @@ int runInfo(const InfoArgs& a) {
                 j["source"]["device_id"].get<std::string>().c_str());
     std::printf("%-10s %s\n", "started", j["start_time"].get<std::string>().c_str());
     std::printf("%-10s %s\n", "format", j["pixel_format"].get<std::string>().c_str());
-    std::printf("%-10s received %llu, written %llu, dropped %llu, frame-id gaps %llu, incomplete %llu (%s)\n",
-                "counters", static_cast<unsigned long long>(j["frames_received"].get<uint64_t>()),
+    const bool interrupted = j["interrupted"].get<bool>();
+    std::printf("%-10s received %s%llu, written %llu, dropped %s%llu, frame-id gaps %llu, incomplete %llu (%s)\n",
+                "counters", interrupted ? "at least " : "",
+                static_cast<unsigned long long>(j["frames_received"].get<uint64_t>()),
                 static_cast<unsigned long long>(j["frames_written"].get<uint64_t>()),
-                static_cast<unsigned long long>(j["frames_dropped"].get<uint64_t>()),
+                interrupted ? "at least " : "", static_cast<unsigned long long>(j["frames_dropped"].get<uint64_t>()),
                 static_cast<unsigned long long>(j["frame_id_gaps"].get<uint64_t>()),
                 static_cast<unsigned long long>(j["frames_incomplete"].get<uint64_t>()),
                 j["incomplete_frames"].get<std::string>() == "drop"
                     ? "dropped when they arrived"
                     : ("kept, " + std::to_string(j["missing_lines"].get<uint64_t>()) + " lines missing").c_str());
-    if (j["interrupted"].get<bool>())
+    const std::string reason = j.value("stop_reason", std::string());
+    const std::string detail = j.value("stop_detail", std::string());
+    if (interrupted)
       std::printf("%-10s interrupted: the writer never closed it; %zu whole frames are readable\n", "state", s.size());
-    else if (j.contains("stop_reason"))
-      std::printf("%-10s ended early: %s\n", "state", j["stop_reason"].get<std::string>().c_str());
+    else if (j["ended_early"].get<bool>())
+      std::printf("%-10s ended early: %s%s\n", "state", reason.c_str(), detail.empty() ? "" : (" (" + detail + ")").c_str());
     else
-      std::printf("%-10s complete\n", "state");
+      std::printf("%-10s complete%s\n", "state", reason.empty() ? "" : (" (" + reason + ")").c_str());
   }
   return kOk;
 }

@@ -13,7 +13,23 @@ namespace flame::cli {
 namespace {
 
 std::atomic<bool> interrupted{false};
-void onSignal(int) { interrupted = true; }
+std::atomic<int> signalSeen{0};
+void onSignal(int sig) {
+  signalSeen = sig;
+  interrupted = true;
+}
+
+const char* signalName(int sig) {
+  switch (sig) {
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+  }
+  return "a signal";
+}
 
 struct RecordArgs {
   capture::RecordSettings s;
@@ -43,10 +59,13 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
                            {capture::sourceFile(a.s.source), a.s.calibration}))
     return rc;
 
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
+  // Ctrl-C, kill and a closed terminal each stop the recording cleanly: it is closed, and
+  // recording.json says "signal" and which.
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, onSignal);
   capture::RecordHooks hooks;
   hooks.cancel = &interrupted;
+  hooks.cancelReason = capture::kStopSignal;
+  hooks.cancelDetail = [] { return std::string(signalName(signalSeen.load())); };
   Progress progress("recording", a.s.frames, g.quiet);
   hooks.progress = [&](const capture::RecordSummary& s) { progress.update(s.written); };
   auto result = capture::record(a.s, hooks);
@@ -79,7 +98,9 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
                         {"fps_clock", r.fpsClock.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.fpsClock)},
                         {"seconds", r.seconds},
                         {"bytes", r.bytes},
+                        {"stop_reason", r.stopReason},
                         {"ok", r.ended.ok()}};
+    if (!r.stopDetail.empty()) j["stop_detail"] = r.stopDetail;
     if (!r.ended) j["error"] = r.ended.error();
     std::printf("%s\n", j.dump(2).c_str());
   } else if (!g.quiet) {
@@ -101,7 +122,9 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
     std::fprintf(stderr, "flamectl: warning: %s delivered %.1f fps (%s clock), below 95%% of the %g fps requested\n",
                  r.source.uri.c_str(), r.measuredFps, r.fpsClock.c_str(), r.requestedFps);
   if (!r.ended) return reportError(r.ended.error() + " (the recording holds the " + std::to_string(r.written) + " frames written before)");
-  if (interrupted) return reportError("interrupted (the recording holds " + std::to_string(r.written) + " frames)");
+  if (interrupted && r.stopReason == capture::kStopSignal)
+    return reportError(std::string("interrupted by ") + signalName(signalSeen.load()) + " (the recording holds " +
+                       std::to_string(r.written) + " frames)");
   return kOk;
 }
 

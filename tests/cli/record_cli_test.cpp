@@ -35,6 +35,7 @@ TEST(RecordCli, RecordsAReplayThatTifffileReadsBitIdentical) {
   EXPECT_EQ(j["received"], 200);
   EXPECT_EQ(j["written"], 200);
   EXPECT_EQ(j["dropped"], 0);
+  EXPECT_EQ(j["stop_reason"], "frame_count");
   auto py = test::run({"/usr/bin/python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/x.flrec", ref});
   ASSERT_EQ(py.exitCode, 0) << py.out << py.err;
   EXPECT_NE(py.out.find("pages 200 identical"), std::string::npos);
@@ -48,8 +49,11 @@ TEST(RecordCli, RecordsAReplayThatTifffileReadsBitIdentical) {
   EXPECT_EQ(ij["frames_dropped"], 0);
   EXPECT_NEAR(ij["duration_s"].get<double>(), 5.0, 1e-6);
   EXPECT_EQ(ij["complete"], true);
+  EXPECT_EQ(ij["stop_reason"], "frame_count");
+  EXPECT_EQ(ij["ended_early"], false);
   auto text = test::runFlamectl({"info", dir + "/x.flrec"});
   EXPECT_NE(text.out.find("80x60, 12-bit"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("complete (frame_count)"), std::string::npos) << text.out;
 }
 
 TEST(RecordCli, RecordsTheSteadyFixtureBitIdentical) {
@@ -75,6 +79,7 @@ TEST(RecordCli, RecordBySecondsAtTheRecordedRate) {
   // 40 fps for half a second: about 20 frames (scheduling may add or take one or two).
   EXPECT_GE(j["written"].get<int>(), 15);
   EXPECT_LE(j["written"].get<int>(), 25);
+  EXPECT_EQ(j["stop_reason"], "duration");
 }
 
 TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
@@ -87,6 +92,7 @@ TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
   ASSERT_TRUE(rec.ok()) << rec.error();
   EXPECT_EQ((*rec)->size(), 5u);
   EXPECT_EQ((*rec)->info().fps, 25.0);
+  EXPECT_EQ((*rec)->info().stopReason, "end_of_input");
   capture::Frame f;
   ASSERT_TRUE((*rec)->read(4, f).ok());
   EXPECT_EQ(cv::norm(f.image, test::syntheticFrame(30, 20, 4).image, cv::NORM_INF), 0.0);

@@ -361,6 +361,10 @@ TEST(AravisLoopback, KillingTheExternalCameraEndsFlamectlRecordWithin3sNamingThe
   EXPECT_GT((*reader)->size(), 10u);
   EXPECT_EQ((*reader)->size(), (*reader)->info().framesWritten);
   EXPECT_EQ((*reader)->info().framesReceived, (*reader)->size()) << "every frame received is in the recording";
+  // #17 item 11: recording.json says how it ended.
+  EXPECT_TRUE((*reader)->info().complete);
+  EXPECT_EQ((*reader)->info().stopReason, "camera_lost");
+  EXPECT_NE((*reader)->info().stopDetail.find("camera lost"), std::string::npos) << (*reader)->info().stopDetail;
   Frame last;
   EXPECT_TRUE((*reader)->read((*reader)->size() - 1, last).ok());
 }

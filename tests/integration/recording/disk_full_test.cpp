@@ -45,7 +45,18 @@ TEST(DiskFull, RecordingStopsWithAClearErrorAndStaysReadable) {
   const size_t n = (*rec)->size();
   EXPECT_GT(n, 10u);
   EXPECT_LT(n, 100u);
-  EXPECT_NE((*rec)->info().stopReason.find("file too large"), std::string::npos);
+  // #17 item 11: closed, with how it ended and the true counters.
+  EXPECT_TRUE((*rec)->info().complete);
+  EXPECT_EQ((*rec)->info().stopReason, "file_too_large");
+  EXPECT_NE((*rec)->info().stopDetail.find("frames.tif: write failed: file too large"), std::string::npos)
+      << (*rec)->info().stopDetail;
+  EXPECT_EQ((*rec)->info().framesWritten, n);
+  EXPECT_GE((*rec)->info().framesReceived, n);
+  auto info = test::runFlamectl({"info", out});
+  EXPECT_NE(info.out.find("received " + std::to_string((*rec)->info().framesReceived) + ", written " + std::to_string(n)),
+            std::string::npos)
+      << info.out;
+  EXPECT_NE(info.out.find("ended early: file_too_large"), std::string::npos) << info.out;
   capture::Frame f;
   for (size_t i = 0; i < n; ++i) {
     ASSERT_TRUE((*rec)->read(i, f).ok()) << i;

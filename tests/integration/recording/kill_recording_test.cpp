@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,7 +40,12 @@ TEST(KillRecording, WhatIsOnDiskIsWholeAndReadable) {
   };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   bool exitedEarly = false;
-  while (linesOnDisk() < 20 && std::chrono::steady_clock::now() < deadline) {
+  // … and once the writer has checkpointed its counters into recording.json (about every second).
+  auto checkpointed = [&] {
+    auto j = nlohmann::json::parse(test::readFile(out + "/recording.json"), nullptr, false);
+    return j.is_object() && j.value("frames_written", 0) > 0;
+  };
+  while ((linesOnDisk() < 20 || !checkpointed()) && std::chrono::steady_clock::now() < deadline) {
     if (waitpid(pid, nullptr, WNOHANG) == pid) {
       exitedEarly = true;
       break;
@@ -61,6 +67,20 @@ TEST(KillRecording, WhatIsOnDiskIsWholeAndReadable) {
   EXPECT_GT(frames, 10);
   EXPECT_LT(frames, n);
   std::cout << "killed after " << frames << " frames; all readable\n";
+  // #17 item 11: the file says how it ended, and the counters are not zeros: written is what is
+  // readable, received at least that (the last checkpoint's count, or more).
+  auto header = nlohmann::json::parse(test::readFile(out + "/recording.json"));
+  EXPECT_EQ(header["stop_reason"], "interrupted");
+  EXPECT_EQ(header["complete"], false);
+  EXPECT_GT(header["frames_written"].get<int>(), 0);
+  EXPECT_GE(header["frames_received"].get<int>(), header["frames_written"].get<int>());
+  EXPECT_EQ(j["frames_written"], frames);
+  EXPECT_GE(j["frames_received"].get<int>(), frames);
+  EXPECT_EQ(j["ended_early"], true);
+  auto text = test::runFlamectl({"info", out});
+  EXPECT_EQ(text.out.find("received 0"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("written " + std::to_string(frames) + ","), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find(std::to_string(frames) + " whole frames are readable"), std::string::npos) << text.out;
 
   // Every metadata line that is complete has its page, bit-identical to the source frame.
   std::string jsonl = test::readFile(out + "/frames.jsonl");
@@ -74,5 +94,64 @@ TEST(KillRecording, WhatIsOnDiskIsWholeAndReadable) {
     ASSERT_TRUE((*rec)->read(static_cast<size_t>(i), f).ok()) << i;
     ASSERT_EQ(f.info.frameId, static_cast<uint64_t>(i));
     ASSERT_EQ(cv::norm(f.image, test::syntheticFrame(256, 256, static_cast<uint64_t>(i)).image, cv::NORM_INF), 0.0) << i;
+  }
+}
+
+// #17 item 11: SIGINT, SIGTERM and SIGHUP each stop `flamectl record` cleanly: it exits 1 naming
+// the signal, and the recording is closed with stop_reason "signal", the signal in stop_detail and
+// counters that agree with its pages.
+TEST(KillRecording, SigintSigtermAndSighupCloseTheRecordingSayingSo) {
+  std::string dir = test::scratchDir();
+  const int n = 400;  // 10 s at the replay's 40 fps: the signal lands mid-recording
+  test::writeSyntheticRecording(dir + "/src.flrec", 64, 64, n);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    const std::string name = sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP";
+    const std::string out = dir + "/" + name + ".flrec";
+    const std::string errFile = dir + "/" + name + ".err";
+    pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      int fd = open(errFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, 2);
+      std::string src = "replay:" + dir + "/src.flrec";
+      execl(test::flamectl().c_str(), "flamectl", "--quiet", "record", "--source", src.c_str(), "--frames", "400",
+            "--out", out.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    auto lines = [&] {
+      std::string text = test::readFile(out + "/frames.jsonl");
+      return std::count(text.begin(), text.end(), '\n');
+    };
+    int status = 0;
+    bool exitedEarly = false;
+    const bool written = test::waitUntil([&] {
+      if (waitpid(pid, &status, WNOHANG) == pid) exitedEarly = true;
+      return exitedEarly || lines() >= 10;
+    }, 120);
+    ASSERT_FALSE(exitedEarly) << name << ": flamectl record ended before the signal";
+    ASSERT_TRUE(written) << name << ": fewer than 10 frames in 120 s";
+    ASSERT_EQ(kill(pid, sig), 0);
+    ASSERT_TRUE(test::waitUntil([&] { return waitpid(pid, &status, WNOHANG) == pid; }, 60)) << name;
+    ASSERT_TRUE(WIFEXITED(status)) << name << ": flamectl died of the signal instead of closing the recording";
+    EXPECT_EQ(WEXITSTATUS(status), 1) << name;
+    const std::string err = test::readFile(errFile);
+    EXPECT_NE(err.find("interrupted by " + name), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+
+    auto rec = capture::RecordingReader::open(out);
+    ASSERT_TRUE(rec.ok()) << rec.error();
+    const auto& info = (*rec)->info();
+    EXPECT_TRUE(info.complete) << name;
+    EXPECT_FALSE((*rec)->interrupted()) << name;
+    EXPECT_EQ(info.stopReason, "signal") << name;
+    EXPECT_EQ(info.stopDetail, name);
+    EXPECT_EQ(info.framesWritten, (*rec)->size()) << name;
+    EXPECT_GE(info.framesWritten, 10u) << name;
+    EXPECT_LT(info.framesWritten, static_cast<uint64_t>(n)) << name;
+    EXPECT_GE(info.framesReceived, info.framesWritten) << name;
+    auto text = test::runFlamectl({"info", out});
+    EXPECT_NE(text.out.find("written " + std::to_string(info.framesWritten) + ","), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("ended early: signal (" + name + ")"), std::string::npos) << text.out;
+    std::cout << name << " after " << info.framesWritten << " frames: closed, stop_reason signal\n";
   }
 }
