@@ -273,7 +273,8 @@ void FitPage::fit() {
     const std::string table = result->quality ? result->quality->table() : std::string();
     const std::string outDir = session->request().out;
     const model::InputSpec input = session->request().input;
-    return [this, m, table, outDir, input] {
+    const std::string skipped = result->skippedNote;
+    return [this, m, table, outDir, input, skipped] {
       if (QString::fromStdString(m->source().recording) != session_.recording()) {
         finishJob();
         emit message("fitted and saved " + QString::fromStdString(outDir) + " (of a recording no longer chosen)");
@@ -291,7 +292,9 @@ void FitPage::fit() {
       showModel();
       showInputs();
       session_.setModel(modelPath_);
-      emit message("fitted and saved " + modelPath_);
+      // Frames left out because they were not whole are said, as flamectl fit warns of them.
+      emit message("fitted and saved " + modelPath_ +
+                   (skipped.empty() ? QString() : " (" + QString::fromStdString(skipped) + ")"));
       emit fitted(modelPath_);
     };
   });

@@ -73,6 +73,7 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
     const bool usage = e.rfind("--holdout:", 0) == 0;
     return cli::reportError(e, usage ? cli::kUsageError : 1);
   }
+  if (!fit->skippedNote.empty()) std::fprintf(stderr, "flamectl: warning: %s\n", fit->skippedNote.c_str());
   const FlameModel* model = &fit->model;
   const std::size_t n = fit->frames;
   const std::optional<HeldOutComparison>& heldOut = fit->heldOut;
@@ -88,6 +89,8 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
                         {"params", o.paramCount()},
                         {"explained_variance", explained},
                         {"refine", o.refine},
+                        {"skipped_incomplete", fit->skippedIncomplete},
+                        {"skipped_corrupt", fit->skippedCorrupt},
                         {"held_out", heldOut ? heldOut->toJson() : nlohmann::json(nullptr)}};
     std::cout << j.dump(2) << "\n";
   } else if (!g.quiet) {
@@ -114,7 +117,7 @@ const bool registered = cli::registerCommand(
      [](CLI::App& app, const cli::GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<FitArgs>();
        app.add_option("--in", a->in, "Recording (.flrec, TIFF stack, image folder or video)")->required();
-       app.add_option("--selection", a->selection, "Selection file from flamectl curate: fit its selected run");
+       app.add_option("--selection", a->selection, "Selection file from flamectl curate: fit its selected run (without it: every frame frames.jsonl marks complete)");
        app.add_option("--dark", a->dark, "Master dark (.fldark) to subtract first (copied into the model as dark.fldark)");
        app.add_option("--roi", a->roi, "Crop x,y,w,h before fitting");
        app.add_option("--np", a->options.np, "Path samples")->capture_default_str();

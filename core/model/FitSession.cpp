@@ -1,7 +1,11 @@
 // FitSession: ModelInput → FlameModel::fit → Reconstructor (quality) → compareHeldOut → ModelFile::save.
 #include "core/model/FitSession.h"
 
+#include <optional>
+#include <vector>
+
 #include "capture/OutputPolicy.h"
+#include "capture/RecordingReader.h"
 #include "core/model/ModelFile.h"
 #include "core/model/Reconstructor.h"
 
@@ -29,6 +33,28 @@ class CancellableStream : public FrameStream {
   const std::atomic<bool>* cancel_;
 };
 
+/// The frames of `base` at `indices`, in order: the whole frames of a recording.
+class SubsetFrameStream : public FrameStream {
+ public:
+  SubsetFrameStream(FrameStream& base, std::vector<std::size_t> indices) : base_(base), indices_(std::move(indices)) {}
+  std::size_t size() const override { return indices_.size(); }
+  int width() const override { return base_.width(); }
+  int height() const override { return base_.height(); }
+  int bitDepth() const override { return base_.bitDepth(); }
+  std::string name() const override { return base_.name(); }
+  Status read(std::size_t index, capture::Frame& out) override {
+    if (index >= indices_.size())
+      return fail(name() + ": frame " + std::to_string(index) + " is out of range (" + std::to_string(indices_.size()) +
+                  " frames)");
+    return base_.read(indices_[index], out);
+  }
+  std::size_t baseIndex(std::size_t index) const { return indices_[index]; }
+
+ private:
+  FrameStream& base_;
+  std::vector<std::size_t> indices_;
+};
+
 }  // namespace
 
 int FitSession::stages() const {
@@ -48,7 +74,34 @@ Result<FitResult> FitSession::run(const StepCallback& progress, const std::atomi
   }
   auto input = ModelInput::open(r.input);
   if (!input) return std::move(input).takeError();
-  CancellableStream all(*input->stream, cancel);
+  CancellableStream stream(*input->stream, cancel);
+  FitResult out;
+  // Without a selection (which curation made of whole frames), frames that arrived in part or
+  // cannot be trusted are left out, and the result says so; none left is an error.
+  std::optional<SubsetFrameStream> whole;
+  if (r.input.selection.empty() && input->isRecording) {
+    if (const auto* rec = dynamic_cast<const capture::RecordingReader*>(&input->stream->sequence())) {
+      std::vector<std::size_t> keep;
+      for (std::size_t i = 0; i < stream.size(); ++i) {
+        const capture::FrameStatus st = rec->frames()[input->stream->first() + i].info.status;
+        if (st == capture::FrameStatus::Complete) keep.push_back(i);
+        else if (st == capture::FrameStatus::Incomplete) ++out.skippedIncomplete;
+        else ++out.skippedCorrupt;
+      }
+      const std::size_t skipped = out.skippedIncomplete + out.skippedCorrupt;
+      if (skipped > 0) {
+        const std::string why = std::to_string(out.skippedIncomplete) + " incomplete, " +
+                                std::to_string(out.skippedCorrupt) + " corrupt in frames.jsonl";
+        if (keep.empty())
+          return fail(r.input.recording + ": none of its " + std::to_string(stream.size()) + " frames is whole (" + why +
+                      "): nothing to fit");
+        out.skippedNote = r.input.recording + ": left " + std::to_string(skipped) + " of " +
+                          std::to_string(stream.size()) + " frames out of the fit, not whole (" + why + ")";
+        whole.emplace(stream, std::move(keep));
+      }
+    }
+  }
+  FrameStream& all = whole ? static_cast<FrameStream&>(*whole) : stream;
   std::size_t n = all.size();
   if (r.holdout) {
     auto train = heldOutTrainFrames(all.size(), *r.holdout, r.options, all.name());
@@ -63,11 +116,10 @@ Result<FitResult> FitSession::run(const StepCallback& progress, const std::atomi
       });
   if (cancelled(cancel)) return fail(all.name() + ": fit cancelled");
   if (!model) return std::move(model).takeError();
-  FitResult out;
   out.frames = n;
   out.model = std::move(*model);
   out.model.source() = input->source;
-  out.model.source().lastIndex = input->source.firstIndex + n - 1;
+  out.model.source().lastIndex = input->source.firstIndex + (whole ? whole->baseIndex(n - 1) : n - 1);
   int stage = FlameModel::fitPasses(r.options);
 
   if (r.measureQuality) {
@@ -78,7 +130,7 @@ Result<FitResult> FitSession::run(const StepCallback& progress, const std::atomi
     for (std::size_t i = 0; i < n; ++i) {
       if (cancelled(cancel)) return fail(all.name() + ": fit cancelled");
       FLAME_TRY(recon.read(i, frame));
-      summary.add(frame.quality, input->source.firstIndex + i);
+      summary.add(frame.quality, input->source.firstIndex + (whole ? whole->baseIndex(i) : i));
       if (progress) progress({stage, stages, i + 1, n});
     }
     summary.finish();

@@ -35,9 +35,14 @@ struct FitResult {
   std::size_t frames = 0;  ///< fitted
   std::optional<HeldOutComparison> heldOut;
   std::optional<QualitySummary> quality;  ///< of the fitted frames, with measureQuality
+  /// Without a selection, frames of a recording whose frames.jsonl status is not complete are left
+  /// out of the fit: how many, by status, and one line saying so ("" when none was).
+  std::size_t skippedIncomplete = 0, skippedCorrupt = 0;
+  std::string skippedNote;
 };
 
 /// COLMAP's controller for the fit: flamectl runs it on its own thread, the studio on a worker
+/// (without a selection it fits only the recording's whole frames: FitResult::skippedNote)
 /// with the callback feeding its progress bar. Stages: the fit's passes
 /// (FlameModel::fitPasses), then one for the quality and one for the held-out comparison when
 /// asked. Cancel stops between frames with an error ending in "cancelled"; nothing is saved then.

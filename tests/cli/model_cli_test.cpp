@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -229,6 +231,74 @@ TEST(ModelCli, AModelJsonPathOutsideTheModelFolderIsRefused) {
     auto ok = runFlamectl({"--quiet", "report", "--model", copy, "--in", scene().steady, "--dark", scene().dark});
     EXPECT_EQ(ok.exitCode, 0) << ok.err;
   }
+}
+
+namespace {
+
+/// A copy of `rec` whose frames.jsonl marks the frames `statuses` names with that status
+/// (an incomplete frame also with 3 missing lines), as a lossy transport would have recorded them.
+std::string withStatuses(const std::string& rec, const std::string& copy, const std::map<int, std::string>& statuses) {
+  fs::copy(rec, copy, fs::copy_options::recursive);
+  std::istringstream in(readFile(copy + "/frames.jsonl"));
+  std::string line, out;
+  for (int i = 0; std::getline(in, line); ++i) {
+    if (auto it = statuses.find(i); it != statuses.end()) {
+      auto j = nlohmann::json::parse(line);
+      j["status"] = it->second;
+      if (it->second == "incomplete") j["missing_lines"] = 3;
+      line = j.dump();
+    }
+    out += line + "\n";
+  }
+  writeFile(copy + "/frames.jsonl", out);
+  return copy;
+}
+
+}  // namespace
+
+// #17 item 13: without --selection, fit leaves out frames frames.jsonl marks incomplete or corrupt,
+// says so in one warning line, and refuses a recording with no whole frame.
+TEST(ModelCli, FitWithoutASelectionLeavesOutFramesThatAreNotWhole) {
+  const std::string dir = scratchDir();
+  const std::string rec = withStatuses(scene().steady, dir + "/lossy.flrec", {{5, "incomplete"}, {17, "incomplete"}, {59, "corrupt"}});
+  auto r = runFlamectl({"fit", "--in", rec, "--dark", scene().dark, "--json", "--out", dir + "/m.flmodel"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err, "flamectl: warning: " + rec +
+                       ": left 3 of 60 frames out of the fit, not whole (2 incomplete, 1 corrupt in frames.jsonl)\n");
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"], 57);
+  EXPECT_EQ(j["skipped_incomplete"], 2);
+  EXPECT_EQ(j["skipped_corrupt"], 1);
+  EXPECT_EQ(j["first_index"], 0);
+  EXPECT_EQ(j["last_index"], 58) << "the last whole frame";
+  // The fitted frames are exactly the whole ones: params.csv holds their ids, not 5, 17 or 59.
+  const std::string csv = readFile(dir + "/m.flmodel/params.csv");
+  std::istringstream rows(csv);
+  std::string row;
+  std::getline(rows, row);  // header
+  std::vector<int> ids;
+  while (std::getline(rows, row)) ids.push_back(std::stoi(row.substr(0, row.find(','))));
+  ASSERT_EQ(ids.size(), 57u);
+  for (int bad : {5, 17, 59}) EXPECT_EQ(std::count(ids.begin(), ids.end(), bad), 0) << bad;
+  // Report projects the left-out frames and keeps the fitted ones.
+  auto rep = runFlamectl({"report", "--model", dir + "/m.flmodel", "--in", rec, "--json"});
+  ASSERT_EQ(rep.exitCode, 0) << rep.err;
+  EXPECT_EQ(nlohmann::json::parse(rep.out)["fitted_frames"], 57);
+
+  // A whole recording fits every frame, with no warning.
+  auto clean = runFlamectl({"fit", "--in", scene().steady, "--dark", scene().dark, "--out", dir + "/clean.flmodel"});
+  ASSERT_EQ(clean.exitCode, 0) << clean.err;
+  EXPECT_EQ(clean.err, "");
+
+  // Nothing whole: one line, exit 1, no model.
+  std::map<int, std::string> all;
+  for (int i = 0; i < 20; ++i) all[i] = i % 2 ? "corrupt" : "incomplete";
+  const std::string broken = withStatuses(scene().other, dir + "/broken.flrec", all);
+  auto none = runFlamectl({"fit", "--in", broken, "--out", dir + "/none.flmodel"});
+  EXPECT_EQ(none.exitCode, 1);
+  EXPECT_EQ(none.err, "flamectl: " + broken +
+                          ": none of its 20 frames is whole (10 incomplete, 10 corrupt in frames.jsonl): nothing to fit\n");
+  EXPECT_FALSE(fs::exists(dir + "/none.flmodel"));
 }
 
 namespace {
