@@ -230,6 +230,7 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
   jsonlFd_ = ::open(jsonl.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
   if (jsonlFd_ < 0) return fail(jsonl + ": cannot create: " + errnoText(errno));
   FLAME_TRY(writeInfo(false));
+  reserveSpace();
   written_ = dropped_ = bytes_ = incompleteWritten_ = 0;
   {
     std::lock_guard meter(meterMutex_);
@@ -336,6 +337,23 @@ Status RecordingWriter::writeInfo(bool complete) {
   return writeFileAtomic(dir_ + "/recording.json", out.toJson().dump(2) + "\n");
 }
 
+void RecordingWriter::reserveSpace() {
+  reserve_ = dir_ + "/" + kReserveFile;
+  const int fd = ::open(reserve_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    reserve_.clear();  // no space to set aside: the recording goes on without it
+    return;
+  }
+  const bool ok = ::posix_fallocate(fd, 0, kReserveBytes) == 0;
+  ::close(fd);
+  if (!ok) releaseSpace();
+}
+
+void RecordingWriter::releaseSpace() {
+  if (!reserve_.empty()) ::unlink(reserve_.c_str());
+  reserve_.clear();
+}
+
 void RecordingWriter::setStopReason(std::string reason, std::string detail) {
   stopReason_ = std::move(reason);
   stopDetail_ = std::move(detail);
@@ -371,6 +389,9 @@ Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUps
   info_.framesDropped = framesDroppedUpstream + dropped_.load();
   info_.fpsMeasured = measuredFps();
   info_.fpsClock = measuredClock();
+  // The space set aside at open is freed for the closing recording.json, which then fits even
+  // when the pages filled the disk.
+  releaseSpace();
   if (failed_) {
     std::lock_guard lock(errorMutex_);
     info_.stopReason = errorReason_;

@@ -85,6 +85,14 @@ class RecordingWriter : public FrameConsumer {
   Status writePage(const Frame& frame);
   Status writeInfo(bool complete);
   void setError(const std::string& message);
+  /// frames.reserve: kReserveBytes allocated at open and removed at close, before the final
+  /// recording.json is written, so that a full disk still lets the recording close. (Named
+  /// frames.* so a killed recording that still holds it is recognised as a recording.)
+  void reserveSpace();
+  void releaseSpace();
+  static constexpr const char* kReserveFile = "frames.reserve";
+  static constexpr long kReserveBytes = 64 * 1024;
+  std::string reserve_;
 
   std::string dir_;
   RecordingInfo info_;
