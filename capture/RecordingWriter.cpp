@@ -212,8 +212,15 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
   dir_ = dir;
   info_ = info;
   info_.compression = options.deflate ? "deflate" : "none";
-  info_.framesWritten = info_.framesDropped = info_.framesReceived = 0;
+  info_.framesWritten = info_.framesDropped = info_.framesReceived = info_.framesIncomplete = 0;
   info_.complete = false;
+  info_.fpsMeasured = 0;
+  info_.fpsClock.clear();
+  // Until close() says otherwise: a recording whose writer is killed says how it ended.
+  info_.stopReason = kStopInterrupted;
+  info_.stopDetail = "the writer never closed it";
+  stopReason_.clear();
+  stopDetail_.clear();
   if (info_.startTime.empty()) info_.startTime = isoTimeNow();
   options_ = options;
 
@@ -223,6 +230,7 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
   jsonlFd_ = ::open(jsonl.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
   if (jsonlFd_ < 0) return fail(jsonl + ": cannot create: " + errnoText(errno));
   FLAME_TRY(writeInfo(false));
+  reserveSpace();
   written_ = dropped_ = bytes_ = incompleteWritten_ = 0;
   {
     std::lock_guard meter(meterMutex_);
@@ -329,6 +337,37 @@ Status RecordingWriter::writeInfo(bool complete) {
   return writeFileAtomic(dir_ + "/recording.json", out.toJson().dump(2) + "\n");
 }
 
+void RecordingWriter::reserveSpace() {
+  reserve_ = dir_ + "/" + kReserveFile;
+  const int fd = ::open(reserve_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    reserve_.clear();  // no space to set aside: the recording goes on without it
+    return;
+  }
+  const bool ok = ::posix_fallocate(fd, 0, kReserveBytes) == 0;
+  ::close(fd);
+  if (!ok) releaseSpace();
+}
+
+void RecordingWriter::releaseSpace() {
+  if (!reserve_.empty()) ::unlink(reserve_.c_str());
+  reserve_.clear();
+}
+
+void RecordingWriter::setStopReason(std::string reason, std::string detail) {
+  stopReason_ = std::move(reason);
+  stopDetail_ = std::move(detail);
+}
+
+Status RecordingWriter::checkpoint(uint64_t framesReceived, uint64_t framesDroppedUpstream) {
+  if (!open_) return fail("recording writer: not open");
+  info_.framesReceived = std::max<uint64_t>(framesReceived, written_.load() + dropped_.load());
+  info_.framesDropped = framesDroppedUpstream + dropped_.load();
+  info_.fpsMeasured = measuredFps();
+  info_.fpsClock = measuredClock();
+  return writeInfo(false);
+}
+
 Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUpstream) {
   if (!open_) return fail("recording writer: not open");
   {
@@ -350,7 +389,20 @@ Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUps
   info_.framesDropped = framesDroppedUpstream + dropped_.load();
   info_.fpsMeasured = measuredFps();
   info_.fpsClock = measuredClock();
-  if (failed_) info_.stopReason = error();
+  // The space set aside at open is freed for the closing recording.json, which then fits even
+  // when the pages filled the disk.
+  releaseSpace();
+  if (failed_) {
+    std::lock_guard lock(errorMutex_);
+    info_.stopReason = errorReason_;
+    info_.stopDetail = error_;
+  } else if (!stopReason_.empty()) {
+    info_.stopReason = stopReason_;
+    info_.stopDetail = stopDetail_;
+  } else {
+    info_.stopReason = kStopEndOfInput;
+    info_.stopDetail.clear();
+  }
   Status infoStatus = writeInfo(true);
   if (failed_) return fail(error());
   return infoStatus;
@@ -363,7 +415,12 @@ std::string RecordingWriter::error() const {
 
 void RecordingWriter::setError(const std::string& message) {
   std::lock_guard lock(errorMutex_);
-  if (error_.empty()) error_ = message;
+  if (error_.empty()) {
+    error_ = message;
+    // Every writer words errno through errnoText, so its wording tells the cause.
+    const auto says = [&](int err) { return message.find(errnoText(err)) != std::string::npos; };
+    errorReason_ = says(ENOSPC) || says(EDQUOT) ? kStopDiskFull : says(EFBIG) ? kStopFileTooLarge : kStopWriteError;
+  }
   failed_ = true;
 }
 

@@ -35,6 +35,7 @@ TEST(RecordCli, RecordsAReplayThatTifffileReadsBitIdentical) {
   EXPECT_EQ(j["received"], 200);
   EXPECT_EQ(j["written"], 200);
   EXPECT_EQ(j["dropped"], 0);
+  EXPECT_EQ(j["stop_reason"], "frame_count");
   auto py = test::run({"/usr/bin/python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/x.flrec", ref});
   ASSERT_EQ(py.exitCode, 0) << py.out << py.err;
   EXPECT_NE(py.out.find("pages 200 identical"), std::string::npos);
@@ -48,8 +49,11 @@ TEST(RecordCli, RecordsAReplayThatTifffileReadsBitIdentical) {
   EXPECT_EQ(ij["frames_dropped"], 0);
   EXPECT_NEAR(ij["duration_s"].get<double>(), 5.0, 1e-6);
   EXPECT_EQ(ij["complete"], true);
+  EXPECT_EQ(ij["stop_reason"], "frame_count");
+  EXPECT_EQ(ij["ended_early"], false);
   auto text = test::runFlamectl({"info", dir + "/x.flrec"});
   EXPECT_NE(text.out.find("80x60, 12-bit"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("complete (frame_count)"), std::string::npos) << text.out;
 }
 
 TEST(RecordCli, RecordsTheSteadyFixtureBitIdentical) {
@@ -75,6 +79,7 @@ TEST(RecordCli, RecordBySecondsAtTheRecordedRate) {
   // 40 fps for half a second: about 20 frames (scheduling may add or take one or two).
   EXPECT_GE(j["written"].get<int>(), 15);
   EXPECT_LE(j["written"].get<int>(), 25);
+  EXPECT_EQ(j["stop_reason"], "duration");
 }
 
 TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
@@ -87,6 +92,7 @@ TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
   ASSERT_TRUE(rec.ok()) << rec.error();
   EXPECT_EQ((*rec)->size(), 5u);
   EXPECT_EQ((*rec)->info().fps, 25.0);
+  EXPECT_EQ((*rec)->info().stopReason, "end_of_input");
   capture::Frame f;
   ASSERT_TRUE((*rec)->read(4, f).ok());
   EXPECT_EQ(cv::norm(f.image, test::syntheticFrame(30, 20, 4).image, cv::NORM_INF), 0.0);
@@ -96,6 +102,37 @@ TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto py = test::run({"/usr/bin/python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/t.flrec", ref});
   EXPECT_EQ(py.exitCode, 0) << py.err;
+}
+
+// #17 item 10: a folder of f1..f12 (PNG and TIFF mixed) is converted in natural order, checked by
+// each frame's content; f01 beside f1 is refused naming the folder and both files.
+TEST(RecordCli, ConvertsAnImageFolderInNaturalOrder) {
+  std::string dir = test::scratchDir();
+  fs::create_directories(dir + "/imgs");
+  for (int i = 1; i <= 12; ++i) {
+    const std::string ext = i % 3 == 0 ? ".tif" : ".png";
+    ASSERT_TRUE(cv::imwrite(dir + "/imgs/f" + std::to_string(i) + ext, cv::Mat(20, 30, CV_16UC1, cv::Scalar(i * 300))));
+  }
+  auto info = test::runFlamectl({"info", dir + "/imgs", "--json"});
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["frames"], 12);
+  auto r = test::runFlamectl({"convert", dir + "/imgs", "--out", dir + "/c.flrec"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto rec = capture::RecordingReader::open(dir + "/c.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  ASSERT_EQ((*rec)->size(), 12u);
+  capture::Frame f;
+  for (std::size_t i = 0; i < 12; ++i) {
+    ASSERT_TRUE((*rec)->read(i, f).ok());
+    EXPECT_EQ(f.image.at<uint16_t>(5, 5), (i + 1) * 300) << "frame " << i << " should be f" << i + 1;
+  }
+
+  ASSERT_TRUE(cv::imwrite(dir + "/imgs/f01.png", cv::Mat(20, 30, CV_16UC1, cv::Scalar(1))));
+  auto bad = test::runFlamectl({"convert", dir + "/imgs", "--out", dir + "/d.flrec"});
+  EXPECT_EQ(bad.exitCode, 1);
+  EXPECT_EQ(bad.err, "flamectl: " + dir + "/imgs: f01.png and f1.png differ only in leading zeros, so the frame order is unclear; "
+                           "rename one of them\n");
+  EXPECT_FALSE(fs::exists(dir + "/d.flrec"));
 }
 
 TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
