@@ -1,4 +1,5 @@
-// Aravis pipeline throughput: frames/s our AravisSource + Acquisition sustain from the GigE fake camera at its highest rate, next to arv-camera-test-0.8.
+// Aravis pipeline throughput: frames/s our AravisSource + Acquisition sustain from the GigE fake camera at its highest
+// rate, next to arv-camera-test-0.8.
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -148,8 +149,10 @@ int main(int argc, char** argv) {
   double seconds = 4.0;
   int size = 1000;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) seconds = std::atof(argv[++i]);
-    else if (std::strcmp(argv[i], "--size") == 0 && i + 1 < argc) size = std::atoi(argv[++i]);
+    if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc)
+      seconds = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--size") == 0 && i + 1 < argc)
+      size = std::atoi(argv[++i]);
   }
   DemoOptions demoOptions;
   demoOptions.name = "bench";
@@ -197,20 +200,22 @@ int main(int argc, char** argv) {
   }
   const double theirs = median(theirsRates);
   const double ratio = median(ratios);
-  std::printf("aravis pipeline %dx%d Mono16 (12-bit) from the GigE fake at its highest rate (%.0f fps set), same receiver "
-              "(socket) and stream-thread priority for both: ours %.1f frames/s, arv-camera-test-0.8 %.1f frames/s, "
-              "median ratio %.3f over %d rounds (goal >= 0.95)\n",
-              size, size, rate, median(oursCounted), theirs, ratio, kRounds);
+  std::printf(
+      "aravis pipeline %dx%d Mono16 (12-bit) from the GigE fake at its highest rate (%.0f fps set), same receiver "
+      "(socket) and stream-thread priority for both: ours %.1f frames/s, arv-camera-test-0.8 %.1f frames/s, "
+      "median ratio %.3f over %d rounds (goal >= 0.95)\n",
+      size, size, rate, median(oursCounted), theirs, ratio, kRounds);
   std::printf("  with a consumer reading every pixel (analysis): %.1f frames/s, ratio %.3f\n", median(oursTouched),
               theirs > 0 ? median(oursTouched) / theirs : 0.0);
   for (const Measured* m : {&counted, &touched})
-    std::printf("  ours: received %llu, incomplete %llu, dropped transport %llu, pipeline %llu; Aravis completed %llu, "
-                "failures %llu, underruns %llu; %s\n",
-                static_cast<unsigned long long>(m->stats.received), static_cast<unsigned long long>(m->stats.incomplete),
-                static_cast<unsigned long long>(m->stats.droppedTransport),
-                static_cast<unsigned long long>(m->stats.droppedPipeline), static_cast<unsigned long long>(m->transport.completed),
-                static_cast<unsigned long long>(m->transport.failures), static_cast<unsigned long long>(m->transport.underruns),
-                m->priority.c_str());
+    std::printf(
+        "  ours: received %llu, incomplete %llu, dropped transport %llu, pipeline %llu; Aravis completed %llu, "
+        "failures %llu, underruns %llu; %s\n",
+        static_cast<unsigned long long>(m->stats.received), static_cast<unsigned long long>(m->stats.incomplete),
+        static_cast<unsigned long long>(m->stats.droppedTransport),
+        static_cast<unsigned long long>(m->stats.droppedPipeline),
+        static_cast<unsigned long long>(m->transport.completed), static_cast<unsigned long long>(m->transport.failures),
+        static_cast<unsigned long long>(m->transport.underruns), m->priority.c_str());
   if (!theirsPrinted) std::printf("  arv-camera-test-0.8 printed no rate:\n%s\n", theirsOutput.c_str());
   if (!counted.ok || !touched.ok) {
     std::printf("FAILED: no whole frames, or values above 12 bits\n");

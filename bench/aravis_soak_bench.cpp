@@ -1,4 +1,5 @@
-// Aravis soak: N minutes (default 10) of 1000x1000 at 40 fps from the demo camera recorded to disk with analysis running; 0 drops and flat RSS.
+// Aravis soak: N minutes (default 10) of 1000x1000 at 40 fps from the demo camera recorded to disk with analysis
+// running; 0 drops and flat RSS.
 #include <unistd.h>
 
 #include <algorithm>
@@ -67,9 +68,12 @@ int main(int argc, char** argv) {
   std::string out;
   bool keep = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--minutes") == 0 && i + 1 < argc) minutes = std::atof(argv[++i]);
-    else if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc) out = argv[++i];
-    else if (std::strcmp(argv[i], "--keep") == 0) keep = true;
+    if (std::strcmp(argv[i], "--minutes") == 0 && i + 1 < argc)
+      minutes = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc)
+      out = argv[++i];
+    else if (std::strcmp(argv[i], "--keep") == 0)
+      keep = true;
     else {
       std::fprintf(stderr, "usage: aravis_soak_bench [--minutes M (default 10)] [--out DIR.flrec] [--keep]\n");
       return 2;
@@ -163,16 +167,16 @@ int main(int argc, char** argv) {
   uint64_t gaps = reader ? (*reader)->frameIdGaps() : 0;
   std::size_t pages = reader ? (*reader)->size() : 0;
   double spread = rssStart > 0 ? (rssMax - rssMin) / rssStart : 0.0;
-  std::printf("aravis soak %.1f min, 1000x1000 Mono16 (12-bit) at 40 fps from fake:soak to disk with analysis: "
-              "%llu frames (%.2f fps), dropped %llu (transport %llu, pipeline %llu, recorder %llu, analysis %llu), "
-              "id gaps %llu, %.0f MB/s to disk; RSS %.1f MiB after warm-up, range %.1f..%.1f MiB (spread %.1f%%, "
-              "goal <= 10%%)\n",
-              seconds / 60.0, static_cast<unsigned long long>(written), written / seconds,
-              static_cast<unsigned long long>(stats.dropped() + recorderDrops + analysisDrops),
-              static_cast<unsigned long long>(stats.droppedTransport),
-              static_cast<unsigned long long>(stats.droppedPipeline), static_cast<unsigned long long>(recorderDrops),
-              static_cast<unsigned long long>(analysisDrops), static_cast<unsigned long long>(gaps),
-              bytes / seconds / 1e6, rssStart, rssMin, rssMax, spread * 100.0);
+  std::printf(
+      "aravis soak %.1f min, 1000x1000 Mono16 (12-bit) at 40 fps from fake:soak to disk with analysis: "
+      "%llu frames (%.2f fps), dropped %llu (transport %llu, pipeline %llu, recorder %llu, analysis %llu), "
+      "id gaps %llu, %.0f MB/s to disk; RSS %.1f MiB after warm-up, range %.1f..%.1f MiB (spread %.1f%%, "
+      "goal <= 10%%)\n",
+      seconds / 60.0, static_cast<unsigned long long>(written), written / seconds,
+      static_cast<unsigned long long>(stats.dropped() + recorderDrops + analysisDrops),
+      static_cast<unsigned long long>(stats.droppedTransport), static_cast<unsigned long long>(stats.droppedPipeline),
+      static_cast<unsigned long long>(recorderDrops), static_cast<unsigned long long>(analysisDrops),
+      static_cast<unsigned long long>(gaps), bytes / seconds / 1e6, rssStart, rssMin, rssMax, spread * 100.0);
   bool ok = ended.ok() && closed.ok() && reader.ok() && pages == written && written > 0;
   bool goals = stats.dropped() + recorderDrops + analysisDrops == 0 && gaps == 0 && spread <= 0.10;
   if (!ended.ok()) std::printf("  stream ended: %s\n", ended.error().c_str());

@@ -78,9 +78,10 @@ int main() {
   const double tFull = medianMs([&] { (void)fullRes->analyze(frame); }, kRepeats / 4);
   const double tCopy = medianMs([&] { cv::Mat copy = frame.image.clone(); }, kRepeats);
 
-  std::printf("curation analyze 1000x1000 (one core, thread CPU time): median %.2f ms without dark, %.2f ms with dark maps, "
-              "%.2f ms on a dark-subtracted float image, %.2f ms at full resolution (copy of the frame %.2f ms); "
-              "live budget 3 ms: %s\n",
-              tPlain, tDark, tSignal, tFull, tCopy, std::max(tPlain, tDark) <= 3.0 ? "met" : "NOT met");
+  std::printf(
+      "curation analyze 1000x1000 (one core, thread CPU time): median %.2f ms without dark, %.2f ms with dark maps, "
+      "%.2f ms on a dark-subtracted float image, %.2f ms at full resolution (copy of the frame %.2f ms); "
+      "live budget 3 ms: %s\n",
+      tPlain, tDark, tSignal, tFull, tCopy, std::max(tPlain, tDark) <= 3.0 ? "met" : "NOT met");
   return ok ? 0 : 1;
 }

@@ -114,11 +114,13 @@ int main() {
       repeats);
   Timing copyT = median([&] { frame.image.copyTo(copy.image); }, repeats);
   Timing convertT = median([&] { frame.image.convertTo(out, CV_32FC1); }, repeats);
-  std::printf("dark apply 1000x1000 float (%d hot pixels): median %.3f ms on one core (wall %.3f ms); "
-              "plain u16->f32 convert %.3f ms, ratio %.2f\n",
-              hot, applyT.cpuMs, applyT.wallMs, convertT.cpuMs, applyT.cpuMs / convertT.cpuMs);
-  std::printf("dark apply 1000x1000 16-bit in place: median %.3f ms on one core (wall %.3f ms), incl. %.3f ms frame copy\n",
-              inPlaceT.cpuMs, inPlaceT.wallMs, copyT.cpuMs);
+  std::printf(
+      "dark apply 1000x1000 float (%d hot pixels): median %.3f ms on one core (wall %.3f ms); "
+      "plain u16->f32 convert %.3f ms, ratio %.2f\n",
+      hot, applyT.cpuMs, applyT.wallMs, convertT.cpuMs, applyT.cpuMs / convertT.cpuMs);
+  std::printf(
+      "dark apply 1000x1000 16-bit in place: median %.3f ms on one core (wall %.3f ms), incl. %.3f ms frame copy\n",
+      inPlaceT.cpuMs, inPlaceT.wallMs, copyT.cpuMs);
   std::printf("target <= 1 ms per 1000x1000 frame on one core (float): %s\n", applyT.cpuMs <= 1.0 ? "met" : "NOT met");
   return 0;
 }

@@ -1,8 +1,8 @@
 // Fixture generator speed: 200 frames of 256×256 (steady, gusty, dark), split into solver and camera.
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <vector>
 
 #include "fixtures/generator/CameraModel.h"
@@ -50,10 +50,11 @@ int main() {
     for (int k = 0; k < 20; ++k) gen.camera().expose(gen.lightField(), o.exposureUs, o.gainDb, noise, out);
     const double cameraMs = seconds(c0, Clock::now()) / 20 * 1e3;
     const double total = seconds(t0, t2);
-    std::printf("fixtures %-6s 256x256 x200: %.2f s wall, %.2f s CPU (warm-up %.2f s, %.1f ms/frame, camera %.1f ms/frame), "
-                "peak %.0f DN, multi-plume frames %d\n",
-                std::string(toString(kind)).c_str(), total, cpu, seconds(t0, t1), seconds(t1, t2) / frames * 1e3, cameraMs,
-                peak, multi);
+    std::printf(
+        "fixtures %-6s 256x256 x200: %.2f s wall, %.2f s CPU (warm-up %.2f s, %.1f ms/frame, camera %.1f ms/frame), "
+        "peak %.0f DN, multi-plume frames %d\n",
+        std::string(toString(kind)).c_str(), total, cpu, seconds(t0, t1), seconds(t1, t2) / frames * 1e3, cameraMs,
+        peak, multi);
     if (frames != 200 || peak > 4095.0 || (kind != Kind::Dark && peak < 1000.0)) {
       std::printf("FAILED: %s produced %d frames, peak %.0f\n", std::string(toString(kind)).c_str(), frames, peak);
       ++failures;

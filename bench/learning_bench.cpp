@@ -2,9 +2,9 @@
 // choice of the regularisation included.
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <vector>
 
 #include "core/learning/ArProcess.h"

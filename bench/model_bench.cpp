@@ -1,4 +1,5 @@
-// model_bench: fit time (100 frames of 1000x1000, 2 threads, with and without refinement), render time per 1000x1000 frame against a plain copy, peak RSS fitting 1000 streamed frames.
+// model_bench: fit time (100 frames of 1000x1000, 2 threads, with and without refinement), render time per 1000x1000
+// frame against a plain copy, peak RSS fitting 1000 streamed frames.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -81,8 +82,9 @@ int main() {
       return 1;
     }
     const double peak = peakRssMiB();
-    std::printf("fit 1000 frames of 1000x1000 (streamed): peak RSS %.0f MiB (before %.0f MiB), %.1f s; limit 1024 MiB\n",
-                peak, before, t / 1000.0);
+    std::printf(
+        "fit 1000 frames of 1000x1000 (streamed): peak RSS %.0f MiB (before %.0f MiB), %.1f s; limit 1024 MiB\n", peak,
+        before, t / 1000.0);
     if (peak > 1024.0) ++failures;
   }
 
@@ -104,12 +106,13 @@ int main() {
     model = std::move(*m);
   }
   const double fitMedian = median(fitMs);
-  std::printf("fit 100 frames of 1000x1000, 2 threads: median %.0f ms wall (best %.0f ms), %.0f ms CPU over both "
-              "threads; limit 1500 ms wall; load average %.1f\n",
-              fitMedian, *std::min_element(fitMs.begin(), fitMs.end()), median(fitCpuMs), [] {
-                double l[1] = {0};
-                return getloadavg(l, 1) == 1 ? l[0] : -1.0;
-              }());
+  std::printf(
+      "fit 100 frames of 1000x1000, 2 threads: median %.0f ms wall (best %.0f ms), %.0f ms CPU over both "
+      "threads; limit 1500 ms wall; load average %.1f\n",
+      fitMedian, *std::min_element(fitMs.begin(), fitMs.end()), median(fitCpuMs), [] {
+        double l[1] = {0};
+        return getloadavg(l, 1) == 1 ? l[0] : -1.0;
+      }());
   if (fitMedian > 1500.0) ++failures;
   {
     // The paper's fit (shape from the moments, no refinement), for the cost of the refinement.

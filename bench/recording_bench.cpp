@@ -1,4 +1,5 @@
-// Recording throughput: frames/s writing 1000×1000 16-bit frames through RecordingWriter, next to a plain sequential write of the same bytes.
+// Recording throughput: frames/s writing 1000×1000 16-bit frames through RecordingWriter, next to a plain sequential
+// write of the same bytes.
 //
 // usage: recording_bench [--frames N] [--runs R] [--dir DIR]
 // Each run writes N frames with the recorder (pushed from a pool as on the capture path, fsync at
@@ -35,9 +36,12 @@ int main(int argc, char** argv) {
   int frames = 150, runs = 6;
   std::string dir = "build/bench-tmp";
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--dir")) dir = argv[i + 1];
+    if (!std::strcmp(argv[i], "--frames"))
+      frames = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--runs"))
+      runs = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--dir"))
+      dir = argv[i + 1];
   }
   const int w = 1000, h = 1000;
   fs::create_directories(dir);
@@ -55,62 +59,62 @@ int main(int argc, char** argv) {
   }
   for (int run = 0; run < runs; ++run) {
     auto recorder = [&]() -> double {
-    const std::string rec = dir + "/bench.flrec";
-    RecordingInfo info;
-    info.backend = "bench";
-    info.width = w;
-    info.height = h;
-    info.fps = 40;
-    RecordingWriter writer;
-    RecordingOptions ro;
-    ro.overwrite = true;
-    ro.queueDepth = 64;
-    if (Status st = writer.open(rec, info, ro); !st) {
-      std::fprintf(stderr, "%s\n", st.error().c_str());
-      return -1.0;
-    }
-    auto t0 = Clock::now();
-    for (int i = 0; i < frames; ++i) {
-      FrameRef f;
-      while (!(f = pool.acquire())) std::this_thread::yield();  // the disk sets the pace
-      f->info.frameId = static_cast<uint64_t>(i);
-      if (!writer.push(f)) {
-        // The queue is as deep as the pool, so a push can only fail on a write error.
-        std::fprintf(stderr, "recorder dropped a frame: %s\n", writer.error().c_str());
+      const std::string rec = dir + "/bench.flrec";
+      RecordingInfo info;
+      info.backend = "bench";
+      info.width = w;
+      info.height = h;
+      info.fps = 40;
+      RecordingWriter writer;
+      RecordingOptions ro;
+      ro.overwrite = true;
+      ro.queueDepth = 64;
+      if (Status st = writer.open(rec, info, ro); !st) {
+        std::fprintf(stderr, "%s\n", st.error().c_str());
         return -1.0;
       }
-    }
-    if (Status st = writer.close(static_cast<uint64_t>(frames), 0); !st) {
-      std::fprintf(stderr, "%s\n", st.error().c_str());
-      return -1.0;
-    }
-    double recS = std::chrono::duration<double>(Clock::now() - t0).count();
-    auto check = RecordingReader::open(rec);
-    if (!check || (*check)->size() != static_cast<size_t>(frames)) {
-      std::fprintf(stderr, "recording did not read back whole\n");
-      return -1.0;
-    }
-    check.value().reset();
-    fs::remove_all(rec);
+      auto t0 = Clock::now();
+      for (int i = 0; i < frames; ++i) {
+        FrameRef f;
+        while (!(f = pool.acquire())) std::this_thread::yield();  // the disk sets the pace
+        f->info.frameId = static_cast<uint64_t>(i);
+        if (!writer.push(f)) {
+          // The queue is as deep as the pool, so a push can only fail on a write error.
+          std::fprintf(stderr, "recorder dropped a frame: %s\n", writer.error().c_str());
+          return -1.0;
+        }
+      }
+      if (Status st = writer.close(static_cast<uint64_t>(frames), 0); !st) {
+        std::fprintf(stderr, "%s\n", st.error().c_str());
+        return -1.0;
+      }
+      double recS = std::chrono::duration<double>(Clock::now() - t0).count();
+      auto check = RecordingReader::open(rec);
+      if (!check || (*check)->size() != static_cast<size_t>(frames)) {
+        std::fprintf(stderr, "recording did not read back whole\n");
+        return -1.0;
+      }
+      check.value().reset();
+      fs::remove_all(rec);
 
       return recS;
     };
     auto plainWrite = [&]() -> double {
-    const std::string plain = dir + "/plain.bin";
-    auto t0 = Clock::now();
-    int fd = ::open(plain.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    for (int i = 0; i < frames; ++i) {
-      size_t done = 0;
-      while (done < block.size()) {
-        ssize_t n = ::write(fd, block.data() + done, block.size() - done);
-        if (n <= 0) return -1.0;
-        done += static_cast<size_t>(n);
+      const std::string plain = dir + "/plain.bin";
+      auto t0 = Clock::now();
+      int fd = ::open(plain.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      for (int i = 0; i < frames; ++i) {
+        size_t done = 0;
+        while (done < block.size()) {
+          ssize_t n = ::write(fd, block.data() + done, block.size() - done);
+          if (n <= 0) return -1.0;
+          done += static_cast<size_t>(n);
+        }
       }
-    }
-    fsync(fd);
-    ::close(fd);
-    double plainS = std::chrono::duration<double>(Clock::now() - t0).count();
-    fs::remove(plain);
+      fsync(fd);
+      ::close(fd);
+      double plainS = std::chrono::duration<double>(Clock::now() - t0).count();
+      fs::remove(plain);
       return plainS;
     };
     double recS, plainS;
@@ -127,7 +131,9 @@ int main(int argc, char** argv) {
     std::printf("run %d: recorder %.1f frames/s, plain write %.1f frames/s\n", run + 1, frames / recS, frames / plainS);
   }
   const double r = median(recFps), p = median(plainFps);
-  std::printf("recording 1000x1000 16-bit: median %.1f frames/s (%.0f MB/s); plain sequential write %.1f frames/s; ratio %.2f (goal >= 0.80)\n",
-              r, r * 2.0, p, r / p);
+  std::printf(
+      "recording 1000x1000 16-bit: median %.1f frames/s (%.0f MB/s); plain sequential write %.1f frames/s; ratio %.2f "
+      "(goal >= 0.80)\n",
+      r, r * 2.0, p, r / p);
   return r / p >= 0.8 ? 0 : 2;
 }

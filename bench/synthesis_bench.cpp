@@ -1,4 +1,5 @@
-// Synthesis speed: sample + render frames/s at 1000×1000 and 256×256 on one core (next to a plain frame copy), MP4 export time, and a 10^6-frame stability run.
+// Synthesis speed: sample + render frames/s at 1000×1000 and 256×256 on one core (next to a plain frame copy), MP4
+// export time, and a 10^6-frame stability run.
 //
 // usage: synthesis_bench [--frames N] [--long STEPS] [--no-export]
 // Each size: a model is fitted to a synthetic teardrop flame and its dynamics learned by least
@@ -27,7 +28,6 @@ using namespace flame;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -75,8 +75,10 @@ bool speed(int w, int h, int frames, double goalFps) {
     checksum += out.at<uint16_t>(h / 2, w / 2);
   }
   const double ms = median(synthMs), copy = median(copyMs);
-  std::printf("synthesis+render %dx%d: median %.3f ms/frame = %.0f frames/s (goal >= %.0f); plain copy %.3f ms; ratio %.1f; mean centre value %.0f\n",
-              w, h, ms, 1000.0 / ms, goalFps, copy, ms / copy, checksum / frames);
+  std::printf(
+      "synthesis+render %dx%d: median %.3f ms/frame = %.0f frames/s (goal >= %.0f); plain copy %.3f ms; ratio %.1f; "
+      "mean centre value %.0f\n",
+      w, h, ms, 1000.0 / ms, goalFps, copy, ms / copy, checksum / frames);
   return 1000.0 / ms >= goalFps && checksum > 0;
 }
 
@@ -98,7 +100,8 @@ bool exportMp4() {
     if (!s.next(f).ok() || !out.write(f).ok()) return false;
   Status st = out.close();
   const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::printf("MP4 export of 400 frames 1000x1000: %.2f s (goal <= 10 s)%s\n", secs, st ? "" : (" FAILED: " + st.error()).c_str());
+  std::printf("MP4 export of 400 frames 1000x1000: %.2f s (goal <= 10 s)%s\n", secs,
+              st ? "" : (" FAILED: " + st.error()).c_str());
   return st.ok() && secs <= 10.0;
 }
 
@@ -115,11 +118,13 @@ bool longRun(long steps) {
       std::printf("long run: NaN at step %ld\n", i);
       return false;
     }
-    for (int k = 0; k < x.size(); ++k) worst = std::max(worst, std::max(x[k] - hi[k], lo[k] - x[k]) / std::max(hi[k] - lo[k], 1e-9));
+    for (int k = 0; k < x.size(); ++k)
+      worst = std::max(worst, std::max(x[k] - hi[k], lo[k] - x[k]) / std::max(hi[k] - lo[k], 1e-9));
     if (i % 100000 == 0 && !s.next(f).ok()) return false;
   }
-  std::printf("long run: %ld steps in %.1f s, finite throughout, furthest excursion beyond the fitted range %.2f ranges\n", steps,
-              std::chrono::duration<double>(Clock::now() - t0).count(), worst);
+  std::printf(
+      "long run: %ld steps in %.1f s, finite throughout, furthest excursion beyond the fitted range %.2f ranges\n",
+      steps, std::chrono::duration<double>(Clock::now() - t0).count(), worst);
   return worst < 10;
 }
 
@@ -130,9 +135,12 @@ int main(int argc, char** argv) {
   long steps = 1000000;
   bool doExport = true;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--long") && i + 1 < argc) steps = std::atol(argv[++i]);
-    else if (!std::strcmp(argv[i], "--no-export")) doExport = false;
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--long") && i + 1 < argc)
+      steps = std::atol(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-export"))
+      doExport = false;
   }
   cv::setNumThreads(1);  // one core, as the goals say
   bool ok = speed(1000, 1000, frames, 200);

@@ -57,8 +57,8 @@ int main() {
     const double gbps = outBytes / (median * 1e-3) / 1e9;
     const double inGbps = static_cast<double>(raw.size()) / (median * 1e-3) / 1e9;
     worst = std::min(worst, gbps);
-    std::printf("unpack %s %dx%d: median %.3f ms, %.2f GB/s output (%.2f GB/s input), output %s\n", c.name,
-                kWidth, kHeight, median, gbps, inGbps, same ? "matches reference" : "DIFFERS from reference");
+    std::printf("unpack %s %dx%d: median %.3f ms, %.2f GB/s output (%.2f GB/s input), output %s\n", c.name, kWidth,
+                kHeight, median, gbps, inGbps, same ? "matches reference" : "DIFFERS from reference");
   }
   std::printf("12-bit packed -> 16-bit, slowest layout: %.2f GB/s output on one core (goal >= 1.00): %s\n", worst,
               worst >= 1.0 ? "met" : "NOT met");

@@ -58,7 +58,8 @@ Status DarkBuilderOptions::check() const {
     return fail("--hot-sigma: " + fmt(hotSigma, 2) + " is outside [0.5, 1000]");
   if (minFrames < 2) return fail("dark builder: at least 2 frames are needed for a noise map");
   if (maxStackFrames < minFrames) return fail("dark builder: maxStackFrames is below minFrames");
-  if (!(maxMedianFraction > 0.0 && maxMedianFraction <= 1.0) || !(maxRegionFraction > 0.0 && maxRegionFraction <= 1.0) ||
+  if (!(maxMedianFraction > 0.0 && maxMedianFraction <= 1.0) ||
+      !(maxRegionFraction > 0.0 && maxRegionFraction <= 1.0) ||
       !(maxDarkCurrentFraction > 0.0 && maxDarkCurrentFraction <= 1.0))
     return fail("dark builder: light-leak limits must lie in (0, 1]");
   if (!(lightSigma >= 1.0 && lightSigma <= 1000.0)) return fail("dark builder: light sigma must lie in [1, 1000]");
@@ -153,11 +154,14 @@ Status DarkBuilder::checkBias(const MasterDark& bias) const {
     return fail(what + " is " + std::to_string(b.width) + "x" + std::to_string(b.height) + ", the frames are " +
                 std::to_string(width_) + "x" + std::to_string(height_));
   if (b.bitDepth != first_.bitDepth)
-    return fail(what + " is " + std::to_string(b.bitDepth) + "-bit, the frames are " + std::to_string(first_.bitDepth) + "-bit");
+    return fail(what + " is " + std::to_string(b.bitDepth) + "-bit, the frames are " + std::to_string(first_.bitDepth) +
+                "-bit");
   if (!sameGain(b.gainDb, first_.gainDb))
-    return fail(what + " was taken at gain " + fmt(b.gainDb, 2) + " dB, the frames at " + fmt(first_.gainDb, 2) + " dB");
+    return fail(what + " was taken at gain " + fmt(b.gainDb, 2) + " dB, the frames at " + fmt(first_.gainDb, 2) +
+                " dB");
   if (!(b.exposureUs < first_.exposureUs) && !sameExposure(b.exposureUs, first_.exposureUs))
-    return fail(what + " has exposure " + fmt(b.exposureUs) + " us, longer than the dark's " + fmt(first_.exposureUs) + " us");
+    return fail(what + " has exposure " + fmt(b.exposureUs) + " us, longer than the dark's " + fmt(first_.exposureUs) +
+                " us");
   if (!b.cameraModel.empty() && !camera_.model.empty() && b.cameraModel != camera_.model)
     return fail(what + " is from a " + b.cameraModel + ", the frames from a " + camera_.model);
   if (!b.cameraSerial.empty() && !camera_.serial.empty() && b.cameraSerial != camera_.serial)
@@ -431,7 +435,8 @@ class BuilderConsumer : public capture::QueuedConsumer {
 Result<MasterDark> DarkBuilder::fromSource(capture::CaptureSource& source, std::size_t frames,
                                            const DarkBuilderOptions& options, double timeoutS) {
   FLAME_TRY(options.check());
-  if (frames < options.minFrames) return fail("--frames: at least " + std::to_string(options.minFrames) + " are needed");
+  if (frames < options.minFrames)
+    return fail("--frames: at least " + std::to_string(options.minFrames) + " are needed");
   capture::SourceInfo info = source.info();
   CameraIdentity camera{info.model, info.serial, info.roi, info.uri};
   if (options.method != CombineMethod::Mean && frames > options.maxStackFrames)
@@ -468,7 +473,8 @@ Result<MasterDark> DarkBuilder::fromSource(capture::CaptureSource& source, std::
   if (!ended) return fail(info.uri + ": " + ended.error());
   if (builder.count() < frames)
     return fail(info.uri + ": only " + std::to_string(builder.count()) + " of " + std::to_string(frames) +
-                " complete frames arrived" + (builder.skipped() ? " (" + std::to_string(builder.skipped()) + " incomplete)" : "") +
+                " complete frames arrived" +
+                (builder.skipped() ? " (" + std::to_string(builder.skipped()) + " incomplete)" : "") +
                 (consumer.drops() ? " (" + std::to_string(consumer.drops()) + " dropped by a full queue)" : "") +
                 (timedOut ? " within --timeout " + fmt(timeoutS) + " s" : ""));
   return builder.finish();

@@ -90,7 +90,8 @@ Result<MasterDark> loadDarkBytes(std::string_view bytes, const std::string& name
   dark.header = *header;
   const DarkHeader& h = dark.header;
   if (static_cast<uint64_t>(h.width) * static_cast<uint64_t>(h.height) > kMaxPixels)
-    return fail(name + ": " + std::to_string(h.width) + "x" + std::to_string(h.height) + " is larger than any supported sensor");
+    return fail(name + ": " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                " is larger than any supported sensor");
 
   const int pages = static_cast<int>(std::min<tdir_t>(TIFFNumberOfDirectories(tif), 1000));
   if (pages < h.pageCount())
@@ -102,7 +103,8 @@ Result<MasterDark> loadDarkBytes(std::string_view bytes, const std::string& name
 
   cv::Mat* targets[] = {&dark.level, &dark.noise, &dark.hotMask, &dark.bias};
   for (int i = 0; i < pages; ++i) {
-    if (!TIFFSetDirectory(tif, static_cast<tdir_t>(i))) return fail(file->error("cannot read page " + std::to_string(i)));
+    if (!TIFFSetDirectory(tif, static_cast<tdir_t>(i)))
+      return fail(file->error("cannot read page " + std::to_string(i)));
     auto m = file->readPage(h.width, h.height, i != 2 ? CV_32FC1 : CV_8UC1,
                             "page " + std::to_string(i) + " (" + kPageNames[i] + ")", "the header says");
     if (!m) return std::move(m).takeError();

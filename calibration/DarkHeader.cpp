@@ -14,27 +14,37 @@ using nlohmann::json;
 
 std::string_view toString(CombineMethod method) {
   switch (method) {
-    case CombineMethod::Mean: return "mean";
-    case CombineMethod::Median: return "median";
-    case CombineMethod::SigmaClip: return "sigma-clip";
+    case CombineMethod::Mean:
+      return "mean";
+    case CombineMethod::Median:
+      return "median";
+    case CombineMethod::SigmaClip:
+      return "sigma-clip";
   }
   return "?";
 }
 
 bool parseCombineMethod(std::string_view text, CombineMethod& out) {
-  if (text == "mean") out = CombineMethod::Mean;
-  else if (text == "median") out = CombineMethod::Median;
-  else if (text == "sigma-clip") out = CombineMethod::SigmaClip;
-  else return false;
+  if (text == "mean")
+    out = CombineMethod::Mean;
+  else if (text == "median")
+    out = CombineMethod::Median;
+  else if (text == "sigma-clip")
+    out = CombineMethod::SigmaClip;
+  else
+    return false;
   return true;
 }
 
 std::string_view toString(ImageType type) { return type == ImageType::Dark ? "dark" : "bias"; }
 
 bool parseImageType(std::string_view text, ImageType& out) {
-  if (text == "dark") out = ImageType::Dark;
-  else if (text == "bias") out = ImageType::Bias;
-  else return false;
+  if (text == "dark")
+    out = ImageType::Dark;
+  else if (text == "bias")
+    out = ImageType::Bias;
+  else
+    return false;
   return true;
 }
 
@@ -87,13 +97,19 @@ class Reader {
   std::string string(const char* key, bool required = true) {
     const json* v = find(key, required);
     if (!v || v->is_null()) return {};
-    if (!v->is_string()) { fail(key, "must be a string"); return {}; }
+    if (!v->is_string()) {
+      fail(key, "must be a string");
+      return {};
+    }
     return v->get<std::string>();
   }
   double number(const char* key, double lo, double hi) {
     const json* v = find(key, true);
     if (!v) return 0.0;
-    if (!v->is_number()) { fail(key, "must be a number"); return 0.0; }
+    if (!v->is_number()) {
+      fail(key, "must be a number");
+      return 0.0;
+    }
     double d = v->get<double>();
     if (!std::isfinite(d) || d < lo || d > hi) {
       fail(key, "is " + v->dump() + ", outside [" + fmt(lo) + ", " + fmt(hi) + "]");
@@ -109,10 +125,12 @@ class Reader {
   int integer(const char* key, int64_t lo, int64_t hi) {
     const json* v = find(key, true);
     if (!v) return 0;
-    if (!v->is_number_integer()) { fail(key, "must be a whole number"); return 0; }
-    int64_t i = v->is_number_unsigned() && v->get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)
-                    ? INT64_MAX
-                    : v->get<int64_t>();
+    if (!v->is_number_integer()) {
+      fail(key, "must be a whole number");
+      return 0;
+    }
+    int64_t i = v->is_number_unsigned() && v->get<uint64_t>() > static_cast<uint64_t>(INT64_MAX) ? INT64_MAX
+                                                                                                 : v->get<int64_t>();
     if (i < lo || i > hi) {
       fail(key, "is " + v->dump() + ", outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
       return 0;
@@ -155,8 +173,10 @@ Result<DarkHeader> DarkHeader::fromJson(const json& j, const std::string& file) 
   std::string roi = r.string("ROI");
   if (r.ok() && !roi.empty()) {
     auto parsed = capture::parseRoi(roi, "ROI");
-    if (!parsed) r.fail("ROI", "is '" + roi + "', expected x,y,w,h");
-    else h.roi = *parsed;
+    if (!parsed)
+      r.fail("ROI", "is '" + roi + "', expected x,y,w,h");
+    else
+      h.roi = *parsed;
   }
   h.cameraModel = r.string("INSTRUME");
   h.cameraSerial = r.string("SERIALNO");

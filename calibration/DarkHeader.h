@@ -41,21 +41,21 @@ struct DarkHeader {
   int bitDepth = 12;
   int width = 0;
   int height = 0;
-  capture::Roi roi;               ///< sensor region (empty: full frame)
+  capture::Roi roi;  ///< sensor region (empty: full frame)
   std::string cameraModel;
   std::string cameraSerial;
   std::optional<double> sensorTemperatureC;
-  int frameCount = 0;             ///< NCOMBINE
+  int frameCount = 0;  ///< NCOMBINE
   CombineMethod method = CombineMethod::SigmaClip;
-  double clipSigma = 5.0;         ///< CLIPSIG; used by sigma-clip only
-  double clippedFraction = 0.0;   ///< CLIPFRAC: share of samples sigma clipping rejected
-  double hotSigma = 8.0;          ///< HOTSIG: hot = above median + HOTSIG · 1.4826 · MAD
-  int hotPixelCount = 0;          ///< NHOTPIX
-  std::string dateObs;            ///< ISO 8601 UTC of the first frame combined
-  std::string source;             ///< where the frames came from (URI or path)
-  std::string biasFile;           ///< the bias subtracted for exposure scaling, or ""
-  double biasExposureUs = 0.0;    ///< that bias's exposure
-  bool hasBias = false;           ///< the file carries a bias page (NPAGES 4 instead of 3)
+  double clipSigma = 5.0;        ///< CLIPSIG; used by sigma-clip only
+  double clippedFraction = 0.0;  ///< CLIPFRAC: share of samples sigma clipping rejected
+  double hotSigma = 8.0;         ///< HOTSIG: hot = above median + HOTSIG · 1.4826 · MAD
+  int hotPixelCount = 0;         ///< NHOTPIX
+  std::string dateObs;           ///< ISO 8601 UTC of the first frame combined
+  std::string source;            ///< where the frames came from (URI or path)
+  std::string biasFile;          ///< the bias subtracted for exposure scaling, or ""
+  double biasExposureUs = 0.0;   ///< that bias's exposure
+  bool hasBias = false;          ///< the file carries a bias page (NPAGES 4 instead of 3)
 
   double fullScale() const { return static_cast<double>((1u << bitDepth) - 1u); }
   int pageCount() const { return hasBias ? 4 : 3; }

@@ -37,8 +37,10 @@ Status MasterDark::validate(const std::string& name) const {
   double full = h.fullScale();
   FLAME_TRY(checkFloatMap(level, "level", h, 0.0, full, name));
   FLAME_TRY(checkFloatMap(noise, "noise", h, 0.0, full, name));
-  if (h.hasBias) FLAME_TRY(checkFloatMap(bias, "bias", h, 0.0, full, name));
-  else if (!bias.empty()) return fail(name + ": a bias map is present but the header says NPAGES 3");
+  if (h.hasBias)
+    FLAME_TRY(checkFloatMap(bias, "bias", h, 0.0, full, name));
+  else if (!bias.empty())
+    return fail(name + ": a bias map is present but the header says NPAGES 3");
   if (hotMask.empty()) return fail(name + ": the hot-pixel mask is missing");
   if (hotMask.type() != CV_8UC1) return fail(name + ": the hot-pixel mask is not 8-bit");
   if (hotMask.cols != h.width || hotMask.rows != h.height)
@@ -48,7 +50,8 @@ Status MasterDark::validate(const std::string& name) const {
   for (int y = 0; y < hotMask.rows; ++y) {
     const uint8_t* row = hotMask.ptr<uint8_t>(y);
     for (int x = 0; x < hotMask.cols; ++x) {
-      if (row[x] == kHotPixel) ++hot;
+      if (row[x] == kHotPixel)
+        ++hot;
       else if (row[x] != 0)
         return fail(name + ": the hot-pixel mask holds " + std::to_string(row[x]) + " at (" + std::to_string(x) + "," +
                     std::to_string(y) + "); only 0 and 255 are allowed");

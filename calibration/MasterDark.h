@@ -28,13 +28,13 @@ struct MasterDark {
 
 /// The figures flamectl dark prints: medians over the non-hot pixels.
 struct DarkSummary {
-  double level = 0.0;          ///< median dark level, DN (bias + dark current)
-  double levelSpread = 0.0;    ///< 1.4826·MAD of the level over the sensor (fixed-pattern noise), DN
-  double noise = 0.0;          ///< median temporal noise, DN
+  double level = 0.0;        ///< median dark level, DN (bias + dark current)
+  double levelSpread = 0.0;  ///< 1.4826·MAD of the level over the sensor (fixed-pattern noise), DN
+  double noise = 0.0;        ///< median temporal noise, DN
   bool hasBias = false;
-  double biasLevel = 0.0;      ///< median bias, DN (hasBias only)
-  double darkCurrent = 0.0;    ///< median (level − bias), DN in this exposure (hasBias only)
-  double darkCurrentPerS = 0.0;///< darkCurrent per second of exposure beyond the bias's (hasBias only)
+  double biasLevel = 0.0;        ///< median bias, DN (hasBias only)
+  double darkCurrent = 0.0;      ///< median (level − bias), DN in this exposure (hasBias only)
+  double darkCurrentPerS = 0.0;  ///< darkCurrent per second of exposure beyond the bias's (hasBias only)
   int hotPixels = 0;
   double hotFraction = 0.0;
 };

@@ -18,9 +18,9 @@ float madAround(const float* values, std::size_t n, float center, float* scratch
 
 /// Result of combining one pixel's samples.
 struct PixelEstimate {
-  float level = 0.0f;    ///< combined value
-  float noise = 0.0f;    ///< temporal spread of the samples the estimate used (σ)
-  int rejected = 0;      ///< samples clipped away (sigma-clip only)
+  float level = 0.0f;  ///< combined value
+  float noise = 0.0f;  ///< temporal spread of the samples the estimate used (σ)
+  int rejected = 0;    ///< samples clipped away (sigma-clip only)
 };
 
 /// Mean and sample standard deviation.

@@ -11,9 +11,12 @@ Status unsupported(const CaptureSource& s, const char* what) {
 
 std::string_view toString(TriggerMode mode) {
   switch (mode) {
-    case TriggerMode::FreeRun: return "free-run";
-    case TriggerMode::Software: return "software";
-    case TriggerMode::External: return "external";
+    case TriggerMode::FreeRun:
+      return "free-run";
+    case TriggerMode::Software:
+      return "software";
+    case TriggerMode::External:
+      return "external";
   }
   return "free-run";
 }

@@ -33,7 +33,7 @@ struct SourceCapabilities {
   int roiStepX = 1;
   int roiStepY = 1;
   bool roiSupported = false;  ///< setRoi() can choose a sensor window
-  Range exposureUs;  ///< min == max == 0 when the control is absent
+  Range exposureUs;           ///< min == max == 0 when the control is absent
   Range gainDb;
   Range frameRate;
   std::vector<TriggerMode> triggerModes;
@@ -41,8 +41,8 @@ struct SourceCapabilities {
 
 /// What a source is and how it is set now.
 struct SourceInfo {
-  std::string uri;          ///< as opened, e.g. "aravis:Fake_1"
-  std::string backend;      ///< "aravis", "v4l2", "libcamera", "replay", "fake"
+  std::string uri;      ///< as opened, e.g. "aravis:Fake_1"
+  std::string backend;  ///< "aravis", "v4l2", "libcamera", "replay", "fake"
   std::string deviceId;
   std::string model;
   std::string serial;
@@ -50,8 +50,8 @@ struct SourceInfo {
   int width = 0;
   int height = 0;
   int bitDepth = 12;
-  double fps = 0.0;         ///< nominal frame rate; 0 when unknown
-  Roi roi;                  ///< the sensor region delivered (empty: full frame)
+  double fps = 0.0;  ///< nominal frame rate; 0 when unknown
+  Roi roi;           ///< the sensor region delivered (empty: full frame)
   double exposureUs = 0.0;
   double gainDb = 0.0;
   std::string calibration;  ///< dark calibration the frames are to be read with, if any
@@ -75,10 +75,10 @@ struct SourceOptions {
   /// FrameInfo::missingLines) rather than dropping them as transport losses.
   bool keepIncomplete = true;
   // Replay:
-  bool realtime = true;   ///< pace frames at the recorded rate; false: as fast as consumers take them
-  bool loop = false;      ///< restart at the end instead of ending the stream
-  int bitDepth = 12;      ///< depth into which 8-bit video data is scaled
-  double fps = 0.0;       ///< override the nominal rate (0: the file's own)
+  bool realtime = true;  ///< pace frames at the recorded rate; false: as fast as consumers take them
+  bool loop = false;     ///< restart at the end instead of ending the stream
+  int bitDepth = 12;     ///< depth into which 8-bit video data is scaled
+  double fps = 0.0;      ///< override the nominal rate (0: the file's own)
 };
 
 /// Called on the source's thread for every frame it delivers. Must return quickly (push into a
@@ -121,7 +121,7 @@ class CaptureSource {
 
 /// A device a backend can open.
 struct DeviceDescription {
-  std::string uri;      ///< pass to openSource()
+  std::string uri;  ///< pass to openSource()
   std::string backend;
   std::string model;
   std::string serial;

@@ -139,8 +139,7 @@ Result<std::string> pathInFile(const std::string& file, const std::string& key, 
   const fs::path folder = fs::path(file).parent_path();
   const std::string folderName = folder.empty() ? std::string(".") : folder.string();
   const auto refuse = [&] {
-    return fail(file + ": " + key + ": " + value + " lies outside " + folderName + "; pass " + option +
-                " to use it");
+    return fail(file + ": " + key + ": " + value + " lies outside " + folderName + "; pass " + option + " to use it");
   };
   const fs::path p(value);
   if (p.is_absolute() || p.has_root_name() || p.has_root_directory()) return refuse();

@@ -7,9 +7,12 @@ namespace flame::capture {
 
 std::string_view toString(FrameStatus status) {
   switch (status) {
-    case FrameStatus::Complete: return "complete";
-    case FrameStatus::Incomplete: return "incomplete";
-    case FrameStatus::Corrupt: return "corrupt";
+    case FrameStatus::Complete:
+      return "complete";
+    case FrameStatus::Incomplete:
+      return "incomplete";
+    case FrameStatus::Corrupt:
+      return "corrupt";
   }
   return "corrupt";
 }

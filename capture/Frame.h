@@ -35,12 +35,12 @@ struct MissingRows {
 
 /// Metadata that travels with each image.
 struct FrameInfo {
-  uint64_t frameId = 0;         ///< device frame counter, unwrapped to 64 bits upstream
-  int64_t deviceTimestampNs = 0;///< the camera's clock; 0 when it has none
-  int64_t hostTimestampNs = 0;  ///< CLOCK_REALTIME when the host received the frame
-  double exposureUs = 0.0;      ///< exposure time the camera applied
-  double gainDb = 0.0;          ///< analogue gain the camera applied
-  int bitDepth = 12;            ///< 8, 10, 12 or 16: pixel values lie in [0, 2^bitDepth − 1]
+  uint64_t frameId = 0;           ///< device frame counter, unwrapped to 64 bits upstream
+  int64_t deviceTimestampNs = 0;  ///< the camera's clock; 0 when it has none
+  int64_t hostTimestampNs = 0;    ///< CLOCK_REALTIME when the host received the frame
+  double exposureUs = 0.0;        ///< exposure time the camera applied
+  double gainDb = 0.0;            ///< analogue gain the camera applied
+  int bitDepth = 12;              ///< 8, 10, 12 or 16: pixel values lie in [0, 2^bitDepth − 1]
   FrameStatus status = FrameStatus::Complete;
   /// Rows in which some pixels never arrived (they hold 0); the other rows of an incomplete frame
   /// are as the camera sent them. 0 for complete frames.

@@ -29,11 +29,16 @@ std::string lower(std::string s) {
 /// kept as is (the caller has checked that it fits).
 void toFrameImage(const cv::Mat& in, int bitDepth, cv::Mat& out) {
   cv::Mat gray;
-  if (in.channels() == 3) cv::cvtColor(in, gray, cv::COLOR_BGR2GRAY);
-  else if (in.channels() == 4) cv::cvtColor(in, gray, cv::COLOR_BGRA2GRAY);
-  else gray = in;
-  if (gray.depth() == CV_8U) gray.convertTo(out, CV_16U, static_cast<double>((1 << bitDepth) - 1) / 255.0);
-  else if (gray.data != out.data) gray.copyTo(out);
+  if (in.channels() == 3)
+    cv::cvtColor(in, gray, cv::COLOR_BGR2GRAY);
+  else if (in.channels() == 4)
+    cv::cvtColor(in, gray, cv::COLOR_BGRA2GRAY);
+  else
+    gray = in;
+  if (gray.depth() == CV_8U)
+    gray.convertTo(out, CV_16U, static_cast<double>((1 << bitDepth) - 1) / 255.0);
+  else if (gray.data != out.data)
+    gray.copyTo(out);
 }
 
 /// Depth a 16-bit input is read at: the requested one when its values fit, else 16.
@@ -157,8 +162,8 @@ class FolderSequence : public FrameSequence {
     cv::Mat raw;
     FLAME_TRY(load(index, raw));
     if (raw.cols != width_ || raw.rows != height_)
-      return fail(files_[index] + ": is " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) + ", the first image is " +
-                  std::to_string(width_) + "x" + std::to_string(height_));
+      return fail(files_[index] + ": is " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
+                  ", the first image is " + std::to_string(width_) + "x" + std::to_string(height_));
     toFrameImage(raw, depth_, out.image);
     FLAME_TRY(checkFits(out.image, depth_, files_[index]));
     fillInfo(out, index, depth_, 0.0);
@@ -210,7 +215,9 @@ class VideoSequence : public FrameSequence {
   double fps() const override { return fps_; }
   std::string path() const override { return path_; }
   Status read(std::size_t index, Frame& out) override {
-    if (index >= count_) return fail(path_ + ": frame " + std::to_string(index) + " does not exist (" + std::to_string(count_) + " frames)");
+    if (index >= count_)
+      return fail(path_ + ": frame " + std::to_string(index) + " does not exist (" + std::to_string(count_) +
+                  " frames)");
     if (index != next_) {
       // Seeking in compressed video is inexact: reopen and decode forward to the frame.
       if (index < next_) {
@@ -280,4 +287,3 @@ Result<std::unique_ptr<FrameSequence>> FrameSequence::open(const std::string& pa
 }
 
 }  // namespace flame::capture
-

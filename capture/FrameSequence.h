@@ -1,4 +1,5 @@
-// FrameSequence: frames stored on disk — a recording, a TIFF stack, an image folder or a video — read in order or by index.
+// FrameSequence: frames stored on disk — a recording, a TIFF stack, an image folder or a video — read in order or by
+// index.
 #pragma once
 
 #include <cstddef>

@@ -137,10 +137,9 @@ bool isOutputOfKind(const std::string& path, OutputKind kind) {
       if (!fs::is_directory(st)) return false;
       const auto j = smallJson(p / "model.json");
       if (!j.is_object() || j.value("format", std::string()) != "flame-model") return false;
-      return entriesAre(
-          p, [](const std::string& n) {
-            return endsWith(n, ".json") || endsWith(n, ".tif") || endsWith(n, ".csv") || n == "dark.fldark";
-          });
+      return entriesAre(p, [](const std::string& n) {
+        return endsWith(n, ".json") || endsWith(n, ".tif") || endsWith(n, ".csv") || n == "dark.fldark";
+      });
     }
     case OutputKind::ImageFolder:
       return fs::is_directory(st) &&

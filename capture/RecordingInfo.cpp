@@ -22,11 +22,20 @@ bool get(const json& j, const char* key, T& out, std::string& err, const std::st
     return !required;
   }
   if constexpr (std::is_same_v<T, std::string>) {
-    if (!it->is_string()) { err = where + ": key '" + key + "' must be a string"; return false; }
+    if (!it->is_string()) {
+      err = where + ": key '" + key + "' must be a string";
+      return false;
+    }
   } else if constexpr (std::is_same_v<T, bool>) {
-    if (!it->is_boolean()) { err = where + ": key '" + key + "' must be true or false"; return false; }
+    if (!it->is_boolean()) {
+      err = where + ": key '" + key + "' must be true or false";
+      return false;
+    }
   } else if constexpr (std::is_integral_v<T>) {
-    if (!it->is_number_integer()) { err = where + ": key '" + key + "' must be a whole number"; return false; }
+    if (!it->is_number_integer()) {
+      err = where + ": key '" + key + "' must be a whole number";
+      return false;
+    }
     if constexpr (std::is_unsigned_v<T>) {
       if (it->is_number_unsigned() == false && it->template get<int64_t>() < 0) {
         err = where + ": key '" + key + "' must not be negative";
@@ -34,11 +43,17 @@ bool get(const json& j, const char* key, T& out, std::string& err, const std::st
       }
     }
   } else {
-    if (!it->is_number()) { err = where + ": key '" + key + "' must be a number"; return false; }
+    if (!it->is_number()) {
+      err = where + ": key '" + key + "' must be a number";
+      return false;
+    }
   }
   out = it->template get<T>();
   if constexpr (std::is_floating_point_v<T>) {
-    if (!std::isfinite(out)) { err = where + ": key '" + key + "' must be finite"; return false; }
+    if (!std::isfinite(out)) {
+      err = where + ": key '" + key + "' must be finite";
+      return false;
+    }
   }
   return true;
 }
@@ -86,8 +101,10 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
                 std::to_string(kRecordingFormatVersion) + ")");
   auto src = j.find("source");
   if (src == j.end() || !src->is_object()) return fail(file + ": missing object 'source'");
-  if (!get(*src, "backend", r.backend, err, file + " source") || !get(*src, "device_id", r.deviceId, err, file + " source", false) ||
-      !get(*src, "model", r.model, err, file + " source", false) || !get(*src, "serial", r.serial, err, file + " source", false))
+  if (!get(*src, "backend", r.backend, err, file + " source") ||
+      !get(*src, "device_id", r.deviceId, err, file + " source", false) ||
+      !get(*src, "model", r.model, err, file + " source", false) ||
+      !get(*src, "serial", r.serial, err, file + " source", false))
     return fail(err);
   if (!get(j, "pixel_format", r.pixelFormat, err, file, false) || !get(j, "bit_depth", r.bitDepth, err, file) ||
       !get(j, "width", r.width, err, file) || !get(j, "height", r.height, err, file) ||
@@ -176,9 +193,9 @@ Result<FrameRecord> FrameRecord::fromJson(const json& j, const std::string& wher
   if (!j.is_object()) return fail(where + ": not a JSON object");
   if (!get(j, "index", r.index, err, where) || !get(j, "frame_id", r.info.frameId, err, where) ||
       !get(j, "device_ts_ns", r.info.deviceTimestampNs, err, where) ||
-      !get(j, "host_ts_ns", r.info.hostTimestampNs, err, where) || !get(j, "exposure_us", r.info.exposureUs, err, where) ||
-      !get(j, "gain_db", r.info.gainDb, err, where) || !get(j, "bit_depth", r.info.bitDepth, err, where) ||
-      !get(j, "status", status, err, where))
+      !get(j, "host_ts_ns", r.info.hostTimestampNs, err, where) ||
+      !get(j, "exposure_us", r.info.exposureUs, err, where) || !get(j, "gain_db", r.info.gainDb, err, where) ||
+      !get(j, "bit_depth", r.info.bitDepth, err, where) || !get(j, "status", status, err, where))
     return fail(err);
   if (!isSupportedBitDepth(r.info.bitDepth))
     return fail(where + ": unsupported bit_depth " + std::to_string(r.info.bitDepth));

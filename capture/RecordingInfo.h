@@ -16,16 +16,16 @@ inline constexpr int kRecordingFormatVersion = 1;
 
 /// recording.json's stop_reason: how a recording ended. Written "interrupted" when it opens (so a
 /// recording whose writer was killed says so), then one of the others when it is closed.
-inline constexpr const char* kStopInterrupted = "interrupted";    ///< never closed (kill -9, power cut)
-inline constexpr const char* kStopFrameCount = "frame_count";     ///< the --frames limit was reached
-inline constexpr const char* kStopDuration = "duration";          ///< the --seconds limit was reached
-inline constexpr const char* kStopEndOfInput = "end_of_input";    ///< the source or the writer's input ran out
-inline constexpr const char* kStopRequested = "requested";        ///< stopped by the user (the studio's Stop)
-inline constexpr const char* kStopSignal = "signal";              ///< SIGINT, SIGTERM or SIGHUP (stop_detail names it)
-inline constexpr const char* kStopCameraLost = "camera_lost";     ///< the source failed (stop_detail: its error)
-inline constexpr const char* kStopDiskFull = "disk_full";         ///< no space left, or quota exceeded
+inline constexpr const char* kStopInterrupted = "interrupted";  ///< never closed (kill -9, power cut)
+inline constexpr const char* kStopFrameCount = "frame_count";   ///< the --frames limit was reached
+inline constexpr const char* kStopDuration = "duration";        ///< the --seconds limit was reached
+inline constexpr const char* kStopEndOfInput = "end_of_input";  ///< the source or the writer's input ran out
+inline constexpr const char* kStopRequested = "requested";      ///< stopped by the user (the studio's Stop)
+inline constexpr const char* kStopSignal = "signal";            ///< SIGINT, SIGTERM or SIGHUP (stop_detail names it)
+inline constexpr const char* kStopCameraLost = "camera_lost";   ///< the source failed (stop_detail: its error)
+inline constexpr const char* kStopDiskFull = "disk_full";       ///< no space left, or quota exceeded
 inline constexpr const char* kStopFileTooLarge = "file_too_large";  ///< the file-size limit (RLIMIT_FSIZE)
-inline constexpr const char* kStopWriteError = "write_error";     ///< any other write failure
+inline constexpr const char* kStopWriteError = "write_error";       ///< any other write failure
 
 /// recording.json.
 struct RecordingInfo {
@@ -39,22 +39,22 @@ struct RecordingInfo {
   int width = 0;
   int height = 0;
   Roi roi;
-  double fps = 0.0;          ///< the rate asked of the source (or its nominal rate): "fps" in recording.json
-  double fpsMeasured = 0.0;  ///< the rate the frames arrived at (0: unknown, fewer than 2 frames)
-  std::string fpsClock;      ///< whose timestamps measured it: "device", "host" or "" (unknown)
-  std::string startTime;     ///< ISO 8601 UTC, e.g. "2026-12-15T10:00:00.123Z"
-  std::string calibration;   ///< path of the dark calibration the frames were taken with, or ""
+  double fps = 0.0;                  ///< the rate asked of the source (or its nominal rate): "fps" in recording.json
+  double fpsMeasured = 0.0;          ///< the rate the frames arrived at (0: unknown, fewer than 2 frames)
+  std::string fpsClock;              ///< whose timestamps measured it: "device", "host" or "" (unknown)
+  std::string startTime;             ///< ISO 8601 UTC, e.g. "2026-12-15T10:00:00.123Z"
+  std::string calibration;           ///< path of the dark calibration the frames were taken with, or ""
   std::string compression = "none";  ///< "none" or "deflate"
   uint64_t framesReceived = 0;
   uint64_t framesDropped = 0;
   uint64_t framesWritten = 0;
-  uint64_t framesIncomplete = 0;  ///< of the pages written, those whose status is not complete
+  uint64_t framesIncomplete = 0;          ///< of the pages written, those whose status is not complete
   std::string incompleteFrames = "keep";  ///< "keep": frames that arrived in part are recorded; "drop": not
-  bool complete = false;     ///< false until the writer closed the recording cleanly
+  bool complete = false;                  ///< false until the writer closed the recording cleanly
   /// How the recording ended (stop_reason): one of the kStop… codes below; "" only in a
   /// recording.json written before the field existed.
   std::string stopReason;
-  std::string stopDetail;    ///< the message behind it (the error, the signal), or "" (stop_detail)
+  std::string stopDetail;  ///< the message behind it (the error, the signal), or "" (stop_detail)
 
   /// Ended before its limit or its input ran out: a signal, the user, the camera, the disk.
   bool endedEarly() const;

@@ -78,12 +78,14 @@ Result<std::unique_ptr<RecordingReader>> RecordingReader::open(const std::string
     auto rec = FrameRecord::fromJson(j, where);
     if (!rec) return std::move(rec).takeError();
     if (rec->index != r->records_.size())
-      return fail(where + ": index " + std::to_string(rec->index) + " where " + std::to_string(r->records_.size()) + " was expected");
+      return fail(where + ": index " + std::to_string(rec->index) + " where " + std::to_string(r->records_.size()) +
+                  " was expected");
     if (rec->info.bitDepth != r->info_.bitDepth)
       return fail(where + ": bit_depth " + std::to_string(rec->info.bitDepth) + " differs from recording.json's " +
                   std::to_string(r->info_.bitDepth));
     if (!r->records_.empty() && rec->info.frameId <= r->records_.back().info.frameId)
-      return fail(where + ": frame_id " + std::to_string(rec->info.frameId) + " does not increase (duplicated or reordered page)");
+      return fail(where + ": frame_id " + std::to_string(rec->info.frameId) +
+                  " does not increase (duplicated or reordered page)");
     r->records_.push_back(*rec);
   }
   if (!interrupted && r->records_.size() != r->info_.framesWritten)
@@ -103,9 +105,10 @@ Result<std::unique_ptr<RecordingReader>> RecordingReader::open(const std::string
   auto stack = TiffStack::open(tifPath, opts);
   if (!stack) return std::move(stack).takeError();
   if ((*stack)->width() != r->info_.width || (*stack)->height() != r->info_.height || (*stack)->bitsPerSample() != 16)
-    return fail(tifPath + ": pages are " + std::to_string((*stack)->width()) + "x" + std::to_string((*stack)->height()) + " " +
-                std::to_string((*stack)->bitsPerSample()) + "-bit, recording.json says " + std::to_string(r->info_.width) +
-                "x" + std::to_string(r->info_.height) + " 16-bit");
+    return fail(tifPath + ": pages are " + std::to_string((*stack)->width()) + "x" +
+                std::to_string((*stack)->height()) + " " + std::to_string((*stack)->bitsPerSample()) +
+                "-bit, recording.json says " + std::to_string(r->info_.width) + "x" + std::to_string(r->info_.height) +
+                " 16-bit");
   if (interrupted) {
     if ((*stack)->pages() < r->records_.size()) r->records_.resize((*stack)->pages());
   } else if ((*stack)->pages() != r->records_.size()) {
@@ -124,15 +127,16 @@ uint64_t RecordingReader::frameIdGaps() const {
 
 Status RecordingReader::read(std::size_t index, Frame& out) {
   if (index >= records_.size())
-    return fail(dir_ + ": frame " + std::to_string(index) + " does not exist (" + std::to_string(records_.size()) + " frames)");
+    return fail(dir_ + ": frame " + std::to_string(index) + " does not exist (" + std::to_string(records_.size()) +
+                " frames)");
   FLAME_TRY(pages_->stack->read(index, out.image));
   out.info = records_[index].info;
   if (info_.bitDepth < 16) {
     double maxv = 0;
     cv::minMaxLoc(out.image, nullptr, &maxv);
     if (maxv > static_cast<double>((1 << info_.bitDepth) - 1))
-      return fail(dir_ + "/frames.tif: page " + std::to_string(index) + " holds value " + std::to_string(static_cast<int>(maxv)) +
-                  ", beyond " + std::to_string(info_.bitDepth) + " bits");
+      return fail(dir_ + "/frames.tif: page " + std::to_string(index) + " holds value " +
+                  std::to_string(static_cast<int>(maxv)) + ", beyond " + std::to_string(info_.bitDepth) + " bits");
   }
   return {};
 }

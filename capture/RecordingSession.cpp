@@ -40,7 +40,8 @@ Status RecordSettings::check() const {
   if (frames > 0 && seconds > 0) return fail("--frames and --seconds: give only one of them");
   if (!std::isfinite(seconds) || seconds < 0) return fail("--seconds: must be a positive number");
   if (fps && !(*fps > 0 && std::isfinite(*fps))) return fail("--fps: must be greater than 0");
-  if (exposureUs && !(*exposureUs > 0 && std::isfinite(*exposureUs))) return fail("--exposure-us: must be greater than 0");
+  if (exposureUs && !(*exposureUs > 0 && std::isfinite(*exposureUs)))
+    return fail("--exposure-us: must be greater than 0");
   if (gainDb && !std::isfinite(*gainDb)) return fail("--gain-db: must be a number");
   if (poolSize < 4) return fail("pool size: at least 4 buffers");
   if (queueDepth < poolSize) return fail("queue depth: must not be smaller than the pool");
@@ -133,7 +134,8 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   std::string reason = kStopEndOfInput, detail;
   auto lastCheckpoint = t0;
   while (true) {
-    double left = limitS > 0 ? limitS - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() : 0.1;
+    double left =
+        limitS > 0 ? limitS - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() : 0.1;
     if (limitS > 0 && left <= 0) {
       reason = kStopDuration;
       break;

@@ -1,4 +1,5 @@
-// RecordingSession: open a source, apply its settings, and record N frames or S seconds — shared by flamectl and the studio.
+// RecordingSession: open a source, apply its settings, and record N frames or S seconds — shared by flamectl and the
+// studio.
 #pragma once
 
 #include <atomic>
@@ -14,19 +15,19 @@
 namespace flame::capture {
 
 struct RecordSettings {
-  std::string source;        ///< URI, see openSource()
-  std::string out;           ///< NAME.flrec
-  uint64_t frames = 0;       ///< stop after this many frames (0: use seconds)
-  double seconds = 0.0;      ///< or after this long
+  std::string source;    ///< URI, see openSource()
+  std::string out;       ///< NAME.flrec
+  uint64_t frames = 0;   ///< stop after this many frames (0: use seconds)
+  double seconds = 0.0;  ///< or after this long
   std::optional<double> fps;
   std::optional<double> exposureUs;
   std::optional<double> gainDb;
   std::optional<Roi> roi;
   std::string pixelFormat;
-  std::string calibration;   ///< dark calibration path noted in recording.json
+  std::string calibration;  ///< dark calibration path noted in recording.json
   bool deflate = false;
   bool overwrite = false;
-  bool realtime = true;      ///< replays: pace at the recorded rate (false: as fast as the disk takes)
+  bool realtime = true;  ///< replays: pace at the recorded rate (false: as fast as the disk takes)
   /// Frames that arrived only in part: recorded with their status and missing lines (true,
   /// --incomplete keep), or dropped and counted as dropped (false, --incomplete drop).
   bool keepIncomplete = true;
@@ -44,12 +45,12 @@ struct RecordSummary {
   SourceStats sourceStats;  ///< the source's own counters (they may include frames past the limit)
   uint64_t received = 0;    ///< frames that reached the recorder
   uint64_t written = 0;
-  uint64_t incomplete = 0;  ///< pages written whose frame arrived in part
+  uint64_t incomplete = 0;         ///< pages written whose frame arrived in part
   uint64_t incompleteDropped = 0;  ///< frames that arrived in part, dropped (keepIncomplete false)
   uint64_t recorderDrops = 0;
-  double requestedFps = 0.0;  ///< --fps, else the source's nominal rate (0: unknown)
-  double measuredFps = 0.0;   ///< the rate the frames arrived at (0: unknown)
-  std::string fpsClock;       ///< "device" or "host"
+  double requestedFps = 0.0;       ///< --fps, else the source's nominal rate (0: unknown)
+  double measuredFps = 0.0;        ///< the rate the frames arrived at (0: unknown)
+  std::string fpsClock;            ///< "device" or "host"
   bool pixelFormatChosen = false;  ///< no pixel format was asked for: the source chose (the deepest it offers)
   bool pixelFormatOnly = false;    ///< the source offers no other format (a replay, a video): nothing was chosen
   std::vector<ConsumerStats> consumers;

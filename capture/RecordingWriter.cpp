@@ -63,7 +63,10 @@ struct IfdEntry {
   uint64_t count, value;
 };
 
-void put16(std::vector<uint8_t>& b, uint16_t v) { b.push_back(v & 0xff); b.push_back(v >> 8); }
+void put16(std::vector<uint8_t>& b, uint16_t v) {
+  b.push_back(v & 0xff);
+  b.push_back(v >> 8);
+}
 void put64(std::vector<uint8_t>& b, uint64_t v) {
   for (int i = 0; i < 8; ++i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
 }
@@ -142,7 +145,8 @@ class RecordingWriter::Tiff {
     }
     put64(ifd_, nextIfd);
     static const uint8_t zero = 0;
-    iovec iov[3] = {{ifd_.data(), ifd_.size()}, {const_cast<uint8_t*>(data), stripBytes}, {const_cast<uint8_t*>(&zero), pad}};
+    iovec iov[3] = {
+        {ifd_.data(), ifd_.size()}, {const_cast<uint8_t*>(data), stripBytes}, {const_cast<uint8_t*>(&zero), pad}};
     const size_t total = ifd_.size() + stripBytes + pad;
     ssize_t n;
     do {
@@ -191,7 +195,8 @@ RecordingWriter::~RecordingWriter() {
 
 Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, const RecordingOptions& options) {
   if (open_) return fail(dir + ": writer already open");
-  if (!isSupportedBitDepth(info.bitDepth)) return fail(dir + ": unsupported bit depth " + std::to_string(info.bitDepth));
+  if (!isSupportedBitDepth(info.bitDepth))
+    return fail(dir + ": unsupported bit depth " + std::to_string(info.bitDepth));
   if (info.width <= 0 || info.height <= 0) return fail(dir + ": frame size must be positive");
   if (options.queueDepth == 0) return fail(dir + ": queue depth must be at least 1");
   // Writing to a file over a size limit raises SIGXFSZ, which would kill the process before the
@@ -316,8 +321,8 @@ void RecordingWriter::run() {
 
 Status RecordingWriter::writePage(const Frame& frame) {
   if (frame.image.type() != CV_16UC1 || frame.image.cols != info_.width || frame.image.rows != info_.height)
-    return fail(dir_ + ": frame " + std::to_string(frame.info.frameId) + " is " + std::to_string(frame.image.cols) + "x" +
-                std::to_string(frame.image.rows) + ", the recording is " + std::to_string(info_.width) + "x" +
+    return fail(dir_ + ": frame " + std::to_string(frame.info.frameId) + " is " + std::to_string(frame.image.cols) +
+                "x" + std::to_string(frame.image.rows) + ", the recording is " + std::to_string(info_.width) + "x" +
                 std::to_string(info_.height) + " 16-bit");
   FLAME_TRY(tiff_->append(frame.image, options_.deflate));
   FrameRecord record{written_.load(), frame.info};

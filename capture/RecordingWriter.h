@@ -18,9 +18,9 @@
 namespace flame::capture {
 
 struct RecordingOptions {
-  bool deflate = false;        ///< compress pages with deflate (slower, smaller)
-  std::size_t queueDepth = 64; ///< frames waiting for the disk before new ones are dropped
-  bool overwrite = false;      ///< replace an existing recording of the same name (never anything else)
+  bool deflate = false;         ///< compress pages with deflate (slower, smaller)
+  std::size_t queueDepth = 64;  ///< frames waiting for the disk before new ones are dropped
+  bool overwrite = false;       ///< replace an existing recording of the same name (never anything else)
   /// Files and folders the writer's caller reads: the recording must not be one, lie inside one or
   /// hold one (capture::checkReplaceable).
   std::vector<std::string> inputs;

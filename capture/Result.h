@@ -21,22 +21,37 @@ inline Error fail(std::string message) { return Error{std::move(message)}; }
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value) : v_(std::move(value)) {}      // NOLINT(google-explicit-constructor)
   Result(Error error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
 
   bool ok() const { return v_.index() == 0; }
   explicit operator bool() const { return ok(); }
 
-  T& value() & { assert(ok()); return std::get<0>(v_); }
-  const T& value() const& { assert(ok()); return std::get<0>(v_); }
-  T&& value() && { assert(ok()); return std::get<0>(std::move(v_)); }
+  T& value() & {
+    assert(ok());
+    return std::get<0>(v_);
+  }
+  const T& value() const& {
+    assert(ok());
+    return std::get<0>(v_);
+  }
+  T&& value() && {
+    assert(ok());
+    return std::get<0>(std::move(v_));
+  }
   T* operator->() { return &value(); }
   const T* operator->() const { return &value(); }
   T& operator*() & { return value(); }
   const T& operator*() const& { return value(); }
 
-  const std::string& error() const { assert(!ok()); return std::get<1>(v_).message; }
-  Error takeError() && { assert(!ok()); return std::get<1>(std::move(v_)); }
+  const std::string& error() const {
+    assert(!ok());
+    return std::get<1>(v_).message;
+  }
+  Error takeError() && {
+    assert(!ok());
+    return std::get<1>(std::move(v_));
+  }
 
  private:
   std::variant<T, Error> v_;
@@ -61,9 +76,8 @@ class [[nodiscard]] Status {
 }  // namespace flame
 
 /// Propagate an error from an expression yielding a Status or Result: `FLAME_TRY(writer.open(p));`.
-#define FLAME_TRY(expr)                                    \
-  do {                                                     \
-    auto&& flame_try_result_ = (expr);                     \
-    if (!flame_try_result_.ok())                           \
-      return ::flame::Error{flame_try_result_.error()};    \
+#define FLAME_TRY(expr)                                                            \
+  do {                                                                             \
+    auto&& flame_try_result_ = (expr);                                             \
+    if (!flame_try_result_.ok()) return ::flame::Error{flame_try_result_.error()}; \
   } while (false)

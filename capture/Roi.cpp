@@ -35,8 +35,8 @@ std::string Roi::toString() const {
 Result<Roi> parseRoi(std::string_view text, std::string_view what) {
   auto parts = split(text, ',');
   Roi roi;
-  if (parts.size() != 4 || !parseInt(parts[0], roi.x) || !parseInt(parts[1], roi.y) ||
-      !parseInt(parts[2], roi.width) || !parseInt(parts[3], roi.height))
+  if (parts.size() != 4 || !parseInt(parts[0], roi.x) || !parseInt(parts[1], roi.y) || !parseInt(parts[2], roi.width) ||
+      !parseInt(parts[3], roi.height))
     return fail(std::string(what) + ": expected x,y,w,h with whole numbers, got '" + std::string(text) + "'");
   if (roi.width == 0 || roi.height == 0)
     return fail(std::string(what) + ": width and height must be greater than 0, got '" + std::string(text) + "'");

@@ -11,7 +11,7 @@ namespace flame::capture {
 struct Roi {
   int x = 0;
   int y = 0;
-  int width = 0;   ///< 0 means "the whole frame"
+  int width = 0;  ///< 0 means "the whole frame"
   int height = 0;
 
   bool empty() const { return width == 0 || height == 0; }

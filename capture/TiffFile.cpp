@@ -75,7 +75,8 @@ TiffFile::~TiffFile() {
   if (s_ && s_->tif) TIFFClose(s_->tif);
 }
 
-Result<TiffFile> TiffFile::open(const std::string& path, const char* mode, const std::string& name, std::size_t maxAlloc) {
+Result<TiffFile> TiffFile::open(const std::string& path, const char* mode, const std::string& name,
+                                std::size_t maxAlloc) {
   auto s = std::make_unique<State>();
   s->name = name;
   auto options = optionsFor(s.get(), maxAlloc);
@@ -91,8 +92,8 @@ Result<TiffFile> TiffFile::openBytes(std::string_view bytes, const std::string& 
   s->name = name;
   s->bytes = bytes;
   auto options = optionsFor(s.get(), maxAlloc);
-  s->tif = TIFFClientOpenExt(name.c_str(), "rm", s.get(), memRead, memWrite, memSeek, memClose, memSize, memMap, memUnmap,
-                             options.get());
+  s->tif = TIFFClientOpenExt(name.c_str(), "rm", s.get(), memRead, memWrite, memSeek, memClose, memSize, memMap,
+                             memUnmap, options.get());
   if (!s->tif) return fail(name + ": not a readable TIFF" + (s->message.empty() ? "" : " (" + s->message + ")"));
   return TiffFile(std::move(s));
 }
@@ -104,7 +105,8 @@ std::string TiffFile::error(const std::string& what) const {
   return s_->name + ": " + what + (s_->message.empty() ? "" : " (" + s_->message + ")");
 }
 
-Result<cv::Mat> TiffFile::readPage(int width, int height, int type, const std::string& page, const std::string& expected) {
+Result<cv::Mat> TiffFile::readPage(int width, int height, int type, const std::string& page,
+                                   const std::string& expected) {
   TIFF* tif = s_->tif;
   const bool isFloat = type == CV_32FC1;
   uint32_t w = 0, h = 0;
@@ -116,8 +118,8 @@ Result<cv::Mat> TiffFile::readPage(int width, int height, int type, const std::s
   TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &format);
   const std::string at = s_->name + ": " + page;
   if (w != static_cast<uint32_t>(width) || h != static_cast<uint32_t>(height))
-    return fail(at + " is " + std::to_string(w) + "x" + std::to_string(h) + " but " + expected + " " + std::to_string(width) +
-                "x" + std::to_string(height));
+    return fail(at + " is " + std::to_string(w) + "x" + std::to_string(h) + " but " + expected + " " +
+                std::to_string(width) + "x" + std::to_string(height));
   if (spp != 1) return fail(at + " has " + std::to_string(spp) + " samples per pixel, expected 1");
   if (isFloat && (bps != 32 || format != SAMPLEFORMAT_IEEEFP)) return fail(at + " is not 32-bit float");
   if (!isFloat && (bps != 8 || format != SAMPLEFORMAT_UINT)) return fail(at + " is not 8-bit unsigned");
@@ -135,7 +137,8 @@ bool TiffFile::nextPage() { return TIFFReadDirectory(s_->tif) != 0; }
 Status TiffFile::writePage(const cv::Mat& m, const PageTags& tags) {
   TIFF* tif = s_->tif;
   const bool isFloat = m.type() == CV_32FC1;
-  if (!isFloat && m.type() != CV_8UC1) return fail(s_->name + ": page " + std::to_string(tags.index) + " is neither float32 nor 8-bit");
+  if (!isFloat && m.type() != CV_8UC1)
+    return fail(s_->name + ": page " + std::to_string(tags.index) + " is neither float32 nor 8-bit");
   TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, static_cast<uint32_t>(m.cols));
   TIFFSetField(tif, TIFFTAG_IMAGELENGTH, static_cast<uint32_t>(m.rows));
   TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1);

@@ -1,4 +1,5 @@
-// TiffFile: one libtiff handle whose messages are kept (never printed), and the single-channel strip pages that the dark file and the model folder store.
+// TiffFile: one libtiff handle whose messages are kept (never printed), and the single-channel strip pages that the
+// dark file and the model folder store.
 #pragma once
 
 #include <memory>
@@ -44,17 +45,17 @@ class TiffFile {
   bool nextPage();
 
   struct PageTags {
-    bool deflate = false;            ///< Deflate with the matching predictor, else uncompressed
-    const char* pageName = nullptr;  ///< PAGENAME, when set
+    bool deflate = false;                      ///< Deflate with the matching predictor, else uncompressed
+    const char* pageName = nullptr;            ///< PAGENAME, when set
     const std::string* description = nullptr;  ///< IMAGEDESCRIPTION, when set
-    int index = 0, pages = 1;        ///< PAGENUMBER
+    int index = 0, pages = 1;                  ///< PAGENUMBER
   };
   /// Appends `image` (CV_32FC1 or CV_8UC1) as a page.
   Status writePage(const cv::Mat& image, const PageTags& tags);
   /// Closes the file (writing flushes here); the message says whether libtiff complained.
   Status close();
 
- /// The handle and its messages (defined in TiffFile.cpp; libtiff's callbacks reach it).
+  /// The handle and its messages (defined in TiffFile.cpp; libtiff's callbacks reach it).
   struct State;
 
  private:

@@ -52,14 +52,21 @@ Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, cons
     TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &fmt);
     TIFFGetFieldDefaulted(tif, TIFFTAG_PLANARCONFIG, &planar);
     std::string bad;
-    if (w == 0 || h == 0 || w > 65535 || h > 65535) bad = "image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range";
+    if (w == 0 || h == 0 || w > 65535 || h > 65535)
+      bad = "image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range";
     else if (fmt == SAMPLEFORMAT_IEEEFP)
-      bad = std::to_string(bps) + "-bit floating-point samples are not unsigned integers (frames are 8- or 16-bit camera data)";
-    else if (fmt != SAMPLEFORMAT_UINT) bad = "samples are not unsigned integers";
-    else if (bps != 8 && bps != 16) bad = "unsupported bits per sample " + std::to_string(bps) + " (8 or 16)";
-    else if (spp != 1 && spp != 3 && spp != 4) bad = "unsupported samples per pixel " + std::to_string(spp);
-    else if (spp > 1 && planar != PLANARCONFIG_CONTIG) bad = "planar colour layout is not supported";
-    else if (TIFFIsTiled(tif)) bad = "tiled TIFF is not supported";
+      bad = std::to_string(bps) +
+            "-bit floating-point samples are not unsigned integers (frames are 8- or 16-bit camera data)";
+    else if (fmt != SAMPLEFORMAT_UINT)
+      bad = "samples are not unsigned integers";
+    else if (bps != 8 && bps != 16)
+      bad = "unsupported bits per sample " + std::to_string(bps) + " (8 or 16)";
+    else if (spp != 1 && spp != 3 && spp != 4)
+      bad = "unsupported samples per pixel " + std::to_string(spp);
+    else if (spp > 1 && planar != PLANARCONFIG_CONTIG)
+      bad = "planar colour layout is not supported";
+    else if (TIFFIsTiled(tif))
+      bad = "tiled TIFF is not supported";
     else if (page > 0 && (static_cast<int>(w) != stack->width_ || static_cast<int>(h) != stack->height_ ||
                           bps != stack->bits_ || spp != stack->samples_))
       bad = "size or layout differs from page 0";
@@ -73,7 +80,8 @@ Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, cons
         bad = "no image data";
       } else {
         for (uint32_t s = 0; s < strips && bad.empty(); ++s)
-          if (offs[s] > fileSize || counts[s] > fileSize - offs[s]) bad = "image data extends past the end of the file (truncated)";
+          if (offs[s] > fileSize || counts[s] > fileSize - offs[s])
+            bad = "image data extends past the end of the file (truncated)";
       }
     }
     if (!bad.empty()) {
@@ -110,10 +118,12 @@ Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, cons
 
 Status TiffStack::read(std::size_t index, cv::Mat& out) {
   if (index >= offsets_.size())
-    return fail(path_ + ": page " + std::to_string(index) + " does not exist (" + std::to_string(offsets_.size()) + " pages)");
+    return fail(path_ + ": page " + std::to_string(index) + " does not exist (" + std::to_string(offsets_.size()) +
+                " pages)");
   TIFF* tif = static_cast<TIFF*>(file_->handle());
   file_->clearMessage();
-  if (!TIFFSetSubDirectory(tif, offsets_[index])) return fail(path_ + ": page " + std::to_string(index) + ": " + takeError(*file_));
+  if (!TIFFSetSubDirectory(tif, offsets_[index]))
+    return fail(path_ + ": page " + std::to_string(index) + ": " + takeError(*file_));
   const int type = bits_ == 8 ? CV_8UC(samples_) : CV_16UC(samples_);
   cv::Mat* target = &out;
   cv::Mat colour;
@@ -126,10 +136,12 @@ Status TiffStack::read(std::size_t index, cv::Mat& out) {
   const uint32_t strips = TIFFNumberOfStrips(tif);
   for (uint32_t s = 0; s < strips && done < total; ++s) {
     tmsize_t n = TIFFReadEncodedStrip(tif, s, dst + done, total - done);
-    if (n < 0) return fail(path_ + ": page " + std::to_string(index) + ": cannot decode image data (" + takeError(*file_) + ")");
+    if (n < 0)
+      return fail(path_ + ": page " + std::to_string(index) + ": cannot decode image data (" + takeError(*file_) + ")");
     done += n;
   }
-  if (done < total) return fail(path_ + ": page " + std::to_string(index) + ": image data is shorter than the image (truncated)");
+  if (done < total)
+    return fail(path_ + ": page " + std::to_string(index) + ": image data is shorter than the image (truncated)");
   if (samples_ > 1) cv::cvtColor(colour, out, samples_ == 3 ? cv::COLOR_RGB2GRAY : cv::COLOR_RGBA2GRAY);
   return {};
 }

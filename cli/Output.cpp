@@ -30,8 +30,11 @@ std::string asFlag(const std::string& message, std::initializer_list<std::pair<c
 }
 
 Progress::Progress(std::string label, uint64_t total, bool quiet)
-    : label_(std::move(label)), total_(total), enabled_(!quiet && isatty(STDERR_FILENO)),
-      start_(std::chrono::steady_clock::now()), lastDraw_(start_) {}
+    : label_(std::move(label)),
+      total_(total),
+      enabled_(!quiet && isatty(STDERR_FILENO)),
+      start_(std::chrono::steady_clock::now()),
+      lastDraw_(start_) {}
 
 Progress::~Progress() { finish(); }
 

@@ -19,11 +19,14 @@ bool BackgroundJob::start(Work work) {
   cancel_ = false;
   thread_ = std::thread([this, work = std::move(work)] {
     std::function<void()> done = work();
-    QMetaObject::invokeMethod(this, [this, done = std::move(done)] {
-      busy_ = false;
-      if (done) done();
-      emit finished();
-    }, Qt::QueuedConnection);
+    QMetaObject::invokeMethod(
+        this,
+        [this, done = std::move(done)] {
+          busy_ = false;
+          if (done) done();
+          emit finished();
+        },
+        Qt::QueuedConnection);
   });
   return true;
 }

@@ -172,8 +172,9 @@ void CameraPage::buildUi() {
   keepIncomplete_ = new QCheckBox("Keep incomplete frames");
   keepIncomplete_->setObjectName("keepIncomplete");
   keepIncomplete_->setChecked(true);
-  keepIncomplete_->setToolTip("Record frames that lost packets, with the lines that arrived and a list of the missing "
-                              "ones (unchecked: drop them and count them as dropped)");
+  keepIncomplete_->setToolTip(
+      "Record frames that lost packets, with the lines that arrived and a list of the missing "
+      "ones (unchecked: drop them and count them as dropped)");
   recordForm->addRow(keepIncomplete_);
   auto* recordRow = new QHBoxLayout;
   recordButton_ = new QPushButton("Record");
@@ -204,7 +205,8 @@ void CameraPage::buildUi() {
   layout->addWidget(scroll);
   layout->addWidget(view_, 1);
 
-  connect(devices_, &QComboBox::activated, this, [this](int index) { openSource(devices_->itemData(index).toString()); });
+  connect(devices_, &QComboBox::activated, this,
+          [this](int index) { openSource(devices_->itemData(index).toString()); });
   connect(replayButton_, &QPushButton::clicked, this, &CameraPage::chooseReplay);
   connect(liveButton_, &QPushButton::clicked, this, [this](bool on) { setLive(on); });
   connect(applyButton_, &QPushButton::clicked, this, &CameraPage::applyControls);
@@ -233,7 +235,9 @@ void CameraPage::onDevicesListed() {
   bool haveDemo = false;
   for (const auto& d : s.devices) {
     const QString uri = QString::fromStdString(d.uri);
-    devices_->addItem(QString("%1 — %2").arg(QString::fromStdString(d.backend), QString::fromStdString(d.description.empty() ? d.model : d.description)), uri);
+    devices_->addItem(QString("%1 — %2").arg(QString::fromStdString(d.backend),
+                                             QString::fromStdString(d.description.empty() ? d.model : d.description)),
+                      uri);
     if (uri == "fake:demo" || uri == "fake:") haveDemo = true;
   }
   const QString bundled = StudioSession::bundledRecording();
@@ -250,7 +254,8 @@ void CameraPage::onDevicesListed() {
   } else if (QFileInfo::exists(bundled)) {
     openSource(replayUri(bundled));
   } else {
-    emit errorOccurred(bundled + ": the bundled demo recording is missing and no camera was found (set FLAME_DATA_DIR)");
+    emit errorOccurred(bundled +
+                       ": the bundled demo recording is missing and no camera was found (set FLAME_DATA_DIR)");
   }
 }
 
@@ -268,7 +273,9 @@ void CameraPage::openSource(const QString& uri) {
 }
 
 void CameraPage::chooseReplay() {
-  const QString path = QFileDialog::getExistingDirectory(this, "Recording to replay (NAME.flrec folder)", session_.recording().isEmpty() ? folder_->text() : session_.recording());
+  const QString path =
+      QFileDialog::getExistingDirectory(this, "Recording to replay (NAME.flrec folder)",
+                                        session_.recording().isEmpty() ? folder_->text() : session_.recording());
   if (path.isEmpty()) return;
   openSource(replayUri(path));
   session_.setRecording(path);  // the replayed file is the one curation, fit and preview work on
@@ -316,7 +323,8 @@ void CameraPage::onOpened(const QString& uri) {
   for (const auto& f : caps.pixelFormats) pixelFormat_->addItem(QString::fromStdString(f));
   pixelFormat_->setEnabled(!caps.pixelFormats.empty());
   if (!caps.pixelFormats.empty()) pixelFormat_->setCurrentText(QString::fromStdString(info.pixelFormat));
-  applyButton_->setEnabled(exposure_->isEnabled() || gain_->isEnabled() || frameRate_->isEnabled() || roi || pixelFormat_->isEnabled());
+  applyButton_->setEnabled(exposure_->isEnabled() || gain_->isEnabled() || frameRate_->isEnabled() || roi ||
+                           pixelFormat_->isEnabled());
   high_->setMaximum((1 << info.bitDepth) - 1);
   emit sourceOpened(uri);
   emit message("opened " + uri);
@@ -355,7 +363,8 @@ void CameraPage::onFrameReady() {
     low_->setValue(f.low);
     high_->setValue(f.high);
   }
-  view_->setTitle(QString("frame %1 · range %2–%3 · %4 saturated").arg(f.frameId).arg(f.low).arg(f.high).arg(f.saturated));
+  view_->setTitle(
+      QString("frame %1 · range %2–%3 · %4 saturated").arg(f.frameId).arg(f.low).arg(f.high).arg(f.saturated));
 }
 
 void CameraPage::onStats() {
@@ -397,7 +406,8 @@ void CameraPage::startRecording() {
   // offers): record the one shown here.
   if (pixelFormat_->isEnabled() && !pixelFormat_->currentText().isEmpty())
     s.pixelFormat = pixelFormat_->currentText().toStdString();
-  if (exposure_->isEnabled() && std::abs(exposure_->value() - snap.info.exposureUs) > 0.5) s.exposureUs = exposure_->value();
+  if (exposure_->isEnabled() && std::abs(exposure_->value() - snap.info.exposureUs) > 0.5)
+    s.exposureUs = exposure_->value();
   if (gain_->isEnabled() && std::abs(gain_->value() - snap.info.gainDb) > 1e-3) s.gainDb = gain_->value();
   if (frameRate_->isEnabled() && std::abs(frameRate_->value() - snap.info.fps) > 1e-3) s.fps = frameRate_->value();
   if (!session_.dark().isEmpty()) s.calibration = session_.dark().toStdString();
@@ -428,7 +438,8 @@ void CameraPage::onRecordProgress() {
   const SourceSnapshot s = controller_->snapshot();
   const double seconds = recordClock_.elapsed() / 1000.0;
   const double rate = s.record.seconds > 0 ? static_cast<double>(s.record.bytes) / 1e6 / s.record.seconds : 0.0;
-  recordStatus_->setText(QString("● %1 s · %2 frames · %3 MB/s").arg(seconds, 0, 'f', 1).arg(s.record.written).arg(rate, 0, 'f', 1));
+  recordStatus_->setText(
+      QString("● %1 s · %2 frames · %3 MB/s").arg(seconds, 0, 'f', 1).arg(s.record.written).arg(rate, 0, 'f', 1));
   counters_->setText(QString("received %1\ndropped %2 (recorder %3) · incomplete %4")
                          .arg(s.stats.received)
                          .arg(s.stats.dropped() + s.record.recorderDrops)
@@ -474,7 +485,8 @@ QString CameraPage::snapshot() {
   }
   const QString folder = folder_->text().trimmed();
   QDir().mkpath(folder);
-  const QString path = QDir(folder).filePath(QString("snapshot-%1-%2.png").arg(QDateTime::currentDateTime().toString("yyyyMMdd-hhmmss")).arg(f.info.frameId));
+  const QString path = QDir(folder).filePath(
+      QString("snapshot-%1-%2.png").arg(QDateTime::currentDateTime().toString("yyyyMMdd-hhmmss")).arg(f.info.frameId));
   bool written = false;
   try {
     written = cv::imwrite(path.toStdString(), f.image);

@@ -10,8 +10,8 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QProgressBar>
-#include <QSaveFile>
 #include <QPushButton>
+#include <QSaveFile>
 #include <QSpinBox>
 #include <QTimer>
 #include <QVBoxLayout>
@@ -49,8 +49,9 @@ CurationPage::CurationPage(StudioSession& session, QWidget* parent) : QWidget(pa
   form->addRow("Analysed region", roi_);
   editMask_ = new QPushButton("Edit mask");
   editMask_->setCheckable(true);
-  editMask_->setToolTip("On the frame: left-drag leaves pixels out of the analysis (a wick holder, a reflection), "
-                        "right-drag puts them back, Shift-drag draws the analysed rectangle; middle-drag pans");
+  editMask_->setToolTip(
+      "On the frame: left-drag leaves pixels out of the analysis (a wick holder, a reflection), "
+      "right-drag puts them back, Shift-drag draws the analysed rectangle; middle-drag pans");
   clearMask_ = new QPushButton("Clear mask");
   auto* maskRow = new QHBoxLayout;
   maskRow->addWidget(editMask_);
@@ -78,7 +79,8 @@ CurationPage::CurationPage(StudioSession& session, QWidget* parent) : QWidget(pa
       "<span style='color:#3cb45a'>■</span> accepted  <span style='color:#f0961e'>■</span> multiple plumes  "
       "<span style='color:#787878'>■</span> no flame  <span style='color:#dc3232'>■</span> saturated  "
       "<span style='color:#9650c8'>■</span> incomplete  <span style='color:#c8c83c'>■</span> cut off  "
-      "<b>|</b> gap  <span style='color:#5a8cdc'>▬</span> clean runs  <span style='color:#ffd200'>▭</span> chosen run (drag its ends)");
+      "<b>|</b> gap  <span style='color:#5a8cdc'>▬</span> clean runs  <span style='color:#ffd200'>▭</span> chosen run "
+      "(drag its ends)");
   legend->setWordWrap(true);
 
   timeline_ = new TimelineView;
@@ -190,11 +192,12 @@ void CurationPage::analyze() {
       done->store(d);
       total->store(t);
     });
-    if (!sel) return [this, e = sel.error()] {
-      poll_->stop();
-      analyzeButton_->setEnabled(true);
-      emit errorOccurred(QString::fromStdString(e));
-    };
+    if (!sel)
+      return [this, e = sel.error()] {
+        poll_->stop();
+        analyzeButton_->setEnabled(true);
+        emit errorOccurred(QString::fromStdString(e));
+      };
     auto selection = std::make_shared<curation::Selection>(std::move(*sel));
     Status chosen = curation::Curator::select(*selection, req);
     auto reader = capture::RecordingReader::open(req.recording);
@@ -262,7 +265,8 @@ void CurationPage::showSummary() {
   if (!selection_) return;
   QString text = QString("%1 frames: %2 accepted").arg(selection_->frames.size()).arg(selection_->acceptedCount());
   for (curation::Reason r : curation::kAllReasons)
-    if (std::size_t n = selection_->rejectedBy(r)) text += QString(", %1 %2").arg(n).arg(QString::fromStdString(std::string(curation::toString(r))));
+    if (std::size_t n = selection_->rejectedBy(r))
+      text += QString(", %1 %2").arg(n).arg(QString::fromStdString(std::string(curation::toString(r))));
   text += QString("\n%1 clean runs; chosen %2–%3 (%4 frames)%5")
               .arg(selection_->runs.size())
               .arg(selection_->selected.first)

@@ -1,4 +1,5 @@
-// CurationPage: analyse a recording, show its verdict timeline, adjust the chosen run, scrub frames, save the selection.
+// CurationPage: analyse a recording, show its verdict timeline, adjust the chosen run, scrub frames, save the
+// selection.
 #pragma once
 
 #include <memory>

@@ -37,7 +37,8 @@ DarkPage::DarkPage(StudioSession& session, CameraPage& camera, QWidget* parent)
 
   auto* steps = new QLabel(
       "<b>1.</b> Cover the lens (or close the shutter) — the exposure and gain must be those you will record with.<br>"
-      "<b>2.</b> Choose how many frames to average and capture them from the camera, or take them from a recording of darks.<br>"
+      "<b>2.</b> Choose how many frames to average and capture them from the camera, or take them from a recording of "
+      "darks.<br>"
       "<b>3.</b> Check the figures: a dark that shows light is refused.<br>"
       "<b>4.</b> Save the master dark and use it for recording, curation and fitting.");
   steps->setWordWrap(true);
@@ -162,18 +163,20 @@ void DarkPage::capture(bool fromCamera) {
   auto done = done_;
   job_->start([this, path, frames, options, done]() -> std::function<void()> {
     auto sequence = capture::FrameSequence::open(path);
-    if (!sequence) return [this, e = sequence.error()] {
-      poll_->stop();
-      captureButton_->setEnabled(true);
-      emit errorOccurred(QString::fromStdString(e));
-    };
+    if (!sequence)
+      return [this, e = sequence.error()] {
+        poll_->stop();
+        captureButton_->setEnabled(true);
+        emit errorOccurred(QString::fromStdString(e));
+      };
     auto dark = calibration::DarkBuilder::fromSequence(**sequence, frames, options, {},
                                                        [done](std::size_t d, std::size_t) { done->store(d); });
-    if (!dark) return [this, e = dark.error()] {
-      poll_->stop();
-      captureButton_->setEnabled(true);
-      emit errorOccurred(QString::fromStdString(e));
-    };
+    if (!dark)
+      return [this, e = dark.error()] {
+        poll_->stop();
+        captureButton_->setEnabled(true);
+        emit errorOccurred(QString::fromStdString(e));
+      };
     auto shared = std::make_shared<const calibration::MasterDark>(std::move(*dark));
     return [this, shared, frames] {
       poll_->stop();
@@ -207,7 +210,9 @@ void DarkPage::showDark(std::shared_ptr<const calibration::MasterDark> dark) {
 QString DarkPage::summaryText() const {
   if (!dark_) return "No dark yet.";
   const calibration::DarkSummary s = calibration::summarize(*dark_);
-  return QString("Level (bias + dark current): %1 DN, spread %2 DN\nTemporal noise: %3 DN\nHot pixels: %4 (%5 %)\nSize %6×%7")
+  return QString(
+             "Level (bias + dark current): %1 DN, spread %2 DN\nTemporal noise: %3 DN\nHot pixels: %4 (%5 %)\nSize "
+             "%6×%7")
       .arg(s.level, 0, 'f', 1)
       .arg(s.levelSpread, 0, 'f', 2)
       .arg(s.noise, 0, 'f', 2)

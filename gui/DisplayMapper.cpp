@@ -39,7 +39,8 @@ DisplayFrame mapForDisplay(const capture::Frame& frame, const DisplayRange& rang
   out.saturated = counts[static_cast<std::size_t>(maxValue)];
   out.histogram.assign(DisplayFrame::kHistogramBins, 0);
   for (int v = 0; v < levels; ++v)
-    out.histogram[static_cast<std::size_t>(v) * DisplayFrame::kHistogramBins / static_cast<std::size_t>(levels)] += counts[static_cast<std::size_t>(v)];
+    out.histogram[static_cast<std::size_t>(v) * DisplayFrame::kHistogramBins / static_cast<std::size_t>(levels)] +=
+        counts[static_cast<std::size_t>(v)];
 
   if (range.autoStretch) {
     out.low = percentile(counts, total, 0.005);

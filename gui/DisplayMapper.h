@@ -25,7 +25,7 @@ struct DisplayFrame {
   QImage image;                     ///< Format_RGB32, the frame's size
   std::vector<uint32_t> histogram;  ///< kHistogramBins bins over [0, 2^bitDepth − 1]
   int bitDepth = 12;
-  int low = 0;   ///< the range applied (the stretch result when autoStretch)
+  int low = 0;  ///< the range applied (the stretch result when autoStretch)
   int high = 0;
   uint64_t saturated = 0;  ///< pixels at full scale
   uint64_t frameId = 0;

@@ -56,7 +56,9 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   ne_ = spin(1, 64, 5);
   refine_ = spin(0, 100, model::ModelOptions{}.refine);
   refine_->setObjectName("refine");
-  refine_->setToolTip("Levenberg-Marquardt iterations refining each frame's shape against the frame; 0: shape from the moments only, as the paper");
+  refine_->setToolTip(
+      "Levenberg-Marquardt iterations refining each frame's shape against the frame; 0: shape from the moments only, "
+      "as the paper");
   form->addRow("Np (path samples)", np_);
   form->addRow("Nw (width samples)", nw_);
   form->addRow("Ne (eigenflames)", ne_);
@@ -320,8 +322,9 @@ void FitPage::showRealism(const std::vector<synthesis::RealismGoal>& goals, cons
     }
   }
   if (realismMissed_ > 0)
-    html += QString("<br><b style='color:#c0392b'>%1 of %2 goals missed</b>: the synthesized flame does not move like "
-                    "the input yet (more frames, another method, or docs/learning.md)")
+    html += QString(
+                "<br><b style='color:#c0392b'>%1 of %2 goals missed</b>: the synthesized flame does not move like "
+                "the input yet (more frames, another method, or docs/learning.md)")
                 .arg(realismMissed_)
                 .arg(goals.size());
   realism_->setText(html);
@@ -476,7 +479,8 @@ void FitPage::showModel() {
   const Eigen::MatrixXd& X = model_->params();
   const auto names = model_->paramNames();
   std::vector<int> columns = {0, 1, 1 + model_->options().np};
-  for (int e = 0; e < std::min(3, model_->options().ne); ++e) columns.push_back(1 + model_->options().np + model_->options().nw + e);
+  for (int e = 0; e < std::min(3, model_->options().ne); ++e)
+    columns.push_back(1 + model_->options().np + model_->options().nw + e);
   for (int c : columns) {
     if (c >= X.cols()) continue;
     auto* s = new QLineSeries;
@@ -506,7 +510,8 @@ void FitPage::showModel() {
   const auto& eig = model_->eigenflames();
   const auto& explained = model_->explainedVariance();
   for (std::size_t i = 0; i < eig.size(); ++i)
-    addThumb(floatToImage(eig[i], 0, 0, true), QString("e%1 %2%").arg(i).arg(i < explained.size() ? 100.0 * explained[i] : 0.0, 0, 'f', 1));
+    addThumb(floatToImage(eig[i], 0, 0, true),
+             QString("e%1 %2%").arg(i).arg(i < explained.size() ? 100.0 * explained[i] : 0.0, 0, 'f', 1));
   eigenRow_->addStretch(1);
 }
 

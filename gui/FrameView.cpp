@@ -78,9 +78,11 @@ void FrameView::paintMask(const QPointF& widgetPos, bool exclude) {
   const QPointF c = widgetToImage(widgetPos);
   const int r = brush_;
   const uchar value = exclude ? 0 : 255;
-  for (int y = std::max(0, static_cast<int>(c.y()) - r); y <= std::min(mask_.height() - 1, static_cast<int>(c.y()) + r); ++y) {
+  for (int y = std::max(0, static_cast<int>(c.y()) - r); y <= std::min(mask_.height() - 1, static_cast<int>(c.y()) + r);
+       ++y) {
     uchar* row = mask_.scanLine(y);
-    for (int x = std::max(0, static_cast<int>(c.x()) - r); x <= std::min(mask_.width() - 1, static_cast<int>(c.x()) + r); ++x) {
+    for (int x = std::max(0, static_cast<int>(c.x()) - r);
+         x <= std::min(mask_.width() - 1, static_cast<int>(c.x()) + r); ++x) {
       const double dx = x + 0.5 - c.x(), dy = y + 0.5 - c.y();
       if (dx * dx + dy * dy <= static_cast<double>(r) * r) row[x] = value;
     }
@@ -90,7 +92,8 @@ void FrameView::paintMask(const QPointF& widgetPos, bool exclude) {
 
 double FrameView::fitZoom() const {
   if (image_.isNull()) return 1.0;
-  return std::max(1e-3, std::min(width() / static_cast<double>(image_.width()), height() / static_cast<double>(image_.height())));
+  return std::max(
+      1e-3, std::min(width() / static_cast<double>(image_.width()), height() / static_cast<double>(image_.height())));
 }
 
 QPointF FrameView::imageOrigin() const {
@@ -128,7 +131,8 @@ void FrameView::paintEvent(QPaintEvent*) {
       p.setPen(QPen(QColor(0, 230, 120), 2));
       p.setBrush(Qt::NoBrush);
       for (const QRect& r : outlines_)
-        p.drawRect(QRectF(origin.x() + r.x() * zoom_, origin.y() + r.y() * zoom_, r.width() * zoom_, r.height() * zoom_));
+        p.drawRect(
+            QRectF(origin.x() + r.x() * zoom_, origin.y() + r.y() * zoom_, r.width() * zoom_, r.height() * zoom_));
     }
   }
   if (!title_.isEmpty()) {
@@ -159,7 +163,9 @@ void FrameView::mousePressEvent(QMouseEvent* event) {
       rectStart_ = rectEnd_ = widgetToImage(event->position());
       return;
     }
-    stroke_ = event->button() == Qt::LeftButton ? Stroke::Exclude : event->button() == Qt::RightButton ? Stroke::Include : Stroke::None;
+    stroke_ = event->button() == Qt::LeftButton    ? Stroke::Exclude
+              : event->button() == Qt::RightButton ? Stroke::Include
+                                                   : Stroke::None;
     if (stroke_ != Stroke::None) paintMask(event->position(), stroke_ == Stroke::Exclude);
     return;
   }
@@ -193,9 +199,10 @@ void FrameView::mouseReleaseEvent(QMouseEvent*) {
   if (ended == Stroke::Rectangle) {
     const QRectF r = QRectF(rectStart_, rectEnd_).normalized();
     const QRect bounds(QPoint(0, 0), image_.size());
-    const QRect pixels = QRect(QPoint(static_cast<int>(std::floor(r.left())), static_cast<int>(std::floor(r.top()))),
-                               QPoint(static_cast<int>(std::ceil(r.right())) - 1, static_cast<int>(std::ceil(r.bottom())) - 1))
-                             .intersected(bounds);
+    const QRect pixels =
+        QRect(QPoint(static_cast<int>(std::floor(r.left())), static_cast<int>(std::floor(r.top()))),
+              QPoint(static_cast<int>(std::ceil(r.right())) - 1, static_cast<int>(std::ceil(r.bottom())) - 1))
+            .intersected(bounds);
     update();
     if (pixels.width() > 1 && pixels.height() > 1) emit roiDrawn(pixels);
   } else if (ended != Stroke::None) {

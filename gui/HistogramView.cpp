@@ -31,7 +31,8 @@ void HistogramView::paintEvent(QPaintEvent*) {
   for (std::size_t i = 0; i < bins_.size(); ++i) {
     const double frac = maxLog > 0 ? std::log1p(static_cast<double>(bins_[i])) / maxLog : 0.0;
     const bool last = i + 1 == bins_.size();
-    p.fillRect(QRectF(i * w, h - frac * h, std::max(1.0, w), frac * h), last && bins_[i] ? QColor(230, 40, 40) : QColor(170, 190, 220));
+    p.fillRect(QRectF(i * w, h - frac * h, std::max(1.0, w), frac * h),
+               last && bins_[i] ? QColor(230, 40, 40) : QColor(170, 190, 220));
   }
   const double full = static_cast<double>((1 << bitDepth_) - 1);
   p.setPen(QPen(QColor(255, 200, 0), 1));

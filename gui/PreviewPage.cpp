@@ -1,4 +1,5 @@
-// PreviewPage: real-time side by side of the recording, model::FlameModel's reconstruction of it and a synthesized flame.
+// PreviewPage: real-time side by side of the recording, model::FlameModel's reconstruction of it and a synthesized
+// flame.
 #include "gui/PreviewPage.h"
 
 #include <algorithm>
@@ -77,9 +78,12 @@ PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(pare
   width_ = percentSlider(25, 300, 100);
   intensity_ = percentSlider(10, 300, 100);
   scale_ = percentSlider(25, 300, 100);
-  const std::pair<const char*, QSlider*> rows[] = {{"Wind strength", windStrength_}, {"Wind direction", windDirection_},
-                                                   {"Height", height_},          {"Width", width_},
-                                                   {"Intensity", intensity_},    {"Scale", scale_}};
+  const std::pair<const char*, QSlider*> rows[] = {{"Wind strength", windStrength_},
+                                                   {"Wind direction", windDirection_},
+                                                   {"Height", height_},
+                                                   {"Width", width_},
+                                                   {"Intensity", intensity_},
+                                                   {"Scale", scale_}};
   for (const auto& [name, slider] : rows) {
     auto* value = new QLabel;
     value->setMinimumWidth(60);
@@ -109,7 +113,8 @@ PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(pare
   exportProgress_ = new QProgressBar;
   exportProgress_->setVisible(false);
   sideBySideButton_ = new QPushButton("Export side by side…");
-  sideBySideButton_->setToolTip("Input | fitted reconstruction | synthesized, one frame per fitted frame, as an MP4 (.mp4) or a folder of PNGs");
+  sideBySideButton_->setToolTip(
+      "Input | fitted reconstruction | synthesized, one frame per fitted frame, as an MP4 (.mp4) or a folder of PNGs");
   auto* exportRow = new QHBoxLayout;
   exportRow->addWidget(exportButton_);
   exportRow->addWidget(sideBySideButton_);
@@ -390,7 +395,8 @@ void PreviewPage::colormapChosen(int index) {
     setColormap(text);
     return;
   }
-  const QString path = QFileDialog::getOpenFileName(this, "Colour map LUT file", QString(), "LUT files (*.lut *.txt);;All files (*)");
+  const QString path =
+      QFileDialog::getOpenFileName(this, "Colour map LUT file", QString(), "LUT files (*.lut *.txt);;All files (*)");
   if (path.isEmpty() || !setColormap(path)) colormapBox_->setCurrentIndex(colormapBox_->findText(colormapSpec_));
 }
 
@@ -406,7 +412,8 @@ void PreviewPage::chooseSideBySideExport() {
                [this](const QString& path) { exportSideBySideTo(path); });
 }
 
-void PreviewPage::askAndExport(const QString& title, const QString& filter, const std::function<void(const QString&)>& start) {
+void PreviewPage::askAndExport(const QString& title, const QString& filter,
+                               const std::function<void(const QString&)>& start) {
   // While an export runs its button cancels it.
   if (exporting()) {
     exportJob_->cancel();
@@ -427,10 +434,10 @@ bool PreviewPage::exportTo(const QString& path, uint64_t frames) {
     emit errorOccurred(QString::fromStdString(st.error()));
     return false;
   }
-  return startExport(path, frames, [job](const model::FlameModel& m, const std::string& modelDir,
-                                         const synthesis::Progress& progress, const std::atomic<bool>* cancel) {
-    return synthesis::synthesize(m, modelDir, job, progress, cancel);
-  });
+  return startExport(
+      path, frames,
+      [job](const model::FlameModel& m, const std::string& modelDir, const synthesis::Progress& progress,
+            const std::atomic<bool>* cancel) { return synthesis::synthesize(m, modelDir, job, progress, cancel); });
 }
 
 bool PreviewPage::exportSideBySideTo(const QString& path) {
@@ -442,17 +449,18 @@ bool PreviewPage::exportSideBySideTo(const QString& path) {
   // The user's recording and selection (the model's: the session drops a model with its recording).
   const std::string recording = session_.recording().toStdString();
   const std::string selection = session_.selection().toStdString();
-  return startExport(path, 0, [job, recording, selection](const model::FlameModel& m, const std::string& modelDir,
-                                                          const synthesis::Progress& progress,
-                                                          const std::atomic<bool>* cancel) -> Status {
-    // The frames the model was fitted on, conditioned as they were (selection, the model's dark, ROI).
-    synthesis::SideBySideJob j = job;
-    auto spec = model::ReportSession::inputFor(
-        m, {recording, m.source().selection.empty() ? std::string() : selection, {}, m.source().roi});
-    if (!spec) return Error{spec.error()};
-    j.input = *spec;
-    return synthesis::sideBySide(m, modelDir, j, progress, cancel);
-  });
+  return startExport(
+      path, 0,
+      [job, recording, selection](const model::FlameModel& m, const std::string& modelDir,
+                                  const synthesis::Progress& progress, const std::atomic<bool>* cancel) -> Status {
+        // The frames the model was fitted on, conditioned as they were (selection, the model's dark, ROI).
+        synthesis::SideBySideJob j = job;
+        auto spec = model::ReportSession::inputFor(
+            m, {recording, m.source().selection.empty() ? std::string() : selection, {}, m.source().roi});
+        if (!spec) return Error{spec.error()};
+        j.input = *spec;
+        return synthesis::sideBySide(m, modelDir, j, progress, cancel);
+      });
 }
 
 bool PreviewPage::startExport(const QString& path, uint64_t frames, ExportWork work) {
@@ -477,10 +485,13 @@ bool PreviewPage::startExport(const QString& path, uint64_t frames, ExportWork w
     if (!m)
       st = Error{m.error()};
     else
-      st = work(*m, modelDir, [done, total](uint64_t d, uint64_t t) {
-        total->store(t);
-        done->store(d);
-      }, cancel);
+      st = work(
+          *m, modelDir,
+          [done, total](uint64_t d, uint64_t t) {
+            total->store(t);
+            done->store(d);
+          },
+          cancel);
     const bool cancelled = cancel->load();
     return [this, st, path, cancelled] {
       exportTimer_->stop();

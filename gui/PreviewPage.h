@@ -1,4 +1,5 @@
-// PreviewPage: the input replayed beside its fitted reconstruction and a synthesized flame, with manipulation and export.
+// PreviewPage: the input replayed beside its fitted reconstruction and a synthesized flame, with manipulation and
+// export.
 #pragma once
 
 #include <atomic>
@@ -79,7 +80,7 @@ class PreviewPage : public QWidget {
 
  private:
   using ExportWork = std::function<flame::Status(const model::FlameModel&, const std::string& modelDir,
-                                          const synthesis::Progress&, const std::atomic<bool>* cancel)>;
+                                                 const synthesis::Progress&, const std::atomic<bool>* cancel)>;
   bool startExport(const QString& path, uint64_t frames, ExportWork work);
   void chooseSideBySideExport();
   void stopWorker();
@@ -120,7 +121,7 @@ class PreviewPage : public QWidget {
   struct Slot {
     std::mutex mutex;
     QImage input, reconstruction, synthesized;
-    std::string synthNote;  // why there is no synthesized flame (no dynamics, …)
+    std::string synthNote;                          // why there is no synthesized flame (no dynamics, …)
     std::shared_ptr<synthesis::Synthesizer> synth;  // while the worker runs
     std::shared_ptr<const synthesis::Colormap> colormap;
     synthesis::Manipulation manipulation;

@@ -10,19 +10,25 @@ PreviewWorker::PreviewWorker(capture::LatestFrameConsumer& consumer) : consumer_
   thread_.setObjectName("preview-map");
   moveToThread(&thread_);
   thread_.start();
-  QMetaObject::invokeMethod(this, [this] {
-    timer_ = new QTimer(this);
-    timer_->setInterval(5);
-    connect(timer_, &QTimer::timeout, this, &PreviewWorker::poll);
-    timer_->start();
-  }, Qt::QueuedConnection);
+  QMetaObject::invokeMethod(
+      this,
+      [this] {
+        timer_ = new QTimer(this);
+        timer_->setInterval(5);
+        connect(timer_, &QTimer::timeout, this, &PreviewWorker::poll);
+        timer_->start();
+      },
+      Qt::QueuedConnection);
 }
 
 PreviewWorker::~PreviewWorker() {
-  QMetaObject::invokeMethod(this, [this] {
-    delete timer_;
-    timer_ = nullptr;
-  }, Qt::BlockingQueuedConnection);
+  QMetaObject::invokeMethod(
+      this,
+      [this] {
+        delete timer_;
+        timer_ = nullptr;
+      },
+      Qt::BlockingQueuedConnection);
   thread_.quit();
   thread_.wait();
 }

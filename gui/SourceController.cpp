@@ -11,7 +11,8 @@ namespace flame::gui {
 namespace {
 
 int64_t nowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
 }
 
 }  // namespace
@@ -31,11 +32,14 @@ SourceController::SourceController(capture::LatestFrameConsumer& preview) : prev
 SourceController::~SourceController() {
   cancel_ = true;
   // Close on the control thread (the source's contract), then let the thread go.
-  QMetaObject::invokeMethod(this, [this] {
-    doClose();
-    delete statsTimer_;
-    statsTimer_ = nullptr;
-  }, Qt::BlockingQueuedConnection);
+  QMetaObject::invokeMethod(
+      this,
+      [this] {
+        doClose();
+        delete statsTimer_;
+        statsTimer_ = nullptr;
+      },
+      Qt::BlockingQueuedConnection);
   thread_.quit();
   thread_.wait();
 }
@@ -190,7 +194,8 @@ void SourceController::requestControls(const ControlValues& values) {
     const bool wasLive = acquisition_ != nullptr;
     if (wasLive) doLive(false);  // setters apply while the source is stopped
     Status st;
-    if (values.pixelFormat.size() && values.pixelFormat != source_->info().pixelFormat) st = source_->setPixelFormat(values.pixelFormat);
+    if (values.pixelFormat.size() && values.pixelFormat != source_->info().pixelFormat)
+      st = source_->setPixelFormat(values.pixelFormat);
     if (st && values.roi) st = source_->setRoi(*values.roi);
     if (st && values.frameRate) st = source_->setFrameRate(*values.frameRate);
     if (st && values.exposureUs) st = source_->setExposureUs(*values.exposureUs);
@@ -251,8 +256,8 @@ void SourceController::requestRecord(const capture::RecordSettings& settings) {
       message = QString::fromStdString(result.error());
     } else if (!result->ended) {
       ok = false;
-      message = QString::fromStdString(result->ended.error() + " (the recording holds the " + std::to_string(result->written) +
-                                        " frames written before)");
+      message = QString::fromStdString(result->ended.error() + " (the recording holds the " +
+                                       std::to_string(result->written) + " frames written before)");
     } else {
       message = QString("recorded %1 frames into %2").arg(result->written).arg(QString::fromStdString(settings.out));
     }

@@ -39,7 +39,7 @@ struct SourceSnapshot {
   capture::SourceInfo info;
   capture::SourceCapabilities caps;
   capture::SourceStats stats;
-  double fps = 0.0;  ///< measured over the last half second
+  double fps = 0.0;               ///< measured over the last half second
   capture::RecordSummary record;  ///< progress of the running (or last) recording
   std::vector<capture::DeviceDescription> devices;
   std::vector<std::string> deviceNotes;

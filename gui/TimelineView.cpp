@@ -81,7 +81,8 @@ void TimelineView::paintEvent(QPaintEvent*) {
   for (const auto& r : selection_->runs)
     p.fillRect(QRectF(xOf(r.first), kRunsTop, xOf(r.last + 1) - xOf(r.first), kRunsHeight), QColor(90, 140, 220));
   if (run_.length() > 1 || run_.last > 0) {
-    const QRectF band(xOf(run_.first), kStripTop - 6, xOf(run_.last + 1) - xOf(run_.first), kRunsTop + kRunsHeight - kStripTop + 10);
+    const QRectF band(xOf(run_.first), kStripTop - 6, xOf(run_.last + 1) - xOf(run_.first),
+                      kRunsTop + kRunsHeight - kStripTop + 10);
     p.setPen(QPen(QColor(255, 210, 0), 2));
     p.setBrush(QColor(255, 210, 0, 40));
     p.drawRect(band);

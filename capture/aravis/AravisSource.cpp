@@ -55,11 +55,17 @@ enum class BufferFate { Deliver, Bad };
 
 BufferFate fateOf(ArvBufferStatus status, FrameStatus& frameStatus) {
   switch (status) {
-    case ARV_BUFFER_STATUS_SUCCESS: frameStatus = FrameStatus::Complete; return BufferFate::Deliver;
+    case ARV_BUFFER_STATUS_SUCCESS:
+      frameStatus = FrameStatus::Complete;
+      return BufferFate::Deliver;
     case ARV_BUFFER_STATUS_MISSING_PACKETS:
     case ARV_BUFFER_STATUS_TIMEOUT:
-    case ARV_BUFFER_STATUS_ABORTED: frameStatus = FrameStatus::Incomplete; return BufferFate::Bad;
-    default: frameStatus = FrameStatus::Corrupt; return BufferFate::Bad;
+    case ARV_BUFFER_STATUS_ABORTED:
+      frameStatus = FrameStatus::Incomplete;
+      return BufferFate::Bad;
+    default:
+      frameStatus = FrameStatus::Corrupt;
+      return BufferFate::Bad;
   }
 }
 
@@ -86,12 +92,15 @@ std::string stringFeature(ArvDevice* device, std::initializer_list<const char*> 
   return std::string();
 }
 
-bool isOurFormat(const char* name) { return name != nullptr && findPixelFormat(name) != nullptr && findPixelFormat(name)->pfnc != 0; }
+bool isOurFormat(const char* name) {
+  return name != nullptr && findPixelFormat(name) != nullptr && findPixelFormat(name)->pfnc != 0;
+}
 
 }  // namespace
 
 Status AravisOptions::check() const {
-  if (streamBuffers < 16) return fail("aravis: stream buffers must be at least 16, got " + std::to_string(streamBuffers));
+  if (streamBuffers < 16)
+    return fail("aravis: stream buffers must be at least 16, got " + std::to_string(streamBuffers));
   if (dataBitDepth != 0 && !isSupportedBitDepth(dataBitDepth))
     return fail("aravis: data bit depth must be 8, 10, 12 or 16, got " + std::to_string(dataBitDepth));
   if (!(lostAfterS > 0.0) || lostAfterS > 60.0)
@@ -154,9 +163,7 @@ struct AravisSource::Impl {
 
   Status error(const std::string& what) const { return fail(uri + ": " + what); }
 
-  static void onControlLost(ArvGvDevice*, gpointer data) {
-    static_cast<Impl*>(data)->controlLost.store(true);
-  }
+  static void onControlLost(ArvGvDevice*, gpointer data) { static_cast<Impl*>(data)->controlLost.store(true); }
 
   // Runs on Aravis's stream thread: raise its priority, never touch the camera.
   static void streamCallback(void* data, ArvStreamCallbackType type, ArvBuffer*) {
@@ -174,8 +181,8 @@ struct AravisSource::Impl {
       if (setpriority(PRIO_PROCESS, static_cast<id_t>(tid), -10) == 0) {
         note = "stream thread: nice -10 (real-time priority refused: " + why + ")";
       } else {
-        note = "stream thread: normal priority (real-time refused: " + why + "; nice -10 refused: " +
-               std::strerror(errno) + ")";
+        note = "stream thread: normal priority (real-time refused: " + why +
+               "; nice -10 refused: " + std::strerror(errno) + ")";
       }
       std::cerr << "flame: " << self->uri << ": " << note << "\n";
     }
@@ -212,8 +219,8 @@ struct AravisSource::Impl {
     const char* pfText = arv_camera_get_pixel_format_as_string(camera, &err);
     std::string pf = pfText != nullptr ? pfText : "";
     g_clear_error(&err);
-    double exposure = arv_camera_is_exposure_time_available(camera, nullptr)
-                          ? arv_camera_get_exposure_time(camera, &err) : 0.0;
+    double exposure =
+        arv_camera_is_exposure_time_available(camera, nullptr) ? arv_camera_get_exposure_time(camera, &err) : 0.0;
     g_clear_error(&err);
     double gain = arv_camera_is_gain_available(camera, nullptr) ? arv_camera_get_gain(camera, &err) : 0.0;
     g_clear_error(&err);
@@ -584,8 +591,8 @@ Status AravisSource::setRoi(const Roi& roi) {
   if (want.width < minW || want.height < minH || want.x < 0 || want.y < 0 || want.x + want.width > fullW ||
       want.y + want.height > fullH)
     return fail(d.uri + ": --roi " + want.toString() + " does not fit the sensor " + std::to_string(fullW) + "x" +
-                std::to_string(fullH) + " (width " + std::to_string(minW) + ".." + std::to_string(maxW) +
-                ", height " + std::to_string(minH) + ".." + std::to_string(maxH) + ")");
+                std::to_string(fullH) + " (width " + std::to_string(minW) + ".." + std::to_string(maxW) + ", height " +
+                std::to_string(minH) + ".." + std::to_string(maxH) + ")");
   if (want.width % stepX != 0 || want.height % stepY != 0)
     return fail(d.uri + ": --roi " + want.toString() + ": width must be a multiple of " + std::to_string(stepX) +
                 " and height of " + std::to_string(stepY));
@@ -618,8 +625,8 @@ Status AravisSource::setPixelFormat(std::string_view name) {
   }
   g_free(names);
   if (!offered)
-    return fail(d.uri + ": --pixel-format " + std::string(name) + " is not offered (allowed: " +
-                (allowed.empty() ? "none" : allowed) + ")");
+    return fail(d.uri + ": --pixel-format " + std::string(name) +
+                " is not offered (allowed: " + (allowed.empty() ? "none" : allowed) + ")");
   arv_camera_set_pixel_format_from_string(d.camera, std::string(name).c_str(), &err);
   if (err != nullptr) return fail(d.uri + ": cannot set --pixel-format " + std::string(name) + ": " + takeMessage(err));
   d.refreshInfo();
@@ -653,7 +660,8 @@ Status AravisSource::setTriggerMode(TriggerMode mode) {
       break;
     }
   }
-  if (err != nullptr) return d.error("cannot set trigger mode " + std::string(toString(mode)) + ": " + takeMessage(err));
+  if (err != nullptr)
+    return d.error("cannot set trigger mode " + std::string(toString(mode)) + ": " + takeMessage(err));
   {
     std::lock_guard lock(d.infoMutex);
     d.trigger = mode;
@@ -687,7 +695,8 @@ Status AravisSource::start(FrameHandler onFrame, EndHandler onEnd) {
     w = d.info.width;
     h = d.info.height;
   }
-  if (w <= 0 || h <= 0) return d.error("the camera reports an empty image " + std::to_string(w) + "x" + std::to_string(h));
+  if (w <= 0 || h <= 0)
+    return d.error("the camera reports an empty image " + std::to_string(w) + "x" + std::to_string(h));
   if (!d.pool || d.pool->width() != w || d.pool->height() != h) {
     if (d.pool) d.retiredPools.push_back(std::move(d.pool));
     d.pool = std::make_unique<FramePool>(d.options.poolSize, w, h);
@@ -708,7 +717,8 @@ Status AravisSource::start(FrameHandler onFrame, EndHandler onEnd) {
 
   GError* err = nullptr;
   ArvStream* stream = arv_camera_create_stream(d.camera, Impl::streamCallback, &d, &err);
-  if (stream == nullptr) return d.error("cannot create the stream: " + (err != nullptr ? takeMessage(err) : std::string("unknown error")));
+  if (stream == nullptr)
+    return d.error("cannot create the stream: " + (err != nullptr ? takeMessage(err) : std::string("unknown error")));
   if (ARV_IS_GV_STREAM(stream)) {
     g_object_set(stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_AUTO, "packet-resend",
                  ARV_GV_STREAM_PACKET_RESEND_ALWAYS, nullptr);

@@ -21,11 +21,11 @@ struct AravisOptions {
   /// Corrupt. When false they are dropped instead and counted in droppedTransport, so that every
   /// frame not received whole leaves a frame-id gap.
   bool keepIncomplete = true;
-  int dataBitDepth = 0;    ///< significant bits of 16-bit formats (the demo camera: 12); 0: the format's own
+  int dataBitDepth = 0;  ///< significant bits of 16-bit formats (the demo camera: 12); 0: the format's own
   /// No frame for this long while free-running (or for ten frame periods, if longer) means the
   /// camera is lost: 60 frames at 40 fps, far beyond any hiccup of a working camera.
   double lostAfterS = 1.5;
-  std::string uri;         ///< what the user asked for ("aravis:ID", "fake:NAME"), for messages; default aravis:ID
+  std::string uri;  ///< what the user asked for ("aravis:ID", "fake:NAME"), for messages; default aravis:ID
   /// The serial number the camera must report (the demo camera: its name); "" checks the device
   /// that answered against the ID it was opened by instead. A mismatch is refused, naming both.
   std::string expectedSerial;
@@ -38,10 +38,10 @@ struct AravisOptions {
 
 /// Aravis's own counters for the current (or last) stream, to be checked against ours.
 struct AravisTransportStats {
-  uint64_t completed = 0;       ///< arv_stream_get_statistics: n_completed_buffers
-  uint64_t failures = 0;        ///< n_failures (missing packets, timeouts, size mismatches)
-  uint64_t underruns = 0;       ///< no ArvBuffer queued when a frame arrived
-  uint64_t resentPackets = 0;   ///< arv_gv_stream_get_statistics (GigE only)
+  uint64_t completed = 0;      ///< arv_stream_get_statistics: n_completed_buffers
+  uint64_t failures = 0;       ///< n_failures (missing packets, timeouts, size mismatches)
+  uint64_t underruns = 0;      ///< no ArvBuffer queued when a frame arrived
+  uint64_t resentPackets = 0;  ///< arv_gv_stream_get_statistics (GigE only)
   uint64_t missingPackets = 0;
   // Ours, splitting SourceStats::droppedTransport: frame ids that never arrived, and buffers
   // Aravis delivered as failed that were dropped (keepIncomplete false).

@@ -74,7 +74,8 @@ Status gvcpPortFree(const std::string& uri) {
 
 Status DemoOptions::check() const {
   if (!validName(name)) return fail("fake:" + name + ": the name must be 1-15 letters, digits, '-' or '_'");
-  if (!(fps > 0.0 && fps <= 1000.0)) return fail("fake:" + name + ": fps must be in (0, 1000], got " + std::to_string(fps));
+  if (!(fps > 0.0 && fps <= 1000.0))
+    return fail("fake:" + name + ": fps must be in (0, 1000], got " + std::to_string(fps));
   if (!isSupportedBitDepth(bitDepth) || bitDepth == 8)
     return fail("fake:" + name + ": bit depth must be 10, 12 or 16, got " + std::to_string(bitDepth));
   if (std::none_of(std::begin(kDemoFormats), std::end(kDemoFormats), [&](const char* f) { return pixelFormat == f; }))
@@ -388,7 +389,7 @@ Result<std::unique_ptr<CaptureSource>> DemoCamera::open(std::string_view rest, c
   aravis.uri = "fake:" + demoOptions.name;
   aravis.backend = "fake";
   aravis.dataBitDepth = demoOptions.bitDepth;
-  aravis.expectedSerial = demoOptions.name;  // refuse any other camera that answers at the address
+  aravis.expectedSerial = demoOptions.name;   // refuse any other camera that answers at the address
   aravis.expectedUserName = camera->token();  // ... and any other demo camera of the same name
   aravis.keepIncomplete = options.keepIncomplete;
   auto source = AravisSource::open(camera->address(), options, aravis);

@@ -22,11 +22,11 @@ struct DemoOptions {
   std::string recording;      ///< frames to stream; "" finds the bundled one (see DemoCamera::findRecording)
   bool generate = false;      ///< send the generated flame even when a recording could be found
   double fps = 40.0;
-  int bitDepth = 12;          ///< significant bits of the source frames (12: the camera's own numbers in every 12-bit format)
+  int bitDepth = 12;  ///< significant bits of the source frames (12: the camera's own numbers in every 12-bit format)
   /// The pixel format the camera is in when a client connects (a real camera keeps what it was last
   /// set to): Mono8, Mono12, Mono12Packed, Mono12p (the default) or Mono16.
   std::string pixelFormat = "Mono12p";
-  int width = 1000;           ///< size of the generated flame, used only when no recording is found
+  int width = 1000;  ///< size of the generated flame, used only when no recording is found
   int height = 1000;
   double lostPacketRatio = 0.0;  ///< fraction of GVSP packets the camera drops (it never resends them)
   Status check() const;
@@ -110,7 +110,7 @@ class DemoCamera {
   // the camera's thread, and lets the destructor know no fill is under way, in terms it can check.
   std::mutex fillMutex_;
   bool attached_ = false;
-  std::vector<int64_t> idToIndex_;  // 65536 entries, −1 = not sent
+  std::vector<int64_t> idToIndex_;    // 65536 entries, −1 = not sent
   std::vector<uint16_t> rowScratch_;  // one row of values before packing (fill thread only)
 };
 

@@ -46,24 +46,34 @@ std::string fourccToString(uint32_t code) {
 
 std::size_t PixelFormat::packedBytes(std::size_t pixels) const {
   switch (packing) {
-    case P::Byte: return pixels;
-    case P::Word16: return pixels * 2;
+    case P::Byte:
+      return pixels;
+    case P::Word16:
+      return pixels * 2;
     case P::Mono12Packed:
-    case P::Mono12p: return (pixels * 3 + 1) / 2;
-    case P::Mipi10: return (pixels + 3) / 4 * 5;
-    case P::Mipi12: return (pixels + 1) / 2 * 3;
+    case P::Mono12p:
+      return (pixels * 3 + 1) / 2;
+    case P::Mipi10:
+      return (pixels + 3) / 4 * 5;
+    case P::Mipi12:
+      return (pixels + 1) / 2 * 3;
   }
   return 0;
 }
 
 std::size_t PixelFormat::pixelsIn(std::size_t bytes) const {
   switch (packing) {
-    case P::Byte: return bytes;
-    case P::Word16: return bytes / 2;
+    case P::Byte:
+      return bytes;
+    case P::Word16:
+      return bytes / 2;
     case P::Mono12Packed:
-    case P::Mono12p: return bytes * 2 / 3;
-    case P::Mipi10: return bytes / 5 * 4;
-    case P::Mipi12: return bytes / 3 * 2;
+    case P::Mono12p:
+      return bytes * 2 / 3;
+    case P::Mipi10:
+      return bytes / 5 * 4;
+    case P::Mipi12:
+      return bytes / 3 * 2;
   }
   return 0;
 }

@@ -43,12 +43,12 @@ std::string fourccToString(uint32_t code);
 
 /// How the pixels of one row (or of the whole image, for `Bitstream`) are laid out in bytes.
 enum class PixelPacking : uint8_t {
-  Byte,         ///< one byte per pixel
-  Word16,       ///< one little-endian 16-bit word per pixel, value in the low bitDepth bits
-  Mono12Packed, ///< GigE Vision: 2 pixels in 3 bytes, high bits first, low nibbles share the middle byte
-  Mono12p,      ///< PFNC: 12-bit values packed LSB first into a continuous bit stream
-  Mipi10,       ///< MIPI CSI-2 RAW10: 4 pixels in 5 bytes, the 5th holding the 2 low bits of each
-  Mipi12,       ///< MIPI CSI-2 RAW12: 2 pixels in 3 bytes, the 3rd holding the 4 low bits of each
+  Byte,          ///< one byte per pixel
+  Word16,        ///< one little-endian 16-bit word per pixel, value in the low bitDepth bits
+  Mono12Packed,  ///< GigE Vision: 2 pixels in 3 bytes, high bits first, low nibbles share the middle byte
+  Mono12p,       ///< PFNC: 12-bit values packed LSB first into a continuous bit stream
+  Mipi10,        ///< MIPI CSI-2 RAW10: 4 pixels in 5 bytes, the 5th holding the 2 low bits of each
+  Mipi12,        ///< MIPI CSI-2 RAW12: 2 pixels in 3 bytes, the 3rd holding the 4 low bits of each
 };
 
 /// Unpacks `count` pixels from `src` into `dst`. `src` holds at least packedBytes(count) bytes.
@@ -59,7 +59,7 @@ struct PixelFormat {
   std::string_view name;  ///< as in docs/pixel-formats.md and SourceInfo::pixelFormat
   uint32_t pfnc = 0;
   uint32_t fourcc = 0;
-  int bitDepth = 0;       ///< significant bits of each unpacked value
+  int bitDepth = 0;  ///< significant bits of each unpacked value
   PixelPacking packing = PixelPacking::Byte;
   UnpackFn unpack = nullptr;
 

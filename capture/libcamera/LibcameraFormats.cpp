@@ -37,11 +37,16 @@ const PixelFormat* libcameraLayout(std::string_view name) {
   if (stem != "R" && !(stem.size() == 5 && isBayerFormat(stem))) return nullptr;
   if (suffix.empty()) {
     switch (depth) {
-      case 8: return findPixelFormat("GREY");
-      case 10: return findPixelFormat("Y10");
-      case 12: return findPixelFormat("Y12");
-      case 16: return findPixelFormat("Y16");
-      default: return nullptr;
+      case 8:
+        return findPixelFormat("GREY");
+      case 10:
+        return findPixelFormat("Y10");
+      case 12:
+        return findPixelFormat("Y12");
+      case 16:
+        return findPixelFormat("Y16");
+      default:
+        return nullptr;
     }
   }
   if (suffix == "_CSI2P") {

@@ -51,7 +51,8 @@ Result<std::shared_ptr<lc::CameraManager>> cameraManager() {
   // first starts, so it must be set before the first libcamera call; a user's own setting wins.
   ::setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", 0);
   auto m = std::make_shared<lc::CameraManager>();
-  if (int r = m->start(); r != 0) return fail(std::string("libcamera: cannot start the camera manager: ") + std::strerror(-r));
+  if (int r = m->start(); r != 0)
+    return fail(std::string("libcamera: cannot start the camera manager: ") + std::strerror(-r));
   gManager = m;
   return m;
 }
@@ -149,7 +150,8 @@ std::vector<DeviceDescription> LibcameraSource::list(std::vector<std::string>* n
     return found;
   }
   for (const auto& camera : (*manager)->cameras())
-    found.push_back({"libcamera:" + camera->id(), "libcamera", modelOf(*camera), camera->id(), "libcamera " + modelOf(*camera)});
+    found.push_back(
+        {"libcamera:" + camera->id(), "libcamera", modelOf(*camera), camera->id(), "libcamera " + modelOf(*camera)});
   if (found.empty() && notes) notes->push_back("libcamera: no cameras found");
   return found;
 }
@@ -170,7 +172,8 @@ Result<std::unique_ptr<LibcameraSource>> LibcameraSource::open(const std::string
     return fail(uri + ": no such camera (" + (known.empty() ? "libcamera found none" : "found: " + known) + ")");
   }
   if (int r = d.camera->acquire(); r != 0)
-    return fail(uri + ": cannot acquire the camera: " + std::strerror(-r) + (r == -EBUSY ? " (in use by another program?)" : ""));
+    return fail(uri + ": cannot acquire the camera: " + std::strerror(-r) +
+                (r == -EBUSY ? " (in use by another program?)" : ""));
   d.acquired = true;
   d.info.uri = uri;
   d.info.backend = "libcamera";
@@ -219,7 +222,8 @@ Status LibcameraSource::Impl::configure(const std::string& want) {
   caps.bitDepths.clear();
   for (const std::string& f : offered) {
     const int bits = libcameraLayout(f)->bitDepth;
-    if (std::find(caps.bitDepths.begin(), caps.bitDepths.end(), bits) == caps.bitDepths.end()) caps.bitDepths.push_back(bits);
+    if (std::find(caps.bitDepths.begin(), caps.bitDepths.end(), bits) == caps.bitDepths.end())
+      caps.bitDepths.push_back(bits);
   }
   std::sort(caps.bitDepths.begin(), caps.bitDepths.end());
   const lc::SizeRange sizes = cfg.formats().range(cfg.pixelFormat);
@@ -270,7 +274,8 @@ Status LibcameraSource::setExposureUs(double us) {
   const Range r = d.caps.exposureUs;
   if (r.max <= 0.0) return fail(d.info.uri + ": exposure cannot be set (the camera has no ExposureTime control)");
   if (!std::isfinite(us) || !r.contains(us))
-    return fail(d.info.uri + ": exposure " + number(us) + " µs is out of range [" + number(r.min) + ", " + number(r.max) + "] µs");
+    return fail(d.info.uri + ": exposure " + number(us) + " µs is out of range [" + number(r.min) + ", " +
+                number(r.max) + "] µs");
   std::lock_guard lock(d.controlsMutex);
   d.pendingExposure = static_cast<int32_t>(std::lround(us));
   return {};
@@ -281,7 +286,8 @@ Status LibcameraSource::setGainDb(double db) {
   const Range r = d.caps.gainDb;
   if (r.max <= r.min) return fail(d.info.uri + ": gain cannot be set (the camera has no AnalogueGain control)");
   if (!std::isfinite(db) || !r.contains(db))
-    return fail(d.info.uri + ": gain " + number(db) + " dB is out of range [" + number(r.min) + ", " + number(r.max) + "] dB");
+    return fail(d.info.uri + ": gain " + number(db) + " dB is out of range [" + number(r.min) + ", " + number(r.max) +
+                "] dB");
   std::lock_guard lock(d.controlsMutex);
   d.pendingGain = static_cast<float>(dbToLinearGain(db));
   return {};
@@ -291,9 +297,11 @@ Status LibcameraSource::setFrameRate(double fps) {
   Impl& d = *impl_;
   if (running()) return fail(d.info.uri + ": the frame rate cannot be changed while streaming");
   const Range r = d.caps.frameRate;
-  if (r.max <= 0.0) return fail(d.info.uri + ": the frame rate cannot be set (the camera has no FrameDurationLimits control)");
+  if (r.max <= 0.0)
+    return fail(d.info.uri + ": the frame rate cannot be set (the camera has no FrameDurationLimits control)");
   if (!std::isfinite(fps) || !r.contains(fps))
-    return fail(d.info.uri + ": frame rate " + number(fps) + " fps is out of range [" + number(r.min) + ", " + number(r.max) + "] fps");
+    return fail(d.info.uri + ": frame rate " + number(fps) + " fps is out of range [" + number(r.min) + ", " +
+                number(r.max) + "] fps");
   d.frameDurationUs = std::llround(1e6 / fps);
   std::lock_guard lock(d.infoMutex);
   d.info.fps = 1e6 / static_cast<double>(*d.frameDurationUs);
@@ -327,7 +335,8 @@ Status LibcameraSource::start(FrameHandler onFrame, EndHandler onEnd) {
   const SourceInfo now = info();
   if (!d.pool || d.pool->width() != now.width || d.pool->height() != now.height) {
     if (d.pool && d.pool->available() != d.pool->capacity())
-      return fail(d.info.uri + ": frames of the previous stream are still held; release them before changing the format");
+      return fail(d.info.uri +
+                  ": frames of the previous stream are still held; release them before changing the format");
     d.pool = std::make_unique<FramePool>(d.options.poolSize, now.width, now.height);
   }
   d.allocator = std::make_unique<lc::FrameBufferAllocator>(d.camera);
@@ -465,14 +474,15 @@ void LibcameraSource::Impl::process(lc::Request* request) {
   FrameInfo& fi = frame->info;
   fi.frameId = step.id;
   const lc::ControlList& md = request->metadata();
-  fi.deviceTimestampNs = static_cast<int64_t>(md.get(lc::controls::SensorTimestamp).value_or(static_cast<int64_t>(meta.timestamp)));
+  fi.deviceTimestampNs =
+      static_cast<int64_t>(md.get(lc::controls::SensorTimestamp).value_or(static_cast<int64_t>(meta.timestamp)));
   fi.hostTimestampNs = realtimeNs();
   fi.exposureUs = md.get(lc::controls::ExposureTime).value_or(0);
   fi.gainDb = linearGainToDb(md.get(lc::controls::AnalogueGain).value_or(1.0f));
   fi.bitDepth = layout->bitDepth;
-  fi.status = !r.ok() ? FrameStatus::Corrupt
+  fi.status = !r.ok()                                                          ? FrameStatus::Corrupt
               : meta.status != lc::FrameMetadata::FrameSuccess || !r->complete ? FrameStatus::Incomplete
-                                                                                : FrameStatus::Complete;
+                                                                               : FrameStatus::Complete;
   {
     std::lock_guard lock(infoMutex);
     info.exposureUs = fi.exposureUs;

@@ -11,7 +11,8 @@ namespace {
 constexpr double kDefaultFps = 40.0;  // the studio's camera rate, for inputs that state none
 
 int64_t nowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 }  // namespace
 
@@ -117,7 +118,8 @@ void ReplaySource::run() {
   const double period = 1.0 / info_.fps;
   // Pace from the recorded device clock when there is one, else at the nominal rate.
   const bool useTimestamps = !recorded_.empty() && recorded_.front().deviceTimestampNs != 0 &&
-                             recorded_.back().deviceTimestampNs > recorded_.front().deviceTimestampNs && options_.fps <= 0;
+                             recorded_.back().deviceTimestampNs > recorded_.front().deviceTimestampNs &&
+                             options_.fps <= 0;
   const uint64_t idSpan = recorded_.empty() ? n : recorded_.back().frameId - recorded_.front().frameId + 1;
   Frame scratch;  // read target for frames that find no buffer, so the sequence still advances
   Status end;
@@ -129,7 +131,9 @@ void ReplaySource::run() {
     for (std::size_t i = 0; i < n && !stopRequested_; ++i) {
       double due = elapsed;
       if (useTimestamps) {
-        due = lap * (static_cast<double>(recorded_.back().deviceTimestampNs - recorded_.front().deviceTimestampNs) * 1e-9 + period) +
+        due = lap * (static_cast<double>(recorded_.back().deviceTimestampNs - recorded_.front().deviceTimestampNs) *
+                         1e-9 +
+                     period) +
               static_cast<double>(recorded_[i].deviceTimestampNs - recorded_.front().deviceTimestampNs) * 1e-9;
       }
       if (paced) {

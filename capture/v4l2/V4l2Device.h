@@ -1,4 +1,5 @@
-// V4l2Device: the thin system-call layer under the V4L2 backend (open/ioctl/mmap/poll/close), replaceable by a fake in tests.
+// V4l2Device: the thin system-call layer under the V4L2 backend (open/ioctl/mmap/poll/close), replaceable by a fake in
+// tests.
 #pragma once
 
 #include <poll.h>

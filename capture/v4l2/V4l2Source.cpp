@@ -134,7 +134,8 @@ Status V4l2Source::negotiateFormat() {
     if (device_->ioctl(fd_, VIDIOC_ENUM_FMT, &d) != 0) break;
     if (findPixelFormatByFourcc(d.pixelformat)) offered_.push_back(d.pixelformat);
   }
-  if (offered_.empty()) return fail(info_.uri + ": the device offers no supported pixel format (GREY, Y10, Y12, Y16, Y10P, Y12P)");
+  if (offered_.empty())
+    return fail(info_.uri + ": the device offers no supported pixel format (GREY, Y10, Y12, Y16, Y10P, Y12P)");
   v4l2_format fmt{};
   fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   FLAME_TRY(ioctlStatus(VIDIOC_G_FMT, &fmt, "VIDIOC_G_FMT"));
@@ -193,7 +194,9 @@ Status V4l2Source::negotiateFormat() {
 }
 
 Status V4l2Source::setRoi(const Roi& roi) {
-  if (!canCrop_) return fail(info_.uri + ": the driver offers no cropping (VIDIOC_G_SELECTION), so no ROI; use --roi when fitting instead");
+  if (!canCrop_)
+    return fail(info_.uri +
+                ": the driver offers no cropping (VIDIOC_G_SELECTION), so no ROI; use --roi when fitting instead");
   if (running()) return fail(info_.uri + ": the ROI cannot be changed while streaming");
   const Roi& b = cropBounds_;
   const Roi want = roi.empty() ? b : roi;
@@ -222,8 +225,9 @@ Status V4l2Source::setRoi(const Roi& roi) {
   }
   FLAME_TRY(readFormat());
   if (info_.width != static_cast<int>(sel.r.width) || info_.height != static_cast<int>(sel.r.height))
-    return fail(info_.uri + ": the driver cropped to " + std::to_string(sel.r.width) + "x" + std::to_string(sel.r.height) +
-                " but scales it to " + std::to_string(info_.width) + "x" + std::to_string(info_.height));
+    return fail(info_.uri + ": the driver cropped to " + std::to_string(sel.r.width) + "x" +
+                std::to_string(sel.r.height) + " but scales it to " + std::to_string(info_.width) + "x" +
+                std::to_string(info_.height));
   {
     std::lock_guard lock(infoMutex_);
     const Roi applied{sel.r.left, sel.r.top, static_cast<int>(sel.r.width), static_cast<int>(sel.r.height)};
@@ -238,7 +242,8 @@ Status V4l2Source::readFormat() {
   fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   FLAME_TRY(ioctlStatus(VIDIOC_G_FMT, &fmt, "VIDIOC_G_FMT"));
   const PixelFormat* f = findPixelFormatByFourcc(fmt.fmt.pix.pixelformat);
-  if (!f) return fail(info_.uri + ": the driver reports unsupported pixel format " + fourccToString(fmt.fmt.pix.pixelformat));
+  if (!f)
+    return fail(info_.uri + ": the driver reports unsupported pixel format " + fourccToString(fmt.fmt.pix.pixelformat));
   if (fmt.fmt.pix.width == 0 || fmt.fmt.pix.height == 0 || fmt.fmt.pix.width > 65535 || fmt.fmt.pix.height > 65535)
     return fail(info_.uri + ": the driver reports a bad frame size " + std::to_string(fmt.fmt.pix.width) + "x" +
                 std::to_string(fmt.fmt.pix.height));
@@ -329,7 +334,8 @@ Status V4l2Source::setControl(const Control& c, int32_t value, const char* what)
 }
 
 Status V4l2Source::setExposureUs(double us) {
-  if (exposure_.id == 0) return fail(info_.uri + ": exposure cannot be set (the device has no absolute exposure control)");
+  if (exposure_.id == 0)
+    return fail(info_.uri + ": exposure cannot be set (the device has no absolute exposure control)");
   const Range range = caps_.exposureUs;
   if (!std::isfinite(us) || !range.contains(us))
     return fail(info_.uri + ": exposure " + number(us) + " µs is out of range [" + number(range.min) + ", " +
@@ -386,7 +392,8 @@ Status V4l2Source::setPixelFormat(std::string_view name) {
   std::string offered;
   for (uint32_t code : offered_) offered += (offered.empty() ? "" : ", ") + fourccToString(code);
   if (!f || f->fourcc == 0 || std::find(offered_.begin(), offered_.end(), f->fourcc) == offered_.end())
-    return fail(info_.uri + ": pixel format '" + std::string(name) + "' is not offered (the device has: " + offered + ")");
+    return fail(info_.uri + ": pixel format '" + std::string(name) + "' is not offered (the device has: " + offered +
+                ")");
   if (running()) return fail(info_.uri + ": the pixel format cannot be changed while streaming");
   v4l2_format fmt{};
   fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -396,7 +403,9 @@ Status V4l2Source::setPixelFormat(std::string_view name) {
   fmt.fmt.pix.bytesperline = 0;  // let the driver choose its stride
   if (device_->ioctl(fd_, VIDIOC_S_FMT, &fmt) != 0) {
     const int e = errno;
-    if (e == EBUSY) return fail(info_.uri + ": cannot set pixel format " + std::string(name) + ": the device is busy (streaming elsewhere?)");
+    if (e == EBUSY)
+      return fail(info_.uri + ": cannot set pixel format " + std::string(name) +
+                  ": the device is busy (streaming elsewhere?)");
     return fail(info_.uri + ": cannot set pixel format " + std::string(name) + ": " + errnoText(e));
   }
   if (fmt.fmt.pix.pixelformat != f->fourcc)
@@ -436,7 +445,8 @@ Status V4l2Source::start(FrameHandler onFrame, EndHandler onEnd) {
   const SourceInfo now = info();
   if (!pool_ || pool_->width() != now.width || pool_->height() != now.height) {
     if (pool_ && pool_->available() != pool_->capacity())
-      return fail(info_.uri + ": frames of the previous stream are still held; release them before changing the format");
+      return fail(info_.uri +
+                  ": frames of the previous stream are still held; release them before changing the format");
     pool_ = std::make_unique<FramePool>(options_.poolSize, now.width, now.height);
   }
 
@@ -446,7 +456,8 @@ Status V4l2Source::start(FrameHandler onFrame, EndHandler onEnd) {
   req.memory = V4L2_MEMORY_MMAP;
   if (device_->ioctl(fd_, VIDIOC_REQBUFS, &req) != 0) {
     const int e = errno;
-    return fail(info_.uri + ": cannot allocate buffers: " + (e == EBUSY ? "the device is busy (in use by another program?)" : errnoText(e)));
+    return fail(info_.uri + ": cannot allocate buffers: " +
+                (e == EBUSY ? "the device is busy (in use by another program?)" : errnoText(e)));
   }
   buffers_.resize(req.count);
   if (req.count < 2) {
@@ -461,8 +472,10 @@ Status V4l2Source::start(FrameHandler onFrame, EndHandler onEnd) {
     Status st = ioctlStatus(VIDIOC_QUERYBUF, &b, "VIDIOC_QUERYBUF");
     if (st.ok()) {
       void* addr = device_->mmap(b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, static_cast<off_t>(b.m.offset));
-      if (addr == MAP_FAILED) st = fail(info_.uri + ": cannot map buffer " + std::to_string(i) + ": " + errnoText(errno));
-      else buffers_[i] = {addr, b.length};
+      if (addr == MAP_FAILED)
+        st = fail(info_.uri + ": cannot map buffer " + std::to_string(i) + ": " + errnoText(errno));
+      else
+        buffers_[i] = {addr, b.length};
     }
     if (st.ok()) st = ioctlStatus(VIDIOC_QBUF, &b, "VIDIOC_QBUF");
     if (!st.ok()) {
@@ -538,8 +551,8 @@ void V4l2Source::run() {
                            bytesPerLine_, frame->image);
       FrameInfo& fi = frame->info;
       fi.frameId = step.id;
-      fi.deviceTimestampNs = static_cast<int64_t>(b.timestamp.tv_sec) * 1000000000 +
-                             static_cast<int64_t>(b.timestamp.tv_usec) * 1000;
+      fi.deviceTimestampNs =
+          static_cast<int64_t>(b.timestamp.tv_sec) * 1000000000 + static_cast<int64_t>(b.timestamp.tv_usec) * 1000;
       fi.hostTimestampNs = realtimeNs();
       {
         std::lock_guard lock(infoMutex_);
@@ -547,9 +560,9 @@ void V4l2Source::run() {
         fi.gainDb = info_.gainDb;
       }
       fi.bitDepth = format_->bitDepth;
-      fi.status = !r.ok() ? FrameStatus::Corrupt
+      fi.status = !r.ok()                                           ? FrameStatus::Corrupt
                   : (b.flags & V4L2_BUF_FLAG_ERROR) || !r->complete ? FrameStatus::Incomplete
-                                                                     : FrameStatus::Complete;
+                                                                    : FrameStatus::Complete;
       delivered = true;
     }
     // Back to the driver before the hand-off, so that it never runs short while a consumer works.

@@ -44,7 +44,8 @@ const bool registered = registerCommand(
     {"convert", "Convert a video, TIFF stack or image folder into NAME.flrec", 25,
      [](CLI::App& app, const GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<ConvertArgs>();
-       app.add_option("input", a->input, "Video (MP4, AVI, …), multi-page TIFF, or folder of 16-bit PNG/TIFF images")->required();
+       app.add_option("input", a->input, "Video (MP4, AVI, …), multi-page TIFF, or folder of 16-bit PNG/TIFF images")
+           ->required();
        app.add_option("--out", a->out, "Output recording NAME.flrec")->required();
        app.add_option("--bit-depth", a->bitDepth, "Depth 8-bit data is scaled into (8, 10, 12)")->capture_default_str();
        app.add_option("--fps", a->fps, "Frame rate to record (default: the input's, else 40)");

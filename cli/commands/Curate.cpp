@@ -61,7 +61,8 @@ int runCurate(CurateArgs& a, const GlobalOptions& g) {
     j["runs"] = nlohmann::json::array();
     for (const auto& run : s.runs) j["runs"].push_back({{"first_index", run.first}, {"last_index", run.last}});
     if (chosen) {
-      j["selected"] = {{"first_index", s.selected.first}, {"last_index", s.selected.last},
+      j["selected"] = {{"first_index", s.selected.first},
+                       {"last_index", s.selected.last},
                        {"by", s.userSelected ? "user" : "score"}};
       j["out"] = a.out;
     } else {
@@ -93,19 +94,25 @@ const bool registered = registerCommand(
        curation::CurationOptions& o = a->request.options;
        app.add_option("--in", a->request.recording, "Recording NAME.flrec")->required();
        app.add_option("--out", a->out, "Selection file to write (SEL.json)")->required();
-       app.add_option("--dark", a->request.dark, "Dark calibration NAME.fldark (default: estimate the background per frame)");
+       app.add_option("--dark", a->request.dark,
+                      "Dark calibration NAME.fldark (default: estimate the background per frame)");
        app.add_option("--roi", a->request.roi, "Analyse only x,y,w,h");
        app.add_option("--mask", a->request.mask, "Analyse only where this image (PNG, …) is nonzero");
        app.add_option("--length", o.runLength, "Frames to select; 0: the whole best clean run")->capture_default_str();
        app.add_option("--first", a->first, "Select from this frame index (overrides the score)");
        app.add_option("--last", a->last, "Select up to this frame index (with --first; default first + length - 1)");
        app.add_option("--noise-k", o.noiseK, "Threshold in noise levels")->capture_default_str();
-       app.add_option("--peak-fraction", o.peakFraction, "Threshold as a share of the flame's peak")->capture_default_str();
-       app.add_option("--plume-fraction", o.plumeLightFraction, "Share of the light a plume must hold")->capture_default_str();
-       app.add_option("--min-area", o.minComponentArea, "Smaller components are specks (pixels)")->capture_default_str();
-       app.add_option("--max-saturated", o.maxSaturatedFraction, "Largest clipped share of the flame accepted")->capture_default_str();
+       app.add_option("--peak-fraction", o.peakFraction, "Threshold as a share of the flame's peak")
+           ->capture_default_str();
+       app.add_option("--plume-fraction", o.plumeLightFraction, "Share of the light a plume must hold")
+           ->capture_default_str();
+       app.add_option("--min-area", o.minComponentArea, "Smaller components are specks (pixels)")
+           ->capture_default_str();
+       app.add_option("--max-saturated", o.maxSaturatedFraction, "Largest clipped share of the flame accepted")
+           ->capture_default_str();
        app.add_flag("--keep-cut-off", a->keepCutOff, "Accept frames whose flame touches the region's edge");
-       app.add_flag("--overwrite", a->overwrite, "Replace an existing selection file (anything but a JSON file is refused)");
+       app.add_flag("--overwrite", a->overwrite,
+                    "Replace an existing selection file (anything but a JSON file is refused)");
        app.add_flag("--json", a->json, "Print the summary as JSON");
        return [a, &g] { return runCurate(*a, g); };
      }});

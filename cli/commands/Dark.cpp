@@ -71,7 +71,8 @@ void printSummary(const MasterDark& dark, const std::string& file) {
             << h.height << " (" << h.bitDepth << "-bit, exposure " << num(h.exposureUs) << " us, gain "
             << num(h.gainDb, 2) << " dB) combined by " << toString(h.method);
   if (h.method == CombineMethod::SigmaClip) std::cout << " at " << num(h.clipSigma) << " sigma";
-  if (h.method == CombineMethod::SigmaClip) std::cout << ", " << num(100.0 * h.clippedFraction, 3) << "% of samples clipped";
+  if (h.method == CombineMethod::SigmaClip)
+    std::cout << ", " << num(100.0 * h.clippedFraction, 3) << "% of samples clipped";
   std::cout << "\n";
   if (!h.cameraModel.empty() || !h.cameraSerial.empty())
     std::cout << "  camera: " << (h.cameraModel.empty() ? "?" : h.cameraModel) << " serial "
@@ -84,7 +85,8 @@ void printSummary(const MasterDark& dark, const std::string& file) {
     std::cout << "  dark current: " << num(s.darkCurrent, 2) << " DN in this exposure, " << num(s.darkCurrentPerS, 2)
               << " DN/s (median)\n";
   } else {
-    std::cout << "  level: " << num(s.level, 2) << " DN (median; bias and dark current together: pass --bias to separate them)\n";
+    std::cout << "  level: " << num(s.level, 2)
+              << " DN (median; bias and dark current together: pass --bias to separate them)\n";
   }
   std::cout << "  fixed-pattern noise: " << num(s.levelSpread, 2) << " DN (spatial 1.4826 MAD of the level)\n";
   std::cout << "  noise: " << num(s.noise, 2) << " DN (median temporal std)\n";
@@ -102,8 +104,10 @@ bool isLiveUri(const std::string& uri) {
 int runInfo(const DarkArgs& a) {
   auto dark = loadDark(a.info);
   if (!dark) return cli::reportError(dark.error());
-  if (a.json) std::cout << summaryJson(*dark, a.info).dump(2) << "\n";
-  else printSummary(*dark, a.info);
+  if (a.json)
+    std::cout << summaryJson(*dark, a.info).dump(2) << "\n";
+  else
+    printSummary(*dark, a.info);
   return cli::kOk;
 }
 
@@ -128,7 +132,8 @@ int runBuild(const DarkArgs& a, const cli::GlobalOptions& g) {
   }
   if (Status s = o.check(); !s) return cli::reportError(s.error(), cli::kUsageError);
   const std::string sourcePath = isLiveUri(a.source) ? std::string() : capture::sourceFile(a.source);
-  if (int rc = cli::checkOutput("--out", a.out, capture::OutputKind::Dark, a.overwrite, {sourcePath, a.bias})) return rc;
+  if (int rc = cli::checkOutput("--out", a.out, capture::OutputKind::Dark, a.overwrite, {sourcePath, a.bias}))
+    return rc;
 
   Result<MasterDark> dark = Error{""};
   if (isLiveUri(a.source)) {
@@ -148,7 +153,8 @@ int runBuild(const DarkArgs& a, const cli::GlobalOptions& g) {
   if (!dark) return cli::reportError(dark.error());
   if (Status s = saveDark(a.out, *dark, a.overwrite); !s) return cli::reportError(s.error());
   if (!g.quiet) {
-    if (a.json) std::cout << summaryJson(*dark, a.out).dump(2) << "\n";
+    if (a.json)
+      std::cout << summaryJson(*dark, a.out).dump(2) << "\n";
     else {
       printSummary(*dark, a.out);
       std::cout << "wrote " << a.out << "\n";
@@ -171,10 +177,16 @@ const bool registered = cli::registerCommand(
        app.add_option("--bias", a->bias, "A bias .fldark (built with --type bias) to separate dark current");
        app.add_option("--type", a->type, "dark or bias")->capture_default_str();
        app.add_option_function<double>(
-           "--sensor-temp", [a](double t) { a->sensorTemp = t; a->haveTemp = true; },
+           "--sensor-temp",
+           [a](double t) {
+             a->sensorTemp = t;
+             a->haveTemp = true;
+           },
            "Sensor temperature in C, recorded as CCD-TEMP");
        app.add_flag("--overwrite", a->overwrite, "Replace an existing dark file (anything else is refused)");
-       app.add_flag("--no-light-check", a->noLightCheck, "Accept frames that look lit: a bright pedestal, or a sensor whose defects cluster (a flame is refused even 2 px wide)");
+       app.add_flag("--no-light-check", a->noLightCheck,
+                    "Accept frames that look lit: a bright pedestal, or a sensor whose defects cluster (a flame is "
+                    "refused even 2 px wide)");
        app.add_option("--timeout", a->timeout, "Seconds to wait for a camera's frames")->capture_default_str();
        app.add_option("--info", a->info, "Describe an existing .fldark instead of building one");
        app.add_flag("--json", a->json, "Print the summary as JSON");

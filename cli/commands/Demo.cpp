@@ -1,4 +1,5 @@
-// flamectl demo: the whole pipeline out of the box — record the demo camera, dark, curate, fit, learn, synthesize, side by side.
+// flamectl demo: the whole pipeline out of the box — record the demo camera, dark, curate, fit, learn, synthesize, side
+// by side.
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -65,14 +66,15 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
   };
   std::vector<Step> steps = {
       {"record " + std::to_string(a.frames) + " frames from " + source,
-       {"record", "--source", source, "--frames", std::to_string(a.frames), "--out", d + "capture.flrec", "--overwrite"}},
+       {"record", "--source", source, "--frames", std::to_string(a.frames), "--out", d + "capture.flrec",
+        "--overwrite"}},
   };
   if (a.fast) steps.back().args.push_back("--fast");
   if (!a.recordOnly) {
     std::vector<Step> rest = {
         {"master dark: the same camera with the lens covered",
-         {"dark", "--source", fakeCamera ? coveredCamera : "replay:" + darkFrames, "--frames", "32", "--method", "sigma-clip",
-          "--out", d + "dark.fldark", "--overwrite"}},
+         {"dark", "--source", fakeCamera ? coveredCamera : "replay:" + darkFrames, "--frames", "32", "--method",
+          "sigma-clip", "--out", d + "dark.fldark", "--overwrite"}},
         {"curate: reject multi-plume, empty, saturated frames; pick a clean run",
          {"curate", "--in", d + "capture.flrec", "--dark", d + "dark.fldark", "--length", std::to_string(a.length),
           "--out", d + "selection.json", "--overwrite"}},
@@ -112,7 +114,9 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
       goalsMissed = true;
       continue;
     }
-    if (rc != 0) return reportError("demo: step " + std::to_string(index) + " (" + s.args[0] + ") failed with exit code " + std::to_string(rc));
+    if (rc != 0)
+      return reportError("demo: step " + std::to_string(index) + " (" + s.args[0] + ") failed with exit code " +
+                         std::to_string(rc));
   }
   if (goalsMissed)
     std::fprintf(stderr,
@@ -121,7 +125,8 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
     std::printf("\ndemo: done in %.1f s%s; outputs in %s\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                 goalsMissed ? ", with realism goals missed" : "", a.out.c_str());
-    for (const char* f : {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4", "sidebyside.mp4"})
+    for (const char* f :
+         {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4", "sidebyside.mp4"})
       if (fs::exists(d + f)) std::printf("  %s%s\n", d.c_str(), f);
   }
   return kOk;
@@ -136,7 +141,8 @@ const bool registered = registerCommand(
        app.add_option("--frames", a->frames, "Frames to record")->capture_default_str();
        app.add_option("--length", a->length, "Clean frames to select for fitting")->capture_default_str();
        app.add_option("--synth-frames", a->synthFrames, "Frames to synthesize")->capture_default_str();
-       app.add_option("--method", a->method, "Learner: em-kalman, em-condensation or least-squares")->capture_default_str();
+       app.add_option("--method", a->method, "Learner: em-kalman, em-condensation or least-squares")
+           ->capture_default_str();
        app.add_flag("--fast", a->fast, "Do not pace a replay at its recorded rate");
        app.add_flag("--record-only", a->recordOnly, "Stop after recording");
        return [a, &g] { return runDemo(*a, g); };

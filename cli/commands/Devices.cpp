@@ -24,7 +24,10 @@ int runDevices(const DevicesArgs& a) {
   if (a.json) {
     nlohmann::json list = nlohmann::json::array();
     for (const auto& d : devices)
-      list.push_back({{"uri", d.uri}, {"backend", d.backend}, {"model", d.model}, {"serial", d.serial},
+      list.push_back({{"uri", d.uri},
+                      {"backend", d.backend},
+                      {"model", d.model},
+                      {"serial", d.serial},
                       {"description", d.description}});
     nlohmann::json j = {{"devices", list}, {"notes", notes}};
     std::printf("%s\n", j.dump(2).c_str());
@@ -42,13 +45,12 @@ int runDevices(const DevicesArgs& a) {
   return kOk;
 }
 
-const bool registered = registerCommand(
-    {"devices", "List the demo camera and the cameras of every backend", 15,
-     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
-       auto a = std::make_shared<DevicesArgs>();
-       app.add_flag("--json", a->json, "Print the list as JSON");
-       return [a] { return runDevices(*a); };
-     }});
+const bool registered = registerCommand({"devices", "List the demo camera and the cameras of every backend", 15,
+                                         [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+                                           auto a = std::make_shared<DevicesArgs>();
+                                           app.add_flag("--json", a->json, "Print the list as JSON");
+                                           return [a] { return runDevices(*a); };
+                                         }});
 
 }  // namespace
 }  // namespace flame::cli

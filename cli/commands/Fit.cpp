@@ -94,13 +94,14 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
                         {"held_out", heldOut ? heldOut->toJson() : nlohmann::json(nullptr)}};
     std::cout << j.dump(2) << "\n";
   } else if (!g.quiet) {
-    std::printf("fitted %zu frames (%llu..%llu) of %s%s\n", n, static_cast<unsigned long long>(model->source().firstIndex),
+    std::printf("fitted %zu frames (%llu..%llu) of %s%s\n", n,
+                static_cast<unsigned long long>(model->source().firstIndex),
                 static_cast<unsigned long long>(model->source().lastIndex), a.in.c_str(),
                 a.selection.empty() ? "" : (" (selection " + a.selection + ")").c_str());
     std::printf("  %d parameters: height, %d path, %d width, %d eigenflames (%.1f%% of the normalised variance)\n",
                 o.paramCount(), o.np, o.nw, o.ne, 100.0 * explained);
-    std::printf("  frame %dx%d, canonical grid %dx%d, working scale 1/%d, %s\n", model->width(), model->height(), o.gridWidth,
-                o.gridHeight, model->workScale(),
+    std::printf("  frame %dx%d, canonical grid %dx%d, working scale 1/%d, %s\n", model->width(), model->height(),
+                o.gridWidth, o.gridHeight, model->workScale(),
                 o.refine > 0 ? ("shapes refined (up to " + std::to_string(o.refine) + " iterations)").c_str()
                              : "shapes from the moments only");
     std::printf("  base (%.1f, %.1f), axis (%.3f, %.3f), height %.1f px mean (%.1f..%.1f)\n", model->pose().base.x,
@@ -117,19 +118,25 @@ const bool registered = cli::registerCommand(
      [](CLI::App& app, const cli::GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<FitArgs>();
        app.add_option("--in", a->in, "Recording (.flrec, TIFF stack, image folder or video)")->required();
-       app.add_option("--selection", a->selection, "Selection file from flamectl curate: fit its selected run (without it: every frame frames.jsonl marks complete)");
-       app.add_option("--dark", a->dark, "Master dark (.fldark) to subtract first (copied into the model as dark.fldark)");
+       app.add_option("--selection", a->selection,
+                      "Selection file from flamectl curate: fit its selected run (without it: every frame frames.jsonl "
+                      "marks complete)");
+       app.add_option("--dark", a->dark,
+                      "Master dark (.fldark) to subtract first (copied into the model as dark.fldark)");
        app.add_option("--roi", a->roi, "Crop x,y,w,h before fitting");
        app.add_option("--np", a->options.np, "Path samples")->capture_default_str();
        app.add_option("--nw", a->options.nw, "Width samples")->capture_default_str();
        app.add_option("--ne", a->options.ne, "Eigenflames")->capture_default_str();
-       app.add_option("--grid", a->options.gridWidth, "Canonical grid width (height is twice it)")->capture_default_str();
-       app.add_option("--refine", a->options.refine,
-                      "Refinement iterations per frame (analysis by synthesis); 0: shape from the moments only, as the paper")
+       app.add_option("--grid", a->options.gridWidth, "Canonical grid width (height is twice it)")
+           ->capture_default_str();
+       app.add_option(
+              "--refine", a->options.refine,
+              "Refinement iterations per frame (analysis by synthesis); 0: shape from the moments only, as the paper")
            ->capture_default_str();
        app.add_option("--threads", a->options.threads, "Worker threads")->capture_default_str();
        app.add_option("--holdout", a->holdout,
-                      "Fit on all but the last FRACTION of the frames and compare the model on them with PCA of the raw frames (as many components as parameters)");
+                      "Fit on all but the last FRACTION of the frames and compare the model on them with PCA of the "
+                      "raw frames (as many components as parameters)");
        app.add_flag("--json", a->json, "Print the summary as JSON");
        app.add_flag("--overwrite", a->overwrite, "Replace an existing model folder (anything else is refused)");
        app.add_option("--out", a->out, "Model folder to write (NAME.flmodel)")->required();

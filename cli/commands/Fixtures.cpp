@@ -24,7 +24,7 @@ struct FixtureArgs {
   double dropRate = 0.0;
   double exposureUs = 10000.0;
   double gainDb = 0.0;
-  int bitDepth = 0;           // 0: the kind's
+  int bitDepth = 0;          // 0: the kind's
   double clipFraction = -1;  // < 0: the kind's
   std::string video;
   bool deflate = false;
@@ -36,13 +36,17 @@ int generate(const FixtureArgs& a, const flame::cli::GlobalOptions& global) {
   using flame::cli::reportError;
   const auto kind = fixtures::parseKind(a.kind);
   if (!kind)
-    return reportError("--kind: unknown kind '" + a.kind + "' (expected " + fixtures::kindList() + ")", cli::kUsageError);
+    return reportError("--kind: unknown kind '" + a.kind + "' (expected " + fixtures::kindList() + ")",
+                       cli::kUsageError);
   fixtures::FixtureOptions o = fixtures::FixtureOptions::forKind(*kind);
-  if (a.bitDepth == 8 && o.camera.bitDepth != 8) o.camera = fixtures::eightBitCamera();
-  else if (a.bitDepth == 12 && o.camera.bitDepth != 12) o.camera = fixtures::CameraParams{};
+  if (a.bitDepth == 8 && o.camera.bitDepth != 8)
+    o.camera = fixtures::eightBitCamera();
+  else if (a.bitDepth == 12 && o.camera.bitDepth != 12)
+    o.camera = fixtures::CameraParams{};
   else if (a.bitDepth != 0 && a.bitDepth != 8 && a.bitDepth != 12)
     return reportError("--bit-depth: must be 8 or 12, got " + std::to_string(a.bitDepth), cli::kUsageError);
-  if (a.clipFraction >= 0) o.clipFraction = a.clipFraction;
+  if (a.clipFraction >= 0)
+    o.clipFraction = a.clipFraction;
   else if (a.clipFraction != -1)
     return reportError("--clip-fraction: must lie in [0, 0.6]", cli::kUsageError);
   o.video = a.video;
@@ -84,15 +88,18 @@ const bool registered = flame::cli::registerCommand(
      [](CLI::App& app, const flame::cli::GlobalOptions& global) -> std::function<int()> {
        auto args = std::make_shared<FixtureArgs>();
        app.require_subcommand(1);
-       CLI::App* gen = app.add_subcommand("generate", "Simulate a flame (or a covered lens) and record it as OUT.flrec");
+       CLI::App* gen =
+           app.add_subcommand("generate", "Simulate a flame (or a covered lens) and record it as OUT.flrec");
        gen->add_option("--kind", args->kind,
                        "steady, gusty, dark; real-footage conditions: clipped (8-bit, clipped core), jar (8-bit, lit "
                        "glass background), smoke (streaks, flamelets, dim bridges), bending (8-bit, draft)")
            ->capture_default_str();
-       gen->add_option("--bit-depth", args->bitDepth, "8 or 12 (default: the kind's; clipped, jar and bending are 8-bit)");
+       gen->add_option("--bit-depth", args->bitDepth,
+                       "8 or 12 (default: the kind's; clipped, jar and bending are 8-bit)");
        gen->add_option("--clip-fraction", args->clipFraction,
                        "Share of the flame clipped at full scale (default: 0.27 for clipped and bending, else 0)");
-       gen->add_option("--video", args->video, "Also write the frames as 8-bit colour video OUT.avi (lossless) or OUT.mp4");
+       gen->add_option("--video", args->video,
+                       "Also write the frames as 8-bit colour video OUT.avi (lossless) or OUT.mp4");
        gen->add_option("--frames", args->frames, "Pages to write")->capture_default_str();
        gen->add_option("--size", args->size, "Output size WxH")->capture_default_str();
        gen->add_option("--seed", args->seed, "Seed of the scene and the noise")->capture_default_str();
@@ -100,13 +107,15 @@ const bool registered = flame::cli::registerCommand(
        gen->add_option("--out", args->out, "Output recording folder (OUT.flrec)");
        gen->add_option("--fps", args->fps, "Frame rate")->capture_default_str();
        gen->add_option("--flicker-hz", args->flickerHz, "Puffing frequency of the flame")->capture_default_str();
-       gen->add_option("--drop-rate", args->dropRate, "Probability of a dropped frame id before each page")->capture_default_str();
+       gen->add_option("--drop-rate", args->dropRate, "Probability of a dropped frame id before each page")
+           ->capture_default_str();
        gen->add_option("--exposure-us", args->exposureUs, "Exposure time")->capture_default_str();
        gen->add_option("--gain-db", args->gainDb, "Analogue gain")->capture_default_str();
        gen->add_flag("--deflate", args->deflate, "Compress the pages with deflate");
        gen->add_flag("--overwrite", args->overwrite, "Replace an existing recording (anything else is refused)");
        return [args, gen, &global] {
-         if (!gen->parsed()) return flame::cli::reportError("fixtures: expected a subcommand (generate)", flame::cli::kUsageError);
+         if (!gen->parsed())
+           return flame::cli::reportError("fixtures: expected a subcommand (generate)", flame::cli::kUsageError);
          return generate(*args, global);
        };
      }});

@@ -34,7 +34,8 @@ int runInfo(const InfoArgs& a) {
     const auto& info = rec->info();
     const auto& frames = rec->frames();
     j["kind"] = "recording";
-    j["source"] = {{"backend", info.backend}, {"device_id", info.deviceId}, {"model", info.model}, {"serial", info.serial}};
+    j["source"] = {
+        {"backend", info.backend}, {"device_id", info.deviceId}, {"model", info.model}, {"serial", info.serial}};
     j["start_time"] = info.startTime;
     j["pixel_format"] = info.pixelFormat;
     j["fps_requested"] = info.fps;
@@ -94,8 +95,8 @@ int runInfo(const InfoArgs& a) {
     std::printf("%-10s received %s%llu, written %llu, dropped %s%llu, frame-id gaps %llu, incomplete %llu (%s)\n",
                 "counters", interrupted ? "at least " : "",
                 static_cast<unsigned long long>(j["frames_received"].get<uint64_t>()),
-                static_cast<unsigned long long>(j["frames_written"].get<uint64_t>()),
-                interrupted ? "at least " : "", static_cast<unsigned long long>(j["frames_dropped"].get<uint64_t>()),
+                static_cast<unsigned long long>(j["frames_written"].get<uint64_t>()), interrupted ? "at least " : "",
+                static_cast<unsigned long long>(j["frames_dropped"].get<uint64_t>()),
                 static_cast<unsigned long long>(j["frame_id_gaps"].get<uint64_t>()),
                 static_cast<unsigned long long>(j["frames_incomplete"].get<uint64_t>()),
                 j["incomplete_frames"].get<std::string>() == "drop"
@@ -106,21 +107,22 @@ int runInfo(const InfoArgs& a) {
     if (interrupted)
       std::printf("%-10s interrupted: the writer never closed it; %zu whole frames are readable\n", "state", s.size());
     else if (j["ended_early"].get<bool>())
-      std::printf("%-10s ended early: %s%s\n", "state", reason.c_str(), detail.empty() ? "" : (" (" + detail + ")").c_str());
+      std::printf("%-10s ended early: %s%s\n", "state", reason.c_str(),
+                  detail.empty() ? "" : (" (" + detail + ")").c_str());
     else
       std::printf("%-10s complete%s\n", "state", reason.empty() ? "" : (" (" + reason + ")").c_str());
   }
   return kOk;
 }
 
-const bool registered = registerCommand(
-    {"info", "Show what a recording, TIFF stack, image folder or video holds", 10,
-     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
-       auto a = std::make_shared<InfoArgs>();
-       app.add_option("input", a->input, "NAME.flrec, TIFF stack, image folder or video")->required();
-       app.add_flag("--json", a->json, "Print JSON instead of a table");
-       return [a] { return runInfo(*a); };
-     }});
+const bool registered =
+    registerCommand({"info", "Show what a recording, TIFF stack, image folder or video holds", 10,
+                     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+                       auto a = std::make_shared<InfoArgs>();
+                       app.add_option("input", a->input, "NAME.flrec, TIFF stack, image folder or video")->required();
+                       app.add_flag("--json", a->json, "Print JSON instead of a table");
+                       return [a] { return runInfo(*a); };
+                     }});
 
 }  // namespace
 }  // namespace flame::cli

@@ -45,8 +45,8 @@ int runPredict(const LearnArgs& a, const GlobalOptions& g) {
   auto ts = TimeSeries::readCsv(a.series);
   if (!ts) return reportError(ts.error());
   if (ts->values.cols() != p->dim())
-    return reportError(a.series + ": " + std::to_string(ts->values.cols()) + " columns, but " + a.predict + " has dim " +
-                       std::to_string(p->dim()));
+    return reportError(a.series + ": " + std::to_string(ts->values.cols()) + " columns, but " + a.predict +
+                       " has dim " + std::to_string(p->dim()));
   if (!p->columns.empty() && p->columns != ts->columns)
     return reportError(a.series + ": the column names differ from those " + a.predict + " was learned on");
   auto pred = p->predict(ts->values);
@@ -83,7 +83,8 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   request.holdout = a.holdout;
   if (Status st = request.check(); !st) return reportError(asFlag(st.error(), {{"holdout", "holdout"}}), kUsageError);
   if (!a.out.empty())
-    if (int rc = checkOutput("--out", a.out, capture::OutputKind::JsonFile, a.overwrite, {a.series, a.model})) return rc;
+    if (int rc = checkOutput("--out", a.out, capture::OutputKind::JsonFile, a.overwrite, {a.series, a.model}))
+      return rc;
 
   // A model is read and written by ModelFile only: its process is a typed member of the model.
   std::optional<model::FlameModel> flameModel;
@@ -156,12 +157,13 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
     if (!a.model.empty()) j["model"] = a.model;
     std::cout << j.dump(2) << "\n";
   } else if (!g.quiet) {
-    std::printf("%s: order %d over %d columns, %d training rows, %d held-out rows\n", p.method.c_str(), p.order(), p.dim(),
-                train, test);
-    std::printf("iterations %d (%s)%s\n", result->iterations, result->converged ? "converged" : "stopped at --max-iter",
-                test > 0 && a.method != "least-squares"
-                    ? (", kept iteration " + std::to_string(result->bestIteration) + ", the best on the held-out rows").c_str()
-                    : "");
+    std::printf("%s: order %d over %d columns, %d training rows, %d held-out rows\n", p.method.c_str(), p.order(),
+                p.dim(), train, test);
+    std::printf(
+        "iterations %d (%s)%s\n", result->iterations, result->converged ? "converged" : "stopped at --max-iter",
+        test > 0 && a.method != "least-squares"
+            ? (", kept iteration " + std::to_string(result->bestIteration) + ", the best on the held-out rows").c_str()
+            : "");
     std::printf("training log-likelihood %.6f (exact)\n", result->finalLogLikelihood);
     if (result->prior.active)
       std::printf(
@@ -192,7 +194,8 @@ const bool registered = registerCommand(
        app.add_option("--model", a->model,
                       "Flame model NAME.flmodel: learns its parameters' dynamics and stores the process in the model");
        app.add_option("--out", a->out, "ARP.json to write (with --predict: the predictions CSV)");
-       app.add_option("--predict", a->predict, "ARP.json: write one-step predictions of --series to --out instead of learning");
+       app.add_option("--predict", a->predict,
+                      "ARP.json: write one-step predictions of --series to --out instead of learning");
        app.add_option("--method", a->method, "em-kalman, em-condensation or least-squares")->capture_default_str();
        app.add_option("--order", a->options.order, "Order K of the process")->capture_default_str();
        app.add_option("--particles", a->options.particles, "Particles Nc (em-condensation)")->capture_default_str();
@@ -207,12 +210,15 @@ const bool registered = registerCommand(
        app.add_option("--max-observation-noise", a->options.maxObservationNoise,
                       "EM: ceiling of the observation noise, a fraction of each parameter's variance (1: none)")
            ->capture_default_str();
-       app.add_option("--holdout", a->holdout, "Fraction of rows at the end kept out of learning, scored, and used by EM to choose its iteration")
+       app.add_option(
+              "--holdout", a->holdout,
+              "Fraction of rows at the end kept out of learning, scored, and used by EM to choose its iteration")
            ->capture_default_str();
        app.add_option("--fps", a->fps, "Frame rate for the oscillation frequencies (default 40, or model.json's fps)")
            ->each([a](const std::string&) { a->fpsGiven = true; });
        app.add_flag("--overwrite", a->overwrite,
-                    "Replace an existing --out file of the kind written (ARP.json, or the predictions CSV); anything else is refused");
+                    "Replace an existing --out file of the kind written (ARP.json, or the predictions CSV); anything "
+                    "else is refused");
        app.add_flag("--json", a->json, "Print the summary as JSON");
        return [a, &g] { return runLearn(*a, g); };
      }});

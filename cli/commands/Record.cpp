@@ -121,7 +121,9 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (r.rateShort())
     std::fprintf(stderr, "flamectl: warning: %s delivered %.1f fps (%s clock), below 95%% of the %g fps requested\n",
                  r.source.uri.c_str(), r.measuredFps, r.fpsClock.c_str(), r.requestedFps);
-  if (!r.ended) return reportError(r.ended.error() + " (the recording holds the " + std::to_string(r.written) + " frames written before)");
+  if (!r.ended)
+    return reportError(r.ended.error() + " (the recording holds the " + std::to_string(r.written) +
+                       " frames written before)");
   if (interrupted && r.stopReason == capture::kStopSignal)
     return reportError(std::string("interrupted by ") + signalName(signalSeen.load()) + " (the recording holds " +
                        std::to_string(r.written) + " frames)");
@@ -132,13 +134,17 @@ const bool registered = registerCommand(
     {"record", "Record frames from a camera, the demo camera or a replay into NAME.flrec", 20,
      [](CLI::App& app, const GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<RecordArgs>();
-       app.add_option("--source", a->s.source, "aravis:ID | v4l2:/dev/videoN | libcamera:ID | fake:NAME[?recording=PATH] | replay:PATH")->required();
+       app.add_option("--source", a->s.source,
+                      "aravis:ID | v4l2:/dev/videoN | libcamera:ID | fake:NAME[?recording=PATH] | replay:PATH")
+           ->required();
        app.add_option("--frames", a->s.frames, "Stop after N frames");
        app.add_option("--seconds", a->s.seconds, "Stop after S seconds");
        app.add_option("--out", a->s.out, "Output recording NAME.flrec")->required();
        app.add_option("--fps", a->fps, "Frame rate to set (a warning when the camera delivers under 95 % of it)")
            ->each([a](const std::string&) { a->haveFps = true; });
-       app.add_option("--exposure-us", a->exposure, "Exposure time to set (µs)")->each([a](const std::string&) { a->haveExposure = true; });
+       app.add_option("--exposure-us", a->exposure, "Exposure time to set (µs)")->each([a](const std::string&) {
+         a->haveExposure = true;
+       });
        app.add_option("--gain-db", a->gain, "Gain to set (dB)")->each([a](const std::string&) { a->haveGain = true; });
        app.add_option("--roi", a->roi, "Sensor region x,y,w,h");
        app.add_option("--pixel-format", a->s.pixelFormat,

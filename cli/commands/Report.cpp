@@ -1,4 +1,5 @@
-// flamectl report: reconstructs every frame from the model and prints its fidelity (PSNR flame/frame, NCC); optionally writes the reconstructions.
+// flamectl report: reconstructs every frame from the model and prints its fidelity (PSNR flame/frame, NCC); optionally
+// writes the reconstructions.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -67,11 +68,14 @@ const bool registered = cli::registerCommand(
      [](CLI::App& app, const cli::GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<ReportArgs>();
        app.add_option("--model", a->model, "Model folder (NAME.flmodel)")->required();
-       app.add_option("--in", a->in, "Recording to reconstruct (the fitted one or one of the same geometry)")->required();
+       app.add_option("--in", a->in, "Recording to reconstruct (the fitted one or one of the same geometry)")
+           ->required();
        app.add_option("--selection", a->selection, "Only the selected run of a selection file");
-       app.add_option("--dark", a->dark, "Master dark (default: the model's own copy, dark.fldark, of the one it was fitted with)");
+       app.add_option("--dark", a->dark,
+                      "Master dark (default: the model's own copy, dark.fldark, of the one it was fitted with)");
        app.add_option("--recon-out", a->reconOut, "Write the reconstructions as a .flrec recording");
-       app.add_flag("--overwrite", a->overwrite, "Replace an existing --recon-out recording (anything else is refused)");
+       app.add_flag("--overwrite", a->overwrite,
+                    "Replace an existing --recon-out recording (anything else is refused)");
        app.add_flag("--json", a->json, "Print the figures as JSON");
        return [a, &g] { return runReport(*a, g); };
      }});

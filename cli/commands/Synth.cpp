@@ -1,4 +1,5 @@
-// flamectl synth / sidebyside / evaluate: new flames from a learned model, the comparison video, and the realism report.
+// flamectl synth / sidebyside / evaluate: new flames from a learned model, the comparison video, and the realism
+// report.
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -67,7 +68,8 @@ int runSynth(SynthArgs& a, const GlobalOptions& g) {
   // The output policy, before anything is read: no output over an input, --overwrite only over
   // an output of the kind written.
   const std::vector<std::string> inputs = {a.model, otherPath, colormapFile(a.job.colormap)};
-  if (int rc = checkOutput("--out", a.job.out, synthesis::FrameOutput::outputKindOf(a.job.out), a.job.overwrite, inputs))
+  if (int rc =
+          checkOutput("--out", a.job.out, synthesis::FrameOutput::outputKindOf(a.job.out), a.job.overwrite, inputs))
     return rc;
   if (!a.job.paramsOut.empty())
     if (int rc = checkOutput("--params-out", a.job.paramsOut, capture::OutputKind::CsvFile, a.job.overwrite, inputs))
@@ -93,7 +95,8 @@ int runSynth(SynthArgs& a, const GlobalOptions& g) {
 }
 
 int runSideBySide(const InputArgs& a, const GlobalOptions& g) {
-  if (auto cm = synthesis::Colormap::fromSpec(a.colormap); !cm) return reportError(colormapError(cm.error()), kUsageError);
+  if (auto cm = synthesis::Colormap::fromSpec(a.colormap); !cm)
+    return reportError(colormapError(cm.error()), kUsageError);
   auto spec = inputSpec(a);
   if (!spec) return reportError(spec.error(), kUsageError);
   if (int rc = checkOutput("--out", a.out, synthesis::FrameOutput::outputKindOf(a.out), a.overwrite,
@@ -130,8 +133,10 @@ int runEvaluate(const InputArgs& a, const GlobalOptions& g) {
   auto r = synthesis::evaluate(*m, a.model, job, [&](uint64_t d, uint64_t) { progress.update(d); });
   progress.finish();
   if (!r) return reportError(r.error());
-  if (a.json) std::printf("%s\n", r->toJson().dump(2).c_str());
-  else std::printf("%s", r->table().c_str());
+  if (a.json)
+    std::printf("%s\n", r->toJson().dump(2).c_str());
+  else
+    std::printf("%s", r->table().c_str());
   std::fflush(stdout);
   const auto warnings = r->warnings();
   for (const auto& w : warnings) std::fprintf(stderr, "%s\n", w.c_str());
@@ -157,17 +162,21 @@ const bool synthRegistered = registerCommand(
        app.add_option("--out", j.out, "OUT.mp4 (H.264), OUT.flrec (16-bit recording) or a folder of PNGs")->required();
        app.add_option("--seed", j.seed, "Seed: the same seed gives the same flame")->capture_default_str();
        app.add_option("--params-out", j.paramsOut, "CSV of the synthesized parameters (columns as params.csv)");
-       app.add_option("--wind", a->wind, "Wind STRENGTH[,DIRECTION_DEGREES]: tip offset in flame heights; 0° blows right");
+       app.add_option("--wind", a->wind,
+                      "Wind STRENGTH[,DIRECTION_DEGREES]: tip offset in flame heights; 0° blows right");
        app.add_option("--height-scale", j.manipulation.heightScale, "Multiply the height")->capture_default_str();
        app.add_option("--width-scale", j.manipulation.widthScale, "Multiply the widths")->capture_default_str();
-       app.add_option("--intensity-scale", j.manipulation.intensityScale, "Multiply the brightness")->capture_default_str();
+       app.add_option("--intensity-scale", j.manipulation.intensityScale, "Multiply the brightness")
+           ->capture_default_str();
        app.add_option("--scale", j.manipulation.scale, "Multiply the whole flame's size")->capture_default_str();
-       app.add_option("--colormap", j.colormap, "flame, gray, ice, or a LUT file (docs/synthesis.md)")->capture_default_str();
+       app.add_option("--colormap", j.colormap, "flame, gray, ice, or a LUT file (docs/synthesis.md)")
+           ->capture_default_str();
        app.add_option("--blend", a->blend, "Blend with OTHER.flmodel:W (weight W in [0, 1])");
        app.add_option("--fps", j.fps, "Frame rate of the output (default: the model's)");
        app.add_option("--preset", j.preset, "x264 preset for MP4")->capture_default_str();
        app.add_flag("--overwrite", j.overwrite,
-                    "Replace existing outputs of the kind written (a video, a recording, a PNG folder, a CSV file); anything else is refused");
+                    "Replace existing outputs of the kind written (a video, a recording, a PNG folder, a CSV file); "
+                    "anything else is refused");
        return [a, &g] { return runSynth(*a, g); };
      }});
 

@@ -24,8 +24,7 @@ Status CurationOptions::check() const {
     return fail(std::string("curation option ") + field + ": " + rule + ", got " + num(got));
   };
   if (!(noiseK > 0.0) || !std::isfinite(noiseK)) return bad("noise_k", "must be a number > 0", noiseK);
-  if (!(peakFraction >= 0.0 && peakFraction < 1.0))
-    return bad("peak_fraction", "must lie in [0, 1)", peakFraction);
+  if (!(peakFraction >= 0.0 && peakFraction < 1.0)) return bad("peak_fraction", "must lie in [0, 1)", peakFraction);
   if (!(minNoise > 0.0) || !std::isfinite(minNoise)) return bad("min_noise", "must be a number > 0", minNoise);
   if (minComponentArea < 1) return bad("min_component_area", "must be ≥ 1 pixel", minComponentArea);
   if (minFlameArea < minComponentArea)

@@ -128,8 +128,8 @@ Status Curator::select(Selection& selection, const CurateRequest& request) {
   Result<FrameRun> chosen = FrameRun{};
   if (request.first) {
     const std::size_t first = *request.first;
-    const std::size_t last = request.last ? *request.last
-                             : first + static_cast<std::size_t>(std::max(request.options.runLength, 1)) - 1;
+    const std::size_t last =
+        request.last ? *request.last : first + static_cast<std::size_t>(std::max(request.options.runLength, 1)) - 1;
     chosen = selector.checkUserRun(first, last);
   } else {
     chosen = selector.choose(request.options.runLength);

@@ -32,8 +32,7 @@ void blockMean(const cv::Mat& src, int f, const cv::Rect& rect, cv::Mat& out) {
     }
     const float* r0 = src.ptr<float>(2 * (rect.y + by)) + 2 * rect.x;
     const float* r1 = src.ptr<float>(2 * (rect.y + by) + 1) + 2 * rect.x;
-    for (int bx = 0; bx < rect.width; ++bx)
-      o[bx] = 0.25f * (r0[2 * bx] + r0[2 * bx + 1] + r1[2 * bx] + r1[2 * bx + 1]);
+    for (int bx = 0; bx < rect.width; ++bx) o[bx] = 0.25f * (r0[2 * bx] + r0[2 * bx + 1] + r1[2 * bx] + r1[2 * bx + 1]);
   }
 }
 
@@ -53,8 +52,7 @@ Result<FrameAnalyzer> FrameAnalyzer::create(const CurationOptions& options, cons
                                             const cv::Mat& noise, const cv::Mat& darkLevel) {
   FLAME_TRY(options.check());
   if (region.empty()) return fail("curation: the analysis region is empty");
-  if (!darkLevel.empty() && noise.empty())
-    return fail("dark calibration: a dark level needs its per-pixel noise map");
+  if (!darkLevel.empty() && noise.empty()) return fail("dark calibration: a dark level needs its per-pixel noise map");
   FrameAnalyzer a;
   a.options_ = options;
   a.region_ = region;
@@ -83,8 +81,8 @@ Result<FrameAnalyzer> FrameAnalyzer::create(const CurationOptions& options, cons
   // The region's edge: analysed blocks with a 4-neighbour outside the region (or off the frame).
   cv::Mat padded, eroded;
   cv::copyMakeBorder(a.blockMask_, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-  cv::erode(padded, eroded, cv::getStructuringElement(cv::MORPH_CROSS, {3, 3}), {-1, -1}, 1,
-            cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::erode(padded, eroded, cv::getStructuringElement(cv::MORPH_CROSS, {3, 3}), {-1, -1}, 1, cv::BORDER_CONSTANT,
+            cv::Scalar(0));
   for (int y = 0; y < a.rect_.height; ++y)
     for (int x = 0; x < a.rect_.width; ++x)
       if (a.blockMask_.at<uint8_t>(y, x) && !eroded.at<uint8_t>(y + 1, x + 1)) {
@@ -139,11 +137,12 @@ Result<FrameAnalysis> FrameAnalyzer::analyze(const capture::Frame& frame) {
 
 Result<FrameAnalysis> FrameAnalyzer::analyzeSignal(const cv::Mat& signal, const cv::Mat& raw, int bitDepth) {
   if (signal.type() != CV_32FC1 || signal.cols != region_.width() || signal.rows != region_.height())
-    return fail("curation: expected a " + sizeText(region_.width(), region_.height()) +
-                " float signal image, got " + sizeText(signal.cols, signal.rows));
+    return fail("curation: expected a " + sizeText(region_.width(), region_.height()) + " float signal image, got " +
+                sizeText(signal.cols, signal.rows));
   if (!raw.empty() && (raw.type() != CV_16UC1 || raw.size() != signal.size()))
     return fail("curation: the raw frame does not match the signal image");
-  if (!capture::isSupportedBitDepth(bitDepth)) return fail("curation: unsupported bit depth " + std::to_string(bitDepth));
+  if (!capture::isSupportedBitDepth(bitDepth))
+    return fail("curation: unsupported bit depth " + std::to_string(bitDepth));
   binSignal(signal, raw, bitDepth);
   double background = 0.0, noise = medianNoise_;
   if (kNoise_.empty()) estimateFromSamples(background, noise);
@@ -238,13 +237,19 @@ void FrameAnalyzer::estimateFromHistogram(int bitDepth, double& background, doub
     int a = lo, b = hi;  // smallest m with count(lo, m) ≥ half
     while (a < b) {
       const int m = (a + b) / 2;
-      if (count(lo, m) >= half) b = m; else a = m + 1;
+      if (count(lo, m) >= half)
+        b = m;
+      else
+        a = m + 1;
     }
     const int m = a;
     int d0 = 0, d1 = std::max(m - lo, hi - m);  // smallest d with count(m−d, m+d) ≥ half
     while (d0 < d1) {
       const int d = (d0 + d1) / 2;
-      if (count(std::max(lo, m - d), std::min(hi, m + d)) >= half) d1 = d; else d0 = d + 1;
+      if (count(std::max(lo, m - d), std::min(hi, m + d)) >= half)
+        d1 = d;
+      else
+        d0 = d + 1;
     }
     const int d = d0;
     // Values are integers: interpolate inside the last ring of bins for a sub-bin MAD.

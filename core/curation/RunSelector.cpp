@@ -76,8 +76,8 @@ Result<FrameRun> RunSelector::checkUserRun(std::size_t first, std::size_t last) 
   for (const auto& r : runs_)
     if (r.contains(first)) {
       if (r.contains(last)) return FrameRun{first, last};
-      return fail(what + ": not inside one clean run; the clean run from frame " + std::to_string(first) +
-                  " is " + span(r));
+      return fail(what + ": not inside one clean run; the clean run from frame " + std::to_string(first) + " is " +
+                  span(r));
     }
   return fail(what + ": frame " + std::to_string(first) + " is not in a clean run (rejected)");
 }

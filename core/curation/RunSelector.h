@@ -23,7 +23,7 @@ struct FrameRun {
 struct RunFrame {
   uint64_t frameId = 0;
   bool accepted = false;
-  double area = 0.0;         ///< flame pixels, for steadiness
+  double area = 0.0;  ///< flame pixels, for steadiness
   int saturatedPixels = 0;
 };
 

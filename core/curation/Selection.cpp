@@ -238,7 +238,8 @@ Result<Selection> Selection::fromString(const std::string& text, const std::stri
     FrameEntry e;
     auto index = rd.unsignedInt(f, "index", where);
     if (!index) return std::move(index).takeError();
-    if (*index != i) return fail(name + ": " + where + ".index is " + std::to_string(*index) + ", expected " + std::to_string(i));
+    if (*index != i)
+      return fail(name + ": " + where + ".index is " + std::to_string(*index) + ", expected " + std::to_string(i));
     e.index = i;
     auto id = rd.unsignedInt(f, "frame_id", where);
     if (!id) return std::move(id).takeError();
@@ -254,7 +255,8 @@ Result<Selection> Selection::fromString(const std::string& text, const std::stri
       e.reasons.push_back(*reason);
     }
     if (*accepted != e.reasons.empty())
-      return fail(name + ": " + where + (*accepted ? " is accepted but lists reasons" : " is rejected without a reason"));
+      return fail(name + ": " + where +
+                  (*accepted ? " is accepted but lists reasons" : " is rejected without a reason"));
     auto plumes = rd.smallInt(f, "plumes", where, 0, 1 << 30);
     if (!plumes) return std::move(plumes).takeError();
     e.plumes = *plumes;
@@ -328,8 +330,7 @@ Result<Selection> Selection::fromString(const std::string& text, const std::stri
     if (!s.runs.empty() && run->first <= s.runs.back().last)
       return fail(name + ": " + where + " overlaps or precedes the run before it");
     for (std::size_t i = run->first; i <= run->last; ++i) {
-      if (!s.frames[i].accepted())
-        return fail(name + ": " + where + " contains rejected frame " + std::to_string(i));
+      if (!s.frames[i].accepted()) return fail(name + ": " + where + " contains rejected frame " + std::to_string(i));
       if (i > run->first && s.frames[i].frameId != s.frames[i - 1].frameId + 1)
         return fail(name + ": " + where + " bridges a frame-id gap before frame " + std::to_string(i));
     }
@@ -342,8 +343,9 @@ Result<Selection> Selection::fromString(const std::string& text, const std::stri
   s.selected = *chosen;
   bool inside = false;
   for (const auto& r : s.runs) inside = inside || (r.contains(s.selected.first) && r.contains(s.selected.last));
-  if (!inside) return fail(name + ": selected (" + std::to_string(s.selected.first) + "-" +
-                           std::to_string(s.selected.last) + ") does not lie inside one of the runs");
+  if (!inside)
+    return fail(name + ": selected (" + std::to_string(s.selected.first) + "-" + std::to_string(s.selected.last) +
+                ") does not lie inside one of the runs");
   if ((*selected)->contains("by")) {
     auto by = rd.string(**selected, "by", "selected");
     if (!by) return std::move(by).takeError();
@@ -359,15 +361,16 @@ Status Selection::checkMatches(const RecordingIdentity& other, const std::vector
     return r.path + " (" + std::to_string(r.frames) + " frames of " + std::to_string(r.width) + "x" +
            std::to_string(r.height) + ", started " + (r.startTime.empty() ? "?" : r.startTime) + ")";
   };
-  const std::string mismatch = who + ": the selection was made for " + describe(recording) + ", not for " + describe(other);
+  const std::string mismatch =
+      who + ": the selection was made for " + describe(recording) + ", not for " + describe(other);
   if (other.frames != recording.frames || other.width != recording.width || other.height != recording.height ||
       other.startTime != recording.startTime || other.firstFrameId != recording.firstFrameId ||
       other.lastFrameId != recording.lastFrameId || frameIds.size() != frames.size())
     return fail(mismatch);
   for (std::size_t i = 0; i < frames.size(); ++i)
     if (frames[i].frameId != frameIds[i])
-      return fail(mismatch + ": frame " + std::to_string(i) + " has id " + std::to_string(frameIds[i]) +
-                  " there but " + std::to_string(frames[i].frameId) + " here");
+      return fail(mismatch + ": frame " + std::to_string(i) + " has id " + std::to_string(frameIds[i]) + " there but " +
+                  std::to_string(frames[i].frameId) + " here");
   return {};
 }
 

@@ -7,11 +7,16 @@ namespace flame::curation {
 
 std::string_view toString(Reason reason) {
   switch (reason) {
-    case Reason::MultiplePlumes: return "multiple_plumes";
-    case Reason::NoFlame: return "no_flame";
-    case Reason::Saturated: return "saturated";
-    case Reason::Incomplete: return "incomplete";
-    case Reason::CutOff: return "cut_off";
+    case Reason::MultiplePlumes:
+      return "multiple_plumes";
+    case Reason::NoFlame:
+      return "no_flame";
+    case Reason::Saturated:
+      return "saturated";
+    case Reason::Incomplete:
+      return "incomplete";
+    case Reason::CutOff:
+      return "cut_off";
   }
   return "unknown";
 }

@@ -21,8 +21,8 @@ enum class Reason : uint8_t {
   Incomplete,      ///< "incomplete": the frame arrived Incomplete or Corrupt
   CutOff,          ///< "cut_off": a plume touches the edge of the analysed region
 };
-inline constexpr Reason kAllReasons[] = {Reason::MultiplePlumes, Reason::NoFlame, Reason::Saturated,
-                                         Reason::Incomplete, Reason::CutOff};
+inline constexpr Reason kAllReasons[] = {Reason::MultiplePlumes, Reason::NoFlame, Reason::Saturated, Reason::Incomplete,
+                                         Reason::CutOff};
 
 std::string_view toString(Reason reason);
 std::optional<Reason> parseReason(std::string_view text);

@@ -19,9 +19,13 @@ namespace flame::learning {
 using json = nlohmann::json;
 
 ArProcess::ArProcess(int order, int dim)
-    : d(Eigen::VectorXd::Zero(dim)), B(Eigen::MatrixXd::Identity(dim, dim)),
-      observationNoise(Eigen::MatrixXd::Zero(dim, dim)), mean(Eigen::VectorXd::Zero(dim)),
-      stdev(Eigen::VectorXd::Ones(dim)), order_(order), dim_(dim),
+    : d(Eigen::VectorXd::Zero(dim)),
+      B(Eigen::MatrixXd::Identity(dim, dim)),
+      observationNoise(Eigen::MatrixXd::Zero(dim, dim)),
+      mean(Eigen::VectorXd::Zero(dim)),
+      stdev(Eigen::VectorXd::Ones(dim)),
+      order_(order),
+      dim_(dim),
       a_(static_cast<size_t>(order), Eigen::MatrixXd::Zero(dim, dim)) {}
 
 Eigen::MatrixXd ArProcess::stackedA() const {
@@ -145,7 +149,8 @@ bool ArProcess::matchStationaryVariance(const Eigen::VectorXd& variances) {
   // the spectra of coupled dimensions).
   Eigen::VectorXd D = Eigen::VectorXd::Ones(dim_);
   for (int i = 0; i < dim_; ++i)
-    if (sigma(i, i) > 0 && variances(i) > 0 && std::isfinite(variances(i))) D(i) = std::sqrt(variances(i) / sigma(i, i));
+    if (sigma(i, i) > 0 && variances(i) > 0 && std::isfinite(variances(i)))
+      D(i) = std::sqrt(variances(i) / sigma(i, i));
   if (!D.allFinite()) return false;
   const Eigen::VectorXd m = stationaryMean();
   if (!m.allFinite()) return false;
@@ -202,8 +207,8 @@ Result<Eigen::MatrixXd> ArProcess::predict(const Eigen::MatrixXd& series) const 
     return fail("predict: the series has " + std::to_string(series.cols()) + " columns, the process " +
                 std::to_string(dim_));
   if (series.rows() < order_ + 1)
-    return fail("predict: the series has " + std::to_string(series.rows()) + " rows, need at least order + 1 = " +
-                std::to_string(order_ + 1));
+    return fail("predict: the series has " + std::to_string(series.rows()) +
+                " rows, need at least order + 1 = " + std::to_string(order_ + 1));
   if (!series.allFinite()) return fail("predict: the series has non-finite values");
   Eigen::MatrixXd out;
   AugmentedKalman(*this).filter(series, &out);
@@ -215,8 +220,8 @@ Result<double> ArProcess::logLikelihood(const Eigen::MatrixXd& series) const {
     return fail("log-likelihood: the series has " + std::to_string(series.cols()) + " columns, the process " +
                 std::to_string(dim_));
   if (series.rows() < order_)
-    return fail("log-likelihood: the series has " + std::to_string(series.rows()) +
-                " rows, need at least the order " + std::to_string(order_));
+    return fail("log-likelihood: the series has " + std::to_string(series.rows()) + " rows, need at least the order " +
+                std::to_string(order_));
   if (!series.allFinite()) return fail("log-likelihood: the series has non-finite values");
   const double ll = AugmentedKalman(*this).filter(series);
   if (!std::isfinite(ll)) return fail("log-likelihood: not finite (degenerate process)");
@@ -259,7 +264,8 @@ Status ArProcess::validate(const std::string& origin) const {
   if ((stdev.array() <= 0.0).any()) return fail(origin + ": scaling.std must be > 0");
   if (spread.size() != 0) {
     FLAME_TRY(shape(spread, dim_, 1, "scaling.spread"));
-    if (!((spread.array() > 0.0).all() && spread.allFinite())) return fail(origin + ": scaling.spread must be finite and > 0");
+    if (!((spread.array() > 0.0).all() && spread.allFinite()))
+      return fail(origin + ": scaling.spread must be finite and > 0");
   }
   const double scale = 1.0 + observationNoise.cwiseAbs().maxCoeff();
   if ((observationNoise - observationNoise.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
@@ -268,7 +274,8 @@ Status ArProcess::validate(const std::string& origin) const {
   if (es.eigenvalues().minCoeff() < -1e-9 * scale)
     return fail(origin + ": observation_noise is not positive semi-definite");
   if (static_cast<int>(columns.size()) != 0 && static_cast<int>(columns.size()) != dim_)
-    return fail(origin + ": columns has " + std::to_string(columns.size()) + " names, expected " + std::to_string(dim_));
+    return fail(origin + ": columns has " + std::to_string(columns.size()) + " names, expected " +
+                std::to_string(dim_));
   return {};
 }
 
@@ -300,7 +307,8 @@ Result<Eigen::MatrixXd> parseMatrix(const json& j, int n, const std::string& wha
       return fail(what + " row " + std::to_string(r) + " must have " + std::to_string(n) + " numbers");
     for (int c = 0; c < n; ++c) {
       const json& v = row[static_cast<size_t>(c)];
-      if (!v.is_number()) return fail(what + " row " + std::to_string(r) + " entry " + std::to_string(c) + " is not a number");
+      if (!v.is_number())
+        return fail(what + " row " + std::to_string(r) + " entry " + std::to_string(c) + " is not a number");
       m(r, c) = v.get<double>();
     }
   }

@@ -55,9 +55,9 @@ class ArProcess {
   void setStackedA(const Eigen::MatrixXd& stacked);
 
   Eigen::VectorXd d;
-  Eigen::MatrixXd B;  ///< lower-triangular Cholesky factor of the innovation covariance
+  Eigen::MatrixXd B;                 ///< lower-triangular Cholesky factor of the innovation covariance
   Eigen::MatrixXd observationNoise;  ///< R, symmetric positive semi-definite
-  Eigen::VectorXd mean;  ///< per-dimension scaling of the training series
+  Eigen::VectorXd mean;              ///< per-dimension scaling of the training series
   Eigen::VectorXd stdev;
   /// Standard deviation of every row the process describes, its held-out rows included (set by
   /// model::LearnSession; ARP.json scaling.spread): the spread synthesis reproduces. Empty: stdev.

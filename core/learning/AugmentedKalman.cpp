@@ -11,9 +11,7 @@ namespace {
 
 constexpr double kLog2Pi = 1.8378770664093454836;
 
-double logDet(const Eigen::LLT<Eigen::MatrixXd>& llt) {
-  return 2.0 * llt.matrixLLT().diagonal().array().log().sum();
-}
+double logDet(const Eigen::LLT<Eigen::MatrixXd>& llt) { return 2.0 * llt.matrixLLT().diagonal().array().log().sum(); }
 
 // Cholesky that survives a (numerically) semi-definite matrix by adding a small jitter.
 void robustLlt(Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::MatrixXd& a) {
@@ -42,8 +40,14 @@ bool nearlyEqual(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 }  // namespace
 
 AugmentedKalman::AugmentedKalman(const ArProcess& p)
-    : k_(p.order()), n_(p.dim()), m_(p.order() * p.dim()), a_(p.stackedA()), d_(p.d),
-      q_(p.innovationCovariance()), r_(p.observationNoise), priorVar_(p.stdev.array().square()) {}
+    : k_(p.order()),
+      n_(p.dim()),
+      m_(p.order() * p.dim()),
+      a_(p.stackedA()),
+      d_(p.d),
+      q_(p.innovationCovariance()),
+      r_(p.observationNoise),
+      priorVar_(p.stdev.array().square()) {}
 
 void AugmentedKalman::applyF(const Eigen::MatrixXd& in, Eigen::MatrixXd& out) const {
   out.resize(m_, in.cols());

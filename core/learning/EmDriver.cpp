@@ -21,8 +21,7 @@ Result<WorkingSeries> EmDriver::prepare(const Eigen::MatrixXd& y, const LearnOpt
     return fail("learn: the series has " + std::to_string(T) + " rows; order " + std::to_string(o.order) + " over " +
                 std::to_string(n) + " columns needs at least K + nK + 1 = " + std::to_string(needed));
   auto name = [&](int i) {
-    return i < static_cast<int>(columns.size()) ? "'" + columns[static_cast<size_t>(i)] + "'"
-                                                 : std::to_string(i + 1);
+    return i < static_cast<int>(columns.size()) ? "'" + columns[static_cast<size_t>(i)] + "'" : std::to_string(i + 1);
   };
   WorkingSeries w;
   w.mean = y.colwise().mean().transpose();
@@ -107,7 +106,8 @@ Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const Lea
     if (validating) {
       AugmentedKalman kalman(p);
       score = kalman.filter(zv);
-      if (!std::isfinite(score)) score = -std::numeric_limits<double>::infinity();
+      if (!std::isfinite(score))
+        score = -std::numeric_limits<double>::infinity();
       else
         record.heldOutLogLikelihood = score + heldOutCorrection;
     }
@@ -143,8 +143,10 @@ Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const Lea
 Result<LearnResult> EmDriver::finish(ArProcess working, const WorkingSeries& w, const Eigen::MatrixXd& series,
                                      const LearnOptions& o, const std::string& method,
                                      const std::vector<std::string>& columns, LearnResult partial) {
-  if (o.stabilise) working.stabilise(o.maxSpectralRadius);
-  else working.stabilisation.radiusBefore = working.stabilisation.radiusAfter = working.spectralRadius();
+  if (o.stabilise)
+    working.stabilise(o.maxSpectralRadius);
+  else
+    working.stabilisation.radiusBefore = working.stabilisation.radiusAfter = working.spectralRadius();
   ArProcess p = working.rescaled(w.mean, w.stdev);
   p.method = method;
   if (static_cast<int>(columns.size()) == p.dim()) p.columns = columns;

@@ -11,7 +11,8 @@ namespace flame::learning {
 
 Status LearnOptions::check() const {
   if (order < 1 || order > 16) return fail("--order: must be in 1..16, got " + std::to_string(order));
-  if (particles < 2 || particles > 1000000) return fail("--particles: must be in 2..1000000, got " + std::to_string(particles));
+  if (particles < 2 || particles > 1000000)
+    return fail("--particles: must be in 2..1000000, got " + std::to_string(particles));
   if (maxIterations < 1 || maxIterations > 100000)
     return fail("--max-iter: must be in 1..100000, got " + std::to_string(maxIterations));
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) return fail("tolerance: must be a finite number ≥ 0");

@@ -38,7 +38,7 @@ std::string smootherName(ParticleSmoother s);
 
 /// One EM iteration as reported to the progress callback (the GUI plots it; the CLI prints it).
 struct Iteration {
-  int index = 0;  ///< 1-based
+  int index = 0;               ///< 1-based
   double logLikelihood = 0.0;  ///< of the training series under the parameters entering this
                                ///< iteration, series units (exact for em-kalman, particle estimate
                                ///< for em-condensation)
@@ -50,7 +50,7 @@ struct Iteration {
 /// Options shared by all learners. Units of the regularisers are the learners' working units
 /// (series centred and scaled to unit standard deviation, §4.2).
 struct LearnOptions {
-  int order = 2;  ///< K
+  int order = 2;        ///< K
   int particles = 200;  ///< Nc (em-condensation)
   int maxIterations = 100;
   uint64_t seed = 1;  ///< em-condensation's particle filter

@@ -21,12 +21,12 @@ struct SufficientStats {
 
   int order = 0;
   int dim = 0;
-  double transitions = 0.0;  ///< N = T − K
+  double transitions = 0.0;   ///< N = T − K
   double observations = 0.0;  ///< T
-  Eigen::MatrixXd xx;  ///< Σ E[x_t x_tᵀ]          n × n
-  Eigen::MatrixXd xphi;  ///< Σ E[x_t φ_tᵀ]        n × (nK+1)
-  Eigen::MatrixXd phiphi;  ///< Σ E[φ_t φ_tᵀ]      (nK+1) × (nK+1)
-  Eigen::MatrixXd residual;  ///< Σ E[(y_t − x_t)(y_t − x_t)ᵀ]   n × n
+  Eigen::MatrixXd xx;         ///< Σ E[x_t x_tᵀ]          n × n
+  Eigen::MatrixXd xphi;       ///< Σ E[x_t φ_tᵀ]        n × (nK+1)
+  Eigen::MatrixXd phiphi;     ///< Σ E[φ_t φ_tᵀ]      (nK+1) × (nK+1)
+  Eigen::MatrixXd residual;   ///< Σ E[(y_t − x_t)(y_t − x_t)ᵀ]   n × n
 
   /// Maximum-likelihood A_k, d, BBᵀ and diagonal R from these moments (ridge and variance floors
   /// from `options`), written into `process` (whose order/dim must match). With an active `prior`
@@ -37,8 +37,8 @@ struct SufficientStats {
 
 /// Least-squares [A d] and residual covariance for regressing x on φ given the moments; the ridge
 /// is ridge·N on the A part. Shared by the M-step and the least-squares learner.
-void solveRegression(const SufficientStats& stats, double ridge, double minVariance,
-                     Eigen::MatrixXd& coefficients, Eigen::MatrixXd& covariance);
+void solveRegression(const SufficientStats& stats, double ridge, double minVariance, Eigen::MatrixXd& coefficients,
+                     Eigen::MatrixXd& covariance);
 /// The same under an active prior: per-row penalised coefficients, BBᵀ shrunk by prior.covarianceShrinkage.
 void solvePenalisedRegression(const SufficientStats& stats, const Prior& prior, double minVariance,
                               Eigen::MatrixXd& coefficients, Eigen::MatrixXd& covariance);

@@ -73,11 +73,12 @@ Result<TimeSeries> TimeSeries::parseCsv(const std::string& text, const std::stri
       std::set<std::string> seen;
       for (size_t i = 0; i < cells.size(); ++i) {
         if (cells[i].empty())
-          return fail(origin + ":" + std::to_string(lineNo) + ": header column " + std::to_string(i + 1) + " has no name");
+          return fail(origin + ":" + std::to_string(lineNo) + ": header column " + std::to_string(i + 1) +
+                      " has no name");
         double dummy;
         if (parseNumber(cells[i], dummy))
-          return fail(origin + ":" + std::to_string(lineNo) + ": the first line must be a header of column names, found the number '" +
-                      cells[i] + "'");
+          return fail(origin + ":" + std::to_string(lineNo) +
+                      ": the first line must be a header of column names, found the number '" + cells[i] + "'");
         if (!seen.insert(cells[i]).second)
           return fail(origin + ":" + std::to_string(lineNo) + ": duplicate column name '" + cells[i] + "'");
         if (std::find(skip.begin(), skip.end(), cells[i]) == skip.end()) keep.push_back(static_cast<int>(i));
@@ -87,18 +88,19 @@ Result<TimeSeries> TimeSeries::parseCsv(const std::string& text, const std::stri
       continue;
     }
     if (cells.size() != header.size())
-      return fail(origin + ":" + std::to_string(lineNo) + ": " + std::to_string(cells.size()) + " fields, the header has " +
-                  std::to_string(header.size()));
+      return fail(origin + ":" + std::to_string(lineNo) + ": " + std::to_string(cells.size()) +
+                  " fields, the header has " + std::to_string(header.size()));
     std::vector<double> row;
     row.reserve(keep.size());
     for (int c : keep) {
       double v = 0.0;
       const std::string& cell = cells[static_cast<size_t>(c)];
       if (!parseNumber(cell, v))
-        return fail(origin + ":" + std::to_string(lineNo) + ": column '" + header[static_cast<size_t>(c)] + "': '" + cell +
-                    "' is not a number");
+        return fail(origin + ":" + std::to_string(lineNo) + ": column '" + header[static_cast<size_t>(c)] + "': '" +
+                    cell + "' is not a number");
       if (!std::isfinite(v))
-        return fail(origin + ":" + std::to_string(lineNo) + ": column '" + header[static_cast<size_t>(c)] + "' is not finite");
+        return fail(origin + ":" + std::to_string(lineNo) + ": column '" + header[static_cast<size_t>(c)] +
+                    "' is not finite");
       row.push_back(v);
     }
     rows.push_back(std::move(row));
@@ -111,7 +113,8 @@ Result<TimeSeries> TimeSeries::parseCsv(const std::string& text, const std::stri
   for (int c : keep) ts.columns.push_back(header[static_cast<size_t>(c)]);
   ts.values.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(keep.size()));
   for (size_t r = 0; r < rows.size(); ++r)
-    for (size_t c = 0; c < keep.size(); ++c) ts.values(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
+    for (size_t c = 0; c < keep.size(); ++c)
+      ts.values(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
   return ts;
 }
 
@@ -123,7 +126,8 @@ Result<TimeSeries> TimeSeries::readCsv(const std::string& path, const std::vecto
 
 Status TimeSeries::writeCsv(const std::string& path) const {
   if (static_cast<Eigen::Index>(columns.size()) != values.cols())
-    return fail(path + ": " + std::to_string(columns.size()) + " column names for " + std::to_string(values.cols()) + " columns");
+    return fail(path + ": " + std::to_string(columns.size()) + " column names for " + std::to_string(values.cols()) +
+                " columns");
   std::ostringstream out;
   for (size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << columns[c];
   out << "\n";

@@ -84,17 +84,20 @@ Result<FitResult> FitSession::run(const StepCallback& progress, const std::atomi
       std::vector<std::size_t> keep;
       for (std::size_t i = 0; i < stream.size(); ++i) {
         const capture::FrameStatus st = rec->frames()[input->stream->first() + i].info.status;
-        if (st == capture::FrameStatus::Complete) keep.push_back(i);
-        else if (st == capture::FrameStatus::Incomplete) ++out.skippedIncomplete;
-        else ++out.skippedCorrupt;
+        if (st == capture::FrameStatus::Complete)
+          keep.push_back(i);
+        else if (st == capture::FrameStatus::Incomplete)
+          ++out.skippedIncomplete;
+        else
+          ++out.skippedCorrupt;
       }
       const std::size_t skipped = out.skippedIncomplete + out.skippedCorrupt;
       if (skipped > 0) {
         const std::string why = std::to_string(out.skippedIncomplete) + " incomplete, " +
                                 std::to_string(out.skippedCorrupt) + " corrupt in frames.jsonl";
         if (keep.empty())
-          return fail(r.input.recording + ": none of its " + std::to_string(stream.size()) + " frames is whole (" + why +
-                      "): nothing to fit");
+          return fail(r.input.recording + ": none of its " + std::to_string(stream.size()) + " frames is whole (" +
+                      why + "): nothing to fit");
         out.skippedNote = r.input.recording + ": left " + std::to_string(skipped) + " of " +
                           std::to_string(stream.size()) + " frames out of the fit, not whole (" + why + ")";
         whole.emplace(stream, std::move(keep));

@@ -1,4 +1,5 @@
-// FlameModel: two streamed passes (moments → pose; shape → normalised images), PCA of the normalised images, projection and rendering.
+// FlameModel: two streamed passes (moments → pose; shape → normalised images), PCA of the normalised images, projection
+// and rendering.
 #include "core/model/FlameModel.h"
 
 #include <Eigen/Eigenvalues>
@@ -93,8 +94,8 @@ std::vector<std::string> FlameModel::paramNames() const {
   return names;
 }
 
-Result<FlameModel> FlameModel::fit(FrameStream& frames, const ModelOptions& options, const FrameConditioner& conditioner,
-                                   const FitProgress& progress) {
+Result<FlameModel> FlameModel::fit(FrameStream& frames, const ModelOptions& options,
+                                   const FrameConditioner& conditioner, const FitProgress& progress) {
   FLAME_TRY(options.check());
   const std::size_t T = frames.size();
   if (T < static_cast<std::size_t>(options.ne) + 1)
@@ -165,7 +166,8 @@ Result<FlameModel> FlameModel::fit(FrameStream& frames, const ModelOptions& opti
   FLAME_TRY(forEachFrame(frames, conditioner, m.workScale_, options.threads, 3, progress,
                          [&](std::size_t i, uint64_t, const cv::Mat& work) -> Status {
                            const Eigen::VectorXd x = m.paramsOf(work, moments[i]);
-                           cv::Mat canon(options.gridHeight, options.gridWidth, CV_32F, D.col(static_cast<Eigen::Index>(i)).data());
+                           cv::Mat canon(options.gridHeight, options.gridWidth, CV_32F,
+                                         D.col(static_cast<Eigen::Index>(i)).data());
                            ShapeWarp(options, m.pose_, m.shapeOf(x), m.workScale_).normalise(work, canon);
                            canon *= invScale;
                            return {};
@@ -228,7 +230,8 @@ Eigen::VectorXd FlameModel::paramsOf(const cv::Mat& work, const FrameMoments& mo
   canon *= 1.0 / intensityScale_;
   canon -= mean_;
   for (int e = 0; e < options_.ne; ++e) x(1 + options_.np + options_.nw + e) = canon.dot(eigenflames_[e]);
-  if (options_.refine > 0) ShapeRefiner(options_, pose_, workScale_, intensityScale_, mean_, eigenflames_).refine(work, x);
+  if (options_.refine > 0)
+    ShapeRefiner(options_, pose_, workScale_, intensityScale_, mean_, eigenflames_).refine(work, x);
   return x;
 }
 
@@ -268,7 +271,8 @@ void FlameModel::render(const Eigen::VectorXd& x, cv::Mat& out) const {
   assert(out.rows == height_ && out.cols == width_ && (out.type() == CV_32F || out.type() == CV_16U));
   cv::Mat canon;
   canonical(x, canon);
-  ShapeWarp(options_, pose_, shapeOf(x), workScale_).render(canon, intensityScale_, out, std::ldexp(1.0, bitDepth_) - 1.0);
+  ShapeWarp(options_, pose_, shapeOf(x), workScale_)
+      .render(canon, intensityScale_, out, std::ldexp(1.0, bitDepth_) - 1.0);
 }
 
 cv::Mat FlameModel::render(const Eigen::VectorXd& x) const {
@@ -277,16 +281,19 @@ cv::Mat FlameModel::render(const Eigen::VectorXd& x) const {
   return out;
 }
 
-Result<FlameModel> FlameModel::blendAppearance(const FlameModel& a, const FlameModel& b, double w, std::vector<int>* flipped) {
+Result<FlameModel> FlameModel::blendAppearance(const FlameModel& a, const FlameModel& b, double w,
+                                               std::vector<int>* flipped) {
   if (!(w >= 0.0 && w <= 1.0)) return fail("--blend: the weight must lie in [0, 1]");
   const ModelOptions& oa = a.options_;
   const ModelOptions& ob = b.options_;
   if (oa.np != ob.np || oa.nw != ob.nw || oa.ne != ob.ne)
     return fail("--blend: the models differ in Np/Nw/Ne (" + std::to_string(oa.np) + "/" + std::to_string(oa.nw) + "/" +
-                std::to_string(oa.ne) + " against " + std::to_string(ob.np) + "/" + std::to_string(ob.nw) + "/" + std::to_string(ob.ne) + ")");
+                std::to_string(oa.ne) + " against " + std::to_string(ob.np) + "/" + std::to_string(ob.nw) + "/" +
+                std::to_string(ob.ne) + ")");
   if (a.width_ != b.width_ || a.height_ != b.height_)
-    return fail("--blend: the models' frames differ in size (" + std::to_string(a.width_) + "x" + std::to_string(a.height_) + " against " +
-                std::to_string(b.width_) + "x" + std::to_string(b.height_) + ")");
+    return fail("--blend: the models' frames differ in size (" + std::to_string(a.width_) + "x" +
+                std::to_string(a.height_) + " against " + std::to_string(b.width_) + "x" + std::to_string(b.height_) +
+                ")");
   if (oa.gridWidth != ob.gridWidth || oa.gridHeight != ob.gridHeight || a.workScale_ != b.workScale_)
     return fail("--blend: the models use different canonical grids or working scales");
   if (a.bitDepth_ != b.bitDepth_) return fail("--blend: the models differ in bit depth");

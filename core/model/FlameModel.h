@@ -1,4 +1,5 @@
-// FlameModel: the generic flame model of §3 — fit(frames) → model + parameters X, project(frame) → x, render(x) → image.
+// FlameModel: the generic flame model of §3 — fit(frames) → model + parameters X, project(frame) → x, render(x) →
+// image.
 #pragma once
 
 #include <cstdint>
@@ -24,16 +25,16 @@ namespace flame::model {
 
 /// Where the fitted frames came from (stored in model.json "source").
 struct ModelSource {
-  std::string recording;       ///< path of the recording, as given to the fit (provenance: never opened from a file)
-  std::string recordingStart;  ///< its start time (identifies it beside the path), or ""
-  std::string recordingSource; ///< its recording.json source, "BACKEND DEVICE_ID SERIAL" (identifies it too), or ""
-  std::string selection;       ///< the selection file, or ""
-  uint64_t firstIndex = 0;     ///< frame indices of the recording that were fitted
+  std::string recording;        ///< path of the recording, as given to the fit (provenance: never opened from a file)
+  std::string recordingStart;   ///< its start time (identifies it beside the path), or ""
+  std::string recordingSource;  ///< its recording.json source, "BACKEND DEVICE_ID SERIAL" (identifies it too), or ""
+  std::string selection;        ///< the selection file, or ""
+  uint64_t firstIndex = 0;      ///< frame indices of the recording that were fitted
   uint64_t lastIndex = 0;
-  std::string dark;            ///< the dark calibration subtracted before fitting, or "" (saved as dark.fldark)
-  std::string darkOrigin;      ///< where that dark was when the model was fitted (provenance), or ""
-  capture::Roi roi;            ///< crop applied before fitting (empty: whole frame)
-  double fps = 0.0;            ///< the recording's frame rate (0: unknown); model.json "fps"
+  std::string dark;        ///< the dark calibration subtracted before fitting, or "" (saved as dark.fldark)
+  std::string darkOrigin;  ///< where that dark was when the model was fitted (provenance), or ""
+  capture::Roi roi;        ///< crop applied before fitting (empty: whole frame)
+  double fps = 0.0;        ///< the recording's frame rate (0: unknown); model.json "fps"
   /// The model.json these paths were read from, or "" for a model fitted in this process, whose
   /// paths are the user's own (as given, relative to the current folder).
   std::string file;
@@ -107,7 +108,8 @@ class FlameModel {
   /// Eigenflames are signed arbitrarily by PCA, so b's eigenflame i is negated where it points
   /// away from a's; `flipped[i]` is −1 there (the caller flips b's dynamics the same way), else 1.
   /// Parameters and frame ids are a's; dynamics are left to the caller.
-  static Result<FlameModel> blendAppearance(const FlameModel& a, const FlameModel& b, double w, std::vector<int>* flipped);
+  static Result<FlameModel> blendAppearance(const FlameModel& a, const FlameModel& b, double w,
+                                            std::vector<int>* flipped);
 
  private:
   friend class ModelFile;

@@ -12,7 +12,8 @@ namespace flame::model {
 
 Status RangeFrameStream::read(std::size_t index, capture::Frame& out) {
   if (index >= count_)
-    return fail(name() + ": frame " + std::to_string(index) + " is out of range (" + std::to_string(count_) + " frames)");
+    return fail(name() + ": frame " + std::to_string(index) + " is out of range (" + std::to_string(count_) +
+                " frames)");
   return base_.read(first_ + index, out);
 }
 
@@ -69,12 +70,8 @@ cv::Mat FramePca::reconstruct(const cv::Mat& conditioned) const {
 }
 
 nlohmann::json HeldOutComparison::toJson() const {
-  return {{"train_frames", trainFrames},
-          {"test_frames", testFrames},
-          {"params", params},
-          {"model", model.toJson()},
-          {"pca", pca.toJson()},
-          {"gain_db", gainDb()}};
+  return {{"train_frames", trainFrames}, {"test_frames", testFrames}, {"params", params},
+          {"model", model.toJson()},     {"pca", pca.toJson()},       {"gain_db", gainDb()}};
 }
 
 std::string HeldOutComparison::table() const {
@@ -90,9 +87,9 @@ std::string HeldOutComparison::table() const {
   return buf;
 }
 
-Result<std::size_t> heldOutTrainFrames(std::size_t T, double holdout, const ModelOptions& options, const std::string& name) {
-  if (!(holdout > 0.0 && holdout <= 0.9))
-  {
+Result<std::size_t> heldOutTrainFrames(std::size_t T, double holdout, const ModelOptions& options,
+                                       const std::string& name) {
+  if (!(holdout > 0.0 && holdout <= 0.9)) {
     char text[64];
     std::snprintf(text, sizeof text, "%g", holdout);
     return fail(std::string("holdout: the held-out fraction must lie in (0, 0.9], got ") + text);
@@ -111,7 +108,8 @@ Result<HeldOutComparison> compareHeldOut(FrameStream& frames, const FlameModel& 
                                          const FrameConditioner& conditioner) {
   const std::size_t T = frames.size();
   if (train < 1 || train >= T)
-    return fail(frames.name() + ": " + std::to_string(train) + " of " + std::to_string(T) + " frames leaves none held out");
+    return fail(frames.name() + ": " + std::to_string(train) + " of " + std::to_string(T) +
+                " frames leaves none held out");
   RangeFrameStream trainStream(frames, 0, train);
   auto pca = FramePca::fit(trainStream, conditioner, model.paramCount());
   if (!pca) return std::move(pca).takeError();

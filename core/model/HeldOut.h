@@ -1,4 +1,5 @@
-// HeldOut: the held-out test of §Quality — fit the model on the first part of a run, project the rest, and compare with plain PCA of the raw frames (the dynamic-textures appearance model) with as many parameters.
+// HeldOut: the held-out test of §Quality — fit the model on the first part of a run, project the rest, and compare with
+// plain PCA of the raw frames (the dynamic-textures appearance model) with as many parameters.
 #pragma once
 
 #include <cstddef>
@@ -20,7 +21,8 @@ namespace flame::model {
 /// Frames `first .. first + count − 1` of another stream (which must outlive it).
 class RangeFrameStream : public FrameStream {
  public:
-  RangeFrameStream(FrameStream& base, std::size_t first, std::size_t count) : base_(base), first_(first), count_(count) {}
+  RangeFrameStream(FrameStream& base, std::size_t first, std::size_t count)
+      : base_(base), first_(first), count_(count) {}
   std::size_t size() const override { return count_; }
   int width() const override { return base_.width(); }
   int height() const override { return base_.height(); }
@@ -62,7 +64,8 @@ struct HeldOutComparison {
 /// How many of T frames a held-out comparison fits on: T − ⌊holdout·T⌋. Fails (naming --holdout)
 /// unless holdout ∈ (0, 0.9], at least one frame is held out and enough remain to fit both the
 /// model and the baseline (paramCount + 1 frames).
-Result<std::size_t> heldOutTrainFrames(std::size_t T, double holdout, const ModelOptions& options, const std::string& name);
+Result<std::size_t> heldOutTrainFrames(std::size_t T, double holdout, const ModelOptions& options,
+                                       const std::string& name);
 
 /// The most memory the baseline may hold (its training frames as floats): 2 GiB.
 inline constexpr std::size_t kMaxBaselineBytes = std::size_t{2} << 30;

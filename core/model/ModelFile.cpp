@@ -130,9 +130,12 @@ Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwri
       dark = kModelDarkFile;
     }
   }
-  j["source"] = {{"recording", m.source_.recording},   {"recording_start", m.source_.recordingStart},
-                 {"selection", m.source_.selection},   {"first_index", m.source_.firstIndex},
-                 {"last_index", m.source_.lastIndex},  {"dark", dark},
+  j["source"] = {{"recording", m.source_.recording},
+                 {"recording_start", m.source_.recordingStart},
+                 {"selection", m.source_.selection},
+                 {"first_index", m.source_.firstIndex},
+                 {"last_index", m.source_.lastIndex},
+                 {"dark", dark},
                  {"roi", m.source_.roi.empty() ? std::string() : m.source_.roi.toString()}};
   if (!m.source_.recordingSource.empty()) j["source"]["recording_source"] = m.source_.recordingSource;
   if (!m.source_.darkOrigin.empty() || dark != m.source_.dark)
@@ -210,7 +213,8 @@ Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::stri
   auto number = [&](const nlohmann::json& obj, const char* key, const char* where) -> Result<double> {
     auto v = need(obj, key, where);
     if (!v) return std::move(v).takeError();
-    if (!v->is_number() || !std::isfinite(v->get<double>())) return fail(file + ": " + where + key + " is not a number");
+    if (!v->is_number() || !std::isfinite(v->get<double>()))
+      return fail(file + ": " + where + key + " is not a number");
     return v->get<double>();
   };
   auto pt = [&](const nlohmann::json& obj, const char* key, const char* where) -> Result<cv::Point2d> {
@@ -222,16 +226,17 @@ Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::stri
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return fail(file + ": " + where + key + " is not finite");
     return p;
   };
-#define FLAME_GET(var, expr)                                  \
-  auto var##_r = (expr);                                      \
-  if (!var##_r) return std::move(var##_r).takeError();        \
+#define FLAME_GET(var, expr)                           \
+  auto var##_r = (expr);                               \
+  if (!var##_r) return std::move(var##_r).takeError(); \
   const auto var = *var##_r
 
   FLAME_GET(frame, need(j, "frame", ""));
   FLAME_GET(w, integer(frame, "width", "frame.", 8, 65535));
   FLAME_GET(h, integer(frame, "height", "frame.", 8, 65535));
   FLAME_GET(bits, integer(frame, "bit_depth", "frame.", 8, 16));
-  if (!capture::isSupportedBitDepth(static_cast<int>(bits))) return fail(file + ": frame.bit_depth is not 8, 10, 12 or 16");
+  if (!capture::isSupportedBitDepth(static_cast<int>(bits)))
+    return fail(file + ": frame.bit_depth is not 8, 10, 12 or 16");
   m.width_ = static_cast<int>(w);
   m.height_ = static_cast<int>(h);
   m.bitDepth_ = static_cast<int>(bits);
@@ -280,7 +285,8 @@ Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::stri
   }
   FLAME_GET(frames, integer(j, "frames", "", 0, 10000000));
   if (frames < m.options_.ne + 1)
-    return fail(file + ": frames = " + std::to_string(frames) + " is fewer than ne + 1 = " + std::to_string(m.options_.ne + 1));
+    return fail(file + ": frames = " + std::to_string(frames) +
+                " is fewer than ne + 1 = " + std::to_string(m.options_.ne + 1));
   m.params_ = Eigen::MatrixXd::Zero(frames, m.options_.paramCount());
   FLAME_GET(eigen, need(j, "eigen", ""));
   for (const char* key : {"eigenvalues", "explained_variance"}) {
@@ -332,7 +338,8 @@ Status ModelFile::parseParams(const std::string& text, const std::string& file, 
     char* end = nullptr;
     errno = 0;
     const unsigned long long id = std::strtoull(cells[0].c_str(), &end, 10);
-    if (cells[0].empty() || *end != '\0' || errno != 0 || cells[0][0] == '-') return fail(where + ": frame_id is not a whole number");
+    if (cells[0].empty() || *end != '\0' || errno != 0 || cells[0][0] == '-')
+      return fail(where + ": frame_id is not a whole number");
     m.frameIds_[r] = id;
     for (int c = 0; c < m.paramCount(); ++c) {
       const std::string& cell = cells[static_cast<std::size_t>(c) + 1];

@@ -21,7 +21,8 @@ Result<ModelInput> ModelInput::open(const InputSpec& spec) {
   capture::Roi roi = spec.roi;
   std::unique_ptr<capture::FrameSequence> sequence;
   std::size_t first = 0, last = 0;
-  const bool isFlrec = fs::is_directory(spec.recording, ec) && fs::exists(fs::path(spec.recording) / "recording.json", ec);
+  const bool isFlrec =
+      fs::is_directory(spec.recording, ec) && fs::exists(fs::path(spec.recording) / "recording.json", ec);
   if (isFlrec) {
     auto reader = capture::RecordingReader::open(spec.recording);
     if (!reader) return std::move(reader).takeError();

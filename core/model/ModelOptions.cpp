@@ -62,7 +62,8 @@ Result<ModelOptions> ModelOptions::fromJson(const nlohmann::json& j, const std::
     return {};
   };
   auto getNum = [&](const nlohmann::json& obj, const char* key, double& out) -> Status {
-    if (!obj.contains(key) || !obj[key].is_number()) return fail(file + ": config." + key + " is missing or not a number");
+    if (!obj.contains(key) || !obj[key].is_number())
+      return fail(file + ": config." + key + " is missing or not a number");
     out = obj[key].get<double>();
     if (!std::isfinite(out)) return fail(file + ": config." + key + " is not finite");
     return {};

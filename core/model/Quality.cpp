@@ -16,7 +16,8 @@ double psnr(double sse, double count, double peak) {
 }
 }  // namespace
 
-FrameQuality measureQuality(const cv::Mat& original, const cv::Mat& reconstruction, int bitDepth, double regionFraction) {
+FrameQuality measureQuality(const cv::Mat& original, const cv::Mat& reconstruction, int bitDepth,
+                            double regionFraction) {
   cv::Mat a, b;
   original.convertTo(a, CV_32F);
   reconstruction.convertTo(b, CV_32F);
@@ -82,7 +83,9 @@ void QualitySummary::finish() {
 
 nlohmann::json QualitySummary::toJson() const {
   auto one = [](const FrameQuality& q) {
-    return nlohmann::json{{"psnr_flame_db", q.psnrFlame}, {"psnr_frame_db", q.psnrFrame}, {"ncc", q.ncc},
+    return nlohmann::json{{"psnr_flame_db", q.psnrFlame},
+                          {"psnr_frame_db", q.psnrFrame},
+                          {"ncc", q.ncc},
                           {"flame_fraction", q.flameFraction}};
   };
   return {{"frames", frames}, {"mean", one(mean)}, {"worst", one(worst)}, {"worst_flame_frame", worstFlameFrame}};
@@ -96,9 +99,8 @@ std::string QualitySummary::table() const {
                 "%-22s %10.2f %10.2f\n"
                 "%-22s %10.4f %10.4f\n"
                 "frames: %zu, worst flame-region frame: %zu\n",
-                "", "mean", "worst", "PSNR flame region (dB)", mean.psnrFlame, worst.psnrFlame,
-                "PSNR whole frame (dB)", mean.psnrFrame, worst.psnrFrame, "NCC", mean.ncc, worst.ncc, frames,
-                worstFlameFrame);
+                "", "mean", "worst", "PSNR flame region (dB)", mean.psnrFlame, worst.psnrFlame, "PSNR whole frame (dB)",
+                mean.psnrFrame, worst.psnrFrame, "NCC", mean.ncc, worst.ncc, frames, worstFlameFrame);
   return buf;
 }
 

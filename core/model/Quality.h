@@ -1,4 +1,5 @@
-// Quality: how faithfully a rendered frame reproduces the original — PSNR over the flame region and the whole frame, and NCC.
+// Quality: how faithfully a rendered frame reproduces the original — PSNR over the flame region and the whole frame,
+// and NCC.
 #pragma once
 
 #include <cstddef>
@@ -31,7 +32,7 @@ FrameQuality measureQuality(const cv::Mat& original, const cv::Mat& reconstructi
 struct QualitySummary {
   std::size_t frames = 0;
   FrameQuality mean;
-  FrameQuality worst;   ///< the smallest value of each figure
+  FrameQuality worst;               ///< the smallest value of each figure
   std::size_t worstFlameFrame = 0;  ///< index of the frame with the worst flame-region PSNR
   void add(const FrameQuality& q, std::size_t index);
   void finish();

@@ -17,7 +17,7 @@ namespace flame::model {
 struct ReportRequest {
   /// The frames to reconstruct. The model's ROI always applies; an empty dark means the model's.
   InputSpec input;
-  std::string reconOut;  ///< write the reconstructions as a .flrec recording, or ""
+  std::string reconOut;    ///< write the reconstructions as a .flrec recording, or ""
   bool overwrite = false;  ///< replace an existing recording there (never anything else, never an input)
 };
 

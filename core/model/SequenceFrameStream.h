@@ -1,4 +1,5 @@
-// SequenceFrameStream: a FrameStream over a capture::FrameSequence (a .flrec, TIFF stack, ...), optionally one index range of it.
+// SequenceFrameStream: a FrameStream over a capture::FrameSequence (a .flrec, TIFF stack, ...), optionally one index
+// range of it.
 #pragma once
 
 #include <memory>

@@ -44,7 +44,8 @@ void ShapeEstimator::flameOnly(const cv::Mat& work, double peak, cv::Mat& flame)
   for (double m : light) total += m;
   std::vector<char> drop(static_cast<std::size_t>(n), 0);
   bool any = false;
-  for (int k = 1; k < n; ++k) any |= (drop[static_cast<std::size_t>(k)] = light[static_cast<std::size_t>(k)] < options_.fragmentShare * total);
+  for (int k = 1; k < n; ++k)
+    any |= (drop[static_cast<std::size_t>(k)] = light[static_cast<std::size_t>(k)] < options_.fragmentShare * total);
   if (!any) return;
   flame = work.clone();
   for (int y = 0; y < work.rows; ++y) {
@@ -60,8 +61,8 @@ Result<FrameMoments> ShapeEstimator::moments(const cv::Mat& work, int scale, dou
   double minV = 0, maxV = 0;
   cv::minMaxLoc(work, &minV, &maxV);
   if (!(maxV >= options_.minPeak * fullScale))
-    return fail("no flame in the frame (black frame: peak " + std::to_string(static_cast<long>(maxV)) +
-                " is below " + std::to_string(options_.minPeak * 100.0).substr(0, 4) + "% of full scale)");
+    return fail("no flame in the frame (black frame: peak " + std::to_string(static_cast<long>(maxV)) + " is below " +
+                std::to_string(options_.minPeak * 100.0).substr(0, 4) + "% of full scale)");
   const float thr = static_cast<float>(options_.threshold * maxV);
   cv::Mat flame;
   flameOnly(work, maxV, flame);
@@ -127,7 +128,8 @@ Result<FrameMoments> ShapeEstimator::moments(const cv::Mat& work, int scale, dou
   m.axis = axis;
   for (int e = 0; e < 4; ++e) m.border[e] = edge[e] / m00;
   m.size = {W * scale, H * scale};
-  m.sigmaAxis = std::sqrt(std::max(0.0, axis.x * axis.x * m.cxx + 2 * axis.x * axis.y * m.cxy + axis.y * axis.y * m.cyy));
+  m.sigmaAxis =
+      std::sqrt(std::max(0.0, axis.x * axis.x * m.cxx + 2 * axis.x * axis.y * m.cxy + axis.y * axis.y * m.cyy));
   return m;
 }
 
@@ -175,7 +177,8 @@ SequencePose ShapeEstimator::pose(const std::vector<FrameMoments>& frames) {
   return p;
 }
 
-FlameShape ShapeEstimator::shape(const cv::Mat& work, int scale, const FrameMoments& m, const SequencePose& pose) const {
+FlameShape ShapeEstimator::shape(const cv::Mat& work, int scale, const FrameMoments& m,
+                                 const SequencePose& pose) const {
   const cv::Point2d a = pose.axis, n = pose.normal();
   const double sigma = std::sqrt(std::max(0.0, a.x * a.x * m.cxx + 2 * a.x * a.y * m.cxy + a.y * a.y * m.cyy));
   FlameShape s;
@@ -217,8 +220,10 @@ FlameShape ShapeEstimator::shape(const cv::Mat& work, int scale, const FrameMome
       if (ok[i]) continue;
       int best = -1;
       for (int d = 1; d < N && best < 0; ++d) {
-        if (i - d >= 0 && ok[i - d]) best = i - d;
-        else if (i + d < N && ok[i + d]) best = i + d;
+        if (i - d >= 0 && ok[i - d])
+          best = i - d;
+        else if (i + d < N && ok[i + d])
+          best = i + d;
       }
       v[i] = best >= 0 ? v[best] : fallback;
     }

@@ -1,4 +1,5 @@
-// ShapeEstimator: the deformation parameters of §3.1 — moments up to order 3, the sequence pose, height, path and width per slice.
+// ShapeEstimator: the deformation parameters of §3.1 — moments up to order 3, the sequence pose, height, path and width
+// per slice.
 #pragma once
 
 #include <vector>
@@ -12,15 +13,15 @@ namespace flame::model {
 
 /// Moments of one frame, in the coordinates of the conditioned (full-resolution) frame.
 struct FrameMoments {
-  double mass = 0.0;          ///< m00 of the thresholded image
-  double peak = 0.0;          ///< brightest pixel of the working image
-  cv::Point2d centroid;       ///< (m10, m01) / m00
+  double mass = 0.0;                 ///< m00 of the thresholded image
+  double peak = 0.0;                 ///< brightest pixel of the working image
+  cv::Point2d centroid;              ///< (m10, m01) / m00
   double cxx = 0, cxy = 0, cyy = 0;  ///< second-order central moments / m00 (pixels²)
-  cv::Point2d axis;           ///< unit main axis, pointing from the base to the tip (3rd moment)
-  double sigmaAxis = 0.0;     ///< standard deviation along the main axis (pixels)
+  cv::Point2d axis;                  ///< unit main axis, pointing from the base to the tip (3rd moment)
+  double sigmaAxis = 0.0;            ///< standard deviation along the main axis (pixels)
   /// Share of the thresholded light on the outermost column or row: left, right, top, bottom.
   double border[4] = {0, 0, 0, 0};
-  cv::Size size;              ///< the frame's geometry (full resolution, a multiple of the scale)
+  cv::Size size;  ///< the frame's geometry (full resolution, a multiple of the scale)
 };
 
 /// The part of the pose that is fixed for a whole sequence, so that render(x) alone gives an
@@ -35,9 +36,9 @@ struct SequencePose {
 
 /// Shape parameters of one frame: the first 1 + Np + Nw entries of x.
 struct FlameShape {
-  double height = 0.0;         ///< pixels from the base to the tip, along the axis
-  std::vector<double> path;    ///< Np lateral offsets of the slice centres from the axis (pixels)
-  std::vector<double> width;   ///< Nw slice widths (pixels): 2·√3 · lateral standard deviation
+  double height = 0.0;        ///< pixels from the base to the tip, along the axis
+  std::vector<double> path;   ///< Np lateral offsets of the slice centres from the axis (pixels)
+  std::vector<double> width;  ///< Nw slice widths (pixels): 2·√3 · lateral standard deviation
 };
 
 /// sqrt(12): the extent of a uniform distribution in units of its standard deviation. Height from

@@ -26,8 +26,8 @@ void ShapeRefiner::clampShape(Eigen::VectorXd& x) const {
   for (int k = 0; k < o_.nw; ++k) x(1 + o_.np + k) = std::max(x(1 + o_.np + k), wmin);
 }
 
-void ShapeRefiner::renderWork(const Eigen::VectorXd& x, const cv::Mat& canon, double intensity, int scale, cv::Point origin,
-                              cv::Mat& out) const {
+void ShapeRefiner::renderWork(const Eigen::VectorXd& x, const cv::Mat& canon, double intensity, int scale,
+                              cv::Point origin, cv::Mat& out) const {
   // The same shape in the pixels of the refined image: its pixel j sits over frame pixels
   // [j·s, (j+1)·s), so frame coordinate p ↦ (p − (s − 1)/2) / s − origin. ShapeWarp's width floor
   // scales with it (minWidth).

@@ -1,4 +1,5 @@
-// ShapeRefiner: analysis by synthesis — refines the moment-based shape and the eigenflame coefficients of one frame so that the rendered model matches the frame in the least-squares sense.
+// ShapeRefiner: analysis by synthesis — refines the moment-based shape and the eigenflame coefficients of one frame so
+// that the rendered model matches the frame in the least-squares sense.
 #pragma once
 
 #include <vector>

@@ -18,7 +18,8 @@ constexpr int kLutPerRow = 4;
 ShapeWarp::ShapeWarp(const ModelOptions& options, const SequencePose& pose, const FlameShape& shape, int scale)
     : o_(options), pose_(pose), height_(shape.height), scale_(scale) {
   const CubicSpline path(ShapeEstimator::sampleHeights(static_cast<int>(shape.path.size()), o_.sliceSpan), shape.path);
-  const CubicSpline width(ShapeEstimator::sampleHeights(static_cast<int>(shape.width.size()), o_.sliceSpan), shape.width);
+  const CubicSpline width(ShapeEstimator::sampleHeights(static_cast<int>(shape.width.size()), o_.sliceSpan),
+                          shape.width);
   const double wmin = ShapeEstimator::minWidth(shape.height, scale);
   const int H = o_.gridHeight;
   const double dt = (o_.tMax - o_.tMin) / (H - 1);
@@ -137,8 +138,8 @@ void ShapeWarp::render(const cv::Mat& canonical, double intensity, cv::Mat& out,
   x1 = std::clamp(x1, -2.0, out.cols + 2.0);
   y0 = std::clamp(y0, -2.0, out.rows + 2.0);
   y1 = std::clamp(y1, -2.0, out.rows + 2.0);
-  cv::Rect box(static_cast<int>(std::floor(std::max(x0 - 1, -1.0))), static_cast<int>(std::floor(std::max(y0 - 1, -1.0))),
-               0, 0);
+  cv::Rect box(static_cast<int>(std::floor(std::max(x0 - 1, -1.0))),
+               static_cast<int>(std::floor(std::max(y0 - 1, -1.0))), 0, 0);
   box.width = static_cast<int>(std::ceil(std::min(x1 + 1, static_cast<double>(out.cols)))) - box.x + 1;
   box.height = static_cast<int>(std::ceil(std::min(y1 + 1, static_cast<double>(out.rows)))) - box.y + 1;
   box &= cv::Rect(0, 0, out.cols, out.rows);

@@ -47,7 +47,8 @@ std::vector<std::string> Colormap::names() { return {"flame", "gray", "ice"}; }
 
 Result<Colormap> Colormap::named(const std::string& name) {
   if (name == "gray") return fromPoints({{0, 0, 0, 0}, {1, 255, 255, 255}}, name);
-  if (name == "ice") return fromPoints({{0, 0, 0, 0}, {0.4, 10, 30, 160}, {0.8, 90, 160, 255}, {1, 230, 245, 255}}, name);
+  if (name == "ice")
+    return fromPoints({{0, 0, 0, 0}, {0.4, 10, 30, 160}, {0.8, 90, 160, 255}, {1, 230, 245, 255}}, name);
   if (name == "flame") {
     // Glowing soot: colour of a black body from 800 K to 3000 K, brightness rising with intensity.
     std::vector<Point> pts;

@@ -27,12 +27,13 @@ Result<model::FlameModel> blendFlames(const model::FlameModel& a, const std::str
   auto pb = processOf(b, pathB);
   if (!pb) return std::move(pb).takeError();
   if (pa->order() != pb->order())
-    return fail("--blend: " + pathA + " learned an order-" + std::to_string(pa->order()) + " process, " + pathB + " order " +
-                std::to_string(pb->order()));
+    return fail("--blend: " + pathA + " learned an order-" + std::to_string(pa->order()) + " process, " + pathB +
+                " order " + std::to_string(pb->order()));
   std::vector<int> flips;
   auto m = model::FlameModel::blendAppearance(a, b, w, &flips);
   if (!m) return m;
-  if (pa->dim() != a.paramCount() || pb->dim() != b.paramCount()) return fail("--blend: a model's dynamics do not fit its parameters");
+  if (pa->dim() != a.paramCount() || pb->dim() != b.paramCount())
+    return fail("--blend: a model's dynamics do not fit its parameters");
 
   // b's process in a's signs: x_b' = S x_b with S = diag(±1) on the eigen dimensions.
   const int n = pa->dim();

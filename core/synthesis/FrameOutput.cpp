@@ -79,7 +79,8 @@ Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options
 Status FrameOutput::write(const cv::Mat& frame16) {
   if (!open_) return fail(path_ + ": output not open");
   if (frame16.type() != CV_16UC1 || frame16.cols != options_.width || frame16.rows != options_.height)
-    return fail(path_ + ": frame is not " + std::to_string(options_.width) + "x" + std::to_string(options_.height) + " 16-bit");
+    return fail(path_ + ": frame is not " + std::to_string(options_.width) + "x" + std::to_string(options_.height) +
+                " 16-bit");
   if (kind_ == Kind::Recording) {
     capture::Frame f;
     f.image = frame16;

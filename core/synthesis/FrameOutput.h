@@ -19,7 +19,7 @@ struct OutputOptions {
   int bitDepth = 12;
   double fps = 40.0;
   bool overwrite = false;  ///< replace an existing output of the same kind (a video, a recording, a PNG folder)
-  std::string preset = "veryfast";  ///< x264 preset for MP4
+  std::string preset = "veryfast";   ///< x264 preset for MP4
   std::string source = "synthesis";  ///< recorded as the backend of a .flrec
 };
 

@@ -11,7 +11,8 @@ namespace flame::synthesis {
 
 namespace {
 Status positive(double v, const char* option) {
-  if (!std::isfinite(v) || v <= 0) return fail(std::string(option) + ": must be greater than 0, got " + std::to_string(v));
+  if (!std::isfinite(v) || v <= 0)
+    return fail(std::string(option) + ": must be greater than 0, got " + std::to_string(v));
   return {};
 }
 
@@ -33,9 +34,7 @@ Status Manipulation::check() const {
   return {};
 }
 
-bool Manipulation::identity() const {
-  return windStrength == 0 && heightScale == 1 && widthScale == 1 && scale == 1;
-}
+bool Manipulation::identity() const { return windStrength == 0 && heightScale == 1 && widthScale == 1 && scale == 1; }
 
 void Manipulation::apply(Eigen::VectorXd& x, const model::ModelOptions& layout) const {
   if (identity()) return;
@@ -45,7 +44,8 @@ void Manipulation::apply(Eigen::VectorXd& x, const model::ModelOptions& layout) 
   height *= heightScale * scale * (lift > 0.05 ? lift : 0.05);
   const double bend = windStrength * std::cos(theta) * height;
   const std::vector<double> t = model::ShapeEstimator::sampleHeights(layout.np, layout.sliceSpan);
-  for (int j = 0; j < layout.np; ++j) x[1 + j] = x[1 + j] * scale + bend * t[static_cast<size_t>(j)] * t[static_cast<size_t>(j)];
+  for (int j = 0; j < layout.np; ++j)
+    x[1 + j] = x[1 + j] * scale + bend * t[static_cast<size_t>(j)] * t[static_cast<size_t>(j)];
   for (int j = 0; j < layout.nw; ++j) x[1 + layout.np + j] *= widthScale * scale;
 }
 
@@ -56,8 +56,10 @@ Status parseWind(std::string_view text, Manipulation& out) {
     dir = text.substr(comma + 1);
   }
   double s = 0, d = 0;
-  if (!parseDouble(strength, s) || (!dir.empty() && !parseDouble(dir, d)) || (text.find(',') != std::string_view::npos && dir.empty()))
-    return fail("--wind: expected STRENGTH[,DIRECTION_DEGREES] such as 0.3 or 0.3,180, got '" + std::string(text) + "'");
+  if (!parseDouble(strength, s) || (!dir.empty() && !parseDouble(dir, d)) ||
+      (text.find(',') != std::string_view::npos && dir.empty()))
+    return fail("--wind: expected STRENGTH[,DIRECTION_DEGREES] such as 0.3 or 0.3,180, got '" + std::string(text) +
+                "'");
   out.windStrength = s;
   out.windDirectionDeg = d;
   return out.check();

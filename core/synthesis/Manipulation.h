@@ -20,7 +20,7 @@ namespace flame::synthesis {
 ///   widths together (a bigger or smaller flame on the same base);
 /// - intensityScale multiplies the rendered brightness (applied by the renderer, not to x).
 struct Manipulation {
-  double windStrength = 0.0;      ///< tip offset in units of the flame's height; 0: calm
+  double windStrength = 0.0;  ///< tip offset in units of the flame's height; 0: calm
   double windDirectionDeg = 0.0;
   double heightScale = 1.0;
   double widthScale = 1.0;

@@ -105,7 +105,8 @@ RealismReport RealismEvaluator::compare(const Eigen::MatrixXd& fitted, const Eig
   const Psd li = welch(inputLight_, fps, L), ls = welch(synthLight_, fps, L);
   r.flickerHzInput = dominantFrequency(li, kFlickerMinHz);
   r.flickerHzSynthesized = dominantFrequency(ls, kFlickerMinHz);
-  r.flickerRelativeError = r.flickerHzInput > 0 ? std::abs(r.flickerHzSynthesized - r.flickerHzInput) / r.flickerHzInput : 1.0;
+  r.flickerRelativeError =
+      r.flickerHzInput > 0 ? std::abs(r.flickerHzSynthesized - r.flickerHzInput) / r.flickerHzInput : 1.0;
   r.lightSpectralDistance = spectralDistance(li, ls);
   double hi = 0, hs = 0, tv = 0;
   for (size_t b = 0; b < 64; ++b) {
@@ -190,7 +191,9 @@ nlohmann::json RealismReport::toJson() const {
   }
   j["goals_met"] = all;
   for (const auto& p : params)
-    j["params"].push_back({{"name", p.name}, {"fitted", statsJson(p.fitted)}, {"synthesized", statsJson(p.synthesized)},
+    j["params"].push_back({{"name", p.name},
+                           {"fitted", statsJson(p.fitted)},
+                           {"synthesized", statsJson(p.synthesized)},
                            {"spectral_distance", p.spectralDistance}});
   return j;
 }
@@ -198,22 +201,24 @@ nlohmann::json RealismReport::toJson() const {
 std::string RealismReport::table() const {
   std::string out;
   char line[256];
-  std::snprintf(line, sizeof line, "%-10s %10s %10s %8s %8s %8s %8s %8s %8s %7s\n", "param", "mean", "mean*", "std", "std*",
-                "acf1", "acf1*", "Hz", "Hz*", "dist");
+  std::snprintf(line, sizeof line, "%-10s %10s %10s %8s %8s %8s %8s %8s %8s %7s\n", "param", "mean", "mean*", "std",
+                "std*", "acf1", "acf1*", "Hz", "Hz*", "dist");
   out += line;
   for (const auto& p : params) {
     std::snprintf(line, sizeof line, "%-10s %10.3f %10.3f %8.3f %8.3f %8.3f %8.3f %8.2f %8.2f %7.3f\n", p.name.c_str(),
-                  p.fitted.mean, p.synthesized.mean, p.fitted.stdev, p.synthesized.stdev, p.fitted.acf1, p.synthesized.acf1,
-                  p.fitted.dominantHz, p.synthesized.dominantHz, p.spectralDistance);
+                  p.fitted.mean, p.synthesized.mean, p.fitted.stdev, p.synthesized.stdev, p.fitted.acf1,
+                  p.synthesized.acf1, p.fitted.dominantHz, p.synthesized.dominantHz, p.spectralDistance);
     out += line;
   }
   out += "(* synthesized)\n";
-  std::snprintf(line, sizeof line, "flicker of total light (above 2 Hz): input %.2f Hz, synthesized %.2f Hz (error %.1f %%)\n",
+  std::snprintf(line, sizeof line,
+                "flicker of total light (above 2 Hz): input %.2f Hz, synthesized %.2f Hz (error %.1f %%)\n",
                 flickerHzInput, flickerHzSynthesized, 100 * flickerRelativeError);
   out += line;
-  std::snprintf(line, sizeof line,
-                "normalised spectral distance: median %.3f, mean %.3f; total light %.3f (Welch segments of %d frames)\n",
-                medianSpectralDistance, meanSpectralDistance, lightSpectralDistance, welchSegment);
+  std::snprintf(
+      line, sizeof line,
+      "normalised spectral distance: median %.3f, mean %.3f; total light %.3f (Welch segments of %d frames)\n",
+      medianSpectralDistance, meanSpectralDistance, lightSpectralDistance, welchSegment);
   out += line;
   std::snprintf(line, sizeof line, "flame-pixel intensity distribution distance %.3f\n", pixelDistributionDistance);
   out += line;

@@ -35,7 +35,7 @@ struct RealismReport {
   double medianSpectralDistance = 0;  ///< over the parameters; goal ≤ 0.2
   /// Fraction of the parameters whose synthesized std is within [0.75, 1.33]× the fitted one; goal ≥ 0.9.
   double stdWithinBand = 0;
-  double flickerHzInput = 0;             ///< dominant frequency of the input's total light
+  double flickerHzInput = 0;  ///< dominant frequency of the input's total light
   double flickerHzSynthesized = 0;
   double flickerRelativeError = 0;       ///< |synth − input| / input; goal ≤ 0.05
   double lightSpectralDistance = 0;      ///< between the two total-light spectra

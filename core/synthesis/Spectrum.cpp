@@ -28,7 +28,8 @@ Psd welch(const std::vector<double>& series, double fps, int segment) {
     double mean = 0;
     for (int i = 0; i < L; ++i) mean += series[static_cast<size_t>(start + i)];
     mean /= L;
-    for (int i = 0; i < L; ++i) seg[static_cast<size_t>(i)] = (series[static_cast<size_t>(start + i)] - mean) * w[static_cast<size_t>(i)];
+    for (int i = 0; i < L; ++i)
+      seg[static_cast<size_t>(i)] = (series[static_cast<size_t>(start + i)] - mean) * w[static_cast<size_t>(i)];
     for (int k = 0; k < bins; ++k) {
       double re = 0, im = 0;
       for (int i = 0; i < L; ++i) {

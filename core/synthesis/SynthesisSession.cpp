@@ -134,18 +134,21 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
   FrameOutput output;
   Status video = output.open(job.out, oo, *colormap);
   if (!video && job.paramsOut.empty()) return video;
-  Status st = synth.run(job.frames, 0.0, [&](const cv::Mat& frame, const Eigen::VectorXd& x, uint64_t i) -> Status {
-    if (video) {
-      video = output.write(frame);
-      if (!video) {
-        output.abort();
-        if (job.paramsOut.empty()) return video;
-      }
-    }
-    csv.write(i, x);
-    if (progress) progress(i + 1, job.frames);
-    return {};
-  }, cancel);
+  Status st = synth.run(
+      job.frames, 0.0,
+      [&](const cv::Mat& frame, const Eigen::VectorXd& x, uint64_t i) -> Status {
+        if (video) {
+          video = output.write(frame);
+          if (!video) {
+            output.abort();
+            if (job.paramsOut.empty()) return video;
+          }
+        }
+        csv.write(i, x);
+        if (progress) progress(i + 1, job.frames);
+        return {};
+      },
+      cancel);
   if (!st) {
     output.abort();
     return st;
@@ -231,7 +234,9 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
   model::FrameStream& stream = *input->stream;
   FLAME_TRY(input->conditioner.check(stream.width(), stream.height(), stream.name()));
   const Eigen::MatrixXd& fitted = model.params();
-  if (fitted.rows() < 16) return fail(modelPath + ": too few fitted frames (" + std::to_string(fitted.rows()) + ") to compare spectra; need 16");
+  if (fitted.rows() < 16)
+    return fail(modelPath + ": too few fitted frames (" + std::to_string(fitted.rows()) +
+                ") to compare spectra; need 16");
   const uint64_t n = job.frames ? job.frames : std::max<uint64_t>(16 * static_cast<uint64_t>(fitted.rows()), 2000);
   const double full = (1 << model.bitDepth()) - 1;
   RealismEvaluator ev(full);

@@ -1,4 +1,5 @@
-// SynthesisSession: the jobs flamectl and the studio share — synthesize to an output, side-by-side video, realism evaluation.
+// SynthesisSession: the jobs flamectl and the studio share — synthesize to an output, side-by-side video, realism
+// evaluation.
 #pragma once
 
 #include <atomic>
@@ -24,7 +25,7 @@ struct SynthJob {
   std::string paramsOut;  ///< CSV of the synthesized (manipulated) parameters, or ""
   Manipulation manipulation;
   std::string colormap = "flame";
-  double fps = 0;         ///< 0: the model's
+  double fps = 0;          ///< 0: the model's
   bool overwrite = false;  ///< replace existing outputs of the same kind (never anything else, never an input)
   std::string preset = "veryfast";
   /// Files the job reads besides the model (a blended model): no output may be written over them.
@@ -43,7 +44,7 @@ struct SideBySideJob {
   model::InputSpec input;  ///< the recording (with selection, dark, ROI as when fitting)
   std::string out;         ///< OUT.mp4 or DIR
   uint64_t seed = 1;
-  uint64_t frames = 0;     ///< 0: every input frame
+  uint64_t frames = 0;  ///< 0: every input frame
   std::string colormap = "flame";
   Manipulation manipulation;  ///< applied to the synthesized panel
   bool overwrite = false;     ///< replace an existing video or PNG folder (never anything else, never an input)
@@ -59,7 +60,8 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
 
 struct EvaluateJob {
   model::InputSpec input;
-  uint64_t frames = 0;  ///< synthesized frames to compare; 0: max(16 × fitted, 2000) — a long synthesized run keeps its spectrum estimate from adding noise to the comparison
+  uint64_t frames = 0;  ///< synthesized frames to compare; 0: max(16 × fitted, 2000) — a long synthesized run keeps its
+                        ///< spectrum estimate from adding noise to the comparison
   uint64_t seed = 1;
 };
 

@@ -52,7 +52,8 @@ const Eigen::VectorXd& Synthesizer::step() {
   x_.noalias() = process_.B * noise_;
   x_ += process_.d;
   // history_[(head_ + j) % K] holds x_{t−1−j}.
-  for (int j = 0; j < k; ++j) x_.noalias() += process_.A(j + 1) * history_[(head_ + static_cast<size_t>(j)) % static_cast<size_t>(k)];
+  for (int j = 0; j < k; ++j)
+    x_.noalias() += process_.A(j + 1) * history_[(head_ + static_cast<size_t>(j)) % static_cast<size_t>(k)];
   head_ = (head_ + static_cast<size_t>(k) - 1) % static_cast<size_t>(k);
   history_[head_] = x_;
   return x_;
@@ -90,7 +91,9 @@ Status Synthesizer::run(uint64_t frames, double fps, const Sink& sink, const std
   for (uint64_t i = 0; frames == 0 || i < frames; ++i) {
     if (cancel && cancel->load()) break;
     FLAME_TRY(next(frame, &x));
-    if (fps > 0) std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(i / fps)));
+    if (fps > 0)
+      std::this_thread::sleep_until(
+          t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(i / fps)));
     FLAME_TRY(sink(frame, x, i));
   }
   return {};

@@ -24,7 +24,8 @@ VideoEncoder::~VideoEncoder() { abort(); }
 
 Status VideoEncoder::open(const std::string& path, int width, int height, double fps, const std::string& preset) {
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-    return fail(path + ": frame size must lie in 1..16384 each way, got " + std::to_string(width) + "x" + std::to_string(height));
+    return fail(path + ": frame size must lie in 1..16384 each way, got " + std::to_string(width) + "x" +
+                std::to_string(height));
   if (!(fps > 0 && fps <= 1000)) return fail(path + ": frame rate must lie in (0, 1000]");
   path_ = path;
   width_ = width;
@@ -42,13 +43,13 @@ Status VideoEncoder::open(const std::string& path, int width, int height, double
   char size[32], rate[32];
   std::snprintf(size, sizeof size, "%dx%d", width, height);
   std::snprintf(rate, sizeof rate, "%.6g", fps);
-  std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24",
-                                   "-s", size, "-r", rate, "-i", "-", "-an"};
+  std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt",
+                                   "rgb24",  "-s",           size,        "-r",    rate, "-i", "-",        "-an"};
   // yuv420p halves the chroma each way, so H.264 needs an even size: an odd width or height gets
   // one black column or row on the right or at the bottom.
   if (width % 2 || height % 2) {
-    const std::vector<std::string> pad = {"-vf", "pad=" + std::to_string(paddedWidth()) + ":" + std::to_string(paddedHeight()) +
-                                                     ":0:0:black"};
+    const std::vector<std::string> pad = {
+        "-vf", "pad=" + std::to_string(paddedWidth()) + ":" + std::to_string(paddedHeight()) + ":0:0:black"};
     args.insert(args.end(), pad.begin(), pad.end());
   }
   for (const char* a : {"-c:v", "libx264", "-preset"}) args.emplace_back(a);

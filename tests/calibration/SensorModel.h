@@ -1,4 +1,5 @@
-// SensorModel: a seeded simulated sensor (bias map, fixed-pattern noise, dark current, hot pixels, read and shot noise) for the dark tests.
+// SensorModel: a seeded simulated sensor (bias map, fixed-pattern noise, dark current, hot pixels, read and shot noise)
+// for the dark tests.
 #pragma once
 
 #include <algorithm>
@@ -19,19 +20,19 @@ struct SensorModel {
   int height = 256;
   int bitDepth = 12;
   double gainDb = 0.0;
-  double readNoise = 2.0;       ///< DN, Gaussian
-  double biasLevel = 100.0;     ///< DN
-  double pixelFpn = 8.0;        ///< DN, per-pixel bias offsets
-  double columnFpn = 4.0;       ///< DN, per-column bias offsets
-  double darkRate = 50.0;       ///< DN/s, typical pixel
-  double darkRateSpread = 10.0; ///< DN/s, spread between typical pixels
+  double readNoise = 2.0;        ///< DN, Gaussian
+  double biasLevel = 100.0;      ///< DN
+  double pixelFpn = 8.0;         ///< DN, per-pixel bias offsets
+  double columnFpn = 4.0;        ///< DN, per-column bias offsets
+  double darkRate = 50.0;        ///< DN/s, typical pixel
+  double darkRateSpread = 10.0;  ///< DN/s, spread between typical pixels
   double hotFraction = 0.005;
-  double hotRateMin = 1000.0;   ///< DN/s; hot pixels are log-uniform in [min, max]
+  double hotRateMin = 1000.0;  ///< DN/s; hot pixels are log-uniform in [min, max]
   double hotRateMax = 20000.0;
 
-  cv::Mat bias;   ///< CV_32FC1 truth
-  cv::Mat rate;   ///< CV_32FC1 dark current, DN/s
-  cv::Mat hot;    ///< CV_8UC1, 255 at injected hot pixels
+  cv::Mat bias;  ///< CV_32FC1 truth
+  cv::Mat rate;  ///< CV_32FC1 dark current, DN/s
+  cv::Mat hot;   ///< CV_8UC1, 255 at injected hot pixels
 
   explicit SensorModel(uint64_t seed = 1, int w = 256, int h = 256) : width(w), height(h), rng_(seed) { build(); }
 

@@ -114,8 +114,8 @@ TEST(DarkBuilder, FindsHotPixelsWithPrecisionAndRecall) {
     }
   }
   double precision = tp / static_cast<double>(tp + fp), recall = tp / static_cast<double>(tp + fn);
-  std::cout << "hot pixels: " << tp + fn << " injected, " << tp + fp << " found, precision " << precision
-            << ", recall " << recall << "\n";
+  std::cout << "hot pixels: " << tp + fn << " injected, " << tp + fp << " found, precision " << precision << ", recall "
+            << recall << "\n";
   EXPECT_GT(tp + fn, 200);
   EXPECT_GE(precision, 0.99);
   EXPECT_GE(recall, 0.99);
@@ -255,8 +255,8 @@ TEST(DarkBuilder, ScalesDarkCurrentByExposureWithABias) {
   cv::Mat error = cv::abs(level - sensor.expectedLevel(halfUs));
   Accuracy half = accuracy(level, sensor.expectedLevel(halfUs), combined, kFrames, sensor.hot);
   double meanError = cv::mean(error, sensor.hot == 0)[0];
-  std::cout << "exposure scaling 100 ms -> 50 ms: mean |scaled level - truth| = " << meanError
-            << " DN, rms error " << half.rmsZ << " x limit\n";
+  std::cout << "exposure scaling 100 ms -> 50 ms: mean |scaled level - truth| = " << meanError << " DN, rms error "
+            << half.rmsZ << " x limit\n";
   EXPECT_LT(half.rmsZ, 1.2);
 }
 

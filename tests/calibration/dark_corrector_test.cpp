@@ -38,7 +38,8 @@ class DarkCorrectorTest : public ::testing::Test {
 TEST_F(DarkCorrectorTest, RefusesAnotherExposure) {
   capture::Frame f = sensor.frame(2 * kDarkUs);
   std::string e = refusal(f);
-  EXPECT_NE(e.find("cam.fldark: the dark was taken at exposure 20000.0 us, the frame at 40000.0 us"), std::string::npos) << e;
+  EXPECT_NE(e.find("cam.fldark: the dark was taken at exposure 20000.0 us, the frame at 40000.0 us"), std::string::npos)
+      << e;
   // Asking for scaling does not help a dark without a bias.
   ApplyOptions scaling;
   scaling.scaleExposure = true;

@@ -41,7 +41,8 @@ TEST(FileIo, FileSizeLimitFailsCleanlyAndKeepsTheOldFile) {
     rlimit lim{4096, 4096};
     setrlimit(RLIMIT_FSIZE, &lim);
     auto s = capture::writeFileAtomic(path, std::string(100000, 'x'));
-    const bool named = !s.ok() && s.error().find(path) != std::string::npos && s.error().find("file too large") != std::string::npos;
+    const bool named =
+        !s.ok() && s.error().find(path) != std::string::npos && s.error().find("file too large") != std::string::npos;
     _exit(named ? 0 : 1);
   }
   int status = 0;
@@ -92,4 +93,3 @@ TEST(FileIo, PathInFileResolvesInsideTheFilesFolderOnly) {
     EXPECT_EQ(r.error(), file + ": source.dark: " + bad + " lies outside " + dir + "/m.flmodel; pass --dark to use it");
   }
 }
-

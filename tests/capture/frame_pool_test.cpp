@@ -40,7 +40,7 @@ TEST(FramePool, BufferReturnsOnlyWhenTheLastReferenceGoes) {
   EXPECT_EQ(pool.available(), 1u);
   FrameRef again = pool.acquire();
   EXPECT_EQ(again->image.ptr<uint16_t>(), data);  // the same buffer, not a new allocation
-  EXPECT_EQ(again->info.frameId, 0u);              // metadata reset
+  EXPECT_EQ(again->info.frameId, 0u);             // metadata reset
 }
 
 TEST(FramePool, ReferencesDroppedOnManyThreadsAllComeBack) {

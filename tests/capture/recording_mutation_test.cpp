@@ -1,4 +1,5 @@
-// The recording reader on thousands of damaged copies of a valid recording: it returns an error or frames, never crashes (ASan and UBSan watch).
+// The recording reader on thousands of damaged copies of a valid recording: it returns an error or frames, never
+// crashes (ASan and UBSan watch).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -31,10 +32,18 @@ TEST(RecordingMutation, DamagedFilesNeverCrashTheReader) {
         for (int e = 0; e < edits && !bytes.empty(); ++e) {
           const size_t at = rng() % bytes.size();
           switch (rng() % 4) {
-            case 0: bytes[at] = static_cast<char>(rng()); break;                // flip a byte
-            case 1: bytes.resize(at); break;                                    // truncate
-            case 2: bytes.insert(at, 1 + rng() % 8, static_cast<char>(rng())); break;  // insert
-            case 3: bytes[at] = static_cast<char>(bytes[at] ^ (1 << (rng() % 8))); break;  // flip a bit
+            case 0:
+              bytes[at] = static_cast<char>(rng());
+              break;  // flip a byte
+            case 1:
+              bytes.resize(at);
+              break;  // truncate
+            case 2:
+              bytes.insert(at, 1 + rng() % 8, static_cast<char>(rng()));
+              break;  // insert
+            case 3:
+              bytes[at] = static_cast<char>(bytes[at] ^ (1 << (rng() % 8)));
+              break;  // flip a bit
           }
         }
       }

@@ -190,9 +190,15 @@ TEST(RecordingBadInput, UnsupportedBitDepthAndVersion) {
   test::writeSyntheticRecording(dir, 8, 8, 1);
   rewriteInfo(dir, [](nlohmann::json& j) { j["bit_depth"] = 14; });
   EXPECT_NE(errorOf(dir).find("unsupported bit_depth 14"), std::string::npos);
-  rewriteInfo(dir, [](nlohmann::json& j) { j["bit_depth"] = 12; j["format_version"] = 99; });
+  rewriteInfo(dir, [](nlohmann::json& j) {
+    j["bit_depth"] = 12;
+    j["format_version"] = 99;
+  });
   EXPECT_NE(errorOf(dir).find("unknown format_version 99"), std::string::npos);
-  rewriteInfo(dir, [](nlohmann::json& j) { j["format_version"] = 1; j["width"] = "wide"; });
+  rewriteInfo(dir, [](nlohmann::json& j) {
+    j["format_version"] = 1;
+    j["width"] = "wide";
+  });
   EXPECT_NE(errorOf(dir).find("'width' must be a whole number"), std::string::npos);
 }
 

@@ -131,7 +131,8 @@ TEST(Replay, ImageFolderOf16BitPngsKeepsValues) {
 TEST(Replay, ImageFolderIsReadInNaturalOrder) {
   auto ordered = naturalOrder({"f10.png", "f2.png", "f1.png", "f11.png", "g1.png", "f9.tif", "f100.png"}, "DIR");
   ASSERT_TRUE(ordered) << ordered.error();
-  EXPECT_EQ(*ordered, (std::vector<std::string>{"f1.png", "f2.png", "f9.tif", "f10.png", "f11.png", "f100.png", "g1.png"}));
+  EXPECT_EQ(*ordered,
+            (std::vector<std::string>{"f1.png", "f2.png", "f9.tif", "f10.png", "f11.png", "f100.png", "g1.png"}));
   auto multi = naturalOrder({"run2_f10.png", "run10_f1.png", "run2_f9.png", "run2_f010x.png"}, "DIR");
   ASSERT_TRUE(multi) << multi.error();
   EXPECT_EQ(*multi, (std::vector<std::string>{"run2_f9.png", "run2_f10.png", "run2_f010x.png", "run10_f1.png"}));
@@ -160,8 +161,9 @@ TEST(Replay, ImageFolderIsReadInNaturalOrder) {
   ASSERT_TRUE(cv::imwrite(dir + "/f01.png", cv::Mat(6, 8, CV_16UC1, cv::Scalar(1))));
   auto refused = FrameSequence::open(dir);
   ASSERT_FALSE(refused);
-  EXPECT_EQ(refused.error(), dir + ": f01.png and f1.png differ only in leading zeros, so the frame order is unclear; "
-                                   "rename one of them");
+  EXPECT_EQ(refused.error(), dir +
+                                 ": f01.png and f1.png differ only in leading zeros, so the frame order is unclear; "
+                                 "rename one of them");
 }
 
 TEST(Replay, SixteenBitDataBeyondTheDepthIsReadAs16Bit) {

@@ -13,7 +13,8 @@ TEST(Roi, ParsesFourNumbers) {
 }
 
 TEST(Roi, RefusesMalformedText) {
-  for (const char* bad : {"", "1,2,3", "1,2,3,4,5", "a,2,3,4", "1,2,3,4x", "-1,2,3,4", "1,2,0,4", "1,,3,4", " 1,2,3,4"}) {
+  for (const char* bad :
+       {"", "1,2,3", "1,2,3,4,5", "a,2,3,4", "1,2,3,4x", "-1,2,3,4", "1,2,0,4", "1,,3,4", " 1,2,3,4"}) {
     auto r = parseRoi(bad, "--roi");
     ASSERT_FALSE(r.ok()) << bad;
     EXPECT_NE(r.error().find("--roi"), std::string::npos) << r.error();

@@ -91,14 +91,16 @@ TEST(CurateCli, NoCleanRunOfTheLengthFails) {
   const std::string rec = writeRecording(dir, "1111211112111");
   auto r = test::runFlamectl({"curate", "--in", rec, "--out", dir + "/sel.json"});  // default length 100
   EXPECT_EQ(r.exitCode, 1);
-  EXPECT_NE(r.err.find("--length 100: no clean run is that long; the longest has 4 frames"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--length 100: no clean run is that long; the longest has 4 frames"), std::string::npos)
+      << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/sel.json"));
 }
 
 TEST(CurateCli, BadOptionsAreUsageErrors) {
   const std::string dir = test::scratchDir();
   const std::string rec = writeRecording(dir, "1111");
-  auto both = test::runFlamectl({"curate", "--in", rec, "--roi", "0,0,10,10", "--mask", "m.png", "--out", dir + "/s.json"});
+  auto both =
+      test::runFlamectl({"curate", "--in", rec, "--roi", "0,0,10,10", "--mask", "m.png", "--out", dir + "/s.json"});
   EXPECT_EQ(both.exitCode, 2);
   EXPECT_NE(both.err.find("--roi and --mask"), std::string::npos) << both.err;
   auto roi = test::runFlamectl({"curate", "--in", rec, "--roi", "0,0,x,10", "--out", dir + "/s.json"});

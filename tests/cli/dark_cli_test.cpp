@@ -91,8 +91,8 @@ TEST(DarkCli, SeparatesDarkCurrentWithABias) {
   EXPECT_EQ(j["header"]["NPAGES"], 4);
   EXPECT_NEAR(j["dark_current_dn_per_s"].get<double>(), 50.0, 10.0);
   // A dark is not a bias.
-  auto wrong = runFlamectl({"dark", "--source", darkRec, "--frames", "12", "--out", dir + "/x.fldark", "--bias",
-                            dir + "/dark.fldark"});
+  auto wrong = runFlamectl(
+      {"dark", "--source", darkRec, "--frames", "12", "--out", dir + "/x.fldark", "--bias", dir + "/dark.fldark"});
   EXPECT_EQ(wrong.exitCode, 2);
   EXPECT_NE(wrong.err.find("is a dark, not a bias"), std::string::npos) << wrong.err;
 }

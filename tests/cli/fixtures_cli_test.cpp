@@ -32,7 +32,8 @@ TEST(FixturesCli, GeneratesARecordingWithTruth) {
   EXPECT_EQ(info.exitCode, 0) << info.err;
 
   // The same arguments again: the recording exists, a runtime error naming it.
-  auto again = runFlamectl({"fixtures", "generate", "--kind", "dark", "--frames", "5", "--size", "32x24", "--out", out});
+  auto again =
+      runFlamectl({"fixtures", "generate", "--kind", "dark", "--frames", "5", "--size", "32x24", "--out", out});
   EXPECT_EQ(again.exitCode, 1);
   EXPECT_NE(again.err.find("dark.flrec"), std::string::npos) << again.err;
   EXPECT_EQ(lines(again.err), 1u) << again.err;
@@ -53,8 +54,9 @@ TEST(FixturesCli, EightBitColourVideoOfRealFootageConditions) {
   EXPECT_NE(truth.find("\"clipped_fraction\":0."), std::string::npos) << truth;
   EXPECT_NE(truth.find("\"smoke\":false"), std::string::npos) << truth;
   EXPECT_NE(readFile(dir + "/c.flrec/fixture.json").find("\"dark_frames\": false"), std::string::npos);
-  auto probe = flame::test::run({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
-                                 "stream=codec_name,width,height,pix_fmt,nb_read_frames", "-of", "csv=p=0", dir + "/c.avi"});
+  auto probe =
+      flame::test::run({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+                        "stream=codec_name,width,height,pix_fmt,nb_read_frames", "-of", "csv=p=0", dir + "/c.avi"});
   ASSERT_EQ(probe.exitCode, 0) << probe.err;
   EXPECT_NE(probe.out.find("ffv1,64,64,"), std::string::npos) << probe.out;
   EXPECT_NE(probe.out.find(",12"), std::string::npos) << probe.out;
@@ -64,8 +66,8 @@ TEST(FixturesCli, EightBitColourVideoOfRealFootageConditions) {
   ASSERT_EQ(conv.exitCode, 0) << conv.err;
   EXPECT_NE(conv.out.find("12 frames of 64x64 8-bit"), std::string::npos) << conv.out;
   // Smoke is 12-bit unless asked.
-  auto smoke = runFlamectl({"fixtures", "generate", "--kind", "smoke", "--frames", "3", "--size", "64x64", "--bit-depth",
-                            "8", "--out", dir + "/s.flrec"});
+  auto smoke = runFlamectl({"fixtures", "generate", "--kind", "smoke", "--frames", "3", "--size", "64x64",
+                            "--bit-depth", "8", "--out", dir + "/s.flrec"});
   ASSERT_EQ(smoke.exitCode, 0) << smoke.err;
   EXPECT_NE(smoke.out.find("8-bit, kind smoke"), std::string::npos) << smoke.out;
 }
@@ -78,14 +80,10 @@ struct BadCase {
 TEST(FixturesCli, BadOptionsGiveOneLineUsageErrors) {
   const std::string out = scratchDir() + "/x.flrec";
   const std::vector<BadCase> cases = {
-      {{"--size", "0x10"}, "--size"},
-      {{"--size", "12by12"}, "--size"},
-      {{"--frames", "0"}, "--frames"},
-      {{"--kind", "windy"}, "--kind"},
-      {{"--flicker-hz", "25"}, "--flicker-hz"},
-      {{"--drop-rate", "2"}, "--drop-rate"},
-      {{"--bit-depth", "10"}, "--bit-depth"},
-      {{"--clip-fraction", "0.9"}, "--clip-fraction"},
+      {{"--size", "0x10"}, "--size"},           {{"--size", "12by12"}, "--size"},
+      {{"--frames", "0"}, "--frames"},          {{"--kind", "windy"}, "--kind"},
+      {{"--flicker-hz", "25"}, "--flicker-hz"}, {{"--drop-rate", "2"}, "--drop-rate"},
+      {{"--bit-depth", "10"}, "--bit-depth"},   {{"--clip-fraction", "0.9"}, "--clip-fraction"},
       {{"--video", "x.mkv"}, "--video"},
   };
   for (const BadCase& c : cases) {

@@ -53,7 +53,8 @@ TEST(LearnCli, LearnsScoresAndPredicts) {
   EXPECT_EQ(p->method, "em-kalman");
   EXPECT_NEAR(p->dominantFrequency(40.0), 4.0, 0.5);
 
-  auto pr = runFlamectl({"learn", "--series", dir + "/x.csv", "--predict", dir + "/ARP.json", "--out", dir + "/pred.csv"});
+  auto pr =
+      runFlamectl({"learn", "--series", dir + "/x.csv", "--predict", dir + "/ARP.json", "--out", dir + "/pred.csv"});
   ASSERT_EQ(pr.exitCode, 0) << pr.err;
   std::ifstream in(dir + "/pred.csv");
   std::string header, l1, l2, l3;
@@ -71,8 +72,8 @@ TEST(LearnCli, JsonSummaryForEveryMethod) {
   const std::string dir = flame::test::scratchDir();
   ASSERT_TRUE(makeSeries(200).writeCsv(dir + "/x.csv").ok());
   for (const std::string method : {"em-kalman", "em-condensation", "least-squares"}) {
-    auto r = runFlamectl({"learn", "--series", dir + "/x.csv", "--out", dir + "/" + method + ".json", "--method", method,
-                          "--particles", "50", "--max-iter", "15", "--seed", "3", "--json"});
+    auto r = runFlamectl({"learn", "--series", dir + "/x.csv", "--out", dir + "/" + method + ".json", "--method",
+                          method, "--particles", "50", "--max-iter", "15", "--seed", "3", "--json"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     auto j = nlohmann::json::parse(r.out, nullptr, false);
     ASSERT_FALSE(j.is_discarded()) << r.out;
@@ -85,7 +86,8 @@ TEST(LearnCli, JsonSummaryForEveryMethod) {
     EXPECT_GE(j["log_likelihood"].size(), 1u);
     std::printf("%s: held-out RMSE %.4f, LL %.3f, radius %.3f, %.2f Hz, %d iterations\n", method.c_str(),
                 j["held_out"]["one_step_rmse"].get<double>(), j["held_out"]["log_likelihood"].get<double>(),
-                j["spectral_radius"].get<double>(), j["dominant_frequency_hz"].get<double>(), j["iterations"].get<int>());
+                j["spectral_radius"].get<double>(), j["dominant_frequency_hz"].get<double>(),
+                j["iterations"].get<int>());
   }
 }
 

@@ -1,4 +1,5 @@
-// flamectl fit and report end to end on the steady fixture: the model folder, the quality figures (printed), the held-out comparison with plain PCA (printed), reconstructions, and every refusal.
+// flamectl fit and report end to end on the steady fixture: the model folder, the quality figures (printed), the
+// held-out comparison with plain PCA (printed), reconstructions, and every refusal.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,7 +43,8 @@ const Scene& scene() {
       const std::string darkRec = fixture(d, "dark.flrec", "dark", 16, 2);
       auto dk = runFlamectl({"dark", "--source", darkRec, "--frames", "16", "--out", d + "/cam.fldark"});
       EXPECT_EQ(dk.exitCode, 0) << dk.err;
-      auto r = runFlamectl({"fit", "--in", d + "/steady.flrec", "--dark", d + "/cam.fldark", "--out", d + "/steady.flmodel"});
+      auto r = runFlamectl(
+          {"fit", "--in", d + "/steady.flrec", "--dark", d + "/cam.fldark", "--out", d + "/steady.flmodel"});
       EXPECT_EQ(r.exitCode, 0) << r.err;
       std::cout << r.out;
       return dk.exitCode == 0 && r.exitCode == 0 && fs::exists(d + "/steady.flrec") && fs::exists(d + "/other.flrec");
@@ -62,7 +64,8 @@ std::string fitted() { return scene().dir + "/steady.flmodel"; }
 
 TEST(ModelCli, FitWritesAModelFolder) {
   const std::string m = fitted();
-  for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"}) EXPECT_TRUE(fs::exists(m + "/" + f)) << f;
+  for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"})
+    EXPECT_TRUE(fs::exists(m + "/" + f)) << f;
   auto j = nlohmann::json::parse(readFile(m + "/model.json"));
   EXPECT_EQ(j["format"], "flame-model");
   EXPECT_EQ(j["frames"], 60);
@@ -147,7 +150,8 @@ TEST(ModelCli, BadOptionsAreUsageErrors) {
   auto r = runFlamectl({"fit", "--in", scene().steady, "--np", "1", "--out", scratchDir() + "/m.flmodel"});
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("--np"), std::string::npos) << r.err;
-  auto roi = runFlamectl({"fit", "--in", scene().steady, "--roi", "100,100,64,64", "--out", scratchDir() + "/m.flmodel"});
+  auto roi =
+      runFlamectl({"fit", "--in", scene().steady, "--roi", "100,100,64,64", "--out", scratchDir() + "/m.flmodel"});
   EXPECT_EQ(roi.exitCode, 1);
   EXPECT_NE(roi.err.find("--roi"), std::string::npos) << roi.err;
 }
@@ -170,9 +174,7 @@ RunResult runFlamectlIn(const std::string& cwd, std::vector<std::string> args) {
 }
 
 /// One line of stderr (a trailing newline allowed).
-bool oneLine(const std::string& err) {
-  return !err.empty() && err.find('\n') == err.size() - 1;
-}
+bool oneLine(const std::string& err) { return !err.empty() && err.find('\n') == err.size() - 1; }
 
 }  // namespace
 
@@ -182,7 +184,8 @@ TEST(ModelCli, ReportGivesTheSameFiguresFromAnyWorkingFolder) {
   const std::string work = scratchDir("work"), elsewhere = scratchDir("elsewhere");
   fs::copy(scene().steady, work + "/steady.flrec", fs::copy_options::recursive);
   fs::copy_file(scene().dark, work + "/cam.fldark");
-  auto fit = runFlamectlIn(work, {"--quiet", "fit", "--in", "steady.flrec", "--dark", "cam.fldark", "--out", "m.flmodel"});
+  auto fit =
+      runFlamectlIn(work, {"--quiet", "fit", "--in", "steady.flrec", "--dark", "cam.fldark", "--out", "m.flmodel"});
   ASSERT_EQ(fit.exitCode, 0) << fit.err;
   auto j = nlohmann::json::parse(readFile(work + "/m.flmodel/model.json"));
   EXPECT_EQ(j["source"]["dark"], "dark.fldark");
@@ -191,18 +194,19 @@ TEST(ModelCli, ReportGivesTheSameFiguresFromAnyWorkingFolder) {
   fs::remove(work + "/cam.fldark");
   auto here = runFlamectlIn(work, {"report", "--model", "m.flmodel", "--in", "steady.flrec", "--json"});
   ASSERT_EQ(here.exitCode, 0) << here.err;
-  auto there = runFlamectlIn(elsewhere, {"report", "--model", work + "/m.flmodel", "--in", work + "/steady.flrec", "--json"});
+  auto there =
+      runFlamectlIn(elsewhere, {"report", "--model", work + "/m.flmodel", "--in", work + "/steady.flrec", "--json"});
   ASSERT_EQ(there.exitCode, 0) << there.err;
   const auto a = nlohmann::json::parse(here.out), b = nlohmann::json::parse(there.out);
-  std::cout << "report in the model's folder: " << a["mean"]["psnr_flame_db"] << " dB, from another folder: "
-            << b["mean"]["psnr_flame_db"] << " dB\n";
+  std::cout << "report in the model's folder: " << a["mean"]["psnr_flame_db"]
+            << " dB, from another folder: " << b["mean"]["psnr_flame_db"] << " dB\n";
   EXPECT_EQ(a["mean"], b["mean"]);
   EXPECT_EQ(a["worst"], b["worst"]);
   EXPECT_EQ(a["fitted_frames"], 60);
   EXPECT_EQ(b["fitted_frames"], 60) << "the fitted recording is recognised from another folder";
   // The same figures as with the dark given by hand.
-  auto given = runFlamectl({"report", "--model", work + "/m.flmodel", "--in", work + "/steady.flrec", "--dark",
-                            scene().dark, "--json"});
+  auto given = runFlamectl(
+      {"report", "--model", work + "/m.flmodel", "--in", work + "/steady.flrec", "--dark", scene().dark, "--json"});
   ASSERT_EQ(given.exitCode, 0) << given.err;
   EXPECT_EQ(nlohmann::json::parse(given.out)["mean"], a["mean"]);
 }
@@ -217,8 +221,8 @@ TEST(ModelCli, AModelJsonPathOutsideTheModelFolderIsRefused) {
   fs::copy_file(scene().dark, scratchDir() + "/cam.fldark");
   const std::string outsideLink = copy + "/link.fldark";
   fs::create_symlink(scene().dark, outsideLink);
-  for (const std::string& dark : {scene().dark, std::string("../cam.fldark"), std::string("sub/../../cam.fldark"),
-                                  std::string("link.fldark")}) {
+  for (const std::string& dark :
+       {scene().dark, std::string("../cam.fldark"), std::string("sub/../../cam.fldark"), std::string("link.fldark")}) {
     auto j = nlohmann::json::parse(original);
     j["source"]["dark"] = dark;
     writeFile(jsonFile, j.dump(2));
@@ -260,7 +264,8 @@ std::string withStatuses(const std::string& rec, const std::string& copy, const 
 // says so in one warning line, and refuses a recording with no whole frame.
 TEST(ModelCli, FitWithoutASelectionLeavesOutFramesThatAreNotWhole) {
   const std::string dir = scratchDir();
-  const std::string rec = withStatuses(scene().steady, dir + "/lossy.flrec", {{5, "incomplete"}, {17, "incomplete"}, {59, "corrupt"}});
+  const std::string rec =
+      withStatuses(scene().steady, dir + "/lossy.flrec", {{5, "incomplete"}, {17, "incomplete"}, {59, "corrupt"}});
   auto r = runFlamectl({"fit", "--in", rec, "--dark", scene().dark, "--json", "--out", dir + "/m.flmodel"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(r.err, "flamectl: warning: " + rec +
@@ -296,8 +301,9 @@ TEST(ModelCli, FitWithoutASelectionLeavesOutFramesThatAreNotWhole) {
   const std::string broken = withStatuses(scene().other, dir + "/broken.flrec", all);
   auto none = runFlamectl({"fit", "--in", broken, "--out", dir + "/none.flmodel"});
   EXPECT_EQ(none.exitCode, 1);
-  EXPECT_EQ(none.err, "flamectl: " + broken +
-                          ": none of its 20 frames is whole (10 incomplete, 10 corrupt in frames.jsonl): nothing to fit\n");
+  EXPECT_EQ(none.err,
+            "flamectl: " + broken +
+                ": none of its 20 frames is whole (10 incomplete, 10 corrupt in frames.jsonl): nothing to fit\n");
   EXPECT_FALSE(fs::exists(dir + "/none.flmodel"));
 }
 
@@ -313,7 +319,8 @@ const Committed& committed() {
     Committed k;
     k.steady = sourceDir() + "/fixtures/data/steady.flrec";
     k.dark = scratchDir("committed") + "/cam.fldark";
-    auto d = runFlamectl({"--quiet", "dark", "--source", sourceDir() + "/fixtures/data/dark.flrec", "--frames", "32", "--out", k.dark});
+    auto d = runFlamectl(
+        {"--quiet", "dark", "--source", sourceDir() + "/fixtures/data/dark.flrec", "--frames", "32", "--out", k.dark});
     EXPECT_EQ(d.exitCode, 0) << d.err;
     return k;
   }();
@@ -329,10 +336,13 @@ nlohmann::json heldOut(const std::vector<std::string>& args) {
 }
 
 void print(const std::string& what, const nlohmann::json& h) {
-  std::printf("%s: fitted %d, held out %d; flame-region PSNR model %.2f dB (worst %.2f), PCA-26 %.2f dB (worst %.2f), gain %+.2f dB\n",
-              what.c_str(), h["train_frames"].get<int>(), h["test_frames"].get<int>(), h["model"]["mean"]["psnr_flame_db"].get<double>(),
-              h["model"]["worst"]["psnr_flame_db"].get<double>(), h["pca"]["mean"]["psnr_flame_db"].get<double>(),
-              h["pca"]["worst"]["psnr_flame_db"].get<double>(), h["gain_db"].get<double>());
+  std::printf(
+      "%s: fitted %d, held out %d; flame-region PSNR model %.2f dB (worst %.2f), PCA-26 %.2f dB (worst %.2f), gain "
+      "%+.2f dB\n",
+      what.c_str(), h["train_frames"].get<int>(), h["test_frames"].get<int>(),
+      h["model"]["mean"]["psnr_flame_db"].get<double>(), h["model"]["worst"]["psnr_flame_db"].get<double>(),
+      h["pca"]["mean"]["psnr_flame_db"].get<double>(), h["pca"]["worst"]["psnr_flame_db"].get<double>(),
+      h["gain_db"].get<double>());
 }
 
 }  // namespace
@@ -343,9 +353,10 @@ void print(const std::string& what, const nlohmann::json& h) {
 TEST(ModelCli, HeldOutBeatsPlainPcaByThreeDbOnTheSteadyFixture) {
   const auto& c = committed();
   const std::string dir = scratchDir("heldout");
-  const auto refined = heldOut({"fit", "--in", c.steady, "--dark", c.dark, "--holdout", "0.2", "--json", "--out", dir + "/m.flmodel"});
-  const auto paper = heldOut({"fit", "--in", c.steady, "--dark", c.dark, "--holdout", "0.2", "--refine", "0", "--json", "--out",
-                              dir + "/paper.flmodel"});
+  const auto refined =
+      heldOut({"fit", "--in", c.steady, "--dark", c.dark, "--holdout", "0.2", "--json", "--out", dir + "/m.flmodel"});
+  const auto paper = heldOut({"fit", "--in", c.steady, "--dark", c.dark, "--holdout", "0.2", "--refine", "0", "--json",
+                              "--out", dir + "/paper.flmodel"});
   ASSERT_TRUE(refined.is_object() && paper.is_object());
   print("steady fixture, refined (default)", refined);
   print("steady fixture, --refine 0 (moments only)", paper);
@@ -353,7 +364,8 @@ TEST(ModelCli, HeldOutBeatsPlainPcaByThreeDbOnTheSteadyFixture) {
   EXPECT_EQ(refined["train_frames"], 160);
   EXPECT_EQ(refined["test_frames"], 40);
   EXPECT_GE(refined["gain_db"].get<double>(), 3.0);
-  EXPECT_GT(refined["model"]["mean"]["psnr_flame_db"].get<double>(), paper["model"]["mean"]["psnr_flame_db"].get<double>());
+  EXPECT_GT(refined["model"]["mean"]["psnr_flame_db"].get<double>(),
+            paper["model"]["mean"]["psnr_flame_db"].get<double>());
   // The model folder holds the fitted 80 %.
   auto j = nlohmann::json::parse(readFile(dir + "/m.flmodel/model.json"));
   EXPECT_EQ(j["frames"], 160);
@@ -366,13 +378,13 @@ TEST(ModelCli, HeldOutBeatsPlainPcaByThreeDbOnAGustyFlame) {
   const auto& c = committed();
   const std::string dir = scratchDir("gusty");
   const std::string rec = dir + "/gusty.flrec", sel = dir + "/gusty.sel.json";
-  auto g = runFlamectl({"--quiet", "fixtures", "generate", "--kind", "gusty", "--frames", "400", "--size", "128x128", "--seed", "2",
-                        "--sensor-seed", "1", "--out", rec});
+  auto g = runFlamectl({"--quiet", "fixtures", "generate", "--kind", "gusty", "--frames", "400", "--size", "128x128",
+                        "--seed", "2", "--sensor-seed", "1", "--out", rec});
   ASSERT_EQ(g.exitCode, 0) << g.err;
   auto cur = runFlamectl({"--quiet", "curate", "--in", rec, "--dark", c.dark, "--length", "0", "--out", sel});
   ASSERT_EQ(cur.exitCode, 0) << cur.err;
-  const auto h = heldOut({"fit", "--in", rec, "--selection", sel, "--dark", c.dark, "--holdout", "0.2", "--json", "--out",
-                          dir + "/m.flmodel"});
+  const auto h = heldOut({"fit", "--in", rec, "--selection", sel, "--dark", c.dark, "--holdout", "0.2", "--json",
+                          "--out", dir + "/m.flmodel"});
   ASSERT_TRUE(h.is_object());
   print("gusty fixture, longest clean run", h);
   ::testing::Test::RecordProperty("gusty_heldout_gain_db", h["gain_db"].dump());

@@ -32,7 +32,8 @@ const std::string& shared() {
       EXPECT_EQ(r.exitCode, 0) << what << ": " << r.err;
       return r.exitCode == 0;
     };
-    if (!ok(test::runFlamectl({"--quiet", "dark", "--source", darkFixture(), "--frames", "32", "--out", d + "/dark.fldark"}),
+    if (!ok(test::runFlamectl(
+                {"--quiet", "dark", "--source", darkFixture(), "--frames", "32", "--out", d + "/dark.fldark"}),
             "dark"))
       return false;
     if (!ok(test::runFlamectl({"--quiet", "fit", "--in", steadyFixture(), "--dark", d + "/dark.fldark", "--refine", "0",
@@ -90,10 +91,14 @@ std::map<std::string, std::string> snapshot(const std::string& root) {
   for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string rel = fs::relative(it->path(), root).string();
     const auto s = it->symlink_status(ec);
-    if (fs::is_symlink(s)) out[rel] = "<link to " + fs::read_symlink(it->path(), ec).string() + ">";
-    else if (fs::is_directory(s)) out[rel + "/"] = "<folder>";
-    else if (fs::is_regular_file(s)) out[rel] = contents(it->path().string());
-    else out[rel] = "<special>";
+    if (fs::is_symlink(s))
+      out[rel] = "<link to " + fs::read_symlink(it->path(), ec).string() + ">";
+    else if (fs::is_directory(s))
+      out[rel + "/"] = "<folder>";
+    else if (fs::is_regular_file(s))
+      out[rel] = contents(it->path().string());
+    else
+      out[rel] = "<special>";
   }
   return out;
 }
@@ -124,7 +129,8 @@ void expectRefusals(const std::string& dir, const std::vector<Refusal>& cases) {
     EXPECT_EQ(r.exitCode, c.exitCode) << what << "\n" << r.err;
     EXPECT_EQ(lines(r.err), 1u) << what << "\n" << r.err;
     EXPECT_EQ(r.err.rfind("flamectl: ", 0), 0u) << what << "\n" << r.err;
-    for (const std::string& s : c.says) EXPECT_NE(r.err.find(s), std::string::npos) << what << "\nwant: " << s << "\ngot:  " << r.err;
+    for (const std::string& s : c.says)
+      EXPECT_NE(r.err.find(s), std::string::npos) << what << "\nwant: " << s << "\ngot:  " << r.err;
     // Refused before any work: nothing was fitted, recorded or encoded first.
     EXPECT_LT(seconds, 30.0) << what;
     EXPECT_TRUE(snapshot(dir) == before) << what << ": the folder changed";
@@ -191,7 +197,8 @@ TEST(OutputPolicyCli, OverwriteReplacesOnlyAThingOfTheKindWritten) {
            {"--out: " + p1 + ": " + folderFound + "a folder of exported frames"}},
           {{"sidebyside", "--model", m, "--in", s, "--out", thesis, "--overwrite"},
            {"--out: " + thesis + ": is a file of 12 bytes, not a video"}},
-          {{"curate", "--in", s, "--out", notes, "--overwrite"}, {"--out: " + notes + ": is a file of 9 bytes, not a JSON file"}},
+          {{"curate", "--in", s, "--out", notes, "--overwrite"},
+           {"--out: " + notes + ": is a file of 9 bytes, not a JSON file"}},
           {{"curate", "--in", s, "--out", p1, "--overwrite"}, {"--out: " + p1 + ": " + folderFound + "a JSON file"}},
           {{"learn", "--series", sharedSeries(), "--method", "least-squares", "--out", notes, "--overwrite"},
            {"--out: " + notes + ": is a file of 9 bytes, not a JSON file"}},
@@ -232,26 +239,32 @@ TEST(OutputPolicyCli, AnOutputThatIsInsideOrHoldsAnInputIsRefused) {
            {"--recon-out: " + S + ": is the input " + S}},
           {{"report", "--model", M, "--in", S, "--recon-out", S + "/r.flrec"},
            {"--recon-out: " + S + "/r.flrec: lies inside the input " + S}},
-          {{"report", "--model", M, "--in", S, "--recon-out", M, "--overwrite"}, {"--recon-out: " + M + ": is the input " + M}},
+          {{"report", "--model", M, "--in", S, "--recon-out", M, "--overwrite"},
+           {"--recon-out: " + M + ": is the input " + M}},
           {{"record", "--source", "replay:" + S, "--frames", "3", "--fast", "--out", S, "--overwrite"},
            {"--out: " + S + ": is the input " + S}},
           {{"learn", "--series", series, "--method", "least-squares", "--out", series, "--overwrite"},
            {"--out: " + series + ": is the input " + series}},
           {{"learn", "--series", series, "--method", "least-squares", "--out", series},
            {"--out: " + series + " already exists (pass --overwrite to replace it)"}},
-          {{"learn", "--predict", arp, "--series", series, "--out", arp, "--overwrite"}, {"--out: " + arp + ": is the input " + arp}},
+          {{"learn", "--predict", arp, "--series", series, "--out", arp, "--overwrite"},
+           {"--out: " + arp + ": is the input " + arp}},
           {{"learn", "--predict", arp, "--series", series, "--out", arp}, {"--out: " + arp + " already exists"}},
           {{"learn", "--model", M, "--method", "least-squares", "--out", M + "/dynamics.json"},
            {"--out: " + M + "/dynamics.json: lies inside the input " + M}},
-          {{"synth", "--model", M, "--frames", "5", "--out", M, "--overwrite"}, {"--out: " + M + ": is the input " + M}},
-          {{"synth", "--model", M, "--frames", "5", "--out", dir + "/x.mp4", "--params-out", M + "/params.csv", "--overwrite"},
+          {{"synth", "--model", M, "--frames", "5", "--out", M, "--overwrite"},
+           {"--out: " + M + ": is the input " + M}},
+          {{"synth", "--model", M, "--frames", "5", "--out", dir + "/x.mp4", "--params-out", M + "/params.csv",
+            "--overwrite"},
            {"--params-out: " + M + "/params.csv: lies inside the input " + M}},
           {{"synth", "--model", M, "--blend", M2 + ":0.5", "--frames", "5", "--out", M2, "--overwrite"},
            {"--out: " + M2 + ": is the input " + M2}},
-          {{"sidebyside", "--model", M, "--in", S, "--out", S + "/sbs.mp4"}, {"--out: " + S + "/sbs.mp4: lies inside the input " + S}},
+          {{"sidebyside", "--model", M, "--in", S, "--out", S + "/sbs.mp4"},
+           {"--out: " + S + "/sbs.mp4: lies inside the input " + S}},
           {{"curate", "--in", S, "--out", S + "/frames.jsonl", "--overwrite"},
            {"--out: " + S + "/frames.jsonl: lies inside the input " + S}},
-          {{"dark", "--source", D, "--frames", "8", "--out", D, "--overwrite"}, {"--out: " + D + ": is the input " + D}},
+          {{"dark", "--source", D, "--frames", "8", "--out", D, "--overwrite"},
+           {"--out: " + D + ": is the input " + D}},
       });
 }
 
@@ -265,8 +278,10 @@ TEST(OutputPolicyCli, CurateAndLearnRefuseAnExistingFileWithoutOverwrite) {
   writeText(arp, oldJson);
   writeText(pred, oldCsv);
   const std::vector<std::string> curate = {"curate", "--in", steadyFixture(), "--out", sel};
-  const std::vector<std::string> learn = {"learn", "--series", sharedSeries(), "--method", "least-squares", "--out", arp};
-  const std::vector<std::string> predict = {"learn", "--series", sharedSeries(), "--predict", sharedProcess(), "--out", pred};
+  const std::vector<std::string> learn = {"learn", "--series", sharedSeries(), "--method", "least-squares",
+                                          "--out", arp};
+  const std::vector<std::string> predict = {"learn", "--series", sharedSeries(), "--predict", sharedProcess(),
+                                            "--out", pred};
   expectRefusals(dir, {
                           {curate, {"--out: " + sel + " already exists (pass --overwrite to replace it)"}},
                           {learn, {"--out: " + arp + " already exists (pass --overwrite to replace it)"}},
@@ -314,7 +329,7 @@ TEST(OutputPolicyCli, ReadersRefuseDevicesFifosFoldersAndOversizedFiles) {
   fs::create_symlink("/dev/zero", zeroCsv + "/params.csv");
   const std::string bigSize = std::to_string((std::uintmax_t{64} << 20) + 1);
   fs::resize_file(bigJson + "/model.json", (std::uintmax_t{64} << 20) + 1);  // past the 64 MiB limit
-  fs::resize_file(bigCsv + "/params.csv", std::uintmax_t{2} << 30);         // far past 200 frames' worth
+  fs::resize_file(bigCsv + "/params.csv", std::uintmax_t{2} << 30);          // far past 200 frames' worth
 
   const std::string bigSeries = sparseFile(dir + "/big.csv", (std::uintmax_t{1} << 30) + 1);
   const std::string bigSelection = sparseFile(dir + "/big.json", (std::uintmax_t{1} << 30) + 1);
@@ -338,12 +353,15 @@ TEST(OutputPolicyCli, ReadersRefuseDevicesFifosFoldersAndOversizedFiles) {
           {{"fit", "--in", s, "--selection", fifo, "--out", out}, {fifo + notRegular}},
           {{"sidebyside", "--model", m, "--in", s, "--selection", folder, "--out", out + ".mp4"},
            {folder + ": is a folder, not a file"}},
-          {{"fit", "--in", s, "--selection", bigSelection, "--out", out}, {bigSelection + ": is 1073741825 bytes, more than"}},
+          {{"fit", "--in", s, "--selection", bigSelection, "--out", out},
+           {bigSelection + ": is 1073741825 bytes, more than"}},
           // --colormap (a usage error, as an unknown colour map name)
           {{"synth", "--model", m, "--frames", "5", "--out", out + ".mp4", "--colormap", "/dev/zero"},
            {"--colormap: /dev/zero" + notRegular},
            2},
-          {{"synth", "--model", m, "--frames", "5", "--out", out + ".mp4", "--colormap", fifo}, {"--colormap: " + fifo + notRegular}, 2},
+          {{"synth", "--model", m, "--frames", "5", "--out", out + ".mp4", "--colormap", fifo},
+           {"--colormap: " + fifo + notRegular},
+           2},
           {{"sidebyside", "--model", m, "--in", s, "--out", out + ".mp4", "--colormap", folder},
            {"--colormap: " + folder + ": is a folder, not a file"},
            2},
@@ -357,7 +375,9 @@ TEST(OutputPolicyCli, ReadersRefuseDevicesFifosFoldersAndOversizedFiles) {
            {fifoJson + "/model.json" + notRegular}},
           {{"report", "--model", zeroCsv, "--in", s}, {zeroCsv + "/params.csv" + notRegular}},
           {{"learn", "--model", fifoJson}, {fifoJson + "/model.json" + notRegular}},
-          {{"report", "--model", bigJson, "--in", s}, {bigJson + "/model.json: is " + bigSize + " bytes, more than the 67108864 bytes"}},
-          {{"synth", "--model", bigCsv, "--frames", "5", "--out", out + ".mp4"}, {bigCsv + "/params.csv: is 2147483648 bytes, more than"}},
+          {{"report", "--model", bigJson, "--in", s},
+           {bigJson + "/model.json: is " + bigSize + " bytes, more than the 67108864 bytes"}},
+          {{"synth", "--model", bigCsv, "--frames", "5", "--out", out + ".mp4"},
+           {bigCsv + "/params.csv: is 2147483648 bytes, more than"}},
       });
 }

@@ -29,7 +29,8 @@ TEST(RecordCli, RecordsAReplayThatTifffileReadsBitIdentical) {
   std::string dir = test::scratchDir();
   test::writeSyntheticRecording(dir + "/src.flrec", 80, 60, 200);
   std::string ref = writeReferenceStack(dir, 80, 60, 200);
-  auto r = test::runFlamectl({"record", "--source", "replay:" + dir + "/src.flrec", "--frames", "200", "--out", dir + "/x.flrec", "--fast", "--json"});
+  auto r = test::runFlamectl({"record", "--source", "replay:" + dir + "/src.flrec", "--frames", "200", "--out",
+                              dir + "/x.flrec", "--fast", "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["received"], 200);
@@ -61,11 +62,13 @@ TEST(RecordCli, RecordsTheSteadyFixtureBitIdentical) {
   // the fixture's own pages.
   std::string dir = test::scratchDir();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-  auto r = test::runFlamectl({"record", "--source", "replay:" + fixture, "--frames", "200", "--out", dir + "/x.flrec", "--fast"});
+  auto r = test::runFlamectl(
+      {"record", "--source", "replay:" + fixture, "--frames", "200", "--out", dir + "/x.flrec", "--fast"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   // A replay has one format: nothing was chosen, and the summary does not say otherwise.
   EXPECT_NE(r.out.find("pixel format Mono12, 12-bit (the only one the source offers)"), std::string::npos) << r.out;
-  auto py = test::run({"/usr/bin/python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/x.flrec", fixture + "/frames.tif"});
+  auto py = test::run({"/usr/bin/python3", test::sourceDir() + "/tests/cli/check_tifffile.py", dir + "/x.flrec",
+                       fixture + "/frames.tif"});
   ASSERT_EQ(py.exitCode, 0) << py.out << py.err;
   EXPECT_NE(py.out.find("pages 200 identical"), std::string::npos);
 }
@@ -73,7 +76,8 @@ TEST(RecordCli, RecordsTheSteadyFixtureBitIdentical) {
 TEST(RecordCli, RecordBySecondsAtTheRecordedRate) {
   std::string dir = test::scratchDir();
   test::writeSyntheticRecording(dir + "/src.flrec", 16, 16, 400);
-  auto r = test::runFlamectl({"record", "--source", "replay:" + dir + "/src.flrec", "--seconds", "0.5", "--out", dir + "/s.flrec", "--json"});
+  auto r = test::runFlamectl(
+      {"record", "--source", "replay:" + dir + "/src.flrec", "--seconds", "0.5", "--out", dir + "/s.flrec", "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   // 40 fps for half a second: about 20 frames (scheduling may add or take one or two).
@@ -85,7 +89,8 @@ TEST(RecordCli, RecordBySecondsAtTheRecordedRate) {
 TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
   std::string dir = test::scratchDir();
   fs::create_directories(dir + "/imgs");
-  for (int i = 0; i < 5; ++i) cv::imwrite(dir + "/imgs/f" + std::to_string(i) + ".png", test::syntheticFrame(30, 20, i).image);
+  for (int i = 0; i < 5; ++i)
+    cv::imwrite(dir + "/imgs/f" + std::to_string(i) + ".png", test::syntheticFrame(30, 20, i).image);
   auto r = test::runFlamectl({"convert", dir + "/imgs", "--out", dir + "/c.flrec", "--fps", "25"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto rec = capture::RecordingReader::open(dir + "/c.flrec");
@@ -130,8 +135,9 @@ TEST(RecordCli, ConvertsAnImageFolderInNaturalOrder) {
   ASSERT_TRUE(cv::imwrite(dir + "/imgs/f01.png", cv::Mat(20, 30, CV_16UC1, cv::Scalar(1))));
   auto bad = test::runFlamectl({"convert", dir + "/imgs", "--out", dir + "/d.flrec"});
   EXPECT_EQ(bad.exitCode, 1);
-  EXPECT_EQ(bad.err, "flamectl: " + dir + "/imgs: f01.png and f1.png differ only in leading zeros, so the frame order is unclear; "
-                           "rename one of them\n");
+  EXPECT_EQ(bad.err, "flamectl: " + dir +
+                         "/imgs: f01.png and f1.png differ only in leading zeros, so the frame order is unclear; "
+                         "rename one of them\n");
   EXPECT_FALSE(fs::exists(dir + "/d.flrec"));
 }
 
@@ -149,15 +155,31 @@ TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
       {{"info", dir + "/missing.flrec"}, 1, "missing.flrec: no such"},
       {{"info", dir + "/empty"}, 1, "empty: folder holds no PNG or TIFF images"},
       {{"info", dir + "/zero.tif"}, 1, "zero.tif: empty file"},
-      {{"record", "--source", "replay:" + dir + "/missing.flrec", "--frames", "3", "--out", dir + "/o.flrec"}, 1, "missing.flrec"},
+      {{"record", "--source", "replay:" + dir + "/missing.flrec", "--frames", "3", "--out", dir + "/o.flrec"},
+       1,
+       "missing.flrec"},
       {{"record", "--source", "replay:" + dir + "/ok.flrec", "--out", dir + "/o.flrec"}, 2, "--frames or --seconds"},
-      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--seconds", "1", "--out", dir + "/o.flrec"}, 2, "only one"},
-      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--roi", "1,2,x,4", "--out", dir + "/o.flrec"}, 2, "--roi"},
-      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--out", dir + "/ok.flrec"}, 1, "already exists"},
-      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--exposure-us", "100", "--out", dir + "/o2.flrec"}, 1, "exposure cannot be set"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--seconds", "1", "--out",
+        dir + "/o.flrec"},
+       2,
+       "only one"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--roi", "1,2,x,4", "--out",
+        dir + "/o.flrec"},
+       2,
+       "--roi"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--out", dir + "/ok.flrec"},
+       1,
+       "already exists"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--exposure-us", "100", "--out",
+        dir + "/o2.flrec"},
+       1,
+       "exposure cannot be set"},
       {{"record", "--source", "nonsense:thing", "--frames", "3", "--out", dir + "/o3.flrec"}, 1, "unknown source"},
       {{"record", "--frames", "3"}, 2, "--source"},
-      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--incomplete", "sometimes", "--out", dir + "/o.flrec"}, 2, "--incomplete: 'sometimes' is neither keep nor drop"},
+      {{"record", "--source", "replay:" + dir + "/ok.flrec", "--frames", "3", "--incomplete", "sometimes", "--out",
+        dir + "/o.flrec"},
+       2,
+       "--incomplete: 'sometimes' is neither keep nor drop"},
       {{"convert", dir + "/ok.flrec", "--out", dir + "/c.flrec", "--bit-depth", "14"}, 2, "--bit-depth"},
       {{"frobnicate"}, 2, "frobnicate"},
   };

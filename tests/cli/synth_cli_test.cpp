@@ -1,4 +1,5 @@
-// flamectl synth / sidebyside / evaluate end to end on the steady fixture: outputs checked with ffprobe, the recording replayed, every option and bad option tried.
+// flamectl synth / sidebyside / evaluate end to end on the steady fixture: outputs checked with ffprobe, the recording
+// replayed, every option and bad option tried.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -19,10 +20,11 @@ namespace {
 const std::string& steady() {
   static const std::string dir = test::sharedOnce("synth-steady", [](const std::string& d) {
     const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-    auto dark = test::runFlamectl({"dark", "--source", test::sourceDir() + "/fixtures/data/dark.flrec", "--frames", "32", "--out",
-                                   d + "/dark.fldark"});
+    auto dark = test::runFlamectl({"dark", "--source", test::sourceDir() + "/fixtures/data/dark.flrec", "--frames",
+                                   "32", "--out", d + "/dark.fldark"});
     EXPECT_EQ(dark.exitCode, 0) << dark.err;
-    auto fit = test::runFlamectl({"--quiet", "fit", "--in", fixture, "--dark", d + "/dark.fldark", "--out", d + "/fit.flmodel"});
+    auto fit = test::runFlamectl(
+        {"--quiet", "fit", "--in", fixture, "--dark", d + "/dark.fldark", "--out", d + "/fit.flmodel"});
     EXPECT_EQ(fit.exitCode, 0) << fit.err;
     std::error_code ec;
     fs::copy(d + "/fit.flmodel", d + "/m.flmodel", fs::copy_options::recursive, ec);
@@ -51,9 +53,10 @@ TEST(SynthCli, Mp4RecordingAndPngsWithEveryManipulation) {
   if (!test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
   const std::string m = learnedModel();
   std::string dir = test::scratchDir();
-  auto r = test::runFlamectl({"synth", "--model", m, "--frames", "60", "--out", dir + "/a.mp4", "--seed", "3", "--wind", "0.3,180",
-                              "--height-scale", "1.2", "--width-scale", "0.8", "--intensity-scale", "0.9", "--scale", "1.1",
-                              "--colormap", "ice", "--params-out", dir + "/p.csv"});
+  auto r = test::runFlamectl(
+      {"synth", "--model", m,         "--frames",       "60",  "--out",         dir + "/a.mp4", "--seed",
+       "3",     "--wind",  "0.3,180", "--height-scale", "1.2", "--width-scale", "0.8",          "--intensity-scale",
+       "0.9",   "--scale", "1.1",     "--colormap",     "ice", "--params-out",  dir + "/p.csv"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto j = probe(dir + "/a.mp4");
   EXPECT_EQ(j["codec_name"], "h264");
@@ -74,7 +77,8 @@ TEST(SynthCli, Mp4RecordingAndPngsWithEveryManipulation) {
   ASSERT_EQ(info.exitCode, 0) << info.err;
   EXPECT_EQ(nlohmann::json::parse(info.out)["frames"], 30);
   // It replays like a camera.
-  r = test::runFlamectl({"record", "--source", "replay:" + dir + "/s.flrec", "--frames", "30", "--fast", "--out", dir + "/again.flrec"});
+  r = test::runFlamectl(
+      {"record", "--source", "replay:" + dir + "/s.flrec", "--frames", "30", "--fast", "--out", dir + "/again.flrec"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
 
   const std::string lut = dir + "/warm.lut";
@@ -90,8 +94,8 @@ TEST(SynthCli, OddFrameSizePadsTheMp4AndTheCsvIsWrittenWhateverTheVideoDoes) {
   const std::string dir = test::scratchDir();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
   // A model of an odd-sized region (101x95), as an ROI around a real flame gives.
-  auto fit = test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--roi", "14,33,101,95", "--out",
-                                dir + "/odd.flmodel"});
+  auto fit = test::runFlamectl(
+      {"fit", "--in", fixture, "--dark", darkPath(), "--roi", "14,33,101,95", "--out", dir + "/odd.flmodel"});
   ASSERT_EQ(fit.exitCode, 0) << fit.err;
   auto learn = test::runFlamectl({"learn", "--model", dir + "/odd.flmodel", "--method", "least-squares"});
   ASSERT_EQ(learn.exitCode, 0) << learn.err;
@@ -119,8 +123,13 @@ TEST(SynthCli, SameSeedSameFlame) {
   const std::string m = learnedModel();
   std::string dir = test::scratchDir();
   for (const char* name : {"a", "b"})
-    ASSERT_EQ(test::runFlamectl({"synth", "--model", m, "--frames", "10", "--seed", "5", "--out", dir + "/" + name + ".flrec"}).exitCode, 0);
-  ASSERT_EQ(test::runFlamectl({"synth", "--model", m, "--frames", "10", "--seed", "6", "--out", dir + "/c.flrec"}).exitCode, 0);
+    ASSERT_EQ(test::runFlamectl(
+                  {"synth", "--model", m, "--frames", "10", "--seed", "5", "--out", dir + "/" + name + ".flrec"})
+                  .exitCode,
+              0);
+  ASSERT_EQ(
+      test::runFlamectl({"synth", "--model", m, "--frames", "10", "--seed", "6", "--out", dir + "/c.flrec"}).exitCode,
+      0);
   auto a = capture::RecordingReader::open(dir + "/a.flrec"), b = capture::RecordingReader::open(dir + "/b.flrec"),
        c = capture::RecordingReader::open(dir + "/c.flrec");
   ASSERT_TRUE(a.ok() && b.ok() && c.ok());
@@ -133,13 +142,18 @@ TEST(SynthCli, SameSeedSameFlame) {
 TEST(SynthCli, BlendWithItselfAndRefusesAMismatch) {
   const std::string m = learnedModel();
   std::string dir = test::scratchDir();
-  auto r = test::runFlamectl({"synth", "--model", m, "--frames", "10", "--blend", m + ":0.5", "--out", dir + "/b.flrec"});
+  auto r =
+      test::runFlamectl({"synth", "--model", m, "--frames", "10", "--blend", m + ":0.5", "--out", dir + "/b.flrec"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
   // A model with other Np cannot be blended.
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-  ASSERT_EQ(test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--np", "6", "--out", dir + "/np6.flmodel"}).exitCode, 0);
+  ASSERT_EQ(
+      test::runFlamectl({"fit", "--in", fixture, "--dark", darkPath(), "--np", "6", "--out", dir + "/np6.flmodel"})
+          .exitCode,
+      0);
   ASSERT_EQ(test::runFlamectl({"learn", "--model", dir + "/np6.flmodel", "--method", "least-squares"}).exitCode, 0);
-  r = test::runFlamectl({"synth", "--model", m, "--frames", "10", "--blend", dir + "/np6.flmodel:0.5", "--out", dir + "/x.flrec"});
+  r = test::runFlamectl(
+      {"synth", "--model", m, "--frames", "10", "--blend", dir + "/np6.flmodel:0.5", "--out", dir + "/x.flrec"});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("differ in Np/Nw/Ne"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir + "/x.flrec"));
@@ -150,7 +164,8 @@ TEST(SynthCli, SideBySideHasThreePanelsPerInputFrame) {
   const std::string m = learnedModel();
   std::string dir = test::scratchDir();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-  auto r = test::runFlamectl({"sidebyside", "--model", m, "--in", fixture, "--dark", darkPath(), "--frames", "40", "--out", dir + "/sbs.mp4"});
+  auto r = test::runFlamectl(
+      {"sidebyside", "--model", m, "--in", fixture, "--dark", darkPath(), "--frames", "40", "--out", dir + "/sbs.mp4"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto j = probe(dir + "/sbs.mp4");
   EXPECT_EQ(j["width"], 3 * 128);
@@ -167,8 +182,9 @@ TEST(SynthCli, EvaluatePrintsTheReport) {
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["params"].size(), 26u);
   EXPECT_FALSE(j["repeated_subsequence"].get<bool>());
-  std::cout << "steady fixture: flicker input " << j["flicker_hz_input"] << " Hz, synthesized " << j["flicker_hz_synthesized"]
-            << " Hz, mean spectral distance " << j["mean_spectral_distance"] << ", nearest window " << j["nearest_window_distance"] << "\n";
+  std::cout << "steady fixture: flicker input " << j["flicker_hz_input"] << " Hz, synthesized "
+            << j["flicker_hz_synthesized"] << " Hz, mean spectral distance " << j["mean_spectral_distance"]
+            << ", nearest window " << j["nearest_window_distance"] << "\n";
   auto table = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath()});
   EXPECT_NE(table.out.find("flicker of total light"), std::string::npos);
   // Each missed goal is one warning line on stderr; the exit is 0 unless --strict, which exits 3.
@@ -178,7 +194,9 @@ TEST(SynthCli, EvaluatePrintsTheReport) {
   EXPECT_EQ(j["goals_met"].get<bool>(), missed == 0);
   auto count = [](const std::string& text) {
     int n = 0;
-    for (std::size_t p = text.find("warning: realism goal missed"); p != std::string::npos; p = text.find("warning: realism goal missed", p + 1)) ++n;
+    for (std::size_t p = text.find("warning: realism goal missed"); p != std::string::npos;
+         p = text.find("warning: realism goal missed", p + 1))
+      ++n;
     return n;
   };
   EXPECT_EQ(count(r.err), missed) << r.err;

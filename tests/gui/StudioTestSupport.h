@@ -53,7 +53,8 @@ class StallMeter : public QObject {
   /// "12.3 ms (wall clock: longest gap 40.1 ms; the worst own gap also waited 2.0 ms for a CPU)".
   std::string describe() const {
     char line[160];
-    std::snprintf(line, sizeof line, "%.1f ms (wall clock: longest gap %.1f ms; the worst own gap also waited %.1f ms for a CPU)",
+    std::snprintf(line, sizeof line,
+                  "%.1f ms (wall clock: longest gap %.1f ms; the worst own gap also waited %.1f ms for a CPU)",
                   worstMs_, worstWallMs_, worstQueuedMs_);
     return line;
   }

@@ -1,18 +1,16 @@
-// Studio camera page: frames arrive from a replay and the demo camera, recording 300 frames, no event-loop stall, errors shown.
-#include <QDir>
-#include <opencv2/imgcodecs.hpp>
+// Studio camera page: frames arrive from a replay and the demo camera, recording 300 frames, no event-loop stall,
+// errors shown.
+#include <gtest/gtest.h>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDir>
 #include <QLabel>
 #include <QSignalSpy>
-#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <iostream>
 
 #include "StudioTestSupport.h"
-#include "support/GigeFakes.h"
-#include "support/TestSupport.h"
-#include "support/Synthetic.h"
 #include "capture/CaptureSource.h"
 #include "capture/RecordingReader.h"
 #include "capture/aravis/AravisSource.h"
@@ -21,6 +19,9 @@
 #include "gui/FrameView.h"
 #include "gui/MainWindow.h"
 #include "gui/StudioSession.h"
+#include "support/GigeFakes.h"
+#include "support/Synthetic.h"
+#include "support/TestSupport.h"
 
 namespace flame::gui {
 namespace {
@@ -56,8 +57,8 @@ TEST(DisplayMapper, StretchesHighlightsSaturationAndCountsEveryPixel) {
 void recordThroughPage(MainWindow& w, const QString& uri, const std::string& scratch) {
   CameraPage& cam = w.camera();
   cam.openSource(uri);
-  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 5; }, 30.0)) << "no frames shown from " << uri.toStdString()
-                                                                          << "; last error: " << w.lastError().toStdString();
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 5; }, 30.0))
+      << "no frames shown from " << uri.toStdString() << "; last error: " << w.lastError().toStdString();
   EXPECT_TRUE(cam.isLive());
   EXPECT_FALSE(cam.view().image().isNull());
 
@@ -71,7 +72,8 @@ void recordThroughPage(MainWindow& w, const QString& uri, const std::string& scr
   ASSERT_TRUE(cam.isRecording()) << w.lastError().toStdString();
   ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 90.0)) << "recording did not finish";
   EXPECT_TRUE(finished.at(0).at(0).toBool()) << w.lastError().toStdString();
-  std::cout << uri.toStdString() << ": longest event-loop stall while recording at 40 fps: " << stall.describe() << "\n";
+  std::cout << uri.toStdString() << ": longest event-loop stall while recording at 40 fps: " << stall.describe()
+            << "\n";
   ::testing::Test::RecordProperty("stall_ms", std::to_string(stall.worstMs()));
   EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
   EXPECT_GT(cam.framesShown(), shownBefore + 50) << "the preview did not follow the recording";

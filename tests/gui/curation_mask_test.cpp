@@ -1,16 +1,17 @@
-// Studio curation page: the mask editor — painting with the mouse leaves pixels out of the analysis, Shift-drag draws the rectangle.
+// Studio curation page: the mask editor — painting with the mouse leaves pixels out of the analysis, Shift-drag draws
+// the rectangle.
+#include <gtest/gtest.h>
 #include <QSignalSpy>
 #include <QTest>
-#include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "StudioTestSupport.h"
-#include "support/TestSupport.h"
 #include "gui/CurationPage.h"
 #include "gui/FrameView.h"
 #include "gui/MainWindow.h"
 #include "gui/StudioSession.h"
+#include "support/TestSupport.h"
 
 namespace flame::gui {
 namespace {
@@ -20,8 +21,8 @@ void drag(FrameView& view, QPointF from, QPointF to, Qt::MouseButton button, Qt:
   const QPoint a = view.imageToWidget(from).toPoint(), b = view.imageToWidget(to).toPoint();
   QTest::mousePress(&view, button, mods, a);
   for (int i = 1; i <= 8; ++i) {
-    QMouseEvent move(QEvent::MouseMove, QPointF(a + (b - a) * i / 8.0), view.mapToGlobal(QPointF(a + (b - a) * i / 8.0)),
-                     Qt::NoButton, button, mods);
+    QMouseEvent move(QEvent::MouseMove, QPointF(a + (b - a) * i / 8.0),
+                     view.mapToGlobal(QPointF(a + (b - a) * i / 8.0)), Qt::NoButton, button, mods);
     QApplication::sendEvent(&view, &move);
   }
   QTest::mouseRelease(&view, button, mods, b);

@@ -1,14 +1,15 @@
-// Studio screenshots: with FLAME_SCREENSHOTS=DIR, grabs every page after a short workflow into DIR/*.png (docs/screenshots).
+// Studio screenshots: with FLAME_SCREENSHOTS=DIR, grabs every page after a short workflow into DIR/*.png
+// (docs/screenshots).
 #include <filesystem>
 #include <set>
 
+#include <gtest/gtest.h>
 #include <QDir>
 #include <QImage>
 #include <QSignalSpy>
-#include <gtest/gtest.h>
 
 #include "StudioTestSupport.h"
-#include "support/TestSupport.h"
+#include "core/synthesis/Manipulation.h"
 #include "gui/CameraPage.h"
 #include "gui/CurationPage.h"
 #include "gui/DarkPage.h"
@@ -16,7 +17,7 @@
 #include "gui/MainWindow.h"
 #include "gui/PreviewPage.h"
 #include "gui/StudioSession.h"
-#include "core/synthesis/Manipulation.h"
+#include "support/TestSupport.h"
 
 namespace flame::gui {
 namespace {
@@ -58,7 +59,8 @@ TEST(Screenshots, EveryPage) {
   w.session().setRecording(QString::fromStdString(recording));
   w.curation().setRecording(QString::fromStdString(recording));
   w.curation().analyze();
-  ASSERT_TRUE(test::waitFor([&] { return !w.curation().busy() && w.curation().selection(); }, 120.0)) << w.lastError().toStdString();
+  ASSERT_TRUE(test::waitFor([&] { return !w.curation().busy() && w.curation().selection(); }, 120.0))
+      << w.lastError().toStdString();
   ASSERT_FALSE(w.curation().selection()->runs.empty()) << w.lastError().toStdString();
   w.curation().scrub(w.curation().selection()->selected.first + 5);
   ASSERT_TRUE(w.curation().save()) << w.lastError().toStdString();

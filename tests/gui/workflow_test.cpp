@@ -14,7 +14,6 @@
 #include <nlohmann/json.hpp>
 
 #include "StudioTestSupport.h"
-#include "support/TestSupport.h"
 #include "calibration/DarkFile.h"
 #include "core/curation/Selection.h"
 #include "core/model/ModelFile.h"
@@ -26,6 +25,7 @@
 #include "gui/PreviewPage.h"
 #include "gui/StudioSession.h"
 #include "gui/TimelineView.h"
+#include "support/TestSupport.h"
 
 namespace flame::gui {
 namespace {
@@ -332,7 +332,8 @@ TEST(PreviewPage, RefusesWithoutAModel) {
   QSignalSpy errors(&preview, &PreviewPage::errorOccurred);
   EXPECT_FALSE(preview.exportTo(QString::fromStdString(test::scratchDir() + "/out.mp4"), 10));
   ASSERT_EQ(errors.count(), 1);
-  EXPECT_NE(errors.at(0).at(0).toString().indexOf("export: fit a model"), -1) << errors.at(0).at(0).toString().toStdString();
+  EXPECT_NE(errors.at(0).at(0).toString().indexOf("export: fit a model"), -1)
+      << errors.at(0).at(0).toString().toStdString();
   EXPECT_FALSE(preview.exporting());
   preview.play();
   EXPECT_FALSE(preview.playing());

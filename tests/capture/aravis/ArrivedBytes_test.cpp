@@ -1,4 +1,5 @@
-// ArrivedBytes tests: lost byte runs found in a pattern-filled buffer, widened to exact bounds, mapped to pixels and rows.
+// ArrivedBytes tests: lost byte runs found in a pattern-filled buffer, widened to exact bounds, mapped to pixels and
+// rows.
 #include <gtest/gtest.h>
 
 #include <cstring>

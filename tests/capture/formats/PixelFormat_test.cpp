@@ -53,8 +53,7 @@ TEST(PixelFormat, Mono12PackedGigEVisionLayout) {
   // P0 = 0xABC, P1 = 0x123 → B0 = P0[11:4], B1 = P1[3:0]<<4 | P0[3:0], B2 = P1[11:4].
   EXPECT_EQ(unpackRow("Mono12Packed", {0xAB, 0x3C, 0x12}, 2), (V{0xABC, 0x123}));
   // Eight pixels: the first four go through the 8-byte fast path, the rest through the tail.
-  EXPECT_EQ(unpackRow("Mono12Packed",
-                      {0xAB, 0x3C, 0x12, 0xFF, 0x1F, 0x00, 0x80, 0x00, 0x7F, 0x56, 0x87, 0x34}, 8),
+  EXPECT_EQ(unpackRow("Mono12Packed", {0xAB, 0x3C, 0x12, 0xFF, 0x1F, 0x00, 0x80, 0x00, 0x7F, 0x56, 0x87, 0x34}, 8),
             (V{0xABC, 0x123, 0xFFF, 0x001, 0x800, 0x7F0, 0x567, 0x348}));
   // An odd count ends with a half group of 2 bytes.
   EXPECT_EQ(unpackRow("Mono12Packed", {0xAB, 0x3C, 0x12, 0x56, 0x07}, 3), (V{0xABC, 0x123, 0x567}));
@@ -63,8 +62,7 @@ TEST(PixelFormat, Mono12PackedGigEVisionLayout) {
 TEST(PixelFormat, Mono12pIsLsbFirst) {
   // P0 = 0xABC, P1 = 0x123 → B0 = P0[7:0], B1 = P1[3:0]<<4 | P0[11:8], B2 = P1[11:4].
   EXPECT_EQ(unpackRow("Mono12p", {0xBC, 0x3A, 0x12}, 2), (V{0xABC, 0x123}));
-  EXPECT_EQ(unpackRow("Mono12p",
-                      {0xBC, 0x3A, 0x12, 0xFF, 0x1F, 0x00, 0x00, 0x08, 0x7F, 0x67, 0x85, 0x34}, 8),
+  EXPECT_EQ(unpackRow("Mono12p", {0xBC, 0x3A, 0x12, 0xFF, 0x1F, 0x00, 0x00, 0x08, 0x7F, 0x67, 0x85, 0x34}, 8),
             (V{0xABC, 0x123, 0xFFF, 0x001, 0x800, 0x7F0, 0x567, 0x348}));
   EXPECT_EQ(unpackRow("Mono12p", {0xBC, 0x3A, 0x12, 0x67, 0x05}, 3), (V{0xABC, 0x123, 0x567}));
 }
@@ -72,8 +70,7 @@ TEST(PixelFormat, Mono12pIsLsbFirst) {
 TEST(PixelFormat, Y12PIsMipiRaw12) {
   // P0 = 0xABC, P1 = 0x123 → B0 = P0[11:4], B1 = P1[11:4], B2 = P1[3:0]<<4 | P0[3:0].
   EXPECT_EQ(unpackRow("Y12P", {0xAB, 0x12, 0x3C}, 2), (V{0xABC, 0x123}));
-  EXPECT_EQ(unpackRow("Y12P",
-                      {0xAB, 0x12, 0x3C, 0xFF, 0x00, 0x1F, 0x80, 0x7F, 0x00, 0x56, 0x34, 0x87}, 8),
+  EXPECT_EQ(unpackRow("Y12P", {0xAB, 0x12, 0x3C, 0xFF, 0x00, 0x1F, 0x80, 0x7F, 0x00, 0x56, 0x34, 0x87}, 8),
             (V{0xABC, 0x123, 0xFFF, 0x001, 0x800, 0x7F0, 0x567, 0x348}));
   // A row of odd width still occupies whole 3-byte groups.
   EXPECT_EQ(unpackRow("Y12P", {0xAB, 0x12, 0x3C, 0x56, 0x00, 0x07}, 3), (V{0xABC, 0x123, 0x567}));
@@ -114,8 +111,8 @@ TEST(PixelFormat, FrameBytes) {
   EXPECT_EQ(findPixelFormat("Y12P")->frameBytes(1000, 1000), 1500000u);
   EXPECT_EQ(findPixelFormat("Y10P")->frameBytes(1000, 2), 2500u);
   EXPECT_EQ(findPixelFormat("Y10P")->minRowBytes(6), 10u);
-  EXPECT_EQ(findPixelFormat("Y12P")->frameBytes(3, 2), 12u);    // rows padded to whole groups
-  EXPECT_EQ(findPixelFormat("Mono12p")->frameBytes(3, 3), 14u); // one stream of 9 pixels
+  EXPECT_EQ(findPixelFormat("Y12P")->frameBytes(3, 2), 12u);     // rows padded to whole groups
+  EXPECT_EQ(findPixelFormat("Mono12p")->frameBytes(3, 3), 14u);  // one stream of 9 pixels
   EXPECT_EQ(findPixelFormat("Mono16")->frameBytes(7, 3), 42u);
   EXPECT_EQ(findPixelFormat("GREY")->frameBytes(0, 3), 0u);
 }
@@ -137,9 +134,9 @@ TEST(PixelFormat, Mono12pOddWidthRunsAcrossRows) {
 
 TEST(PixelFormat, StrideSkipsRowPadding) {
   // Y12 2 pixels wide, bytesperline 8: 4 bytes of pixels and 4 of padding per row.
-  const std::vector<uint8_t> bytes = {0x01, 0x00, 0x02, 0x00, 0xEE, 0xEE, 0xEE, 0xEE,
-                                      0x03, 0x00, 0x04, 0x00, 0xEE, 0xEE, 0xEE, 0xEE,
-                                      0x05, 0x00, 0x06, 0x00};  // last row without its padding
+  const std::vector<uint8_t> bytes = {
+      0x01, 0x00, 0x02, 0x00, 0xEE, 0xEE, 0xEE, 0xEE, 0x03, 0x00,
+      0x04, 0x00, 0xEE, 0xEE, 0xEE, 0xEE, 0x05, 0x00, 0x06, 0x00};  // last row without its padding
   cv::Mat out;
   auto r = unpackFrame(*findPixelFormat("Y12"), bytes.data(), bytes.size(), 2, 3, 8, out);
   ASSERT_TRUE(r.ok());

@@ -123,9 +123,12 @@ int FakeV4l2Device::handle(Camera& c, unsigned long request, void* arg) {
       if (sel->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return fail(EINVAL);
       const v4l2_rect bounds{0, 0, c.config.width, c.config.height};
       if (request == VIDIOC_G_SELECTION) {
-        if (sel->target == V4L2_SEL_TGT_CROP) sel->r = c.crop;
-        else if (sel->target == V4L2_SEL_TGT_CROP_BOUNDS || sel->target == V4L2_SEL_TGT_CROP_DEFAULT) sel->r = bounds;
-        else return fail(EINVAL);
+        if (sel->target == V4L2_SEL_TGT_CROP)
+          sel->r = c.crop;
+        else if (sel->target == V4L2_SEL_TGT_CROP_BOUNDS || sel->target == V4L2_SEL_TGT_CROP_DEFAULT)
+          sel->r = bounds;
+        else
+          return fail(EINVAL);
         return 0;
       }
       if (sel->target != V4L2_SEL_TGT_CROP) return fail(EINVAL);
@@ -181,7 +184,8 @@ int FakeV4l2Device::handle(Camera& c, unsigned long request, void* arg) {
       const uint32_t id = q->id;
       *q = {};
       q->id = id;
-      if (id == V4L2_CID_EXPOSURE_ABSOLUTE) *q = {id, V4L2_CTRL_TYPE_INTEGER, "Exposure, Absolute", 1, 10000, 1, 100, 0, {}};
+      if (id == V4L2_CID_EXPOSURE_ABSOLUTE)
+        *q = {id, V4L2_CTRL_TYPE_INTEGER, "Exposure, Absolute", 1, 10000, 1, 100, 0, {}};
       if (id == V4L2_CID_EXPOSURE_AUTO) *q = {id, V4L2_CTRL_TYPE_MENU, "Auto Exposure", 0, 3, 1, 3, 0, {}};
       if (id == V4L2_CID_GAIN) *q = {id, V4L2_CTRL_TYPE_INTEGER, "Gain", 0, 100, 1, 0, 0, {}};
       return 0;
@@ -299,8 +303,10 @@ int FakeV4l2Device::poll(struct pollfd* fds, nfds_t count, int timeoutMs) {
   auto ready = [&] { return c->gone || !c->streaming || !c->done.empty() || c->spurious > 0; };
   cv_.wait_for(lock, std::chrono::milliseconds(timeoutMs), ready);
   fds[0].revents = 0;
-  if (c->gone || !c->streaming) fds[0].revents = POLLERR;  // as vb2 does without streaming
-  else if (!c->done.empty()) fds[0].revents = POLLIN | POLLRDNORM;
+  if (c->gone || !c->streaming)
+    fds[0].revents = POLLERR;  // as vb2 does without streaming
+  else if (!c->done.empty())
+    fds[0].revents = POLLIN | POLLRDNORM;
   else if (c->spurious > 0) {
     --c->spurious;
     fds[0].revents = POLLIN | POLLRDNORM;

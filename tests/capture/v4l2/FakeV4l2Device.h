@@ -1,4 +1,5 @@
-// FakeV4l2Device: an in-process V4L2 driver (mmap buffer queue, formats, controls, S_PARM) behind the V4l2Device interface.
+// FakeV4l2Device: an in-process V4L2 driver (mmap buffer queue, formats, controls, S_PARM) behind the V4l2Device
+// interface.
 #pragma once
 
 #include <linux/videodev2.h>
@@ -18,15 +19,15 @@ namespace flame::capture::test {
 
 /// What one fake camera node offers.
 struct FakeCameraConfig {
-  std::vector<uint32_t> formats;   ///< fourccs ENUM_FMT lists, in order
-  uint32_t current = 0;            ///< the format G_FMT reports before any S_FMT (0: formats[0])
+  std::vector<uint32_t> formats;  ///< fourccs ENUM_FMT lists, in order
+  uint32_t current = 0;           ///< the format G_FMT reports before any S_FMT (0: formats[0])
   uint32_t width = 64, height = 48;
-  uint32_t rowPadding = 0;         ///< bytes the driver adds to each row's bytesperline
-  bool capture = true;             ///< false: a metadata node (no V4L2_CAP_VIDEO_CAPTURE)
-  bool hasExposure = true;         ///< V4L2_CID_EXPOSURE_ABSOLUTE 1..10000 (×100 µs) and EXPOSURE_AUTO
-  bool hasGain = true;             ///< V4L2_CID_GAIN 0..100
+  uint32_t rowPadding = 0;  ///< bytes the driver adds to each row's bytesperline
+  bool capture = true;      ///< false: a metadata node (no V4L2_CAP_VIDEO_CAPTURE)
+  bool hasExposure = true;  ///< V4L2_CID_EXPOSURE_ABSOLUTE 1..10000 (×100 µs) and EXPOSURE_AUTO
+  bool hasGain = true;      ///< V4L2_CID_GAIN 0..100
   std::vector<uint32_t> rates = {10, 25, 30, 60};  ///< discrete frame rates (fps)
-  bool canCrop = true;             ///< VIDIOC_G/S_SELECTION crop (left/top/size aligned to 2 pixels)
+  bool canCrop = true;                             ///< VIDIOC_G/S_SELECTION crop (left/top/size aligned to 2 pixels)
   std::string card = "Fake Sensor";
 };
 
@@ -104,7 +105,7 @@ class FakeV4l2Device final : public V4l2Device {
 };
 
 /// Encodes 12-bit values into a raw V4L2 image of `fourcc` (Y12 or Y12P) with the given stride.
-std::vector<uint8_t> encodeFrame(uint32_t fourcc, const std::vector<uint16_t>& pixels, uint32_t width,
-                                 uint32_t height, uint32_t bytesPerLine);
+std::vector<uint8_t> encodeFrame(uint32_t fourcc, const std::vector<uint16_t>& pixels, uint32_t width, uint32_t height,
+                                 uint32_t bytesPerLine);
 
 }  // namespace flame::capture::test

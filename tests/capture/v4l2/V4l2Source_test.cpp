@@ -52,7 +52,8 @@ struct Sink {
 
 std::vector<uint16_t> pattern(uint32_t w, uint32_t h, int frame) {
   std::vector<uint16_t> v(static_cast<std::size_t>(w) * h);
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<uint16_t>((i * 37 + static_cast<std::size_t>(frame) * 101) & 0xFFF);
+  for (std::size_t i = 0; i < v.size(); ++i)
+    v[i] = static_cast<uint16_t>((i * 37 + static_cast<std::size_t>(frame) * 101) & 0xFFF);
   return v;
 }
 
@@ -133,7 +134,8 @@ TEST_F(V4l2SourceTest, OpenErrorsNameTheDevice) {
   device->addCamera("/dev/video2", yuyv);
   auto y = V4l2Source::open("/dev/video2", {}, device);
   ASSERT_FALSE(y.ok());
-  EXPECT_NE(y.error().find("v4l2:/dev/video2: the device offers no supported pixel format"), std::string::npos) << y.error();
+  EXPECT_NE(y.error().find("v4l2:/dev/video2: the device offers no supported pixel format"), std::string::npos)
+      << y.error();
   SourceOptions tiny;
   tiny.poolSize = 1;
   device->addCamera(kNode, {{fourcc::Y12}});
@@ -262,7 +264,8 @@ TEST_F(V4l2SourceTest, ABusyDeviceIsReported) {
   Sink otherSink;
   Status started = (*other)->start(otherSink.onFrame(), otherSink.onEnd());
   ASSERT_FALSE(started.ok());
-  EXPECT_EQ(started.error(), "v4l2:/dev/video0: cannot allocate buffers: the device is busy (in use by another program?)");
+  EXPECT_EQ(started.error(),
+            "v4l2:/dev/video0: cannot allocate buffers: the device is busy (in use by another program?)");
   s->stop();
   EXPECT_TRUE((*other)->setPixelFormat("Y12P").ok());
   EXPECT_EQ((*other)->info().pixelFormat, "Y12P");

@@ -23,12 +23,12 @@ struct Blob {
 struct Scene {
   int width = 200;
   int height = 200;
-  double bias = 100.0;     ///< background level, DN
-  double noise = 3.0;      ///< gaussian read noise, DN rms
+  double bias = 100.0;  ///< background level, DN
+  double noise = 3.0;   ///< gaussian read noise, DN rms
   int bitDepth = 12;
   std::vector<Blob> blobs;
   std::vector<cv::Point> hotPixels;  ///< set to full scale
-  cv::Mat offsets;         ///< optional per-pixel offset added to the bias (CV_32F)
+  cv::Mat offsets;                   ///< optional per-pixel offset added to the bias (CV_32F)
 };
 
 /// Renders a scene into a 16-bit frame (clipped to the bit depth), deterministic for a seed.

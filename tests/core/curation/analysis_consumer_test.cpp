@@ -3,9 +3,9 @@
 
 #include <atomic>
 
+#include "SyntheticFlames.h"
 #include "capture/FramePool.h"
 #include "core/curation/AnalysisConsumer.h"
-#include "SyntheticFlames.h"
 
 namespace flame::curation {
 namespace {

@@ -3,10 +3,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "SyntheticFlames.h"
 #include "capture/RecordingReader.h"
 #include "capture/RecordingWriter.h"
 #include "core/curation/Curator.h"
-#include "SyntheticFlames.h"
 #include "support/TestSupport.h"
 
 namespace flame::curation {

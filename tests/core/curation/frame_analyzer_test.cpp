@@ -3,9 +3,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "SyntheticFlames.h"
 #include "core/curation/FrameAnalyzer.h"
 #include "core/curation/Verdict.h"
-#include "SyntheticFlames.h"
 
 namespace flame::curation {
 namespace {

@@ -96,12 +96,17 @@ TEST(Selection, LoaderRejectsBadDocuments) {
       {"runs[2] (8-40) is not a range", [](json& j) { j["runs"][2]["last_index"] = 40; }},
       {"runs[1] overlaps", [](json& j) { j["runs"][1]["first_index"] = 1; }},
       {"selected (2-5) does not lie inside one of the runs",
-       [](json& j) { j["selected"] = {{"first_index", 2}, {"last_index", 5}}; }},
+       [](json& j) {
+         j["selected"] = {{"first_index", 2}, {"last_index", 5}};
+       }},
       {"lacks \"selected\"", [](json& j) { j.erase("selected"); }},
       {"settings.noise_k must be a number", [](json& j) { j["settings"]["noise_k"] = "high"; }},
       {"noise_k: must be a number > 0", [](json& j) { j["settings"]["noise_k"] = -2; }},
       {"both a roi and a mask", [](json& j) { j["settings"]["mask"] = "m.png"; }},
-      {"frames[0].bbox must be [x, y, w, h]", [](json& j) { j["frames"][0]["bbox"] = {1, 2}; }},
+      {"frames[0].bbox must be [x, y, w, h]",
+       [](json& j) {
+         j["frames"][0]["bbox"] = {1, 2};
+       }},
       {"do not match recording.first_frame_id", [](json& j) { j["recording"]["first_frame_id"] = 7; }},
       {"selected.by must be", [](json& j) { j["selected"]["by"] = "magic"; }},
   };
@@ -134,10 +139,18 @@ TEST(Selection, LoaderSurvivesMutations) {
     for (int e = 0; e < edits; ++e) {
       const std::size_t at = rng() % text.size();
       switch (rng() % 4) {
-        case 0: text[at] = static_cast<char>(rng() % 256); break;
-        case 1: text.erase(at, 1 + rng() % 8); break;
-        case 2: text.insert(at, 1, "0123456789-.,:[]{}\"e"[rng() % 20]); break;
-        case 3: text.resize(at); break;
+        case 0:
+          text[at] = static_cast<char>(rng() % 256);
+          break;
+        case 1:
+          text.erase(at, 1 + rng() % 8);
+          break;
+        case 2:
+          text.insert(at, 1, "0123456789-.,:[]{}\"e"[rng() % 20]);
+          break;
+        case 3:
+          text.resize(at);
+          break;
       }
       if (text.empty()) text = "x";
     }

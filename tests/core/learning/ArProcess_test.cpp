@@ -52,8 +52,9 @@ TEST(ArProcess, LikelihoodMatchesTheJointGaussian) {
   const Eigen::MatrixXd cov = g * var.asDiagonal() * g.transpose() + 0.09 * Eigen::MatrixXd::Identity(T, T);
   const Eigen::VectorXd r = y.col(0) - mean;
   Eigen::LLT<Eigen::MatrixXd> llt(cov);
-  const double expected = -0.5 * (T * std::log(2 * M_PI) + 2 * Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum() +
-                                  r.dot(llt.solve(r)));
+  const double expected =
+      -0.5 * (T * std::log(2 * M_PI) + 2 * Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum() +
+              r.dot(llt.solve(r)));
   auto ll = p.logLikelihood(y);
   ASSERT_TRUE(ll.ok()) << ll.error();
   std::cout << "Kalman log-likelihood " << *ll << ", joint Gaussian " << expected << "\n";
@@ -142,7 +143,8 @@ TEST(ArProcess, VarianceMatchingIsAChangeOfUnitsThatKeepsEverySpectrum) {
   EXPECT_NEAR(q.dominantFrequency(40.0), p.dominantFrequency(40.0), 1e-9);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      EXPECT_NEAR(after(i, j) / std::sqrt(after(i, i) * after(j, j)), before(i, j) / std::sqrt(before(i, i) * before(j, j)), 1e-9);
+      EXPECT_NEAR(after(i, j) / std::sqrt(after(i, i) * after(j, j)),
+                  before(i, j) / std::sqrt(before(i, i) * before(j, j)), 1e-9);
   EXPECT_TRUE(q.B.isLowerTriangular());
   const Eigen::MatrixXd x = p.sample(400, 7), y = q.sample(400, 7);
   const Eigen::VectorXd m = p.stationaryMean();
@@ -232,9 +234,12 @@ TEST(ArProcess, LoaderRejectsBadFiles) {
       {R"({"order":2,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]]})", "'A' must be a list of 2"},
       {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"observation_noise":[[-1]]})", "positive semi-definite"},
       {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"scaling":{"mean":[0],"std":[0]}})", "scaling.std"},
-      {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"scaling":{"mean":[0],"std":[1],"spread":[0]}})", "scaling.spread"},
-      {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"scaling":{"mean":[0],"std":[1],"spread":[1,2]}})", "scaling.spread"},
-      {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"stabilisation":{"applied":"yes"},"columns":[1]})", "columns"},
+      {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"scaling":{"mean":[0],"std":[1],"spread":[0]}})",
+       "scaling.spread"},
+      {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"scaling":{"mean":[0],"std":[1],"spread":[1,2]}})",
+       "scaling.spread"},
+      {R"({"order":1,"dim":1,"A":[[[0.5]]],"d":[0],"B":[[1]],"stabilisation":{"applied":"yes"},"columns":[1]})",
+       "columns"},
   };
   for (const Case& c : cases) {
     auto r = ArProcess::fromJson(c.text, "ARP.json");

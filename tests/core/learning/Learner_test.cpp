@@ -74,9 +74,11 @@ void recovery(const ArProcess& truth, const char* label, double tolA, double tol
     const Eigen::MatrixXd y = truth.sample(T, 1000 + T, true);
     LearnResult r = learnOrDie("em-kalman", y, o);
     last = errors(truth, r.process);
-    std::printf("%s em-kalman T=%5d: |A-A*|_F %.4f  |d-d*| %.4f  |BB'-Q*|/|Q*| %.4f  R %.4f %.4f (true %.4f %.4f), %d iterations\n",
-                label, T, last.a, last.d, last.q, r.process.observationNoise(0, 0), r.process.observationNoise(1, 1),
-                truth.observationNoise(0, 0), truth.observationNoise(1, 1), r.iterations);
+    std::printf(
+        "%s em-kalman T=%5d: |A-A*|_F %.4f  |d-d*| %.4f  |BB'-Q*|/|Q*| %.4f  R %.4f %.4f (true %.4f %.4f), %d "
+        "iterations\n",
+        label, T, last.a, last.d, last.q, r.process.observationNoise(0, 0), r.process.observationNoise(1, 1),
+        truth.observationNoise(0, 0), truth.observationNoise(1, 1), r.iterations);
     prev = T == lengths[0] ? last : prev;
   }
   EXPECT_LT(last.a, prev.a);
@@ -316,7 +318,9 @@ TEST(Learners, SmoothedMomentsAreExactlySymmetric) {
   AugmentedKalman kalman(p);
   SufficientStats st(p.order(), p.dim());
   kalman.smooth(y, st);
-  auto asymmetry = [](const Eigen::MatrixXd& m) { return (m - m.transpose()).cwiseAbs().maxCoeff() / (1.0 + m.cwiseAbs().maxCoeff()); };
+  auto asymmetry = [](const Eigen::MatrixXd& m) {
+    return (m - m.transpose()).cwiseAbs().maxCoeff() / (1.0 + m.cwiseAbs().maxCoeff());
+  };
   EXPECT_LT(asymmetry(st.xx), 1e-13);
   EXPECT_LT(asymmetry(st.phiphi), 1e-13);
   EXPECT_LT(asymmetry(st.residual), 1e-13);
@@ -348,8 +352,10 @@ TEST(Learners, ValidationStopsEmBeforeItOverfits) {
     LearnResult validated = learnOrDie(method, train, o);
     const double llPlain = *plain.process.logLikelihood(held);
     const double llValidated = *validated.process.logLikelihood(held);
-    std::printf("%s: held-out log-likelihood %.2f after %d iterations without validation, %.2f keeping iteration %d of %d with it\n",
-                method.c_str(), llPlain, plain.iterations, llValidated, validated.bestIteration, validated.iterations);
+    std::printf(
+        "%s: held-out log-likelihood %.2f after %d iterations without validation, %.2f keeping iteration %d of %d with "
+        "it\n",
+        method.c_str(), llPlain, plain.iterations, llValidated, validated.bestIteration, validated.iterations);
     EXPECT_GT(llValidated, llPlain) << method;
     EXPECT_LT(validated.iterations, plain.iterations) << method;
   }

@@ -17,17 +17,18 @@ namespace flame::test {
 struct SyntheticFlame {
   int width = 160;
   int height = 200;
-  double peak = 3000.0;   ///< DN at the brightest point (12-bit frames)
-  double noise = 8.0;     ///< Gaussian read noise, DN
+  double peak = 3000.0;  ///< DN at the brightest point (12-bit frames)
+  double noise = 8.0;    ///< Gaussian read noise, DN
   double fps = 25.0;
-  double tilt = 0.0;      ///< radians, clockwise lean of the whole flame
+  double tilt = 0.0;  ///< radians, clockwise lean of the whole flame
   uint32_t seed = 1;
 
   cv::Mat frame(int k) const {
     const double s = height / 200.0;  // geometry scale
     const double tau = k / fps;
     const double cx = width * 0.5, by = height * 0.875;
-    const double h = 120.0 * s * (1.0 + 0.08 * std::sin(2 * M_PI * 0.7 * tau) + 0.05 * std::sin(2 * M_PI * 1.9 * tau + 1.0));
+    const double h =
+        120.0 * s * (1.0 + 0.08 * std::sin(2 * M_PI * 0.7 * tau) + 0.05 * std::sin(2 * M_PI * 1.9 * tau + 1.0));
     const double flicker = 1.0 + 0.1 * std::sin(2 * M_PI * 1.3 * tau) + 0.05 * std::sin(2 * M_PI * 3.1 * tau + 2.0);
     const double phaseA = 2 * M_PI * 0.9 * tau, phaseB = 2 * M_PI * 2.3 * tau + 1.0;
     cv::Mat img(height, width, CV_32F, cv::Scalar(0));

@@ -1,4 +1,5 @@
-// Tests of the .flmodel folder: round trip, atomic replace, every missing or inconsistent file, and a mutation fuzz of the loader.
+// Tests of the .flmodel folder: round trip, atomic replace, every missing or inconsistent file, and a mutation fuzz of
+// the loader.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -65,7 +66,8 @@ TEST(ModelFile, RoundTripKeepsEverything) {
   m.dynamics() = someProcess(2, 0.5);
   const std::string dir = flame::test::scratchDir() + "/m.flmodel";
   ASSERT_TRUE(ModelFile::save(m, dir));
-  for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"}) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  for (const char* f : {"model.json", "mean.tif", "eigenflames.tif", "params.csv"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
   EXPECT_EQ(flame::test::readFile(dir + "/params.csv").substr(0, 30), "frame_id,height,path_0,path_1,");
   auto back = ModelFile::load(dir);
   ASSERT_TRUE(back) << back.error();
@@ -225,8 +227,12 @@ TEST(ModelFile, MutationFuzzNeverCrashes) {
       case 0:
         for (int k = 0; k < 1 + static_cast<int>(rng() % 8); ++k) bytes[pos(rng)] = static_cast<char>(rng());
         break;
-      case 1: bytes.resize(pos(rng)); break;
-      default: bytes.insert(pos(rng), std::string(1 + rng() % 16, static_cast<char>(rng()))); break;
+      case 1:
+        bytes.resize(pos(rng));
+        break;
+      default:
+        bytes.insert(pos(rng), std::string(1 + rng() % 16, static_cast<char>(rng())));
+        break;
     }
     flame::test::writeFile(dir + "/" + it->first, bytes);
     auto r = ModelFile::load(dir);

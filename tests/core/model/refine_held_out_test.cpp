@@ -1,4 +1,5 @@
-// Tests of the refinement (analysis by synthesis) and of the held-out comparison with plain PCA: the refiner never worsens a fit, recovers a disturbed shape, and the baseline is a correct PCA.
+// Tests of the refinement (analysis by synthesis) and of the held-out comparison with plain PCA: the refiner never
+// worsens a fit, recovers a disturbed shape, and the baseline is a correct PCA.
 #include <gtest/gtest.h>
 
 #include <Eigen/SVD>
@@ -43,21 +44,21 @@ TEST(ShapeRefiner, RecoversADisturbedShapeAndNeverRaisesTheError) {
   MatFrameStream stream(frames, 12);
   auto model = FlameModel::fit(stream, ModelOptions{});
   ASSERT_TRUE(model) << model.error();
-  const ShapeRefiner refiner(model->options(), model->pose(), model->workScale(), model->intensityScale(), model->mean(),
-                             model->eigenflames());
+  const ShapeRefiner refiner(model->options(), model->pose(), model->workScale(), model->intensityScale(),
+                             model->mean(), model->eigenflames());
   const int np = model->options().np, nw = model->options().nw;
   for (int i : {3, 17, 31}) {
     const cv::Mat f = toFloat(frames[static_cast<std::size_t>(i)]);
     const Eigen::VectorXd fitted = model->params().row(i).transpose();
     Eigen::VectorXd x = fitted;
-    x(0) *= 1.06;                                      // 6 % taller
-    for (int j = 0; j < np; ++j) x(1 + j) += 2.0;      // 2 px to the right
+    x(0) *= 1.06;                                       // 6 % taller
+    for (int j = 0; j < np; ++j) x(1 + j) += 2.0;       // 2 px to the right
     for (int k = 0; k < nw; ++k) x(1 + np + k) *= 1.1;  // 10 % wider
     const double before = sse(model->render(x), f), atFit = sse(model->render(fitted), f);
     refiner.refine(f, x);
     const double after = sse(model->render(x), f);
-    std::cout << "frame " << i << ": squared error disturbed " << before << ", refined " << after << ", fitted " << atFit
-              << "; height " << x(0) << " px (fitted " << fitted(0) << ")\n";
+    std::cout << "frame " << i << ": squared error disturbed " << before << ", refined " << after << ", fitted "
+              << atFit << "; height " << x(0) << " px (fitted " << fitted(0) << ")\n";
     EXPECT_LE(after, before);
     EXPECT_LT(after, 1.1 * atFit) << "the disturbed start converges back to the fit";
     EXPECT_NEAR(x(0), fitted(0), 0.02 * fitted(0));
@@ -85,7 +86,8 @@ TEST(FlameModel, RefinementLowersTheReconstructionError) {
   };
   const QualitySummary moments = quality(0), refined = quality(ModelOptions{}.refine);
   std::cout << "fitted frames, flame-region PSNR: shape from the moments " << moments.mean.psnrFlame << " dB (worst "
-            << moments.worst.psnrFlame << "), refined " << refined.mean.psnrFlame << " dB (worst " << refined.worst.psnrFlame << ")\n";
+            << moments.worst.psnrFlame << "), refined " << refined.mean.psnrFlame << " dB (worst "
+            << refined.worst.psnrFlame << ")\n";
   EXPECT_GT(refined.mean.psnrFlame, moments.mean.psnrFlame + 1.0);
   EXPECT_GE(refined.worst.psnrFlame, moments.worst.psnrFlame);
   EXPECT_EQ(FlameModel::fitPasses(ModelOptions{}), 4);
@@ -165,11 +167,13 @@ TEST(HeldOut, BaselineRefusesTooFewFramesAndTooMuchMemory) {
   MatFrameStream five(gen.frames(0, 5), 12, "five.flrec");
   auto r = FramePca::fit(five, FrameConditioner{}, 26);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().find("five.flrec: PCA with 26 components needs at least 27 frames"), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("five.flrec: PCA with 26 components needs at least 27 frames"), std::string::npos)
+      << r.error();
   HugeStream huge;
   auto m = FramePca::fit(huge, FrameConditioner{}, 26);
   ASSERT_FALSE(m);
-  EXPECT_NE(m.error().find("holdout: the PCA baseline would hold 600 frames of 1000x1000"), std::string::npos) << m.error();
+  EXPECT_NE(m.error().find("holdout: the PCA baseline would hold 600 frames of 1000x1000"), std::string::npos)
+      << m.error();
 }
 
 TEST(HeldOut, ComparisonCountsItsFramesAndNamesABadHeldOutFrame) {

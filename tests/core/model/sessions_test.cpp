@@ -107,7 +107,11 @@ TEST(Sessions, FitAndReportReportEveryStageAndACancelLeavesNothingBehind) {
   cancelledReport.reconOut = dir + "/recon-cancelled.flrec";
   cancel = false;
   auto halted = ReportSession(*model, request.out, cancelledReport)
-                    .run([&](const StepProgress& p) { if (p.done >= 5) cancel = true; }, &cancel);
+                    .run(
+                        [&](const StepProgress& p) {
+                          if (p.done >= 5) cancel = true;
+                        },
+                        &cancel);
   ASSERT_FALSE(halted.ok());
   EXPECT_TRUE(endsWith(halted.error(), "cancelled")) << halted.error();
   EXPECT_EQ(entries(dir), (std::set<std::string>{"in.flrec", "m.flmodel", "recon.flrec"}));
@@ -122,7 +126,8 @@ TEST(Sessions, LearnReportsEachIterationAndStopsAtACancel) {
   LearnRequest request;
   request.options.regularisation = flame::learning::Regularisation::None;  // plain EM: many iterations
   std::vector<LearnPoint> curve;
-  auto whole = LearnSession(request).learn(series, {"a", "b"}, "series", [&](const LearnPoint& p) { curve.push_back(p); });
+  auto whole =
+      LearnSession(request).learn(series, {"a", "b"}, "series", [&](const LearnPoint& p) { curve.push_back(p); });
   ASSERT_TRUE(whole.ok()) << whole.error();
   ASSERT_GE(curve.size(), 4u);
   EXPECT_EQ(curve.size(), whole->curve.size());

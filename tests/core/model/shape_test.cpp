@@ -1,4 +1,5 @@
-// Tests of the shape part of the flame model: spline, moments, tip direction, pose, slices, fragments, borders and option checks.
+// Tests of the shape part of the flame model: spline, moments, tip direction, pose, slices, fragments, borders and
+// option checks.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -238,7 +239,8 @@ TEST(ShapeEstimator, AFaintNeighbourDoesNotWidenTheFlame) {
   };
   ModelOptions keepAll;
   keepAll.fragmentShare = 0;
-  const auto clean = widths(ModelOptions{}, f), robust = widths(ModelOptions{}, withBlob), naive = widths(keepAll, withBlob);
+  const auto clean = widths(ModelOptions{}, f), robust = widths(ModelOptions{}, withBlob),
+             naive = widths(keepAll, withBlob);
   double worstRobust = 0, worstNaive = 0;
   for (std::size_t k = 0; k < clean.size(); ++k) {
     worstRobust = std::max(worstRobust, std::abs(robust[k] / clean[k] - 1.0));
@@ -255,7 +257,7 @@ TEST(ShapeEstimator, AFaintNeighbourDoesNotWidenTheFlame) {
 TEST(ShapeEstimator, AFlameBentOverStillStandsOnTheBottomBorder) {
   flame::test::SyntheticFlame gen;
   gen.noise = 0;
-  gen.tilt = 1.0;  // 57° to the right: the axis points more sideways than up
+  gen.tilt = 1.0;   // 57° to the right: the axis points more sideways than up
   gen.width = 320;  // room for the whole flame on its right
   cv::Mat f = toFloat(gen.frame(0));
   ShapeEstimator est(ModelOptions{});

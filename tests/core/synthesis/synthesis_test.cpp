@@ -1,4 +1,5 @@
-// Synthesis: manipulation, colour maps, spectra, the sampler's determinism and stability, and every output kind checked on disk.
+// Synthesis: manipulation, colour maps, spectra, the sampler's determinism and stability, and every output kind checked
+// on disk.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,12 +15,12 @@
 #include "core/learning/Learner.h"
 #include "core/model/FlameModel.h"
 #include "core/model/FrameStream.h"
+#include "core/model/ModelFile.h"
 #include "core/synthesis/Colormap.h"
 #include "core/synthesis/FrameOutput.h"
 #include "core/synthesis/Manipulation.h"
 #include "core/synthesis/Spectrum.h"
 #include "core/synthesis/Synthesizer.h"
-#include "core/model/ModelFile.h"
 #include "support/TestSupport.h"
 #include "tests/core/model/SyntheticFlame.h"
 
@@ -28,7 +29,6 @@ using namespace flame::synthesis;
 namespace fs = std::filesystem;
 
 namespace {
-
 
 struct Learned {
   model::FlameModel model;
@@ -200,8 +200,10 @@ TEST(Spectrum, TheSegmentFollowsTheShorterSeriesAndLowersTheNoiseFloor) {
   std::sort(d64.begin(), d64.end());
   std::sort(d32.begin(), d32.end());
   const double m64 = 0.5 * (d64[12] + d64[13]), m32 = 0.5 * (d32[12] + d32[13]);
-  std::printf("median spectral distance between 100 and 2000 frames of one process: %.3f with 64-sample segments, "
-              "%.3f with 32\n", m64, m32);
+  std::printf(
+      "median spectral distance between 100 and 2000 frames of one process: %.3f with 64-sample segments, "
+      "%.3f with 32\n",
+      m64, m32);
   EXPECT_LT(m32, m64);
   EXPECT_LT(m32, 0.2);
 }
@@ -291,8 +293,9 @@ TEST(FrameOutput, Mp4IsH264WithEveryFrameAndTheRate) {
   }
   EXPECT_FALSE(fs::exists(dir + "/a.mp4"));  // still under its temporary name
   ASSERT_TRUE(out.close().ok());
-  auto probe = test::run({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
-                          "stream=codec_name,width,height,r_frame_rate,nb_read_frames,pix_fmt", "-of", "json", dir + "/a.mp4"});
+  auto probe =
+      test::run({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+                 "stream=codec_name,width,height,r_frame_rate,nb_read_frames,pix_fmt", "-of", "json", dir + "/a.mp4"});
   ASSERT_EQ(probe.exitCode, 0) << probe.err;
   auto j = nlohmann::json::parse(probe.out)["streams"][0];
   EXPECT_EQ(j["codec_name"], "h264");

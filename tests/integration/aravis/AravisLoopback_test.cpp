@@ -1,4 +1,5 @@
-// Aravis backend over the real GigE Vision protocol on loopback: the demo camera, packet loss, a killed camera, controls.
+// Aravis backend over the real GigE Vision protocol on loopback: the demo camera, packet loss, a killed camera,
+// controls.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -204,7 +205,12 @@ TEST(AravisLoopback, ControlsRefuseOutOfRangeWithTheRangeAndReadBackWhatWasAppli
   // Software trigger: one frame per trigger, none without.
   ASSERT_TRUE(s.setTriggerMode(TriggerMode::Software).ok());
   std::atomic<int> frames{0};
-  ASSERT_TRUE(s.start([&](FrameRef f) { if (f->info.status == FrameStatus::Complete) ++frames; }, [](flame::Status) {}).ok());
+  ASSERT_TRUE(s.start(
+                   [&](FrameRef f) {
+                     if (f->info.status == FrameStatus::Complete) ++frames;
+                   },
+                   [](flame::Status) {})
+                  .ok());
   EXPECT_FALSE(s.setRoi(Roi{}).ok());  // not while streaming
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
   int before = frames.load();
@@ -255,10 +261,10 @@ TEST_P(PacketLoss, ExternalFakeCountsEveryLostFrameAsAnIdGapAndAgreesWithAravis)
   AravisTransportStats t = source->transportStats();
   ASSERT_TRUE(writer.close(stats.received, stats.dropped()).ok());
 
-  std::cout << "packet loss " << perThousand / 10.0 << "%: received " << stats.received << ", dropped in transport " << stats.droppedTransport
-            << " (failed buffers " << t.failedBuffersDropped << ", id gaps " << t.idGapFrames << "); Aravis: completed "
-            << t.completed << ", failures " << t.failures << ", missing packets " << t.missingPackets
-            << ", resent " << t.resentPackets << "\n";
+  std::cout << "packet loss " << perThousand / 10.0 << "%: received " << stats.received << ", dropped in transport "
+            << stats.droppedTransport << " (failed buffers " << t.failedBuffersDropped << ", id gaps " << t.idGapFrames
+            << "); Aravis: completed " << t.completed << ", failures " << t.failures << ", missing packets "
+            << t.missingPackets << ", resent " << t.resentPackets << "\n";
   EXPECT_GT(stats.droppedTransport, 0u) << perThousand / 10.0 << "% packet loss lost no frame";
   // Ours against Aravis's own statistics.
   EXPECT_EQ(stats.received + stats.droppedPipeline, t.completed);
@@ -287,7 +293,9 @@ TEST_P(PacketLoss, ExternalFakeCountsEveryLostFrameAsAnIdGapAndAgreesWithAravis)
 }
 
 INSTANTIATE_TEST_SUITE_P(AravisLoopback, PacketLoss, ::testing::Values(5, 20, 50),
-                         [](const ::testing::TestParamInfo<int>& p) { return std::to_string(p.param) + "PerThousand"; });
+                         [](const ::testing::TestParamInfo<int>& p) {
+                           return std::to_string(p.param) + "PerThousand";
+                         });
 
 TEST(AravisLoopback, ExternalFakeWithPacketLossDeliversIncompleteFramesWhenAskedAndCountsThem) {
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
@@ -545,7 +553,8 @@ TEST(AravisLoopback, TheDemoCameraBesideAnExternalFakeRefusesNamingBothInsteadOf
   EXPECT_TRUE(AravisSource::open("127.0.0.1").ok());
   // flamectl record says so and writes nothing.
   std::string dir = scratchDir();
-  auto result = flame::test::runFlamectl({"record", "--source", "fake:demo", "--frames", "5", "--out", dir + "/x.flrec"});
+  auto result =
+      flame::test::runFlamectl({"record", "--source", "fake:demo", "--frames", "5", "--out", dir + "/x.flrec"});
   EXPECT_EQ(result.exitCode, 1) << result.out << result.err;
   EXPECT_NE(result.err.find("taken"), std::string::npos) << result.err;
   EXPECT_FALSE(fs::exists(dir + "/x.flrec"));
@@ -590,7 +599,8 @@ TEST(AravisLoopback, AnAravisIdIsCheckedAgainstTheCameraThatAnswers) {
   }
   // flamectl record says so in one line and writes nothing.
   std::string dir = scratchDir();
-  auto result = flame::test::runFlamectl({"record", "--source", "aravis:GV01", "--frames", "5", "--out", dir + "/x.flrec"});
+  auto result =
+      flame::test::runFlamectl({"record", "--source", "aravis:GV01", "--frames", "5", "--out", dir + "/x.flrec"});
   EXPECT_EQ(result.exitCode, 1) << result.out << result.err;
   EXPECT_NE(result.err.find("aravis:GV01: the camera that answered"), std::string::npos) << result.err;
   EXPECT_FALSE(fs::exists(dir + "/x.flrec"));
@@ -763,9 +773,9 @@ TEST(AravisLoopback, IncompleteFramesKeepTheLinesThatArrivedAndListTheOnesThatDi
       keptLines += static_cast<uint64_t>(kept);
     }
   }
-  std::cout << "2% packet loss, 512x512 Mono8: " << incomplete << " of " << (*reader)->size()
-            << " frames incomplete, " << withLines << " of them kept " << keptLines << " received lines ("
-            << missingLines << " lines missing); rows marked received but wrong: " << badRows << "\n";
+  std::cout << "2% packet loss, 512x512 Mono8: " << incomplete << " of " << (*reader)->size() << " frames incomplete, "
+            << withLines << " of them kept " << keptLines << " received lines (" << missingLines
+            << " lines missing); rows marked received but wrong: " << badRows << "\n";
   EXPECT_EQ(info.framesIncomplete, incomplete);
   EXPECT_GT(incomplete, 0u);
   EXPECT_GT(withLines, 0u);
@@ -798,7 +808,8 @@ TEST(AravisLoopback, FlamectlDemoRunsThePipelineAndMeetsEveryRealismGoal) {
   ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("[1/8] record 300 frames from fake:demo"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("demo: done in"), std::string::npos) << r.out;
-  for (const char* f : {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4", "sidebyside.mp4"})
+  for (const char* f :
+       {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4", "sidebyside.mp4"})
     EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
   auto count = [](const std::string& text, const std::string& needle) {
     std::size_t n = 0;

@@ -133,9 +133,10 @@ TEST(DarkOnFixtures, RecoversTheCameraModel) {
   cv::meanStdDev(corrMean, m, after);
   cv::meanStdDev(rawMean, m, beforeNoHot, cam.hotMask() == 0);
   cv::meanStdDev(corrMean, m, afterNoHot, cam.hotMask() == 0);
-  std::cout << "fixture fixed-pattern noise (" << fpnFrames << "-frame master, " << fpnFrames << "-frame mean): " << before[0]
-            << " -> " << after[0] << " DN, lowered " << before[0] / after[0] << "x; without the hot pixels "
-            << beforeNoHot[0] << " -> " << afterNoHot[0] << " DN (" << beforeNoHot[0] / afterNoHot[0] << "x)\n";
+  std::cout << "fixture fixed-pattern noise (" << fpnFrames << "-frame master, " << fpnFrames
+            << "-frame mean): " << before[0] << " -> " << after[0] << " DN, lowered " << before[0] / after[0]
+            << "x; without the hot pixels " << beforeNoHot[0] << " -> " << afterNoHot[0] << " DN ("
+            << beforeNoHot[0] / afterNoHot[0] << "x)\n";
   EXPECT_GE(before[0] / after[0], 10.0);
   EXPECT_GE(beforeNoHot[0] / afterNoHot[0], 10.0);
 }

@@ -64,8 +64,8 @@ TEST(CurationAccuracy, GustyFixtureMultiPlumePrecisionAndRecall) {
   }
   const double precision = tp + fp ? double(tp) / (tp + fp) : 0.0;
   const double recall = tp + fn ? double(tp) / (tp + fn) : 0.0;
-  std::cout << "gusty fixture " << frames.size() << " frames, " << truthMulti << " multi-plume: precision "
-            << precision << " recall " << recall << " (tp " << tp << ", fp " << fp << ", fn " << fn << ")\n";
+  std::cout << "gusty fixture " << frames.size() << " frames, " << truthMulti << " multi-plume: precision " << precision
+            << " recall " << recall << " (tp " << tp << ", fp " << fp << ", fn " << fn << ")\n";
   RecordProperty("precision", std::to_string(precision));
   RecordProperty("recall", std::to_string(recall));
   EXPECT_GE(truthMulti, 50);

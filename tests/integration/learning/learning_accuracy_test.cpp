@@ -1,5 +1,6 @@
-// Learning at the paper's size (100 frames, n = 26, K = 2) on the project's own recordings, fitted by flamectl: held-out
-// prediction against persistence and cross-validated ridge AR(2), and the realism of flames synthesized from the process.
+// Learning at the paper's size (100 frames, n = 26, K = 2) on the project's own recordings, fitted by flamectl:
+// held-out prediction against persistence and cross-validated ridge AR(2), and the realism of flames synthesized from
+// the process.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,10 +10,10 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include "core/learning/LearningPeers.h"
 #include "core/learning/TimeSeries.h"
 #include "core/model/ModelFile.h"
-#include <nlohmann/json.hpp>
 
 #include "support/TestSupport.h"
 
@@ -45,18 +46,19 @@ const std::string& fits() {
     };
     const std::string dark = d + "/dark.fldark", steady = data + "steady.flrec", gusty = d + "/gusty.flrec";
     auto fit = [&](const std::string& in, const std::string& name) {
-      return ok(test::runFlamectl({"--quiet", "fit", "--in", in, "--selection", d + "/" + name + ".json", "--dark", dark,
-                                   "--out", d + "/" + name + ".flmodel"}),
+      return ok(test::runFlamectl({"--quiet", "fit", "--in", in, "--selection", d + "/" + name + ".json", "--dark",
+                                   dark, "--out", d + "/" + name + ".flmodel"}),
                 "fit");
     };
     return ok(test::runFlamectl({"dark", "--source", data + "dark.flrec", "--frames", "32", "--out", dark}), "dark") &&
-           ok(test::runFlamectl({"--quiet", "curate", "--in", steady, "--dark", dark, "--first", "0", "--last", "99", "--out",
-                                 d + "/steady-a.json"}),
+           ok(test::runFlamectl({"--quiet", "curate", "--in", steady, "--dark", dark, "--first", "0", "--last", "99",
+                                 "--out", d + "/steady-a.json"}),
               "curate steady 0-99") &&
-           ok(test::runFlamectl({"--quiet", "fixtures", "generate", "--kind", "gusty", "--frames", "100", "--size", "128x128",
-                                 "--seed", "2", "--sensor-seed", "1", "--out", gusty}),
+           ok(test::runFlamectl({"--quiet", "fixtures", "generate", "--kind", "gusty", "--frames", "100", "--size",
+                                 "128x128", "--seed", "2", "--sensor-seed", "1", "--out", gusty}),
               "gusty fixture") &&
-           ok(test::runFlamectl({"--quiet", "fit", "--in", gusty, "--dark", dark, "--out", d + "/gusty.flmodel"}), "fit gusty") &&
+           ok(test::runFlamectl({"--quiet", "fit", "--in", gusty, "--dark", dark, "--out", d + "/gusty.flmodel"}),
+              "fit gusty") &&
            fit(steady, "steady-a");
   });
   return dir;
@@ -130,7 +132,8 @@ TEST(LearningAccuracy, PapersSizedRunsPredictBetterThanPeersAndSynthesizeLikeThe
       const double band = j["std_within_band"].get<double>(), median = j["median_spectral_distance"].get<double>(),
                    flicker = j["flicker_relative_error"].get<double>();
       std::printf(
-          "%-11s %-15s std within [0.75, 1.33]x for %.0f %% of the parameters (goal >= 90 %%), median spectral distance "
+          "%-11s %-15s std within [0.75, 1.33]x for %.0f %% of the parameters (goal >= 90 %%), median spectral "
+          "distance "
           "%.3f (goal <= 0.2, Welch segments of %d), flicker %.2f Hz against %.2f Hz: %.1f %% off (goal <= 5 %%)\n",
           r.name.c_str(), method.c_str(), 100 * band, median, j["welch_segment"].get<int>(),
           j["flicker_hz_synthesized"].get<double>(), j["flicker_hz_input"].get<double>(), 100 * flicker);

@@ -1,4 +1,5 @@
-// A write error while recording (the file-size limit, as a full disk would): flamectl says so in one line, exits 1, and the recording holds every frame written before.
+// A write error while recording (the file-size limit, as a full disk would): flamectl says so in one line, exits 1, and
+// the recording holds every frame written before.
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>
@@ -32,8 +33,8 @@ TEST(DiskFull, RecordingStopsWithAClearErrorAndStaysReadable) {
     int fd = open(errFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 2);
     std::string src = "replay:" + dir + "/src.flrec";
-    execl(test::flamectl().c_str(), "flamectl", "--quiet", "record", "--source", src.c_str(), "--frames", "100", "--fast", "--out",
-          out.c_str(), static_cast<char*>(nullptr));
+    execl(test::flamectl().c_str(), "flamectl", "--quiet", "record", "--source", src.c_str(), "--frames", "100",
+          "--fast", "--out", out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   int status = 0;
@@ -57,8 +58,9 @@ TEST(DiskFull, RecordingStopsWithAClearErrorAndStaysReadable) {
   EXPECT_EQ((*rec)->info().framesWritten, n);
   EXPECT_GE((*rec)->info().framesReceived, n);
   auto info = test::runFlamectl({"info", out});
-  EXPECT_NE(info.out.find("received " + std::to_string((*rec)->info().framesReceived) + ", written " + std::to_string(n)),
-            std::string::npos)
+  EXPECT_NE(
+      info.out.find("received " + std::to_string((*rec)->info().framesReceived) + ", written " + std::to_string(n)),
+      std::string::npos)
       << info.out;
   EXPECT_NE(info.out.find("ended early: file_too_large"), std::string::npos) << info.out;
   capture::Frame f;
@@ -85,8 +87,8 @@ TEST(DiskFull, AFullFileSystemStillClosesTheRecording) {
       "mount -t tmpfs -o size=3m tmpfs \"$1\" || exit 99; "
       "\"$2\" --quiet record --source \"replay:$3\" --frames 100 --fast --out \"$1/full.flrec\"; rc=$?; "
       "cp -r \"$1/full.flrec\" \"$4/\"; exit $rc";
-  auto r = test::run({"unshare", "-m", "sh", "-c", script, "sh", dir + "/mnt", test::flamectl(), dir + "/src.flrec",
-                      dir + "/copy"});
+  auto r = test::run(
+      {"unshare", "-m", "sh", "-c", script, "sh", dir + "/mnt", test::flamectl(), dir + "/src.flrec", dir + "/copy"});
   if (r.exitCode == 99) GTEST_SKIP() << "cannot mount a tmpfs here: " << r.err;
   EXPECT_EQ(r.exitCode, 1) << r.err;
   EXPECT_NE(r.err.find("disk full (no space left on device)"), std::string::npos) << r.err;
@@ -111,4 +113,3 @@ TEST(DiskFull, AFullFileSystemStillClosesTheRecording) {
   }
   std::cout << "file system full after " << n << " whole frames; closed with stop_reason disk_full\n";
 }
-

@@ -1,8 +1,9 @@
-// kill -9 of a real `flamectl record` process: the recording it leaves opens, and every frame with a complete metadata line is there, whole.
+// kill -9 of a real `flamectl record` process: the recording it leaves opens, and every frame with a complete metadata
+// line is there, whole.
 #include <gtest/gtest.h>
 
-#include <signal.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,8 +28,8 @@ TEST(KillRecording, WhatIsOnDiskIsWholeAndReadable) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     std::string src = "replay:" + dir + "/src.flrec";
-    execl(test::flamectl().c_str(), "flamectl", "--quiet", "record", "--source", src.c_str(), "--frames", "400", "--out",
-          out.c_str(), static_cast<char*>(nullptr));
+    execl(test::flamectl().c_str(), "flamectl", "--quiet", "record", "--source", src.c_str(), "--frames", "400",
+          "--out", out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   // Kill once some frames are on disk, however long the start takes: with both cores busy an ASan
@@ -93,7 +94,8 @@ TEST(KillRecording, WhatIsOnDiskIsWholeAndReadable) {
   for (int i = 0; i < frames; ++i) {
     ASSERT_TRUE((*rec)->read(static_cast<size_t>(i), f).ok()) << i;
     ASSERT_EQ(f.info.frameId, static_cast<uint64_t>(i));
-    ASSERT_EQ(cv::norm(f.image, test::syntheticFrame(256, 256, static_cast<uint64_t>(i)).image, cv::NORM_INF), 0.0) << i;
+    ASSERT_EQ(cv::norm(f.image, test::syntheticFrame(256, 256, static_cast<uint64_t>(i)).image, cv::NORM_INF), 0.0)
+        << i;
   }
 }
 
@@ -124,10 +126,12 @@ TEST(KillRecording, SigintSigtermAndSighupCloseTheRecordingSayingSo) {
     };
     int status = 0;
     bool exitedEarly = false;
-    const bool written = test::waitUntil([&] {
-      if (waitpid(pid, &status, WNOHANG) == pid) exitedEarly = true;
-      return exitedEarly || lines() >= 10;
-    }, 120);
+    const bool written = test::waitUntil(
+        [&] {
+          if (waitpid(pid, &status, WNOHANG) == pid) exitedEarly = true;
+          return exitedEarly || lines() >= 10;
+        },
+        120);
     ASSERT_FALSE(exitedEarly) << name << ": flamectl record ended before the signal";
     ASSERT_TRUE(written) << name << ": fewer than 10 frames in 120 s";
     ASSERT_EQ(kill(pid, sig), 0);

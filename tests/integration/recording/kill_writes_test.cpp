@@ -84,7 +84,8 @@ std::string fixture() { return test::sourceDir() + "/fixtures/data/steady.flrec"
 /// The fixture's master dark (the steady fixture is fitted dark-subtracted, as in the lab).
 std::string darkIn(const std::string& dir) {
   const std::string d = dir + "/dark.fldark";
-  auto r = test::runFlamectl({"--quiet", "dark", "--source", test::sourceDir() + "/fixtures/data/dark.flrec", "--frames", "32", "--out", d});
+  auto r = test::runFlamectl(
+      {"--quiet", "dark", "--source", test::sourceDir() + "/fixtures/data/dark.flrec", "--frames", "32", "--out", d});
   EXPECT_EQ(r.exitCode, 0) << r.err;
   return d;
 }
@@ -127,11 +128,12 @@ TEST(KillWrites, ModelFolderIsWholeOrAbsent) {
       EXPECT_EQ(m->frameIds().size(), 200u) << out;
     }
   }
-  std::cout << "kill -9 while writing the model folder: " << killedDuringWrite << " of 6 rounds killed mid-write, none left a partial model\n";
+  std::cout << "kill -9 while writing the model folder: " << killedDuringWrite
+            << " of 6 rounds killed mid-write, none left a partial model\n";
   EXPECT_GE(killedDuringWrite, 1);
   // A left-over temporary never blocks the next fit under the same name.
-  auto again = test::runFlamectl({"--quiet", "fit", "--in", fixture(), "--dark", dark, "--refine", "0", "--overwrite", "--out",
-                                  dir + "/m0.flmodel"});
+  auto again = test::runFlamectl({"--quiet", "fit", "--in", fixture(), "--dark", dark, "--refine", "0", "--overwrite",
+                                  "--out", dir + "/m0.flmodel"});
   EXPECT_EQ(again.exitCode, 0) << again.err;
 }
 
@@ -153,7 +155,9 @@ TEST(KillWrites, ExportsAreWholeOrAbsent) {
       if (fs::is_directory(c.partial, ec)) {
         std::size_t n = 0;
         for (auto it = fs::directory_iterator(c.partial, ec); it != fs::directory_iterator(); ++it) ++n;
-        return n >= 3 && (fs::exists(c.partial + "/frames.jsonl") ? fs::file_size(c.partial + "/frames.jsonl", ec) > 2000 : n > 50);
+        return n >= 3 &&
+               (fs::exists(c.partial + "/frames.jsonl") ? fs::file_size(c.partial + "/frames.jsonl", ec) > 2000
+                                                        : n > 50);
       }
       return fs::exists(c.partial, ec) && fs::file_size(c.partial, ec) > 20000;
     });
