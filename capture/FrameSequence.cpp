@@ -4,6 +4,8 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
@@ -188,12 +190,20 @@ class FolderSequence : public FrameSequence {
 class VideoSequence : public FrameSequence {
  public:
   static Result<std::unique_ptr<FrameSequence>> open(const std::string& path, const SequenceOptions& options) {
+    // FFmpeg prints its own lines about a damaged file ("partial file", "Error at MB"); what is
+    // wrong is said once, in this reader's error. OpenCV reads the level when its FFmpeg backend
+    // starts, once per process; a level the user set is kept.
+    static const bool quiet = [] { return setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0) == 0; }();
+    (void)quiet;
     std::unique_ptr<VideoSequence> s(new VideoSequence());
     s->path_ = path;
     if (!s->cap_.open(path, cv::CAP_FFMPEG)) return fail(path + ": not a readable video or image stack");
     s->fps_ = s->cap_.get(cv::CAP_PROP_FPS);
     if (!(s->fps_ > 0 && s->fps_ < 10000)) s->fps_ = 0;
     s->cap_.set(cv::CAP_PROP_CONVERT_RGB, 1);
+    // What the container announces (its stream header's frame count, or duration x rate): an
+    // estimate, but a file that decodes far fewer frames than it announces was cut short.
+    const double announced = s->cap_.get(cv::CAP_PROP_FRAME_COUNT);
     cv::Mat first;
     if (!s->cap_.read(first) || first.empty()) return fail(path + ": video holds no decodable frame");
     s->width_ = first.cols;
@@ -204,6 +214,13 @@ class VideoSequence : public FrameSequence {
     cv::Mat tmp;
     while (s->cap_.grab()) ++n;
     s->count_ = n;
+    if (std::isfinite(announced) && announced > 0 && announced < 1e9) {
+      const auto expected = static_cast<std::size_t>(std::llround(announced));
+      const std::size_t slack = std::max<std::size_t>(2, expected / 100);  // estimates are off by a frame or two
+      if (n + slack < expected)
+        return fail(path + ": truncated or damaged: the container announces " + std::to_string(expected) +
+                    " frames but only " + std::to_string(n) + " decode");
+    }
     s->cap_.release();
     if (!s->cap_.open(path, cv::CAP_FFMPEG)) return fail(path + ": cannot reopen video");
     return std::unique_ptr<FrameSequence>(std::move(s));

@@ -211,6 +211,27 @@ TEST(Replay, EightBitColourVideoBecomesScaledLuminance) {
   ASSERT_TRUE((*seq)->read(1, f).ok());  // backwards: reopens and decodes forward
 }
 
+// A real MP4 (FFmpeg, its index at the front) cut at 60 % of its bytes still opens, announces its
+// 100 frames and decodes fewer: it is refused as truncated, naming the file and both counts; the
+// whole file reads all 100.
+TEST(Replay, ATruncatedVideoIsRefusedWithTheFramesItAnnouncesAndDecodes) {
+  if (!test::haveProgram("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed";
+  const std::string dir = test::scratchDir(), whole = dir + "/whole.mp4", cut = dir + "/cut.mp4";
+  auto made = test::run({"ffmpeg", "-loglevel", "error", "-f", "lavfi", "-i", "testsrc=size=64x48:rate=25", "-frames:v",
+                         "100", "-c:v", "mpeg4", "-q:v", "2", "-movflags", "+faststart", whole});
+  ASSERT_EQ(made.exitCode, 0) << made.err;
+  auto seq = FrameSequence::open(whole);
+  ASSERT_TRUE(seq.ok()) << seq.error();
+  EXPECT_EQ((*seq)->size(), 100u);
+  const std::string bytes = test::readFile(whole);
+  test::writeFile(cut, bytes.substr(0, bytes.size() * 6 / 10));
+  auto truncated = FrameSequence::open(cut);
+  ASSERT_FALSE(truncated.ok()) << "a cut video opened with " << (*truncated)->size() << " frames";
+  EXPECT_NE(truncated.error().find(cut + ": truncated or damaged: the container announces 100 frames but only "),
+            std::string::npos)
+      << truncated.error();
+}
+
 TEST(Replay, GarbageFileIsNamed) {
   std::string file = test::scratchDir() + "/junk.mp4";
   test::writeFile(file, std::string(1000, '\x42'));

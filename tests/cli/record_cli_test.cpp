@@ -1,6 +1,7 @@
 // flamectl info / record / convert end to end, checked with Python's tifffile, plus their bad inputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -111,6 +112,27 @@ TEST(RecordCli, ConvertsAnImageFolderAndATiffStack) {
 
 // #17 item 10: a folder of f1..f12 (PNG and TIFF mixed) is converted in natural order, checked by
 // each frame's content; f01 beside f1 is refused naming the folder and both files.
+// flamectl convert of an MP4 cut short: exit 1, one line naming the file and how many frames it
+// announces and decodes, and no recording (issue #17 item 9: it said "converted 109 frames").
+TEST(RecordCli, ATruncatedVideoIsNotConvertedAsIfWhole) {
+  if (!test::haveProgram("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed";
+  const std::string dir = test::scratchDir(), whole = dir + "/whole.mp4", cut = dir + "/cut.mp4";
+  auto made = test::run({"ffmpeg", "-loglevel", "error", "-f", "lavfi", "-i", "testsrc=size=64x48:rate=25", "-frames:v",
+                         "400", "-c:v", "mpeg4", "-movflags", "+faststart", whole});
+  ASSERT_EQ(made.exitCode, 0) << made.err;
+  const std::string bytes = test::readFile(whole);
+  test::writeFile(cut, bytes.substr(0, bytes.size() / 3));
+  auto r = test::runFlamectl({"convert", cut, "--out", dir + "/cut.flrec"});
+  EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find(cut + ": truncated or damaged: the container announces 400 frames but only "), std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/cut.flrec"));
+  auto ok = test::runFlamectl({"convert", whole, "--out", dir + "/whole.flrec"});
+  ASSERT_EQ(ok.exitCode, 0) << ok.err;
+  EXPECT_NE(ok.out.find("converted 400 frames"), std::string::npos) << ok.out;
+}
+
 TEST(RecordCli, ConvertsAnImageFolderInNaturalOrder) {
   std::string dir = test::scratchDir();
   fs::create_directories(dir + "/imgs");
