@@ -173,3 +173,5 @@ set_tests_properties(layout/deps_listed PROPERTIES LABELS "layout;unit" TIMEOUT 
 # scripts/check-skips (run by scripts/test after ctest): a skip not in tests/allowed-skips.txt fails.
 add_test(NAME layout/skips_allowed COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_skips_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layout/skips_allowed PROPERTIES LABELS "layout;unit")
+add_test(NAME layout/format_checked COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_format_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layout/format_checked PROPERTIES LABELS "layout;unit")
