@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -42,23 +43,40 @@ std::string parentOf(const std::string& path) {
 
 }  // namespace
 
+Status writeAll(int fd, const void* data, std::size_t size, const std::string& path) {
+  // A write past RLIMIT_FSIZE raises SIGXFSZ, which would end the process before write() could
+  // return EFBIG: ignored, as RecordingWriter does, so that the limit is an error like a full disk.
+  static const bool ignored = [] {
+    std::signal(SIGXFSZ, SIG_IGN);
+    return true;
+  }();
+  (void)ignored;
+  const char* p = static_cast<const char*>(data);
+  std::size_t left = size;
+  while (left > 0) {
+    ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return fail(path + ": write failed: " + errnoText(n < 0 ? errno : EIO));
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  return {};
+}
+
+Status writeNewFile(const std::string& path, const void* data, std::size_t size) {
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) return fail(path + ": cannot create: " + errnoText(errno));
+  Status st = writeAll(fd, data, size, path);
+  if (::close(fd) != 0 && st) st = fail(path + ": write failed: " + errnoText(errno));
+  if (!st) ::unlink(path.c_str());
+  return st;
+}
+
 Status writeFileAtomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp";
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return fail(path + ": cannot create " + tmp + ": " + errnoText(errno));
-  Status st;
-  const char* p = content.data();
-  std::size_t left = content.size();
-  while (st && left > 0) {
-    ssize_t n = ::write(fd, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      st = fail(path + ": write failed: " + errnoText(n < 0 ? errno : EIO));
-      break;
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  Status st = writeAll(fd, content.data(), content.size(), path);
   if (st && ::fsync(fd) != 0) st = fail(path + ": fsync failed: " + errnoText(errno));
   if (::close(fd) != 0 && st) st = fail(path + ": write failed: " + errnoText(errno));
   if (!st) {
@@ -84,6 +102,21 @@ Status commitDurably(const std::string& tmp, const std::string& target) {
   if (std::rename(tmp.c_str(), target.c_str()) != 0)
     return fail(target + ": cannot rename " + tmp + " into place: " + errnoText(errno));
   return syncPath(parentOf(target));
+}
+
+Status replaceDurably(const std::string& tmp, const std::string& target) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(target, ec))) return commitDurably(tmp, target);
+  const std::string old = target + ".old-" + std::to_string(::getpid());
+  fs::remove_all(old, ec);
+  if (std::rename(target.c_str(), old.c_str()) != 0)
+    return fail(target + ": cannot move the previous one aside: " + errnoText(errno));
+  if (Status s = commitDurably(tmp, target); !s) {
+    std::rename(old.c_str(), target.c_str());
+    return s;
+  }
+  fs::remove_all(old, ec);
+  return {};
 }
 
 Result<std::string> readBoundedFile(const std::string& path, std::size_t maxBytes) {

@@ -16,6 +16,16 @@ std::string errnoText(int err);
 /// never half of one. A failure removes the temporary and names the file.
 Status writeFileAtomic(const std::string& path, const std::string& content);
 
+/// Writes all `size` bytes to `fd` (retrying EINTR and short writes). A failure — ENOSPC, EFBIG
+/// under a file-size limit, EIO, or a write that makes no progress — names `path`:
+/// "P: write failed: disk full (no space left on device)".
+Status writeAll(int fd, const void* data, std::size_t size, const std::string& path);
+
+/// Creates `path` (which must not exist) holding exactly `size` bytes, or fails naming it and
+/// leaves no file: every write and the close are checked, so a full disk never leaves a short or
+/// empty file behind a success. Not fsynced: commitDurably() does that for the folder it lies in.
+Status writeNewFile(const std::string& path, const void* data, std::size_t size);
+
 /// fsync of a file or a folder that is already written (a folder: its entries are durable).
 Status syncPath(const std::string& path);
 
@@ -27,6 +37,11 @@ Status commitDurably(const std::string& tmp, const std::string& target);
 /// or a socket is refused without being read (it is opened non-blocking, so a FIFO never hangs),
 /// and a larger file is refused before it is read, naming the file, its size and the limit. Every
 /// text reader (JSON, CSV, LUT) goes through this, so none reads forever or without bound.
+/// commitDurably() over an existing `target` of the same kind (a file or a folder): the old one is
+/// moved aside and removed only once `tmp` is durable under its name; on a failure it is put back,
+/// so a failed export never costs the user the previous one.
+Status replaceDurably(const std::string& tmp, const std::string& target);
+
 Result<std::string> readBoundedFile(const std::string& path, std::size_t maxBytes);
 
 /// A path written inside `file` under `key` (model.json's source.dark, …), as the path to open: a

@@ -104,7 +104,10 @@ Status FrameOutput::writeRgb(const cv::Mat& rgb) {
     char name[32];
     std::snprintf(name, sizeof name, "/frame_%06llu.png", static_cast<unsigned long long>(written_));
     cv::cvtColor(rgb, bgr_, cv::COLOR_RGB2BGR);
-    if (!cv::imwrite(tmp_ + name, bgr_)) return fail(tmp_ + name + ": cannot write PNG");
+    // Encoded in memory and written by a checked write: cv::imwrite leaves the flush of its FILE
+    // unchecked, so on a full disk it returned true for 0-byte files.
+    if (!cv::imencode(".png", bgr_, png_)) return fail(tmp_ + name + ": cannot encode PNG");
+    FLAME_TRY(capture::writeNewFile(tmp_ + name, png_.data(), png_.size()));
   }
   ++written_;
   return {};
@@ -121,8 +124,8 @@ Status FrameOutput::close() {
     fs::remove_all(tmp_, ec);
     return st;
   }
-  if (options_.overwrite) fs::remove_all(path_, ec);
-  if (Status s = capture::commitDurably(tmp_, path_); !s) {
+  // The previous output (with overwrite) is removed only once the new one is durable in its place.
+  if (Status s = capture::replaceDurably(tmp_, path_); !s) {
     fs::remove_all(tmp_, ec);
     return s;
   }

@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -54,6 +55,7 @@ class FrameOutput {
   VideoEncoder video_;
   std::unique_ptr<capture::RecordingWriter> recording_;
   cv::Mat rgb_, bgr_;
+  std::vector<uchar> png_;
   uint64_t written_ = 0;
   bool open_ = false;
 };

@@ -1,13 +1,17 @@
 // SynthesisSession: synthesize, side-by-side and evaluate, on top of Synthesizer, FrameOutput and RealismEvaluator.
 #include "core/synthesis/SynthesisSession.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include <opencv2/imgproc.hpp>
 
+#include "capture/FileIo.h"
 #include "capture/OutputPolicy.h"
 #include "core/model/Reconstructor.h"
 #include "core/synthesis/FrameOutput.h"
@@ -49,7 +53,8 @@ std::vector<std::string> jobInputs(const std::string& modelPath, const std::stri
   return inputs;
 }
 
-/// Writes the parameter CSV through a temporary file and a rename.
+/// Writes the parameter CSV under NAME.partial with checked writes (a short write fails the job),
+/// then makes it durable and renames it into place; the destructor removes a partial one.
 class ParamsCsv {
  public:
   Status open(const std::string& path, const std::vector<std::string>& names, bool overwrite) {
@@ -57,44 +62,55 @@ class ParamsCsv {
     std::error_code ec;
     if (fs::exists(path, ec) && !overwrite) return fail(path + ": already exists (use --overwrite)");
     FLAME_TRY(capture::checkReplaceable(path, capture::OutputKind::CsvFile));
+    tmp_ = path + ".partial";
+    fs::remove(tmp_, ec);
+    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd_ < 0) return fail(path + ": cannot create " + tmp_ + ": " + capture::errnoText(errno));
     path_ = path;
-    out_.open(path + ".partial");
-    if (!out_) return fail(path + ": cannot create");
-    out_ << "frame_id";
-    for (const auto& n : names) out_ << ',' << n;
-    out_ << '\n';
+    buf_ = "frame_id";
+    for (const auto& n : names) buf_ += ',' + n;
+    buf_ += '\n';
     return {};
   }
-  void write(uint64_t id, const Eigen::VectorXd& x) {
-    if (path_.empty()) return;
-    out_ << id;
-    char buf[32];
+  Status write(uint64_t id, const Eigen::VectorXd& x) {
+    if (path_.empty()) return {};
+    buf_ += std::to_string(id);
+    char cell[32];
     for (int i = 0; i < x.size(); ++i) {
-      std::snprintf(buf, sizeof buf, ",%.9g", x[i]);
-      out_ << buf;
+      std::snprintf(cell, sizeof cell, ",%.9g", x[i]);
+      buf_ += cell;
     }
-    out_ << '\n';
+    buf_ += '\n';
+    return buf_.size() >= kFlushBytes ? flush() : Status{};
   }
   Status close() {
     if (path_.empty()) return {};
-    out_.close();
-    if (!out_) return fail(path_ + ": write failed");
-    std::error_code ec;
-    fs::rename(path_ + ".partial", path_, ec);
-    if (ec) return fail(path_ + ": cannot move into place");
-    return {};
+    Status st = flush();
+    if (::close(fd_) != 0 && st) st = fail(path_ + ": write failed: " + capture::errnoText(errno));
+    fd_ = -1;
+    if (st) st = capture::replaceDurably(tmp_, path_);
+    if (!st) discard();
+    path_.clear();
+    return st;
   }
-  ~ParamsCsv() {
-    if (!path_.empty() && out_.is_open()) {
-      out_.close();
-      std::error_code ec;
-      fs::remove(path_ + ".partial", ec);
-    }
-  }
+  ~ParamsCsv() { discard(); }
 
  private:
-  std::string path_;
-  std::ofstream out_;
+  static constexpr std::size_t kFlushBytes = 1 << 16;
+  Status flush() {
+    Status st = capture::writeAll(fd_, buf_.data(), buf_.size(), path_);
+    buf_.clear();
+    return st;
+  }
+  void discard() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    std::error_code ec;
+    if (!tmp_.empty()) fs::remove(tmp_, ec);
+    tmp_.clear();
+  }
+  std::string path_, tmp_, buf_;
+  int fd_ = -1;
 };
 
 }  // namespace
@@ -144,7 +160,10 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
             if (job.paramsOut.empty()) return video;
           }
         }
-        csv.write(i, x);
+        if (Status c = csv.write(i, x); !c) {
+          output.abort();
+          return c;
+        }
         if (progress) progress(i + 1, job.frames);
         return {};
       },

@@ -43,8 +43,11 @@ Status VideoEncoder::open(const std::string& path, int width, int height, double
   char size[32], rate[32];
   std::snprintf(size, sizeof size, "%dx%d", width, height);
   std::snprintf(rate, sizeof rate, "%.6g", fps);
-  std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt",
-                                   "rgb24",  "-s",           size,        "-r",    rate, "-i", "-",        "-an"};
+  // -xerror: without it ffmpeg exits 0 after "Error writing trailer of OUT: File too large", and a
+  // cut-off video was renamed into place as whole.
+  std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-xerror", "-y",
+                                   "-f",     "rawvideo",     "-pix_fmt",  "rgb24", "-s",      size,
+                                   "-r",     rate,           "-i",        "-",     "-an"};
   // yuv420p halves the chroma each way, so H.264 needs an even size: an odd width or height gets
   // one black column or row on the right or at the bottom.
   if (width % 2 || height % 2) {
@@ -83,7 +86,7 @@ Status VideoEncoder::write(const cv::Mat& rgb) {
     while (left > 0) {
       ssize_t n = ::write(fd_, p, left);
       if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) return fail(path_ + ": ffmpeg stopped accepting frames (see " + log_ + ")");
+      if (n <= 0) return finish();  // ffmpeg ended: its own reason, and nothing left behind
       p += n;
       left -= static_cast<size_t>(n);
     }
@@ -93,20 +96,28 @@ Status VideoEncoder::write(const cv::Mat& rgb) {
 
 Status VideoEncoder::close() {
   if (fd_ < 0 && pid_ < 0) return fail(path_ + ": encoder not open");
-  ::close(fd_);
+  return finish();
+}
+
+Status VideoEncoder::finish() {
+  if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   int status = 0;
   waitpid(pid_, &status, 0);
   pid_ = -1;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    // ffmpeg's first line says why (a full disk: "… No space left on device"); the log and the
+    // partial video go, so a failed export leaves nothing behind.
     std::ifstream in(log_);
     std::string first;
     std::getline(in, first);
     unlink(tmp_.c_str());
+    unlink(log_.c_str());
+    if (first.empty() && WIFSIGNALED(status)) first = std::string("killed by signal ") + strsignal(WTERMSIG(status));
     return fail(path_ + ": ffmpeg failed" + (first.empty() ? "" : ": " + first));
   }
   unlink(log_.c_str());
-  if (Status s = capture::commitDurably(tmp_, path_); !s) {
+  if (Status s = capture::replaceDurably(tmp_, path_); !s) {
     unlink(tmp_.c_str());
     return s;
   }

@@ -33,6 +33,9 @@ class VideoEncoder {
   void abort();
 
  private:
+  /// Closes the pipe, waits for ffmpeg and renames the video into place when ffmpeg succeeded;
+  /// otherwise removes it and returns ffmpeg's first line.
+  Status finish();
   std::string path_, tmp_, log_;
   int width_ = 0, height_ = 0;
   int fd_ = -1;

@@ -9,7 +9,10 @@
 #include <fcntl.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
+#include <map>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -112,4 +115,133 @@ TEST(DiskFull, AFullFileSystemStillClosesTheRecording) {
     ASSERT_EQ(cv::norm(f.image, test::syntheticFrame(256, 256, i).image, cv::NORM_INF), 0.0) << i;
   }
   std::cout << "file system full after " << n << " whole frames; closed with stop_reason disk_full\n";
+}
+
+namespace {
+
+/// A model of the steady fixture with least-squares dynamics, made once a run (read only).
+std::string exportModel() {
+  static const std::string dir = test::sharedOnce("disk-full-model", [](const std::string& d) {
+    const std::string data = test::sourceDir() + "/fixtures/data/";
+    auto dark = test::runFlamectl(
+        {"--quiet", "dark", "--source", data + "dark.flrec", "--frames", "32", "--out", d + "/dark.fldark"});
+    auto fit = test::runFlamectl({"--quiet", "fit", "--in", data + "steady.flrec", "--dark", d + "/dark.fldark",
+                                  "--refine", "0", "--out", d + "/m.flmodel"});
+    auto learn = test::runFlamectl({"--quiet", "learn", "--model", d + "/m.flmodel", "--method", "least-squares"});
+    EXPECT_EQ(learn.exitCode, 0) << dark.err << fit.err << learn.err;
+    return dark.exitCode == 0 && fit.exitCode == 0 && learn.exitCode == 0;
+  });
+  return dir + "/m.flmodel";
+}
+
+/// Every regular file under `path` (or `path` itself) with its bytes: what a failed export must leave as it was.
+std::map<std::string, std::string> snapshot(const std::string& path) {
+  std::map<std::string, std::string> files;
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) files[path] = test::readFile(path);
+  if (fs::is_directory(path, ec))
+    for (const auto& e : fs::recursive_directory_iterator(path, ec))
+      if (e.is_regular_file()) files[e.path().string()] = test::readFile(e.path().string());
+  return files;
+}
+
+std::uintmax_t smallestFile(const std::string& path) {
+  std::uintmax_t n = UINTMAX_MAX;
+  for (const auto& [name, bytes] : snapshot(path)) n = std::min<std::uintmax_t>(n, bytes.size());
+  return n;
+}
+
+std::uintmax_t largestFile(const std::string& path) {
+  std::uintmax_t n = 0;
+  for (const auto& [name, bytes] : snapshot(path)) n = std::max<std::uintmax_t>(n, bytes.size());
+  return n;
+}
+
+/// flamectl with `args` under RLIMIT_FSIZE = `limit` bytes (a full disk, per file): exit code and stderr.
+test::RunResult flamectlUnderSizeLimit(const std::vector<std::string>& args, rlim_t limit, const std::string& dir) {
+  const std::string errFile = dir + "/stderr.txt";
+  pid_t pid = fork();
+  if (pid == 0) {
+    rlimit lim{limit, limit};
+    setrlimit(RLIMIT_FSIZE, &lim);
+    int fd = open(errFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 2);
+    std::vector<std::string> copy = args;
+    std::string prog = test::flamectl();
+    std::vector<char*> argv = {prog.data()};
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(prog.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  test::RunResult r;
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.err = test::readFile(errFile);
+  return r;
+}
+
+}  // namespace
+
+// #17 item 6: an export that cannot write a frame whole (here the file-size limit, as a full disk)
+// fails in one line naming the file, whatever it writes (a PNG folder, a .flrec, an MP4 through
+// ffmpeg's pipe, the parameters CSV): nothing is left under a new name, and an export it was to
+// replace (--overwrite) is byte for byte as before. (A PNG export on a full disk reported success
+// with 35 of 60 PNGs 0 bytes long and renamed the folder into place.)
+TEST(DiskFull, AnExportThatCannotWriteAFrameFailsAndKeepsThePreviousOne) {
+  const std::string m = exportModel();
+  ASSERT_FALSE(m.empty());
+  const std::string dir = test::scratchDir();
+  struct Case {
+    std::string out;
+    std::vector<std::string> extra;  // more options
+    std::string inError;             // what the error line must name
+  };
+  std::vector<Case> cases = {{dir + "/pngs", {}, "/pngs.partial/frame_"},
+                             {dir + "/s.flrec", {}, "s.flrec.partial/frames.tif: write failed: file too large"},
+                             {dir + "/p.csv", {}, "p.csv: write failed: file too large"}};
+  if (test::haveProgram("ffmpeg")) cases.push_back({dir + "/s.mp4", {}, "s.mp4: ffmpeg failed"});
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.out);
+    const bool csv = c.out.ends_with(".csv");
+    // synth into `out` (for the CSV case: frames into the folder `folder`, parameters into `out`).
+    const auto synth = [&](const std::string& out, const std::string& folder, int n, bool overwrite) {
+      std::vector<std::string> a = {"--quiet", "synth", "--model", m, "--frames", std::to_string(n), "--seed", "1"};
+      if (csv)
+        a.insert(a.end(), {"--out", folder, "--params-out", out});
+      else
+        a.insert(a.end(), {"--out", out});
+      if (overwrite) a.push_back("--overwrite");
+      return a;
+    };
+    // The previous export: 8 frames, written without a limit.
+    auto made = test::runFlamectl(synth(c.out, dir + "/csv-frames", 8, false));
+    ASSERT_EQ(made.exitCode, 0) << made.err;
+    const auto before = snapshot(c.out);
+    ASSERT_FALSE(before.empty());
+    // Below the smallest file of the previous export (its frames.tif for a recording), so the new
+    // one cannot be whole. For the CSV: twice the largest PNG, and enough rows to pass it.
+    rlim_t limit = static_cast<rlim_t>(smallestFile(c.out) / 2);
+    int frames = 60;
+    if (c.out.ends_with(".flrec")) limit = static_cast<rlim_t>(fs::file_size(c.out + "/frames.tif") / 2);
+    if (csv) {
+      limit = static_cast<rlim_t>(largestFile(dir + "/csv-frames") * 2);
+      frames = static_cast<int>(2 * limit / (fs::file_size(c.out) / 9)) + 10;
+    }
+    auto r = flamectlUnderSizeLimit(synth(c.out, dir + "/csv-frames2", frames, true), limit, dir);
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_NE(r.err.find(c.inError), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(snapshot(c.out) == before) << "the previous export must be untouched";
+    for (const std::string& left : {c.out + ".partial", c.out + ".partial.mp4", dir + "/csv-frames2"})
+      EXPECT_FALSE(fs::exists(left)) << left << ": nothing is left of the failed export";
+    // Into a new name: nothing appears under it.
+    const std::string fresh = dir + "/new-" + fs::path(c.out).filename().string();
+    auto r2 = flamectlUnderSizeLimit(synth(fresh, dir + "/csv-frames3", frames, false), limit, dir);
+    EXPECT_EQ(r2.exitCode, 1) << r2.err;
+    for (const std::string& left : {fresh, fresh + ".partial", fresh + ".partial.mp4", dir + "/csv-frames3"})
+      EXPECT_FALSE(fs::exists(left)) << left;
+    std::cout << fs::path(c.out).filename().string() << " under a " << limit << "-byte file limit: " << r.err;
+  }
 }
