@@ -175,6 +175,10 @@ Result<DarkHeader> DarkHeader::fromJson(const json& j, const std::string& file) 
     auto parsed = capture::parseRoi(roi, "ROI");
     if (!parsed)
       r.fail("ROI", "is '" + roi + "', expected x,y,w,h");
+    else if (parsed->width != h.width || parsed->height != h.height)
+      // The master dark holds the ROI's pixels: a region of another size contradicts NAXIS1 × NAXIS2.
+      r.fail("ROI", "is " + roi + ", " + std::to_string(parsed->width) + "x" + std::to_string(parsed->height) +
+                        ", but NAXIS1 x NAXIS2 is " + std::to_string(h.width) + "x" + std::to_string(h.height));
     else
       h.roi = *parsed;
   }

@@ -1,9 +1,11 @@
 // ConvertSession: FrameSequence → RecordingWriter, frame ids and timestamps renumbered at the chosen rate.
 #include "capture/ConvertSession.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "capture/FrameSequence.h"
+#include "capture/Limits.h"
 #include "capture/OutputPolicy.h"
 #include "capture/RecordingWriter.h"
 
@@ -14,7 +16,11 @@ namespace fs = std::filesystem;
 Status ConvertSettings::check() const {
   if (bitDepth != 8 && bitDepth != 10 && bitDepth != 12)
     return fail("bit_depth: " + std::to_string(bitDepth) + " is not supported (8, 10 or 12)");
-  if (fps < 0) return fail("fps: must not be negative");
+  if (!(fps >= 0 && fps <= kMaxFps)) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", fps);
+    return fail("fps: must lie in (0, " + std::to_string(static_cast<long>(kMaxFps)) + "], got " + got);
+  }
   if (input.empty()) return fail("input: none given");
   if (out.empty()) return fail("out: no recording given to write");
   return {};

@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/Limits.h"
+
 namespace flame::capture {
 
 using nlohmann::json;
@@ -119,7 +121,7 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
       !get(j, "frames_incomplete", r.framesIncomplete, err, file, false) ||
       !get(j, "incomplete_frames", r.incompleteFrames, err, file, false))
     return fail(err);
-  if (r.fpsMeasured < 0 || r.fpsMeasured > 1e6) return fail(file + ": fps_measured out of range");
+  if (r.fpsMeasured < 0 || r.fpsMeasured > kMaxFps) return fail(file + ": fps_measured out of range");
   if (!r.fpsClock.empty() && r.fpsClock != "device" && r.fpsClock != "host")
     return fail(file + ": unknown fps_clock '" + r.fpsClock + "' (device or host)");
   if (r.incompleteFrames != "keep" && r.incompleteFrames != "drop")
@@ -128,7 +130,16 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
     return fail(file + ": unsupported bit_depth " + std::to_string(r.bitDepth) + " (8, 10, 12 or 16)");
   if (r.width <= 0 || r.height <= 0 || r.width > 65535 || r.height > 65535)
     return fail(file + ": width and height must lie in 1..65535");
-  if (r.fps < 0 || r.fps > 1e6) return fail(file + ": fps out of range");
+  if (!framePixelsOk(r.width, r.height)) return fail(file + ": width x height " + framePixelsError(r.width, r.height));
+  if (r.fps < 0 || r.fps > kMaxFps) return fail(file + ": fps out of range");
+  // A closed recording's counters agree with each other (an interrupted one keeps those of its last
+  // checkpoint, which may trail the pages).
+  if (r.complete && r.framesReceived < r.framesWritten)
+    return fail(file + ": frames_received " + std::to_string(r.framesReceived) + " is fewer than frames_written " +
+                std::to_string(r.framesWritten));
+  if (r.framesIncomplete > r.framesWritten)
+    return fail(file + ": frames_incomplete " + std::to_string(r.framesIncomplete) + " is more than frames_written " +
+                std::to_string(r.framesWritten));
   if (r.compression != "none" && r.compression != "deflate")
     return fail(file + ": unknown compression '" + r.compression + "' (none or deflate)");
   auto roi = j.find("roi");
@@ -138,6 +149,11 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
       if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > 65535)
         return fail(file + ": 'roi' values must be whole numbers in 0..65535");
     r.roi = Roi{(*roi)[0].get<int>(), (*roi)[1].get<int>(), (*roi)[2].get<int>(), (*roi)[3].get<int>()};
+    // The pages are the ROI's pixels: a region of another size contradicts width and height.
+    if (!r.roi.empty() && (r.roi.width != r.width || r.roi.height != r.height))
+      return fail(file + ": roi " + r.roi.toString() + " is " + std::to_string(r.roi.width) + "x" +
+                  std::to_string(r.roi.height) + " but width and height say " + std::to_string(r.width) + "x" +
+                  std::to_string(r.height));
   }
   return r;
 }

@@ -97,6 +97,13 @@ Result<std::unique_ptr<RecordingReader>> RecordingReader::open(const std::string
   if (r->records_.empty()) {
     struct stat ts {};
     if (stat(tifPath.c_str(), &ts) != 0) return fail(tifPath + ": missing");
+    // No frame listed: a closed recording's frames.tif must hold no page either (40 pages beside an
+    // empty frames.jsonl read as "0 frames, complete").
+    if (!interrupted && ts.st_size > 0) {
+      auto stack = TiffStack::open(tifPath, {});
+      if (stack && (*stack)->pages() > 0)
+        return fail(tifPath + ": has " + std::to_string((*stack)->pages()) + " pages but frames.jsonl lists 0 frames");
+    }
     return r;
   }
   TiffStack::Options opts;

@@ -8,6 +8,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "capture/Limits.h"
+
 namespace flame::capture {
 
 namespace {
@@ -54,6 +56,8 @@ Result<std::unique_ptr<TiffStack>> TiffStack::open(const std::string& path, cons
     std::string bad;
     if (w == 0 || h == 0 || w > 65535 || h > 65535)
       bad = "image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range";
+    else if (!framePixelsOk(w, h))
+      bad = "image size " + framePixelsError(w, h);
     else if (fmt == SAMPLEFORMAT_IEEEFP)
       bad = std::to_string(bps) +
             "-bit floating-point samples are not unsigned integers (frames are 8- or 16-bit camera data)";

@@ -5,6 +5,7 @@
 #include <array>
 #include <string>
 
+#include "capture/Limits.h"
 #include "capture/formats/Unpackers.h"
 
 namespace flame::capture {
@@ -110,6 +111,8 @@ Result<UnpackResult> unpackFrame(const PixelFormat& format, const uint8_t* data,
                                  int height, std::size_t stride, cv::Mat& out) {
   if (width <= 0 || height <= 0 || width > 65535 || height > 65535)
     return fail(describe(format, width, height) + ": the image size must be between 1 and 65535");
+  if (!framePixelsOk(width, height))
+    return fail(describe(format, width, height) + ": the image size " + framePixelsError(width, height));
   const std::size_t w = static_cast<std::size_t>(width);
   const std::size_t h = static_cast<std::size_t>(height);
   const std::size_t rowBytes = format.minRowBytes(width);

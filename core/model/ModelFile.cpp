@@ -8,10 +8,10 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "capture/FileIo.h"
+#include "capture/Limits.h"
 #include "capture/OutputPolicy.h"
 #include "capture/TiffFile.h"
 
@@ -29,11 +29,7 @@ Result<std::string> slurp(const std::string& file, std::size_t maxBytes) {
 }
 
 Status writeText(const std::string& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) return fail(file + ": cannot write");
-  return {};
+  return capture::writeNewFile(file, text.data(), text.size());
 }
 
 nlohmann::json point(const cv::Point2d& p) { return nlohmann::json::array({p.x, p.y}); }
@@ -237,6 +233,7 @@ Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::stri
   FLAME_GET(bits, integer(frame, "bit_depth", "frame.", 8, 16));
   if (!capture::isSupportedBitDepth(static_cast<int>(bits)))
     return fail(file + ": frame.bit_depth is not 8, 10, 12 or 16");
+  if (!capture::framePixelsOk(w, h)) return fail(file + ": frame " + capture::framePixelsError(w, h));
   m.width_ = static_cast<int>(w);
   m.height_ = static_cast<int>(h);
   m.bitDepth_ = static_cast<int>(bits);
@@ -281,6 +278,10 @@ Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::stri
   if (j.contains("fps")) {
     if (!j["fps"].is_number() || !std::isfinite(j["fps"].get<double>()) || j["fps"].get<double>() < 0)
       return fail(file + ": fps is not a non-negative number");
+    // The rate synthesis writes into a recording: no higher than a recording may state.
+    if (j["fps"].get<double>() > capture::kMaxFps)
+      return fail(file + ": fps " + j["fps"].dump() + " is more than " +
+                  std::to_string(static_cast<long>(capture::kMaxFps)) + " frames per second");
     m.source_.fps = j["fps"].get<double>();
   }
   FLAME_GET(frames, integer(j, "frames", "", 0, 10000000));

@@ -118,7 +118,11 @@ class ParamsCsv {
 Status SynthJob::check() const {
   if (frames == 0) return fail("--frames: must be greater than 0");
   if (out.empty()) return fail("--out: required");
-  if (fps < 0 || fps > 1000) return fail("--fps: must lie in (0, 1000]");
+  if (!(fps >= 0 && fps <= 1000)) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", fps);
+    return fail(std::string("--fps: must lie in (0, 1000], got ") + got);
+  }
   return manipulation.check();
 }
 

@@ -131,6 +131,27 @@ TEST_F(DarkFileTest, RefusesBadHeaderValues) {
   EXPECT_NE(e.find("'COMBTYPE' is 'sigma-cut'"), std::string::npos) << e;
 }
 
+// #17 item 12: a master dark holds the ROI's pixels, so a ROI of another size than its pages is a
+// contradiction, refused naming the file and the key (it was accepted).
+TEST_F(DarkFileTest, RefusesARoiThatDisagreesWithThePixelSize) {
+  test::SensorModel sensor(41, 40, 30);
+  DarkBuilder builder({}, {"SimCam", "S9", capture::Roi{2, 3, 40, 30}, "simulated"});
+  for (int i = 0; i < 8; ++i) ASSERT_TRUE(builder.add(sensor.frame(50000.0, i)));
+  auto cropped = builder.finish();
+  ASSERT_TRUE(cropped) << cropped.error();
+  const std::string roiPath = dir + "/roi.fldark";
+  ASSERT_TRUE(saveDark(roiPath, *cropped));
+  auto back = loadDark(roiPath);
+  ASSERT_TRUE(back) << back.error();
+  EXPECT_EQ(back->header.roi.toString(), "2,3,40,30");
+  const std::string bytes = test::readFile(roiPath);
+  std::string e = loadError(replaceOnce(bytes, "\"ROI\":\"2,3,40,30\"", "\"ROI\":\"2,3,40,31\""), "tall.fldark");
+  EXPECT_NE(e.find("header key 'ROI' is 2,3,40,31, 40x31, but NAXIS1 x NAXIS2 is 40x30"), std::string::npos) << e;
+  e = loadError(replaceOnce(bytes, "\"ROI\":\"2,3,40,30\"", "\"ROI\":\"2,3,90,30\""), "wide.fldark");
+  EXPECT_NE(e.find("header key 'ROI' is 2,3,90,30, 90x30, but NAXIS1 x NAXIS2 is 40x30"), std::string::npos) << e;
+  EXPECT_EQ(test::readFile(roiPath), bytes) << "reading never changes the file";
+}
+
 TEST_F(DarkFileTest, RefusesTheWrongPageCount) {
   std::string e = loadError(replaceOnce(test::readFile(path), "\"NPAGES\":3", "\"NPAGES\":4"), "pages.fldark");
   EXPECT_NE(e.find("has 3 pages but the header says NPAGES 4"), std::string::npos) << e;

@@ -314,3 +314,66 @@ TEST(Recording, MeasuredRateAndMissingRowsRoundTrip) {
   std::string jsonl = test::readFile(dir + "/frames.jsonl");
   EXPECT_EQ(jsonl.find("\"missing"), jsonl.find("\"missing_lines\":3"));
 }
+
+// #17 item 12: a closed recording whose files contradict each other is refused, naming the file and
+// the field, and is left as it was: 40 pages beside an empty frames.jsonl (it read as "0 frames,
+// complete"), frames_received 3 with frames_written 40, a ROI of another size than the pages, more
+// incomplete frames than frames.
+TEST(RecordingBadInput, FilesThatContradictEachOtherAreRefused) {
+  const std::string base = test::scratchDir() + "/good.flrec";
+  test::writeSyntheticRecording(base, 16, 12, 40);
+  ASSERT_TRUE(RecordingReader::open(base).ok());
+  struct Case {
+    std::string name, expected;
+    std::function<void(const std::string&)> damage;
+  };
+  const std::vector<Case> cases = {
+      {"empty-jsonl", "frames.tif: has 40 pages but frames.jsonl lists 0 frames",
+       [](const std::string& d) {
+         test::writeFile(d + "/frames.jsonl", "");
+         rewriteInfo(d, [](nlohmann::json& j) {
+           j["frames_written"] = 0;
+           j["frames_received"] = 0;
+         });
+       }},
+      {"received", "recording.json: frames_received 3 is fewer than frames_written 40",
+       [](const std::string& d) { rewriteInfo(d, [](nlohmann::json& j) { j["frames_received"] = 3; }); }},
+      {"roi", "recording.json: roi 0,0,16,40 is 16x40 but width and height say 16x12",
+       [](const std::string& d) {
+         rewriteInfo(d, [](nlohmann::json& j) { j["roi"] = nlohmann::json::array({0, 0, 16, 40}); });
+       }},
+      // #17 item 15: sizes are bounded before a frame is allocated.
+      {"huge", "recording.json: width x height 65535x65535 is 4294836225 pixels, more than the 67108864",
+       [](const std::string& d) {
+         rewriteInfo(d, [](nlohmann::json& j) {
+           j["width"] = 65535;
+           j["height"] = 65535;
+         });
+       }},
+      {"incomplete", "recording.json: frames_incomplete 41 is more than frames_written 40",
+       [](const std::string& d) { rewriteInfo(d, [](nlohmann::json& j) { j["frames_incomplete"] = 41; }); }},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string dir = test::scratchDir() + "/" + c.name + ".flrec";
+    fs::copy(base, dir, fs::copy_options::recursive);
+    c.damage(dir);
+    const std::string json = test::readFile(dir + "/recording.json"), tif = test::readFile(dir + "/frames.tif");
+    const std::string e = errorOf(dir);
+    EXPECT_NE(e.find(dir + "/" + c.expected), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+    EXPECT_EQ(test::readFile(dir + "/recording.json"), json);
+    EXPECT_EQ(test::readFile(dir + "/frames.tif"), tif);
+  }
+  // An interrupted recording keeps its last checkpoint's counters, which may trail its pages.
+  const std::string killed = test::scratchDir() + "/killed.flrec";
+  fs::copy(base, killed, fs::copy_options::recursive);
+  rewriteInfo(killed, [](nlohmann::json& j) {
+    j["complete"] = false;
+    j["frames_received"] = 3;
+    j["frames_written"] = 3;
+  });
+  auto r = RecordingReader::open(killed);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ((*r)->size(), 40u);
+}

@@ -80,11 +80,16 @@ struct BadCase {
 TEST(FixturesCli, BadOptionsGiveOneLineUsageErrors) {
   const std::string out = scratchDir() + "/x.flrec";
   const std::vector<BadCase> cases = {
-      {{"--size", "0x10"}, "--size"},           {{"--size", "12by12"}, "--size"},
-      {{"--frames", "0"}, "--frames"},          {{"--kind", "windy"}, "--kind"},
-      {{"--flicker-hz", "25"}, "--flicker-hz"}, {{"--drop-rate", "2"}, "--drop-rate"},
-      {{"--bit-depth", "10"}, "--bit-depth"},   {{"--clip-fraction", "0.9"}, "--clip-fraction"},
+      {{"--size", "0x10"}, "--size"},
+      {{"--size", "12by12"}, "--size"},
+      {{"--frames", "0"}, "--frames"},
+      {{"--kind", "windy"}, "--kind"},
+      {{"--flicker-hz", "25"}, "--flicker-hz"},
+      {{"--drop-rate", "2"}, "--drop-rate"},
+      {{"--bit-depth", "10"}, "--bit-depth"},
+      {{"--clip-fraction", "0.9"}, "--clip-fraction"},
       {{"--video", "x.mkv"}, "--video"},
+      {{"--size", "65535x65535"}, "--size: 65535x65535 is 4294836225 pixels, more than the 67108864"},
   };
   for (const BadCase& c : cases) {
     std::vector<std::string> args = {"fixtures", "generate", "--out", out};

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -411,5 +412,85 @@ TEST(ModelCli, BadHoldoutAndRefineAreUsageErrorsAndWriteNothing) {
     EXPECT_NE(r.err.find(k.expect), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
     EXPECT_FALSE(fs::exists(dir + "/m.flmodel"));
+  }
+}
+
+namespace {
+
+/// Every file of a folder with its bytes.
+std::map<std::string, std::string> folderBytes(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files[e.path().filename().string()] = readFile(e.path().string());
+  return files;
+}
+
+void editJson(const std::string& file, const std::function<void(nlohmann::json&)>& edit) {
+  nlohmann::json j = nlohmann::json::parse(readFile(file));
+  edit(j);
+  writeFile(file, j.dump(2));
+}
+
+}  // namespace
+
+// #17 items 8, 12, 15: one validation of a model folder (ModelFile::load) behind learn, report and
+// synth (and the studio's pages): learn stored a process into damaged models that report then
+// refused. Each damage is refused by all three with the same one line naming the file and the
+// field, and learn leaves the folder byte for byte as it was.
+TEST(ModelCli, EveryCommandRefusesADamagedModelAlikeAndLearnLeavesItUntouched) {
+  struct Damage {
+    std::string name, expected;
+    std::function<void(const std::string&)> apply;
+  };
+  const std::vector<Damage> damages = {
+      {"no-mean", "mean.tif: missing", [](const std::string& d) { fs::remove(d + "/mean.tif"); }},
+      {"format", "model.json: \"format\" is not \"flame-model\"",
+       [](const std::string& d) {
+         editJson(d + "/model.json", [](nlohmann::json& j) { j["format"] = "flame-modle"; });
+       }},
+      {"version", "model.json: format_version 2 is not supported",
+       [](const std::string& d) { editJson(d + "/model.json", [](nlohmann::json& j) { j["format_version"] = 2; }); }},
+      {"frames", "model.json: frames = -3 is out of range",
+       [](const std::string& d) { editJson(d + "/model.json", [](nlohmann::json& j) { j["frames"] = -3; }); }},
+      {"height", "params.csv: line 2: height must be positive",
+       [](const std::string& d) {
+         std::string csv = readFile(d + "/params.csv");
+         const std::size_t row = csv.find('\n') + 1;
+         const std::size_t cell = csv.find(',', row) + 1;
+         csv.replace(cell, csv.find(',', cell) - cell, "-4.5");
+         writeFile(d + "/params.csv", csv);
+       }},
+      {"fps", "model.json: fps 1e+300 is more than 1000000 frames per second",
+       [](const std::string& d) { editJson(d + "/model.json", [](nlohmann::json& j) { j["fps"] = 1e300; }); }},
+      {"size",
+       "model.json: frame 65535x65535 is 4294836225 pixels, more than the 67108864 (8192x8192) a frame may have",
+       [](const std::string& d) {
+         editJson(d + "/model.json", [](nlohmann::json& j) {
+           j["frame"]["width"] = 65535;
+           j["frame"]["height"] = 65535;
+         });
+       }},
+  };
+  const std::string dir = scratchDir();
+  for (const auto& dmg : damages) {
+    SCOPED_TRACE(dmg.name);
+    const std::string m = dir + "/" + dmg.name + ".flmodel";
+    fs::copy(fitted(), m, fs::copy_options::recursive);
+    dmg.apply(m);
+    const auto before = folderBytes(m);
+    const std::string line = "flamectl: " + m + "/" + dmg.expected;
+    auto learn = runFlamectl({"--quiet", "learn", "--model", m, "--method", "least-squares"});
+    EXPECT_EQ(learn.exitCode, 1) << learn.err;
+    EXPECT_EQ(learn.err.rfind(line, 0), 0u) << learn.err;
+    EXPECT_TRUE(oneLine(learn.err)) << learn.err;
+    EXPECT_TRUE(folderBytes(m) == before) << "learn must not write into a model it refuses";
+    auto report = runFlamectl({"report", "--model", m, "--in", scene().steady});
+    EXPECT_EQ(report.exitCode, 1);
+    EXPECT_EQ(report.err, learn.err);
+    auto synth = runFlamectl({"--quiet", "synth", "--model", m, "--frames", "3", "--out", dir + "/s.flrec"});
+    EXPECT_EQ(synth.exitCode, 1);
+    EXPECT_EQ(synth.err, learn.err);
+    EXPECT_FALSE(fs::exists(dir + "/s.flrec"));
+    EXPECT_TRUE(folderBytes(m) == before);
   }
 }

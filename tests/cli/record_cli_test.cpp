@@ -173,6 +173,12 @@ TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
   test::writeSyntheticRecording(dir + "/ok.flrec", 8, 8, 3);
   fs::create_directories(dir + "/empty");
   test::writeFile(dir + "/zero.tif", "");
+  test::writeSyntheticRecording(dir + "/liar.flrec", 8, 8, 3);
+  {
+    nlohmann::json j = nlohmann::json::parse(test::readFile(dir + "/liar.flrec/recording.json"));
+    j["frames_received"] = 1;
+    test::writeFile(dir + "/liar.flrec/recording.json", j.dump());
+  }
   const std::vector<Case> cases = {
       {{"info", dir + "/missing.flrec"}, 1, "missing.flrec: no such"},
       {{"info", dir + "/empty"}, 1, "empty: folder holds no PNG or TIFF images"},
@@ -203,6 +209,14 @@ TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
        2,
        "--incomplete: 'sometimes' is neither keep nor drop"},
       {{"convert", dir + "/ok.flrec", "--out", dir + "/c.flrec", "--bit-depth", "14"}, 2, "--bit-depth"},
+      // #17 item 12: a NaN or absurd rate is refused, not taken as "the input's".
+      {{"convert", dir + "/ok.flrec", "--out", dir + "/c.flrec", "--fps", "nan"},
+       2,
+       "--fps: must lie in (0, 1000000], got nan"},
+      {{"convert", dir + "/ok.flrec", "--out", dir + "/c.flrec", "--fps", "1e300"},
+       2,
+       "--fps: must lie in (0, 1000000], got 1e+300"},
+      {{"info", dir + "/liar.flrec"}, 1, "liar.flrec/recording.json: frames_received 1 is fewer than frames_written 3"},
       {{"frobnicate"}, 2, "frobnicate"},
   };
   for (const Case& c : cases) {
@@ -212,8 +226,10 @@ TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
     EXPECT_EQ(r.exitCode, c.code) << joined << "\n" << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << joined << "\nstderr: " << r.err;
     EXPECT_EQ(r.err.find("flamectl: "), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
   EXPECT_FALSE(fs::exists(dir + "/o.flrec"));
+  EXPECT_FALSE(fs::exists(dir + "/c.flrec"));
 }
 
 TEST(RecordCli, EveryCommandHasHelp) {

@@ -2,6 +2,7 @@
 // replayed, every option and bad option tried.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -226,6 +227,9 @@ TEST(SynthCli, BadOptionsAreNamed) {
       {{"--blend", m}, 2, "--blend"},
       {{"--blend", m + ":2"}, 2, "weight"},
       {{"--blend", dir + "/none.flmodel:0.5"}, 1, "none.flmodel"},
+      // #17 item 12: NaN was silently taken as "the model's rate".
+      {{"--fps", "nan"}, 2, "--fps: must lie in (0, 1000], got nan"},
+      {{"--fps", "-3"}, 2, "--fps: must lie in (0, 1000], got -3"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {"synth", "--model", m, "--frames", "5", "--out", dir + "/o.flrec"};
@@ -233,6 +237,7 @@ TEST(SynthCli, BadOptionsAreNamed) {
     auto r = test::runFlamectl(args);
     EXPECT_EQ(r.exitCode, c.code) << c.extra[0] << ": " << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(dir + "/o.flrec"));
   }
   auto r = test::runFlamectl({"synth", "--model", dir + "/none.flmodel", "--frames", "5", "--out", dir + "/o.flrec"});

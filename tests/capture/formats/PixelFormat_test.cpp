@@ -158,6 +158,24 @@ TEST(PixelFormat, StrideShorterThanARowIsRefused) {
   EXPECT_NE(bad.error().find("Mono8 0x2"), std::string::npos) << bad.error();
 }
 
+// #17 item 15: a camera (or a damaged header) announcing 65535 x 65535 is refused by name before
+// the 8 GiB frame is allocated; a short buffer would otherwise be zero-filled to that size.
+TEST(PixelFormat, AFrameSizeBeyondTheLimitIsRefusedBeforeAllocating) {
+  std::vector<uint8_t> bytes(100);
+  cv::Mat out;
+  auto r = unpackFrame(*findPixelFormat("Mono16"), bytes.data(), bytes.size(), 65535, 65535, 0, out);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("Mono16 65535x65535"), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("4294836225 pixels, more than the 67108864 (8192x8192) a frame may have"), std::string::npos)
+      << r.error();
+  EXPECT_TRUE(out.empty());
+  // The largest frame allowed is still unpacked (short: zero-filled, marked incomplete).
+  auto ok = unpackFrame(*findPixelFormat("Mono8"), bytes.data(), bytes.size(), 8192, 8192, 0, out);
+  ASSERT_TRUE(ok.ok()) << ok.error();
+  EXPECT_FALSE(ok->complete);
+  EXPECT_EQ(out.cols, 8192);
+}
+
 TEST(PixelFormat, ShortBufferFillsWhatArrivedAndZeroesTheRest) {
   for (const PixelFormat& f : pixelFormats()) {
     const int w = 6, h = 4;

@@ -203,6 +203,14 @@ TEST(ModelFile, InconsistentFilesAreNamed) {
     expectLoadError(dir, "model.json: pose.axis is not a unit vector");
   }
   {
+    // #17 item 12: synth wrote a recording at this rate that info then refused.
+    const std::string dir = saved("fps");
+    auto j = nlohmann::json::parse(flame::test::readFile(dir + "/model.json"));
+    j["fps"] = 1e300;
+    flame::test::writeFile(dir + "/model.json", j.dump());
+    expectLoadError(dir, "model.json: fps 1e+300 is more than 1000000 frames per second");
+  }
+  {
     const std::string dir = saved("notiff");
     flame::test::writeFile(dir + "/mean.tif", "not a tiff at all");
     expectLoadError(dir, "mean.tif: not a readable TIFF");
