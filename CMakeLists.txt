@@ -24,6 +24,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)  # capture/PngFile: PNGs decoded with handlers of our own, so libpng prints nothing
 pkg_check_modules(TIFF REQUIRED IMPORTED_TARGET libtiff-4)
 pkg_check_modules(ARAVIS IMPORTED_TARGET aravis-0.8)
 pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)

@@ -9,6 +9,8 @@ set(CAPTURE_SOURCES
     FramePool.cpp
     FrameSequence.cpp
     OutputPolicy.cpp
+    PngFile.cpp
+    QuietLibraries.cpp
     RecordingInfo.cpp
     RecordingReader.cpp
     RecordingSession.cpp
@@ -28,7 +30,7 @@ flame_target_defaults(flame_capture)
 target_link_libraries(flame_capture
   PUBLIC opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json PkgConfig::TIFF
-          ZLIB::ZLIB Threads::Threads)
+          PNG::PNG ZLIB::ZLIB Threads::Threads)
 target_link_libraries(flame_capture PUBLIC nlohmann_json::nlohmann_json)
 # The bundled fixture recordings of this source tree (capture/DataDir.h; $FLAME_DATA_DIR overrides).
 set_source_files_properties(DataDir.cpp PROPERTIES COMPILE_DEFINITIONS FLAME_DATA_DIR="${PROJECT_SOURCE_DIR}/fixtures/data")

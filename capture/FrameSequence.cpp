@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "capture/PngFile.h"
 #include "capture/RecordingReader.h"
 #include "capture/TiffStack.h"
 
@@ -177,7 +178,14 @@ class FolderSequence : public FrameSequence {
     const std::string& f = files_[index];
     struct stat st {};
     if (stat(f.c_str(), &st) == 0 && st.st_size == 0) return fail(f + ": empty file (0 bytes)");
-    out = cv::imread(f, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+    if (isPngPath(f)) {
+      // libpng's own "libpng warning/error" lines stay off stderr: the error is this one line.
+      auto png = readPng(f);
+      if (!png) return Error{png.error()};
+      out = std::move(*png);
+    } else {
+      out = cv::imread(f, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+    }
     if (out.empty()) return fail(f + ": not a readable image");
     if (out.depth() != CV_8U && out.depth() != CV_16U) return fail(f + ": only 8- and 16-bit images are supported");
     return {};
@@ -190,11 +198,9 @@ class FolderSequence : public FrameSequence {
 class VideoSequence : public FrameSequence {
  public:
   static Result<std::unique_ptr<FrameSequence>> open(const std::string& path, const SequenceOptions& options) {
-    // FFmpeg prints its own lines about a damaged file ("partial file", "Error at MB"); what is
-    // wrong is said once, in this reader's error. OpenCV reads the level when its FFmpeg backend
-    // starts, once per process; a level the user set is kept.
-    static const bool quiet = [] { return setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0) == 0; }();
-    (void)quiet;
+    // FFmpeg's own lines about a damaged file ("partial file", "Error at MB") are silenced by
+    // quietLibraries() (capture/QuietLibraries.h) at program start: what is wrong is said once,
+    // in this reader's error.
     std::unique_ptr<VideoSequence> s(new VideoSequence());
     s->path_ = path;
     if (!s->cap_.open(path, cv::CAP_FFMPEG)) return fail(path + ": not a readable video or image stack");

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "capture/QuietLibraries.h"
 #include "cli/Command.h"
 #include "cli/Output.h"
 
@@ -25,6 +26,7 @@ const std::vector<Command>& commands() { return table(); }
 }  // namespace flame::cli
 
 int main(int argc, char** argv) {
+  flame::capture::quietLibraries();  // first, before any thread: it sets an environment variable
   using namespace flame::cli;
   CLI::App app{"flamectl — capture, calibrate, curate, fit, learn and synthesize flames (Flame Studio)", "flamectl"};
   app.require_subcommand(1);

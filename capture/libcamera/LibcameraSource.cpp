@@ -46,10 +46,9 @@ std::weak_ptr<lc::CameraManager> gManager;
 Result<std::shared_ptr<lc::CameraManager>> cameraManager() {
   std::lock_guard lock(gManagerMutex);
   if (auto m = gManager.lock()) return m;
-  // Its INFO and WARN lines (version banner, "No IPA found") would interleave with flamectl's
-  // output. libcamera creates its log categories lazily and reads this variable when its logger
-  // first starts, so it must be set before the first libcamera call; a user's own setting wins.
-  ::setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", 0);
+  // Its INFO and WARN lines (version banner, "No IPA found") are kept off stderr by
+  // LIBCAMERA_LOG_LEVELS, set at program start (capture/QuietLibraries.h), not here: setenv on
+  // first use could race a getenv on another thread.
   auto m = std::make_shared<lc::CameraManager>();
   if (int r = m->start(); r != 0)
     return fail(std::string("libcamera: cannot start the camera manager: ") + std::strerror(-r));

@@ -12,6 +12,7 @@
 
 #include "capture/Acquisition.h"
 #include "capture/FrameSequence.h"
+#include "capture/PngFile.h"
 #include "capture/replay/ReplaySource.h"
 #include "support/Synthetic.h"
 #include "support/TestSupport.h"
@@ -258,4 +259,36 @@ TEST(Replay, FloatTiffWithNaNIsRefusedByName) {
   ASSERT_FALSE(seq.ok());
   EXPECT_NE(seq.error().find(file), std::string::npos) << seq.error();
   EXPECT_NE(seq.error().find("not unsigned integers"), std::string::npos) << seq.error();
+}
+
+// #17 item 14: PNGs are decoded by capture/PngFile (libpng with handlers of our own, so it prints
+// nothing) exactly as cv::imread(ANYDEPTH | ANYCOLOR) decoded them: grey and colour, 8 and 16 bits,
+// with alpha (dropped).
+TEST(Replay, PngFramesDecodeAsOpenCvDecodedThem) {
+  const std::string dir = test::scratchDir();
+  cv::Mat grey16(9, 13, CV_16UC1), colour8(9, 13, CV_8UC3), alpha8(9, 13, CV_8UC4), colour16(9, 13, CV_16UC3);
+  cv::randu(grey16, 0, 65535);
+  cv::randu(colour8, 0, 255);
+  cv::randu(alpha8, 0, 255);
+  cv::randu(colour16, 0, 65535);
+  cv::Mat grey8;
+  cv::extractChannel(colour8, grey8, 1);
+  const std::vector<std::pair<std::string, cv::Mat>> images = {
+      {"grey8", grey8}, {"grey16", grey16}, {"colour8", colour8}, {"alpha8", alpha8}, {"colour16", colour16}};
+  for (const auto& [name, image] : images) {
+    const std::string path = dir + "/" + name + ".png";
+    ASSERT_TRUE(cv::imwrite(path, image));
+    const cv::Mat want = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+    auto got = capture::readPng(path);
+    ASSERT_TRUE(got.ok()) << name << ": " << got.error();
+    ASSERT_EQ(got->type(), want.type()) << name;
+    EXPECT_EQ(cv::norm(*got, want, cv::NORM_INF), 0.0) << name;
+  }
+  auto missing = capture::readPng(dir + "/none.png");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().find("none.png: cannot open"), std::string::npos) << missing.error();
+  test::writeFile(dir + "/text.png", "not a png at all");
+  auto text = capture::readPng(dir + "/text.png");
+  ASSERT_FALSE(text.ok());
+  EXPECT_NE(text.error().find("text.png: not a readable PNG (libpng: "), std::string::npos) << text.error();
 }

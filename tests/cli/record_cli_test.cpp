@@ -133,6 +133,66 @@ TEST(RecordCli, ATruncatedVideoIsNotConvertedAsIfWhole) {
   EXPECT_NE(ok.out.find("converted 400 frames"), std::string::npos) << ok.out;
 }
 
+namespace {
+
+/// `png` with a tEXt chunk whose CRC is wrong inserted after IHDR: libpng warns about it and reads on.
+std::string withDamagedTextChunk(std::string png) {
+  const std::string chunk =
+      std::string("\0\0\0\x0d", 4) + std::string("tEXtComment\0hello", 17) + std::string("\0\0\0\x01", 4);
+  return png.insert(8 + 25, chunk);  // signature, then IHDR (length, type, 13 bytes, CRC)
+}
+
+}  // namespace
+
+// #17 item 14: one line on stderr, never the libraries' own. libpng printed "libpng warning: tEXt:
+// CRC error" for each damaged text chunk and "libpng error: Read Error" before our line; OpenCV and
+// FFmpeg their own (the truncated video above); now PNGs are decoded with handlers of our own.
+TEST(RecordCli, ImageLibrariesPrintNothingOfTheirOwn) {
+  const std::string dir = test::scratchDir();
+  fs::create_directories(dir + "/warned");
+  std::vector<cv::Mat> frames;
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat m(12, 16, CV_16UC1, cv::Scalar(100 * (i + 1)));
+    m.at<uint16_t>(3, 4) = 4095;
+    frames.push_back(m);
+    std::vector<uchar> png;
+    ASSERT_TRUE(cv::imencode(".png", m, png));
+    test::writeFile(dir + "/warned/f" + std::to_string(i) + ".png",
+                    withDamagedTextChunk(std::string(png.begin(), png.end())));
+  }
+  // Damaged only in a text chunk: read whole and silently, pixel for pixel.
+  auto ok = test::runFlamectl({"--quiet", "convert", dir + "/warned", "--out", dir + "/w.flrec"});
+  EXPECT_EQ(ok.exitCode, 0) << ok.err;
+  EXPECT_EQ(ok.err, "");
+  auto rec = capture::RecordingReader::open(dir + "/w.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  ASSERT_EQ((*rec)->size(), 3u);
+  capture::Frame f;
+  for (std::size_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE((*rec)->read(i, f).ok());
+    EXPECT_EQ(cv::norm(f.image, frames[i], cv::NORM_INF), 0.0) << i;
+  }
+  // Cut short: one line naming the file, nothing written.
+  fs::create_directories(dir + "/cut");
+  for (int i = 0; i < 2; ++i) fs::copy(dir + "/warned/f" + std::to_string(i) + ".png", dir + "/cut");
+  const std::string whole = test::readFile(dir + "/warned/f2.png");
+  test::writeFile(dir + "/cut/f2.png", whole.substr(0, 70));
+  auto cut = test::runFlamectl({"convert", dir + "/cut", "--out", dir + "/c.flrec"});
+  EXPECT_EQ(cut.exitCode, 1);
+  EXPECT_EQ(cut.err.rfind("flamectl: " + dir + "/cut/f2.png: not a readable PNG (libpng: ", 0), 0u) << cut.err;
+  EXPECT_EQ(std::count(cut.err.begin(), cut.err.end(), '\n'), 1) << cut.err;
+  EXPECT_FALSE(fs::exists(dir + "/c.flrec"));
+  // A TIFF that is not one, among TIFFs: OpenCV's own warning lines stay off stderr too.
+  fs::create_directories(dir + "/tiffs");
+  for (int i = 0; i < 2; ++i) ASSERT_TRUE(cv::imwrite(dir + "/tiffs/f" + std::to_string(i) + ".tif", frames[i]));
+  test::writeFile(dir + "/tiffs/f2.tif", "II*\0garbage that is no TIFF directory");
+  auto tif = test::runFlamectl({"convert", dir + "/tiffs", "--out", dir + "/t.flrec"});
+  EXPECT_EQ(tif.exitCode, 1);
+  EXPECT_NE(tif.err.find("f2.tif"), std::string::npos) << tif.err;
+  EXPECT_EQ(std::count(tif.err.begin(), tif.err.end(), '\n'), 1) << tif.err;
+  EXPECT_FALSE(fs::exists(dir + "/t.flrec"));
+}
+
 TEST(RecordCli, ConvertsAnImageFolderInNaturalOrder) {
   std::string dir = test::scratchDir();
   fs::create_directories(dir + "/imgs");

@@ -1,0 +1,20 @@
+// QuietLibraries: FFmpeg's log level through OpenCV's variable, OpenCV's log level, SIGXFSZ ignored.
+#include "capture/QuietLibraries.h"
+
+#include <csignal>
+#include <cstdlib>
+
+#include <opencv2/core/utils/logger.hpp>
+
+namespace flame::capture {
+
+void quietLibraries() {
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0);
+  // libcamera reads it when its logger first starts; its INFO and WARN lines ("No IPA found")
+  // would interleave with flamectl's output.
+  setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", /*overwrite=*/0);
+  if (!std::getenv("OPENCV_LOG_LEVEL")) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  std::signal(SIGXFSZ, SIG_IGN);
+}
+
+}  // namespace flame::capture
