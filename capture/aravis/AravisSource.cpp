@@ -75,16 +75,33 @@ BufferFate fateOf(ArvBufferStatus status, FrameStatus& frameStatus) {
 // read). A string register that fills its whole length comes back from Aravis 0.8 without a
 // terminating zero (found by ASan: strlen read past the 33-byte cache of a 32-byte register), so
 // the copy stops at the register's length. The first of `names` the camera has wins; "" if none.
-std::string stringFeature(ArvDevice* device, std::initializer_list<const char*> names) {
+/// A GVCP request the camera never answered (Aravis retried it for 2.5 s): the camera stopped.
+bool isTimeout(const GError* err) {
+  return err != nullptr && ((err->domain == ARV_DEVICE_ERROR && err->code == ARV_DEVICE_ERROR_TIMEOUT) ||
+                            (err->message != nullptr && std::strstr(err->message, "imeout") != nullptr));
+}
+
+/// `timedOut` (if given) is set when a read got no answer at all; the other names are not tried then.
+std::string stringFeature(ArvDevice* device, std::initializer_list<const char*> names, bool* timedOut = nullptr) {
   for (const char* name : names) {
     ArvGcNode* node = arv_device_get_feature(device, name);
     if (node == nullptr || !ARV_IS_GC_STRING(node)) continue;
     GError* err = nullptr;
     const gint64 maxLength = arv_gc_string_get_max_length(ARV_GC_STRING(node), &err);
+    if (isTimeout(err) && timedOut != nullptr) {
+      g_clear_error(&err);
+      *timedOut = true;
+      return std::string();
+    }
     g_clear_error(&err);
     const char* value = arv_gc_string_get_value(ARV_GC_STRING(node), &err);
     if (err != nullptr || value == nullptr) {
+      const bool silent = isTimeout(err);
       g_clear_error(&err);
+      if (silent && timedOut != nullptr) {
+        *timedOut = true;
+        return std::string();
+      }
       continue;
     }
     return maxLength > 0 ? std::string(value, strnlen(value, static_cast<std::size_t>(maxLength))) : std::string(value);
@@ -105,6 +122,8 @@ Status AravisOptions::check() const {
     return fail("aravis: data bit depth must be 8, 10, 12 or 16, got " + std::to_string(dataBitDepth));
   if (!(lostAfterS > 0.0) || lostAfterS > 60.0)
     return fail("aravis: camera-lost timeout must be in (0, 60] s, got " + num(lostAfterS));
+  if (!(controlWaitS >= 0.0) || controlWaitS > 600.0)
+    return fail("aravis: the wait for control must lie in [0, 600] s, got " + num(controlWaitS));
   return {};
 }
 
@@ -207,18 +226,69 @@ struct AravisSource::Impl {
     return t;
   }
 
-  // Reads back what the camera applies now. Control thread only.
+  // The first request the camera left unanswered while opening it ("" while it answers).
+  std::string unanswered;
+  bool opening = true;  // open() has not returned yet
+  // Notes a timeout in `err` (what was being done) while opening, and clears it; false once a
+  // request went unanswered.
+  bool answered(GError*& err, const char* doing) {
+    if (opening && isTimeout(err) && unanswered.empty()) unanswered = std::string(doing) + ": " + err->message;
+    g_clear_error(&err);
+    return unanswered.empty();
+  }
+  // After the first unanswered request: one line, at once, rather than a further 2.5 s per request
+  // (a camera killed while being opened took 48 s to be reported as "cannot set pixel format").
+  // Its connection is abandoned like a lost camera's: releasing it would wait out more retries.
+  Error stoppedAnswering() {
+    lost.store(true);
+    return fail(uri + ": the camera stopped answering (no reply to a GVCP request for 2.5 s, " + unanswered +
+                "); check that it is powered and connected");
+  }
+
+  // Who holds the camera, by the GigE Vision bootstrap: the Primary Application IP register
+  // (0x0A14, optional), else the destination of stream channel 0 (SCDA, 0x0D18), which a controller
+  // sets to its own address to receive frames; "" when neither says.
+  std::string controllerIp() const {
+    for (guint64 address : {guint64{0x0A14}, guint64{0x0D18}}) {
+      guint32 ip = 0;
+      if (!arv_device_read_register(device, address, &ip, nullptr) || ip == 0) continue;
+      return std::to_string(ip >> 24) + "." + std::to_string((ip >> 16) & 0xFF) + "." +
+             std::to_string((ip >> 8) & 0xFF) + "." + std::to_string(ip & 0xFF);
+    }
+    return {};
+  }
+
+  // Asks for control every second until the camera grants it or aravis.controlWaitS have passed.
+  Status waitForControl() {
+    const std::string ip = controllerIp();
+    const std::string holder = "held by another controller" + (ip.empty() ? std::string() : " (IP " + ip + ")");
+    std::cerr << "flame: " << uri << ": " << holder << "; waiting up to " << num(aravis.controlWaitS)
+              << " s for it to let go\n";
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(aravis.controlWaitS);
+    for (;;) {
+      if (arv_gv_device_take_control(ARV_GV_DEVICE(device), nullptr)) return {};
+      if (std::chrono::steady_clock::now() >= deadline) break;
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
+    // Its connection would wait out GVCP retries to release a control it never had.
+    lost.store(true);
+    return fail(uri + ": " + holder + " for the " + num(aravis.controlWaitS) +
+                " s waited; close the program that has it open, or wait for its heartbeat to time out");
+  }
+
+  // Reads back what the camera applies now. Control thread only. Stops at the first request the
+  // camera leaves unanswered (see `unanswered`).
   void refreshInfo() {
     GError* err = nullptr;
     gint x = 0, y = 0, w = 0, h = 0;
     arv_camera_get_region(camera, &x, &y, &w, &h, &err);
-    g_clear_error(&err);
+    if (!answered(err, "reading the region")) return;
     gint sw = 0, sh = 0;
     arv_camera_get_sensor_size(camera, &sw, &sh, &err);
-    g_clear_error(&err);
+    if (!answered(err, "reading the sensor size")) return;
     const char* pfText = arv_camera_get_pixel_format_as_string(camera, &err);
     std::string pf = pfText != nullptr ? pfText : "";
-    g_clear_error(&err);
+    if (!answered(err, "reading the pixel format")) return;
     double exposure =
         arv_camera_is_exposure_time_available(camera, nullptr) ? arv_camera_get_exposure_time(camera, &err) : 0.0;
     g_clear_error(&err);
@@ -361,10 +431,21 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
   d.device = arv_camera_get_device(d.camera);
   d.gv = arv_camera_is_gv_device(d.camera);
 
-  std::string vendor = stringFeature(d.device, {"DeviceVendorName"});
-  std::string model = stringFeature(d.device, {"DeviceModelName"});
-  std::string serial = stringFeature(d.device, {"DeviceSerialNumber", "DeviceID"});
-  std::string deviceId = stringFeature(d.device, {"DeviceID"});
+  // #17 item 16: a camera another controller holds ignores our writes (each waits out 2.5 s of
+  // retries) and never streams: every run said "camera lost". Say who holds it, and ask again.
+  if (d.gv && !arv_gv_device_is_controller(ARV_GV_DEVICE(d.device))) FLAME_TRY(d.waitForControl());
+  bool silent = false;
+  auto feature = [&](std::initializer_list<const char*> names) {
+    return silent ? std::string() : stringFeature(d.device, names, &silent);
+  };
+  std::string vendor = feature({"DeviceVendorName"});
+  std::string model = feature({"DeviceModelName"});
+  std::string serial = feature({"DeviceSerialNumber", "DeviceID"});
+  std::string deviceId = feature({"DeviceID"});
+  if (silent) {
+    d.unanswered = "reading the camera's name";
+    return d.stoppedAnswering();
+  }
   {
     std::lock_guard lock(d.infoMutex);
     d.info.uri = uri;
@@ -384,6 +465,10 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
                     g_inet_address_get_is_loopback(g_inet_socket_address_get_address(G_INET_SOCKET_ADDRESS(address)));
     if (loopback) arv_camera_gv_set_stream_options(d.camera, ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED);
     guint packet = arv_camera_gv_auto_packet_size(d.camera, &err);
+    if (isTimeout(err)) {
+      d.answered(err, "automatic packet size");
+      return d.stoppedAnswering();
+    }
     if (err != nullptr) {
       std::cerr << "flame: " << uri << ": automatic packet size failed (" << takeMessage(err) << "), keeping "
                 << arv_camera_gv_get_packet_size(d.camera, nullptr) << " bytes\n";
@@ -395,16 +480,20 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
   // otherwise look lost.
   if (arv_camera_is_feature_available(d.camera, "TriggerMode", nullptr)) {
     arv_camera_clear_triggers(d.camera, &err);
-    g_clear_error(&err);
+    if (!d.answered(err, "clearing the triggers")) return d.stoppedAnswering();
   }
   d.refreshInfo();
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   // No pixel format asked for yet: the deepest the camera offers that we unpack, the packed one
   // among equals (it carries the same bits in fewer bytes). A camera keeps the format it was last
   // set to, often Mono8; recording that silently would lose bits. --pixel-format overrides this.
   {
     guint n = 0;
     const char** names = arv_camera_dup_available_pixel_formats_as_strings(d.camera, &n, &err);
-    g_clear_error(&err);
+    if (!d.answered(err, "listing the pixel formats")) {
+      g_free(names);
+      return d.stoppedAnswering();
+    }
     const PixelFormat* best = nullptr;
     auto depth = [&](const PixelFormat* f) {
       return d.aravis.dataBitDepth != 0 && f->bitDepth == 16 ? d.aravis.dataBitDepth : f->bitDepth;
@@ -427,11 +516,17 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
     }
     if (best->name != d.info.pixelFormat) {
       arv_camera_set_pixel_format_from_string(d.camera, std::string(best->name).c_str(), &err);
+      if (isTimeout(err)) {
+        d.answered(err, "setting the pixel format");
+        return d.stoppedAnswering();
+      }
       if (err != nullptr)
         return fail(uri + ": cannot set pixel format " + std::string(best->name) + ": " + takeMessage(err));
       d.refreshInfo();
+      if (!d.unanswered.empty()) return d.stoppedAnswering();
     }
   }
+  d.opening = false;
   return source;
 }
 

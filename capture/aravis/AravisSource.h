@@ -25,6 +25,10 @@ struct AravisOptions {
   /// No frame for this long while free-running (or for ten frame periods, if longer) means the
   /// camera is lost: 60 frames at 40 fps, far beyond any hiccup of a working camera.
   double lostAfterS = 1.5;
+  /// A GigE camera another controller holds (a killed flamectl's connection lives on until the
+  /// camera's heartbeat timeout) is asked again for control every second for this long, then
+  /// refused naming the holder's IP.
+  double controlWaitS = 10.0;
   std::string uri;  ///< what the user asked for ("aravis:ID", "fake:NAME"), for messages; default aravis:ID
   /// The serial number the camera must report (the demo camera: its name); "" checks the device
   /// that answered against the ID it was opened by instead. A mismatch is refused, naming both.

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -825,4 +826,141 @@ TEST(AravisLoopback, FlamectlDemoRunsThePipelineAndMeetsEveryRealismGoal) {
   const std::size_t report = r.out.rfind("realism report");
   std::cout << "flamectl demo: " << met << " realism goals met, " << missed << " missed (issue goal: all met)\n"
             << (report == std::string::npos ? r.out : r.out.substr(report)) << "\n";
+}
+
+namespace {
+
+/// flamectl started in the background, its stderr into `errFile`.
+pid_t startFlamectl(const std::vector<std::string>& args, const std::string& errFile) {
+  std::vector<std::string> all = {flame::test::flamectl()};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    int err = ::open(errFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int null = ::open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(err, 2);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int exitCodeOf(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+// #17 item 5: a camera that stops answering while flamectl opens it (SIGSTOP the moment flamectl
+// holds it, seen in its control register) is reported at the first unanswered request, in one
+// line, within seconds: it took 48-51 s ("automatic packet size failed (read_register timeout)",
+// then "cannot set pixel format").
+TEST(AravisLoopback, ACameraThatStopsAnsweringWhileBeingOpenedIsReportedWithinSeconds) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake fake(0);
+  {
+    std::string error;
+    auto probe = openExternal({}, &error);  // wait until it answers (and let go of it)
+    ASSERT_TRUE(probe) << error;
+  }
+  flame::test::GvcpClient other;
+  ASSERT_TRUE(flame::test::waitUntil([&] { return other.read(other.kControlChannelPrivilege) == 0u; }, 10))
+      << "the probe did not release the camera";
+  const std::string dir = scratchDir(), out = dir + "/never.flrec", errFile = dir + "/stderr.txt";
+  const pid_t pid = startFlamectl({"record", "--source", "aravis:127.0.0.1", "--frames", "20", "--out", out}, errFile);
+  ASSERT_GT(pid, 0);
+  // The moment flamectl takes control: stop the camera (it is still being opened then).
+  const bool held = flame::test::waitUntil(
+      [&] {
+        auto ccp = other.read(other.kControlChannelPrivilege);
+        return ccp && *ccp != 0;
+      },
+      30, 0.002);
+  kill(fake.pid(), SIGSTOP);
+  const auto stoppedAt = std::chrono::steady_clock::now();
+  const int code = exitCodeOf(pid);
+  const double after = secondsSince(stoppedAt);
+  kill(fake.pid(), SIGCONT);
+  ASSERT_TRUE(held) << "flamectl never took control: " << flame::test::readFile(errFile);
+  const std::string err = flame::test::readFile(errFile);
+  std::cout << "camera stopped while being opened: flamectl exited " << code << " after " << after << " s: " << err;
+  EXPECT_EQ(code, 1) << err;
+  EXPECT_NE(err.find("flamectl: aravis:127.0.0.1: the camera stopped answering (no reply to a GVCP request for 2.5 s"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_LT(after, 6.0) << "one 2.5 s GVCP timeout, then the error";
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// #17 item 16: a camera another controller holds (as a killed flamectl's connection does until the
+// camera's heartbeat times out) is named as held, with the holder's IP, and asked again each second:
+// flamectl records once it is let go, and refuses in one line when it is not (every run had said
+// "camera lost (no frame for 2.5 s)").
+TEST(AravisLoopback, ACameraHeldByAnotherControllerIsNamedAndWaitedFor) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake fake(0);
+  {
+    std::string error;
+    auto probe = openExternal({}, &error);
+    ASSERT_TRUE(probe) << error;
+  }
+  flame::test::GvcpClient holder;
+  ASSERT_TRUE(flame::test::waitUntil([&] { return holder.write(holder.kControlChannelPrivilege, 2); }, 10))
+      << "could not take control of the fake camera";
+  // As a controller that streams does: the stream channel's destination is its own address.
+  ASSERT_TRUE(holder.write(0x0D18, 0x7F000001));
+  // Heartbeats (any request of the controller) keep it held.
+  std::atomic<bool> beating{true};
+  std::thread heartbeat([&] {
+    while (beating.load()) {
+      (void)holder.read(holder.kControlChannelPrivilege);
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    }
+  });
+  const std::string dir = scratchDir(), errFile = dir + "/held.txt";
+  // Held throughout: refused after the wait, naming the holder.
+  const auto t0 = std::chrono::steady_clock::now();
+  const int refused = exitCodeOf(
+      startFlamectl({"record", "--source", "aravis:127.0.0.1", "--frames", "5", "--out", dir + "/a.flrec"}, errFile));
+  const double waited = secondsSince(t0);
+  const std::string err = flame::test::readFile(errFile);
+  std::cout << "held throughout: exit " << refused << " after " << waited << " s: " << err;
+  EXPECT_EQ(refused, 1) << err;
+  EXPECT_NE(err.find("held by another controller (IP 127.0.0.1)"), std::string::npos) << err;
+  EXPECT_NE(err.find("flamectl: aravis:127.0.0.1: held by another controller (IP 127.0.0.1) for the 10 s waited"),
+            std::string::npos)
+      << err;
+  EXPECT_LT(waited, 25.0);
+  EXPECT_FALSE(fs::exists(dir + "/a.flrec"));
+  EXPECT_EQ(holder.read(holder.kControlChannelPrivilege), 2u) << "the holder still holds it";
+  // Let go once flamectl says it waits: it takes the camera and records.
+  const std::string errFile2 = dir + "/released.txt";
+  const pid_t pid =
+      startFlamectl({"record", "--source", "aravis:127.0.0.1", "--frames", "5", "--out", dir + "/b.flrec"}, errFile2);
+  const bool saidWaiting = flame::test::waitUntil(
+      [&] { return flame::test::readFile(errFile2).find("waiting up to") != std::string::npos; }, 20);
+  beating = false;  // the heartbeat's requests would share the socket with the release
+  heartbeat.join();
+  EXPECT_TRUE(saidWaiting);
+  EXPECT_TRUE(holder.write(holder.kControlChannelPrivilege, 0));
+  const int recorded = exitCodeOf(pid);
+  const std::string err2 = flame::test::readFile(errFile2);
+  EXPECT_EQ(recorded, 0) << err2;
+  EXPECT_NE(err2.find("held by another controller (IP 127.0.0.1); waiting up to 10 s"), std::string::npos) << err2;
+  auto rec = RecordingReader::open(dir + "/b.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->size(), 5u);
 }
