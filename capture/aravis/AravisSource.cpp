@@ -226,13 +226,12 @@ struct AravisSource::Impl {
     return t;
   }
 
-  // The first request the camera left unanswered while opening it ("" while it answers).
+  // The first request the camera left unanswered ("" while it answers). Control thread only.
   std::string unanswered;
-  bool opening = true;  // open() has not returned yet
-  // Notes a timeout in `err` (what was being done) while opening, and clears it; false once a
-  // request went unanswered.
+  // Notes a timeout in `err` (what was being done) and clears it; false once a request went
+  // unanswered. open(), the setters and start() then fail at once with stoppedAnswering().
   bool answered(GError*& err, const char* doing) {
-    if (opening && isTimeout(err) && unanswered.empty()) unanswered = std::string(doing) + ": " + err->message;
+    if (isTimeout(err) && unanswered.empty()) unanswered = std::string(doing) + ": " + err->message;
     g_clear_error(&err);
     return unanswered.empty();
   }
@@ -260,6 +259,15 @@ struct AravisSource::Impl {
 
   // Asks for control every second until the camera grants it or aravis.controlWaitS have passed.
   Status waitForControl() {
+    // A camera that stopped while control was being taken does not answer a read either; one held
+    // by another controller still does.
+    const auto stillAnswers = [this] {
+      guint32 ccp = 0;
+      GError* err = nullptr;
+      arv_device_read_register(device, 0x0A00, &ccp, &err);
+      return answered(err, "reading the control register");
+    };
+    if (!stillAnswers()) return stoppedAnswering();
     const std::string ip = controllerIp();
     const std::string holder = "held by another controller" + (ip.empty() ? std::string() : " (IP " + ip + ")");
     std::cerr << "flame: " << uri << ": " << holder << "; waiting up to " << num(aravis.controlWaitS)
@@ -267,6 +275,7 @@ struct AravisSource::Impl {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(aravis.controlWaitS);
     for (;;) {
       if (arv_gv_device_take_control(ARV_GV_DEVICE(device), nullptr)) return {};
+      if (!stillAnswers()) return stoppedAnswering();
       if (std::chrono::steady_clock::now() >= deadline) break;
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }
@@ -291,11 +300,11 @@ struct AravisSource::Impl {
     if (!answered(err, "reading the pixel format")) return;
     double exposure =
         arv_camera_is_exposure_time_available(camera, nullptr) ? arv_camera_get_exposure_time(camera, &err) : 0.0;
-    g_clear_error(&err);
+    if (!answered(err, "reading the exposure")) return;
     double gain = arv_camera_is_gain_available(camera, nullptr) ? arv_camera_get_gain(camera, &err) : 0.0;
-    g_clear_error(&err);
+    if (!answered(err, "reading the gain")) return;
     double fps = arv_camera_is_frame_rate_available(camera, nullptr) ? arv_camera_get_frame_rate(camera, &err) : 0.0;
-    g_clear_error(&err);
+    if (!answered(err, "reading the frame rate")) return;
     exposureUs.store(exposure);
     gainDb.store(gain);
     std::lock_guard lock(infoMutex);
@@ -431,9 +440,6 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
   d.device = arv_camera_get_device(d.camera);
   d.gv = arv_camera_is_gv_device(d.camera);
 
-  // #17 item 16: a camera another controller holds ignores our writes (each waits out 2.5 s of
-  // retries) and never streams: every run said "camera lost". Say who holds it, and ask again.
-  if (d.gv && !arv_gv_device_is_controller(ARV_GV_DEVICE(d.device))) FLAME_TRY(d.waitForControl());
   bool silent = false;
   auto feature = [&](std::initializer_list<const char*> names) {
     return silent ? std::string() : stringFeature(d.device, names, &silent);
@@ -457,6 +463,10 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
   d.label = uri + " (" + d.info.model + (d.info.serial.empty() ? "" : " " + d.info.serial) + ")";
   // Before anything is written to it: a camera that is not the one asked for is left as it was.
   FLAME_TRY(d.checkIdentity(name, serial, deviceId));
+  // #17 item 16: a camera another controller holds ignores our writes (each waits out 2.5 s of
+  // retries) and never streams: every run said "camera lost". Say who holds it, and ask again.
+  // (After the identity check, which reads only: another demo camera is refused as that.)
+  if (d.gv && !arv_gv_device_is_controller(ARV_GV_DEVICE(d.device))) FLAME_TRY(d.waitForControl());
 
   if (d.gv) {
     ArvGvDevice* gvDevice = ARV_GV_DEVICE(d.device);
@@ -526,7 +536,6 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
       if (!d.unanswered.empty()) return d.stoppedAnswering();
     }
   }
-  d.opening = false;
   return source;
 }
 
@@ -628,6 +637,7 @@ Status outOfRange(const std::string& uri, const char* what, double value, const 
 
 Status AravisSource::setExposureUs(double us) {
   Impl& d = *impl_;
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   if (!arv_camera_is_exposure_time_available(d.camera, nullptr)) return d.error("this camera has no exposure control");
   Range r;
   GError* err = nullptr;
@@ -642,6 +652,7 @@ Status AravisSource::setExposureUs(double us) {
 
 Status AravisSource::setGainDb(double db) {
   Impl& d = *impl_;
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   if (!arv_camera_is_gain_available(d.camera, nullptr)) return d.error("this camera has no gain control");
   Range r;
   GError* err = nullptr;
@@ -656,6 +667,7 @@ Status AravisSource::setGainDb(double db) {
 
 Status AravisSource::setFrameRate(double fps) {
   Impl& d = *impl_;
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   if (!arv_camera_is_frame_rate_available(d.camera, nullptr)) return d.error("this camera has no frame-rate control");
   Range r;
   GError* err = nullptr;
@@ -670,6 +682,7 @@ Status AravisSource::setFrameRate(double fps) {
 
 Status AravisSource::setRoi(const Roi& roi) {
   Impl& d = *impl_;
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   FLAME_TRY(d.refuseWhileRunning("the ROI"));
   GError* err = nullptr;
   gint sw = 0, sh = 0, minW = 0, maxW = 0, minH = 0, maxH = 0;
@@ -706,6 +719,7 @@ Status AravisSource::setRoi(const Roi& roi) {
 
 Status AravisSource::setPixelFormat(std::string_view name) {
   Impl& d = *impl_;
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   FLAME_TRY(d.refuseWhileRunning("the pixel format"));
   GError* err = nullptr;
   guint n = 0;
@@ -730,6 +744,7 @@ Status AravisSource::setPixelFormat(std::string_view name) {
 
 Status AravisSource::setTriggerMode(TriggerMode mode) {
   Impl& d = *impl_;
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   FLAME_TRY(d.refuseWhileRunning("the trigger mode"));
   GError* err = nullptr;
   switch (mode) {
@@ -781,6 +796,7 @@ TriggerMode AravisSource::triggerMode() const {
 
 Status AravisSource::start(FrameHandler onFrame, EndHandler onEnd) {
   Impl& d = *impl_;
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   if (d.running.load() || d.thread.joinable()) return d.error("already started");
   d.refreshInfo();
   if (d.format == nullptr) return d.error("pixel format " + d.info.pixelFormat + " cannot be unpacked");
