@@ -245,3 +245,39 @@ TEST(DiskFull, AnExportThatCannotWriteAFrameFailsAndKeepsThePreviousOne) {
     std::cout << fs::path(c.out).filename().string() << " under a " << limit << "-byte file limit: " << r.err;
   }
 }
+
+// #17 item 6 on a really full file system (a private 1 MiB tmpfs, ENOSPC; root, as the
+// recording's variant above): the PNG export that had reported success with 0-byte PNGs fails in
+// one line and leaves nothing in the folder but the previous export, byte for byte.
+TEST(DiskFull, APngExportOntoAFullFileSystemFailsAndKeepsThePreviousOne) {
+  if (geteuid() != 0 || !test::haveProgram("unshare")) GTEST_SKIP() << "needs root and unshare for a private tmpfs";
+  const std::string m = exportModel();
+  ASSERT_FALSE(m.empty());
+  const std::string dir = test::scratchDir();
+  fs::create_directories(dir + "/mnt");
+  fs::create_directories(dir + "/copy");
+  // Inside its own mount namespace: a previous 5-frame export, then 2000 frames over it; what is
+  // left on the tmpfs is copied out (the tmpfs goes with the namespace), with the old export first.
+  const std::string script =
+      "mount -t tmpfs -o size=1m tmpfs \"$1\" || exit 99; "
+      "\"$2\" --quiet synth --model \"$3\" --frames 5 --seed 1 --out \"$1/pngs\" || exit 98; "
+      "cp -r \"$1/pngs\" \"$4/before\"; "
+      "\"$2\" --quiet synth --model \"$3\" --frames 2000 --seed 2 --overwrite --out \"$1/pngs\"; rc=$?; "
+      "ls -A \"$1\" > \"$4/left.txt\"; cp -r \"$1/pngs\" \"$4/after\"; exit $rc";
+  auto r = test::run({"unshare", "-m", "sh", "-c", script, "sh", dir + "/mnt", test::flamectl(), m, dir + "/copy"});
+  if (r.exitCode == 99) GTEST_SKIP() << "cannot mount a tmpfs here: " << r.err;
+  ASSERT_NE(r.exitCode, 98) << r.err;
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("/pngs.partial/frame_"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(": write failed: disk full (no space left on device)"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(test::readFile(dir + "/copy/left.txt"), "pngs\n") << "no partial export left beside it";
+  auto before = snapshot(dir + "/copy/before"), after = snapshot(dir + "/copy/after");
+  ASSERT_EQ(before.size(), 5u);
+  ASSERT_EQ(after.size(), 5u);
+  for (auto b = before.begin(), a = after.begin(); b != before.end(); ++b, ++a) {
+    EXPECT_EQ(fs::path(a->first).filename(), fs::path(b->first).filename());
+    EXPECT_EQ(a->second, b->second) << a->first;
+  }
+  std::cout << "PNG export onto a full 1 MiB file system: " << r.err;
+}
