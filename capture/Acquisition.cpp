@@ -1,7 +1,6 @@
 // Acquisition: fan-out of each frame to its consumers, and the bounded-queue and latest-frame consumers.
 #include "capture/Acquisition.h"
 
-#include <cassert>
 #include <chrono>
 
 namespace flame::capture {
@@ -81,15 +80,40 @@ Acquisition::Acquisition(CaptureSource& source) : source_(source) {}
 
 Acquisition::~Acquisition() { stop(); }
 
-void Acquisition::addConsumer(FrameConsumer& consumer) {
-  assert(!source_.running());
-  consumers_.push_back(&consumer);
+bool Acquisition::addConsumer(FrameConsumer& consumer) {
+  auto slot = std::make_unique<Slot>();  // allocated here, on the caller's thread, not in onFrame()
+  slot->consumer = &consumer;
+  std::lock_guard lock(consumersMutex_);
+  for (const auto& s : consumers_)
+    if (s->consumer == &consumer) return false;
+  consumers_.push_back(std::move(slot));
+  return true;
+}
+
+std::optional<ConsumerStats> Acquisition::removeConsumer(FrameConsumer& consumer) {
+  std::unique_ptr<Slot> removed;
+  {
+    // Taken after any delivery in progress: once it is held, onFrame() is not inside offer().
+    std::lock_guard lock(consumersMutex_);
+    for (auto it = consumers_.begin(); it != consumers_.end(); ++it) {
+      if ((*it)->consumer != &consumer) continue;
+      removed = std::move(*it);
+      consumers_.erase(it);
+      break;
+    }
+  }
+  if (!removed) return std::nullopt;
+  return ConsumerStats{consumer.name(), removed->offered.load(), removed->dropped.load()};
 }
 
 Status Acquisition::start() {
-  const std::size_t n = consumers_.size();
-  offered_ = std::make_unique<std::atomic<uint64_t>[]>(n);
-  dropped_ = std::make_unique<std::atomic<uint64_t>[]>(n);
+  {
+    std::lock_guard lock(consumersMutex_);
+    for (const auto& s : consumers_) {
+      s->offered = 0;
+      s->dropped = 0;
+    }
+  }
   delivered_ = 0;
   {
     std::lock_guard lock(mutex_);
@@ -105,9 +129,12 @@ void Acquisition::stop() { source_.stop(); }
 void Acquisition::onFrame(FrameRef frame) {
   const uint64_t limit = limit_.load();
   if (limit && delivered_.load() >= limit) return;  // past the requested count: not ours to deliver
-  for (std::size_t i = 0; i < consumers_.size(); ++i) {
-    offered_[i].fetch_add(1);
-    if (!consumers_[i]->offer(frame)) dropped_[i].fetch_add(1);
+  {
+    std::lock_guard lock(consumersMutex_);
+    for (const auto& s : consumers_) {
+      s->offered.fetch_add(1);
+      if (!s->consumer->offer(frame)) s->dropped.fetch_add(1);
+    }
   }
   const uint64_t n = delivered_.fetch_add(1) + 1;
   if (limit && n >= limit) {
@@ -137,10 +164,16 @@ Status Acquisition::wait(uint64_t maxFrames, double timeoutS) {
   return ended_ ? endStatus_ : Status();
 }
 
+std::optional<Status> Acquisition::ended() const {
+  std::lock_guard lock(mutex_);
+  if (!ended_) return std::nullopt;
+  return endStatus_;
+}
+
 std::vector<ConsumerStats> Acquisition::consumerStats() const {
+  std::lock_guard lock(consumersMutex_);
   std::vector<ConsumerStats> out;
-  for (std::size_t i = 0; i < consumers_.size(); ++i)
-    out.push_back({consumers_[i]->name(), offered_ ? offered_[i].load() : 0, dropped_ ? dropped_[i].load() : 0});
+  for (const auto& s : consumers_) out.push_back({s->consumer->name(), s->offered.load(), s->dropped.load()});
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -76,14 +77,26 @@ struct ConsumerStats {
 };
 
 /// Runs a source and fans each frame out to the consumers. The consumers are borrowed and must
-/// outlive the acquisition. Threading: start/stop/wait from the control thread; consumers are
-/// offered frames on the source's thread, in the order they were added.
+/// outlive the acquisition (or their removal). Threading: start/stop/wait from the control thread;
+/// consumers are offered frames on the source's thread, in the order they were added.
+/// Consumers may be added and removed at any time, also while frames flow (a recorder joining the
+/// live view), from any thread but the source's own: a consumer added is offered every frame that
+/// arrives after addConsumer() returns (it may see the one being delivered at that moment), and
+/// once removeConsumer() returns it is offered no other frame. Delivery holds a mutex that only
+/// addConsumer()/removeConsumer()/consumerStats() also take, so offer() must not call them.
 class Acquisition {
  public:
   explicit Acquisition(CaptureSource& source);
   ~Acquisition();
 
-  void addConsumer(FrameConsumer& consumer);
+  /// Adds a consumer, before start() or while running. A consumer already added is left as it is
+  /// (returns false): it is never offered a frame twice.
+  bool addConsumer(FrameConsumer& consumer);
+  /// Removes a consumer and returns its counters (offered since it was added, dropped); nullopt
+  /// when it is not a consumer of this acquisition. When it returns, the consumer's offer() is not
+  /// running and will not be called again.
+  std::optional<ConsumerStats> removeConsumer(FrameConsumer& consumer);
+  CaptureSource& source() const { return source_; }
   /// Deliver at most `n` frames (0: no limit); set before start() for an exact count.
   void setFrameLimit(uint64_t n) { limit_ = n; }
   Status start();
@@ -95,6 +108,9 @@ class Acquisition {
   Status wait(uint64_t maxFrames = 0, double timeoutS = 0.0);
 
   uint64_t delivered() const { return delivered_.load(); }
+  /// The source's end status once it ended by itself (ok: end of a replay; an Error: camera lost),
+  /// or nullopt while it runs (or was stopped). Does not wait.
+  std::optional<Status> ended() const;
   std::vector<ConsumerStats> consumerStats() const;
   SourceStats sourceStats() const { return source_.stats(); }
 
@@ -102,10 +118,16 @@ class Acquisition {
   void onFrame(FrameRef frame);
   void onEnd(Status why);
 
+  // One consumer with its counters; allocated by addConsumer() (never on the source's thread).
+  struct Slot {
+    FrameConsumer* consumer = nullptr;
+    std::atomic<uint64_t> offered{0};
+    std::atomic<uint64_t> dropped{0};
+  };
+
   CaptureSource& source_;
-  std::vector<FrameConsumer*> consumers_;
-  std::unique_ptr<std::atomic<uint64_t>[]> offered_;
-  std::unique_ptr<std::atomic<uint64_t>[]> dropped_;
+  mutable std::mutex consumersMutex_;  // held by onFrame() for one frame's delivery
+  std::vector<std::unique_ptr<Slot>> consumers_;
   std::atomic<uint64_t> delivered_{0};
   std::atomic<uint64_t> limit_{0};
   mutable std::mutex mutex_;
