@@ -1,8 +1,13 @@
 // RecordingSession: the record loop both front ends use, with its counters.
 #include "capture/RecordingSession.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+#include <sstream>
 
 #include "capture/OutputPolicy.h"
 
@@ -11,30 +16,75 @@ namespace flame::capture {
 namespace {
 
 // In front of the recorder: drops frames that arrived in part when the settings say so (backends
-// that cannot drop them themselves), counting them.
-class IncompleteFilter : public FrameConsumer {
+// that cannot drop them themselves, or a source opened to keep them), counting them; passes the
+// others on until `limit` of them were passed (0: no limit), as --frames counts pages to record;
+// and wakes the record loop when the limit is reached. offer() runs on the source's thread.
+class RecorderGate : public FrameConsumer {
  public:
-  IncompleteFilter(FrameConsumer& next, bool keep) : next_(next), keep_(keep) {}
+  RecorderGate(FrameConsumer& next, bool keep, uint64_t limit) : next_(next), keep_(keep), limit_(limit) {}
   std::string name() const override { return next_.name(); }
   bool offer(const FrameRef& frame) override {
+    if (limit_ && passed_.load() >= limit_) return true;  // past the limit: not the recording's
+    received_.fetch_add(1);
     if (!keep_ && frame->info.status != FrameStatus::Complete) {
-      dropped_.fetch_add(1);
-      return true;  // not the recorder's drop: counted as incompleteDropped
+      dropped_.fetch_add(1);  // not the recorder's drop: counted as incompleteDropped
+      return true;
     }
-    return next_.offer(frame);
+    const bool taken = next_.offer(frame);  // a refusal is the writer's drop, counted by it
+    const uint64_t n = passed_.fetch_add(1) + 1;
+    if (limit_ && n >= limit_) {
+      std::lock_guard lock(mutex_);
+      reached_ = true;
+      cv_.notify_all();
+    }
+    return taken;
   }
+  /// Waits until the limit is reached or `seconds` pass; true when it is reached.
+  bool waitFor(double seconds) {
+    std::unique_lock lock(mutex_);
+    return cv_.wait_for(lock, std::chrono::duration<double>(seconds), [&] { return reached_; });
+  }
+  bool limitReached() const { return limit_ && passed_.load() >= limit_; }
+  uint64_t received() const { return received_.load(); }
   uint64_t dropped() const { return dropped_.load(); }
 
  private:
   FrameConsumer& next_;
   bool keep_;
+  uint64_t limit_;
+  std::atomic<uint64_t> received_{0};  // offered within the recording (passed on or dropped as incomplete)
+  std::atomic<uint64_t> passed_{0};    // passed on to the writer
   std::atomic<uint64_t> dropped_{0};
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool reached_ = false;
 };
+
+// The counters of `now` since `base` (the moment the recorder joined a running source).
+SourceStats since(const SourceStats& now, const SourceStats& base) {
+  auto d = [](uint64_t a, uint64_t b) { return a >= b ? a - b : 0; };
+  SourceStats s;
+  s.received = d(now.received, base.received);
+  s.incomplete = d(now.incomplete, base.incomplete);
+  s.droppedTransport = d(now.droppedTransport, base.droppedTransport);
+  s.droppedPipeline = d(now.droppedPipeline, base.droppedPipeline);
+  s.underruns = d(now.underruns, base.underruns);
+  s.resentPackets = d(now.resentPackets, base.resentPackets);
+  return s;
+}
+
+bool sameValue(double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b)); }
+
+std::string number(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
 
 }  // namespace
 
-Status RecordSettings::check() const {
-  if (source.empty()) return fail("--source: required");
+Status RecordSettings::check(bool sourceRequired) const {
+  if (sourceRequired && source.empty()) return fail("--source: required");
   if (out.empty()) return fail("--out: required");
   if (frames == 0 && !(seconds > 0)) return fail("--frames or --seconds: give one of them, greater than 0");
   if (frames > 0 && seconds > 0) return fail("--frames and --seconds: give only one of them");
@@ -57,15 +107,31 @@ Status applyControls(CaptureSource& source, const RecordSettings& s) {
   return {};
 }
 
+Status checkStreamingControls(const CaptureSource& source, const RecordSettings& s) {
+  const SourceInfo si = source.info();
+  auto refuse = [&](const std::string& option, const std::string& asked, const std::string& has) {
+    return fail(option + ": " + si.uri + " is streaming with " + has + ", not " + asked +
+                "; stop it to change the setting, or record with what it has");
+  };
+  if (!s.pixelFormat.empty() && s.pixelFormat != si.pixelFormat)
+    return refuse("--pixel-format", s.pixelFormat, si.pixelFormat);
+  if (s.roi && !(*s.roi == si.roi)) return refuse("--roi", s.roi->toString(), si.roi.toString());
+  if (s.fps && !sameValue(*s.fps, si.fps)) return refuse("--fps", number(*s.fps), number(si.fps) + " fps");
+  if (s.exposureUs && !sameValue(*s.exposureUs, si.exposureUs))
+    return refuse("--exposure-us", number(*s.exposureUs), number(si.exposureUs) + " us");
+  if (s.gainDb && !sameValue(*s.gainDb, si.gainDb))
+    return refuse("--gain-db", number(*s.gainDb), number(si.gainDb) + " dB");
+  return {};
+}
+
 Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& hooks) {
   FLAME_TRY(settings.check());
-  // The output policy, before the source is opened: never over the replayed recording or the
-  // dark, and with overwrite only over a recording.
+  // The output policy, before the source is opened (record() below checks it again, as cheaply).
+  if (!settings.overwrite && !outputIsFresh(settings.out))
+    return fail(settings.out + ": already exists (choose another name or remove it)");
   std::vector<std::string> inputs;
   for (const std::string& in : {sourceFile(settings.source), settings.calibration})
     if (!in.empty()) inputs.push_back(in);
-  if (!settings.overwrite && !outputIsFresh(settings.out))
-    return fail(settings.out + ": already exists (choose another name or remove it)");
   FLAME_TRY(checkReplaceable(settings.out, OutputKind::Recording, inputs));
   SourceOptions options;
   options.realtime = settings.realtime;
@@ -73,8 +139,34 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   options.keepIncomplete = settings.keepIncomplete;
   auto opened = openSource(settings.source, options);
   if (!opened) return std::move(opened).takeError();
-  CaptureSource& source = **opened;
-  FLAME_TRY(applyControls(source, settings));
+  return record(**opened, nullptr, settings, hooks);
+}
+
+Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const RecordSettings& given,
+                             const RecordHooks& hooks) {
+  RecordSettings settings = given;
+  if (settings.source.empty()) settings.source = source.info().uri;
+  FLAME_TRY(settings.check());
+  if (running && &running->source() != &source)
+    return fail(settings.source + ": the acquisition given streams another source");
+  const bool joining = running != nullptr;
+  if (joining && !source.running())
+    return fail(settings.source + ": is not streaming (start it, or record without its acquisition)");
+  if (!joining && source.running())
+    return fail(settings.source + ": is already streaming; record from it through the acquisition it streams under");
+  // The output policy: never over the replayed recording or the dark, and with overwrite only over
+  // a recording.
+  std::vector<std::string> inputs;
+  for (const std::string& in : {sourceFile(settings.source), settings.calibration})
+    if (!in.empty()) inputs.push_back(in);
+  if (!settings.overwrite && !outputIsFresh(settings.out))
+    return fail(settings.out + ": already exists (choose another name or remove it)");
+  FLAME_TRY(checkReplaceable(settings.out, OutputKind::Recording, inputs));
+  if (joining) {
+    FLAME_TRY(checkStreamingControls(source, settings));
+  } else {
+    FLAME_TRY(applyControls(source, settings));
+  }
 
   SourceInfo si = source.info();
   RecordingInfo info;
@@ -99,16 +191,30 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   ro.queueDepth = settings.queueDepth;
   FLAME_TRY(writer.open(settings.out, info, ro));
 
-  Acquisition acq(source);
-  IncompleteFilter filter(writer, settings.keepIncomplete);
-  acq.addConsumer(filter);
-  for (FrameConsumer* c : hooks.consumers) acq.addConsumer(*c);
-  acq.setFrameLimit(settings.frames);
+  RecorderGate gate(writer, settings.keepIncomplete, settings.frames);
+  std::optional<Acquisition> own;
+  Acquisition* acq = running;
+  SourceStats base;                   // the source's counters when the recorder joined (zero for a source started here)
+  std::vector<FrameConsumer*> added;  // the hooks' consumers that joined a running acquisition here
+  if (joining) {
+    for (FrameConsumer* c : hooks.consumers)
+      if (acq->addConsumer(*c)) added.push_back(c);  // one that was there already stays
+    base = source.stats();
+    acq->addConsumer(gate);
+  } else {
+    acq = &own.emplace(source);
+    acq->addConsumer(gate);
+    for (FrameConsumer* c : hooks.consumers) acq->addConsumer(*c);
+    // The other consumers see the same frames, where every frame offered counts towards the limit.
+    if (settings.keepIncomplete) acq->setFrameLimit(settings.frames);
+  }
   const auto t0 = std::chrono::steady_clock::now();
-  Status started = acq.start();
-  if (!started) {
-    (void)writer.close(0, 0);
-    return Error{started.error()};
+  if (!joining) {
+    Status started = acq->start();
+    if (!started) {
+      (void)writer.close(0, 0);
+      return Error{started.error()};
+    }
   }
 
   RecordSummary summary;
@@ -116,38 +222,39 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   summary.requestedFps = info.fps;
   summary.pixelFormatChosen = settings.pixelFormat.empty();
   summary.pixelFormatOnly = source.capabilities().pixelFormats.size() <= 1;
+  std::vector<ConsumerStats> left;  // the recorder's and the hooks' counters, once they left a running acquisition
   auto fill = [&] {
-    summary.sourceStats = source.stats();
-    summary.received = acq.delivered();
+    summary.sourceStats = since(source.stats(), base);
+    summary.received = gate.received();
     summary.written = writer.written();
     summary.incomplete = writer.incompleteWritten();
-    summary.incompleteDropped = filter.dropped();
+    summary.incompleteDropped = gate.dropped();
     summary.measuredFps = writer.measuredFps();
     summary.fpsClock = writer.measuredClock();
     summary.recorderDrops = writer.dropped();
     summary.bytes = writer.bytesWritten();
     summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    summary.consumers = acq.consumerStats();
+    summary.consumers = left.empty() ? acq->consumerStats() : left;
   };
   const double limitS = settings.seconds;
   // How it ended, for recording.json (a write error of the writer's own overrides it on close).
   std::string reason = kStopEndOfInput, detail;
   auto lastCheckpoint = t0;
   while (true) {
-    double left =
+    double remaining =
         limitS > 0 ? limitS - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() : 0.1;
-    if (limitS > 0 && left <= 0) {
+    if (limitS > 0 && remaining <= 0) {
       reason = kStopDuration;
       break;
     }
-    Status st = acq.wait(settings.frames, std::min(0.1, left > 0 ? left : 0.1));
-    if (!st) {
-      summary.ended = st;
+    gate.waitFor(std::min(0.1, remaining > 0 ? remaining : 0.1));
+    if (std::optional<Status> end = acq->ended(); end && !*end) {
+      summary.ended = *end;
       reason = kStopCameraLost;
-      detail = st.error();
+      detail = end->error();
       break;
     }
-    if (settings.frames && acq.delivered() >= settings.frames) {
+    if (gate.limitReached()) {
       reason = kStopFrameCount;
       break;
     }
@@ -160,24 +267,31 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
       if (hooks.cancelDetail) detail = hooks.cancelDetail();
       break;
     }
-    // A replay that ended by itself: wait() returned ok with no limit reached.
-    if (!source.running() && acq.delivered() < (settings.frames ? settings.frames : UINT64_MAX)) break;
+    // A replay that ended by itself, short of the limit.
+    if (acq->ended() || !source.running()) break;
     // About once a second recording.json gets the counters so far: a kill -9 leaves them, not zeros.
     const auto now = std::chrono::steady_clock::now();
     if (now - lastCheckpoint >= std::chrono::seconds(1)) {
       lastCheckpoint = now;
-      (void)writer.checkpoint(acq.delivered(), source.stats().dropped() + filter.dropped());
+      (void)writer.checkpoint(gate.received(), since(source.stats(), base).dropped() + gate.dropped());
     }
     if (hooks.progress) {
       fill();
       hooks.progress(summary);
     }
   }
-  acq.stop();
+  if (joining) {
+    // Leave the running acquisition: once removeConsumer() returns, no frame reaches the writer.
+    if (auto stats = acq->removeConsumer(gate)) left.push_back(*stats);
+    for (FrameConsumer* c : added)
+      if (auto stats = acq->removeConsumer(*c)) left.push_back(*stats);
+  } else {
+    acq->stop();
+  }
   fill();
   const SourceStats& ss = summary.sourceStats;
   writer.setStopReason(reason, detail);
-  Status closed = writer.close(acq.delivered(), ss.dropped() + filter.dropped());
+  Status closed = writer.close(gate.received(), ss.dropped() + gate.dropped());
   if (!closed && summary.ended.ok()) summary.ended = closed;
   fill();
   summary.stopReason = writer.stopReason();

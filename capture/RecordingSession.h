@@ -1,5 +1,5 @@
-// RecordingSession: open a source, apply its settings, and record N frames or S seconds — shared by flamectl and the
-// studio.
+// RecordingSession: record N frames or S seconds from a source URI or from a source already open (and streaming) —
+// shared by flamectl and the studio.
 #pragma once
 
 #include <atomic>
@@ -15,10 +15,14 @@
 namespace flame::capture {
 
 struct RecordSettings {
-  std::string source;    ///< URI, see openSource()
+  /// URI, see openSource(). Recording from an open source: the URI it was opened with (its
+  /// sourceFile() is never written over), or "" for the source's own info().uri.
+  std::string source;
   std::string out;       ///< NAME.flrec
-  uint64_t frames = 0;   ///< stop after this many frames (0: use seconds)
+  uint64_t frames = 0;   ///< stop after this many frames recorded, incomplete ones dropped not counted (0: seconds)
   double seconds = 0.0;  ///< or after this long
+  // Controls: applied before the frames start; a source already streaming keeps its settings, so
+  // there a control that differs from what it streams with is refused, naming the option.
   std::optional<double> fps;
   std::optional<double> exposureUs;
   std::optional<double> gainDb;
@@ -27,15 +31,19 @@ struct RecordSettings {
   std::string calibration;  ///< dark calibration path noted in recording.json
   bool deflate = false;
   bool overwrite = false;
-  bool realtime = true;  ///< replays: pace at the recorded rate (false: as fast as the disk takes)
+  /// Replays: pace at the recorded rate (false: as fast as the disk takes). Used when record()
+  /// opens the source; an open source keeps the pace it was opened with.
+  bool realtime = true;
   /// Frames that arrived only in part: recorded with their status and missing lines (true,
-  /// --incomplete keep), or dropped and counted as dropped (false, --incomplete drop).
+  /// --incomplete keep), or dropped and counted as dropped (false, --incomplete drop). An open
+  /// source delivers what it was opened to deliver (SourceOptions::keepIncomplete); false drops the
+  /// incomplete ones it delivers.
   bool keepIncomplete = true;
-  std::size_t poolSize = 32;
+  std::size_t poolSize = 32;  ///< buffers of the source's FramePool, when record() opens it
   std::size_t queueDepth = 64;
 
-  /// One-line error naming the option at fault.
-  Status check() const;
+  /// One-line error naming the option at fault. `sourceRequired`: false for an open source.
+  Status check(bool sourceRequired = true) const;
 };
 
 /// What a recording received and wrote. received, written, incomplete and dropped() are the numbers
@@ -66,7 +74,8 @@ struct RecordSummary {
 };
 
 struct RecordHooks {
-  /// More consumers to feed alongside the recorder (analysis, preview). Borrowed.
+  /// More consumers to feed alongside the recorder (analysis, preview), for as long as the
+  /// recording lasts. Borrowed.
   std::vector<FrameConsumer*> consumers;
   /// Set to true from any thread to stop early (Ctrl-C, the studio's Stop button).
   const std::atomic<bool>* cancel = nullptr;
@@ -81,9 +90,28 @@ struct RecordHooks {
 /// Records as the settings say. Returns an Error when nothing could be recorded (bad source,
 /// refused setting, folder exists); otherwise a summary whose `ended` says whether the recording
 /// stopped early — in which case the recording on disk is still whole and readable up to there.
+/// Opens settings.source, records from it (the form below) and closes it.
 Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& hooks = {});
+
+/// Records from a source that is already open, without closing or reopening it; it is left open
+/// (and, with `running`, streaming) as it was found. Call from the source's control thread.
+/// - `running` null: the source must be stopped; the controls are applied, the source is started
+///   under an Acquisition of record()'s own and stopped when the recording ends.
+/// - `running` the Acquisition the source streams under (the live view): the recorder joins it as
+///   one more consumer and leaves it at the end, so the recording's first frame is the one after
+///   the last frame its other consumers saw before the call, at most (no frame is lost at the
+///   switch), and they go on seeing every frame. A control that differs from what the source
+///   streams with is refused (stop the stream to change it); the counters in the summary and in
+///   recording.json count from the moment the recorder joined.
+/// Errors name the source or the option.
+Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const RecordSettings& settings,
+                             const RecordHooks& hooks = {});
 
 /// Applies the optional controls of `settings` to an open source; the first refusal is returned.
 Status applyControls(CaptureSource& source, const RecordSettings& settings);
+/// For a source that is streaming: ok when every control `settings` asks for is what the source
+/// streams with already (info()), else an error naming the option, the value asked and the value
+/// it streams with.
+Status checkStreamingControls(const CaptureSource& source, const RecordSettings& settings);
 
 }  // namespace flame::capture
