@@ -399,11 +399,10 @@ void CameraPage::startRecording() {
   s.out = QDir(folder).filePath(name).toStdString();
   s.frames = static_cast<uint64_t>(frames_->value());
   if (s.frames == 0) s.seconds = 24.0 * 3600.0;  // until Stop
-  s.realtime = recordRealtime_;
   s.keepIncomplete = keepIncomplete_->isChecked();
   const SourceSnapshot snap = controller_->snapshot();
-  // The recording reopens the source, which then picks its default format again (the deepest it
-  // offers): record the one shown here.
+  // The format and controls shown here: the controller applies any the source does not stream
+  // with yet before the recorder joins it (the source is never reopened).
   if (pixelFormat_->isEnabled() && !pixelFormat_->currentText().isEmpty())
     s.pixelFormat = pixelFormat_->currentText().toStdString();
   if (exposure_->isEnabled() && std::abs(exposure_->value() - snap.info.exposureUs) > 0.5)

@@ -50,7 +50,6 @@ class CameraPage : public QWidget {
   void setRecordFolder(const QString& folder);
   void setRecordName(const QString& name);
   void setRecordFrames(int frames);
-  void setRecordRealtime(bool realtime) { recordRealtime_ = realtime; }
 
   SourceController& controller() { return *controller_; }
   PreviewWorker& preview() { return *preview_; }
@@ -119,7 +118,6 @@ class CameraPage : public QWidget {
   bool wantDefault_ = false;
   bool live_ = false;
   bool recording_ = false;
-  bool recordRealtime_ = true;
   QString recordingPath_;
   QString lastRecording_;
   uint64_t shown_ = 0;

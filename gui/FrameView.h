@@ -24,6 +24,8 @@ class FrameView : public QWidget {
   /// Shown when there is no image ("No source running").
   void setPlaceholder(const QString& text);
   void setTitle(const QString& title);
+  /// The line shown above the image ("frame 12 · range 0–4095 · 0 saturated" on the Camera page).
+  const QString& title() const { return title_; }
   double zoom() const { return zoom_; }
   /// Back to fitting the widget.
   void fitToWindow();

@@ -82,16 +82,6 @@ void SourceController::requestLive(bool on) {
   post([this, on] { doLive(on); });
 }
 
-bool SourceController::CopyingConsumer::offer(const capture::FrameRef& frame) {
-  if (pools_.empty() || pools_.back()->width() != frame->width() || pools_.back()->height() != frame->height())
-    pools_.push_back(std::make_unique<capture::FramePool>(4, frame->width(), frame->height()));  // once per geometry
-  capture::FrameRef copy = pools_.back()->acquire();
-  if (!copy) return false;
-  frame->image.copyTo(copy->image);
-  copy->info = frame->info;
-  return next_.offer(copy);
-}
-
 void SourceController::doClose() {
   if (acquisition_) acquisition_->stop();
   acquisition_.reset();
@@ -217,56 +207,78 @@ void SourceController::requestRecord(const capture::RecordSettings& settings) {
     snap_.recording = true;
     snap_.record = {};
   }
-  post([this, settings] {
-    const bool wasLive = acquisition_ != nullptr;
-    const std::string uri = uri_;
-    // record() opens the device itself; a camera (and the demo camera) can be opened only once.
-    doClose();
-    if (wasLive) setLive(false);
-    capture::RecordHooks hooks;
-    hooks.consumers = {&recordPreview_};
-    hooks.cancel = &cancel_;
-    hooks.progress = [this](const capture::RecordSummary& s) {
-      {
-        std::lock_guard lock(mutex_);
-        snap_.record = s;
-        snap_.stats = s.sourceStats;
-      }
-      emit recordProgress();
-    };
-    {
-      std::lock_guard lock(mutex_);
-      snap_.live = true;  // the recording feeds the preview
-    }
-    emit liveChanged(true);
-    auto result = capture::record(settings, hooks);
-    bool ok = true;
-    QString message;
+  post([this, settings] { doRecord(settings); });
+}
+
+void SourceController::doRecord(capture::RecordSettings settings) {
+  auto finish = [this](bool ok, const QString& message) {
     {
       std::lock_guard lock(mutex_);
       snap_.recording = false;
-      snap_.live = false;
-      if (result) snap_.record = *result;
-    }
-    emit liveChanged(false);
-    if (drain_) drain_();
-    recordPreview_.reset();
-    if (!result) {
-      ok = false;
-      message = QString::fromStdString(result.error());
-    } else if (!result->ended) {
-      ok = false;
-      message = QString::fromStdString(result->ended.error() + " (the recording holds the " +
-                                       std::to_string(result->written) + " frames written before)");
-    } else {
-      message = QString("recorded %1 frames into %2").arg(result->written).arg(QString::fromStdString(settings.out));
     }
     emit recordFinished(ok, message);
-    if (!uri.empty()) {
-      doOpen(uri);
-      if (wasLive && source_) doLive(true);
+  };
+  if (!source_ && !settings.source.empty()) doOpen(settings.source);
+  if (!source_) {
+    finish(false, "record: no source is open (pick one in the device list)");
+    return;
+  }
+  // Controls the recording asks for that the source does not stream with: applied first, with the
+  // live view paused while the source is stopped (the only time setters apply).
+  if (!capture::checkStreamingControls(*source_, settings)) {
+    const bool wasLive = acquisition_ != nullptr;
+    if (wasLive) doLive(false);
+    Status st = capture::applyControls(*source_, settings);
+    {
+      std::lock_guard lock(mutex_);
+      snap_.info = source_->info();
     }
-  });
+    emit opened(QString::fromStdString(uri_));
+    if (wasLive) doLive(true);
+    if (!st) {
+      finish(false, QString::fromStdString(st.error()));
+      return;
+    }
+  }
+  // The source has them now, as it applied them (a device may round a value).
+  settings.pixelFormat.clear();
+  settings.roi.reset();
+  settings.fps.reset();
+  settings.exposureUs.reset();
+  settings.gainDb.reset();
+  if (settings.source.empty()) settings.source = uri_;
+
+  const bool live = acquisition_ != nullptr;
+  capture::RecordHooks hooks;
+  if (!live) hooks.consumers = {&preview_};  // live, the preview is a consumer already
+  hooks.cancel = &cancel_;
+  hooks.progress = [this](const capture::RecordSummary& s) {
+    {
+      std::lock_guard lock(mutex_);
+      snap_.record = s;
+      snap_.stats = s.sourceStats;
+    }
+    emit recordProgress();
+  };
+  if (!live) setLive(true);  // the recording feeds the preview
+  auto result = capture::record(*source_, acquisition_.get(), settings, hooks);
+  if (!live) setLive(false);
+  // The stats timer could not sample while the recording held this thread: start its rate afresh.
+  lastReceived_ = source_->stats().received;
+  lastSampleNs_ = nowNs();
+  {
+    std::lock_guard lock(mutex_);
+    if (result) snap_.record = *result;
+    snap_.stats = source_->stats();
+  }
+  if (!result) {
+    finish(false, QString::fromStdString(result.error()));
+  } else if (!result->ended) {
+    finish(false, QString::fromStdString(result->ended.error() + " (the recording holds the " +
+                                         std::to_string(result->written) + " frames written before)"));
+  } else {
+    finish(true, QString("recorded %1 frames into %2").arg(result->written).arg(QString::fromStdString(settings.out)));
+  }
 }
 
 void SourceController::requestDark(std::size_t frames, const calibration::DarkBuilderOptions& options) {

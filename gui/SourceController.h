@@ -67,7 +67,12 @@ class SourceController : public QObject {
   void requestOpen(const QString& uri, bool live = false);
   void requestLive(bool on);
   void requestControls(const ControlValues& values);
-  /// Releases the live source, records with the preview as an extra consumer, then reopens.
+  /// Records from the open source without closing it (capture::record(source, acquisition, …)):
+  /// while live, the recorder joins the live view's acquisition and leaves it at the end, so the
+  /// preview keeps every frame and the source stays live; otherwise the source streams for the
+  /// recording only, into the preview as well. Controls in `settings` that differ from the
+  /// source's are applied first (pausing the live view for as long as that takes). With no source
+  /// open, settings.source is opened first.
   void requestRecord(const capture::RecordSettings& settings);
   /// Stops a running recording early (any thread).
   void cancelRecord() { cancel_ = true; }
@@ -94,24 +99,9 @@ class SourceController : public QObject {
   void doClose();
   void sampleStats();
   void setLive(bool live);
-
-  /// The recording's source lives inside capture::record() and its pool dies there; the preview
-  /// therefore gets copies of the recorded frames in buffers of a pool this controller owns.
-  class CopyingConsumer : public capture::FrameConsumer {
-   public:
-    explicit CopyingConsumer(capture::LatestFrameConsumer& next) : next_(next) {}
-    std::string name() const override { return "preview"; }
-    bool offer(const capture::FrameRef& frame) override;
-    /// Frees the pools; only when nothing holds their frames (after a drain).
-    void reset() { pools_.clear(); }
-
-   private:
-    capture::LatestFrameConsumer& next_;
-    std::vector<std::unique_ptr<capture::FramePool>> pools_;  // the last one is current
-  };
+  void doRecord(capture::RecordSettings settings);
 
   capture::LatestFrameConsumer& preview_;
-  CopyingConsumer recordPreview_{preview_};
   std::function<void()> drain_;
   QThread thread_;
   QTimer* statsTimer_ = nullptr;  // lives on the control thread

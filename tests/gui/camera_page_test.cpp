@@ -1,5 +1,5 @@
 // Studio camera page: frames arrive from a replay and the demo camera, recording 300 frames, no event-loop stall,
-// errors shown.
+// recording while live keeps the camera open and live, errors shown.
 #include <gtest/gtest.h>
 #include <QCheckBox>
 #include <QComboBox>
@@ -8,6 +8,7 @@
 #include <QSignalSpy>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <iostream>
 
 #include "StudioTestSupport.h"
@@ -18,6 +19,8 @@
 #include "gui/DisplayMapper.h"
 #include "gui/FrameView.h"
 #include "gui/MainWindow.h"
+#include "gui/PreviewWorker.h"
+#include "gui/SourceController.h"
 #include "gui/StudioSession.h"
 #include "support/GigeFakes.h"
 #include "support/Synthetic.h"
@@ -176,6 +179,117 @@ TEST(CameraPage, KeepIncompleteFramesDecidesWhatALossyCameraRecords) {
     }
     ASSERT_TRUE(test::waitFor([&] { return cam.isLive(); }, 20.0));
   }
+}
+
+namespace {
+std::vector<uint64_t> recordedIds(const std::string& path) {
+  auto rec = capture::RecordingReader::open(path);
+  EXPECT_TRUE(rec.ok()) << rec.error();
+  std::vector<uint64_t> ids;
+  if (rec.ok())
+    for (const auto& page : (*rec)->frames()) ids.push_back(page.info.frameId);
+  return ids;
+}
+
+bool consecutive(const std::vector<uint64_t>& ids) {
+  for (std::size_t i = 1; i < ids.size(); ++i)
+    if (ids[i] != ids[i - 1] + 1) return false;
+  return !ids.empty();
+}
+}  // namespace
+
+// Record on the Camera page while the demo camera is live: the live view goes on showing the
+// camera throughout (never paused, its frame ids always rising: a reopened demo camera would
+// count from the start again), the camera is opened once for two recordings, one stopped with
+// Stop and one by its frame count, and each recording is an unbroken run of the camera's frames
+// that starts after the last frame shown before Record and ends before the live view's next ones.
+TEST(CameraPage, RecordingWhileLiveKeepsTheDemoCameraOpenAndLiveAndLosesNoFrame) {
+  bool haveDemo = false;
+  for (const auto& d : capture::listDevices())
+    if (d.uri.rfind("fake:", 0) == 0) haveDemo = true;
+  if (!haveDemo) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
+  test::LoopbackLock lock;
+  const std::string scratch = test::scratchDir();
+  const std::string replay = scratch + "/demo-source.flrec";
+  test::writeSyntheticRecording(replay, 128, 128, 40, 40.0);
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  QSignalSpy opened(&cam, &CameraPage::sourceOpened);
+  QSignalSpy liveChanges(&cam.controller(), &SourceController::liveChanged);
+  // The frame ids the live view shows ("frame N · …" above the image), in order, and how many
+  // were shown while the page did not say it was live.
+  std::vector<uint64_t> shown;
+  int shownNotLive = 0;
+  bool watchLive = false;
+  QObject::connect(&cam.preview(), &PreviewWorker::frameReady, &cam, [&] {
+    const QString title = cam.view().title();
+    if (!title.startsWith("frame ")) return;
+    bool ok = false;
+    const uint64_t id = title.mid(6, title.indexOf(' ', 6) - 6).toULongLong(&ok);
+    if (!ok || (!shown.empty() && shown.back() == id)) return;
+    shown.push_back(id);
+    if (watchLive && !cam.isLive()) ++shownNotLive;
+  });
+  cam.openSource(QString::fromStdString("fake:demo?recording=" + replay));
+  ASSERT_TRUE(test::waitFor([&] { return shown.size() >= 10 && cam.isLive(); }, 30.0)) << w.lastError().toStdString();
+  watchLive = true;
+  cam.setRecordFolder(QString::fromStdString(scratch));
+
+  // Until Stop, then 60 frames.
+  struct Take {
+    std::string name;
+    int frames;
+    uint64_t shownBefore = 0;
+  };
+  std::vector<Take> takes = {{"until-stop", 0}, {"sixty", 60}};
+  for (Take& take : takes) {
+    cam.setRecordName(QString::fromStdString(take.name));
+    cam.setRecordFrames(take.frames);
+    QSignalSpy finished(&cam, &CameraPage::recordingFinished);
+    take.shownBefore = shown.back();
+    cam.startRecording();
+    ASSERT_TRUE(cam.isRecording()) << w.lastError().toStdString();
+    if (take.frames == 0) {
+      const std::size_t n = shown.size();
+      ASSERT_TRUE(test::waitFor([&] { return shown.size() >= n + 30; }, 60.0)) << "the live view stopped recording";
+      cam.stopRecording();
+    }
+    ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 90.0)) << take.name << " did not finish";
+    EXPECT_TRUE(finished.at(0).at(0).toBool()) << take.name << ": " << w.lastError().toStdString();
+    const std::size_t n = shown.size();
+    ASSERT_TRUE(test::waitFor([&] { return shown.size() >= n + 10; }, 30.0)) << "no live view after " << take.name;
+  }
+
+  EXPECT_EQ(opened.count(), 1) << "the source was opened again";
+  for (const QList<QVariant>& change : liveChanges) EXPECT_TRUE(change.at(0).toBool()) << "the live view paused";
+  EXPECT_EQ(shownNotLive, 0);
+  EXPECT_TRUE(std::is_sorted(shown.begin(), shown.end()) &&
+              std::adjacent_find(shown.begin(), shown.end()) == shown.end())
+      << "the frame ids shown went back: the camera restarted";
+  uint64_t previousEnd = 0;
+  for (const Take& take : takes) {
+    const std::string path = scratch + "/" + take.name + ".flrec";
+    const std::vector<uint64_t> ids = recordedIds(path);
+    ASSERT_FALSE(ids.empty()) << take.name;
+    EXPECT_TRUE(consecutive(ids)) << take.name << " has a gap";
+    if (take.frames) EXPECT_EQ(ids.size(), static_cast<std::size_t>(take.frames));
+    EXPECT_GT(ids.front(), take.shownBefore) << take.name << " starts before the frame shown when Record was pressed";
+    EXPECT_GT(ids.front(), previousEnd);
+    EXPECT_GT(shown.back(), ids.back()) << "nothing shown after " << take.name;
+    const bool shownDuring =
+        std::any_of(shown.begin(), shown.end(), [&](uint64_t id) { return id >= ids.front() && id <= ids.back(); });
+    EXPECT_TRUE(shownDuring) << "the live view showed nothing while " << take.name << " recorded";
+    auto rec = capture::RecordingReader::open(path);
+    ASSERT_TRUE(rec.ok()) << rec.error();
+    EXPECT_EQ((*rec)->info().framesDropped, 0u) << take.name;
+    EXPECT_EQ((*rec)->info().framesReceived, ids.size()) << take.name;
+    EXPECT_EQ((*rec)->info().stopReason, take.frames ? capture::kStopFrameCount : capture::kStopRequested);
+    std::cout << take.name << ": frames " << ids.front() << "…" << ids.back() << ", the last shown before Record "
+              << take.shownBefore << "\n";
+    previousEnd = ids.back();
+  }
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
 }
 
 TEST(CameraPage, ErrorsAreShownNamingTheSource) {
