@@ -1,6 +1,7 @@
 # capture: frames, the frame pool, sources (replay, demo, Aravis, V4L2, libcamera), recordings. Qt-free.
 set(CAPTURE_SOURCES
     Acquisition.cpp
+    BackendSupport.cpp
     CaptureSource.cpp
     ConvertSession.cpp
     DataDir.cpp

@@ -89,6 +89,7 @@ endfunction()
 flame_test_folder(calibration dark_builder_test.cpp dark_corrector_test.cpp dark_file_test.cpp)
 flame_test_folder(capture
     acquisition_test.cpp
+    backend_support_test.cpp
     data_dir_test.cpp
     file_io_test.cpp
     frame_pool_test.cpp

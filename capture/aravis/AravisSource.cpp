@@ -22,6 +22,7 @@
 
 #include <arv.h>
 
+#include "capture/BackendSupport.h"
 #include "capture/aravis/ArrivedBytes.h"
 #include "capture/aravis/DemoCamera.h"
 #include "capture/aravis/FrameIdUnwrapper.h"
@@ -35,18 +36,6 @@ std::string takeMessage(GError*& error) {
   std::string message = error != nullptr && error->message != nullptr ? error->message : "unknown error";
   g_clear_error(&error);
   return message;
-}
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-int64_t realtimeNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
 // What an ArvBuffer becomes. Every status but success is a failed frame, as Aravis counts it
@@ -104,7 +93,7 @@ Status AravisOptions::check() const {
   if (dataBitDepth != 0 && !isSupportedBitDepth(dataBitDepth))
     return fail("aravis: data bit depth must be 8, 10, 12 or 16, got " + std::to_string(dataBitDepth));
   if (!(lostAfterS > 0.0) || lostAfterS > 60.0)
-    return fail("aravis: camera-lost timeout must be in (0, 60] s, got " + num(lostAfterS));
+    return fail("aravis: camera-lost timeout must be in (0, 60] s, got " + formatNumber(lostAfterS));
   return {};
 }
 
@@ -524,13 +513,6 @@ SourceCapabilities AravisSource::capabilities() const {
   return caps;
 }
 
-namespace {
-Status outOfRange(const std::string& uri, const char* what, double value, const Range& r, const char* unit) {
-  return fail(uri + ": " + what + " " + num(value) + " " + unit + " is out of range [" + num(r.min) + ", " +
-              num(r.max) + "] " + unit);
-}
-}  // namespace
-
 Status AravisSource::setExposureUs(double us) {
   Impl& d = *impl_;
   if (!arv_camera_is_exposure_time_available(d.camera, nullptr)) return d.error("this camera has no exposure control");
@@ -538,9 +520,9 @@ Status AravisSource::setExposureUs(double us) {
   GError* err = nullptr;
   arv_camera_get_exposure_time_bounds(d.camera, &r.min, &r.max, &err);
   if (err != nullptr) return d.error("cannot read the exposure range: " + takeMessage(err));
-  if (!std::isfinite(us) || !r.contains(us)) return outOfRange(d.uri, "exposure", us, r, "µs");
+  FLAME_TRY(checkInRange(d.uri, "exposure", us, r, "µs"));
   arv_camera_set_exposure_time(d.camera, us, &err);
-  if (err != nullptr) return d.error("cannot set exposure " + num(us) + " µs: " + takeMessage(err));
+  if (err != nullptr) return d.error("cannot set exposure " + formatNumber(us) + " µs: " + takeMessage(err));
   d.refreshInfo();
   return {};
 }
@@ -552,9 +534,9 @@ Status AravisSource::setGainDb(double db) {
   GError* err = nullptr;
   arv_camera_get_gain_bounds(d.camera, &r.min, &r.max, &err);
   if (err != nullptr) return d.error("cannot read the gain range: " + takeMessage(err));
-  if (!std::isfinite(db) || !r.contains(db)) return outOfRange(d.uri, "gain", db, r, "dB");
+  FLAME_TRY(checkInRange(d.uri, "gain", db, r, "dB"));
   arv_camera_set_gain(d.camera, db, &err);
-  if (err != nullptr) return d.error("cannot set gain " + num(db) + " dB: " + takeMessage(err));
+  if (err != nullptr) return d.error("cannot set gain " + formatNumber(db) + " dB: " + takeMessage(err));
   d.refreshInfo();
   return {};
 }
@@ -566,9 +548,9 @@ Status AravisSource::setFrameRate(double fps) {
   GError* err = nullptr;
   arv_camera_get_frame_rate_bounds(d.camera, &r.min, &r.max, &err);
   if (err != nullptr) return d.error("cannot read the frame-rate range: " + takeMessage(err));
-  if (!std::isfinite(fps) || !r.contains(fps)) return outOfRange(d.uri, "frame rate", fps, r, "fps");
+  FLAME_TRY(checkInRange(d.uri, "frame rate", fps, r, "fps"));
   arv_camera_set_frame_rate(d.camera, fps, &err);
-  if (err != nullptr) return d.error("cannot set frame rate " + num(fps) + " fps: " + takeMessage(err));
+  if (err != nullptr) return d.error("cannot set frame rate " + formatNumber(fps) + " fps: " + takeMessage(err));
   d.refreshInfo();
   return {};
 }
@@ -793,7 +775,7 @@ void AravisSource::Impl::run() {
         break;
       }
       if (mode == TriggerMode::FreeRun && quiet > limit) {
-        why = fail(label + ": camera lost (no frame for " + num(std::round(quiet * 10) / 10) + " s)");
+        why = fail(label + ": camera lost (no frame for " + formatNumber(std::round(quiet * 10) / 10) + " s)");
         break;
       }
       continue;
@@ -915,7 +897,7 @@ Status AravisSource::Impl::deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids) {
   fi.frameId = step.id;
   fi.deviceTimestampNs = static_cast<int64_t>(arv_buffer_get_timestamp(buffer));
   guint64 system = arv_buffer_get_system_timestamp(buffer);
-  fi.hostTimestampNs = system != 0 ? static_cast<int64_t>(system) : realtimeNs();
+  fi.hostTimestampNs = system != 0 ? static_cast<int64_t>(system) : hostTimeNs();
   fi.exposureUs = exposureUs.load();
   fi.gainDb = gainDb.load();
   fi.bitDepth = aravis.dataBitDepth != 0 && bufferFormat->bitDepth == 16 ? aravis.dataBitDepth : bufferFormat->bitDepth;

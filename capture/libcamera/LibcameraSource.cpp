@@ -30,6 +30,7 @@
 #include <libcamera/request.h>
 #include <libcamera/stream.h>
 
+#include "capture/BackendSupport.h"
 #include "capture/SequenceCounter.h"
 #include "capture/libcamera/LibcameraFormats.h"
 
@@ -55,17 +56,6 @@ Result<std::shared_ptr<lc::CameraManager>> cameraManager() {
     return fail(std::string("libcamera: cannot start the camera manager: ") + std::strerror(-r));
   gManager = m;
   return m;
-}
-
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-int64_t realtimeNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
 }
 
 std::string modelOf(const lc::Camera& camera) {
@@ -273,9 +263,7 @@ Status LibcameraSource::setExposureUs(double us) {
   Impl& d = *impl_;
   const Range r = d.caps.exposureUs;
   if (r.max <= 0.0) return fail(d.info.uri + ": exposure cannot be set (the camera has no ExposureTime control)");
-  if (!std::isfinite(us) || !r.contains(us))
-    return fail(d.info.uri + ": exposure " + number(us) + " µs is out of range [" + number(r.min) + ", " +
-                number(r.max) + "] µs");
+  FLAME_TRY(checkInRange(d.info.uri, "exposure", us, r, "µs"));
   std::lock_guard lock(d.controlsMutex);
   d.pendingExposure = static_cast<int32_t>(std::lround(us));
   return {};
@@ -285,9 +273,7 @@ Status LibcameraSource::setGainDb(double db) {
   Impl& d = *impl_;
   const Range r = d.caps.gainDb;
   if (r.max <= r.min) return fail(d.info.uri + ": gain cannot be set (the camera has no AnalogueGain control)");
-  if (!std::isfinite(db) || !r.contains(db))
-    return fail(d.info.uri + ": gain " + number(db) + " dB is out of range [" + number(r.min) + ", " + number(r.max) +
-                "] dB");
+  FLAME_TRY(checkInRange(d.info.uri, "gain", db, r, "dB"));
   std::lock_guard lock(d.controlsMutex);
   d.pendingGain = static_cast<float>(dbToLinearGain(db));
   return {};
@@ -299,9 +285,7 @@ Status LibcameraSource::setFrameRate(double fps) {
   const Range r = d.caps.frameRate;
   if (r.max <= 0.0)
     return fail(d.info.uri + ": the frame rate cannot be set (the camera has no FrameDurationLimits control)");
-  if (!std::isfinite(fps) || !r.contains(fps))
-    return fail(d.info.uri + ": frame rate " + number(fps) + " fps is out of range [" + number(r.min) + ", " +
-                number(r.max) + "] fps");
+  FLAME_TRY(checkInRange(d.info.uri, "frame rate", fps, r, "fps"));
   d.frameDurationUs = std::llround(1e6 / fps);
   std::lock_guard lock(d.infoMutex);
   d.info.fps = 1e6 / static_cast<double>(*d.frameDurationUs);
@@ -476,7 +460,7 @@ void LibcameraSource::Impl::process(lc::Request* request) {
   const lc::ControlList& md = request->metadata();
   fi.deviceTimestampNs =
       static_cast<int64_t>(md.get(lc::controls::SensorTimestamp).value_or(static_cast<int64_t>(meta.timestamp)));
-  fi.hostTimestampNs = realtimeNs();
+  fi.hostTimestampNs = hostTimeNs();
   fi.exposureUs = md.get(lc::controls::ExposureTime).value_or(0);
   fi.gainDb = linearGainToDb(md.get(lc::controls::AnalogueGain).value_or(1.0f));
   fi.bitDepth = layout->bitDepth;

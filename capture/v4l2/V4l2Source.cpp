@@ -12,6 +12,8 @@
 #include <cstring>
 #include <sstream>
 
+#include "capture/BackendSupport.h"
+
 namespace flame::capture {
 
 namespace {
@@ -21,19 +23,6 @@ namespace {
 constexpr uint32_t kPreference[] = {fourcc::Y12, fourcc::Y12P, fourcc::Y16, fourcc::Y10, fourcc::Y10P, fourcc::GREY};
 
 std::string errnoText(int e) { return std::strerror(e); }
-
-// Whole numbers without an exponent ("1000000", not "1e+06"): these end up in user messages.
-std::string number(double v) {
-  if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-int64_t realtimeNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 std::string cString(const uint8_t* text, std::size_t size) {
   return std::string(reinterpret_cast<const char*>(text), strnlen(reinterpret_cast<const char*>(text), size));
@@ -337,9 +326,7 @@ Status V4l2Source::setExposureUs(double us) {
   if (exposure_.id == 0)
     return fail(info_.uri + ": exposure cannot be set (the device has no absolute exposure control)");
   const Range range = caps_.exposureUs;
-  if (!std::isfinite(us) || !range.contains(us))
-    return fail(info_.uri + ": exposure " + number(us) + " µs is out of range [" + number(range.min) + ", " +
-                number(range.max) + "] µs");
+  FLAME_TRY(checkInRange(info_.uri, "exposure", us, range, "µs"));
   // The control counts 100 µs units in steps of `step`.
   const long units = std::lround(us / 100.0);
   int32_t value = static_cast<int32_t>(exposure_.min + (units - exposure_.min) / exposure_.step * exposure_.step);
@@ -357,9 +344,7 @@ Status V4l2Source::setExposureUs(double us) {
 Status V4l2Source::setGainDb(double gain) {
   if (gain_.id == 0) return fail(info_.uri + ": gain cannot be set (the device has no gain control)");
   const Range range = caps_.gainDb;
-  if (!std::isfinite(gain) || !range.contains(gain))
-    return fail(info_.uri + ": gain " + number(gain) + " is out of range [" + number(range.min) + ", " +
-                number(range.max) + "] (the driver's units)");
+  FLAME_TRY(checkInRange(info_.uri, "gain", gain, range, "", "(the driver's units)"));
   FLAME_TRY(setControl(gain_, static_cast<int32_t>(std::lround(gain)), "the gain"));
   v4l2_control back{};
   back.id = gain_.id;
@@ -373,9 +358,9 @@ Status V4l2Source::setFrameRate(double fps) {
   if (running()) return fail(info_.uri + ": the frame rate cannot be changed while streaming");
   if (!canSetFrameRate_) return fail(info_.uri + ": the driver does not support setting the frame rate");
   const Range range = caps_.frameRate;
+  // A driver that reports no range takes any positive rate.
   if (!std::isfinite(fps) || fps <= 0.0 || (range.max > 0.0 && !range.contains(fps)))
-    return fail(info_.uri + ": frame rate " + number(fps) + " fps is out of range [" + number(range.min) + ", " +
-                number(range.max) + "] fps");
+    return rangeError(info_.uri, "frame rate", fps, range, "fps");
   v4l2_streamparm parm{};
   parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   parm.parm.capture.timeperframe = {1000, static_cast<uint32_t>(std::lround(fps * 1000.0))};
@@ -553,7 +538,7 @@ void V4l2Source::run() {
       fi.frameId = step.id;
       fi.deviceTimestampNs =
           static_cast<int64_t>(b.timestamp.tv_sec) * 1000000000 + static_cast<int64_t>(b.timestamp.tv_usec) * 1000;
-      fi.hostTimestampNs = realtimeNs();
+      fi.hostTimestampNs = hostTimeNs();
       {
         std::lock_guard lock(infoMutex_);
         fi.exposureUs = info_.exposureUs;
