@@ -22,6 +22,7 @@
 
 #include <arv.h>
 
+#include "capture/BackendSupport.h"
 #include "capture/aravis/ArrivedBytes.h"
 #include "capture/aravis/DemoCamera.h"
 #include "capture/aravis/FrameIdUnwrapper.h"
@@ -35,18 +36,6 @@ std::string takeMessage(GError*& error) {
   std::string message = error != nullptr && error->message != nullptr ? error->message : "unknown error";
   g_clear_error(&error);
   return message;
-}
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-int64_t realtimeNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
 // What an ArvBuffer becomes. Every status but success is a failed frame, as Aravis counts it
@@ -121,9 +110,9 @@ Status AravisOptions::check() const {
   if (dataBitDepth != 0 && !isSupportedBitDepth(dataBitDepth))
     return fail("aravis: data bit depth must be 8, 10, 12 or 16, got " + std::to_string(dataBitDepth));
   if (!(lostAfterS > 0.0) || lostAfterS > 60.0)
-    return fail("aravis: camera-lost timeout must be in (0, 60] s, got " + num(lostAfterS));
+    return fail("aravis: camera-lost timeout must be in (0, 60] s, got " + formatNumber(lostAfterS));
   if (!(controlWaitS >= 0.0) || controlWaitS > 600.0)
-    return fail("aravis: the wait for control must lie in [0, 600] s, got " + num(controlWaitS));
+    return fail("aravis: the wait for control must lie in [0, 600] s, got " + formatNumber(controlWaitS));
   return {};
 }
 
@@ -270,7 +259,7 @@ struct AravisSource::Impl {
     if (!stillAnswers()) return stoppedAnswering();
     const std::string ip = controllerIp();
     const std::string holder = "held by another controller" + (ip.empty() ? std::string() : " (IP " + ip + ")");
-    std::cerr << "flame: " << uri << ": " << holder << "; waiting up to " << num(aravis.controlWaitS)
+    std::cerr << "flame: " << uri << ": " << holder << "; waiting up to " << formatNumber(aravis.controlWaitS)
               << " s for it to let go\n";
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(aravis.controlWaitS);
     for (;;) {
@@ -281,7 +270,7 @@ struct AravisSource::Impl {
     }
     // Its connection would wait out GVCP retries to release a control it never had.
     lost.store(true);
-    return fail(uri + ": " + holder + " for the " + num(aravis.controlWaitS) +
+    return fail(uri + ": " + holder + " for the " + formatNumber(aravis.controlWaitS) +
                 " s waited; close the program that has it open, or wait for its heartbeat to time out");
   }
 
@@ -628,13 +617,6 @@ SourceCapabilities AravisSource::capabilities() const {
   return caps;
 }
 
-namespace {
-Status outOfRange(const std::string& uri, const char* what, double value, const Range& r, const char* unit) {
-  return fail(uri + ": " + what + " " + num(value) + " " + unit + " is out of range [" + num(r.min) + ", " +
-              num(r.max) + "] " + unit);
-}
-}  // namespace
-
 Status AravisSource::setExposureUs(double us) {
   Impl& d = *impl_;
   if (!d.unanswered.empty()) return d.stoppedAnswering();
@@ -643,9 +625,9 @@ Status AravisSource::setExposureUs(double us) {
   GError* err = nullptr;
   arv_camera_get_exposure_time_bounds(d.camera, &r.min, &r.max, &err);
   if (err != nullptr) return d.error("cannot read the exposure range: " + takeMessage(err));
-  if (!std::isfinite(us) || !r.contains(us)) return outOfRange(d.uri, "exposure", us, r, "µs");
+  FLAME_TRY(checkInRange(d.uri, "exposure", us, r, "µs"));
   arv_camera_set_exposure_time(d.camera, us, &err);
-  if (err != nullptr) return d.error("cannot set exposure " + num(us) + " µs: " + takeMessage(err));
+  if (err != nullptr) return d.error("cannot set exposure " + formatNumber(us) + " µs: " + takeMessage(err));
   d.refreshInfo();
   return {};
 }
@@ -658,9 +640,9 @@ Status AravisSource::setGainDb(double db) {
   GError* err = nullptr;
   arv_camera_get_gain_bounds(d.camera, &r.min, &r.max, &err);
   if (err != nullptr) return d.error("cannot read the gain range: " + takeMessage(err));
-  if (!std::isfinite(db) || !r.contains(db)) return outOfRange(d.uri, "gain", db, r, "dB");
+  FLAME_TRY(checkInRange(d.uri, "gain", db, r, "dB"));
   arv_camera_set_gain(d.camera, db, &err);
-  if (err != nullptr) return d.error("cannot set gain " + num(db) + " dB: " + takeMessage(err));
+  if (err != nullptr) return d.error("cannot set gain " + formatNumber(db) + " dB: " + takeMessage(err));
   d.refreshInfo();
   return {};
 }
@@ -673,9 +655,9 @@ Status AravisSource::setFrameRate(double fps) {
   GError* err = nullptr;
   arv_camera_get_frame_rate_bounds(d.camera, &r.min, &r.max, &err);
   if (err != nullptr) return d.error("cannot read the frame-rate range: " + takeMessage(err));
-  if (!std::isfinite(fps) || !r.contains(fps)) return outOfRange(d.uri, "frame rate", fps, r, "fps");
+  FLAME_TRY(checkInRange(d.uri, "frame rate", fps, r, "fps"));
   arv_camera_set_frame_rate(d.camera, fps, &err);
-  if (err != nullptr) return d.error("cannot set frame rate " + num(fps) + " fps: " + takeMessage(err));
+  if (err != nullptr) return d.error("cannot set frame rate " + formatNumber(fps) + " fps: " + takeMessage(err));
   d.refreshInfo();
   return {};
 }
@@ -904,7 +886,7 @@ void AravisSource::Impl::run() {
         break;
       }
       if (mode == TriggerMode::FreeRun && quiet > limit) {
-        why = fail(label + ": camera lost (no frame for " + num(std::round(quiet * 10) / 10) + " s)");
+        why = fail(label + ": camera lost (no frame for " + formatNumber(std::round(quiet * 10) / 10) + " s)");
         break;
       }
       continue;
@@ -1026,7 +1008,7 @@ Status AravisSource::Impl::deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids) {
   fi.frameId = step.id;
   fi.deviceTimestampNs = static_cast<int64_t>(arv_buffer_get_timestamp(buffer));
   guint64 system = arv_buffer_get_system_timestamp(buffer);
-  fi.hostTimestampNs = system != 0 ? static_cast<int64_t>(system) : realtimeNs();
+  fi.hostTimestampNs = system != 0 ? static_cast<int64_t>(system) : hostTimeNs();
   fi.exposureUs = exposureUs.load();
   fi.gainDb = gainDb.load();
   fi.bitDepth = aravis.dataBitDepth != 0 && bufferFormat->bitDepth == 16 ? aravis.dataBitDepth : bufferFormat->bitDepth;
