@@ -32,6 +32,8 @@ Status CurationOptions::check() const {
                minFlameArea);
   if (!(plumeLightFraction > 0.0 && plumeLightFraction <= 0.5))
     return bad("plume_light_fraction", "must lie in (0, 0.5]", plumeLightFraction);
+  if (!(saddleFraction >= 0.0 && saddleFraction < 1.0))
+    return bad("saddle_fraction", "must lie in [0, 1)", saddleFraction);
   if (downsample != 1 && downsample != 2) return bad("downsample", "must be 1 or 2", downsample);
   if (!(maxSaturatedFraction >= 0.0 && maxSaturatedFraction <= 1.0))
     return bad("max_saturated_fraction", "must lie in [0, 1]", maxSaturatedFraction);
@@ -46,6 +48,7 @@ nlohmann::json CurationOptions::toJson() const {
           {"min_component_area", minComponentArea},
           {"min_flame_area", minFlameArea},
           {"plume_light_fraction", plumeLightFraction},
+          {"saddle_fraction", saddleFraction},
           {"downsample", downsample},
           {"max_saturated_fraction", maxSaturatedFraction},
           {"reject_cut_off", rejectCutOff},
@@ -77,6 +80,7 @@ Result<CurationOptions> CurationOptions::fromJson(const nlohmann::json& j, const
   FLAME_TRY(integer("min_component_area", o.minComponentArea));
   FLAME_TRY(integer("min_flame_area", o.minFlameArea));
   FLAME_TRY(number("plume_light_fraction", o.plumeLightFraction));
+  FLAME_TRY(number("saddle_fraction", o.saddleFraction));
   FLAME_TRY(integer("downsample", o.downsample));
   FLAME_TRY(number("max_saturated_fraction", o.maxSaturatedFraction));
   if (j.contains("reject_cut_off")) {

@@ -24,6 +24,12 @@ struct CurationOptions {
   int minFlameArea = 64;
   /// A component counts as a plume when it holds at least this share of the flame's light.
   double plumeLightFraction = 0.05;
+  /// Two maxima of one connected flame are separate plumes when the dimmest level on the best path
+  /// between them (the saddle) lies below this share of the smaller peak (and more than the noise
+  /// below it): a flamelet joined to the flame by a dim bridge is still detached. 0 (the default):
+  /// components of the threshold alone — on the fixtures a saddle rule splits flames that their
+  /// truth keeps joined (docs/curation.md, "Plumes by the saddle").
+  double saddleFraction = 0.0;
   /// 2: analyse 2×2 block means (fast, what the live path needs); 1: every pixel.
   int downsample = 2;
 

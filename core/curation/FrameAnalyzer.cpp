@@ -327,31 +327,18 @@ FrameAnalysis FrameAnalyzer::segment(double background, double noise) {
     cv::compare(signal_, thresholds_, binary_, cv::CMP_GT);
   }
 
-  const int n = cv::connectedComponentsWithStats(binary_, labels_, stats_, centroids_, 8, CV_32S);
-  light_.assign(n, 0.0);
-  clipped_.assign(n, 0);
-  for (int by = 0; by < rect_.height; ++by) {
-    const int* l = labels_.ptr<int>(by);
-    const float* s = signal_.ptr<float>(by);
-    const uint8_t* c = saturated_.ptr<uint8_t>(by);
-    for (int bx = 0; bx < rect_.width; ++bx)
-      if (l[bx]) {
-        light_[l[bx]] += s[bx] - bg;
-        clipped_[l[bx]] += c[bx];
-      }
-  }
-
+  out.splitSaddle = flood(bg, options_.noiseK * noise);
+  const int n = static_cast<int>(sets_.size());
   const int blockPixels = f_ * f_;
   double total = 0.0;
   int largest = 0;
-  for (int i = 1; i < n; ++i) {
-    const int area = stats_.at<int>(i, cv::CC_STAT_AREA);
-    if (area < minComponentBlocks_) continue;
+  for (const Basin& b : sets_) {
+    if (b.area < minComponentBlocks_) continue;
     ++out.components;
-    total += light_[i];
-    largest = std::max(largest, area);
-    out.area += area * blockPixels;
-    out.saturatedPixels += clipped_[i];
+    total += b.light;
+    largest = std::max(largest, b.area);
+    out.area += b.area * blockPixels;
+    out.saturatedPixels += b.clipped;
   }
   out.light = total * blockPixels;
   out.saturatedFraction = out.area > 0 ? static_cast<double>(out.saturatedPixels) / out.area : 0.0;
@@ -359,23 +346,109 @@ FrameAnalysis FrameAnalyzer::segment(double background, double noise) {
   if (!out.flamePresent) return out;
 
   std::vector<uint8_t> plume(n, 0);
-  for (int i = 1; i < n; ++i) {
-    if (stats_.at<int>(i, cv::CC_STAT_AREA) < minComponentBlocks_) continue;
-    if (light_[i] < options_.plumeLightFraction * total) continue;
+  for (int i = 0; i < n; ++i) {
+    const Basin& b = sets_[i];
+    if (b.area < minComponentBlocks_) continue;
+    if (b.light < options_.plumeLightFraction * total) continue;
     plume[i] = 1;
     ++out.plumes;
-    const cv::Rect box((rect_.x + stats_.at<int>(i, cv::CC_STAT_LEFT)) * f_,
-                       (rect_.y + stats_.at<int>(i, cv::CC_STAT_TOP)) * f_, stats_.at<int>(i, cv::CC_STAT_WIDTH) * f_,
-                       stats_.at<int>(i, cv::CC_STAT_HEIGHT) * f_);
+    const cv::Rect box((rect_.x + b.x0) * f_, (rect_.y + b.y0) * f_, (b.x1 - b.x0 + 1) * f_, (b.y1 - b.y0 + 1) * f_);
     out.boundingBox = out.boundingBox.empty() ? box : (out.boundingBox | box);
   }
   const int* labels = labels_.ptr<int>(0);
   for (int offset : ring_)
-    if (plume[labels[offset]]) {
+    if (labels[offset] >= 0 && plume[labels[offset]]) {
       out.touchesEdge = true;
       break;
     }
   return out;
+}
+
+// Watershed by flooding (0-dimensional persistence): the flame's blocks are visited from the
+// brightest down; a block joins the basin of its brightest visited neighbour, and two basins that
+// meet merge unless the level where they meet (the saddle) lies below saddleFraction of the
+// smaller basin's peak (and that peak stands clear of the saddle by more than the noise): then
+// they are separate plumes, however bright the bridge is against one global threshold.
+double FrameAnalyzer::flood(float bg, double minDepth) {
+  double split = 0.0;
+  const int w = rect_.width, h = rect_.height;
+  labels_.create(rect_.size(), CV_32SC1);
+  labels_.setTo(-1);
+  order_.clear();
+  for (int by = 0; by < h; ++by) {
+    const uint8_t* b = binary_.ptr<uint8_t>(by);
+    for (int bx = 0; bx < w; ++bx)
+      if (b[bx]) order_.push_back(by * w + bx);
+  }
+  const float* s = signal_.ptr<float>(0);
+  std::stable_sort(order_.begin(), order_.end(), [s](int a, int b) { return s[a] > s[b]; });
+  parent_.clear();
+  sets_.clear();
+  auto find = [this](int i) {
+    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
+    return i;
+  };
+  int* label = labels_.ptr<int>(0);
+  const uint8_t* clipped = saturated_.ptr<uint8_t>(0);
+  const double fraction = options_.saddleFraction;
+  int roots[8];
+  for (int idx : order_) {
+    const int y = idx / w, x = idx % w;
+    int nr = 0;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx == 0 && dy == 0) || y + dy < 0 || y + dy >= h || x + dx < 0 || x + dx >= w) continue;
+        const int l = label[idx + dy * w + dx];
+        if (l < 0) continue;
+        const int r = find(l);
+        if (std::find(roots, roots + nr, r) == roots + nr) roots[nr++] = r;
+      }
+    const double level = static_cast<double>(s[idx]) - bg;
+    int main;
+    if (nr == 0) {
+      main = static_cast<int>(sets_.size());
+      parent_.push_back(main);
+      sets_.push_back({level, 0.0, 0, 0, x, y, x, y});
+    } else {
+      main = roots[0];
+      for (int k = 1; k < nr; ++k)
+        if (sets_[roots[k]].peak > sets_[main].peak) main = roots[k];
+      for (int k = 0; k < nr; ++k) {
+        const int r = roots[k];
+        if (r == main) continue;
+        const double smaller = std::min(sets_[main].peak, sets_[r].peak);
+        const bool separate = level < fraction * smaller && smaller - level > minDepth;
+        if (separate) {
+          split = std::max(split, level / smaller);
+          continue;
+        }
+        parent_[r] = main;
+        Basin& m = sets_[main];
+        const Basin& o = sets_[r];
+        m.light += o.light;
+        m.area += o.area;
+        m.clipped += o.clipped;
+        m.x0 = std::min(m.x0, o.x0);
+        m.y0 = std::min(m.y0, o.y0);
+        m.x1 = std::max(m.x1, o.x1);
+        m.y1 = std::max(m.y1, o.y1);
+      }
+    }
+    label[idx] = main;
+    Basin& m = sets_[main];
+    m.light += level;
+    m.area += 1;
+    m.clipped += clipped[idx];
+    m.x0 = std::min(m.x0, x);
+    m.y0 = std::min(m.y0, y);
+    m.x1 = std::max(m.x1, x);
+    m.y1 = std::max(m.y1, y);
+  }
+  // Every block names its final basin; the basins that merged away are emptied.
+  for (int idx : order_) label[idx] = find(label[idx]);
+  for (int i = 0; i < static_cast<int>(sets_.size()); ++i)
+    if (parent_[i] != i) sets_[i].area = 0;
+  return split;
 }
 
 }  // namespace flame::curation

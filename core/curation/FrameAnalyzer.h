@@ -31,6 +31,8 @@ struct FrameAnalysis {
   cv::Rect boundingBox;
   /// A plume reaches the edge of the analysed region.
   bool touchesEdge = false;
+  /// The highest saddle, as a share of the smaller peak, at which two basins were kept apart (0: none).
+  double splitSaddle = 0.0;
   /// The flame's peak (DN above background, single-pixel outliers ignored) and the threshold used
   /// against it; `noise` is the noise level of the analysed (downsampled) values: the estimate from
   /// the frame, or the median of the calibration's map.
@@ -69,6 +71,14 @@ class FrameAnalyzer {
   void estimateFromHistogram(int bitDepth, double& background, double& noise);
   void estimateFromSamples(double& background, double& noise);
   FrameAnalysis segment(double background, double noise);
+  double flood(float background, double minDepth);
+
+  // A basin of the flooding: peak and light in DN above the background, blocks, clipped pixels, box.
+  struct Basin {
+    double peak, light;
+    int area, clipped;
+    int x0, y0, x1, y1;
+  };
 
   CurationOptions options_;
   AnalysisRegion region_;
@@ -84,11 +94,11 @@ class FrameAnalyzer {
   int minFlameBlocks_ = 1;
 
   // Scratch, reused frame to frame.
-  cv::Mat signal_, saturated_, binary_, thresholds_, labels_, stats_, centroids_;
+  cv::Mat signal_, saturated_, binary_, thresholds_, labels_;
+  std::vector<int> order_, parent_;
+  std::vector<Basin> sets_;
   std::vector<uint32_t> histogram_;
   std::vector<float> samples_;
-  std::vector<double> light_;
-  std::vector<int> clipped_;
 };
 
 }  // namespace flame::curation

@@ -59,6 +59,53 @@ TEST(FrameAnalyzer, FaintFragmentBelowTheShareIsNoPlume) {
   EXPECT_EQ(analyzeScene(s, strict).plumes, 2);
 }
 
+// A line of small blobs from a to b whose sum peaks at about `level` DN: a bridge.
+void addLine(Scene& s, cv::Point2d a, cv::Point2d b, double level, double sigma = 1.5) {
+  const double length = std::hypot(b.x - a.x, b.y - a.y);
+  const int n = static_cast<int>(length / sigma) + 1;
+  // Blobs σ apart sum to about 2.5 times one blob's peak.
+  for (int k = 0; k <= n; ++k) {
+    const double t = static_cast<double>(k) / n;
+    s.blobs.push_back({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), sigma, sigma, level / 2.5});
+  }
+}
+
+// The case: a 2,000 DN flamelet above a 1,400 DN flame, joined by a bridge of about 80 DN,
+// which the 2 %-of-peak threshold (40 DN) keeps: one component, but the saddle between the two
+// maxima lies at 6 % of the smaller peak.
+Scene bridgedFlamelet(double bridge) {
+  Scene s;
+  s.blobs.push_back({100, 140, 10, 24, 1400});
+  s.blobs.push_back({100, 45, 7, 9, 2000});
+  addLine(s, {100, 112}, {100, 60}, bridge, 1.0);  // a thread of σ 1 px, as in the smoke fixture
+  return s;
+}
+
+CurationOptions bySaddle() {
+  CurationOptions o;
+  o.saddleFraction = 0.15;
+  return o;
+}
+
+TEST(FrameAnalyzer, FlameletJoinedByADimBridgeIsASecondPlumeBySaddle) {
+  const Scene s = bridgedFlamelet(80);
+  const FrameAnalysis merged = analyzeScene(s);  // the default: components of the threshold alone
+  EXPECT_EQ(merged.plumes, 1) << "the bridge should pass the threshold, or this case shows nothing";
+  EXPECT_EQ(merged.splitSaddle, 0.0);
+  const FrameAnalysis a = analyzeScene(s, bySaddle());
+  EXPECT_EQ(a.plumes, 2) << "components " << a.components << ", split at " << a.splitSaddle;
+  EXPECT_GT(a.splitSaddle, 0.0);
+  EXPECT_LT(a.splitSaddle, 0.15);
+  EXPECT_TRUE(judge(a, {}, bySaddle()).has(Reason::MultiplePlumes));
+}
+
+TEST(FrameAnalyzer, ABrightNeckDoesNotSplitTheFlameBySaddle) {
+  // The same two maxima joined at 60 % of the smaller peak: one flame with a waist.
+  const FrameAnalysis a = analyzeScene(bridgedFlamelet(850), bySaddle());
+  EXPECT_EQ(a.plumes, 1);
+  EXPECT_TRUE(judge(a, {}, bySaddle()).accepted());
+}
+
 TEST(FrameAnalyzer, HotPixelsAndNoiseAreNoFlame) {
   Scene s;
   for (int i = 0; i < 40; ++i) s.hotPixels.push_back({(i * 37) % 200, (i * 53) % 200});

@@ -60,7 +60,8 @@ TEST(CurationAccuracy, GustyFixtureMultiPlumePrecisionAndRecall) {
       std::cout << "disagree: page " << l.truth.index << " frame " << l.truth.frameId << " truth plumes "
                 << l.truth.plumes << " found " << l.result.analysis.plumes << " (components "
                 << l.result.analysis.components << ", peak " << l.result.analysis.peak << ", threshold "
-                << l.result.analysis.threshold << ")\n";
+                << l.result.analysis.threshold << ", split at a saddle of " << l.result.analysis.splitSaddle
+                << " of the smaller peak)\n";
   }
   const double precision = tp + fp ? double(tp) / (tp + fp) : 0.0;
   const double recall = tp + fn ? double(tp) / (tp + fn) : 0.0;
