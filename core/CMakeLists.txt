@@ -15,7 +15,7 @@ function(flame_core_module name)
 endfunction()
 
 flame_core_module(curation
-                  SOURCES AnalysisConsumer.cpp AnalysisRegion.cpp CurationOptions.cpp Curator.cpp
+                  SOURCES AnalysisConsumer.cpp AnalysisRegion.cpp BackgroundModel.cpp CurationOptions.cpp Curator.cpp
                           FrameAnalyzer.cpp RunSelector.cpp Selection.cpp Verdict.cpp
                   PUBLIC_DEPS flame_capture flame_calibration opencv_core
                   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -213,7 +213,7 @@ void CurationPage::analyze() {
       selection_ = std::make_unique<curation::Selection>(*selection);
       reader_ = std::move(*holder);
       timeline_->setSelection(selection_.get());
-      saveButton_->setEnabled(chosen.ok());
+      saveButton_->setEnabled(true);  // without a run the file still holds every verdict
       showSummary();
       if (!chosen) emit errorOccurred(QString::fromStdString(chosen.error()));
       if (!selection_->frames.empty()) scrub(selection_->selected.first);
@@ -267,12 +267,17 @@ void CurationPage::showSummary() {
   for (curation::Reason r : curation::kAllReasons)
     if (std::size_t n = selection_->rejectedBy(r))
       text += QString(", %1 %2").arg(n).arg(QString::fromStdString(std::string(curation::toString(r))));
-  text += QString("\n%1 clean runs; chosen %2–%3 (%4 frames)%5")
-              .arg(selection_->runs.size())
-              .arg(selection_->selected.first)
-              .arg(selection_->selected.last)
-              .arg(selection_->selected.length())
-              .arg(selection_->userSelected ? ", chosen by hand" : "");
+  if (selection_->hasSelected)
+    text += QString("\n%1 clean runs; chosen %2–%3 (%4 frames)%5")
+                .arg(selection_->runs.size())
+                .arg(selection_->selected.first)
+                .arg(selection_->selected.last)
+                .arg(selection_->selected.length())
+                .arg(selection_->userSelected ? ", chosen by hand" : "");
+  else
+    text += QString("\n%1 clean runs; none chosen").arg(selection_->runs.size());
+  text += "\n" + QString::fromStdString(selection_->saturation.summary());
+  if (!selection_->background.empty()) text += "\n" + QString::fromStdString(selection_->background);
   summary_->setText(text);
 }
 
@@ -338,7 +343,7 @@ bool CurationPage::save(const QString& path) {
     emit errorOccurred(QString::fromStdString(st.error()));
     return false;
   }
-  if (analyzedRecording_ == session_.recording()) session_.setSelection(out);
+  if (analyzedRecording_ == session_.recording() && selection_->hasSelected) session_.setSelection(out);
   emit message("saved " + out);
   emit saved(out);
   return true;

@@ -115,6 +115,7 @@ flame_test_folder(cli
 flame_test_folder(core/curation
     analysis_consumer_test.cpp
     analysis_region_test.cpp
+    background_model_test.cpp
     curator_test.cpp
     frame_analyzer_test.cpp
     run_selector_test.cpp
@@ -145,7 +146,7 @@ flame_test_folder(gui
 )
 flame_test_folder(integration/aravis AravisLoopback_test.cpp)
 flame_test_folder(integration/calibration dark_fixture_test.cpp)
-flame_test_folder(integration/curation curation_accuracy_test.cpp)
+flame_test_folder(integration/curation curation_accuracy_test.cpp real_footage_test.cpp)
 flame_test_folder(integration/learning learning_accuracy_test.cpp)
 flame_test_folder(integration/recording disk_full_test.cpp kill_recording_test.cpp kill_writes_test.cpp)
 

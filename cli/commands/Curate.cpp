@@ -19,6 +19,7 @@ struct CurateArgs {
   long long first = -1;
   long long last = -1;
   bool keepCutOff = false;
+  bool perFrame = false;
   bool json = false;
   bool overwrite = false;
 };
@@ -33,6 +34,7 @@ int runCurate(CurateArgs& a, const GlobalOptions& g) {
   if (a.first >= 0) r.first = static_cast<std::size_t>(a.first);
   if (a.last >= 0) r.last = static_cast<std::size_t>(a.last);
   r.options.rejectCutOff = !a.keepCutOff;
+  r.estimateBackground = !a.perFrame;
   if (Status st = r.check(); !st) return reportError(st.error(), kUsageError);
   if (!r.roi.empty())
     if (auto roi = capture::parseRoi(r.roi, "--roi"); !roi) return reportError(roi.error(), kUsageError);
@@ -58,21 +60,29 @@ int runCurate(CurateArgs& a, const GlobalOptions& g) {
     j["rejected"] = s.frames.size() - accepted;
     for (curation::Reason reason : curation::kAllReasons)
       j["rejected_by"][std::string(curation::toString(reason))] = s.rejectedBy(reason);
+    j["background"] = s.background.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.background);
+    j["saturation"] = {{"frame_fraction", s.saturation.frameFraction()},
+                       {"pixel_fraction", s.saturation.pixelFraction},
+                       {"median_fraction", s.saturation.medianFraction},
+                       {"limit", s.saturation.limit},
+                       {"throughout", s.saturation.throughout}};
     j["runs"] = nlohmann::json::array();
     for (const auto& run : s.runs) j["runs"].push_back({{"first_index", run.first}, {"last_index", run.last}});
     if (chosen) {
       j["selected"] = {{"first_index", s.selected.first},
                        {"last_index", s.selected.last},
                        {"by", s.userSelected ? "user" : "score"}};
-      j["out"] = a.out;
     } else {
       j["selected"] = nullptr;
       j["error"] = chosen.error();
     }
+    j["out"] = a.out;
     std::printf("%s\n", j.dump(1).c_str());
   } else if (!g.quiet) {
     std::printf("%s: %zu frames, %zu accepted, %zu rejected\n", s.recording.path.c_str(), s.frames.size(), accepted,
                 s.frames.size() - accepted);
+    if (!s.background.empty()) std::printf("%s\n", s.background.c_str());
+    std::printf("%s\n", s.saturation.summary().c_str());
     for (curation::Reason reason : curation::kAllReasons)
       if (std::size_t n = s.rejectedBy(reason))
         std::printf("  %-16s %zu\n", std::string(curation::toString(reason)).c_str(), n);
@@ -81,8 +91,9 @@ int runCurate(CurateArgs& a, const GlobalOptions& g) {
     if (chosen)
       std::printf("selected: %s, by %s\n", runText(s.selected).c_str(), s.userSelected ? "--first/--last" : "score");
   }
-  if (!chosen) return reportError(chosen.error());
+  // The selection file is written either way: without a run it still holds every verdict to look at.
   if (Status st = s.save(a.out); !st) return reportError(st.error());
+  if (!chosen) return reportError(chosen.error() + " (the verdicts are in " + a.out + ")");
   if (!g.quiet && !a.json) std::printf("wrote %s\n", a.out.c_str());
   return kOk;
 }
@@ -95,7 +106,7 @@ const bool registered = registerCommand(
        app.add_option("--in", a->request.recording, "Recording NAME.flrec")->required();
        app.add_option("--out", a->out, "Selection file to write (SEL.json)")->required();
        app.add_option("--dark", a->request.dark,
-                      "Dark calibration NAME.fldark (default: estimate the background per frame)");
+                      "Dark calibration NAME.fldark (default: estimate the recording's static background)");
        app.add_option("--roi", a->request.roi, "Analyse only x,y,w,h");
        app.add_option("--mask", a->request.mask, "Analyse only where this image (PNG, …) is nonzero");
        app.add_option("--length", o.runLength, "Frames to select; 0: the whole best clean run")->capture_default_str();
@@ -110,7 +121,14 @@ const bool registered = registerCommand(
            ->capture_default_str();
        app.add_option("--max-saturated", o.maxSaturatedFraction, "Largest clipped share of the flame accepted")
            ->capture_default_str();
+       app.add_option("--saddle-fraction", o.saddleFraction,
+                      "Two maxima are separate plumes when the saddle between them is below this share of the "
+                      "smaller peak")
+           ->capture_default_str();
        app.add_flag("--keep-cut-off", a->keepCutOff, "Accept frames whose flame touches the region's edge");
+       app.add_flag("--background-per-frame", a->perFrame,
+                    "Without --dark, estimate one background level from each frame instead of the recording's "
+                    "static background");
        app.add_flag("--overwrite", a->overwrite,
                     "Replace an existing selection file (anything but a JSON file is refused)");
        app.add_flag("--json", a->json, "Print the summary as JSON");

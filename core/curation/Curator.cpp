@@ -3,6 +3,7 @@
 
 #include "calibration/DarkCorrector.h"
 #include "capture/RecordingReader.h"
+#include "core/curation/BackgroundModel.h"
 #include "core/curation/FrameAnalyzer.h"
 
 #include <algorithm>
@@ -41,8 +42,10 @@ Selection Curator::fromResults(const RecordingIdentity& recording, const Curatio
     e.boundingBox = r.analysis.boundingBox;
     e.touchesEdge = r.analysis.touchesEdge;
     s.frames.push_back(e);
-    runFrames.push_back({e.frameId, e.accepted(), static_cast<double>(e.area), r.analysis.saturatedPixels});
   }
+  s.saturation = SaturationReport::apply(s.frames, options);
+  for (const auto& e : s.frames)
+    runFrames.push_back({e.frameId, e.accepted(), static_cast<double>(e.area), e.saturatedPixels});
   s.runs = RunSelector(std::move(runFrames)).runs();
   return s;
 }
@@ -81,7 +84,18 @@ Result<Selection> Curator::analyze(const CurateRequest& request, const Progress&
     FLAME_TRY(corrector->matchRecording(reader.info()));
     noise = corrector->dark().noise;
   }
-  auto analyzer = FrameAnalyzer::create(request.options, *region, noise);
+  // Without a dark, the recording's own static background stands in for it (a lit jar, a wall, the
+  // camera's black level and fixed pattern): subtracted like a dark level, with its noise map.
+  cv::Mat level;
+  std::string background;
+  if (!corrector && request.estimateBackground && reader.size() >= BackgroundModel::kMinFrames) {
+    auto model = BackgroundModel::estimate(reader);
+    if (!model) return std::move(model).takeError();
+    noise = model->noise;
+    level = model->level;
+    background = model->description();
+  }
+  auto analyzer = FrameAnalyzer::create(request.options, *region, noise, level);
   if (!analyzer) return std::move(analyzer).takeError();
 
   std::vector<FrameResult> results;
@@ -110,10 +124,40 @@ Result<Selection> Curator::analyze(const CurateRequest& request, const Progress&
   s.roi = request.mask.empty() ? request.roi : std::string();
   s.mask = request.mask;
   s.dark = request.dark;
+  s.background = background;
   return s;
 }
 
+std::string Curator::advice(const Selection& selection, const CurateRequest& request) {
+  Reason worst = Reason::NoFlame;
+  std::size_t most = 0;
+  for (Reason r : kAllReasons)
+    if (selection.rejectedBy(r) > most) {
+      most = selection.rejectedBy(r);
+      worst = r;
+    }
+  const std::string share = std::to_string(most) + " of " + std::to_string(selection.frames.size()) + " frames are " +
+                            std::string(toString(worst));
+  if (most == 0 || selection.acceptedCount() * 2 > selection.frames.size())
+    return "the accepted frames are scattered in short runs: try a smaller --length";
+  switch (worst) {
+    case Reason::Saturated:
+      return share + ": lower the exposure or gain, or accept clipping with --max-saturated " +
+             std::to_string(std::min(1.0, 2.0 * std::max(selection.saturation.medianFraction, 0.01))).substr(0, 4);
+    case Reason::MultiplePlumes:
+      return share + ": frame a single flame with --roi or --mask";
+    case Reason::NoFlame:
+      return share + (request.dark.empty() ? ": check --roi/--mask, or give a --dark" : ": check --roi/--mask");
+    case Reason::CutOff:
+      return share + ": widen --roi, or accept it with --keep-cut-off";
+    case Reason::Incomplete:
+      return share + ": the camera delivered partial frames; record again";
+  }
+  return share;
+}
+
 Status Curator::select(Selection& selection, const CurateRequest& request) {
+  selection.hasSelected = false;
   const std::string& rec = selection.recording.path;
   if (selection.frames.empty()) return fail(rec + ": the recording has no frames");
   bool anyFlame = false;
@@ -134,8 +178,12 @@ Status Curator::select(Selection& selection, const CurateRequest& request) {
   } else {
     chosen = selector.choose(request.options.runLength);
   }
-  if (!chosen) return fail(rec + ": " + chosen.error());
+  if (!chosen) {
+    if (request.first) return fail(rec + ": " + chosen.error());
+    return fail(rec + ": " + chosen.error() + "; " + advice(selection, request));
+  }
   selection.selected = *chosen;
+  selection.hasSelected = true;
   selection.userSelected = request.first.has_value();
   return {};
 }

@@ -20,6 +20,9 @@ struct CurateRequest {
   std::string dark;       ///< .fldark to subtract, or "" to estimate the background from each frame
   std::string roi;        ///< "x,y,w,h", or ""
   std::string mask;       ///< mask image (nonzero = analysed), or ""
+  /// Without a dark: estimate the recording's static background (BackgroundModel) and use it as
+  /// the dark; false: estimate one background level from each frame alone.
+  bool estimateBackground = true;
   CurationOptions options;
   std::optional<std::size_t> first;  ///< user override of the selected run (page indices)
   std::optional<std::size_t> last;
@@ -38,8 +41,11 @@ class Curator {
   /// Fails for a missing or empty recording, a bad dark, ROI or mask (each message names it).
   static Result<Selection> analyze(const CurateRequest& request, const Progress& progress = {});
   /// Chooses the run (or validates the user's --first/--last) and stores it in `selection`.
-  /// Fails when no frame shows a flame, or when no clean run is long enough.
+  /// Fails when no frame shows a flame, or when no clean run is long enough; the message then ends
+  /// with advice() and `selection` keeps every verdict (hasSelected false), to be saved anyway.
   static Status select(Selection& selection, const CurateRequest& request);
+  /// What to try when nothing could be selected, from the reasons that rejected the most frames.
+  static std::string advice(const Selection& selection, const CurateRequest& request);
   /// analyze() then select().
   static Result<Selection> run(const CurateRequest& request, const Progress& progress = {});
 

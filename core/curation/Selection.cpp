@@ -1,6 +1,7 @@
 // Selection: writing and validating the selection file, and matching it against a recording.
 #include "core/curation/Selection.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -128,7 +129,12 @@ std::string Selection::toString() const {
   settingsJson["roi"] = roi.empty() ? json(nullptr) : json(roi);
   settingsJson["mask"] = mask.empty() ? json(nullptr) : json(mask);
   settingsJson["dark"] = dark.empty() ? json(nullptr) : json(dark);
+  settingsJson["background"] = background.empty() ? json(nullptr) : json(background);
   j["settings"] = settingsJson;
+  j["saturation"] = {{"flame_frames", saturation.flameFrames},       {"clipped_frames", saturation.clippedFrames},
+                     {"frame_fraction", saturation.frameFraction()}, {"pixel_fraction", saturation.pixelFraction},
+                     {"median_fraction", saturation.medianFraction}, {"limit", saturation.limit},
+                     {"throughout", saturation.throughout}};
   json framesJson = json::array();
   for (const auto& f : frames) {
     json reasons = json::array();
@@ -150,9 +156,58 @@ std::string Selection::toString() const {
   json runsJson = json::array();
   for (const auto& r : runs) runsJson.push_back(runJson(r));
   j["runs"] = runsJson;
-  j["selected"] = runJson(selected);
-  j["selected"]["by"] = userSelected ? "user" : "score";
+  if (hasSelected) {
+    j["selected"] = runJson(selected);
+    j["selected"]["by"] = userSelected ? "user" : "score";
+  } else {
+    j["selected"] = nullptr;
+  }
   return j.dump(1) + "\n";
+}
+
+std::string SaturationReport::summary() const {
+  char text[320];
+  if (clippedFrames == 0) {
+    std::snprintf(text, sizeof text, "clipping: none in the %zu flame frames", flameFrames);
+    return text;
+  }
+  std::snprintf(text, sizeof text,
+                "clipping: %.1f%% of the %zu flame frames, %.1f%% of the flame pixels (median frame %.1f%%); %s "
+                "%.1f%%",
+                100.0 * frameFraction(), flameFrames, 100.0 * pixelFraction, 100.0 * medianFraction,
+                throughout ? "clipped throughout, so frames are rejected as saturated only above"
+                           : "frames are rejected as saturated above",
+                100.0 * limit);
+  return text;
+}
+
+SaturationReport SaturationReport::apply(std::vector<FrameEntry>& frames, const CurationOptions& options) {
+  SaturationReport r;
+  r.limit = options.maxSaturatedFraction;
+  std::vector<double> shares;
+  long long clipped = 0, area = 0;
+  std::size_t over = 0;
+  for (const auto& f : frames) {
+    if (!f.flamePresent) continue;
+    ++r.flameFrames;
+    r.clippedFrames += f.saturatedPixels > 0;
+    clipped += f.saturatedPixels;
+    area += f.area;
+    shares.push_back(f.saturatedFraction);
+    over += f.saturatedFraction > options.maxSaturatedFraction;
+  }
+  r.pixelFraction = area > 0 ? static_cast<double>(clipped) / static_cast<double>(area) : 0.0;
+  if (!shares.empty()) {
+    std::nth_element(shares.begin(), shares.begin() + static_cast<std::ptrdiff_t>(shares.size() / 2), shares.end());
+    r.medianFraction = shares[shares.size() / 2];
+  }
+  r.throughout = 2 * over > r.flameFrames;
+  if (!r.throughout) return r;
+  r.limit = std::max(options.maxSaturatedFraction, kThroughoutFactor * r.medianFraction);
+  for (auto& f : frames)
+    if (f.saturatedFraction <= r.limit)
+      f.reasons.erase(std::remove(f.reasons.begin(), f.reasons.end(), Reason::Saturated), f.reasons.end());
+  return r;
 }
 
 Status Selection::save(const std::string& path) const {
@@ -211,6 +266,9 @@ Result<Selection> Selection::fromString(const std::string& text, const std::stri
     auto roi = rd.optionalString(**settings, "roi", "settings");
     auto mask = rd.optionalString(**settings, "mask", "settings");
     auto dark = rd.optionalString(**settings, "dark", "settings");
+    auto background = rd.optionalString(**settings, "background", "settings");
+    if (!background) return std::move(background).takeError();
+    s.background = *background;
     if (!roi) return std::move(roi).takeError();
     if (!mask) return std::move(mask).takeError();
     if (!dark) return std::move(dark).takeError();
@@ -336,8 +394,31 @@ Result<Selection> Selection::fromString(const std::string& text, const std::stri
     }
     s.runs.push_back(*run);
   }
+  // The clipping report is informative: measured again from the frames when absent.
+  if (j.contains("saturation")) {
+    const json& sat = j.at("saturation");
+    FLAME_TRY(rd.object(sat, "saturation"));
+    for (const char* key : {"flame_frames", "clipped_frames"})
+      if (auto v = rd.unsignedInt(sat, key, "saturation"); !v) return std::move(v).takeError();
+    for (const char* key : {"pixel_fraction", "median_fraction", "limit"})
+      if (auto v = rd.number(sat, key, "saturation"); !v) return std::move(v).takeError();
+    auto throughout = rd.boolean(sat, "throughout", "saturation");
+    if (!throughout) return std::move(throughout).takeError();
+    s.saturation.flameFrames = sat.at("flame_frames").get<uint64_t>();
+    s.saturation.clippedFrames = sat.at("clipped_frames").get<uint64_t>();
+    s.saturation.pixelFraction = sat.at("pixel_fraction").get<double>();
+    s.saturation.medianFraction = sat.at("median_fraction").get<double>();
+    s.saturation.limit = sat.at("limit").get<double>();
+    s.saturation.throughout = *throughout;
+    if (s.saturation.clippedFrames > s.saturation.flameFrames || s.saturation.flameFrames > s.frames.size())
+      return fail(name + ": saturation.clipped_frames and flame_frames do not fit the recording's frames");
+  }
   auto selected = rd.member(j, "selected", "the file");
   if (!selected) return std::move(selected).takeError();
+  if ((*selected)->is_null()) {
+    s.hasSelected = false;
+    return s;
+  }
   auto chosen = readRun(**selected, "selected");
   if (!chosen) return std::move(chosen).takeError();
   s.selected = *chosen;

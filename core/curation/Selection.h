@@ -50,6 +50,35 @@ struct FrameEntry {
   bool accepted() const { return reasons.empty(); }
 };
 
+/// Clipping over the whole recording (docs/curation.md, "Saturation"). Consumer cameras and 8-bit
+/// video clip the core of nearly every frame: then clipping is the recording's, and only frames
+/// clipped well beyond its usual share are rejected as saturated.
+struct SaturationReport {
+  /// Frames holding a flame, and of them those with at least one clipped flame pixel.
+  std::size_t flameFrames = 0;
+  std::size_t clippedFrames = 0;
+  /// Clipped share of all flame pixels of the recording, and of the median flame frame.
+  double pixelFraction = 0.0;
+  double medianFraction = 0.0;
+  /// The clipped share above which a frame was rejected as saturated.
+  double limit = 0.0;
+  /// More than half the flame frames are clipped beyond max_saturated_fraction: the limit is
+  /// kThroughoutFactor × the median frame's share instead.
+  bool throughout = false;
+  static constexpr double kThroughoutFactor = 1.5;
+
+  /// Share of the flame frames with clipped pixels.
+  double frameFraction() const {
+    return flameFrames ? static_cast<double>(clippedFrames) / static_cast<double>(flameFrames) : 0.0;
+  }
+  /// One line: "clipping: 97.5% of the flame frames, 26.1% of the flame pixels (median frame
+  /// 26.8%); clipped throughout, so frames are rejected as saturated above 40.2%".
+  std::string summary() const;
+  /// Measures `frames` and lifts the saturated reason from frames within the limit when the
+  /// recording is clipped throughout.
+  static SaturationReport apply(std::vector<FrameEntry>& frames, const CurationOptions& options);
+};
+
 /// The selection file (docs/curation.md). `fit --selection` loads it, checks it against the
 /// recording with checkMatches() and fits the `selected` frames inside region().
 struct Selection {
@@ -62,9 +91,16 @@ struct Selection {
   std::string roi;   ///< "x,y,w,h" when --roi restricted the analysis, else ""
   std::string mask;  ///< mask image path when --mask did, else ""
   std::string dark;  ///< dark calibration used, or ""
+  /// Without a dark: how the background was estimated (BackgroundModel::description), or "" when
+  /// it was estimated from each frame alone.
+  std::string background;
+  SaturationReport saturation;
   std::vector<FrameEntry> frames;
   std::vector<FrameRun> runs;
   FrameRun selected;
+  /// False when no clean run was long enough: the file still holds every verdict ("selected": null),
+  /// and fitting from it is refused.
+  bool hasSelected = true;
   bool userSelected = false;  ///< --first/--last chose the run, not the score
   std::string source;         ///< the file it was loaded from (for messages), "" when built in memory
 

@@ -13,7 +13,8 @@
 namespace flame {
 namespace {
 
-// Pages: '1' one flame, '2' two plumes, '.' dark.
+// Pages: '1' one flame, '2' two plumes, '.' dark. The flame flickers a little, as real ones do (a
+// light that never changes is the scene's, and the background model takes it for one).
 std::string writeRecording(const std::string& dir, const std::string& pages) {
   capture::RecordingInfo info;
   info.backend = "test";
@@ -27,6 +28,7 @@ std::string writeRecording(const std::string& dir, const std::string& pages) {
   for (std::size_t i = 0; i < pages.size(); ++i) {
     test::Scene s = pages[i] == '2' ? test::twoPlumes(96, 96) : test::oneFlame(96, 96);
     if (pages[i] == '.') s.blobs.clear();
+    if (!s.blobs.empty()) s.blobs[0].amplitude *= 1.0 + 0.03 * static_cast<double>(i % 5);
     EXPECT_TRUE(writer.write(test::renderScene(s, static_cast<uint32_t>(i + 7), i)).ok());
   }
   EXPECT_TRUE(writer.close().ok());
@@ -83,7 +85,11 @@ TEST(CurateCli, AllDarkRecordingFails) {
   auto r = test::runFlamectl({"curate", "--in", rec, "--length", "3", "--out", dir + "/sel.json"});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("no flame in any of its 6 frames"), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(dir + "/sel.json"));
+  // The verdicts are written all the same, without a selected run.
+  auto s = curation::Selection::load(dir + "/sel.json");
+  ASSERT_TRUE(s.ok()) << s.error();
+  EXPECT_FALSE(s->hasSelected);
+  EXPECT_EQ(s->rejectedBy(curation::Reason::NoFlame), 6u);
 }
 
 TEST(CurateCli, NoCleanRunOfTheLengthFails) {
@@ -93,7 +99,40 @@ TEST(CurateCli, NoCleanRunOfTheLengthFails) {
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("--length 100: no clean run is that long; the longest has 4 frames"), std::string::npos)
       << r.err;
-  EXPECT_FALSE(std::filesystem::exists(dir + "/sel.json"));
+  EXPECT_NE(r.err.find("try a smaller --length"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(the verdicts are in " + dir + "/sel.json)"), std::string::npos) << r.err;
+  auto s = curation::Selection::load(dir + "/sel.json");
+  ASSERT_TRUE(s.ok()) << s.error();
+  EXPECT_FALSE(s->hasSelected);
+  EXPECT_EQ(s->acceptedCount(), 11u);
+}
+
+TEST(CurateCli, NothingAcceptedGivesAdviceWritesTheVerdictsAndFitRefusesThem) {
+  const std::string dir = test::scratchDir();
+  const std::string rec = writeRecording(dir, "11111111111111111111");
+  const std::string sel = dir + "/sel.json";
+  // An ROI that cuts the flame's top off in every frame.
+  auto r = test::runFlamectl({"curate", "--in", rec, "--roi", "30,30,40,40", "--length", "5", "--out", sel});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("no frame was accepted"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("20 of 20 frames are cut_off: widen --roi, or accept it with --keep-cut-off"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  auto s = curation::Selection::load(sel);
+  ASSERT_TRUE(s.ok()) << s.error();
+  EXPECT_FALSE(s->hasSelected);
+  EXPECT_EQ(s->rejectedBy(curation::Reason::CutOff), 20u);
+  EXPECT_NE(r.out.find("clipping: none in the 20 flame frames"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no dark: background estimated from 20 frames"), std::string::npos) << r.out;
+  // A selection without a run is no input for a fit.
+  auto fit = test::runFlamectl({"fit", "--in", rec, "--selection", sel, "--out", dir + "/m.flmodel"});
+  EXPECT_EQ(fit.exitCode, 1);
+  EXPECT_NE(fit.err.find(sel + ": no run was selected"), std::string::npos) << fit.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/m.flmodel"));
+  // The advice taken: accepted.
+  auto ok = test::runFlamectl(
+      {"curate", "--in", rec, "--roi", "30,30,40,40", "--length", "5", "--keep-cut-off", "--out", sel, "--overwrite"});
+  EXPECT_EQ(ok.exitCode, 0) << ok.err;
 }
 
 TEST(CurateCli, BadOptionsAreUsageErrors) {

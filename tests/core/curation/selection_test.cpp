@@ -74,6 +74,74 @@ TEST(Selection, SaveLoadRoundTrip) {
   EXPECT_EQ(j["selected"]["last_index"], 6);
 }
 
+TEST(Selection, WithoutARunItStillHoldsEveryVerdict) {
+  const std::string path = test::scratchDir() + "/sel.json";
+  Selection s = sample();
+  s.hasSelected = false;
+  s.background = "no dark: background estimated from 12 frames";
+  ASSERT_TRUE(s.save(path).ok());
+  const json j = json::parse(test::readFile(path));
+  EXPECT_TRUE(j["selected"].is_null());
+  EXPECT_EQ(j["settings"]["background"], s.background);
+  auto back = Selection::load(path);
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_FALSE(back->hasSelected);
+  EXPECT_EQ(back->frames.size(), 12u);
+  EXPECT_EQ(back->background, s.background);
+  EXPECT_EQ(back->toString(), s.toString());
+}
+
+TEST(Selection, ClippingThroughoutIsReportedAndOnlyOutliersAreSaturated) {
+  // Twelve frames of a clipped 8-bit core: 20-31 % of the flame at full scale, one at 60 %.
+  std::vector<FrameResult> results(12);
+  CurationOptions options;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    auto& r = results[i];
+    r.index = i;
+    r.info.frameId = i;
+    r.analysis.flamePresent = true;
+    r.analysis.plumes = 1;
+    r.analysis.area = 1000;
+    r.analysis.saturatedPixels = i == 7 ? 600 : 200 + 10 * static_cast<int>(i);
+    r.analysis.saturatedFraction = r.analysis.saturatedPixels / 1000.0;
+    r.verdict = judge(r.analysis, r.info, options);
+    ASSERT_TRUE(r.verdict.has(Reason::Saturated));
+  }
+  RecordingIdentity id{"clip.flrec", 12, 64, 48, "2026-12-15T10:00:00.000Z", 0, 11};
+  Selection s = Curator::fromResults(id, options, results);
+  EXPECT_TRUE(s.saturation.throughout);
+  EXPECT_EQ(s.saturation.flameFrames, 12u);
+  EXPECT_EQ(s.saturation.clippedFrames, 12u);
+  EXPECT_NEAR(s.saturation.medianFraction, 0.26, 1e-9);
+  EXPECT_NEAR(s.saturation.limit, 1.5 * 0.26, 1e-9);
+  EXPECT_NEAR(s.saturation.pixelFraction, (200 * 11 + 10 * (66 - 7) + 600) / 12000.0, 1e-9);
+  EXPECT_EQ(s.acceptedCount(), 11u);
+  EXPECT_EQ(s.frames[7].reasons, std::vector<Reason>{Reason::Saturated});
+  EXPECT_NE(s.saturation.summary().find("clipped throughout"), std::string::npos) << s.saturation.summary();
+  // Written and read back.
+  s.selected = {0, 6};
+  auto back = Selection::fromString(s.toString(), "sat.json");
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_TRUE(back->saturation.throughout);
+  EXPECT_DOUBLE_EQ(back->saturation.limit, s.saturation.limit);
+  // A report that cannot be true is refused, naming the key.
+  json j = json::parse(s.toString());
+  j["saturation"]["clipped_frames"] = 13;
+  auto bad = Selection::fromString(j.dump(), "sat.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().find("sat.json: saturation.clipped_frames"), std::string::npos) << bad.error();
+  // Where only a few frames clip, the rule stays as it was.
+  for (std::size_t i = 2; i < results.size(); ++i) {
+    results[i].analysis.saturatedPixels = 0;
+    results[i].analysis.saturatedFraction = 0;
+    results[i].verdict = judge(results[i].analysis, results[i].info, options);
+  }
+  Selection few = Curator::fromResults(id, options, results);
+  EXPECT_FALSE(few.saturation.throughout);
+  EXPECT_EQ(few.acceptedCount(), 10u);
+  EXPECT_DOUBLE_EQ(few.saturation.limit, options.maxSaturatedFraction);
+}
+
 // Each spoiled document must fail with a message naming the file and the place.
 TEST(Selection, LoaderRejectsBadDocuments) {
   const json good = json::parse(sample().toString());
