@@ -91,6 +91,9 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
                         {"refine", o.refine},
                         {"skipped_incomplete", fit->skippedIncomplete},
                         {"skipped_corrupt", fit->skippedCorrupt},
+                        {"roi", model->source().roi.empty() ? std::string() : model->source().roi.toString()},
+                        {"mask", model->source().mask},
+                        {"background", model->source().background},
                         {"held_out", heldOut ? heldOut->toJson() : nlohmann::json(nullptr)}};
     std::cout << j.dump(2) << "\n";
   } else if (!g.quiet) {
@@ -98,6 +101,10 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
                 static_cast<unsigned long long>(model->source().firstIndex),
                 static_cast<unsigned long long>(model->source().lastIndex), a.in.c_str(),
                 a.selection.empty() ? "" : (" (selection " + a.selection + ")").c_str());
+    if (!model->source().roi.empty())
+      std::printf("  region %s%s\n", model->source().roi.toString().c_str(),
+                  model->source().mask.empty() ? "" : (", mask " + model->source().mask).c_str());
+    if (!model->source().background.empty()) std::printf("  %s\n", model->source().background.c_str());
     std::printf("  %d parameters: height, %d path, %d width, %d eigenflames (%.1f%% of the normalised variance)\n",
                 o.paramCount(), o.np, o.nw, o.ne, 100.0 * explained);
     std::printf("  frame %dx%d, canonical grid %dx%d, working scale 1/%d, %s\n", model->width(), model->height(),

@@ -18,7 +18,10 @@
 namespace flame::model {
 
 Result<std::string> ModelSource::pathOf(const std::string& key, const std::string& option) const {
-  const std::string& value = key == "recording" ? recording : key == "selection" ? selection : dark;
+  const std::string& value = key == "recording"   ? recording
+                             : key == "selection" ? selection
+                             : key == "mask"      ? mask
+                                                  : dark;
   if (file.empty()) return value;
   return capture::pathInFile(file, "source." + key, value, option);
 }

@@ -34,12 +34,16 @@ struct ModelSource {
   std::string dark;        ///< the dark calibration subtracted before fitting, or "" (saved as dark.fldark)
   std::string darkOrigin;  ///< where that dark was when the model was fitted (provenance), or ""
   capture::Roi roi;        ///< crop applied before fitting (empty: whole frame)
-  double fps = 0.0;        ///< the recording's frame rate (0: unknown); model.json "fps"
+  std::string mask;        ///< the selection's mask applied before fitting, or "" (saved as mask.png)
+  /// Without a dark: the background estimated from the recording and subtracted instead
+  /// (curation::BackgroundModel::description), or "".
+  std::string background;
+  double fps = 0.0;  ///< the recording's frame rate (0: unknown); model.json "fps"
   /// The model.json these paths were read from, or "" for a model fitted in this process, whose
   /// paths are the user's own (as given, relative to the current folder).
   std::string file;
 
-  /// `key` ("recording", "selection" or "dark") as a path to open: the user's own path for a model
+  /// `key` ("recording", "selection", "dark" or "mask") as a path to open: the user's own path for a model
   /// fitted in this process; for a loaded model resolved against its folder, and refused (one line
   /// naming model.json and source.KEY, and `option`) when it leads outside it
   /// (capture::pathInFile). "" when the model names none.

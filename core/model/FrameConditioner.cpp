@@ -17,6 +17,9 @@ Status FrameConditioner::check(int width, int height, const std::string& what) c
   if (!dark_.empty() && (dark_.cols != width || dark_.rows != height))
     return fail("dark: the dark is " + std::to_string(dark_.cols) + "x" + std::to_string(dark_.rows) + " but " + what +
                 " has " + std::to_string(width) + "x" + std::to_string(height) + " frames");
+  if (!mask_.empty() && (mask_.cols != width || mask_.rows != height))
+    return fail("mask: the mask is " + std::to_string(mask_.cols) + "x" + std::to_string(mask_.rows) + " but " + what +
+                " has " + std::to_string(width) + "x" + std::to_string(height) + " frames");
   if (corrector_) {
     const auto& h = corrector_->dark().header;
     if (h.width != width || h.height != height)
@@ -44,6 +47,10 @@ Status FrameConditioner::apply(const capture::Frame& raw, cv::Mat& out) const {
       if (dark_.size() != sub.size()) return fail("dark: the dark does not match the frame geometry");
       cv::subtract(sub, dark_, sub);
     }
+  }
+  if (!mask_.empty()) {
+    if (mask_.size() != sub.size()) return fail("mask: the mask does not match the frame geometry");
+    sub.setTo(0, mask_ == 0);
   }
   if (roi_.empty()) {
     out = sub;

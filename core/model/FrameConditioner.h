@@ -23,6 +23,11 @@ class FrameConditioner {
   FrameConditioner(capture::Roi roi, cv::Mat dark);
   FrameConditioner(capture::Roi roi, std::shared_ptr<const calibration::DarkCorrector> corrector);
 
+  /// Zeroes the pixels outside `mask` (CV_8U, full frame geometry, nonzero = kept) after the dark:
+  /// a selection's mask leaves out a candle body or a reflection inside the ROI.
+  void setMask(cv::Mat mask) { mask_ = std::move(mask); }
+  const cv::Mat& mask() const { return mask_; }
+
   /// Checks the ROI and the dark against the stream geometry; `what` names the source.
   Status check(int width, int height, const std::string& what) const;
   /// Geometry of the conditioned frames for a raw geometry.
@@ -35,6 +40,7 @@ class FrameConditioner {
  private:
   capture::Roi roi_;
   cv::Mat dark_;  // CV_32F, full geometry
+  cv::Mat mask_;  // CV_8U, full geometry, or empty
   std::shared_ptr<const calibration::DarkCorrector> corrector_;
 };
 

@@ -130,6 +130,16 @@ Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwri
       dark = kModelDarkFile;
     }
   }
+  // The mask travels the same way (mask.png; its content keeps the format it had).
+  std::string mask = m.source_.mask;
+  if (!mask.empty()) {
+    auto from = m.source_.pathOf("mask", "--selection");
+    if (from && fs::is_regular_file(*from, ec)) {
+      fs::copy_file(*from, tmp / kModelMaskFile, fs::copy_options::overwrite_existing, ec);
+      if (ec) return cleanup(fail(*from + ": cannot copy into " + dir + " (" + ec.message() + ")"));
+      mask = kModelMaskFile;
+    }
+  }
   j["source"] = {{"recording", m.source_.recording},
                  {"recording_start", m.source_.recordingStart},
                  {"selection", m.source_.selection},
@@ -138,6 +148,8 @@ Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwri
                  {"dark", dark},
                  {"roi", m.source_.roi.empty() ? std::string() : m.source_.roi.toString()}};
   if (!m.source_.recordingSource.empty()) j["source"]["recording_source"] = m.source_.recordingSource;
+  if (!mask.empty()) j["source"]["mask"] = mask;
+  if (!m.source_.background.empty()) j["source"]["background"] = m.source_.background;
   if (!m.source_.darkOrigin.empty() || dark != m.source_.dark)
     j["source"]["dark_origin"] = m.source_.darkOrigin.empty() ? m.source_.dark : m.source_.darkOrigin;
   j["frames"] = m.params_.rows();
@@ -263,6 +275,9 @@ Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::stri
   m.source_.dark = source["dark"].get<std::string>();
   if (source.contains("recording_source") && source["recording_source"].is_string())
     m.source_.recordingSource = source["recording_source"].get<std::string>();
+  if (source.contains("mask") && source["mask"].is_string()) m.source_.mask = source["mask"].get<std::string>();
+  if (source.contains("background") && source["background"].is_string())
+    m.source_.background = source["background"].get<std::string>();
   if (source.contains("dark_origin") && source["dark_origin"].is_string())
     m.source_.darkOrigin = source["dark_origin"].get<std::string>();
   m.source_.file = file;

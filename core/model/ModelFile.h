@@ -16,6 +16,8 @@ inline constexpr int kModelFormatVersion = 1;
 inline constexpr std::size_t kMaxModelJsonBytes = std::size_t{64} << 20;
 /// The copy of the master dark a model was fitted with, inside its folder (model.json source.dark).
 inline constexpr const char* kModelDarkFile = "dark.fldark";
+/// The selection's mask, copied into the model folder so that report and side-by-side apply it.
+inline constexpr const char* kModelMaskFile = "mask.png";
 
 /// The model folder. save() writes a sibling temporary folder and renames it into place, so a
 /// reader never sees a half-written model. load() validates every file against model.json; each

@@ -3,9 +3,12 @@
 
 #include <filesystem>
 
+#include <opencv2/imgproc.hpp>
+
 #include "calibration/DarkCorrector.h"
 #include "capture/FrameSequence.h"
 #include "capture/RecordingReader.h"
+#include "core/curation/BackgroundModel.h"
 #include "core/curation/Selection.h"
 
 namespace flame::model {
@@ -21,6 +24,7 @@ Result<ModelInput> ModelInput::open(const InputSpec& spec) {
   capture::Roi roi = spec.roi;
   std::unique_ptr<capture::FrameSequence> sequence;
   std::size_t first = 0, last = 0;
+  cv::Mat mask;
   const bool isFlrec =
       fs::is_directory(spec.recording, ec) && fs::exists(fs::path(spec.recording) / "recording.json", ec);
   if (isFlrec) {
@@ -37,6 +41,10 @@ Result<ModelInput> ModelInput::open(const InputSpec& spec) {
       auto sel = curation::Selection::load(spec.selection);
       if (!sel) return std::move(sel).takeError();
       FLAME_TRY(sel->checkMatches(**reader));
+      if (!sel->hasSelected)
+        return fail(spec.selection +
+                    ": no run was selected (curation found no clean run long enough); curate again with other "
+                    "settings, or choose the frames with --first/--last");
       first = sel->selected.first;
       last = sel->selected.last;
       if (first > last || last >= (*reader)->size())
@@ -49,6 +57,17 @@ Result<ModelInput> ModelInput::open(const InputSpec& spec) {
         if (!r) return std::move(r).takeError();
         roi = *r;
       }
+      // A mask: pixels outside it are zeroed, and the fit crops to its bounding box.
+      if (!sel->mask.empty()) {
+        auto region = sel->region();
+        if (!region) return fail(spec.selection + ": " + region.error());
+        mask = region->mask().clone();
+        if (roi.empty()) {
+          const cv::Rect box = cv::boundingRect(mask);
+          roi = capture::Roi{box.x, box.y, box.width, box.height};
+        }
+        in.source.mask = sel->mask;
+      }
     }
     sequence = std::move(*reader);
   } else {
@@ -59,6 +78,25 @@ Result<ModelInput> ModelInput::open(const InputSpec& spec) {
     sequence = std::move(*seq);
     if (sequence->size() == 0) return fail(spec.recording + ": holds no frames");
     last = sequence->size() - 1;
+  }
+  if (mask.empty() && !spec.mask.empty()) {
+    auto region = curation::AnalysisRegion::loadMask(spec.mask, sequence->width(), sequence->height());
+    if (!region) return std::move(region).takeError();
+    mask = region->mask().clone();
+    if (roi.empty()) {
+      const cv::Rect box = cv::boundingRect(mask);
+      roi = capture::Roi{box.x, box.y, box.width, box.height};
+    }
+    in.source.mask = spec.mask;
+  }
+  // Without a dark, the recording's static background stands in for it (estimated over the whole
+  // recording, where the flame has most chances to leave each pixel).
+  cv::Mat background;
+  if (spec.dark.empty() && spec.estimateBackground && sequence->size() >= curation::BackgroundModel::kMinFrames) {
+    auto model = curation::BackgroundModel::estimate(*sequence);
+    if (!model) return std::move(model).takeError();
+    background = model->level;
+    in.source.background = model->description();
   }
   auto stream = SequenceFrameStream::create(std::move(sequence), first, last);
   if (!stream) return std::move(stream).takeError();
@@ -74,8 +112,9 @@ Result<ModelInput> ModelInput::open(const InputSpec& spec) {
     in.conditioner = FrameConditioner(roi, std::shared_ptr<const calibration::DarkCorrector>(std::move(*corrector)));
     in.source.dark = spec.dark;
   } else {
-    in.conditioner = FrameConditioner(roi, cv::Mat());
+    in.conditioner = FrameConditioner(roi, background);
   }
+  if (!mask.empty()) in.conditioner.setMask(mask);
   in.source.roi = roi;
   FLAME_TRY(in.conditioner.check(in.stream->width(), in.stream->height(), spec.recording));
   return in;

@@ -18,7 +18,13 @@ struct InputSpec {
   std::string recording;  ///< --in: a .flrec, TIFF stack, image folder or video
   std::string selection;  ///< --selection SEL.json (needs a .flrec), or ""
   std::string dark;       ///< --dark CAL.fldark, or ""
-  capture::Roi roi;       ///< --roi, empty for the whole frame (or the selection's ROI when it has one)
+  capture::Roi roi;       ///< --roi, empty for the whole frame (or the selection's ROI or mask when it has one)
+  /// Without a dark, subtract the recording's static background (curation::BackgroundModel);
+  /// false: fit the frames as they are.
+  bool estimateBackground = true;
+  /// A mask image (nonzero = the flame's region) to apply when no selection brings one: a model's
+  /// mask.png for report and side-by-side. Its bounding box is the ROI unless `roi` is given.
+  std::string mask;
 };
 
 /// The opened input: frames, their conditioning and the provenance a model records.

@@ -21,6 +21,11 @@ Result<InputSpec> ReportSession::inputFor(const FlameModel& model, InputSpec inp
     input.dark = *dark;
   }
   input.roi = model.source().roi;
+  if (input.mask.empty()) {
+    auto mask = model.source().pathOf("mask", "--model");
+    if (!mask) return std::move(mask).takeError();
+    input.mask = *mask;
+  }
   return input;
 }
 

@@ -97,6 +97,16 @@ class ParamsCsv {
   std::ofstream out_;
 };
 
+// Without an ROI or a selection of the user's, the frames are cut to the region the model was
+// fitted on: its ROI and its mask (mask.png in the model folder).
+model::InputSpec withModelRegion(const model::FlameModel& model, model::InputSpec input) {
+  if (!input.roi.empty() || !input.selection.empty()) return input;
+  input.roi = model.source().roi;
+  if (input.mask.empty())
+    if (auto mask = model.source().pathOf("mask", "--model"); mask) input.mask = *mask;
+  return input;
+}
+
 }  // namespace
 
 Status SynthJob::check() const {
@@ -175,7 +185,7 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   if (!colormap) return Error{colormap.error()};
   auto process = checkedProcess(model, modelPath);
   if (!process) return Error{process.error()};
-  auto input = model::ModelInput::open(job.input);
+  auto input = model::ModelInput::open(withModelRegion(model, job.input));
   if (!input) return Error{input.error()};
   model::FrameStream& stream = *input->stream;
   FLAME_TRY(input->conditioner.check(stream.width(), stream.height(), stream.name()));
@@ -229,7 +239,7 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
                                const Progress& progress) {
   auto process = checkedProcess(model, modelPath);
   if (!process) return std::move(process).takeError();
-  auto input = model::ModelInput::open(job.input);
+  auto input = model::ModelInput::open(withModelRegion(model, job.input));
   if (!input) return std::move(input).takeError();
   model::FrameStream& stream = *input->stream;
   FLAME_TRY(input->conditioner.check(stream.width(), stream.height(), stream.name()));

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "capture/RecordingReader.h"
 #include "core/curation/Selection.h"
@@ -137,6 +138,44 @@ TEST(ModelCli, SelectionForAnotherRecordingIsRefused) {
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("other.sel.json"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("not for"), std::string::npos) << r.err;
+}
+
+// The selection's mask: fit crops to its bounding box, zeroes what it leaves out, and the mask
+// travels with the model (mask.png), so that report applies it from any folder.
+TEST(ModelCli, SelectionMaskAndItsBoxCarryThroughFitAndReport) {
+  const std::string dir = scratchDir();
+  cv::Mat mask(128, 128, CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(24, 0, 80, 128)).setTo(255);
+  mask(cv::Rect(90, 0, 14, 20)).setTo(0);  // a reflection left out inside the box
+  const std::string maskPath = dir + "/flame.png";
+  ASSERT_TRUE(cv::imwrite(maskPath, mask));
+  const std::string sel = dir + "/sel.json";
+  auto c = runFlamectl({"--quiet", "curate", "--in", scene().steady, "--dark", scene().dark, "--mask", maskPath,
+                        "--length", "30", "--out", sel});
+  ASSERT_EQ(c.exitCode, 0) << c.err;
+  const std::string model = dir + "/m.flmodel";
+  auto f = runFlamectl(
+      {"fit", "--in", scene().steady, "--selection", sel, "--dark", scene().dark, "--out", model, "--json"});
+  ASSERT_EQ(f.exitCode, 0) << f.err;
+  const auto j = nlohmann::json::parse(f.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << f.out;
+  EXPECT_EQ(j["roi"], "24,0,80,128");
+  EXPECT_EQ(j["mask"], maskPath);
+  EXPECT_EQ(j["frames"], 30);
+  const auto m = nlohmann::json::parse(readFile(model + "/model.json"));
+  EXPECT_EQ(m["frame"]["width"], 80);
+  EXPECT_EQ(m["source"]["roi"], "24,0,80,128");
+  EXPECT_EQ(m["source"]["mask"], "mask.png");
+  EXPECT_TRUE(fs::is_regular_file(model + "/mask.png"));
+  // The mask is read from the model folder, wherever the original went.
+  fs::remove(maskPath);
+  auto r = runFlamectl({"report", "--model", model, "--in", scene().steady, "--json"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  // Fitting again needs the selection's mask, which is gone: refused, naming it.
+  auto t = runFlamectl(
+      {"fit", "--in", scene().steady, "--selection", sel, "--dark", scene().dark, "--out", dir + "/t.flmodel"});
+  EXPECT_EQ(t.exitCode, 1) << "the selection's mask is gone: " << t.out;
+  EXPECT_NE(t.err.find("flame.png"), std::string::npos) << t.err;
 }
 
 TEST(ModelCli, TooFewFramesIsRefused) {

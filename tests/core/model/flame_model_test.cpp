@@ -180,6 +180,31 @@ TEST(FlameModel, RoiThatDoesNotFitIsRefused) {
   EXPECT_EQ(r.error().rfind("roi: ", 0), 0u) << r.error();
 }
 
+TEST(FrameConditioner, MaskZeroesWhatItLeavesOutBeforeTheCrop) {
+  cv::Mat image(20, 30, CV_16UC1, cv::Scalar(500));
+  cv::Mat dark(20, 30, CV_32F, cv::Scalar(100));
+  cv::Mat mask(20, 30, CV_8UC1, cv::Scalar(255));
+  mask(cv::Rect(5, 2, 4, 3)).setTo(0);
+  FrameConditioner cond(flame::capture::Roi{4, 1, 20, 10}, dark);
+  cond.setMask(mask);
+  ASSERT_TRUE(cond.check(30, 20, "frames"));
+  flame::capture::Frame raw;
+  raw.image = image;
+  cv::Mat out;
+  ASSERT_TRUE(cond.apply(raw, out));
+  ASSERT_EQ(out.size(), cv::Size(20, 10));
+  EXPECT_FLOAT_EQ(out.at<float>(1, 1), 0.0f);  // frame (5, 2): left out
+  EXPECT_FLOAT_EQ(out.at<float>(3, 4), 0.0f);  // frame (8, 4)
+  EXPECT_FLOAT_EQ(out.at<float>(0, 0), 400.0f);
+  EXPECT_FLOAT_EQ(out.at<float>(4, 5), 400.0f);
+  EXPECT_NEAR(cv::sum(out)[0], 400.0 * (200 - 12), 1e-3);
+  // A mask of another geometry is refused, naming it.
+  cond.setMask(cv::Mat(10, 10, CV_8UC1, cv::Scalar(255)));
+  flame::Status st = cond.check(30, 20, "frames");
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().rfind("mask: ", 0), 0u) << st.error();
+}
+
 TEST(FlameModel, DarkIsSubtractedAndRoiCropped) {
   flame::test::SyntheticFlame gen;
   auto frames = gen.frames(0, 12);
