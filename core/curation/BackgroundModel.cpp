@@ -1,4 +1,5 @@
-// BackgroundModel: temporal percentiles per pixel, a static/flame split by the spread, and a fill where the flame stays.
+// BackgroundModel: temporal percentiles per pixel, a static/flame split by the spread, and a fill where the flame
+// stays.
 #include "core/curation/BackgroundModel.h"
 
 #include <algorithm>
@@ -86,7 +87,8 @@ void staticUnlessFlameCore(cv::Mat& isStatic, const cv::Mat& alwaysClipped) {
       if (parts.at<int>(y, x) > 0 && near.at<uint8_t>(y, x)) core[static_cast<std::size_t>(parts.at<int>(y, x))] = 1;
   for (int y = 0; y < parts.rows; ++y)
     for (int x = 0; x < parts.cols; ++x)
-      if (core[static_cast<std::size_t>(parts.at<int>(y, x))] && parts.at<int>(y, x) > 0) isStatic.at<uint8_t>(y, x) = 0;
+      if (core[static_cast<std::size_t>(parts.at<int>(y, x))] && parts.at<int>(y, x) > 0)
+        isStatic.at<uint8_t>(y, x) = 0;
 }
 
 }  // namespace

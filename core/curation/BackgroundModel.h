@@ -26,12 +26,12 @@ struct BackgroundModel {
   /// The low temporal percentile taken where the flame passes.
   static constexpr double kLowPercentile = 0.1;
 
-  cv::Mat level;  ///< CV_32F, frame-sized: DN of the static scene (bias and fixed pattern included)
-  cv::Mat noise;  ///< CV_32F, frame-sized: temporal noise σ in DN
-  int frames = 0;             ///< frames it was estimated from
-  double flameShare = 0.0;    ///< share of the pixels the flame passes over (not static)
-  double filledShare = 0.0;   ///< share filled in from around, where the flame never left
-  double noiseLevel = 0.0;    ///< the typical σ of a static pixel in DN
+  cv::Mat level;             ///< CV_32F, frame-sized: DN of the static scene (bias and fixed pattern included)
+  cv::Mat noise;             ///< CV_32F, frame-sized: temporal noise σ in DN
+  int frames = 0;            ///< frames it was estimated from
+  double flameShare = 0.0;   ///< share of the pixels the flame passes over (not static)
+  double filledShare = 0.0;  ///< share filled in from around, where the flame never left
+  double noiseLevel = 0.0;   ///< the typical σ of a static pixel in DN
 
   /// Estimates the background of `sequence` from at most kMaxFrames frames. Fails naming the
   /// sequence when a frame cannot be read or the sequence is empty.

@@ -108,9 +108,9 @@ TEST(RealFootage, ClippedCoresAreReportedNotRejected) {
   auto s = Curator::run(requestFor(rec, 30));
   ASSERT_TRUE(s.ok()) << s.error();
   const SaturationReport& r = s->saturation;
-  std::cout << rec << ": " << r.summary() << " (truth: " << 100.0 * truthClipped
-            << "% of the significant pixels); " << s->acceptedCount() << " of " << s->frames.size()
-            << " accepted, " << s->rejectedBy(Reason::Saturated) << " saturated\n";
+  std::cout << rec << ": " << r.summary() << " (truth: " << 100.0 * truthClipped << "% of the significant pixels); "
+            << s->acceptedCount() << " of " << s->frames.size() << " accepted, " << s->rejectedBy(Reason::Saturated)
+            << " saturated\n";
   EXPECT_TRUE(r.throughout);
   EXPECT_GE(r.frameFraction(), 0.9);
   EXPECT_GT(r.pixelFraction, 0.1);
