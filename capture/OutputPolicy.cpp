@@ -142,8 +142,9 @@ bool isOutputOfKind(const std::string& path, OutputKind kind) {
       });
     }
     case OutputKind::ImageFolder:
-      return fs::is_directory(st) &&
-             entriesAre(p, [](const std::string& n) { return n.rfind("frame_", 0) == 0 && endsWith(n, ".png"); });
+      return fs::is_directory(st) && entriesAre(p, [](const std::string& n) {
+               return (n.rfind("frame_", 0) == 0 && endsWith(n, ".png")) || n == "display.json";
+             });
     case OutputKind::Dark: {
       std::string head;
       if (!fs::is_regular_file(st) || !readHead(p, 4, head) || head.size() < 4) return false;

@@ -15,7 +15,7 @@ enum class OutputKind {
   Model,        ///< a .flmodel folder: model.json with "format": "flame-model", and .json/.tif/.csv files
   Dark,         ///< a .fldark file: a TIFF (or BigTIFF) file
   Video,        ///< an MP4/MOV file: an "ftyp" box at byte 4
-  ImageFolder,  ///< a folder of exported frames: frame_*.png files only
+  ImageFolder,  ///< a folder of exported frames: frame_*.png files (and the display.json beside them) only
   JsonFile,     ///< a selection, a learned process, a report: a regular file holding one JSON value (over
                 ///< 16 MiB: one that opens with '{' or '[' and holds no NUL)
   CsvFile,      ///< parameters or predictions: a regular text file whose first line has a comma

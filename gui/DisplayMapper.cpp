@@ -4,22 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/synthesis/DisplayMapping.h"
+
 namespace flame::gui {
-
-namespace {
-
-// Value below which `fraction` of the pixels lie, from a full-depth histogram.
-int percentile(const std::vector<uint32_t>& counts, uint64_t total, double fraction) {
-  const auto target = static_cast<uint64_t>(fraction * static_cast<double>(total));
-  uint64_t seen = 0;
-  for (std::size_t v = 0; v < counts.size(); ++v) {
-    seen += counts[v];
-    if (seen > target) return static_cast<int>(v);
-  }
-  return static_cast<int>(counts.size()) - 1;
-}
-
-}  // namespace
 
 DisplayFrame mapForDisplay(const capture::Frame& frame, const DisplayRange& range) {
   DisplayFrame out;
@@ -30,21 +17,19 @@ DisplayFrame mapForDisplay(const capture::Frame& frame, const DisplayRange& rang
   const int maxValue = frame.maxValue();
   const int levels = maxValue + 1;
 
-  std::vector<uint32_t> counts(static_cast<std::size_t>(levels), 0);
-  for (int y = 0; y < img.rows; ++y) {
-    const uint16_t* row = img.ptr<uint16_t>(y);
-    for (int x = 0; x < img.cols; ++x) ++counts[std::min<int>(row[x], maxValue)];
-  }
-  const uint64_t total = static_cast<uint64_t>(img.total());
+  std::vector<uint64_t> counts;
+  synthesis::addToHistogram(img, maxValue, counts);
   out.saturated = counts[static_cast<std::size_t>(maxValue)];
   out.histogram.assign(DisplayFrame::kHistogramBins, 0);
   for (int v = 0; v < levels; ++v)
     out.histogram[static_cast<std::size_t>(v) * DisplayFrame::kHistogramBins / static_cast<std::size_t>(levels)] +=
-        counts[static_cast<std::size_t>(v)];
+        static_cast<uint32_t>(counts[static_cast<std::size_t>(v)]);
 
   if (range.autoStretch) {
-    out.low = percentile(counts, total, 0.005);
-    out.high = percentile(counts, total, 0.999);
+    // The same stretch as an export's --display auto (core/synthesis/DisplayMapping).
+    const synthesis::StretchRange s = synthesis::stretchRange(counts);
+    out.low = s.low;
+    out.high = s.high;
   } else {
     out.low = std::clamp(range.low, 0, maxValue);
     out.high = std::clamp(range.high, 0, maxValue);

@@ -258,25 +258,20 @@ void PreviewPage::play() {
     if (recon.size() == 0) return report(recording + ": no frames to replay");
     model::Reconstruction f;
     cv::Mat synthRgb, synthesized(m->height(), m->width(), CV_16UC1);
-    const double full = static_cast<double>((1 << m->bitDepth()) - 1);
     // Paced at the recording's rate (40 fps when the model does not know it).
     const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(1.0 / (m->source().fps > 0 ? m->source().fps : 40.0)));
-    double top = 0;
+    // One display range for the whole run and all three panels, the exports' --display auto
+    // (synthesis::displayFor: the robust peak of the fitted flame's renders).
+    const synthesis::DisplayMapping display = synthesis::displayFor(*m, {});
     auto next = std::chrono::steady_clock::now();
     for (std::size_t i = 0; !stop_; i = i + 1 >= recon.size() ? 0 : i + 1) {
       next += period;
       if (Status st = recon.read(i, f); !st) return report(st.error());
       const cv::Mat& conditioned = f.conditioned;
       const cv::Mat& rendered = f.rendered;
-      // One display range for the whole run and all three panels, from the first reconstruction (a
-      // rendering has no hot pixels): fixture flames use a fraction of the 12-bit scale.
-      if (top <= 0) {
-        double peak = 0;
-        cv::minMaxLoc(rendered, nullptr, &peak);
-        top = std::clamp(1.1 * peak, 16.0, full);
-      }
-      QImage a = floatToImage(conditioned, 0.0, top), b = floatToImage(rendered, 0.0, top);
+      QImage a = floatToImage(conditioned, display.low, display.high),
+             b = floatToImage(rendered, display.low, display.high);
       const double psnr = f.quality.psnrFlame;
       QImage c;
       if (synth) {
@@ -286,7 +281,7 @@ void PreviewPage::play() {
           std::lock_guard lock(slot->mutex);
           colormap = slot->colormap;
         }
-        colormap->apply(synthesized, top, synthRgb);
+        colormap->apply(synthesized, display.low, display.high, synthRgb);
         c = rgbToImage(synthRgb);
       }
       {

@@ -17,13 +17,19 @@
 namespace flame::cli {
 namespace {
 
+/// --display's help, shared by synth and sidebyside.
+constexpr const char* kDisplayHelp =
+    "How intensities map to the colour map: auto (the fitted flame's robust peak at full scale, as the "
+    "studio shows it), absolute (0 to the full 2^bits - 1), or MIN,MAX in digital numbers; recorded in the "
+    "MP4's comment tag or the PNG folder's display.json. A .flrec keeps the raw 16-bit values";
+
 struct SynthArgs {
-  std::string model, wind, blend;
+  std::string model, wind, blend, display = "auto";
   synthesis::SynthJob job;
 };
 
 struct InputArgs {
-  std::string model, recording, selection, dark, roi, out, colormap = "flame";
+  std::string model, recording, selection, dark, roi, out, colormap = "flame", display = "auto";
   uint64_t frames = 0, seed = 1;
   bool json = false, overwrite = false, strict = false;
   std::string preset = "veryfast";
@@ -57,6 +63,9 @@ int runSynth(SynthArgs& a, const GlobalOptions& g) {
   if (!a.wind.empty()) {
     if (Status st = synthesis::parseWind(a.wind, a.job.manipulation); !st) return reportError(st.error(), kUsageError);
   }
+  auto display = synthesis::DisplayMapping::parse(a.display);
+  if (!display) return reportError(display.error(), kUsageError);
+  a.job.display = *display;
   if (Status st = a.job.check(); !st) return reportError(st.error(), kUsageError);
   if (auto cm = synthesis::Colormap::fromSpec(a.job.colormap); !cm)
     return reportError(colormapError(cm.error()), kUsageError);
@@ -95,6 +104,8 @@ int runSynth(SynthArgs& a, const GlobalOptions& g) {
 }
 
 int runSideBySide(const InputArgs& a, const GlobalOptions& g) {
+  auto display = synthesis::DisplayMapping::parse(a.display);
+  if (!display) return reportError(display.error(), kUsageError);
   if (auto cm = synthesis::Colormap::fromSpec(a.colormap); !cm)
     return reportError(colormapError(cm.error()), kUsageError);
   auto spec = inputSpec(a);
@@ -110,6 +121,7 @@ int runSideBySide(const InputArgs& a, const GlobalOptions& g) {
   job.seed = a.seed;
   job.frames = a.frames;
   job.colormap = a.colormap;
+  job.display = *display;
   job.overwrite = a.overwrite;
   job.preset = a.preset;
   Progress progress("side by side", a.frames, g.quiet);
@@ -171,6 +183,7 @@ const bool synthRegistered = registerCommand(
        app.add_option("--scale", j.manipulation.scale, "Multiply the whole flame's size")->capture_default_str();
        app.add_option("--colormap", j.colormap, "flame, gray, ice, or a LUT file (docs/synthesis.md)")
            ->capture_default_str();
+       app.add_option("--display", a->display, kDisplayHelp)->capture_default_str();
        app.add_option("--blend", a->blend, "Blend with OTHER.flmodel:W (weight W in [0, 1])");
        app.add_option("--fps", j.fps, "Frame rate of the output (default: the model's)");
        app.add_option("--preset", j.preset, "x264 preset for MP4")->capture_default_str();
@@ -188,6 +201,7 @@ const bool sbsRegistered = registerCommand(
        app.add_option("--out", a->out, "OUT.mp4 or a folder of PNGs")->required();
        app.add_option("--frames", a->frames, "At most this many frames (default: every input frame)");
        app.add_option("--colormap", a->colormap, "flame, gray, ice, or a LUT file")->capture_default_str();
+       app.add_option("--display", a->display, kDisplayHelp)->capture_default_str();
        app.add_option("--preset", a->preset, "x264 preset for MP4")->capture_default_str();
        app.add_flag("--overwrite", a->overwrite, "Replace an existing video or PNG folder (anything else is refused)");
        return [a, &g] { return runSideBySide(*a, g); };
@@ -200,8 +214,6 @@ const bool evalRegistered = registerCommand(
        addInputOptions(app, *a);
        app.add_option("--frames", a->frames, "Synthesized frames to compare (default max(16 x fitted, 2000))");
        app.add_flag("--json", a->json, "Print JSON");
-       app.add_flag("--strict", a->strict,
-                    "Exit with code 3 when a realism goal is missed (a warning line each, always)");
        return [a, &g] { return runEvaluate(*a, g); };
      }});
 

@@ -112,24 +112,25 @@ Result<Colormap> Colormap::parse(const std::string& text, const std::string& ori
   return fromPoints(points, origin);
 }
 
-void Colormap::apply(const cv::Mat& intensity, double fullScale, cv::Mat& rgb) const {
+void Colormap::apply(const cv::Mat& intensity, double low, double high, cv::Mat& rgb) const {
   CV_Assert(intensity.type() == CV_32FC1 || intensity.type() == CV_16UC1);
   rgb.create(intensity.size(), CV_8UC3);
-  const float k = fullScale > 0 ? static_cast<float>((kSize - 1) / fullScale) : 0.f;
+  const float k = high > low ? static_cast<float>((kSize - 1) / (high - low)) : 0.f;
+  const float off = static_cast<float>(low);
   for (int y = 0; y < intensity.rows; ++y) {
     cv::Vec3b* out = rgb.ptr<cv::Vec3b>(y);
     if (intensity.type() == CV_32FC1) {
       const float* in = intensity.ptr<float>(y);
       for (int x = 0; x < intensity.cols; ++x) {
-        float v = in[x] * k;
+        float v = (in[x] - off) * k;
         int i = v <= 0.f || !(v == v) ? 0 : (v >= kSize - 1 ? kSize - 1 : static_cast<int>(v));
         out[x] = table_[static_cast<size_t>(i)];
       }
     } else {
       const uint16_t* in = intensity.ptr<uint16_t>(y);
       for (int x = 0; x < intensity.cols; ++x) {
-        float v = static_cast<float>(in[x]) * k;
-        int i = v >= kSize - 1 ? kSize - 1 : static_cast<int>(v);
+        float v = (static_cast<float>(in[x]) - off) * k;
+        int i = v <= 0.f ? 0 : (v >= kSize - 1 ? kSize - 1 : static_cast<int>(v));
         out[x] = table_[static_cast<size_t>(i)];
       }
     }

@@ -32,7 +32,9 @@ class Colormap {
   static std::vector<std::string> names();
 
   /// Maps a CV_32FC1 or CV_16UC1 image to CV_8UC3 (RGB order): value / fullScale → [0, 1].
-  void apply(const cv::Mat& intensity, double fullScale, cv::Mat& rgb) const;
+  void apply(const cv::Mat& intensity, double fullScale, cv::Mat& rgb) const { apply(intensity, 0.0, fullScale, rgb); }
+  /// The same through a display range: `low` → the table's first entry, `high` and above → its last.
+  void apply(const cv::Mat& intensity, double low, double high, cv::Mat& rgb) const;
   const std::array<cv::Vec3b, kSize>& table() const { return table_; }
   const std::string& name() const { return name_; }
 

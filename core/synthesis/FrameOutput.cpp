@@ -3,6 +3,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -50,8 +53,13 @@ Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options
   options_ = options;
   colormap_ = &colormap;
   written_ = 0;
+  if (options_.display.mode == DisplayMapping::Mode::Absolute) {
+    options_.display.low = 0;
+    options_.display.high = (1 << options.bitDepth) - 1;
+  }
+  const std::string metadata = nlohmann::json{{"display", options_.display.toJson(options.bitDepth)}}.dump();
   if (kind_ == Kind::Mp4) {
-    FLAME_TRY(video_.open(path, options.width, options.height, options.fps, options.preset));
+    FLAME_TRY(video_.open(path, options.width, options.height, options.fps, options.preset, metadata));
   } else if (kind_ == Kind::Recording) {
     tmp_ = path + ".partial";
     fs::remove_all(tmp_, ec);
@@ -71,6 +79,13 @@ Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options
     fs::remove_all(tmp_, ec);
     fs::create_directories(tmp_, ec);
     if (ec) return fail(tmp_ + ": cannot create folder: " + ec.message());
+    std::ofstream meta(tmp_ + "/display.json");
+    meta << metadata << "\n";
+    meta.close();
+    if (!meta) {
+      fs::remove_all(tmp_, ec);
+      return fail(tmp_ + "/display.json: cannot write");
+    }
   }
   open_ = true;
   return {};
@@ -91,7 +106,7 @@ Status FrameOutput::write(const cv::Mat& frame16) {
     ++written_;
     return {};
   }
-  colormap_->apply(frame16, (1 << options_.bitDepth) - 1, rgb_);
+  colormap_->apply(frame16, options_.display.low, options_.display.high, rgb_);
   return writeRgb(rgb_);
 }
 

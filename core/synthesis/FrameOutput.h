@@ -9,6 +9,7 @@
 #include "capture/OutputPolicy.h"
 #include "capture/RecordingWriter.h"
 #include "core/synthesis/Colormap.h"
+#include "core/synthesis/DisplayMapping.h"
 #include "core/synthesis/VideoEncoder.h"
 
 namespace flame::synthesis {
@@ -21,12 +22,16 @@ struct OutputOptions {
   bool overwrite = false;  ///< replace an existing output of the same kind (a video, a recording, a PNG folder)
   std::string preset = "veryfast";   ///< x264 preset for MP4
   std::string source = "synthesis";  ///< recorded as the backend of a .flrec
+  /// The resolved range write() maps through (MP4, PNG), recorded in the export's metadata: the MP4's
+  /// "comment" tag and a PNG folder's display.json hold {"display": DisplayMapping::toJson()}. A
+  /// .flrec keeps the raw values and records nothing. Default: absolute.
+  DisplayMapping display{DisplayMapping::Mode::Absolute, 0, 0};
 };
 
-/// `OUT.mp4` (H.264 of the colour-mapped frames), `OUT.flrec` (16-bit grayscale, replays like a
-/// camera) or any other path: a folder of RGB PNGs `frame_000000.png` …. Every kind is written
-/// under a temporary name and renamed into place by close(); abort() (or destruction without
-/// close) removes it, so nothing half-written passes for a whole output.
+/// `OUT.mp4` (H.264 of the colour-mapped frames), `OUT.flrec` (16-bit grayscale, the raw values,
+/// replays like a camera) or any other path: a folder of RGB PNGs `frame_000000.png` … and display.json. Every kind is
+/// written under a temporary name and renamed into place by close(); abort() (or destruction without close) removes it,
+/// so nothing half-written passes for a whole output.
 class FrameOutput {
  public:
   enum class Kind { Mp4, Recording, PngFolder };

@@ -11,6 +11,7 @@
 #include "capture/OutputPolicy.h"
 #include "core/model/Reconstructor.h"
 #include "core/synthesis/FrameOutput.h"
+#include "core/synthesis/SideBySideCanvas.h"
 #include "core/synthesis/Synthesizer.h"
 
 namespace flame::synthesis {
@@ -99,9 +100,25 @@ class ParamsCsv {
 
 }  // namespace
 
+DisplayMapping displayFor(const model::FlameModel& model, const DisplayMapping& requested) {
+  std::vector<cv::Mat> samples;
+  if (requested.mode == DisplayMapping::Mode::Auto) {
+    const Eigen::MatrixXd& x = model.params();
+    const Eigen::Index n = std::min<Eigen::Index>(16, x.rows());
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Eigen::Index row = n > 1 ? k * (x.rows() - 1) / (n - 1) : 0;
+      samples.push_back(model.render(x.row(row).transpose()));
+    }
+  }
+  return requested.resolved(samples, model.bitDepth());
+}
+
 Status SynthJob::check() const {
   if (frames == 0) return fail("--frames: must be greater than 0");
   if (out.empty()) return fail("--out: required");
+  if (FrameOutput::kindOf(out) == FrameOutput::Kind::Recording && display.mode != DisplayMapping::Mode::Auto)
+    return fail("--display: " + out +
+                " is a .flrec, which keeps the raw 16-bit values; --display maps MP4 and PNG only");
   if (fps < 0 || fps > 1000) return fail("--fps: must lie in (0, 1000]");
   return manipulation.check();
 }
@@ -127,6 +144,7 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
   oo.overwrite = job.overwrite;
   oo.preset = job.preset;
   oo.source = "synthesis";
+  oo.display = displayFor(model, job.display);
   // The parameters are written whatever the video does: a video that cannot be opened or fails
   // midway still leaves the whole CSV, and the error is returned after it.
   ParamsCsv csv;
@@ -181,10 +199,12 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   FLAME_TRY(input->conditioner.check(stream.width(), stream.height(), stream.name()));
 
   const int w = model.width(), h = model.height();
-  const int W = 3 * w + ((3 * w) % 2), H = h + (h % 2);  // H.264 wants even sizes
+  SideBySideCanvas canvas(w, h);
+  const DisplayMapping display = displayFor(model, job.display);
   OutputOptions oo;
-  oo.width = W;
-  oo.height = H;
+  oo.width = canvas.width();
+  oo.height = canvas.height();
+  oo.display = display;
   oo.bitDepth = model.bitDepth();
   oo.fps = modelFps(model, 0);
   oo.overwrite = job.overwrite;
@@ -193,11 +213,10 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   FLAME_TRY(output.open(job.out, oo, *colormap));
   Synthesizer synth(model, *process, job.seed);
   synth.setManipulation(job.manipulation);
-  const double full = (1 << model.bitDepth()) - 1;
   const uint64_t n = job.frames ? std::min<uint64_t>(job.frames, stream.size()) : stream.size();
-  model::Reconstructor recon(model, stream, input->conditioner, /*useFitted=*/false, /*measure=*/false);
+  model::Reconstructor recon(model, stream, input->conditioner, /*useFitted=*/false, /*measure=*/true);
   model::Reconstruction f;
-  cv::Mat synthFrame(h, w, CV_16UC1), panel, canvas(H, W, CV_8UC3);
+  cv::Mat synthFrame(h, w, CV_16UC1), in, rec, syn;
   for (uint64_t i = 0; i < n; ++i) {
     if (cancel && cancel->load()) {
       output.abort();
@@ -209,14 +228,10 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
       output.abort();
       return st;
     }
-    canvas.setTo(0);
-    colormap->apply(f.conditioned, full, panel);
-    panel.copyTo(canvas(cv::Rect(0, 0, w, h)));
-    colormap->apply(f.rendered, full, panel);
-    panel.copyTo(canvas(cv::Rect(w, 0, w, h)));
-    colormap->apply(synthFrame, full, panel);
-    panel.copyTo(canvas(cv::Rect(2 * w, 0, w, h)));
-    if (st = output.writeRgb(canvas); !st) {
+    colormap->apply(f.conditioned, display.low, display.high, in);
+    colormap->apply(f.rendered, display.low, display.high, rec);
+    colormap->apply(synthFrame, display.low, display.high, syn);
+    if (st = output.writeRgb(canvas.compose(in, rec, syn, f.index, f.quality.psnrFlame)); !st) {
       output.abort();
       return st;
     }

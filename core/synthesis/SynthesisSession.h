@@ -11,6 +11,7 @@
 #include "core/model/FlameModel.h"
 #include "core/model/ModelInput.h"
 #include "core/synthesis/Colormap.h"
+#include "core/synthesis/DisplayMapping.h"
 #include "core/synthesis/Manipulation.h"
 #include "core/synthesis/RealismReport.h"
 
@@ -25,6 +26,9 @@ struct SynthJob {
   std::string paramsOut;  ///< CSV of the synthesized (manipulated) parameters, or ""
   Manipulation manipulation;
   std::string colormap = "flame";
+  /// How MP4 and PNG frames map intensities (resolved by displayFor()); a .flrec keeps the raw
+  /// values, and refuses any mapping but auto.
+  DisplayMapping display;
   double fps = 0;          ///< 0: the model's
   bool overwrite = false;  ///< replace existing outputs of the same kind (never anything else, never an input)
   std::string preset = "veryfast";
@@ -32,6 +36,11 @@ struct SynthJob {
   std::vector<std::string> inputs;
   Status check() const;
 };
+
+/// The range an export of `model` maps through: auto stretches to the robust peak (stretchRange)
+/// of up to 16 of the model's fitted frames, rendered, evenly spaced — the flame as fitted, so a
+/// manipulation (--intensity-scale) still shows. The studio's live preview uses the same range.
+DisplayMapping displayFor(const model::FlameModel& model, const DisplayMapping& requested);
 
 /// Synthesizes job.frames frames of `model` (which must hold learned dynamics) into job.out.
 /// `modelPath` names the model in errors. Nothing is left at job.out on failure. The outputs are
@@ -46,6 +55,7 @@ struct SideBySideJob {
   uint64_t seed = 1;
   uint64_t frames = 0;  ///< 0: every input frame
   std::string colormap = "flame";
+  DisplayMapping display;     ///< one range for all three panels (resolved by displayFor())
   Manipulation manipulation;  ///< applied to the synthesized panel
   bool overwrite = false;     ///< replace an existing video or PNG folder (never anything else, never an input)
   std::string preset = "veryfast";
@@ -53,7 +63,8 @@ struct SideBySideJob {
 };
 
 /// Writes a video whose every frame is input | fitted reconstruction | synthesized, each panel the
-/// model's geometry, at the model's rate, as many frames as the input has (or job.frames).
+/// model's geometry under a title strip (SideBySideCanvas: titles, frame number, the
+/// reconstruction's PSNR), at the model's rate, as many frames as the input has (or job.frames).
 /// `cancel` set stops it with an error "cancelled" and nothing left under job.out.
 Status sideBySide(const model::FlameModel& model, const std::string& modelPath, const SideBySideJob& job,
                   const Progress& progress = {}, const std::atomic<bool>* cancel = nullptr);

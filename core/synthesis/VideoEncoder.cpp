@@ -22,7 +22,8 @@ namespace flame::synthesis {
 
 VideoEncoder::~VideoEncoder() { abort(); }
 
-Status VideoEncoder::open(const std::string& path, int width, int height, double fps, const std::string& preset) {
+Status VideoEncoder::open(const std::string& path, int width, int height, double fps, const std::string& preset,
+                          const std::string& comment) {
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     return fail(path + ": frame size must lie in 1..16384 each way, got " + std::to_string(width) + "x" +
                 std::to_string(height));
@@ -55,6 +56,10 @@ Status VideoEncoder::open(const std::string& path, int width, int height, double
   for (const char* a : {"-c:v", "libx264", "-preset"}) args.emplace_back(a);
   args.push_back(preset);
   for (const char* a : {"-pix_fmt", "yuv420p", "-movflags", "+faststart"}) args.emplace_back(a);
+  if (!comment.empty()) {
+    args.emplace_back("-metadata");
+    args.push_back("comment=" + comment);
+  }
   args.push_back(tmp_);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());

@@ -23,8 +23,10 @@ class VideoEncoder {
   VideoEncoder(const VideoEncoder&) = delete;
   VideoEncoder& operator=(const VideoEncoder&) = delete;
 
-  /// `preset`: an x264 preset (ultrafast … veryslow).
-  Status open(const std::string& path, int width, int height, double fps, const std::string& preset = "veryfast");
+  /// `preset`: an x264 preset (ultrafast … veryslow). `comment`, when given, is stored as the
+  /// container's "comment" tag (ffprobe -show_entries format_tags=comment reads it back).
+  Status open(const std::string& path, int width, int height, double fps, const std::string& preset = "veryfast",
+              const std::string& comment = "");
   Status write(const cv::Mat& rgb);
   Status close();
   int paddedWidth() const { return width_ + width_ % 2; }

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "capture/RecordingReader.h"
 #include "support/TestSupport.h"
@@ -45,6 +46,61 @@ nlohmann::json probe(const std::string& file) {
                       "stream=codec_name,width,height,r_frame_rate,nb_read_frames", "-of", "json", file});
   EXPECT_EQ(p.exitCode, 0) << p.err;
   return p.exitCode == 0 ? nlohmann::json::parse(p.out)["streams"][0] : nlohmann::json();
+}
+
+/// Every frame of a video, decoded by ffmpeg into PNGs (RGB, channel order BGR as OpenCV reads them).
+std::vector<cv::Mat> decodeFrames(const std::string& video, const std::string& dir) {
+  fs::create_directories(dir);
+  auto r = test::run({"ffmpeg", "-v", "error", "-i", video, "-pix_fmt", "rgb24", dir + "/f_%04d.png"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  std::vector<cv::Mat> frames;
+  for (int i = 1;; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/f_%04d.png", i);
+    cv::Mat f = cv::imread(dir + name, cv::IMREAD_COLOR);
+    if (f.empty()) break;
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+/// The largest channel value over every pixel of every frame.
+double brightest(const std::vector<cv::Mat>& frames) {
+  double top = 0;
+  for (const cv::Mat& f : frames) {
+    double mx = 0;
+    cv::minMaxLoc(f.reshape(1), nullptr, &mx);
+    top = std::max(top, mx);
+  }
+  return top;
+}
+
+/// The MP4's "comment" tag, parsed (the export's display mapping).
+nlohmann::json mp4Comment(const std::string& file) {
+  auto p = test::run({"ffprobe", "-v", "error", "-show_entries", "format_tags=comment", "-of",
+                      "default=noprint_wrappers=1:nokey=1", file});
+  EXPECT_EQ(p.exitCode, 0) << p.err;
+  return nlohmann::json::parse(p.out, nullptr, false);
+}
+
+/// How well `text`, drawn white on black in OpenCV's FONT_HERSHEY_SIMPLEX at any scale from 0.25 to
+/// 0.6, matches somewhere inside `area` of the grey image: the best normalised cross-correlation.
+double textMatch(const cv::Mat& gray, const cv::Rect& area, const std::string& text) {
+  double best = -1;
+  const cv::Mat roi = gray(area);
+  for (double scale = 0.25; scale <= 0.6; scale += 0.005) {
+    int baseline = 0;
+    const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline);
+    cv::Mat patch(sz.height + baseline + 4, sz.width + 4, CV_8UC1, cv::Scalar(0));
+    if (patch.cols > roi.cols || patch.rows > roi.rows) continue;
+    cv::putText(patch, text, {2, 2 + sz.height}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255), 1, cv::LINE_AA);
+    cv::Mat score;
+    cv::matchTemplate(roi, patch, score, cv::TM_CCOEFF_NORMED);
+    double mx = 0;
+    cv::minMaxLoc(score, nullptr, &mx);
+    best = std::max(best, mx);
+  }
+  return best;
 }
 
 }  // namespace
@@ -159,7 +215,7 @@ TEST(SynthCli, BlendWithItselfAndRefusesAMismatch) {
   EXPECT_FALSE(fs::exists(dir + "/x.flrec"));
 }
 
-TEST(SynthCli, SideBySideHasThreePanelsPerInputFrame) {
+TEST(SynthCli, SideBySideHasThreeTitledPanelsPerInputFrame) {
   if (!test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
   const std::string m = learnedModel();
   std::string dir = test::scratchDir();
@@ -169,9 +225,107 @@ TEST(SynthCli, SideBySideHasThreePanelsPerInputFrame) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto j = probe(dir + "/sbs.mp4");
   EXPECT_EQ(j["width"], 3 * 128);
-  EXPECT_EQ(j["height"], 128);
+  const int height = j["height"].get<int>();
+  EXPECT_GT(height, 128 + 16);  // a title strip above the 128-row panels
+  EXPECT_LT(height, 128 + 64);
   EXPECT_EQ(j["nb_read_frames"], "40");
   EXPECT_EQ(j["r_frame_rate"], "40/1");
+
+  // The titles, judged by rendering them: each panel's strip (the rows above its 128 picture rows)
+  // holds its own title and not another's, the frame number and the PSNR.
+  const auto frames = decodeFrames(dir + "/sbs.mp4", dir + "/decoded");
+  ASSERT_EQ(frames.size(), 40u);
+  cv::Mat gray;
+  cv::cvtColor(frames[7], gray, cv::COLOR_BGR2GRAY);
+  const int strip = height - 129;  // the rows above the panels (less a padding row H.264 may need at the bottom)
+  const char* titles[3] = {"input", "reconstruction", "synthesized"};
+  for (int i = 0; i < 3; ++i) {
+    const cv::Rect area(i * 128, 0, 128, strip);
+    const double own = textMatch(gray, area, titles[i]);
+    EXPECT_GT(own, 0.85) << titles[i];
+    for (int k = 0; k < 3; ++k)
+      if (k != i) EXPECT_LT(textMatch(gray, area, titles[k]), own - 0.15) << titles[k] << " over " << titles[i];
+    EXPECT_LT(textMatch(gray, area, "output"), 0.7) << titles[i];
+  }
+  const cv::Rect inputStrip(0, 0, 128, strip), reconStrip(128, 0, 128, strip);
+  EXPECT_GT(textMatch(gray, inputStrip, "frame 7"), 0.85);
+  EXPECT_GT(textMatch(gray, inputStrip, "frame 7"), textMatch(gray, inputStrip, "frame 3") + 0.02);
+  EXPECT_GT(textMatch(gray, reconStrip, "PSNR"), 0.85);
+  EXPECT_GT(textMatch(gray, reconStrip, "dB"), 0.8);
+  // The mapping is in the metadata, and the flame reaches near full scale.
+  const auto comment = mp4Comment(dir + "/sbs.mp4");
+  EXPECT_EQ(comment["display"]["mode"], "auto") << comment;
+  EXPECT_GT(brightest(frames), 230.0);
+}
+
+TEST(SynthCli, AnAutoExportPutsTheFlamesPeakNearFullScaleAndRecordsTheMapping) {
+  if (!test::haveProgram("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
+  const std::string m = learnedModel();
+  std::string dir = test::scratchDir();
+  auto r = test::runFlamectl({"synth", "--model", m, "--frames", "20", "--out", dir + "/auto.mp4"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  r = test::runFlamectl({"synth", "--model", m, "--frames", "20", "--display", "absolute", "--out", dir + "/abs.mp4"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const double autoPeak = brightest(decodeFrames(dir + "/auto.mp4", dir + "/a"));
+  const double absolutePeak = brightest(decodeFrames(dir + "/abs.mp4", dir + "/b"));
+  std::cout << "brightest flame pixel: auto " << autoPeak << ", absolute " << absolutePeak << " of 255\n";
+  EXPECT_GT(autoPeak, 240.0);
+  EXPECT_LT(absolutePeak, 200.0);  // the fixture's flame uses a fraction of the 12-bit scale
+  const auto a = mp4Comment(dir + "/auto.mp4")["display"], b = mp4Comment(dir + "/abs.mp4")["display"];
+  EXPECT_EQ(a["mode"], "auto");
+  EXPECT_EQ(a["full_scale"], 4095);
+  EXPECT_GT(a["high"].get<double>(), 64.0);
+  EXPECT_LT(a["high"].get<double>(), 4095.0);
+  EXPECT_EQ(b["mode"], "absolute");
+  EXPECT_EQ(b["high"], 4095.0);
+
+  // A given range goes to a PNG folder's display.json, and maps as asked: 0,1 puts every flame pixel at full scale.
+  r = test::runFlamectl({"synth", "--model", m, "--frames", "3", "--display", "0,1", "--out", dir + "/pngs"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto meta = nlohmann::json::parse(test::readFile(dir + "/pngs/display.json"), nullptr, false);
+  EXPECT_EQ(meta["display"]["mode"], "range") << meta;
+  EXPECT_EQ(meta["display"]["low"], 0.0);
+  EXPECT_EQ(meta["display"]["high"], 1.0);
+  EXPECT_EQ(brightest({cv::imread(dir + "/pngs/frame_000000.png")}), 255.0);
+  // --overwrite replaces the folder it wrote (display.json and all).
+  r = test::runFlamectl({"synth", "--model", m, "--frames", "2", "--out", dir + "/pngs", "--overwrite"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/pngs/frame_000002.png"));
+
+  // A .flrec keeps the raw 16-bit values (no mapping): its peak is the flame's, in digital numbers.
+  r = test::runFlamectl({"synth", "--model", m, "--frames", "3", "--out", dir + "/raw.flrec"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto rec = capture::RecordingReader::open(dir + "/raw.flrec");
+  ASSERT_TRUE(rec.ok());
+  capture::Frame f;
+  ASSERT_TRUE((*rec)->read(0, f).ok());
+  double peak = 0;
+  cv::minMaxLoc(f.image, nullptr, &peak);
+  EXPECT_GT(peak, 255.0);
+  EXPECT_LT(peak, 4095.0);
+}
+
+TEST(SynthCli, BadDisplayValuesAreOneLineNamingTheOptionAndWriteNothing) {
+  const std::string m = learnedModel();
+  std::string dir = test::scratchDir();
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  for (const char* bad : {"bright", "5,2", "0,70000", "-1,100", "1,x", "3,3", ""}) {
+    auto r = test::runFlamectl({"synth", "--model", m, "--frames", "3", "--display", bad, "--out", dir + "/x.mp4"});
+    EXPECT_EQ(r.exitCode, 2) << bad;
+    EXPECT_EQ(r.err.rfind("flamectl: --display: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    r = test::runFlamectl(
+        {"sidebyside", "--model", m, "--in", fixture, "--dark", darkPath(), "--display", bad, "--out", dir + "/y.mp4"});
+    EXPECT_EQ(r.exitCode, 2) << bad;
+    EXPECT_NE(r.err.find("--display"), std::string::npos) << r.err;
+  }
+  // A .flrec is raw: a mapping for it is refused rather than silently ignored.
+  auto r =
+      test::runFlamectl({"synth", "--model", m, "--frames", "3", "--display", "absolute", "--out", dir + "/z.flrec"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("--display: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("raw 16-bit"), std::string::npos) << r.err;
+  for (const char* out : {"x.mp4", "y.mp4", "z.flrec", "x.mp4.partial.mp4"}) EXPECT_FALSE(fs::exists(dir + "/" + out));
 }
 
 TEST(SynthCli, EvaluatePrintsTheReport) {

@@ -264,6 +264,13 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
     EXPECT_EQ(j["codec_name"], "h264");
     EXPECT_EQ(j["width"].get<int>(), 3 * model->width() + (3 * model->width()) % 2);
     EXPECT_EQ(std::stoul(j["nb_read_frames"].get<std::string>()), model->frameIds().size());
+    // Titled as flamectl sidebyside titles it (the same synthesis::sideBySide): a strip above the
+    // panels, and the display range in the MP4's comment tag.
+    EXPECT_GT(j["height"].get<int>(), model->height() + 16);
+    const auto tag = test::run({"ffprobe", "-v", "error", "-show_entries", "format_tags=comment", "-of",
+                                "default=noprint_wrappers=1:nokey=1", sbs.toStdString()});
+    const auto display = nlohmann::json::parse(tag.out, nullptr, false);
+    EXPECT_EQ(display["display"]["mode"], "auto") << tag.out;
     std::cout << "side-by-side export: " << j.dump() << "\n";
   }
   EXPECT_EQ(w.errorCount(), errorsBefore) << w.lastError().toStdString();

@@ -17,6 +17,7 @@
 #include "core/model/FrameStream.h"
 #include "core/model/ModelFile.h"
 #include "core/synthesis/Colormap.h"
+#include "core/synthesis/DisplayMapping.h"
 #include "core/synthesis/FrameOutput.h"
 #include "core/synthesis/Manipulation.h"
 #include "core/synthesis/Spectrum.h"
@@ -346,4 +347,46 @@ TEST(FrameOutput, RecordingAndPngFolderAndAbort) {
   Status st = again.open(dir + "/s.flrec", oo, *cm);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.error().find("already exists"), std::string::npos);
+}
+
+TEST(DisplayMapping, ParsesEverySpellingAndRefusesBadOnesNamingTheOption) {
+  auto a = synthesis::DisplayMapping::parse("auto");
+  ASSERT_TRUE(a.ok());
+  EXPECT_EQ(a->mode, synthesis::DisplayMapping::Mode::Auto);
+  auto b = synthesis::DisplayMapping::parse("absolute");
+  ASSERT_TRUE(b.ok());
+  EXPECT_EQ(b->spec(), "absolute");
+  auto c = synthesis::DisplayMapping::parse("12.5,900");
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->low, 12.5);
+  EXPECT_EQ(c->high, 900.0);
+  EXPECT_EQ(c->spec(), "12.5,900");
+  for (const char* bad : {"", "Auto", "900", "900,12", "0,0", "-1,5", "0,65536", "1,2,3", "a,b", "1,inf", "nan,3"}) {
+    auto r = synthesis::DisplayMapping::parse(bad, "--display");
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_EQ(r.error().rfind("--display: ", 0), 0u) << r.error();
+  }
+}
+
+TEST(DisplayMapping, AutoStretchesToTheRobustPeakAboveAFewHotPixels) {
+  // A dim flame (peak 800 of 4095) on black, with 5 hot pixels at full scale out of 128 x 128.
+  cv::Mat frame(128, 128, CV_16UC1, cv::Scalar(0));
+  cv::circle(frame, {64, 80}, 20, cv::Scalar(600), cv::FILLED);
+  cv::circle(frame, {64, 80}, 8, cv::Scalar(800), cv::FILLED);
+  for (int k = 0; k < 5; ++k) frame.at<uint16_t>(5, 10 + 20 * k) = 4095;
+  const auto r = synthesis::DisplayMapping{}.resolved({frame}, 12);
+  EXPECT_EQ(r.low, 0.0);
+  EXPECT_EQ(r.high, 800.0);  // the flame's peak, not the hot pixels' 4095
+  const auto abs = synthesis::DisplayMapping{synthesis::DisplayMapping::Mode::Absolute}.resolved({frame}, 12);
+  EXPECT_EQ(abs.high, 4095.0);
+  // All black: nothing to stretch, the absolute range.
+  EXPECT_EQ(synthesis::DisplayMapping{}.resolved({cv::Mat(8, 8, CV_16UC1, cv::Scalar(0))}, 12).high, 4095.0);
+  // Through the range, the peak is the colour map's last entry; absolute leaves it at a fifth.
+  auto gray = synthesis::Colormap::named("gray");
+  ASSERT_TRUE(gray.ok());
+  cv::Mat rgb;
+  gray->apply(frame, r.low, r.high, rgb);
+  EXPECT_EQ(rgb.at<cv::Vec3b>(80, 64)[0], 255);
+  gray->apply(frame, 4095.0, rgb);
+  EXPECT_LT(rgb.at<cv::Vec3b>(80, 64)[0], 60);
 }
