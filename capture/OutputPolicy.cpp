@@ -104,6 +104,8 @@ const char* outputKindName(OutputKind kind) {
       return "a video";
     case OutputKind::ImageFolder:
       return "a folder of exported frames";
+    case OutputKind::PlotFolder:
+      return "a folder of plots";
     case OutputKind::JsonFile:
       return "a JSON file";
     case OutputKind::CsvFile:
@@ -141,6 +143,8 @@ bool isOutputOfKind(const std::string& path, OutputKind kind) {
         return endsWith(n, ".json") || endsWith(n, ".tif") || endsWith(n, ".csv") || n == "dark.fldark";
       });
     }
+    case OutputKind::PlotFolder:
+      return fs::is_directory(st) && entriesAre(p, [](const std::string& n) { return endsWith(n, ".png"); });
     case OutputKind::ImageFolder:
       return fs::is_directory(st) && entriesAre(p, [](const std::string& n) {
                return (n.rfind("frame_", 0) == 0 && endsWith(n, ".png")) || n == "display.json";

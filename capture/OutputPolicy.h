@@ -19,6 +19,7 @@ enum class OutputKind {
   JsonFile,     ///< a selection, a learned process, a report: a regular file holding one JSON value (over
                 ///< 16 MiB: one that opens with '{' or '[' and holds no NUL)
   CsvFile,      ///< parameters or predictions: a regular text file whose first line has a comma
+  PlotFolder,   ///< evaluate's plots: a folder of *.png files only
 };
 
 /// "a recording", "a model folder", …: the words for a kind in messages.

@@ -34,7 +34,7 @@ flame_core_module(model
                   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json Threads::Threads)
 flame_core_module(synthesis
                   SOURCES Colormap.cpp DisplayMapping.cpp FlameBlend.cpp FrameOutput.cpp Manipulation.cpp RealismReport.cpp
-                          SideBySideCanvas.cpp Spectrum.cpp SynthesisSession.cpp Synthesizer.cpp VideoEncoder.cpp
+                          Plots.cpp SideBySideCanvas.cpp Spectrum.cpp SynthesisSession.cpp Synthesizer.cpp VideoEncoder.cpp
                   PUBLIC_DEPS flame_core_model flame_core_learning opencv_core
                   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json Threads::Threads)
 

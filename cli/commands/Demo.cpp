@@ -88,9 +88,9 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
         {"side-by-side video: input | reconstruction | synthesized",
          {"sidebyside", "--model", d + "flame.flmodel", "--in", d + "capture.flrec", "--selection",
           d + "selection.json", "--dark", d + "dark.fldark", "--out", d + "sidebyside.mp4", "--overwrite"}},
-        {"realism report",
+        {"realism report, with its plots",
          {"evaluate", "--model", d + "flame.flmodel", "--in", d + "capture.flrec", "--selection", d + "selection.json",
-          "--dark", d + "dark.fldark", "--strict"}},
+          "--dark", d + "dark.fldark", "--plots", d + "plots", "--overwrite", "--strict"}},
     };
     steps.insert(steps.end(), rest.begin(), rest.end());
   }
@@ -125,8 +125,8 @@ int runDemo(const DemoArgs& a, const GlobalOptions& g) {
     std::printf("\ndemo: done in %.1f s%s; outputs in %s\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                 goalsMissed ? ", with realism goals missed" : "", a.out.c_str());
-    for (const char* f :
-         {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4", "sidebyside.mp4"})
+    for (const char* f : {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4",
+                          "sidebyside.mp4", "plots"})
       if (fs::exists(d + f)) std::printf("  %s%s\n", d.c_str(), f);
   }
   return kOk;

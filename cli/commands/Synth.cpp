@@ -29,7 +29,7 @@ struct SynthArgs {
 };
 
 struct InputArgs {
-  std::string model, recording, selection, dark, roi, out, colormap = "flame", display = "auto";
+  std::string model, recording, selection, dark, roi, out, colormap = "flame", display = "auto", plots;
   uint64_t frames = 0, seed = 1;
   bool json = false, overwrite = false, strict = false;
   std::string preset = "veryfast";
@@ -135,12 +135,18 @@ int runSideBySide(const InputArgs& a, const GlobalOptions& g) {
 int runEvaluate(const InputArgs& a, const GlobalOptions& g) {
   auto spec = inputSpec(a);
   if (!spec) return reportError(spec.error(), kUsageError);
+  if (!a.plots.empty())
+    if (int rc = checkOutput("--plots", a.plots, capture::OutputKind::PlotFolder, a.overwrite,
+                             {a.model, a.recording, a.selection, a.dark}))
+      return rc;
   auto m = loadModel(a.model);
   if (!m) return reportError(m.error());
   synthesis::EvaluateJob job;
   job.input = *spec;
   job.frames = a.frames;
   job.seed = a.seed;
+  job.plots = a.plots;
+  job.overwrite = a.overwrite;
   Progress progress("evaluating", 0, g.quiet);
   auto r = synthesis::evaluate(*m, a.model, job, [&](uint64_t d, uint64_t) { progress.update(d); });
   progress.finish();
@@ -149,6 +155,9 @@ int runEvaluate(const InputArgs& a, const GlobalOptions& g) {
     std::printf("%s\n", r->toJson().dump(2).c_str());
   else
     std::printf("%s", r->table().c_str());
+  if (!a.plots.empty() && !a.json && !g.quiet)
+    std::printf("plots written to %s: spectra, std ratio, total light, EM log-likelihood, contact sheet\n",
+                a.plots.c_str());
   std::fflush(stdout);
   const auto warnings = r->warnings();
   for (const auto& w : warnings) std::fprintf(stderr, "%s\n", w.c_str());
@@ -214,6 +223,12 @@ const bool evalRegistered = registerCommand(
        addInputOptions(app, *a);
        app.add_option("--frames", a->frames, "Synthesized frames to compare (default max(16 x fitted, 2000))");
        app.add_flag("--json", a->json, "Print JSON");
+       app.add_option("--plots", a->plots,
+                      "Folder for PNG plots: spectra.png, std_ratio.png, total_light.png, em_log_likelihood.png, "
+                      "contact_sheet.png (docs/synthesis.md)");
+       app.add_flag("--overwrite", a->overwrite, "Replace an existing --plots folder (one holding PNGs only)");
+       app.add_flag("--strict", a->strict,
+                    "Exit with code 3 when a realism goal is missed (a warning line each, always)");
        return [a, &g] { return runEvaluate(*a, g); };
      }});
 

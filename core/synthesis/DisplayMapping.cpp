@@ -75,8 +75,7 @@ Result<DisplayMapping> DisplayMapping::parse(const std::string& spec, const std:
   double lo = 0, hi = 0;
   if (comma == std::string::npos || !parseNumber(spec.substr(0, comma), lo) || !parseNumber(spec.substr(comma + 1), hi))
     return fail(option + ": '" + spec + "' is not auto, absolute or MIN,MAX (digital numbers, e.g. 0,900)");
-  if (lo < 0 || hi > 65535 || !(lo < hi))
-    return fail(option + ": '" + spec + "': need 0 <= MIN < MAX <= 65535");
+  if (lo < 0 || hi > 65535 || !(lo < hi)) return fail(option + ": '" + spec + "': need 0 <= MIN < MAX <= 65535");
   m.mode = Mode::Range;
   m.low = lo;
   m.high = hi;
@@ -116,7 +115,9 @@ DisplayMapping DisplayMapping::resolved(const std::vector<cv::Mat>& samples, int
 }
 
 nlohmann::json DisplayMapping::toJson(int bitDepth) const {
-  return {{"mode", mode == Mode::Auto ? "auto" : mode == Mode::Absolute ? "absolute" : "range"},
+  return {{"mode", mode == Mode::Auto       ? "auto"
+                   : mode == Mode::Absolute ? "absolute"
+                                            : "range"},
           {"low", low},
           {"high", high},
           {"full_scale", (1 << bitDepth) - 1}};

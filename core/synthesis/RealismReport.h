@@ -62,6 +62,9 @@ class RealismEvaluator {
   explicit RealismEvaluator(double fullScale) : fullScale_(fullScale) {}
   void addInputFrame(const cv::Mat& frame) { add(frame, inputLight_, inputHist_); }
   void addSynthesizedFrame(const cv::Mat& frame) { add(frame, synthLight_, synthHist_); }
+  /// The total light of every frame added, in order.
+  const std::vector<double>& inputLight() const { return inputLight_; }
+  const std::vector<double>& synthesizedLight() const { return synthLight_; }
   /// `fitted` and `synthesized` are T × n parameter matrices with the given column names.
   RealismReport compare(const Eigen::MatrixXd& fitted, const Eigen::MatrixXd& synthesized,
                         const std::vector<std::string>& names, double fps, int window = 10) const;

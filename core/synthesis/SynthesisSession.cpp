@@ -8,9 +8,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "capture/FileIo.h"
 #include "capture/OutputPolicy.h"
 #include "core/model/Reconstructor.h"
 #include "core/synthesis/FrameOutput.h"
+#include "core/synthesis/Plots.h"
 #include "core/synthesis/SideBySideCanvas.h"
 #include "core/synthesis/Synthesizer.h"
 
@@ -242,6 +244,15 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
 
 Result<RealismReport> evaluate(const model::FlameModel& model, const std::string& modelPath, const EvaluateJob& job,
                                const Progress& progress) {
+  std::string plots = job.plots;
+  while (plots.size() > 1 && plots.back() == '/') plots.pop_back();
+  if (!plots.empty()) {
+    std::vector<std::string> inputs = jobInputs(modelPath, job.colormap, {});
+    for (const std::string& in : {job.input.recording, job.input.selection, job.input.dark}) inputs.push_back(in);
+    FLAME_TRY(checkJobOutput(plots, capture::OutputKind::PlotFolder, job.overwrite, inputs));
+  }
+  auto colormap = Colormap::fromSpec(job.colormap);
+  if (!colormap) return std::move(colormap).takeError();
   auto process = checkedProcess(model, modelPath);
   if (!process) return std::move(process).takeError();
   auto input = model::ModelInput::open(job.input);
@@ -255,6 +266,23 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
   const uint64_t n = job.frames ? job.frames : std::max<uint64_t>(16 * static_cast<uint64_t>(fitted.rows()), 2000);
   const double full = (1 << model.bitDepth()) - 1;
   RealismEvaluator ev(full);
+  // The contact sheet's frames: 8 evenly spaced of each kind, through the exports' display range.
+  constexpr std::size_t kSheet = 8;
+  EvaluationSeries series;
+  const DisplayMapping display = displayFor(model, {});
+  auto sheetIndex = [](uint64_t i, uint64_t total) {
+    if (total == 0) return false;
+    for (std::size_t k = 0; k < kSheet; ++k)
+      if (i == (total > 1 ? k * (total - 1) / (kSheet - 1) : 0)) return true;
+    return false;
+  };
+  auto keep = [&](const cv::Mat& frame, std::vector<cv::Mat>& frames, std::vector<uint64_t>& ids, uint64_t id) {
+    if (plots.empty() || frames.size() >= kSheet) return;
+    cv::Mat rgb;
+    colormap->apply(frame, display.low, display.high, rgb);
+    frames.push_back(rgb);
+    ids.push_back(id);
+  };
   capture::Frame raw;
   cv::Mat conditioned;
   const uint64_t total = stream.size() + n;
@@ -262,19 +290,47 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
     FLAME_TRY(stream.read(i, raw));
     FLAME_TRY(input->conditioner.apply(raw, conditioned));
     ev.addInputFrame(conditioned);
+    if (sheetIndex(i, stream.size())) keep(conditioned, series.inputFrames, series.inputFrameIds, i);
     if (progress) progress(i + 1, total);
   }
   Synthesizer synth(model, *process, job.seed);
   Eigen::MatrixXd synthesized(static_cast<Eigen::Index>(n), model.paramCount());
   cv::Mat frame(model.height(), model.width(), CV_32FC1);
   Eigen::VectorXd x;
+  // The sheet's synthesized frames are spread over as many frames as the input has (the same span).
+  const uint64_t span = std::min<uint64_t>(n, stream.size());
   for (uint64_t i = 0; i < n; ++i) {
     FLAME_TRY(synth.next(frame, &x));
     synthesized.row(static_cast<Eigen::Index>(i)) = x.transpose();
     ev.addSynthesizedFrame(frame);
+    if (i < span && sheetIndex(i, span)) keep(frame, series.synthesizedFrames, series.synthesizedFrameIds, i);
     if (progress) progress(stream.size() + i + 1, total);
   }
-  return ev.compare(fitted, synthesized, model.paramNames(), modelFps(model, 0));
+  RealismReport report = ev.compare(fitted, synthesized, model.paramNames(), modelFps(model, 0));
+  if (plots.empty()) return report;
+
+  series.fps = report.fps;
+  series.welchSegment = report.welchSegment;
+  series.names = model.paramNames();
+  series.fitted = fitted;
+  series.synthesized = synthesized;
+  series.inputLight = ev.inputLight();
+  series.synthesizedLight = ev.synthesizedLight();
+  series.trainingLogLikelihood = process->logLikelihoodHistory;
+  series.heldOutLogLikelihood = process->heldOutLogLikelihoodHistory;
+  const std::string tmp = plots + ".partial";
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) return fail(tmp + ": cannot create folder: " + ec.message());
+  Status st = writePlots(series, report, tmp);
+  if (st && job.overwrite) fs::remove_all(plots, ec);
+  if (st) st = capture::commitDurably(tmp, plots);
+  if (!st) {
+    fs::remove_all(tmp, ec);
+    return Error{st.error()};
+  }
+  return report;
 }
 
 }  // namespace flame::synthesis

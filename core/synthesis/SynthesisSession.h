@@ -71,12 +71,18 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
 
 struct EvaluateJob {
   model::InputSpec input;
+  /// A folder for the report's PNG plots (synthesis::kPlotFiles; written through DIR.partial and a
+  /// rename), or "". An existing one is replaced, with overwrite, only when it holds PNGs only.
+  std::string plots;
+  bool overwrite = false;
+  std::string colormap = "flame";  ///< the contact sheet's
   uint64_t frames = 0;  ///< synthesized frames to compare; 0: max(16 × fitted, 2000) — a long synthesized run keeps its
                         ///< spectrum estimate from adding noise to the comparison
   uint64_t seed = 1;
 };
 
-/// The realism report of synthesized against fitted flames (and the input's frames).
+/// The realism report of synthesized against fitted flames (and the input's frames), and its
+/// plots when job.plots names a folder.
 Result<RealismReport> evaluate(const model::FlameModel& model, const std::string& modelPath, const EvaluateJob& job,
                                const Progress& progress = {});
 

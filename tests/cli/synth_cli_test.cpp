@@ -328,6 +328,74 @@ TEST(SynthCli, BadDisplayValuesAreOneLineNamingTheOptionAndWriteNothing) {
   for (const char* out : {"x.mp4", "y.mp4", "z.flrec", "x.mp4.partial.mp4"}) EXPECT_FALSE(fs::exists(dir + "/" + out));
 }
 
+TEST(SynthCli, EvaluatePlotsArePngsOfTheirStatedSizesAndNotBlank) {
+  const std::string dir = test::scratchDir();
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  // Dynamics learned by EM, so that the log-likelihood plot has a history to draw.
+  const std::string m = dir + "/em.flmodel";
+  fs::copy(fittedModel(), m, fs::copy_options::recursive);
+  auto learn = test::runFlamectl({"--quiet", "learn", "--model", m, "--method", "em-kalman"});
+  ASSERT_EQ(learn.exitCode, 0) << learn.err;
+  auto r = test::runFlamectl(
+      {"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--frames", "800", "--plots", dir + "/plots"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("plots written to " + dir + "/plots"), std::string::npos) << r.out;
+  // Every plot: its size, white paper with the input's blue and the synthesized orange curves on it.
+  const std::vector<std::tuple<std::string, int, int, bool>> plots = {{"spectra.png", 1600, 1000, true},
+                                                                      {"std_ratio.png", 1200, 500, false},
+                                                                      {"total_light.png", 1200, 450, true},
+                                                                      {"em_log_likelihood.png", 900, 500, false}};
+  auto count = [](const cv::Mat& img, cv::Vec3b bgr) {
+    int n = 0;
+    for (auto it = img.begin<cv::Vec3b>(); it != img.end<cv::Vec3b>(); ++it)
+      if (cv::norm(cv::Vec3i(*it) - cv::Vec3i(bgr), cv::NORM_L1) < 30) ++n;
+    return n;
+  };
+  const cv::Vec3b blue(180, 119, 31), orange(14, 127, 255);
+  for (const auto& [name, w, h, both] : plots) {
+    const cv::Mat img = cv::imread(dir + "/plots/" + name, cv::IMREAD_COLOR);
+    ASSERT_FALSE(img.empty()) << name;
+    EXPECT_EQ(img.cols, w) << name;
+    EXPECT_EQ(img.rows, h) << name;
+    EXPECT_GT(count(img, {255, 255, 255}), img.total() / 4) << name;
+    EXPECT_GT(count(img, blue), 200) << name << ": no input curve";
+    if (both) EXPECT_GT(count(img, orange), 200) << name << ": no synthesized curve";
+  }
+  // The contact sheet: two rows of 8 frames of 128 px, each row lit by a flame.
+  const cv::Mat sheet = cv::imread(dir + "/plots/contact_sheet.png", cv::IMREAD_COLOR);
+  ASSERT_FALSE(sheet.empty());
+  EXPECT_GE(sheet.cols, 8 * 128);
+  EXPECT_GE(sheet.rows, 2 * 128);
+  for (int row = 0; row < 2; ++row) {
+    const cv::Mat half = sheet(cv::Rect(120, row * sheet.rows / 2, sheet.cols - 120, sheet.rows / 2));
+    int lit = 0;
+    for (int k = 0; k < 8; ++k) {
+      const cv::Mat cell = half(cv::Rect(k * (half.cols / 8), 0, half.cols / 8, half.rows));
+      double mx = 0;
+      cv::minMaxLoc(cell.reshape(1), nullptr, &mx);
+      lit += mx > 200 ? 1 : 0;
+    }
+    EXPECT_EQ(lit, 8) << (row == 0 ? "input" : "synthesized") << " row";
+  }
+  // An existing plots folder is replaced only with --overwrite; a folder of other things never.
+  r = test::runFlamectl(
+      {"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--frames", "800", "--plots", dir + "/plots"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("--plots"), std::string::npos) << r.err;
+  r = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--frames", "800", "--plots",
+                         dir + "/plots", "--overwrite"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  fs::create_directories(dir + "/mine");
+  test::writeFile(dir + "/mine/notes.txt", "mine");
+  r = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--frames", "800", "--plots",
+                         dir + "/mine", "--overwrite"});
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.err.find("--plots"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(test::readFile(dir + "/mine/notes.txt"), "mine");
+  EXPECT_FALSE(fs::exists(dir + "/mine.partial"));
+}
+
 TEST(SynthCli, EvaluatePrintsTheReport) {
   const std::string m = learnedModel();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";

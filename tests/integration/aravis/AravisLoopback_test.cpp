@@ -808,8 +808,9 @@ TEST(AravisLoopback, FlamectlDemoRunsThePipelineAndMeetsEveryRealismGoal) {
   ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("[1/8] record 300 frames from fake:demo"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("demo: done in"), std::string::npos) << r.out;
-  for (const char* f :
-       {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4", "sidebyside.mp4"})
+  for (const char* f : {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4",
+                        "sidebyside.mp4", "plots/spectra.png", "plots/std_ratio.png", "plots/total_light.png",
+                        "plots/em_log_likelihood.png", "plots/contact_sheet.png"})
     EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
   auto count = [](const std::string& text, const std::string& needle) {
     std::size_t n = 0;
