@@ -15,6 +15,8 @@
 #include "capture/OutputPolicy.h"
 #include "core/model/Reconstructor.h"
 #include "core/synthesis/FrameOutput.h"
+#include "core/synthesis/Plots.h"
+#include "core/synthesis/SideBySideCanvas.h"
 #include "core/synthesis/Synthesizer.h"
 
 namespace flame::synthesis {
@@ -125,9 +127,25 @@ model::InputSpec withModelRegion(const model::FlameModel& model, model::InputSpe
 
 }  // namespace
 
+DisplayMapping displayFor(const model::FlameModel& model, const DisplayMapping& requested) {
+  std::vector<cv::Mat> samples;
+  if (requested.mode == DisplayMapping::Mode::Auto) {
+    const Eigen::MatrixXd& x = model.params();
+    const Eigen::Index n = std::min<Eigen::Index>(16, x.rows());
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Eigen::Index row = n > 1 ? k * (x.rows() - 1) / (n - 1) : 0;
+      samples.push_back(model.render(x.row(row).transpose()));
+    }
+  }
+  return requested.resolved(samples, model.bitDepth());
+}
+
 Status SynthJob::check() const {
   if (frames == 0) return fail("--frames: must be greater than 0");
   if (out.empty()) return fail("--out: required");
+  if (FrameOutput::kindOf(out) == FrameOutput::Kind::Recording && display.mode != DisplayMapping::Mode::Auto)
+    return fail("--display: " + out +
+                " is a .flrec, which keeps the raw 16-bit values; --display maps MP4 and PNG only");
   if (!(fps >= 0 && fps <= 1000)) {
     char got[32];
     std::snprintf(got, sizeof got, "%g", fps);
@@ -157,6 +175,7 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
   oo.overwrite = job.overwrite;
   oo.preset = job.preset;
   oo.source = "synthesis";
+  oo.display = displayFor(model, job.display);
   // The parameters are written whatever the video does: a video that cannot be opened or fails
   // midway still leaves the whole CSV, and the error is returned after it.
   ParamsCsv csv;
@@ -214,10 +233,12 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   FLAME_TRY(input->conditioner.check(stream.width(), stream.height(), stream.name()));
 
   const int w = model.width(), h = model.height();
-  const int W = 3 * w + ((3 * w) % 2), H = h + (h % 2);  // H.264 wants even sizes
+  SideBySideCanvas canvas(w, h);
+  const DisplayMapping display = displayFor(model, job.display);
   OutputOptions oo;
-  oo.width = W;
-  oo.height = H;
+  oo.width = canvas.width();
+  oo.height = canvas.height();
+  oo.display = display;
   oo.bitDepth = model.bitDepth();
   oo.fps = modelFps(model, 0);
   oo.overwrite = job.overwrite;
@@ -226,11 +247,10 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   FLAME_TRY(output.open(job.out, oo, *colormap));
   Synthesizer synth(model, *process, job.seed);
   synth.setManipulation(job.manipulation);
-  const double full = (1 << model.bitDepth()) - 1;
   const uint64_t n = job.frames ? std::min<uint64_t>(job.frames, stream.size()) : stream.size();
-  model::Reconstructor recon(model, stream, input->conditioner, /*useFitted=*/false, /*measure=*/false);
+  model::Reconstructor recon(model, stream, input->conditioner, /*useFitted=*/false, /*measure=*/true);
   model::Reconstruction f;
-  cv::Mat synthFrame(h, w, CV_16UC1), panel, canvas(H, W, CV_8UC3);
+  cv::Mat synthFrame(h, w, CV_16UC1), in, rec, syn;
   for (uint64_t i = 0; i < n; ++i) {
     if (cancel && cancel->load()) {
       output.abort();
@@ -242,14 +262,10 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
       output.abort();
       return st;
     }
-    canvas.setTo(0);
-    colormap->apply(f.conditioned, full, panel);
-    panel.copyTo(canvas(cv::Rect(0, 0, w, h)));
-    colormap->apply(f.rendered, full, panel);
-    panel.copyTo(canvas(cv::Rect(w, 0, w, h)));
-    colormap->apply(synthFrame, full, panel);
-    panel.copyTo(canvas(cv::Rect(2 * w, 0, w, h)));
-    if (st = output.writeRgb(canvas); !st) {
+    colormap->apply(f.conditioned, display.low, display.high, in);
+    colormap->apply(f.rendered, display.low, display.high, rec);
+    colormap->apply(synthFrame, display.low, display.high, syn);
+    if (st = output.writeRgb(canvas.compose(in, rec, syn, f.index, f.quality.psnrFlame)); !st) {
       output.abort();
       return st;
     }
@@ -260,6 +276,15 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
 
 Result<RealismReport> evaluate(const model::FlameModel& model, const std::string& modelPath, const EvaluateJob& job,
                                const Progress& progress) {
+  std::string plots = job.plots;
+  while (plots.size() > 1 && plots.back() == '/') plots.pop_back();
+  if (!plots.empty()) {
+    std::vector<std::string> inputs = jobInputs(modelPath, job.colormap, {});
+    for (const std::string& in : {job.input.recording, job.input.selection, job.input.dark}) inputs.push_back(in);
+    FLAME_TRY(checkJobOutput(plots, capture::OutputKind::PlotFolder, job.overwrite, inputs));
+  }
+  auto colormap = Colormap::fromSpec(job.colormap);
+  if (!colormap) return std::move(colormap).takeError();
   auto process = checkedProcess(model, modelPath);
   if (!process) return std::move(process).takeError();
   auto input = model::ModelInput::open(withModelRegion(model, job.input));
@@ -273,6 +298,23 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
   const uint64_t n = job.frames ? job.frames : std::max<uint64_t>(16 * static_cast<uint64_t>(fitted.rows()), 2000);
   const double full = (1 << model.bitDepth()) - 1;
   RealismEvaluator ev(full);
+  // The contact sheet's frames: 8 evenly spaced of each kind, through the exports' display range.
+  constexpr std::size_t kSheet = 8;
+  EvaluationSeries series;
+  const DisplayMapping display = displayFor(model, {});
+  auto sheetIndex = [](uint64_t i, uint64_t total) {
+    if (total == 0) return false;
+    for (std::size_t k = 0; k < kSheet; ++k)
+      if (i == (total > 1 ? k * (total - 1) / (kSheet - 1) : 0)) return true;
+    return false;
+  };
+  auto keep = [&](const cv::Mat& frame, std::vector<cv::Mat>& frames, std::vector<uint64_t>& ids, uint64_t id) {
+    if (plots.empty() || frames.size() >= kSheet) return;
+    cv::Mat rgb;
+    colormap->apply(frame, display.low, display.high, rgb);
+    frames.push_back(rgb);
+    ids.push_back(id);
+  };
   capture::Frame raw;
   cv::Mat conditioned;
   const uint64_t total = stream.size() + n;
@@ -280,19 +322,47 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
     FLAME_TRY(stream.read(i, raw));
     FLAME_TRY(input->conditioner.apply(raw, conditioned));
     ev.addInputFrame(conditioned);
+    if (sheetIndex(i, stream.size())) keep(conditioned, series.inputFrames, series.inputFrameIds, i);
     if (progress) progress(i + 1, total);
   }
   Synthesizer synth(model, *process, job.seed);
   Eigen::MatrixXd synthesized(static_cast<Eigen::Index>(n), model.paramCount());
   cv::Mat frame(model.height(), model.width(), CV_32FC1);
   Eigen::VectorXd x;
+  // The sheet's synthesized frames are spread over as many frames as the input has (the same span).
+  const uint64_t span = std::min<uint64_t>(n, stream.size());
   for (uint64_t i = 0; i < n; ++i) {
     FLAME_TRY(synth.next(frame, &x));
     synthesized.row(static_cast<Eigen::Index>(i)) = x.transpose();
     ev.addSynthesizedFrame(frame);
+    if (i < span && sheetIndex(i, span)) keep(frame, series.synthesizedFrames, series.synthesizedFrameIds, i);
     if (progress) progress(stream.size() + i + 1, total);
   }
-  return ev.compare(fitted, synthesized, model.paramNames(), modelFps(model, 0));
+  RealismReport report = ev.compare(fitted, synthesized, model.paramNames(), modelFps(model, 0));
+  if (plots.empty()) return report;
+
+  series.fps = report.fps;
+  series.welchSegment = report.welchSegment;
+  series.names = model.paramNames();
+  series.fitted = fitted;
+  series.synthesized = synthesized;
+  series.inputLight = ev.inputLight();
+  series.synthesizedLight = ev.synthesizedLight();
+  series.trainingLogLikelihood = process->logLikelihoodHistory;
+  series.heldOutLogLikelihood = process->heldOutLogLikelihoodHistory;
+  const std::string tmp = plots + ".partial";
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) return fail(tmp + ": cannot create folder: " + ec.message());
+  Status st = writePlots(series, report, tmp);
+  if (st && job.overwrite) fs::remove_all(plots, ec);
+  if (st) st = capture::commitDurably(tmp, plots);
+  if (!st) {
+    fs::remove_all(tmp, ec);
+    return Error{st.error()};
+  }
+  return report;
 }
 
 }  // namespace flame::synthesis
