@@ -26,7 +26,11 @@ std::string dataDir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (ec) return {};
-  fs::path dir = exe.parent_path();
+  return dataDirNear(exe.string());
+}
+
+std::string dataDirNear(const std::string& executable) {
+  fs::path dir = fs::path(executable).parent_path();
   for (int up = 0; up < 8 && !dir.empty(); ++up) {
     for (const char* rel : {"fixtures/data", "share/flamestudio"})
       if (holdsData(dir / rel)) return (dir / rel).string();

@@ -12,6 +12,10 @@ namespace flame::capture {
 /// or copied build). "" when there is none.
 std::string dataDir();
 
+/// The last step of dataDir(): fixtures/data or share/flamestudio holding steady.flrec, searched in
+/// the folder of `executable` and up to seven folders above it; "" when none does.
+std::string dataDirNear(const std::string& executable);
+
 /// dataDir()/name, or "" when there is no data folder.
 std::string bundledFile(const std::string& name);
 

@@ -28,6 +28,36 @@ TEST(DataDir, TheEnvironmentWinsElseTheSourceTreesFixtures) {
   unsetenv("FLAME_DATA_DIR");
 }
 
+// A copied or installed build finds the data beside it: share/flamestudio of its prefix, or a
+// fixtures/data folder above it; the nearest wins, and a folder without steady.flrec does not count.
+TEST(DataDir, ACopiedOrInstalledBuildFindsTheDataAboveItsExecutable) {
+  // Eight folders deep, so that no folder above the scratch area (the source tree) is within reach.
+  const std::string root = flame::test::scratchDir() + "/1/2/3/4/5/6/7/8";
+  auto makeData = [](const std::string& dir) {
+    fs::create_directories(dir + "/steady.flrec");
+    flame::test::writeFile(dir + "/steady.flrec/recording.json", "{}");
+  };
+  fs::create_directories(root + "/prefix/bin");
+  EXPECT_EQ(flame::capture::dataDirNear(root + "/prefix/bin/flamectl"), "");
+  fs::create_directories(root + "/prefix/share/flamestudio");  // no steady.flrec yet: not a data folder
+  EXPECT_EQ(flame::capture::dataDirNear(root + "/prefix/bin/flamectl"), "");
+  makeData(root + "/prefix/share/flamestudio");
+  EXPECT_EQ(flame::capture::dataDirNear(root + "/prefix/bin/flamectl"), root + "/prefix/share/flamestudio");
+
+  // A build folder copied beside a source tree: build/cli/flamectl finds tree/fixtures/data.
+  makeData(root + "/tree/fixtures/data");
+  fs::create_directories(root + "/tree/build/cli");
+  EXPECT_EQ(flame::capture::dataDirNear(root + "/tree/build/cli/flamectl"), root + "/tree/fixtures/data");
+  // The nearer folder wins.
+  makeData(root + "/tree/build/fixtures/data");
+  EXPECT_EQ(flame::capture::dataDirNear(root + "/tree/build/cli/flamectl"), root + "/tree/build/fixtures/data");
+  // Eight folders up is as far as it looks.
+  const std::string deep = root + "/tree/a/b/c/d/e/f/g/h";
+  fs::create_directories(deep);
+  EXPECT_EQ(flame::capture::dataDirNear(deep + "/flamectl"), "");
+  EXPECT_EQ(flame::capture::dataDirNear(root + "/tree/a/b/c/d/e/f/g/flamectl"), root + "/tree/fixtures/data");
+}
+
 #ifdef FLAME_HAVE_ARAVIS
 // The demo camera streams the same folder's steady.flrec, and a generated flame when it has none.
 TEST(DataDir, TheDemoCameraStreamsTheBundledFlameOfTheSameFolder) {
