@@ -4,6 +4,7 @@ set(CAPTURE_SOURCES
     CaptureSource.cpp
     ConvertSession.cpp
     DataDir.cpp
+    Features.cpp
     FileIo.cpp
     Frame.cpp
     FramePool.cpp
@@ -35,6 +36,7 @@ set_source_files_properties(DataDir.cpp PROPERTIES COMPILE_DEFINITIONS FLAME_DAT
 
 if(ARAVIS_FOUND)
   set(CAPTURE_ARAVIS
+      aravis/AravisFeatures.cpp
       aravis/AravisSource.cpp
       aravis/ArrivedBytes.cpp
       aravis/DemoCamera.cpp

@@ -34,4 +34,11 @@ Status CaptureSource::setPixelFormat(std::string_view name) {
 Status CaptureSource::setTriggerMode(TriggerMode) { return unsupported(*this, "the trigger mode"); }
 Status CaptureSource::softwareTrigger() { return unsupported(*this, "a software trigger"); }
 
+Result<std::vector<Feature>> CaptureSource::features() const {
+  return fail(info().uri + ": this source has no camera features (only cameras have them)");
+}
+Result<Feature> CaptureSource::setFeature(std::string_view name, std::string_view) {
+  return fail(info().uri + ": " + std::string(name) + " cannot be set: this source has no camera features");
+}
+
 }  // namespace flame::capture

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "capture/Features.h"
 #include "capture/FramePool.h"
 #include "capture/Result.h"
 #include "capture/Roi.h"
@@ -112,6 +113,13 @@ class CaptureSource {
   virtual Status setTriggerMode(TriggerMode mode);
   /// Fire one frame when the trigger mode is Software.
   virtual Status softwareTrigger();
+
+  /// The source's feature tree (capture/Features.h), depth first, each category before what it
+  /// holds, with current values and ranges. Sources without one (replays) return an Error saying so.
+  virtual Result<std::vector<Feature>> features() const;
+  /// Checks `value` (checkFeatureValue), writes it, and returns the feature read back after the
+  /// write: what the camera applied (it may round). A command executes.
+  virtual Result<Feature> setFeature(std::string_view name, std::string_view value);
 
   virtual Status start(FrameHandler onFrame, EndHandler onEnd) = 0;
   virtual void stop() = 0;

@@ -7,6 +7,7 @@ set(CLI_SOURCES
     commands/Dark.cpp
     commands/Demo.cpp
     commands/Devices.cpp
+    commands/Features.cpp
     commands/Fit.cpp
     commands/Fixtures.cpp
     commands/Info.cpp

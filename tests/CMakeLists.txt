@@ -90,6 +90,7 @@ flame_test_folder(calibration dark_builder_test.cpp dark_corrector_test.cpp dark
 flame_test_folder(capture
     acquisition_test.cpp
     data_dir_test.cpp
+    features_test.cpp
     file_io_test.cpp
     frame_pool_test.cpp
     output_policy_test.cpp

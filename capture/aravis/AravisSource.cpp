@@ -22,6 +22,7 @@
 
 #include <arv.h>
 
+#include "capture/aravis/AravisFeatures.h"
 #include "capture/aravis/ArrivedBytes.h"
 #include "capture/aravis/DemoCamera.h"
 #include "capture/aravis/FrameIdUnwrapper.h"
@@ -557,6 +558,15 @@ Status AravisSource::setGainDb(double db) {
   if (err != nullptr) return d.error("cannot set gain " + num(db) + " dB: " + takeMessage(err));
   d.refreshInfo();
   return {};
+}
+
+Result<std::vector<Feature>> AravisSource::features() const { return readGenicamFeatures(impl_->device, impl_->uri); }
+
+Result<Feature> AravisSource::setFeature(std::string_view name, std::string_view value) {
+  Impl& d = *impl_;
+  auto f = writeGenicamFeature(d.device, name, value, d.uri);
+  if (f) d.refreshInfo();
+  return f;
 }
 
 Status AravisSource::setFrameRate(double fps) {

@@ -81,6 +81,10 @@ class AravisSource : public CaptureSource {
   Status setPixelFormat(std::string_view name) override;
   Status setTriggerMode(TriggerMode mode) override;
   Status softwareTrigger() override;
+  /// The camera's GenICam node map (capture/aravis/AravisFeatures.h). Writes go through the
+  /// feature's typed setter and are read back; exposure, gain, rate and ROI shown by info() follow.
+  Result<std::vector<Feature>> features() const override;
+  Result<Feature> setFeature(std::string_view name, std::string_view value) override;
 
   Status start(FrameHandler onFrame, EndHandler onEnd) override;
   /// Stops the camera, then delivers what Aravis still holds (frames finish or fail within its

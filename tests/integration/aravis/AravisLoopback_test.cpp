@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -825,4 +826,109 @@ TEST(AravisLoopback, FlamectlDemoRunsThePipelineAndMeetsEveryRealismGoal) {
   const std::size_t report = r.out.rfind("realism report");
   std::cout << "flamectl demo: " << met << " realism goals met, " << missed << " missed (issue goal: all met)\n"
             << (report == std::string::npos ? r.out : r.out.substr(report)) << "\n";
+}
+
+// The demo camera's GenICam tree through CaptureSource: categories before their features, types,
+// ranges, units and entries; writes range-checked and read back, info() following them.
+TEST(AravisLoopback, TheFeatureTreeListsEveryFeatureWithItsRangeAndWritesAreCheckedAndReadBack) {
+  LoopbackLock lock;
+  auto opened = openSource("fake:feat");
+  ASSERT_TRUE(opened.ok()) << opened.error();
+  CaptureSource& s = **opened;
+  auto tree = s.features();
+  ASSERT_TRUE(tree.ok()) << tree.error();
+  ASSERT_GT(tree->size(), 20u);
+  const Feature* width = findFeature(*tree, "Width");
+  ASSERT_NE(width, nullptr);
+  EXPECT_EQ(width->type, FeatureType::Integer);
+  EXPECT_EQ(width->access, FeatureAccess::ReadWrite);
+  ASSERT_TRUE(width->min && width->max);
+  EXPECT_EQ(*width->max, 2048.0);
+  EXPECT_EQ(width->value, std::to_string(s.info().width));
+  // Width is listed under its category, which comes first and is one level up.
+  const Feature* category = findFeature(*tree, width->category);
+  ASSERT_NE(category, nullptr) << width->category;
+  EXPECT_EQ(category->type, FeatureType::Category);
+  EXPECT_EQ(category->depth + 1, width->depth);
+  EXPECT_LT(category - tree->data(), width - tree->data());
+  const Feature* format = findFeature(*tree, "PixelFormat");
+  ASSERT_NE(format, nullptr);
+  EXPECT_EQ(format->type, FeatureType::Enumeration);
+  EXPECT_NE(std::find(format->entries.begin(), format->entries.end(), "Mono16"), format->entries.end());
+  EXPECT_EQ(format->value, s.info().pixelFormat);
+  const Feature* sensor = findFeature(*tree, "SensorWidth");
+  ASSERT_NE(sensor, nullptr);
+  EXPECT_EQ(sensor->access, FeatureAccess::ReadOnly);
+  const Feature* trigger = findFeature(*tree, "TriggerSoftware");
+  ASSERT_NE(trigger, nullptr);
+  EXPECT_EQ(trigger->type, FeatureType::Command);
+  const Feature* exposure = findFeature(*tree, "ExposureTimeAbs");
+  ASSERT_NE(exposure, nullptr);
+  EXPECT_EQ(exposure->type, FeatureType::Float);
+
+  auto set = s.setFeature("Width", "160");
+  ASSERT_TRUE(set.ok()) << set.error();
+  EXPECT_EQ(set->value, "160");
+  EXPECT_EQ(s.info().width, 160);
+  set = s.setFeature("PixelFormat", "Mono8");
+  ASSERT_TRUE(set.ok()) << set.error();
+  EXPECT_EQ(s.info().pixelFormat, "Mono8");
+
+  auto refused = s.setFeature("Width", "100000");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("fake:feat: Width: 100000 is out of range ["), std::string::npos) << refused.error();
+  EXPECT_EQ(s.info().width, 160);
+  refused = s.setFeature("SensorWidth", "8");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("SensorWidth is read-only"), std::string::npos) << refused.error();
+  refused = s.setFeature("PixelFormat", "Mono10");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("is not one of its entries"), std::string::npos) << refused.error();
+  refused = s.setFeature("NoSuchFeature", "1");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("has no feature 'NoSuchFeature'"), std::string::npos) << refused.error();
+}
+
+// flamectl features: the tree, one feature read, NAME=VALUE set and read back in one run, and each
+// bad request a one-line error with a non-zero exit.
+TEST(AravisLoopback, FlamectlFeaturesListsReadsAndSetsAndRefusesBadWritesInOneLine) {
+  LoopbackLock lock;
+  auto list = flame::test::runFlamectl({"features", "fake:feat", "--json"});
+  ASSERT_EQ(list.exitCode, 0) << list.err;
+  const auto j = nlohmann::json::parse(list.out);
+  bool sawWidth = false;
+  for (const auto& f : j["features"])
+    if (f["name"] == "Width") {
+      sawWidth = true;
+      EXPECT_EQ(f["type"], "integer");
+      EXPECT_EQ(f["access"], "RW");
+      EXPECT_EQ(f["max"], 2048);
+    }
+  EXPECT_TRUE(sawWidth) << list.out;
+  auto text = flame::test::runFlamectl({"features", "fake:feat"});
+  ASSERT_EQ(text.exitCode, 0) << text.err;
+  EXPECT_NE(text.out.find("\n  Width  integer RW  "), std::string::npos) << text.out;
+
+  auto rw = flame::test::runFlamectl({"features", "fake:feat", "Width=160", "Width", "--json"});
+  ASSERT_EQ(rw.exitCode, 0) << rw.err;
+  const auto k = nlohmann::json::parse(rw.out);
+  ASSERT_EQ(k["features"].size(), 2u);
+  EXPECT_EQ(k["features"][0]["value"], "160");
+  EXPECT_EQ(k["features"][1]["value"], "160");
+
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"features", "fake:feat", "SensorWidth=8"}, "SensorWidth is read-only"},
+      {{"features", "fake:feat", "Width=100000"}, "Width: 100000 is out of range ["},
+      {{"features", "fake:feat", "Width=wide"}, "Width: 'wide' is not an integer"},
+      {{"features", "fake:feat", "Nope"}, "has no feature 'Nope'"},
+      {{"features", "fake:feat", "=3"}, "expected NAME or NAME=VALUE"},
+      {{"features", "replay:" + flame::test::sourceDir() + "/fixtures/data/steady.flrec"},
+       "this source has no camera features"},
+  };
+  for (const auto& [args, message] : bad) {
+    auto r = flame::test::runFlamectl(args);
+    EXPECT_NE(r.exitCode, 0) << args.back();
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
 }
