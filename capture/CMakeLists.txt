@@ -21,6 +21,7 @@ set(CAPTURE_SOURCES
     replay/ReplaySource.cpp
     formats/PixelFormat.cpp
     formats/Unpackers.cpp
+    v4l2/V4l2Controls.cpp
     v4l2/V4l2Device.cpp
     v4l2/V4l2Source.cpp
 )

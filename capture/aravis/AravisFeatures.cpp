@@ -157,7 +157,8 @@ Result<std::vector<Feature>> readGenicamFeatures(ArvDevice* device, const std::s
   std::vector<Feature> out;
   std::set<std::string> seen;
   ArvGcNode* root = arv_gc_get_node(gc, "Root");
-  if (root == nullptr || !ARV_IS_GC_CATEGORY(root)) return fail(origin + ": the camera's GenICam description has no Root category");
+  if (root == nullptr || !ARV_IS_GC_CATEGORY(root))
+    return fail(origin + ": the camera's GenICam description has no Root category");
   for (const GSList* l = arv_gc_category_get_features(ARV_GC_CATEGORY(root)); l != nullptr; l = l->next)
     walk(gc, static_cast<const char*>(l->data), "", 0, seen, out);
   return out;

@@ -12,6 +12,8 @@
 #include <cstring>
 #include <sstream>
 
+#include "capture/v4l2/V4l2Controls.h"
+
 namespace flame::capture {
 
 namespace {
@@ -581,6 +583,14 @@ void V4l2Source::run() {
     if (delivered && onFrame_) onFrame_(std::move(frame));
   }
   running_ = false;
+}
+
+Result<std::vector<Feature>> V4l2Source::features() const { return readV4l2Features(*device_, fd_, info().uri); }
+
+Result<Feature> V4l2Source::setFeature(std::string_view name, std::string_view value) {
+  auto f = writeV4l2Feature(*device_, fd_, name, value, info().uri);
+  if (f) readControls();
+  return f;
 }
 
 }  // namespace flame::capture

@@ -49,6 +49,9 @@ class V4l2Source : public CaptureSource {
   /// the crop's size, so the sensor window is read out unscaled. What the driver applied (it may
   /// align the rectangle) is read back into info().roi. An empty ROI restores the full frame.
   Status setRoi(const Roi& roi) override;
+  /// The device's controls (capture/v4l2/V4l2Controls.h); a write refreshes exposure and gain in info().
+  Result<std::vector<Feature>> features() const override;
+  Result<Feature> setFeature(std::string_view name, std::string_view value) override;
   Status start(FrameHandler onFrame, EndHandler onEnd) override;
   void stop() override;
   bool running() const override { return running_.load(); }

@@ -47,11 +47,14 @@ std::string num(double v) {
 
 // "Width  integer RW  512  [16, 2048] step 4 px"
 std::string line(const capture::Feature& f) {
-  if (f.type == capture::FeatureType::Category) return f.name + (f.displayName != f.name ? "  (" + f.displayName + ")" : "");
+  if (f.type == capture::FeatureType::Category)
+    return f.name + (f.displayName != f.name ? "  (" + f.displayName + ")" : "");
   std::string s = f.name + "  " + capture::featureTypeName(f.type) + " " + capture::featureAccessName(f.access);
   if (!f.available) s += " (not available now)";
-  if (f.type == capture::FeatureType::String && f.readable()) s += "  \"" + f.value + "\"";
-  else if (!f.value.empty()) s += "  " + f.value;
+  if (f.type == capture::FeatureType::String && f.readable())
+    s += "  \"" + f.value + "\"";
+  else if (!f.value.empty())
+    s += "  " + f.value;
   if (f.min && f.max) s += "  [" + num(*f.min) + ", " + num(*f.max) + "]";
   if (f.increment && *f.increment != 1 && f.type == capture::FeatureType::Integer) s += " step " + num(*f.increment);
   if (!f.unit.empty()) s += " " + f.unit;

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "capture/formats/PixelFormat.h"
@@ -180,6 +181,12 @@ int FakeV4l2Device::handle(Camera& c, unsigned long request, void* arg) {
     }
     case VIDIOC_QUERYCTRL: {
       auto* q = static_cast<v4l2_queryctrl*>(arg);
+      if (q->id & V4L2_CTRL_FLAG_NEXT_CTRL) {
+        // As the kernel: the control with the next larger id (ids are in class order).
+        auto next = c.controls.upper_bound(q->id & ~(V4L2_CTRL_FLAG_NEXT_CTRL | V4L2_CTRL_FLAG_NEXT_COMPOUND));
+        if (next == c.controls.end()) return fail(EINVAL);
+        q->id = next->first;
+      }
       if (!c.controls.count(q->id)) return fail(EINVAL);
       const uint32_t id = q->id;
       *q = {};
@@ -188,6 +195,14 @@ int FakeV4l2Device::handle(Camera& c, unsigned long request, void* arg) {
         *q = {id, V4L2_CTRL_TYPE_INTEGER, "Exposure, Absolute", 1, 10000, 1, 100, 0, {}};
       if (id == V4L2_CID_EXPOSURE_AUTO) *q = {id, V4L2_CTRL_TYPE_MENU, "Auto Exposure", 0, 3, 1, 3, 0, {}};
       if (id == V4L2_CID_GAIN) *q = {id, V4L2_CTRL_TYPE_INTEGER, "Gain", 0, 100, 1, 0, 0, {}};
+      return 0;
+    }
+    case VIDIOC_QUERYMENU: {
+      auto* m = static_cast<v4l2_querymenu*>(arg);
+      static const char* const kExposureAuto[] = {"Auto Mode", "Manual Mode", "Shutter Priority Mode",
+                                                  "Aperture Priority Mode"};
+      if (m->id != V4L2_CID_EXPOSURE_AUTO || !c.controls.count(m->id) || m->index > 3) return fail(EINVAL);
+      std::snprintf(reinterpret_cast<char*>(m->name), sizeof m->name, "%s", kExposureAuto[m->index]);
       return 0;
     }
     case VIDIOC_G_CTRL:

@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <condition_variable>
+#include <cstdio>
 #include <mutex>
 #include <thread>
 
 #include "FakeV4l2Device.h"
+#include "capture/v4l2/V4l2Controls.h"
 
 namespace flame::capture {
 namespace {
@@ -298,6 +300,85 @@ TEST_F(V4l2SourceTest, ExposureAndGainAreRangeCheckedAndReadBack) {
   s->stop();
   EXPECT_EQ(sink.frames[0]->info.exposureUs, 300.0);
   EXPECT_EQ(sink.frames[0]->info.gainDb, 20.0);
+}
+
+// The controls as the feature tree flamectl features shows: one category per control class, menus
+// as enumerations of their items, writes checked against the control's range and read back.
+TEST_F(V4l2SourceTest, ControlsAreFeaturesInTheirClassesAndWritesAreCheckedAndReadBack) {
+  auto s = openCamera();
+  ASSERT_TRUE(s);
+  auto tree = s->features();
+  ASSERT_TRUE(tree.ok()) << tree.error();
+  std::vector<std::string> names;
+  for (const auto& f : *tree) names.push_back(f.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"user_controls", "gain", "camera_controls", "auto_exposure",
+                                             "exposure_absolute"}));
+  const Feature* gain = findFeature(*tree, "gain");
+  ASSERT_NE(gain, nullptr);
+  EXPECT_EQ(gain->type, FeatureType::Integer);
+  EXPECT_EQ(gain->category, "user_controls");
+  EXPECT_EQ(gain->depth, 1);
+  EXPECT_EQ(*gain->min, 0.0);
+  EXPECT_EQ(*gain->max, 100.0);
+  EXPECT_EQ(gain->value, "0");
+  const Feature* mode = findFeature(*tree, "auto_exposure");
+  ASSERT_NE(mode, nullptr);
+  EXPECT_EQ(mode->type, FeatureType::Enumeration);
+  EXPECT_EQ(mode->displayName, "Auto Exposure");
+  EXPECT_EQ(mode->value, "Aperture Priority Mode");
+  EXPECT_EQ(mode->entries.size(), 4u);
+
+  auto set = s->setFeature("gain", "20");
+  ASSERT_TRUE(set.ok()) << set.error();
+  EXPECT_EQ(set->value, "20");
+  EXPECT_EQ(device->control(kNode, V4L2_CID_GAIN), 20);
+  EXPECT_EQ(s->info().gainDb, 20.0);  // info() follows a write through the tree
+  set = s->setFeature("auto_exposure", "Manual Mode");
+  ASSERT_TRUE(set.ok()) << set.error();
+  EXPECT_EQ(device->control(kNode, V4L2_CID_EXPOSURE_AUTO), V4L2_EXPOSURE_MANUAL);
+  EXPECT_EQ(set->value, "Manual Mode");
+
+  EXPECT_EQ(s->setFeature("gain", "101").error(), "v4l2:/dev/video0: gain: 101 is out of range [0, 100]");
+  EXPECT_EQ(device->control(kNode, V4L2_CID_GAIN), 20);
+  EXPECT_NE(s->setFeature("auto_exposure", "Sport Mode").error().find("is not one of its entries (Auto Mode, "),
+            std::string::npos);
+  EXPECT_EQ(s->setFeature("zoom", "2").error(),
+            "v4l2:/dev/video0: the device has no control 'zoom' (flamectl features v4l2:/dev/video0 lists them)");
+}
+
+// What VIDIOC_QUERYCTRL says of a control, mapped without a device.
+TEST(V4l2Controls, FlagsTypesAndNamesMapAsV4l2CtlShowsThem) {
+  EXPECT_EQ(v4l2ControlName("Exposure, Absolute"), "exposure_absolute");
+  EXPECT_EQ(v4l2ControlName("  White Balance Temperature (K) "), "white_balance_temperature_k");
+  v4l2_queryctrl q{};
+  q.id = V4L2_CID_BRIGHTNESS;
+  q.type = V4L2_CTRL_TYPE_BOOLEAN;
+  std::snprintf(reinterpret_cast<char*>(q.name), sizeof q.name, "Backlight Compensation");
+  Feature f = v4l2Feature(q, 1, {}, "user_controls");
+  EXPECT_EQ(f.type, FeatureType::Boolean);
+  EXPECT_EQ(f.value, "true");
+  EXPECT_EQ(f.access, FeatureAccess::ReadWrite);
+  q.flags = V4L2_CTRL_FLAG_READ_ONLY | V4L2_CTRL_FLAG_INACTIVE;
+  f = v4l2Feature(q, 0, {}, "user_controls");
+  EXPECT_EQ(f.access, FeatureAccess::ReadOnly);
+  EXPECT_FALSE(f.available);
+  q.flags = 0;
+  q.type = V4L2_CTRL_TYPE_BUTTON;
+  f = v4l2Feature(q, 0, {}, "user_controls");
+  EXPECT_EQ(f.type, FeatureType::Command);
+  EXPECT_EQ(f.access, FeatureAccess::WriteOnly);
+  EXPECT_EQ(f.value, "");
+  q.type = V4L2_CTRL_TYPE_INTEGER_MENU;
+  q.minimum = 1;
+  q.maximum = 2;
+  f = v4l2Feature(q, 2, {"100", "200"}, "user_controls");
+  EXPECT_EQ(f.type, FeatureType::Enumeration);
+  EXPECT_EQ(f.value, "200");
+  q.id = V4L2_CID_CAMERA_CLASS;
+  q.type = V4L2_CTRL_TYPE_CTRL_CLASS;
+  f = v4l2Feature(q, 0, {}, "");
+  EXPECT_EQ(f.type, FeatureType::Category);
+  EXPECT_EQ(f.name, "camera_controls");
 }
 
 TEST_F(V4l2SourceTest, MissingControlsAreSaidSo) {
