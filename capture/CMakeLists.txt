@@ -5,6 +5,7 @@ set(CAPTURE_SOURCES
     CaptureSource.cpp
     ConvertSession.cpp
     DataDir.cpp
+    Features.cpp
     FileIo.cpp
     Frame.cpp
     FramePool.cpp
@@ -23,6 +24,7 @@ set(CAPTURE_SOURCES
     replay/ReplaySource.cpp
     formats/PixelFormat.cpp
     formats/Unpackers.cpp
+    v4l2/V4l2Controls.cpp
     v4l2/V4l2Device.cpp
     v4l2/V4l2Source.cpp
 )
@@ -38,6 +40,7 @@ set_source_files_properties(DataDir.cpp PROPERTIES COMPILE_DEFINITIONS FLAME_DAT
 
 if(ARAVIS_FOUND)
   set(CAPTURE_ARAVIS
+      aravis/AravisFeatures.cpp
       aravis/AravisSource.cpp
       aravis/ArrivedBytes.cpp
       aravis/DemoCamera.cpp

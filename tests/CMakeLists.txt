@@ -91,6 +91,7 @@ flame_test_folder(capture
     acquisition_test.cpp
     backend_support_test.cpp
     data_dir_test.cpp
+    features_test.cpp
     file_io_test.cpp
     frame_pool_test.cpp
     output_policy_test.cpp
