@@ -900,7 +900,9 @@ TEST(AravisLoopback, ACameraThatStopsAnsweringWhileBeingOpenedIsReportedWithinSe
             std::string::npos)
       << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-  EXPECT_LT(after, 6.0) << "one 2.5 s GVCP timeout, then the error";
+  // At most two 2.5 s GVCP timeouts (Aravis may read a feature's length and its value apart before
+  // the error reaches us), then the error: 2.8-5.9 s measured alone on two loaded cores.
+  EXPECT_LT(after, 8.0) << "at most two 2.5 s GVCP timeouts, then the error";
   EXPECT_FALSE(fs::exists(out));
 }
 
