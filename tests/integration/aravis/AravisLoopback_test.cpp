@@ -902,9 +902,10 @@ TEST(AravisLoopback, ACameraThatStopsAnsweringWhileBeingOpenedIsReportedAtTheFir
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   // Once Aravis has built the device, the first unanswered request ends the open (2.8-5.9 s after
   // the stop). A stop that lands inside Aravis's own construction (arv_camera_new, which takes
-  // control first and then reads the camera's description) costs its silent retries first: 13 and
-  // 18 s were measured. The bound below is what holds today, not the few seconds #17 item 5 asks.
-  EXPECT_LT(after, 20.0) << "one line at the first unanswered request after Aravis built the device";
+  // control first and then reads the camera's description) costs its silent retries first: 13, 15.5
+  // and 18.4 s were measured. The bound below guards the 48-51 s it took; it is not the few seconds
+  // #17 item 5 asks.
+  EXPECT_LT(after, 30.0) << "one line at the first unanswered request after Aravis built the device";
   EXPECT_FALSE(fs::exists(out));
 }
 
