@@ -1,8 +1,8 @@
 // V4l2Controls: VIDIOC_QUERYCTRL enumeration, VIDIOC_QUERYMENU items, VIDIOC_G_CTRL / S_CTRL values.
 #include "capture/v4l2/V4l2Controls.h"
 
-#include <cerrno>
 #include <cctype>
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 
@@ -26,7 +26,8 @@ std::string className(uint32_t cls) {
 }
 
 std::string nameOf(const v4l2_queryctrl& q) {
-  return std::string(reinterpret_cast<const char*>(q.name), strnlen(reinterpret_cast<const char*>(q.name), sizeof q.name));
+  return std::string(reinterpret_cast<const char*>(q.name),
+                     strnlen(reinterpret_cast<const char*>(q.name), sizeof q.name));
 }
 
 std::vector<std::string> menuOf(V4l2Device& device, int fd, const v4l2_queryctrl& q) {
@@ -43,13 +44,15 @@ std::vector<std::string> menuOf(V4l2Device& device, int fd, const v4l2_queryctrl
     if (q.type == V4L2_CTRL_TYPE_INTEGER_MENU)
       items.push_back(std::to_string(m.value));
     else
-      items.emplace_back(reinterpret_cast<const char*>(m.name), strnlen(reinterpret_cast<const char*>(m.name), sizeof m.name));
+      items.emplace_back(reinterpret_cast<const char*>(m.name),
+                         strnlen(reinterpret_cast<const char*>(m.name), sizeof m.name));
   }
   return items;
 }
 
 bool readable(const v4l2_queryctrl& q) {
-  return q.type != V4L2_CTRL_TYPE_BUTTON && q.type != V4L2_CTRL_TYPE_CTRL_CLASS && !(q.flags & V4L2_CTRL_FLAG_WRITE_ONLY);
+  return q.type != V4L2_CTRL_TYPE_BUTTON && q.type != V4L2_CTRL_TYPE_CTRL_CLASS &&
+         !(q.flags & V4L2_CTRL_FLAG_WRITE_ONLY);
 }
 
 // The control's feature as it is now, or false when `name` is none of them.
@@ -57,7 +60,8 @@ bool find(V4l2Device& device, int fd, std::string_view name, v4l2_queryctrl& out
   v4l2_queryctrl q{};
   q.id = V4L2_CTRL_FLAG_NEXT_CTRL;
   while (device.ioctl(fd, VIDIOC_QUERYCTRL, &q) == 0) {
-    if (!(q.flags & V4L2_CTRL_FLAG_DISABLED) && q.type != V4L2_CTRL_TYPE_CTRL_CLASS && v4l2ControlName(nameOf(q)) == name) {
+    if (!(q.flags & V4L2_CTRL_FLAG_DISABLED) && q.type != V4L2_CTRL_TYPE_CTRL_CLASS &&
+        v4l2ControlName(nameOf(q)) == name) {
       out = q;
       return true;
     }

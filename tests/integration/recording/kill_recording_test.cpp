@@ -140,7 +140,19 @@ TEST(KillRecording, SigintSigtermAndSighupCloseTheRecordingSayingSo) {
     EXPECT_EQ(WEXITSTATUS(status), 1) << name;
     const std::string err = test::readFile(errFile);
     EXPECT_NE(err.find("interrupted by " + name), std::string::npos) << err;
-    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    // One error line. A paced replay on a loaded machine may also fall under 95 % of its 40 fps,
+    // which flamectl says in a warning line of its own ("... delivered 37.8 fps ..."); nothing else.
+    std::size_t errors = 0, others = 0;
+    for (std::size_t at = 0; at < err.size();) {
+      const std::size_t end = std::min(err.find('\n', at), err.size());
+      const std::string line = err.substr(at, end - at);
+      const bool rateWarning =
+          line.find("flamectl: warning: ") == 0 && line.find(" fps requested") != std::string::npos;
+      if (!rateWarning) ++(line.find("flamectl: ") == 0 ? errors : others);
+      at = end + 1;
+    }
+    EXPECT_EQ(errors, 1u) << err;
+    EXPECT_EQ(others, 0u) << err;
 
     auto rec = capture::RecordingReader::open(out);
     ASSERT_TRUE(rec.ok()) << rec.error();
