@@ -970,302 +970,305 @@ TEST(AravisLoopback, ACameraHeldByAnotherControllerIsNamedAndWaitedFor) {
   auto rec = RecordingReader::open(dir + "/b.flrec");
   ASSERT_TRUE(rec.ok()) << rec.error();
   EXPECT_EQ((*rec)->size(), 5u);
-  namespace {
-  // The live view of the tests below: notes the id of every frame it is offered.
-  class LiveIds : public FrameConsumer {
-   public:
-    std::string name() const override { return "live"; }
-    bool offer(const FrameRef& frame) override {
-      std::lock_guard lock(mutex_);
-      ids_.push_back(frame->info.frameId);
-      return true;
-    }
-    std::vector<uint64_t> ids() const {
-      std::lock_guard lock(mutex_);
-      return ids_;
-    }
-    std::size_t count() const {
-      std::lock_guard lock(mutex_);
-      return ids_.size();
-    }
+}
 
-   private:
-    mutable std::mutex mutex_;
-    std::vector<uint64_t> ids_;
+namespace {
+// The live view of the tests below: notes the id of every frame it is offered.
+class LiveIds : public FrameConsumer {
+ public:
+  std::string name() const override { return "live"; }
+  bool offer(const FrameRef& frame) override {
+    std::lock_guard lock(mutex_);
+    ids_.push_back(frame->info.frameId);
+    return true;
+  }
+  std::vector<uint64_t> ids() const {
+    std::lock_guard lock(mutex_);
+    return ids_;
+  }
+  std::size_t count() const {
+    std::lock_guard lock(mutex_);
+    return ids_.size();
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<uint64_t> ids_;
+};
+
+std::vector<uint64_t> recordedIds(const std::string& path) {
+  auto reader = RecordingReader::open(path);
+  EXPECT_TRUE(reader.ok()) << reader.error();
+  std::vector<uint64_t> ids;
+  if (reader.ok())
+    for (const auto& page : (*reader)->frames()) ids.push_back(page.info.frameId);
+  return ids;
+}
+
+bool consecutive(const std::vector<uint64_t>& ids) {
+  for (std::size_t i = 1; i < ids.size(); ++i)
+    if (ids[i] != ids[i - 1] + 1) return false;
+  return !ids.empty();
+}
+}  // namespace
+
+// The studio's case: the demo camera streams to a live view; record() joins that acquisition and
+// leaves it, without closing or reopening the camera. The live view sees every frame throughout,
+// and the recording is a run of those frames with no gap (its first frame follows one the live
+// view saw before the switch), its counters counting from the switch.
+TEST(AravisLoopback, RecordingFromTheLiveDemoCameraLosesNoFrameAtTheSwitchAndLeavesItLive) {
+  LoopbackLock lock;
+  const std::string dir = scratchDir();
+  const std::string source = writeDemoRecording(dir, 40, 320, 240);
+  const std::string uri = "fake:live?recording=" + source;
+  auto opened = openSource(uri);  // the one open: a second of fake:live would find the port taken
+  ASSERT_TRUE(opened.ok()) << opened.error();
+  CaptureSource& camera = **opened;
+  LiveIds live;
+  Acquisition acquisition(camera);
+  acquisition.addConsumer(live);
+  ASSERT_TRUE(acquisition.start().ok());
+  ASSERT_TRUE(flame::test::waitUntil([&] { return live.count() >= 40; }, 30.0, 0.005));
+
+  RecordSettings settings;
+  settings.source = uri;
+  settings.out = dir + "/take.flrec";
+  settings.frames = 80;
+  const std::string before = isoTimeNow();
+  auto summary = record(camera, &acquisition, settings);
+  const std::string after = isoTimeNow();
+  ASSERT_TRUE(summary.ok()) << summary.error();
+  EXPECT_TRUE(summary->ended.ok()) << summary->ended.error();
+  EXPECT_TRUE(camera.running()) << "recording stopped the live camera";
+  const std::size_t seenAtReturn = live.count();
+  ASSERT_TRUE(flame::test::waitUntil([&] { return live.count() >= seenAtReturn + 20; }, 30.0, 0.005))
+      << "the live view stopped with the recording";
+  acquisition.stop();
+
+  const std::vector<uint64_t> all = live.ids();
+  const std::vector<uint64_t> rec = recordedIds(settings.out);
+  ASSERT_EQ(rec.size(), 80u);
+  EXPECT_TRUE(consecutive(all)) << "the live view missed frames (transport drops: " << camera.stats().droppedTransport
+                                << ")";
+  EXPECT_TRUE(consecutive(rec)) << "the recording has a gap";
+  auto at = std::find(all.begin(), all.end(), rec.front());
+  ASSERT_NE(at, all.end()) << "the recording's first frame never reached the live view";
+  ASSERT_NE(at, all.begin()) << "the live view saw no frame before the recording's first";
+  EXPECT_EQ(*(at - 1) + 1, rec.front()) << "a frame between the live view's and the recording's is missing";
+  ASSERT_GE(static_cast<std::size_t>(all.end() - at), rec.size());
+  EXPECT_TRUE(std::equal(rec.begin(), rec.end(), at)) << "the recording is not the run of frames the live view saw";
+  EXPECT_GT(all.back(), rec.back()) << "no live frame after the recording";
+  std::cout << "live view " << all.front() << "…" << all.back() << ", recording " << rec.front() << "…" << rec.back()
+            << " (" << (at - all.begin()) << " live frames before it)\n";
+
+  // recording.json: the camera's identity, a start time within the call, counters from the switch.
+  EXPECT_EQ(summary->received, 80u);
+  EXPECT_EQ(summary->written, 80u);
+  EXPECT_EQ(summary->dropped(), 0u);
+  EXPECT_EQ(summary->stopReason, kStopFrameCount);
+  auto reader = RecordingReader::open(settings.out);
+  ASSERT_TRUE(reader.ok()) << reader.error();
+  const RecordingInfo& info = (*reader)->info();
+  EXPECT_EQ(info.backend, "fake");
+  EXPECT_EQ(info.serial, camera.info().serial);
+  EXPECT_EQ(info.deviceId, camera.info().deviceId);
+  EXPECT_EQ(info.pixelFormat, camera.info().pixelFormat);
+  EXPECT_GE(info.startTime, before);
+  EXPECT_LE(info.startTime, after);
+  EXPECT_EQ(info.framesReceived, 80u);
+  EXPECT_EQ(info.framesWritten, 80u);
+  EXPECT_EQ(info.framesDropped, 0u);
+  EXPECT_EQ(info.stopReason, kStopFrameCount);
+  EXPECT_TRUE(info.complete);
+
+  // Stopped but still open, the same camera records again under an acquisition of record()'s own,
+  // and is left open: live view starts again on it.
+  settings.out = dir + "/again.flrec";
+  settings.frames = 20;
+  auto again = record(camera, nullptr, settings);
+  ASSERT_TRUE(again.ok()) << again.error();
+  EXPECT_EQ(again->written, 20u);
+  EXPECT_FALSE(camera.running());
+  EXPECT_TRUE(consecutive(recordedIds(settings.out)));
+  LiveIds relive;
+  Acquisition second(camera);
+  second.addConsumer(relive);
+  ASSERT_TRUE(second.start().ok());
+  EXPECT_TRUE(flame::test::waitUntil([&] { return relive.count() >= 5; }, 30.0, 0.005));
+  second.stop();
+}
+
+// What record() cannot do to a streaming source is refused naming the option or the source, with
+// no file left behind and the stream untouched.
+TEST(AravisLoopback, RecordingFromAStreamingSourceRefusesOpenTimeSettingsAndAStrangeAcquisition) {
+  LoopbackLock lock;
+  const std::string dir = scratchDir();
+  const std::string source = writeDemoRecording(dir, 10, 160, 120);
+  auto opened = openSource("fake:refuse?recording=" + source);
+  ASSERT_TRUE(opened.ok()) << opened.error();
+  CaptureSource& camera = **opened;
+  ASSERT_EQ(camera.info().pixelFormat, "Mono12p");
+  LiveIds live;
+  Acquisition acquisition(camera);
+  acquisition.addConsumer(live);
+  RecordSettings settings;
+  settings.out = dir + "/x.flrec";
+  settings.frames = 5;
+  auto notStreaming = record(camera, &acquisition, settings);
+  ASSERT_FALSE(notStreaming.ok());
+  EXPECT_NE(notStreaming.error().find("fake:refuse: is not streaming"), std::string::npos) << notStreaming.error();
+  ASSERT_TRUE(acquisition.start().ok());
+  ASSERT_TRUE(flame::test::waitUntil([&] { return live.count() >= 3; }, 30.0, 0.005));
+
+  struct Case {
+    std::function<void(RecordSettings&)> set;
+    std::string expect;
   };
-
-  std::vector<uint64_t> recordedIds(const std::string& path) {
-    auto reader = RecordingReader::open(path);
-    EXPECT_TRUE(reader.ok()) << reader.error();
-    std::vector<uint64_t> ids;
-    if (reader.ok())
-      for (const auto& page : (*reader)->frames()) ids.push_back(page.info.frameId);
-    return ids;
+  const std::vector<Case> cases = {
+      {[](RecordSettings& s) { s.pixelFormat = "Mono8"; }, "--pixel-format: fake:refuse is streaming with Mono12p"},
+      {[](RecordSettings& s) {
+         s.roi = Roi{0, 0, 32, 24};
+       },
+       "--roi: fake:refuse is streaming"},
+      {[](RecordSettings& s) { s.fps = 10.0; }, "--fps: fake:refuse is streaming"},
+      {[&](RecordSettings& s) { s.exposureUs = camera.info().exposureUs + 100.0; }, "--exposure-us: fake:refuse"},
+      {[&](RecordSettings& s) { s.gainDb = camera.info().gainDb + 1.0; }, "--gain-db: fake:refuse"},
+  };
+  for (const Case& c : cases) {
+    RecordSettings s = settings;
+    c.set(s);
+    auto refused = record(camera, &acquisition, s);
+    ASSERT_FALSE(refused.ok()) << c.expect;
+    EXPECT_NE(refused.error().find(c.expect), std::string::npos) << refused.error();
+    EXPECT_FALSE(fs::exists(settings.out)) << c.expect << ": a file was left";
   }
+  // What it streams with already is accepted as asked.
+  RecordSettings same = settings;
+  same.pixelFormat = camera.info().pixelFormat;
+  if (camera.info().exposureUs > 0) same.exposureUs = camera.info().exposureUs;
+  auto withSame = record(camera, &acquisition, same);
+  ASSERT_TRUE(withSame.ok()) << withSame.error();
+  EXPECT_EQ(withSame->written, 5u);
 
-  bool consecutive(const std::vector<uint64_t>& ids) {
-    for (std::size_t i = 1; i < ids.size(); ++i)
-      if (ids[i] != ids[i - 1] + 1) return false;
-    return !ids.empty();
+  settings.out = dir + "/y.flrec";
+  auto alone = record(camera, nullptr, settings);
+  ASSERT_FALSE(alone.ok());
+  EXPECT_NE(alone.error().find("fake:refuse: is already streaming"), std::string::npos) << alone.error();
+  auto replay = openSource(source);
+  ASSERT_TRUE(replay.ok()) << replay.error();
+  Acquisition strange(**replay);
+  auto mismatched = record(camera, &strange, settings);
+  ASSERT_FALSE(mismatched.ok());
+  EXPECT_NE(mismatched.error().find("another source"), std::string::npos) << mismatched.error();
+  EXPECT_FALSE(fs::exists(settings.out));
+  const std::size_t seen = live.count();
+  EXPECT_TRUE(flame::test::waitUntil([&] { return live.count() >= seen + 5; }, 30.0, 0.005))
+      << "a refused recording disturbed the stream";
+  acquisition.stop();
+  EXPECT_TRUE(consecutive(live.ids()));
+}
+
+// The demo camera's GenICam tree through CaptureSource: categories before their features, types,
+// ranges, units and entries; writes range-checked and read back, info() following them.
+TEST(AravisLoopback, TheFeatureTreeListsEveryFeatureWithItsRangeAndWritesAreCheckedAndReadBack) {
+  LoopbackLock lock;
+  auto opened = openSource("fake:feat");
+  ASSERT_TRUE(opened.ok()) << opened.error();
+  CaptureSource& s = **opened;
+  auto tree = s.features();
+  ASSERT_TRUE(tree.ok()) << tree.error();
+  ASSERT_GT(tree->size(), 20u);
+  const Feature* width = findFeature(*tree, "Width");
+  ASSERT_NE(width, nullptr);
+  EXPECT_EQ(width->type, FeatureType::Integer);
+  EXPECT_EQ(width->access, FeatureAccess::ReadWrite);
+  ASSERT_TRUE(width->min && width->max);
+  EXPECT_EQ(*width->max, 2048.0);
+  EXPECT_EQ(width->value, std::to_string(s.info().width));
+  // Width is listed under its category, which comes first and is one level up.
+  const Feature* category = findFeature(*tree, width->category);
+  ASSERT_NE(category, nullptr) << width->category;
+  EXPECT_EQ(category->type, FeatureType::Category);
+  EXPECT_EQ(category->depth + 1, width->depth);
+  EXPECT_LT(category - tree->data(), width - tree->data());
+  const Feature* format = findFeature(*tree, "PixelFormat");
+  ASSERT_NE(format, nullptr);
+  EXPECT_EQ(format->type, FeatureType::Enumeration);
+  EXPECT_NE(std::find(format->entries.begin(), format->entries.end(), "Mono16"), format->entries.end());
+  EXPECT_EQ(format->value, s.info().pixelFormat);
+  const Feature* sensor = findFeature(*tree, "SensorWidth");
+  ASSERT_NE(sensor, nullptr);
+  EXPECT_EQ(sensor->access, FeatureAccess::ReadOnly);
+  const Feature* trigger = findFeature(*tree, "TriggerSoftware");
+  ASSERT_NE(trigger, nullptr);
+  EXPECT_EQ(trigger->type, FeatureType::Command);
+  const Feature* exposure = findFeature(*tree, "ExposureTimeAbs");
+  ASSERT_NE(exposure, nullptr);
+  EXPECT_EQ(exposure->type, FeatureType::Float);
+
+  auto set = s.setFeature("Width", "160");
+  ASSERT_TRUE(set.ok()) << set.error();
+  EXPECT_EQ(set->value, "160");
+  EXPECT_EQ(s.info().width, 160);
+  set = s.setFeature("PixelFormat", "Mono8");
+  ASSERT_TRUE(set.ok()) << set.error();
+  EXPECT_EQ(s.info().pixelFormat, "Mono8");
+
+  auto refused = s.setFeature("Width", "100000");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("fake:feat: Width: 100000 is out of range ["), std::string::npos) << refused.error();
+  EXPECT_EQ(s.info().width, 160);
+  refused = s.setFeature("SensorWidth", "8");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("SensorWidth is read-only"), std::string::npos) << refused.error();
+  refused = s.setFeature("PixelFormat", "Mono10");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("is not one of its entries"), std::string::npos) << refused.error();
+  refused = s.setFeature("NoSuchFeature", "1");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("has no feature 'NoSuchFeature'"), std::string::npos) << refused.error();
+}
+
+// flamectl features: the tree, one feature read, NAME=VALUE set and read back in one run, and each
+// bad request a one-line error with a non-zero exit.
+TEST(AravisLoopback, FlamectlFeaturesListsReadsAndSetsAndRefusesBadWritesInOneLine) {
+  LoopbackLock lock;
+  auto list = flame::test::runFlamectl({"features", "fake:feat", "--json"});
+  ASSERT_EQ(list.exitCode, 0) << list.err;
+  const auto j = nlohmann::json::parse(list.out);
+  bool sawWidth = false;
+  for (const auto& f : j["features"])
+    if (f["name"] == "Width") {
+      sawWidth = true;
+      EXPECT_EQ(f["type"], "integer");
+      EXPECT_EQ(f["access"], "RW");
+      EXPECT_EQ(f["max"], 2048);
+    }
+  EXPECT_TRUE(sawWidth) << list.out;
+  auto text = flame::test::runFlamectl({"features", "fake:feat"});
+  ASSERT_EQ(text.exitCode, 0) << text.err;
+  EXPECT_NE(text.out.find("\n  Width  integer RW  "), std::string::npos) << text.out;
+
+  auto rw = flame::test::runFlamectl({"features", "fake:feat", "Width=160", "Width", "--json"});
+  ASSERT_EQ(rw.exitCode, 0) << rw.err;
+  const auto k = nlohmann::json::parse(rw.out);
+  ASSERT_EQ(k["features"].size(), 2u);
+  EXPECT_EQ(k["features"][0]["value"], "160");
+  EXPECT_EQ(k["features"][1]["value"], "160");
+
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"features", "fake:feat", "SensorWidth=8"}, "SensorWidth is read-only"},
+      {{"features", "fake:feat", "Width=100000"}, "Width: 100000 is out of range ["},
+      {{"features", "fake:feat", "Width=wide"}, "Width: 'wide' is not an integer"},
+      {{"features", "fake:feat", "Nope"}, "has no feature 'Nope'"},
+      {{"features", "fake:feat", "=3"}, "expected NAME or NAME=VALUE"},
+      {{"features", "replay:" + flame::test::sourceDir() + "/fixtures/data/steady.flrec"},
+       "this source has no camera features"},
+  };
+  for (const auto& [args, message] : bad) {
+    auto r = flame::test::runFlamectl(args);
+    EXPECT_NE(r.exitCode, 0) << args.back();
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
-  }  // namespace
-
-  // The studio's case: the demo camera streams to a live view; record() joins that acquisition and
-  // leaves it, without closing or reopening the camera. The live view sees every frame throughout,
-  // and the recording is a run of those frames with no gap (its first frame follows one the live
-  // view saw before the switch), its counters counting from the switch.
-  TEST(AravisLoopback, RecordingFromTheLiveDemoCameraLosesNoFrameAtTheSwitchAndLeavesItLive) {
-    LoopbackLock lock;
-    const std::string dir = scratchDir();
-    const std::string source = writeDemoRecording(dir, 40, 320, 240);
-    const std::string uri = "fake:live?recording=" + source;
-    auto opened = openSource(uri);  // the one open: a second of fake:live would find the port taken
-    ASSERT_TRUE(opened.ok()) << opened.error();
-    CaptureSource& camera = **opened;
-    LiveIds live;
-    Acquisition acquisition(camera);
-    acquisition.addConsumer(live);
-    ASSERT_TRUE(acquisition.start().ok());
-    ASSERT_TRUE(flame::test::waitUntil([&] { return live.count() >= 40; }, 30.0, 0.005));
-
-    RecordSettings settings;
-    settings.source = uri;
-    settings.out = dir + "/take.flrec";
-    settings.frames = 80;
-    const std::string before = isoTimeNow();
-    auto summary = record(camera, &acquisition, settings);
-    const std::string after = isoTimeNow();
-    ASSERT_TRUE(summary.ok()) << summary.error();
-    EXPECT_TRUE(summary->ended.ok()) << summary->ended.error();
-    EXPECT_TRUE(camera.running()) << "recording stopped the live camera";
-    const std::size_t seenAtReturn = live.count();
-    ASSERT_TRUE(flame::test::waitUntil([&] { return live.count() >= seenAtReturn + 20; }, 30.0, 0.005))
-        << "the live view stopped with the recording";
-    acquisition.stop();
-
-    const std::vector<uint64_t> all = live.ids();
-    const std::vector<uint64_t> rec = recordedIds(settings.out);
-    ASSERT_EQ(rec.size(), 80u);
-    EXPECT_TRUE(consecutive(all)) << "the live view missed frames (transport drops: " << camera.stats().droppedTransport
-                                  << ")";
-    EXPECT_TRUE(consecutive(rec)) << "the recording has a gap";
-    auto at = std::find(all.begin(), all.end(), rec.front());
-    ASSERT_NE(at, all.end()) << "the recording's first frame never reached the live view";
-    ASSERT_NE(at, all.begin()) << "the live view saw no frame before the recording's first";
-    EXPECT_EQ(*(at - 1) + 1, rec.front()) << "a frame between the live view's and the recording's is missing";
-    ASSERT_GE(static_cast<std::size_t>(all.end() - at), rec.size());
-    EXPECT_TRUE(std::equal(rec.begin(), rec.end(), at)) << "the recording is not the run of frames the live view saw";
-    EXPECT_GT(all.back(), rec.back()) << "no live frame after the recording";
-    std::cout << "live view " << all.front() << "…" << all.back() << ", recording " << rec.front() << "…" << rec.back()
-              << " (" << (at - all.begin()) << " live frames before it)\n";
-
-    // recording.json: the camera's identity, a start time within the call, counters from the switch.
-    EXPECT_EQ(summary->received, 80u);
-    EXPECT_EQ(summary->written, 80u);
-    EXPECT_EQ(summary->dropped(), 0u);
-    EXPECT_EQ(summary->stopReason, kStopFrameCount);
-    auto reader = RecordingReader::open(settings.out);
-    ASSERT_TRUE(reader.ok()) << reader.error();
-    const RecordingInfo& info = (*reader)->info();
-    EXPECT_EQ(info.backend, "fake");
-    EXPECT_EQ(info.serial, camera.info().serial);
-    EXPECT_EQ(info.deviceId, camera.info().deviceId);
-    EXPECT_EQ(info.pixelFormat, camera.info().pixelFormat);
-    EXPECT_GE(info.startTime, before);
-    EXPECT_LE(info.startTime, after);
-    EXPECT_EQ(info.framesReceived, 80u);
-    EXPECT_EQ(info.framesWritten, 80u);
-    EXPECT_EQ(info.framesDropped, 0u);
-    EXPECT_EQ(info.stopReason, kStopFrameCount);
-    EXPECT_TRUE(info.complete);
-
-    // Stopped but still open, the same camera records again under an acquisition of record()'s own,
-    // and is left open: live view starts again on it.
-    settings.out = dir + "/again.flrec";
-    settings.frames = 20;
-    auto again = record(camera, nullptr, settings);
-    ASSERT_TRUE(again.ok()) << again.error();
-    EXPECT_EQ(again->written, 20u);
-    EXPECT_FALSE(camera.running());
-    EXPECT_TRUE(consecutive(recordedIds(settings.out)));
-    LiveIds relive;
-    Acquisition second(camera);
-    second.addConsumer(relive);
-    ASSERT_TRUE(second.start().ok());
-    EXPECT_TRUE(flame::test::waitUntil([&] { return relive.count() >= 5; }, 30.0, 0.005));
-    second.stop();
-  }
-
-  // What record() cannot do to a streaming source is refused naming the option or the source, with
-  // no file left behind and the stream untouched.
-  TEST(AravisLoopback, RecordingFromAStreamingSourceRefusesOpenTimeSettingsAndAStrangeAcquisition) {
-    LoopbackLock lock;
-    const std::string dir = scratchDir();
-    const std::string source = writeDemoRecording(dir, 10, 160, 120);
-    auto opened = openSource("fake:refuse?recording=" + source);
-    ASSERT_TRUE(opened.ok()) << opened.error();
-    CaptureSource& camera = **opened;
-    ASSERT_EQ(camera.info().pixelFormat, "Mono12p");
-    LiveIds live;
-    Acquisition acquisition(camera);
-    acquisition.addConsumer(live);
-    RecordSettings settings;
-    settings.out = dir + "/x.flrec";
-    settings.frames = 5;
-    auto notStreaming = record(camera, &acquisition, settings);
-    ASSERT_FALSE(notStreaming.ok());
-    EXPECT_NE(notStreaming.error().find("fake:refuse: is not streaming"), std::string::npos) << notStreaming.error();
-    ASSERT_TRUE(acquisition.start().ok());
-    ASSERT_TRUE(flame::test::waitUntil([&] { return live.count() >= 3; }, 30.0, 0.005));
-
-    struct Case {
-      std::function<void(RecordSettings&)> set;
-      std::string expect;
-    };
-    const std::vector<Case> cases = {
-        {[](RecordSettings& s) { s.pixelFormat = "Mono8"; }, "--pixel-format: fake:refuse is streaming with Mono12p"},
-        {[](RecordSettings& s) {
-           s.roi = Roi{0, 0, 32, 24};
-         },
-         "--roi: fake:refuse is streaming"},
-        {[](RecordSettings& s) { s.fps = 10.0; }, "--fps: fake:refuse is streaming"},
-        {[&](RecordSettings& s) { s.exposureUs = camera.info().exposureUs + 100.0; }, "--exposure-us: fake:refuse"},
-        {[&](RecordSettings& s) { s.gainDb = camera.info().gainDb + 1.0; }, "--gain-db: fake:refuse"},
-    };
-    for (const Case& c : cases) {
-      RecordSettings s = settings;
-      c.set(s);
-      auto refused = record(camera, &acquisition, s);
-      ASSERT_FALSE(refused.ok()) << c.expect;
-      EXPECT_NE(refused.error().find(c.expect), std::string::npos) << refused.error();
-      EXPECT_FALSE(fs::exists(settings.out)) << c.expect << ": a file was left";
-    }
-    // What it streams with already is accepted as asked.
-    RecordSettings same = settings;
-    same.pixelFormat = camera.info().pixelFormat;
-    if (camera.info().exposureUs > 0) same.exposureUs = camera.info().exposureUs;
-    auto withSame = record(camera, &acquisition, same);
-    ASSERT_TRUE(withSame.ok()) << withSame.error();
-    EXPECT_EQ(withSame->written, 5u);
-
-    settings.out = dir + "/y.flrec";
-    auto alone = record(camera, nullptr, settings);
-    ASSERT_FALSE(alone.ok());
-    EXPECT_NE(alone.error().find("fake:refuse: is already streaming"), std::string::npos) << alone.error();
-    auto replay = openSource(source);
-    ASSERT_TRUE(replay.ok()) << replay.error();
-    Acquisition strange(**replay);
-    auto mismatched = record(camera, &strange, settings);
-    ASSERT_FALSE(mismatched.ok());
-    EXPECT_NE(mismatched.error().find("another source"), std::string::npos) << mismatched.error();
-    EXPECT_FALSE(fs::exists(settings.out));
-    const std::size_t seen = live.count();
-    EXPECT_TRUE(flame::test::waitUntil([&] { return live.count() >= seen + 5; }, 30.0, 0.005))
-        << "a refused recording disturbed the stream";
-    acquisition.stop();
-    EXPECT_TRUE(consecutive(live.ids()));
-    // The demo camera's GenICam tree through CaptureSource: categories before their features, types,
-    // ranges, units and entries; writes range-checked and read back, info() following them.
-    TEST(AravisLoopback, TheFeatureTreeListsEveryFeatureWithItsRangeAndWritesAreCheckedAndReadBack) {
-      LoopbackLock lock;
-      auto opened = openSource("fake:feat");
-      ASSERT_TRUE(opened.ok()) << opened.error();
-      CaptureSource& s = **opened;
-      auto tree = s.features();
-      ASSERT_TRUE(tree.ok()) << tree.error();
-      ASSERT_GT(tree->size(), 20u);
-      const Feature* width = findFeature(*tree, "Width");
-      ASSERT_NE(width, nullptr);
-      EXPECT_EQ(width->type, FeatureType::Integer);
-      EXPECT_EQ(width->access, FeatureAccess::ReadWrite);
-      ASSERT_TRUE(width->min && width->max);
-      EXPECT_EQ(*width->max, 2048.0);
-      EXPECT_EQ(width->value, std::to_string(s.info().width));
-      // Width is listed under its category, which comes first and is one level up.
-      const Feature* category = findFeature(*tree, width->category);
-      ASSERT_NE(category, nullptr) << width->category;
-      EXPECT_EQ(category->type, FeatureType::Category);
-      EXPECT_EQ(category->depth + 1, width->depth);
-      EXPECT_LT(category - tree->data(), width - tree->data());
-      const Feature* format = findFeature(*tree, "PixelFormat");
-      ASSERT_NE(format, nullptr);
-      EXPECT_EQ(format->type, FeatureType::Enumeration);
-      EXPECT_NE(std::find(format->entries.begin(), format->entries.end(), "Mono16"), format->entries.end());
-      EXPECT_EQ(format->value, s.info().pixelFormat);
-      const Feature* sensor = findFeature(*tree, "SensorWidth");
-      ASSERT_NE(sensor, nullptr);
-      EXPECT_EQ(sensor->access, FeatureAccess::ReadOnly);
-      const Feature* trigger = findFeature(*tree, "TriggerSoftware");
-      ASSERT_NE(trigger, nullptr);
-      EXPECT_EQ(trigger->type, FeatureType::Command);
-      const Feature* exposure = findFeature(*tree, "ExposureTimeAbs");
-      ASSERT_NE(exposure, nullptr);
-      EXPECT_EQ(exposure->type, FeatureType::Float);
-
-      auto set = s.setFeature("Width", "160");
-      ASSERT_TRUE(set.ok()) << set.error();
-      EXPECT_EQ(set->value, "160");
-      EXPECT_EQ(s.info().width, 160);
-      set = s.setFeature("PixelFormat", "Mono8");
-      ASSERT_TRUE(set.ok()) << set.error();
-      EXPECT_EQ(s.info().pixelFormat, "Mono8");
-
-      auto refused = s.setFeature("Width", "100000");
-      ASSERT_FALSE(refused.ok());
-      EXPECT_NE(refused.error().find("fake:feat: Width: 100000 is out of range ["), std::string::npos)
-          << refused.error();
-      EXPECT_EQ(s.info().width, 160);
-      refused = s.setFeature("SensorWidth", "8");
-      ASSERT_FALSE(refused.ok());
-      EXPECT_NE(refused.error().find("SensorWidth is read-only"), std::string::npos) << refused.error();
-      refused = s.setFeature("PixelFormat", "Mono10");
-      ASSERT_FALSE(refused.ok());
-      EXPECT_NE(refused.error().find("is not one of its entries"), std::string::npos) << refused.error();
-      refused = s.setFeature("NoSuchFeature", "1");
-      ASSERT_FALSE(refused.ok());
-      EXPECT_NE(refused.error().find("has no feature 'NoSuchFeature'"), std::string::npos) << refused.error();
-    }
-
-    // flamectl features: the tree, one feature read, NAME=VALUE set and read back in one run, and each
-    // bad request a one-line error with a non-zero exit.
-    TEST(AravisLoopback, FlamectlFeaturesListsReadsAndSetsAndRefusesBadWritesInOneLine) {
-      LoopbackLock lock;
-      auto list = flame::test::runFlamectl({"features", "fake:feat", "--json"});
-      ASSERT_EQ(list.exitCode, 0) << list.err;
-      const auto j = nlohmann::json::parse(list.out);
-      bool sawWidth = false;
-      for (const auto& f : j["features"])
-        if (f["name"] == "Width") {
-          sawWidth = true;
-          EXPECT_EQ(f["type"], "integer");
-          EXPECT_EQ(f["access"], "RW");
-          EXPECT_EQ(f["max"], 2048);
-        }
-      EXPECT_TRUE(sawWidth) << list.out;
-      auto text = flame::test::runFlamectl({"features", "fake:feat"});
-      ASSERT_EQ(text.exitCode, 0) << text.err;
-      EXPECT_NE(text.out.find("\n  Width  integer RW  "), std::string::npos) << text.out;
-
-      auto rw = flame::test::runFlamectl({"features", "fake:feat", "Width=160", "Width", "--json"});
-      ASSERT_EQ(rw.exitCode, 0) << rw.err;
-      const auto k = nlohmann::json::parse(rw.out);
-      ASSERT_EQ(k["features"].size(), 2u);
-      EXPECT_EQ(k["features"][0]["value"], "160");
-      EXPECT_EQ(k["features"][1]["value"], "160");
-
-      const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
-          {{"features", "fake:feat", "SensorWidth=8"}, "SensorWidth is read-only"},
-          {{"features", "fake:feat", "Width=100000"}, "Width: 100000 is out of range ["},
-          {{"features", "fake:feat", "Width=wide"}, "Width: 'wide' is not an integer"},
-          {{"features", "fake:feat", "Nope"}, "has no feature 'Nope'"},
-          {{"features", "fake:feat", "=3"}, "expected NAME or NAME=VALUE"},
-          {{"features", "replay:" + flame::test::sourceDir() + "/fixtures/data/steady.flrec"},
-           "this source has no camera features"},
-      };
-      for (const auto& [args, message] : bad) {
-        auto r = flame::test::runFlamectl(args);
-        EXPECT_NE(r.exitCode, 0) << args.back();
-        EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
-        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-      }
-    }
+}
