@@ -145,9 +145,11 @@ std::map<std::string, std::string> snapshot(const std::string& path) {
   return files;
 }
 
+/// The smallest frame file (frame_*.png, or the file itself) of an export; its display.json is not one.
 std::uintmax_t smallestFile(const std::string& path) {
   std::uintmax_t n = UINTMAX_MAX;
-  for (const auto& [name, bytes] : snapshot(path)) n = std::min<std::uintmax_t>(n, bytes.size());
+  for (const auto& [name, bytes] : snapshot(path))
+    if (fs::path(name).filename() != "display.json") n = std::min<std::uintmax_t>(n, bytes.size());
   return n;
 }
 
@@ -256,8 +258,9 @@ TEST(DiskFull, APngExportOntoAFullFileSystemFailsAndKeepsThePreviousOne) {
   const std::string dir = test::scratchDir();
   fs::create_directories(dir + "/mnt");
   fs::create_directories(dir + "/copy");
-  // Inside its own mount namespace: a previous 5-frame export, then 2000 frames over it; what is
-  // left on the tmpfs is copied out (the tmpfs goes with the namespace), with the old export first.
+  // Inside its own mount namespace: a previous 5-frame export (five PNGs and its display.json), then
+  // 2000 frames over it; what is left on the tmpfs is copied out (the tmpfs goes with the
+  // namespace), with the old export first.
   const std::string script =
       "mount -t tmpfs -o size=1m tmpfs \"$1\" || exit 99; "
       "\"$2\" --quiet synth --model \"$3\" --frames 5 --seed 1 --out \"$1/pngs\" || exit 98; "
@@ -273,8 +276,8 @@ TEST(DiskFull, APngExportOntoAFullFileSystemFailsAndKeepsThePreviousOne) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(test::readFile(dir + "/copy/left.txt"), "pngs\n") << "no partial export left beside it";
   auto before = snapshot(dir + "/copy/before"), after = snapshot(dir + "/copy/after");
-  ASSERT_EQ(before.size(), 5u);
-  ASSERT_EQ(after.size(), 5u);
+  ASSERT_EQ(before.size(), 6u);  // frame_000000.png … frame_000004.png and display.json
+  ASSERT_EQ(after.size(), 6u);
   for (auto b = before.begin(), a = after.begin(); b != before.end(); ++b, ++a) {
     EXPECT_EQ(fs::path(a->first).filename(), fs::path(b->first).filename());
     EXPECT_EQ(a->second, b->second) << a->first;

@@ -177,9 +177,12 @@ TEST(KillWrites, ExportsAreWholeOrAbsent) {
                           "stream=nb_read_frames", "-of", "csv=p=0", c.out});
       EXPECT_EQ(p.out, "40\n") << p.err;
     } else {
+      // 40 frames beside the folder's display.json (the mapping the export used).
       std::size_t n = 0;
-      for (auto it = fs::directory_iterator(c.out); it != fs::directory_iterator(); ++it) ++n;
+      for (auto it = fs::directory_iterator(c.out); it != fs::directory_iterator(); ++it)
+        if (it->path().filename().string().rfind("frame_", 0) == 0) ++n;
       EXPECT_EQ(n, 40u);
+      EXPECT_TRUE(fs::exists(c.out + "/display.json"));
     }
   }
 }
