@@ -26,6 +26,7 @@ struct FixtureArgs {
   double gainDb = 0.0;
   int bitDepth = 0;          // 0: the kind's
   double clipFraction = -1;  // < 0: the kind's
+  double zoom = 1.0;
   std::string video;
   bool deflate = false;
   bool overwrite = false;
@@ -50,6 +51,7 @@ int generate(const FixtureArgs& a, const flame::cli::GlobalOptions& global) {
   else if (a.clipFraction != -1)
     return reportError("--clip-fraction: must lie in [0, 0.6]", cli::kUsageError);
   o.video = a.video;
+  o.zoom = a.zoom;
   auto size = capture::parseSize(a.size, "--size");
   if (!size) return reportError(size.error(), cli::kUsageError);
   if (a.out.empty()) return reportError("--out: the output recording (OUT.flrec) is required", cli::kUsageError);
@@ -98,6 +100,9 @@ const bool registered = flame::cli::registerCommand(
                        "8 or 12 (default: the kind's; clipped, jar and bending are 8-bit)");
        gen->add_option("--clip-fraction", args->clipFraction,
                        "Share of the flame clipped at full scale (default: 0.27 for clipped and bending, else 0)");
+       gen->add_option("--zoom", args->zoom,
+                       "The camera's zoom about the frame's bottom centre (1: the simulation fills the height)")
+           ->capture_default_str();
        gen->add_option("--video", args->video,
                        "Also write the frames as 8-bit colour video OUT.avi (lossless) or OUT.mp4");
        gen->add_option("--frames", args->frames, "Pages to write")->capture_default_str();

@@ -88,6 +88,7 @@ TEST(FixturesCli, BadOptionsGiveOneLineUsageErrors) {
       {{"--drop-rate", "2"}, "--drop-rate"},
       {{"--bit-depth", "10"}, "--bit-depth"},
       {{"--clip-fraction", "0.9"}, "--clip-fraction"},
+      {{"--zoom", "0"}, "--zoom: must lie in [0.25, 4], got 0"},
       {{"--video", "x.mkv"}, "--video"},
       {{"--size", "65535x65535"}, "--size: 65535x65535 is 4294836225 pixels, more than the 67108864"},
   };
