@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/FileIo.h"
 #include "capture/Roi.h"
 #include "cli/Command.h"
 #include "cli/Output.h"
@@ -29,7 +30,7 @@ struct SynthArgs {
 };
 
 struct InputArgs {
-  std::string model, recording, selection, dark, roi, out, colormap = "flame", display = "auto", plots;
+  std::string model, recording, selection, dark, roi, out, colormap = "flame", display = "auto", plots, report;
   uint64_t frames = 0, seed = 1;
   bool json = false, overwrite = false, strict = false;
   std::string preset = "veryfast";
@@ -139,6 +140,10 @@ int runEvaluate(const InputArgs& a, const GlobalOptions& g) {
     if (int rc = checkOutput("--plots", a.plots, capture::OutputKind::PlotFolder, a.overwrite,
                              {a.model, a.recording, a.selection, a.dark}))
       return rc;
+  if (!a.report.empty())
+    if (int rc = checkOutput("--report", a.report, capture::OutputKind::JsonFile, a.overwrite,
+                             {a.model, a.recording, a.selection, a.dark, a.plots}))
+      return rc;
   auto m = loadModel(a.model);
   if (!m) return reportError(m.error());
   synthesis::EvaluateJob job;
@@ -151,6 +156,9 @@ int runEvaluate(const InputArgs& a, const GlobalOptions& g) {
   auto r = synthesis::evaluate(*m, a.model, job, [&](uint64_t d, uint64_t) { progress.update(d); });
   progress.finish();
   if (!r) return reportError(r.error());
+  if (!a.report.empty())
+    if (Status st = capture::writeFileAtomic(a.report, r->toJson().dump(2) + "\n"); !st)
+      return reportError("--report: " + st.error());
   if (a.json)
     std::printf("%s\n", r->toJson().dump(2).c_str());
   else
@@ -226,7 +234,9 @@ const bool evalRegistered = registerCommand(
        app.add_option("--plots", a->plots,
                       "Folder for PNG plots: spectra.png, std_ratio.png, total_light.png, em_log_likelihood.png, "
                       "contact_sheet.png (docs/synthesis.md)");
-       app.add_flag("--overwrite", a->overwrite, "Replace an existing --plots folder (one holding PNGs only)");
+       app.add_option("--report", a->report, "Also write the report as JSON to this file (as --json prints it)");
+       app.add_flag("--overwrite", a->overwrite,
+                    "Replace an existing --plots folder (one holding PNGs only) or --report file (one holding JSON)");
        app.add_flag("--strict", a->strict,
                     "Exit with code 3 when a realism goal is missed (a warning line each, always)");
        return [a, &g] { return runEvaluate(*a, g); };

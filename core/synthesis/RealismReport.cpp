@@ -184,9 +184,11 @@ nlohmann::json RealismReport::toJson() const {
   j["nearest_window_distance"] = nearestWindowDistance;
   j["repeated_subsequence"] = repeated;
   j["goals"] = nlohmann::json::object();
+  j["goal_details"] = nlohmann::json::array();
   bool all = true;
   for (const auto& g : goals()) {
     j["goals"][g.key] = g.met;
+    j["goal_details"].push_back({{"key", g.key}, {"description", g.description}, {"met", g.met}});
     all = all && g.met;
   }
   j["goals_met"] = all;

@@ -400,10 +400,32 @@ TEST(SynthCli, EvaluatePlotsArePngsOfTheirStatedSizesAndNotBlank) {
 TEST(SynthCli, EvaluatePrintsTheReport) {
   const std::string m = learnedModel();
   const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
-  auto r = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--json"});
+  const std::string dir = test::scratchDir();
+  auto r = test::runFlamectl(
+      {"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--json", "--report", dir + "/report.json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["params"].size(), 26u);
+  // --report writes the very report --json prints; goal_details lists the goals in their words.
+  EXPECT_EQ(nlohmann::json::parse(test::readFile(dir + "/report.json")), j);
+  ASSERT_EQ(j["goal_details"].size(), j["goals"].size());
+  for (const auto& g : j["goal_details"]) {
+    EXPECT_EQ(g["met"], j["goals"][g["key"].get<std::string>()]) << g;
+    EXPECT_FALSE(g["description"].get<std::string>().empty()) << g;
+  }
+  // A --report path holding something else is refused before any work, and kept.
+  test::writeFile(dir + "/notes.txt", "my notes\n");
+  for (bool overwrite : {false, true}) {
+    std::vector<std::string> args = {"evaluate", "--model",         m, "--in", fixture, "--dark", darkPath(),
+                                     "--report", dir + "/notes.txt"};
+    if (overwrite) args.push_back("--overwrite");
+    auto refused = test::runFlamectl(args);
+    EXPECT_EQ(refused.exitCode, 1) << refused.err;
+    EXPECT_EQ(refused.err.find("flamectl: --report: "), 0u) << refused.err;
+    EXPECT_NE(refused.err.find("notes.txt"), std::string::npos) << refused.err;
+    EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
+    EXPECT_EQ(test::readFile(dir + "/notes.txt"), "my notes\n");
+  }
   EXPECT_FALSE(j["repeated_subsequence"].get<bool>());
   std::cout << "steady fixture: flicker input " << j["flicker_hz_input"] << " Hz, synthesized "
             << j["flicker_hz_synthesized"] << " Hz, mean spectral distance " << j["mean_spectral_distance"]
