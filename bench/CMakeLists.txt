@@ -5,6 +5,7 @@ set(BENCH_FILES
     aravis_soak_bench.cpp
     curation_bench.cpp
     dark_apply_bench.cpp
+    demo_bench.cpp
     fixtures_bench.cpp
     learning_bench.cpp
     model_bench.cpp
@@ -21,3 +22,6 @@ foreach(f ${BENCH_FILES})
   target_link_libraries(${name} PRIVATE flame_core flame_calibration flame_capture flame_fixtures
                         benchmark::benchmark nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs Threads::Threads)
 endforeach()
+# The demo bench times the flamectl a user runs, as a whole process.
+target_compile_definitions(demo_bench PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
+add_dependencies(demo_bench flamectl)

@@ -278,6 +278,17 @@ TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
        "--fps: must lie in (0, 1000000], got 1e+300"},
       {{"info", dir + "/liar.flrec"}, 1, "liar.flrec/recording.json: frames_received 1 is fewer than frames_written 3"},
       {{"frobnicate"}, 2, "frobnicate"},
+      // The demo's size is the demo camera's: checked before anything is made.
+      {{"demo", "--out", dir + "/demo", "--size", "big"}, 2, "--size"},
+      {{"demo", "--out", dir + "/demo", "--size", "4096x4096"}, 2, "--size: 4096x4096 must lie within 32x32"},
+      {{"demo", "--out", dir + "/demo", "--size", "16x16"}, 2, "--size: 16x16 must lie within 32x32"},
+      {{"demo", "--out", dir + "/demo", "--size", "256x256", "--source", "replay:" + dir + "/ok.flrec"},
+       2,
+       "--size: sets the demo camera's size; it cannot apply to --source"},
+      {{"demo", "--out", dir + "/demo", "--scene-only", "--size", "128x128"}, 2, "--scene-only: at 128x128"},
+      {{"demo", "--out", dir + "/demo", "--scene-only", "--source", "replay:" + dir + "/ok.flrec"},
+       2,
+       "--scene-only: makes the demo camera's scene"},
   };
   for (const Case& c : cases) {
     auto r = test::runFlamectl(c.args);
@@ -290,6 +301,7 @@ TEST(RecordCli, BadInputsGiveOneLineErrorsAndExitCodes) {
   }
   EXPECT_FALSE(fs::exists(dir + "/o.flrec"));
   EXPECT_FALSE(fs::exists(dir + "/c.flrec"));
+  EXPECT_FALSE(fs::exists(dir + "/demo"));
 }
 
 TEST(RecordCli, EveryCommandHasHelp) {

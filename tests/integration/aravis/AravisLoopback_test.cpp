@@ -15,6 +15,8 @@
 #include <iostream>
 #include <mutex>
 #include <optional>
+#include <sstream>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -799,35 +801,104 @@ TEST(AravisLoopback, IncompleteFramesKeepTheLinesThatArrivedAndListTheOnesThatDi
   for (const auto& f : (*dropReader)->frames()) EXPECT_EQ(f.info.status, FrameStatus::Complete);
 }
 
-// The first thing a new user runs (scripts/studio without a display runs it): the demo camera,
-// recorded, darked, curated, fitted, learned, synthesized and judged, every step through flamectl.
-// The report's goals are printed, and the demo's 100 frames meet every one (issue #14); a missed
-// one would be a warning line on stderr and the demo would end saying so, still exiting 0.
-TEST(AravisLoopback, FlamectlDemoRunsThePipelineAndMeetsEveryRealismGoal) {
+// The first thing a new user runs (scripts/studio without a display runs it): the demo camera at
+// 512x512 12-bit (issue #21), its scene simulated once, then recorded, darked, curated, fitted,
+// learned, synthesized and judged, every step through flamectl. The closing summary says goal by
+// goal what was met; its realism verdicts are evaluate's, word for word (checked against a separate
+// `evaluate --json` of the same outputs), and the demo's 100 frames meet every one (issue #14).
+TEST(AravisLoopback, FlamectlDemoRunsThePipelineAt512AndItsSummaryAgreesWithEvaluate) {
   LoopbackLock lock;
   const std::string dir = scratchDir() + "/demo";
-  auto r = flame::test::runFlamectl({"demo", "--out", dir}, 600.0);
+  auto r = flame::test::runFlamectl({"demo", "--out", dir}, 900.0);
   ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("[1/8] record 300 frames from fake:demo"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("demo: done in"), std::string::npos) << r.out;
-  for (const char* f : {"capture.flrec", "dark.fldark", "selection.json", "flame.flmodel", "synthesized.mp4",
-                        "sidebyside.mp4", "plots/spectra.png", "plots/std_ratio.png", "plots/total_light.png",
-                        "plots/em_log_likelihood.png", "plots/contact_sheet.png"})
+  EXPECT_NE(r.out.find("[1/10] the demo camera's scene: a candle simulated at 512x512"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[3/10] record 300 frames from fake:demo?recording=" + dir + "/scene/steady.flrec"),
+            std::string::npos)
+      << r.out;
+  for (const char* f :
+       {"scene/steady.flrec", "scene/dark.flrec", "capture.flrec", "dark.fldark", "selection.json", "flame.flmodel",
+        "synthesized.mp4", "sidebyside.mp4", "realism.json", "plots/spectra.png", "plots/std_ratio.png",
+        "plots/total_light.png", "plots/em_log_likelihood.png", "plots/contact_sheet.png"})
     EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
-  auto count = [](const std::string& text, const std::string& needle) {
-    std::size_t n = 0;
-    for (std::size_t p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
-    return n;
-  };
-  const std::size_t met = count(r.out, "goal met:"), missed = count(r.out, "goal MISSED:");
-  EXPECT_EQ(met + missed, 4u) << r.out;
+  auto rec = RecordingReader::open(dir + "/capture.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->info().width, 512);
+  EXPECT_EQ((*rec)->info().height, 512);
+  EXPECT_EQ((*rec)->info().bitDepth, 12);
+  EXPECT_EQ((*rec)->info().framesDropped, 0u);
+
+  // The summary: one line a goal, "met", "MISSED" or "unknown", after its heading.
+  const std::size_t heading = r.out.find("demo: summary, goal by goal\n");
+  ASSERT_NE(heading, std::string::npos) << r.out;
+  std::vector<std::pair<std::string, std::string>> verdicts;  // (verdict, text)
+  std::istringstream lines(r.out.substr(heading));
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line) && !line.empty()) {
+    std::istringstream words(line);
+    std::string verdict;
+    words >> verdict;
+    std::string text;
+    std::getline(words >> std::ws, text);
+    verdicts.emplace_back(verdict, text);
+  }
+  auto evaluate =
+      flame::test::runFlamectl({"evaluate", "--model", dir + "/flame.flmodel", "--in", dir + "/capture.flrec",
+                                "--selection", dir + "/selection.json", "--dark", dir + "/dark.fldark", "--json"},
+                               600.0);
+  ASSERT_EQ(evaluate.exitCode, 0) << evaluate.err;
+  const auto report = nlohmann::json::parse(evaluate.out);
+  std::vector<std::pair<std::string, std::string>> realism;
+  for (const auto& [verdict, text] : verdicts)
+    if (text.rfind("realism: ", 0) == 0) realism.emplace_back(verdict, text.substr(9));
+  ASSERT_EQ(realism.size(), report["goal_details"].size()) << r.out;
+  std::size_t missed = 0;
+  for (std::size_t i = 0; i < realism.size(); ++i) {
+    const auto& g = report["goal_details"][i];
+    EXPECT_EQ(realism[i].second, g["description"].get<std::string>());
+    EXPECT_EQ(realism[i].first, g["met"].get<bool>() ? "met" : "MISSED") << realism[i].second;
+    missed += g["met"].get<bool>() ? 0 : 1;
+  }
   EXPECT_EQ(missed, 0u) << r.out;
-  EXPECT_EQ(count(r.err, "warning: realism goal missed:"), missed) << r.err;
-  EXPECT_EQ(count(r.err, "demo: warning: the synthesized flame misses realism goals"), missed > 0 ? 1u : 0u) << r.err;
-  EXPECT_EQ(count(r.out, "with realism goals missed"), missed > 0 ? 1u : 0u) << r.out;
-  const std::size_t report = r.out.rfind("realism report");
-  std::cout << "flamectl demo: " << met << " realism goals met, " << missed << " missed (issue goal: all met)\n"
-            << (report == std::string::npos ? r.out : r.out.substr(report)) << "\n";
+  auto verdictOf = [&](const std::string& start) {
+    for (const auto& [verdict, text] : verdicts)
+      if (text.rfind(start, 0) == 0) return verdict;
+    return std::string("absent");
+  };
+  EXPECT_EQ(verdictOf("recorded 300 of 300 frames, 0 dropped"), "met") << r.out;
+  EXPECT_EQ(verdictOf("camera rate"), "met") << r.out;
+  EXPECT_EQ(verdictOf("curation: a clean run of 100 frames"), "met") << r.out;
+  EXPECT_NE(verdictOf("whole demo in"), "absent") << r.out;  // its 60 s goal is a Release figure (scripts/bench)
+  EXPECT_EQ(r.err.find("goal missed") == std::string::npos, missed == 0 && verdictOf("whole demo in") == "met")
+      << r.err;
+  std::cout << r.out.substr(heading) << "\n";
+
+  // The scene is made once: a second demo in the same folder streams it again.
+  auto again = flame::test::runFlamectl({"demo", "--out", dir, "--record-only", "--frames", "20"}, 300.0);
+  ASSERT_EQ(again.exitCode, 0) << again.out << again.err;
+  EXPECT_NE(again.out.find("[1/1] record 20 frames from fake:demo?recording="), std::string::npos) << again.out;
+  EXPECT_EQ(again.out.find("simulated"), std::string::npos) << again.out;
+  auto sceneOnly = flame::test::runFlamectl({"demo", "--out", dir, "--scene-only"}, 60.0);
+  ASSERT_EQ(sceneOnly.exitCode, 0) << sceneOnly.err;
+  EXPECT_NE(sceneOnly.out.find("is already made"), std::string::npos) << sceneOnly.out;
+}
+
+// The quick demo: --size 128x128 streams the bundled flame (nothing simulated) and still ends with
+// its summary.
+TEST(AravisLoopback, FlamectlDemoAt128StreamsTheBundledFlame) {
+  LoopbackLock lock;
+  const std::string dir = scratchDir() + "/demo128";
+  auto r =
+      flame::test::runFlamectl({"demo", "--out", dir, "--size", "128x128", "--record-only", "--frames", "40"}, 300.0);
+  ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("[1/1] record 40 frames from fake:demo?recording="), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("steady.flrec"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir + "/scene"));
+  auto rec = RecordingReader::open(dir + "/capture.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->info().width, 128);
+  EXPECT_NE(r.out.find("demo: summary, goal by goal"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("recorded 40 of 40 frames, 0 dropped"), std::string::npos) << r.out;
 }
 
 namespace {
