@@ -4,8 +4,8 @@
 // figure: the camera's own time (frames / fps), which no demo can beat.
 #include <fcntl.h>
 #include <spawn.h>
-#include <unistd.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -71,10 +71,10 @@ int main() {
     const std::string log = dir + "/demo" + std::to_string(pass) + ".log";
     const int rc = run({"demo", "--out", dir + "/demo"}, log, s);
     const std::string text = slurp(log);
-    std::printf("flamectl demo 512x512 (%s): %.1f s process start to exit (goal < 60 s; the camera's own time "
-                "300 frames / 40 fps = %.1f s), exit %d\n%s",
-                pass == 0 ? "making its scene" : "its scene already made", s, cameraFloor, rc,
-                summaryOf(text).c_str());
+    std::printf(
+        "flamectl demo 512x512 (%s): %.1f s process start to exit (goal < 60 s; the camera's own time "
+        "300 frames / 40 fps = %.1f s), exit %d\n%s",
+        pass == 0 ? "making its scene" : "its scene already made", s, cameraFloor, rc, summaryOf(text).c_str());
     if (rc != 0 || s >= 60.0) {
       std::printf("FAILED: the demo %s\n", rc != 0 ? "failed (its log above)" : "took 60 s or more");
       if (rc != 0) std::printf("%s\n", text.c_str());
@@ -85,8 +85,8 @@ int main() {
   {
     double s = 0;
     const std::string log = dir + "/demo1000.log";
-    const int rc = run({"demo", "--out", dir + "/demo1000", "--size", "1000x1000", "--record-only", "--frames", "400"},
-                       log, s);
+    const int rc =
+        run({"demo", "--out", dir + "/demo1000", "--size", "1000x1000", "--record-only", "--frames", "400"}, log, s);
     double measured = 0;
     uint64_t dropped = 0, written = 0;
     try {
@@ -96,10 +96,10 @@ int main() {
       written = j.value("frames_written", uint64_t{0});
     } catch (const std::exception&) {
     }
-    std::printf("demo camera 1000x1000 Mono12p, 400 frames: %.2f frames/s measured, requested 40 (goal within 5 %%), "
-                "%llu written, %llu dropped; %.1f s with its scene made (the camera's own time %.1f s)\n",
-                measured, static_cast<unsigned long long>(written), static_cast<unsigned long long>(dropped), s,
-                400 / 40.0);
+    std::printf(
+        "demo camera 1000x1000 Mono12p, 400 frames: %.2f frames/s measured, requested 40 (goal within 5 %%), "
+        "%llu written, %llu dropped; %.1f s with its scene made (the camera's own time %.1f s)\n",
+        measured, static_cast<unsigned long long>(written), static_cast<unsigned long long>(dropped), s, 400 / 40.0);
     if (rc != 0) {
       std::printf("FAILED: the 1000x1000 demo recording failed:\n%s\n", slurp(log).c_str());
       ++failures;

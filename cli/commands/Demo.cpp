@@ -50,9 +50,10 @@ struct Scene {
 };
 
 constexpr uint64_t kSceneFrames = 200, kSceneDarkFrames = 32;
-/// The demo camera's zoom on the candle: the flame stands about two thirds of the frame high (at
-/// zoom 1, the bundled fixtures' framing, it stands 40 % high and a 512x512 frame is mostly black).
-constexpr double kSceneZoom = 1.8;
+/// The demo camera's zoom on the candle, framed tightly as a lab would: the flame stands over four
+/// fifths of the frame high, and now and then a puff leaves the top, which curation rejects as cut
+/// off (at zoom 1, the bundled fixtures' framing, it stands 40 % high in a mostly black frame).
+constexpr double kSceneZoom = 2.3;
 
 /// True when `recording` is a fixture of `kind` of exactly the given size, frames and seed (a scene
 /// an earlier demo made): the demo streams it again instead of simulating it anew.

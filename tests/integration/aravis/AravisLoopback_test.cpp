@@ -868,6 +868,9 @@ TEST(AravisLoopback, FlamectlDemoRunsThePipelineAt512AndItsSummaryAgreesWithEval
   EXPECT_EQ(verdictOf("recorded 300 of 300 frames, 0 dropped"), "met") << r.out;
   EXPECT_EQ(verdictOf("camera rate"), "met") << r.out;
   EXPECT_EQ(verdictOf("curation: a clean run of 100 frames"), "met") << r.out;
+  // Framed tightly, the candle's puffs leave the top now and then: curation has frames to reject.
+  EXPECT_NE(r.out.find("cut_off"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("; 0 of 300 frames rejected"), std::string::npos) << r.out;
   EXPECT_NE(verdictOf("whole demo in"), "absent") << r.out;  // its 60 s goal is a Release figure (scripts/bench)
   EXPECT_EQ(r.err.find("goal missed") == std::string::npos, missed == 0 && verdictOf("whole demo in") == "met")
       << r.err;
