@@ -1,11 +1,12 @@
 // Studio screenshots: with FLAME_SCREENSHOTS=DIR, grabs every page after a short workflow into DIR/*.png
-// (docs/screenshots).
+// (docs/screenshots, taken with FLAME_DATA_DIR naming the demo's 512x512 scene: docs/studio.md).
 #include <filesystem>
 #include <set>
 
 #include <gtest/gtest.h>
 #include <QDir>
 #include <QImage>
+#include <QLabel>
 #include <QSignalSpy>
 
 #include "StudioTestSupport.h"
@@ -41,7 +42,12 @@ TEST(Screenshots, EveryPage) {
 
   w.camera().openSource(source.isEmpty() ? QString::fromStdString("replay:" + recording) : source);
   ASSERT_TRUE(test::waitFor([&] { return w.camera().framesShown() >= 10; }, 30.0)) << w.lastError().toStdString();
-  test::waitFor([] { return false; }, 0.6);  // counters refresh
+  // The counters show a measured rate once the page has refreshed them.
+  auto* counters = w.camera().findChild<QLabel*>("counters");
+  ASSERT_NE(counters, nullptr);
+  ASSERT_TRUE(
+      test::waitFor([&] { return counters->text().contains(" fps") && !counters->text().startsWith("0.0"); }, 30.0))
+      << counters->text().toStdString();
   EXPECT_TRUE(w.grab().save(out + "/camera.png"));
 
   w.dark().setRecording(QString::fromStdString(darks));
@@ -53,7 +59,6 @@ TEST(Screenshots, EveryPage) {
   w.dark().save(QString::fromStdString(scratch + "/master.fldark"), true);
   ASSERT_TRUE(test::waitFor([&] { return savedDark.count() > 0; }, 30.0)) << w.lastError().toStdString();
   w.showPage(MainWindow::Dark);
-  test::waitFor([] { return false; }, 0.2);
   EXPECT_TRUE(w.grab().save(out + "/dark.png"));
 
   w.session().setRecording(QString::fromStdString(recording));
@@ -65,7 +70,6 @@ TEST(Screenshots, EveryPage) {
   w.curation().scrub(w.curation().selection()->selected.first + 5);
   ASSERT_TRUE(w.curation().save()) << w.lastError().toStdString();
   w.showPage(MainWindow::Curation);
-  test::waitFor([] { return false; }, 0.2);
   EXPECT_TRUE(w.grab().save(out + "/curation.png"));
 
   w.fit().fit();
@@ -77,7 +81,6 @@ TEST(Screenshots, EveryPage) {
   ASSERT_TRUE(test::waitFor([&] { return !w.fit().busy(); }, 300.0));
   ASSERT_EQ(learned.count(), 1) << w.lastError().toStdString();
   w.showPage(MainWindow::Fit);
-  test::waitFor([] { return false; }, 0.3);
   EXPECT_TRUE(w.grab().save(out + "/fit.png"));
 
   w.showPage(MainWindow::Preview);
