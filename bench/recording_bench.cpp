@@ -2,10 +2,12 @@
 // write of the same bytes.
 //
 // usage: recording_bench [--frames N] [--runs R] [--dir DIR]
-// Each run writes N frames with the recorder (pushed from a pool as on the capture path, fsync at
-// close) and N×2 MB with write()+fsync into one plain file, in the same folder; runs alternate
-// which goes first, since a virtual disk's write cache favours whichever writes second. Prints the
-// median frames/s of each and their ratio (goal ≥ 0.8), and checks every recording reads back.
+// Each run writes N frames with the recorder (pushed from a pool as on the capture path, with the
+// default sync policy: a flush every 40 pages or 1 s, and fsync at close) and N×2 MB with
+// write()+fsync into one plain file, in the same folder; runs alternate which goes first, since a
+// virtual disk's write cache favours whichever writes second. Prints the median frames/s of each
+// and their ratio (goal ≥ 0.8), and checks every recording reads back. Then the price of the sync
+// policy: the recorder flushing only at close, and flushing after every page, beside the default.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -46,7 +48,7 @@ int main(int argc, char** argv) {
   const int w = 1000, h = 1000;
   fs::create_directories(dir);
   FramePool pool(64, w, h);
-  std::vector<double> recFps, plainFps;
+  std::vector<double> recFps, plainFps, neverFps, alwaysFps;
   std::vector<char> block(static_cast<size_t>(w) * h * 2);
   for (size_t i = 0; i < block.size(); ++i) block[i] = static_cast<char>((i * 2654435761u) >> 20);
 
@@ -58,7 +60,7 @@ int main(int argc, char** argv) {
     for (FrameRef& f : all) std::memcpy(f->image.data, block.data(), block.size());
   }
   for (int run = 0; run < runs; ++run) {
-    auto recorder = [&]() -> double {
+    auto recorder = [&](uint64_t syncFrames = 40, double syncSeconds = 1.0) -> double {
       const std::string rec = dir + "/bench.flrec";
       RecordingInfo info;
       info.backend = "bench";
@@ -69,6 +71,8 @@ int main(int argc, char** argv) {
       RecordingOptions ro;
       ro.overwrite = true;
       ro.queueDepth = 64;
+      ro.syncEveryFrames = syncFrames;
+      ro.syncEverySeconds = syncSeconds;
       if (Status st = writer.open(rec, info, ro); !st) {
         std::fprintf(stderr, "%s\n", st.error().c_str());
         return -1.0;
@@ -129,11 +133,23 @@ int main(int argc, char** argv) {
     recFps.push_back(frames / recS);
     plainFps.push_back(frames / plainS);
     std::printf("run %d: recorder %.1f frames/s, plain write %.1f frames/s\n", run + 1, frames / recS, frames / plainS);
+    if (run < 3) {
+      const double never = recorder(0, 0.0), always = recorder(1, 0.0);
+      if (never < 0 || always < 0) return 1;
+      neverFps.push_back(frames / never);
+      alwaysFps.push_back(frames / always);
+      std::printf("run %d: recorder flushing only at close %.1f frames/s, after every page %.1f frames/s\n", run + 1,
+                  frames / never, frames / always);
+    }
   }
   const double r = median(recFps), p = median(plainFps);
   std::printf(
       "recording 1000x1000 16-bit: median %.1f frames/s (%.0f MB/s); plain sequential write %.1f frames/s; ratio %.2f "
       "(goal >= 0.80)\n",
       r, r * 2.0, p, r / p);
+  std::printf(
+      "sync policy (power-loss durability): every 40 pages or 1 s (the default) %.1f frames/s; only at close %.1f; "
+      "after every page %.1f (%.2fx the default)\n",
+      r, median(neverFps), median(alwaysFps), median(alwaysFps) / r);
   return r / p >= 0.8 ? 0 : 2;
 }

@@ -54,6 +54,10 @@ Result<ConvertSummary> convert(const ConvertSettings& s, const std::function<voi
   RecordingWriter writer;
   RecordingOptions ro;
   ro.deflate = s.deflate;
+  // The input stays on disk: a conversion cut short by a power cut is made again, so its files are
+  // flushed once, at close (and only then renamed into place).
+  ro.syncEveryFrames = 0;
+  ro.syncEverySeconds = 0;
   FLAME_TRY(writer.open(partial, info, ro));
   Frame frame;
   Status st;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "capture/BackendSupport.h"
 #include "capture/OutputPolicy.h"
 
 namespace flame::capture {
@@ -93,6 +94,8 @@ Status RecordSettings::check(bool sourceRequired) const {
   if (exposureUs && !(*exposureUs > 0 && std::isfinite(*exposureUs)))
     return fail("--exposure-us: must be greater than 0");
   if (gainDb && !std::isfinite(*gainDb)) return fail("--gain-db: must be a number");
+  if (!(syncSeconds >= 0.0 && syncSeconds <= 86400.0))
+    return fail("--sync-seconds: must lie in [0, 86400] (0: no flush by time), got " + formatNumber(syncSeconds));
   if (poolSize < 4) return fail("pool size: at least 4 buffers");
   if (queueDepth < poolSize) return fail("queue depth: must not be smaller than the pool");
   return {};
@@ -189,6 +192,8 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
   ro.overwrite = settings.overwrite;
   ro.inputs = inputs;
   ro.queueDepth = settings.queueDepth;
+  ro.syncEveryFrames = settings.syncFrames;
+  ro.syncEverySeconds = settings.syncSeconds;
   FLAME_TRY(writer.open(settings.out, info, ro));
 
   RecorderGate gate(writer, settings.keepIncomplete, settings.frames);

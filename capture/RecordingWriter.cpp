@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/BackendSupport.h"
 #include "capture/FileIo.h"
 #include "capture/OutputPolicy.h"
 
@@ -166,6 +167,12 @@ class RecordingWriter::Tiff {
     return {};
   }
 
+  /// Flushes the pages written so far to the disk (the sync policy; the file stays open).
+  Status sync() {
+    if (fd_ >= 0 && fdatasync(fd_) != 0) return fail(path_ + ": fsync failed: " + errnoText(errno));
+    return {};
+  }
+
   /// Ends the page chain at the last page written (or leaves an empty file's header pointing
   /// nowhere) and flushes the file to disk.
   Status finish() {
@@ -199,6 +206,8 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
     return fail(dir + ": unsupported bit depth " + std::to_string(info.bitDepth));
   if (info.width <= 0 || info.height <= 0) return fail(dir + ": frame size must be positive");
   if (options.queueDepth == 0) return fail(dir + ": queue depth must be at least 1");
+  if (!(options.syncEverySeconds >= 0.0 && options.syncEverySeconds <= 86400.0))
+    return fail(dir + ": the sync interval must lie in [0, 86400] s, got " + formatNumber(options.syncEverySeconds));
   // Writing to a file over a size limit raises SIGXFSZ, which would kill the process before the
   // error could be reported; ignored, the write fails with EFBIG instead.
   signal(SIGXFSZ, SIG_IGN);
@@ -236,7 +245,9 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
   if (jsonlFd_ < 0) return fail(jsonl + ": cannot create: " + errnoText(errno));
   FLAME_TRY(writeInfo(false));
   reserveSpace();
-  written_ = dropped_ = bytes_ = incompleteWritten_ = 0;
+  written_ = dropped_ = bytes_ = incompleteWritten_ = syncs_ = 0;
+  pagesSinceSync_ = 0;
+  lastSync_ = std::chrono::steady_clock::now();
   {
     std::lock_guard meter(meterMutex_);
     meter_ = FrameRateMeter{};
@@ -331,6 +342,22 @@ Status RecordingWriter::writePage(const Frame& frame) {
   bytes_.fetch_add(tiff_->lastPageBytes() + line.size());
   if (frame.info.status != FrameStatus::Complete) incompleteWritten_.fetch_add(1);
   written_.fetch_add(1);
+  return syncIfDue();
+}
+
+Status RecordingWriter::syncIfDue() {
+  ++pagesSinceSync_;
+  const auto now = std::chrono::steady_clock::now();
+  const bool byFrames = options_.syncEveryFrames > 0 && pagesSinceSync_ >= options_.syncEveryFrames;
+  const bool bySeconds = options_.syncEverySeconds > 0.0 &&
+                         std::chrono::duration<double>(now - lastSync_).count() >= options_.syncEverySeconds;
+  if (!byFrames && !bySeconds) return {};
+  // The pages before the lines that index them: after a power cut, every line left has its page.
+  FLAME_TRY(tiff_->sync());
+  if (fdatasync(jsonlFd_) != 0) return fail(dir_ + "/frames.jsonl: fsync failed: " + errnoText(errno));
+  pagesSinceSync_ = 0;
+  lastSync_ = now;
+  syncs_.fetch_add(1);
   return {};
 }
 

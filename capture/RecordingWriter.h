@@ -2,6 +2,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <memory>
@@ -21,6 +22,14 @@ struct RecordingOptions {
   bool deflate = false;         ///< compress pages with deflate (slower, smaller)
   std::size_t queueDepth = 64;  ///< frames waiting for the disk before new ones are dropped
   bool overwrite = false;       ///< replace an existing recording of the same name (never anything else)
+  /// Power-loss durability: frames.tif and frames.jsonl are flushed to the disk (fdatasync) once
+  /// syncEveryFrames pages or syncEverySeconds seconds have been written since the last flush,
+  /// whichever comes first, so that a power cut loses at most that much of a recording (a kill
+  /// loses nothing: the kernel has the pages). 0 turns a rule off; both 0: the files are flushed
+  /// only at close(). The default, 1 s or 40 pages, costs about nothing at 40 fps
+  /// (bench/recording_bench).
+  uint64_t syncEveryFrames = 40;
+  double syncEverySeconds = 1.0;
   /// Files and folders the writer's caller reads: the recording must not be one, lie inside one or
   /// hold one (capture::checkReplaceable).
   std::vector<std::string> inputs;
@@ -70,6 +79,9 @@ class RecordingWriter : public FrameConsumer {
   std::string measuredClock() const;
   uint64_t dropped() const { return dropped_.load(); }
   uint64_t bytesWritten() const { return bytes_.load(); }
+  /// Flushes of frames.tif and frames.jsonl to the disk during the recording (the sync policy of
+  /// RecordingOptions; the one at close() not counted).
+  uint64_t syncs() const { return syncs_.load(); }
   /// Empty while all is well; the first write error otherwise.
   std::string error() const;
   bool failed() const { return failed_.load(); }
@@ -83,6 +95,8 @@ class RecordingWriter : public FrameConsumer {
   class Tiff;
   void run();
   Status writePage(const Frame& frame);
+  /// The sync policy, after each page: flushes both files when a rule of RecordingOptions is due.
+  Status syncIfDue();
   Status writeInfo(bool complete);
   void setError(const std::string& message);
   /// frames.reserve: kReserveBytes allocated at open and removed at close, before the final
@@ -113,6 +127,9 @@ class RecordingWriter : public FrameConsumer {
   FrameRateMeter meter_;
   std::atomic<uint64_t> dropped_{0};
   std::atomic<uint64_t> bytes_{0};
+  std::atomic<uint64_t> syncs_{0};
+  uint64_t pagesSinceSync_ = 0;                       // writer thread (or write()'s caller)
+  std::chrono::steady_clock::time_point lastSync_{};  // likewise
   std::atomic<bool> failed_{false};
   mutable std::mutex errorMutex_;
   std::string error_;

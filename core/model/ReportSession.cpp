@@ -90,6 +90,8 @@ Result<ReportResult> ReportSession::run(const StepCallback& progress, const std:
     info.startTime = capture::isoTimeNow();
     capture::RecordingOptions ro;
     ro.overwrite = request_.overwrite;
+    ro.syncEveryFrames = 0;  // made again from its inputs: flushed once, at close
+    ro.syncEverySeconds = 0;
     ro.inputs = inputs;
     FLAME_TRY(writer.open(request_.reconOut, info, ro));
   }

@@ -73,7 +73,10 @@ Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options
     info.height = options.height;
     info.fps = options.fps;
     recording_ = std::make_unique<capture::RecordingWriter>();
-    FLAME_TRY(recording_->open(tmp_, info));
+    capture::RecordingOptions ro;
+    ro.syncEveryFrames = 0;  // a .partial made again from the model: flushed once, before it is renamed
+    ro.syncEverySeconds = 0;
+    FLAME_TRY(recording_->open(tmp_, info, ro));
   } else {
     tmp_ = path + ".partial";
     fs::remove_all(tmp_, ec);

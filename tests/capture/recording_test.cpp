@@ -1,6 +1,7 @@
 // The .flrec recording: round trip, deflate, crash-truncated files, and every bad input the reader must name.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -220,6 +221,46 @@ TEST(RecordingBadInput, PixelBeyondBitDepth) {
   Status st = (*r)->read(0, out);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.error().find("value 5000, beyond 12 bits"), std::string::npos) << st.error();
+}
+
+// Power-loss durability: the writer flushes frames.tif and frames.jsonl every N pages or S seconds,
+// whichever comes first, and never when both rules are off (then only close() flushes).
+TEST(Recording, FramesAreFlushedToTheDiskEveryNPagesOrSSeconds) {
+  RecordingInfo info;
+  info.width = info.height = 16;
+  info.backend = "test";
+  struct Case {
+    uint64_t frames;
+    double seconds;
+    uint64_t expected;  // flushes over 95 pages written
+  };
+  int n = 0;
+  for (const Case& c : {Case{10, 0.0, 9}, Case{0, 1e-9, 95}, Case{0, 0.0, 0}, Case{40, 3600.0, 2}}) {
+    const std::string dir = test::scratchDir() + "/sync" + std::to_string(++n) + ".flrec";
+    RecordingWriter w;
+    RecordingOptions o;
+    o.syncEveryFrames = c.frames;
+    o.syncEverySeconds = c.seconds;
+    ASSERT_TRUE(w.open(dir, info, o).ok());
+    for (int i = 0; i < 95; ++i) ASSERT_TRUE(w.write(test::syntheticFrame(16, 16, i)).ok());
+    EXPECT_EQ(w.syncs(), c.expected) << "every " << c.frames << " pages or " << c.seconds << " s";
+    ASSERT_TRUE(w.close(95, 0).ok());
+    auto r = RecordingReader::open(dir);
+    ASSERT_TRUE(r.ok()) << r.error();
+    EXPECT_EQ((*r)->size(), 95u);
+  }
+  // The default is 1 s or 40 pages; a negative or absurd interval is refused at open.
+  EXPECT_EQ(RecordingOptions{}.syncEveryFrames, 40u);
+  EXPECT_EQ(RecordingOptions{}.syncEverySeconds, 1.0);
+  for (double bad : {-1.0, std::nan(""), 1e9}) {
+    RecordingWriter w;
+    RecordingOptions o;
+    o.syncEverySeconds = bad;
+    Status st = w.open(test::scratchDir() + "/bad.flrec", info, o);
+    ASSERT_FALSE(st.ok()) << bad;
+    EXPECT_NE(st.error().find("sync interval"), std::string::npos) << st.error();
+    EXPECT_FALSE(fs::exists(test::scratchDir() + "/bad.flrec"));
+  }
 }
 
 TEST(RecordingInterrupted, ReadsEveryFrameWithACompleteLine) {
