@@ -3,7 +3,7 @@
 //
 // usage: recording_bench [--frames N] [--runs R] [--dir DIR]
 // Each run writes N frames with the recorder (pushed from a pool as on the capture path, with the
-// default sync policy: a flush every 40 pages or 1 s, and fsync at close) and N×2 MB with
+// default sync policy: a flush every second, and fsync at close) and N×2 MB with
 // write()+fsync into one plain file, in the same folder; runs alternate which goes first, since a
 // virtual disk's write cache favours whichever writes second. Prints the median frames/s of each
 // and their ratio (goal ≥ 0.8), and checks every recording reads back. Then the price of the sync
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   const int w = 1000, h = 1000;
   fs::create_directories(dir);
   FramePool pool(64, w, h);
-  std::vector<double> recFps, plainFps, neverFps, alwaysFps;
+  std::vector<double> recFps, plainFps, neverFps, fortyFps, alwaysFps;
   std::vector<char> block(static_cast<size_t>(w) * h * 2);
   for (size_t i = 0; i < block.size(); ++i) block[i] = static_cast<char>((i * 2654435761u) >> 20);
 
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     for (FrameRef& f : all) std::memcpy(f->image.data, block.data(), block.size());
   }
   for (int run = 0; run < runs; ++run) {
-    auto recorder = [&](uint64_t syncFrames = 40, double syncSeconds = 1.0) -> double {
+    auto recorder = [&](uint64_t syncFrames = 0, double syncSeconds = 1.0) -> double {
       const std::string rec = dir + "/bench.flrec";
       RecordingInfo info;
       info.backend = "bench";
@@ -134,12 +134,13 @@ int main(int argc, char** argv) {
     plainFps.push_back(frames / plainS);
     std::printf("run %d: recorder %.1f frames/s, plain write %.1f frames/s\n", run + 1, frames / recS, frames / plainS);
     if (run < 3) {
-      const double never = recorder(0, 0.0), always = recorder(1, 0.0);
-      if (never < 0 || always < 0) return 1;
+      const double never = recorder(0, 0.0), forty = recorder(40, 0.0), always = recorder(1, 0.0);
+      if (never < 0 || forty < 0 || always < 0) return 1;
       neverFps.push_back(frames / never);
+      fortyFps.push_back(frames / forty);
       alwaysFps.push_back(frames / always);
-      std::printf("run %d: recorder flushing only at close %.1f frames/s, after every page %.1f frames/s\n", run + 1,
-                  frames / never, frames / always);
+      std::printf("run %d: recorder flushing only at close %.1f frames/s, every 40 pages %.1f, after every page %.1f\n",
+                  run + 1, frames / never, frames / forty, frames / always);
     }
   }
   const double r = median(recFps), p = median(plainFps);
@@ -148,8 +149,8 @@ int main(int argc, char** argv) {
       "(goal >= 0.80)\n",
       r, r * 2.0, p, r / p);
   std::printf(
-      "sync policy (power-loss durability): every 40 pages or 1 s (the default) %.1f frames/s; only at close %.1f; "
-      "after every page %.1f (%.2fx the default)\n",
-      r, median(neverFps), median(alwaysFps), median(alwaysFps) / r);
+      "sync policy (power-loss durability): every second (the default) %.1f frames/s; only at close %.1f; every 40 "
+      "pages %.1f; after every page %.1f (%.2fx the default)\n",
+      r, median(neverFps), median(fortyFps), median(alwaysFps), median(alwaysFps) / r);
   return r / p >= 0.8 ? 0 : 2;
 }

@@ -41,7 +41,7 @@ struct RecordSettings {
   bool keepIncomplete = true;
   /// Power-loss durability: the written frames are flushed to the disk every syncFrames pages or
   /// syncSeconds seconds, whichever comes first (0 turns a rule off): RecordingOptions.
-  uint64_t syncFrames = 40;
+  uint64_t syncFrames = 0;
   double syncSeconds = 1.0;
   std::size_t poolSize = 32;  ///< buffers of the source's FramePool, when record() opens it
   std::size_t queueDepth = 64;

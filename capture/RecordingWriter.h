@@ -26,9 +26,10 @@ struct RecordingOptions {
   /// syncEveryFrames pages or syncEverySeconds seconds have been written since the last flush,
   /// whichever comes first, so that a power cut loses at most that much of a recording (a kill
   /// loses nothing: the kernel has the pages). 0 turns a rule off; both 0: the files are flushed
-  /// only at close(). The default, 1 s or 40 pages, costs about nothing at 40 fps
-  /// (bench/recording_bench).
-  uint64_t syncEveryFrames = 40;
+  /// only at close(). The default, once a second whatever the rate, costs nothing at 40 fps and
+  /// 5 % at disk speed; a flush every 40 pages cost 23-30 % of the throughput at ~400 frames/s of
+  /// 2 MB (bench/recording_bench).
+  uint64_t syncEveryFrames = 0;
   double syncEverySeconds = 1.0;
   /// Files and folders the writer's caller reads: the recording must not be one, lie inside one or
   /// hold one (capture::checkReplaceable).

@@ -154,12 +154,12 @@ const bool registered = registerCommand(
                       "Frames that arrived in part: keep (recorded with their missing lines; the default) or drop");
        app.add_option("--dark", a->s.calibration, "Dark calibration to note in recording.json");
        app.add_flag("--deflate", a->s.deflate, "Compress pages with deflate");
-       app.add_option("--sync-frames", a->s.syncFrames,
-                      "Flush the frames to the disk every N pages, so a power cut loses at most that many (0: not by "
-                      "count)")
-           ->capture_default_str();
        app.add_option("--sync-seconds", a->s.syncSeconds,
-                      "Flush the frames to the disk every S seconds, whichever of the two comes first (0: not by time)")
+                      "Flush the frames to the disk every S seconds, so a power cut loses at most that much (0: not "
+                      "by time)")
+           ->capture_default_str();
+       app.add_option("--sync-frames", a->s.syncFrames,
+                      "Also flush every N pages, whichever of the two comes first (0: not by count)")
            ->capture_default_str();
        app.add_flag("--overwrite", a->s.overwrite, "Replace OUT if it is a recording (anything else is refused)");
        app.add_flag("--fast", a->fast, "Replays: as fast as the disk takes frames instead of at the recorded rate");

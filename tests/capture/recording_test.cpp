@@ -249,8 +249,8 @@ TEST(Recording, FramesAreFlushedToTheDiskEveryNPagesOrSSeconds) {
     ASSERT_TRUE(r.ok()) << r.error();
     EXPECT_EQ((*r)->size(), 95u);
   }
-  // The default is 1 s or 40 pages; a negative or absurd interval is refused at open.
-  EXPECT_EQ(RecordingOptions{}.syncEveryFrames, 40u);
+  // The default is 1 s, whatever the rate; a negative or absurd interval is refused at open.
+  EXPECT_EQ(RecordingOptions{}.syncEveryFrames, 0u);
   EXPECT_EQ(RecordingOptions{}.syncEverySeconds, 1.0);
   for (double bad : {-1.0, std::nan(""), 1e9}) {
     RecordingWriter w;
