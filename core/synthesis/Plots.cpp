@@ -124,12 +124,6 @@ std::vector<double> column(const Eigen::MatrixXd& m, Eigen::Index c) {
   return v;
 }
 
-std::vector<double> log10Of(const std::vector<double>& v) {
-  std::vector<double> out;
-  for (double x : v) out.push_back(x > 0 ? std::log10(x) : std::numeric_limits<double>::quiet_NaN());
-  return out;
-}
-
 std::pair<double, double> finiteRange(std::initializer_list<const std::vector<double>*> series) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const auto* s : series)
@@ -154,18 +148,13 @@ cv::Mat spectra(const EvaluationSeries& s) {
   cv::putText(img, "Power spectra per parameter (log10 power against Hz): fitted input against synthesized", {10, 26},
               kFont, 0.7, kText, 1, cv::LINE_AA);
   for (int i = 0; i < n; ++i) {
-    const Psd a = welch(column(s.fitted, i), s.fps, s.welchSegment);
-    const Psd b = welch(column(s.synthesized, i), s.fps, s.welchSegment);
-    // DC left out: its bin holds the mean removed from each segment, nothing of the motion.
-    std::vector<double> fa(a.freqs.begin() + 1, a.freqs.end()), pa(a.power.begin() + 1, a.power.end()),
-        fb(b.freqs.begin() + 1, b.freqs.end()), pb(b.power.begin() + 1, b.power.end());
-    const auto la = log10Of(pa), lb = log10Of(pb);
-    const auto [y0, y1] = finiteRange({&la, &lb});
+    const auto [a, b] = spectrumCurves(s, i);
+    const auto [y0, y1] = finiteRange({&a.y, &b.y});
     Chart c(img, cv::Rect((i % cols) * cw, top + (i / cols) * ch, cw, ch), s.names[static_cast<std::size_t>(i)], 0.36);
     c.range(0, s.fps / 2, y0, y1);
     c.frame(i / cols == rows - 1 ? "Hz" : "");
-    c.line(fa, la, kInput);
-    c.line(fb, lb, kSynth);
+    c.line(a.x, a.y, kInput);
+    c.line(b.x, b.y, kSynth);
   }
   cv::line(img, {1200, 20}, {1225, 20}, kInput, 3);
   cv::putText(img, "input (fitted)", {1230, 26}, kFont, 0.55, kText, 1, cv::LINE_AA);
@@ -177,22 +166,21 @@ cv::Mat spectra(const EvaluationSeries& s) {
 cv::Mat stdRatio(const EvaluationSeries& s, const RealismReport& r) {
   cv::Mat img(500, 1200, CV_8UC3, cv::Scalar::all(255));
   const int n = static_cast<int>(r.params.size());
-  std::vector<double> ratios;
-  for (const auto& p : r.params) ratios.push_back(p.fitted.stdev > 0 ? p.synthesized.stdev / p.fitted.stdev : 0);
+  const std::vector<double> ratios = stdRatios(r);
   double top = 1.5;
   for (double v : ratios) top = std::max(top, v * 1.05);
   char title[160];
   std::snprintf(title, sizeof title,
-                "Std ratio synthesized / fitted per parameter (band 0.75-1.33; %.0f %% inside, goal 90 %%)",
-                100 * r.stdWithinBand);
+                "Std ratio synthesized / fitted per parameter (band %.2f-%.2f; %.0f %% inside, goal 90 %%)",
+                kStdBandLow, kStdBandHigh, 100 * r.stdWithinBand);
   Chart c(img, cv::Rect(0, 0, 1200, 470), title, 0.5);
   c.range(-0.5, n - 0.5, 0, top);
-  c.hband(0.75, 1.33, kBand);
+  c.hband(kStdBandLow, kStdBandHigh, kBand);
   c.frame("", false);
   c.hline(1.0, kAxis);
   for (int i = 0; i < n; ++i) {
     const double v = ratios[static_cast<std::size_t>(i)];
-    c.bar(i, 0.35, v, v >= 0.75 && v <= 1.33 ? kInput : cv::Scalar(40, 40, 214));
+    c.bar(i, 0.35, v, v >= kStdBandLow && v <= kStdBandHigh ? kInput : cv::Scalar(40, 40, 214));
   }
   // Parameter names under the bars, on two alternating lines so that neighbours do not overlap.
   for (int i = 0; i < n; ++i)
@@ -202,22 +190,17 @@ cv::Mat stdRatio(const EvaluationSeries& s, const RealismReport& r) {
 
 cv::Mat totalLight(const EvaluationSeries& s, const RealismReport& r) {
   cv::Mat img(450, 1200, CV_8UC3, cv::Scalar::all(255));
-  // As many synthesized frames as the input has: the same time span, side by side in time.
-  const std::size_t n = s.inputLight.size();
-  std::vector<double> t, a, b;
-  for (std::size_t i = 0; i < n; ++i) t.push_back(static_cast<double>(i) / s.fps);
-  a = s.inputLight;
-  b.assign(s.synthesizedLight.begin(), s.synthesizedLight.begin() + std::min(n, s.synthesizedLight.size()));
-  const auto [y0, y1] = finiteRange({&a, &b});
+  const auto [a, b] = totalLightCurves(s);
+  const auto [y0, y1] = finiteRange({&a.y, &b.y});
   char title[160];
   std::snprintf(title, sizeof title,
                 "Total light over time (sum of the frame): flicker %.2f Hz input, %.2f Hz synthesized",
                 r.flickerHzInput, r.flickerHzSynthesized);
   Chart c(img, cv::Rect(0, 0, 1200, 450), title, 0.5);
-  c.range(0, n > 1 ? t.back() : 1, y0, y1);
+  c.range(0, a.x.size() > 1 ? a.x.back() : 1, y0, y1);
   c.frame("seconds");
-  c.line(t, a, kInput);
-  c.line(std::vector<double>(t.begin(), t.begin() + static_cast<long>(b.size())), b, kSynth);
+  c.line(a.x, a.y, kInput);
+  c.line(b.x, b.y, kSynth);
   c.legend({{"input", kInput}, {"synthesized", kSynth}});
   return img;
 }
@@ -225,20 +208,22 @@ cv::Mat totalLight(const EvaluationSeries& s, const RealismReport& r) {
 cv::Mat emHistory(const EvaluationSeries& s) {
   cv::Mat img(500, 900, CV_8UC3, cv::Scalar::all(255));
   // Two panels, each on its own scale: the held-out rows are fewer, so their total is smaller.
-  const std::vector<double>* curves[2] = {&s.trainingLogLikelihood, &s.heldOutLogLikelihood};
+  const std::array<PlotCurve, 2> curves = emCurves(s);
   const char* titles[2] = {"EM log-likelihood: training", "EM log-likelihood: held-out"};
   const cv::Scalar colours[2] = {kInput, kSynth};
   for (int k = 0; k < 2; ++k) {
-    const std::vector<double>& v = *curves[k];
-    std::vector<double> it;
-    for (std::size_t i = 0; i < v.size(); ++i) it.push_back(static_cast<double>(i + 1));
+    const PlotCurve& v = curves[static_cast<std::size_t>(k)];
     std::string title = titles[k];
-    if (v.empty()) title += k == 0 ? " (no EM iterations)" : " (no held-out rows)";
+    if (!hasEmHistory(s))  // least squares: one log-likelihood, no history
+      title = std::string(k == 0 ? "Training" : "Held-out") + ": no EM iterations (" +
+              (s.method.empty() || s.method.size() > 16 ? std::string("not EM") : s.method) + ")";
+    else if (v.y.empty())
+      title += k == 0 ? " (no EM iterations)" : " (no held-out rows)";
     Chart c(img, cv::Rect(k * 450, 0, 450, 500), title, 0.45);
-    const auto [y0, y1] = finiteRange({&v});
-    c.range(1, std::max<double>(2, static_cast<double>(v.size())), y0, y1);
+    const auto [y0, y1] = finiteRange({&v.y});
+    c.range(1, std::max<double>(2, v.x.empty() ? 0.0 : v.x.back()), y0, y1);
     c.frame("EM iteration");
-    c.line(it, v, colours[k]);
+    c.line(v.x, v.y, colours[k]);
   }
   return img;
 }
@@ -273,6 +258,54 @@ cv::Mat contactSheet(const EvaluationSeries& s) {
 }
 
 }  // namespace
+
+std::array<PlotCurve, 2> spectrumCurves(const EvaluationSeries& s, int i) {
+  std::array<PlotCurve, 2> out;
+  const Eigen::MatrixXd* m[2] = {&s.fitted, &s.synthesized};
+  for (int k = 0; k < 2; ++k) {
+    if (i < 0 || i >= m[k]->cols()) continue;
+    const Psd psd = welch(column(*m[k], i), s.fps, s.welchSegment);
+    for (std::size_t b = 1; b < psd.freqs.size() && b < psd.power.size(); ++b)
+      if (psd.power[b] > 0 && std::isfinite(psd.power[b])) {
+        out[static_cast<std::size_t>(k)].x.push_back(psd.freqs[b]);
+        out[static_cast<std::size_t>(k)].y.push_back(std::log10(psd.power[b]));
+      }
+  }
+  return out;
+}
+
+std::vector<double> stdRatios(const RealismReport& r) {
+  std::vector<double> ratios;
+  for (const auto& p : r.params) ratios.push_back(p.fitted.stdev > 0 ? p.synthesized.stdev / p.fitted.stdev : 0);
+  return ratios;
+}
+
+std::array<PlotCurve, 2> totalLightCurves(const EvaluationSeries& s) {
+  std::array<PlotCurve, 2> out;
+  const std::size_t n = s.inputLight.size();
+  const std::vector<double>* light[2] = {&s.inputLight, &s.synthesizedLight};
+  for (std::size_t k = 0; k < 2; ++k)
+    for (std::size_t i = 0; i < std::min(n, light[k]->size()); ++i)
+      if (std::isfinite((*light[k])[i])) {
+        out[k].x.push_back(static_cast<double>(i) / s.fps);
+        out[k].y.push_back((*light[k])[i]);
+      }
+  return out;
+}
+
+std::array<PlotCurve, 2> emCurves(const EvaluationSeries& s) {
+  std::array<PlotCurve, 2> out;
+  const std::vector<double>* history[2] = {&s.trainingLogLikelihood, &s.heldOutLogLikelihood};
+  for (std::size_t k = 0; k < 2; ++k)
+    for (std::size_t i = 0; i < history[k]->size(); ++i)
+      if (std::isfinite((*history[k])[i])) {
+        out[k].x.push_back(static_cast<double>(i + 1));
+        out[k].y.push_back((*history[k])[i]);
+      }
+  return out;
+}
+
+bool hasEmHistory(const EvaluationSeries& s) { return s.method.rfind("em-", 0) == 0; }
 
 Status writePlots(const EvaluationSeries& series, const RealismReport& report, const std::string& dir) {
   FLAME_TRY(save(spectra(series), dir, kPlotFiles[0].name));

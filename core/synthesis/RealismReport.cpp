@@ -14,7 +14,6 @@ namespace flame::synthesis {
 
 namespace {
 
-constexpr double kStdBandLow = 0.75, kStdBandHigh = 1.33;
 constexpr double kStdBandGoal = 0.9;
 constexpr double kFlickerGoal = 0.05;
 constexpr double kMedianDistanceGoal = 0.2;

@@ -10,6 +10,9 @@
 
 namespace flame::synthesis {
 
+/// The band a parameter's synthesized / fitted std must lie in (the spread goal counts them).
+inline constexpr double kStdBandLow = 0.75, kStdBandHigh = 1.33;
+
 struct SeriesStats {
   double mean = 0, stdev = 0, acf1 = 0, acf2 = 0, dominantHz = 0;
 };

@@ -275,7 +275,7 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
 }
 
 Result<RealismReport> evaluate(const model::FlameModel& model, const std::string& modelPath, const EvaluateJob& job,
-                               const Progress& progress) {
+                               const Progress& progress, EvaluationSeries* seriesOut) {
   std::string plots = job.plots;
   while (plots.size() > 1 && plots.back() == '/') plots.pop_back();
   if (!plots.empty()) {
@@ -309,7 +309,7 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
     return false;
   };
   auto keep = [&](const cv::Mat& frame, std::vector<cv::Mat>& frames, std::vector<uint64_t>& ids, uint64_t id) {
-    if (plots.empty() || frames.size() >= kSheet) return;
+    if ((plots.empty() && !seriesOut) || frames.size() >= kSheet) return;
     cv::Mat rgb;
     colormap->apply(frame, display.low, display.high, rgb);
     frames.push_back(rgb);
@@ -339,7 +339,7 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
     if (progress) progress(stream.size() + i + 1, total);
   }
   RealismReport report = ev.compare(fitted, synthesized, model.paramNames(), modelFps(model, 0));
-  if (plots.empty()) return report;
+  if (plots.empty() && !seriesOut) return report;
 
   series.fps = report.fps;
   series.welchSegment = report.welchSegment;
@@ -350,6 +350,10 @@ Result<RealismReport> evaluate(const model::FlameModel& model, const std::string
   series.synthesizedLight = ev.synthesizedLight();
   series.trainingLogLikelihood = process->logLikelihoodHistory;
   series.heldOutLogLikelihood = process->heldOutLogLikelihoodHistory;
+  series.method = process->method;
+  series.keptIteration = process->keptIteration;
+  if (seriesOut) *seriesOut = series;
+  if (plots.empty()) return report;
   const std::string tmp = plots + ".partial";
   std::error_code ec;
   fs::remove_all(tmp, ec);

@@ -81,9 +81,12 @@ struct EvaluateJob {
   uint64_t seed = 1;
 };
 
+struct EvaluationSeries;
+
 /// The realism report of synthesized against fitted flames (and the input's frames), and its
-/// plots when job.plots names a folder.
+/// plots when job.plots names a folder. With `series`, also what the plots draw (Plots.h), for a
+/// front end that draws them itself (the studio's Preview page): the same data the PNGs show.
 Result<RealismReport> evaluate(const model::FlameModel& model, const std::string& modelPath, const EvaluateJob& job,
-                               const Progress& progress = {});
+                               const Progress& progress = {}, EvaluationSeries* series = nullptr);
 
 }  // namespace flame::synthesis

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -20,6 +21,7 @@
 #include "core/synthesis/DisplayMapping.h"
 #include "core/synthesis/FrameOutput.h"
 #include "core/synthesis/Manipulation.h"
+#include "core/synthesis/Plots.h"
 #include "core/synthesis/Spectrum.h"
 #include "core/synthesis/Synthesizer.h"
 #include "support/TestSupport.h"
@@ -207,6 +209,97 @@ TEST(Spectrum, TheSegmentFollowsTheShorterSeriesAndLowersTheNoiseFloor) {
       m64, m32);
   EXPECT_LT(m32, m64);
   EXPECT_LT(m32, 0.2);
+}
+
+// The curves both front ends draw (flamectl's PNGs and the studio's charts): the spectra without the DC bin,
+// the synthesized light cut to the input's span, held-out iterations without a figure left out.
+TEST(Plots, TheCurvesAreWhatThePlotsDrawOfTheSeries) {
+  EvaluationSeries s;
+  s.fps = 40;
+  s.welchSegment = 32;
+  s.names = {"a", "b"};
+  s.fitted.resize(200, 2);
+  s.synthesized.resize(2000, 2);
+  for (int t = 0; t < 2000; ++t) {
+    const double v = std::sin(2 * M_PI * 10.0 * t / 40.0) + 0.1 * std::cos(0.37 * t * t);
+    if (t < 200) s.fitted.row(t) << v, 2 * v;
+    s.synthesized.row(t) << v, 3 * v;
+    if (t < 200) s.inputLight.push_back(1000 + t);
+    s.synthesizedLight.push_back(2000 + t);
+  }
+  const auto spectra = spectrumCurves(s, 0);
+  for (const PlotCurve& c : spectra) {
+    ASSERT_EQ(c.x.size(), 16u);
+    ASSERT_EQ(c.y.size(), 16u);
+    EXPECT_DOUBLE_EQ(c.x[0], 40.0 / 32);
+    const auto peak = std::max_element(c.y.begin(), c.y.end()) - c.y.begin();
+    EXPECT_DOUBLE_EQ(c.x[static_cast<std::size_t>(peak)], 10.0);
+  }
+  const Psd psd = welch(std::vector<double>(s.fitted.col(0).data(), s.fitted.col(0).data() + 200), 40, 32);
+  EXPECT_DOUBLE_EQ(spectra[0].y[3], std::log10(psd.power[4]));
+  // Parameter b's synthesized power is 9/4 of its input's at every bin: 2 against 3 times the same series.
+  const auto b = spectrumCurves(s, 1);
+  EXPECT_NEAR(b[1].y[5] - b[0].y[5], std::log10(9.0 / 4.0), 0.05);
+  EXPECT_TRUE(spectrumCurves(s, 2)[0].x.empty());
+
+  const auto light = totalLightCurves(s);
+  ASSERT_EQ(light[0].x.size(), 200u);
+  ASSERT_EQ(light[1].x.size(), 200u);
+  EXPECT_DOUBLE_EQ(light[0].x[199], 199 / 40.0);
+  EXPECT_DOUBLE_EQ(light[1].y[199], 2199);
+
+  s.trainingLogLikelihood = {-10, -5, -4};
+  s.heldOutLogLikelihood = {std::numeric_limits<double>::quiet_NaN(), -2, -1.5};
+  const auto em = emCurves(s);
+  EXPECT_EQ(em[0].x, (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(em[1].x, (std::vector<double>{2, 3}));
+  EXPECT_EQ(em[1].y, (std::vector<double>{-2, -1.5}));
+  s.method = "em-kalman";
+  EXPECT_TRUE(hasEmHistory(s));
+  s.method = "least-squares";
+  EXPECT_FALSE(hasEmHistory(s));
+
+  RealismReport r;
+  r.params.resize(2);
+  r.params[0].fitted.stdev = 2, r.params[0].synthesized.stdev = 3;
+  r.params[1].fitted.stdev = 0, r.params[1].synthesized.stdev = 1;
+  EXPECT_EQ(stdRatios(r), (std::vector<double>{1.5, 0.0}));
+}
+
+// The EM plot says when there is no EM history, in its rendered title: the title strip of a
+// least-squares process's plot differs from an EM process's with the same numbers, the curves do not.
+TEST(Plots, TheLogLikelihoodPlotOfLeastSquaresIsTitledAsHavingNoEmIterations) {
+  EvaluationSeries s;
+  s.names = {"a"};
+  s.fitted = Eigen::MatrixXd::Random(64, 1);
+  s.synthesized = Eigen::MatrixXd::Random(64, 1);
+  s.inputLight.assign(64, 1.0);
+  s.synthesizedLight.assign(64, 1.0);
+  s.trainingLogLikelihood = {-3};
+  RealismReport r;
+  r.params.resize(1);
+  const std::string dir = test::scratchDir();
+  cv::Mat plot[2];
+  for (int k = 0; k < 2; ++k) {
+    s.method = k == 0 ? "em-kalman" : "least-squares";
+    const std::string out = dir + "/" + s.method;
+    fs::create_directories(out);
+    ASSERT_TRUE(writePlots(s, r, out).ok());
+    plot[k] = cv::imread(out + "/em_log_likelihood.png", cv::IMREAD_GRAYSCALE);
+    ASSERT_EQ(plot[k].cols, 900);
+  }
+  const cv::Rect title(0, 0, 900, 26), below(0, 30, 900, 470);
+  EXPECT_GT(cv::countNonZero(plot[0](title) != plot[1](title)), 100);
+  EXPECT_EQ(cv::countNonZero(plot[0](below) != plot[1](below)), 0);
+  // The new title is wider: least squares' "Training: no EM iterations (least-squares)".
+  auto inkWidth = [](const cv::Mat& strip) {
+    int left = strip.cols, right = -1;
+    for (int y = 0; y < strip.rows; ++y)
+      for (int x = 0; x < strip.cols / 2; ++x)
+        if (strip.at<uint8_t>(y, x) < 128) left = std::min(left, x), right = std::max(right, x);
+    return right - left + 1;
+  };
+  EXPECT_GT(inkWidth(plot[1](title)), inkWidth(plot[0](title)) + 50);
 }
 
 TEST(Synthesizer, SameSeedSameFlameOtherSeedOtherFlame) {
