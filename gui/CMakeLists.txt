@@ -11,6 +11,7 @@ set(GUI_SOURCES
     MainWindow.cpp
     PreviewPage.cpp
     PreviewWorker.cpp
+    RealismView.cpp
     SourceController.cpp
     StudioSession.cpp
     TimelineView.cpp

@@ -406,20 +406,27 @@ void FitPage::learn() {
     if (outcome->heldOut) text += ", held-out " + std::to_string(outcome->heldOut->logLikelihood);
     // The realism report flamectl evaluate prints for the same model and frames: whether flames
     // synthesized from the learned process move like the fitted ones.
-    synthesis::EvaluateJob evaluation;
-    evaluation.input = input;
-    auto report = synthesis::evaluate(*m, outDir, evaluation);
+    // The series its plots draw come with it, for the Preview page (StudioSession::evaluation).
+    synthesis::EvaluateJob job;
+    job.input = input;
+    auto evaluation = std::make_shared<Evaluation>();
+    evaluation->model = QString::fromStdString(outDir);
+    auto report = synthesis::evaluate(*m, outDir, job, {}, &evaluation->series);
     std::vector<synthesis::RealismGoal> goals;
-    std::string reportError;
-    if (report)
-      goals = report->goals();
-    else
-      reportError = report.error();
-    return [this, m, text, goals, reportError] {
-      if (QString::fromStdString(m->source().recording) == session_.recording()) model_ = m;
+    if (report) {
+      evaluation->report = std::move(*report);
+      goals = evaluation->report.goals();
+    } else {
+      evaluation->error = report.error();
+      evaluation->series = {};
+    }
+    return [this, m, text, goals, evaluation] {
+      const bool current = QString::fromStdString(m->source().recording) == session_.recording();
+      if (current) model_ = m;
       finishJob();
       emit message(QString::fromStdString(text));
-      showRealism(goals, reportError);
+      showRealism(goals, evaluation->error);
+      if (current) session_.setEvaluation(evaluation);
       emit learned();
     };
   });

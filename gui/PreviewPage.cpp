@@ -17,6 +17,7 @@
 #include <QPushButton>
 #include <QSettings>
 #include <QSlider>
+#include <QSplitter>
 #include <QTimer>
 #include <QVBoxLayout>
 
@@ -32,6 +33,7 @@
 #include "gui/BackgroundJob.h"
 #include "gui/DisplayMapper.h"
 #include "gui/FrameView.h"
+#include "gui/RealismView.h"
 #include "gui/StudioSession.h"
 
 namespace flame::gui {
@@ -155,11 +157,33 @@ PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(pare
     if (playing_) pause();
   });
   showSource();
+  // The realism report's plots, from the evaluation the Fit page made after learning (shared by the
+  // session), beside the synthesis controls; a splitter gives the panels or the plots more room.
+  realism_ = new RealismView(session_);
+  auto* realismBox = new QGroupBox("Realism (synthesized against input)");
+  auto* realismLayout = new QVBoxLayout(realismBox);
+  realismLayout->setContentsMargins(4, 4, 4, 4);
+  realismLayout->addWidget(realism_);
+  controls->setMaximumWidth(460);
+  auto* top = new QWidget;
+  auto* topLayout = new QVBoxLayout(top);
+  topLayout->setContentsMargins(0, 0, 0, 0);
+  topLayout->addWidget(source_);
+  topLayout->addLayout(views, 1);
+  topLayout->addLayout(bar);
+  auto* bottom = new QWidget;
+  auto* bottomLayout = new QHBoxLayout(bottom);
+  bottomLayout->setContentsMargins(0, 0, 0, 0);
+  bottomLayout->addWidget(controls, 0, Qt::AlignTop);
+  bottomLayout->addWidget(realismBox, 1);
+  auto* splitter = new QSplitter(Qt::Vertical);
+  splitter->setChildrenCollapsible(false);
+  splitter->addWidget(top);
+  splitter->addWidget(bottom);
+  splitter->setStretchFactor(0, 1);
+  splitter->setStretchFactor(1, 1);
   auto* layout = new QVBoxLayout(this);
-  layout->addWidget(source_);
-  layout->addLayout(views, 1);
-  layout->addLayout(bar);
-  layout->addWidget(controls);
+  layout->addWidget(splitter);
 
   connect(playButton_, &QPushButton::clicked, this, &PreviewPage::togglePlay);
 }

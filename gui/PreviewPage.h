@@ -1,5 +1,5 @@
-// PreviewPage: the input replayed beside its fitted reconstruction and a synthesized flame, with manipulation and
-// export.
+// PreviewPage: the input replayed beside its fitted reconstruction and a synthesized flame, with manipulation,
+// export and the realism report's plots.
 #pragma once
 
 #include <atomic>
@@ -31,6 +31,7 @@ namespace flame::gui {
 
 class BackgroundJob;
 class FrameView;
+class RealismView;
 class StudioSession;
 
 /// GUI thread for the widgets. While playing, a worker thread reads the model's frames at the
@@ -68,6 +69,8 @@ class PreviewPage : public QWidget {
   bool exporting() const;
   /// Which model and recording the page works on, as shown above the panels.
   QString sourceText() const;
+  /// The realism report's plots (StudioSession::evaluation()), below the panels.
+  RealismView& realism() const { return *realism_; }
 
   /// The sliders and the colour map.
   void saveSettings(QSettings& settings) const;
@@ -95,6 +98,7 @@ class PreviewPage : public QWidget {
   FrameView* input_ = nullptr;
   FrameView* reconstruction_ = nullptr;
   FrameView* synthesized_ = nullptr;
+  RealismView* realism_ = nullptr;
   QPushButton* playButton_ = nullptr;
   QLabel* status_ = nullptr;
   QLabel* source_ = nullptr;

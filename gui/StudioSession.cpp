@@ -27,6 +27,7 @@ void StudioSession::setRecording(const QString& path) {
   recording_ = p;
   selection_.clear();
   model_.clear();
+  dropEvaluation();
   emit recordingChanged(recording_);
   emit changed();
 }
@@ -43,7 +44,20 @@ void StudioSession::setSelection(const QString& path) {
 
 void StudioSession::setModel(const QString& path) {
   model_ = path;
+  dropEvaluation();
   emit changed();
+}
+
+void StudioSession::setEvaluation(std::shared_ptr<const Evaluation> evaluation) {
+  if (evaluation && evaluation->model != model_) return;
+  evaluation_ = std::move(evaluation);
+  emit evaluationChanged();
+}
+
+void StudioSession::dropEvaluation() {
+  if (!evaluation_) return;
+  evaluation_.reset();
+  emit evaluationChanged();
 }
 
 QString StudioSession::dataDir() { return QString::fromStdString(capture::dataDir()); }

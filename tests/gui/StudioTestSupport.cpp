@@ -9,8 +9,10 @@
 #include <QCoreApplication>
 #include <QDir>
 #include <QEventLoop>
+#include <QLineEdit>
 #include <QSettings>
 #include <QStandardPaths>
+#include <QTest>
 #include <QTimer>
 
 #include "capture/RecordingWriter.h"
@@ -69,6 +71,13 @@ bool waitFor(const std::function<bool()>& done, double timeoutS) {
   limit.start(static_cast<int>(std::min(timeoutS * 1000.0, 2.0e9)));
   loop.exec();
   return done();
+}
+
+void typePath(QLineEdit* field, const std::string& path) {
+  field->setFocus();
+  field->selectAll();
+  QTest::keyClicks(field, QString::fromStdString(path));
+  QTest::keyClick(field, Qt::Key_Return);
 }
 
 void writeDarkRecording(const std::string& dir, int width, int height, std::size_t count) {

@@ -7,9 +7,13 @@
 #include <functional>
 #include <string>
 
+#include <gtest/gtest.h>
 #include <QElapsedTimer>
 #include <QObject>
 #include <QTimer>
+#include <QWidget>
+
+class QLineEdit;
 
 namespace flame::test {
 
@@ -82,6 +86,17 @@ class StallMeter : public QObject {
 /// Runs the event loop (sleeping between events, as exec() does) until `done` or `timeoutS`; true
 /// when done.
 bool waitFor(const std::function<bool()>& done, double timeoutS);
+
+/// The page's child widget of that object name (a test fails clearly when a page renames it).
+template <typename T>
+T* widget(QWidget& page, const char* name) {
+  T* w = page.findChild<T*>(name);
+  EXPECT_NE(w, nullptr) << "no " << name << " on the page";
+  return w;
+}
+
+/// Types `path` into a line edit and presses Enter, as a user opens a recording.
+void typePath(QLineEdit* field, const std::string& path);
 
 /// A recording of `count` dark frames (level ~100 DN with noise) for the dark wizard.
 void writeDarkRecording(const std::string& dir, int width, int height, std::size_t count);

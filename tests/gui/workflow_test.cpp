@@ -30,21 +30,8 @@
 namespace flame::gui {
 namespace {
 
-/// The page's child widget of that object name (a test fails clearly when a page renames it).
-template <typename T>
-T* widget(QWidget& page, const char* name) {
-  T* w = page.findChild<T*>(name);
-  EXPECT_NE(w, nullptr) << "no " << name << " on the page";
-  return w;
-}
-
-/// Types `path` into a line edit and presses Enter, as a user opens a recording.
-void typePath(QLineEdit* field, const std::string& path) {
-  field->setFocus();
-  field->selectAll();
-  QTest::keyClicks(field, QString::fromStdString(path));
-  QTest::keyClick(field, Qt::Key_Return);
-}
+using test::typePath;
+using test::widget;
 
 // The whole workflow through widgets and signals: the dark wizard, a recording opened on the
 // Curation page, analysed and saved there, fitted, learned and previewed. No test code touches
