@@ -1,4 +1,5 @@
-// RealismView: Qt Charts of synthesis::EvaluationSeries and RealismReport, one tab per plot of flamectl evaluate --plots.
+// RealismView: Qt Charts of synthesis::EvaluationSeries and RealismReport, one tab per plot of flamectl evaluate
+// --plots.
 #include "gui/RealismView.h"
 
 #include <algorithm>
@@ -269,8 +270,9 @@ void RealismView::refresh() {
   if (session_.model().isEmpty())
     why = "Nothing to plot yet: fit a model and learn its dynamics on the Fit & learn page.";
   else if (!e)
-    why = "Nothing to plot yet: learn the model's dynamics on the Fit & learn page; the realism report is made "
-          "after each learn.";
+    why =
+        "Nothing to plot yet: learn the model's dynamics on the Fit & learn page; the realism report is made "
+        "after each learn.";
   else if (!e->error.empty())
     why = "No realism report for this model: " + QString::fromStdString(e->error);
   if (!why.isEmpty()) {

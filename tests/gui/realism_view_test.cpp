@@ -104,9 +104,9 @@ void expectTitleRendered(QChartView* view, const char* tab) {
   const int textWidth = QFontMetrics(chart->titleFont()).horizontalAdvance(title);
   const TitleInk titled = titleInk(view);
   EXPECT_GT(titled.pixels, 40) << tab;
-  EXPECT_GE(titled.width(), 0.8 * textWidth) << tab << ": title '" << title.toStdString() << "' rendered "
-                                              << titled.pixels << " dark pixels over " << titled.width()
-                                              << " px; its text is " << textWidth << " px wide";
+  EXPECT_GE(titled.width(), 0.8 * textWidth)
+      << tab << ": title '" << title.toStdString() << "' rendered " << titled.pixels << " dark pixels over "
+      << titled.width() << " px; its text is " << textWidth << " px wide";
   EXPECT_LE(titled.width(), 1.2 * textWidth + 4) << tab;
   chart->setTitle(QString());
   const TitleInk untitled = titleInk(view);
@@ -134,7 +134,8 @@ void expectAxisTitles(QChart* chart, const char* tab) {
   for (QAbstractAxis* a : axes) {
     if (!a->isVisible()) continue;
     EXPECT_FALSE(a->titleText().isEmpty()) << tab;
-    if (qobject_cast<QValueAxis*>(a)) EXPECT_TRUE(a->titleText().contains('(')) << tab << ": " << a->titleText().toStdString();
+    if (qobject_cast<QValueAxis*>(a))
+      EXPECT_TRUE(a->titleText().contains('(')) << tab << ": " << a->titleText().toStdString();
   }
 }
 
@@ -207,8 +208,8 @@ TEST(RealismView, EveryTabPlotsTheEvaluationOfTheLearnedModel) {
   const synthesis::EvaluationSeries& series = evaluation->series;
   w.showPage(MainWindow::Preview);
   for (int t = 0; t < RealismView::TabCount; ++t)
-    EXPECT_TRUE(view.showsPlot(static_cast<RealismView::Tab>(t))) << t << ": "
-                                                                   << view.note(static_cast<RealismView::Tab>(t)).toStdString();
+    EXPECT_TRUE(view.showsPlot(static_cast<RealismView::Tab>(t)))
+        << t << ": " << view.note(static_cast<RealismView::Tab>(t)).toStdString();
 
   // Spectra: a parameter picker of every parameter; each curve one point per Welch bin above DC.
   QComboBox* picker = view.parameterPicker();
@@ -327,8 +328,8 @@ TEST(RealismView, EveryTabPlotsTheEvaluationOfTheLearnedModel) {
   EXPECT_TRUE(view.note(RealismView::EmLogLikelihood).contains("least-squares"));
   EXPECT_TRUE(view.showsPlot(RealismView::StdRatio));
   EXPECT_EQ(inside->count(), params);
-  EXPECT_NE(inside->at(0) + outside->at(0), evaluation->report.params[0].synthesized.stdev /
-                                                evaluation->report.params[0].fitted.stdev)
+  EXPECT_NE(inside->at(0) + outside->at(0),
+            evaluation->report.params[0].synthesized.stdev / evaluation->report.params[0].fitted.stdev)
       << "the std ratio still shows the EM model's";
 
   // Another recording drops the model and its evaluation: nothing to plot again.
