@@ -262,7 +262,15 @@ void RealismView::showNote(Tab tab, const QString& text) {
 
 void RealismView::showPlot(Tab tab) { stacks_[tab]->setCurrentIndex(1); }
 
+void RealismView::showEvent(QShowEvent* event) {
+  QWidget::showEvent(event);
+  if (stale_) refresh();
+}
+
 void RealismView::refresh() {
+  // Drawn when seen: a learn ends on the Fit page, and charts hidden there need not be laid out now.
+  stale_ = !isVisible();
+  if (stale_) return;
   std::shared_ptr<const Evaluation> e = session_.evaluation();
   if (e && e == shown_) return;
   shown_ = e;
@@ -320,18 +328,22 @@ void RealismView::drawStdRatio(const Evaluation& e) {
   }
   QBarSet* inside = bars->barSets()[0];
   QBarSet* outside = bars->barSets()[1];
-  inside->remove(0, inside->count());
-  outside->remove(0, outside->count());
   QStringList categories;
+  QList<qreal> in, out;
   double top = 1.5;
   for (std::size_t i = 0; i < ratios.size(); ++i) {
     const double v = ratios[i];
-    const bool in = v >= synthesis::kStdBandLow && v <= synthesis::kStdBandHigh;
-    inside->append(in ? v : 0.0);
-    outside->append(in ? 0.0 : v);
+    const bool within = v >= synthesis::kStdBandLow && v <= synthesis::kStdBandHigh;
+    in.append(within ? v : 0.0);
+    out.append(within ? 0.0 : v);
     top = std::max(top, v * 1.05);
     categories << (i < e.report.params.size() ? QString::fromStdString(e.report.params[i].name) : QString::number(i));
   }
+  // Whole lists at once: each single append has the chart rebuild its bars.
+  inside->remove(0, inside->count());
+  outside->remove(0, outside->count());
+  inside->append(in);
+  outside->append(out);
   QBarCategoryAxis* x = nullptr;
   for (QAbstractAxis* a : c->axes(Qt::Horizontal))
     if (auto* cat = qobject_cast<QBarCategoryAxis*>(a)) x = cat;

@@ -23,8 +23,8 @@ struct Evaluation;
 /// GUI thread. Draws StudioSession::evaluation() — the report and series synthesis::evaluate
 /// returned after the last learn, the same data `flamectl evaluate --plots` writes as PNGs
 /// (synthesis::spectrumCurves, stdRatios, totalLightCurves, emCurves) — and redraws whenever the
-/// session's evaluation or model changes. A tab with nothing to plot (no model, no learned
-/// dynamics, a learner without an EM history) says so instead.
+/// session's evaluation or model changes (at once when shown, else when next shown). A tab with nothing to plot (no
+/// model, no learned dynamics, a learner without an EM history) says so instead.
 class RealismView : public QWidget {
   Q_OBJECT
  public:
@@ -43,6 +43,9 @@ class RealismView : public QWidget {
   /// The spectra tab's parameter picker (one item per parameter of the model).
   QComboBox* parameterPicker() const { return picker_; }
 
+ protected:
+  void showEvent(QShowEvent* event) override;
+
  private:
   void refresh();
   void showSpectrum(int parameter);
@@ -55,6 +58,7 @@ class RealismView : public QWidget {
 
   StudioSession& session_;
   std::shared_ptr<const Evaluation> shown_;  ///< what the tabs draw (null: nothing)
+  bool stale_ = true;                        ///< the session changed while the view was hidden
   QTabWidget* tabs_ = nullptr;
   QStackedWidget* stacks_[TabCount] = {};
   QLabel* notes_[TabCount] = {};

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <QComboBox>
+#include <QElapsedTimer>
 #include <QImage>
 #include <QLabel>
 #include <QLineEdit>
@@ -189,6 +190,7 @@ TEST(RealismView, EveryTabPlotsTheEvaluationOfTheLearnedModel) {
   ASSERT_EQ(fitted.count(), 1) << w.lastError().toStdString();
   ASSERT_NE(fit.model(), nullptr);
   const int params = fit.model()->paramCount();
+  w.showPage(MainWindow::Preview);
   EXPECT_FALSE(view.showsPlot(RealismView::Spectra));
   EXPECT_TRUE(view.note(RealismView::Spectra).contains("learn the model's dynamics"))
       << view.note(RealismView::Spectra).toStdString();
@@ -198,15 +200,25 @@ TEST(RealismView, EveryTabPlotsTheEvaluationOfTheLearnedModel) {
   fit.setIterations(12);
   QSignalSpy learned(&fit, &FitPage::learned);
   QSignalSpy evaluated(&w.session(), &StudioSession::evaluationChanged);
+  w.showPage(MainWindow::Fit);
+  test::StallMeter stall;  // the hand-over included: the charts are drawn when the Preview page shows
   widget<QPushButton>(fit, "learn")->click();
   ASSERT_TRUE(test::waitFor([&] { return learned.count() > 0; }, 600.0)) << w.lastError().toStdString();
+  std::cout << "longest event-loop stall while learning: " << stall.describe() << "\n";
+  EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
   ASSERT_GE(fit.realismGoalsMissed(), 0) << w.lastError().toStdString();
   EXPECT_EQ(evaluated.count(), 1);
   const auto evaluation = w.session().evaluation();
   ASSERT_NE(evaluation, nullptr);
   EXPECT_EQ(evaluation->model, w.session().model());
   const synthesis::EvaluationSeries& series = evaluation->series;
-  w.showPage(MainWindow::Preview);
+  {
+    // Showing the page fills the charts (on the GUI thread); the figure is printed, not bounded.
+    QElapsedTimer drawing;
+    drawing.start();
+    w.showPage(MainWindow::Preview);
+    std::cout << "filling the realism tabs on showing the Preview page: " << drawing.nsecsElapsed() / 1e6 << " ms\n";
+  }
   for (int t = 0; t < RealismView::TabCount; ++t)
     EXPECT_TRUE(view.showsPlot(static_cast<RealismView::Tab>(t)))
         << t << ": " << view.note(static_cast<RealismView::Tab>(t)).toStdString();
@@ -337,6 +349,7 @@ TEST(RealismView, EveryTabPlotsTheEvaluationOfTheLearnedModel) {
   typePath(widget<QLineEdit>(w.curation(), "recording"), scratch + "/other.flrec");
   EXPECT_EQ(w.session().evaluation(), nullptr);
   EXPECT_EQ(evaluated.count(), 3);
+  w.showPage(MainWindow::Preview);
   for (int t = 0; t < RealismView::TabCount; ++t)
     EXPECT_TRUE(view.note(static_cast<RealismView::Tab>(t)).startsWith("Nothing to plot yet: fit a model")) << t;
 }
@@ -346,6 +359,7 @@ TEST(RealismView, EveryTabPlotsTheEvaluationOfTheLearnedModel) {
 TEST(RealismView, TheSessionsEvaluationBelongsToItsModel) {
   StudioSession session;
   RealismView view(session);
+  view.show();
   QSignalSpy changed(&session, &StudioSession::evaluationChanged);
   session.setRecording("/data/a.flrec");
   session.setModel("/data/a.flmodel");
