@@ -11,6 +11,7 @@
 #include <QLabel>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QSettings>
 #include <QSpinBox>
 #include <QTimer>
@@ -47,10 +48,14 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   progress_ = std::make_shared<Progress>();
 
   auto* box = new QGroupBox("Model and learning");
-  auto* form = new QFormLayout(box);
+  // Wrapped labels go in the box's column, not in the form: a QFormLayout row spanning both
+  // columns gave them less height than their wrapped text needs, cutting the lines off.
+  auto* column = new QVBoxLayout(box);
+  auto* form = new QFormLayout;
   inputs_ = new QLabel;
   inputs_->setWordWrap(true);
-  form->addRow(inputs_);
+  column->addWidget(inputs_);
+  column->addLayout(form);
   np_ = spin(2, 64, 10);
   nw_ = spin(2, 64, 10);
   ne_ = spin(1, 64, 5);
@@ -90,14 +95,14 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   quality_->setWordWrap(false);  // a monospace table: wrapping breaks its columns
   quality_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   quality_->setFont(QFont("monospace", 8));
-  form->addRow(quality_);
+  column->addWidget(quality_);
   realism_ = new QLabel("The realism report appears after learning.");
   realism_->setObjectName("realism");
   realism_->setTextFormat(Qt::RichText);
   realism_->setWordWrap(true);
   realism_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   realism_->setToolTip("flamectl evaluate's goals: synthesized flames against the fitted ones (docs/learning.md)");
-  form->addRow(realism_);
+  column->addWidget(realism_);
 
   llChart_ = new QChart;
   llChart_->setTitle("Log-likelihood per iteration");
@@ -152,8 +157,18 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   left->addWidget(box);
   left->addStretch(1);
   leftWidget->setMaximumWidth(400);
+  // Taller than a small window once the quality table and the realism goals are in: it scrolls
+  // rather than squeezing its wrapped lines until they are cut off.
+  auto* leftScroll = new QScrollArea;
+  leftScroll->setObjectName("fitControls");
+  leftScroll->setWidget(leftWidget);
+  leftScroll->setWidgetResizable(true);
+  leftScroll->setFrameShape(QFrame::NoFrame);
+  leftScroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  leftScroll->setMaximumWidth(420);
+  leftScroll->setMinimumWidth(340);
   auto* layout = new QHBoxLayout(this);
-  layout->addWidget(leftWidget);
+  layout->addWidget(leftScroll);
   layout->addLayout(right, 1);
 
   poll_ = new QTimer(this);

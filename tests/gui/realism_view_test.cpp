@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <QComboBox>
+#include <QCoreApplication>
 #include <QElapsedTimer>
 #include <QImage>
 #include <QLabel>
@@ -207,6 +208,16 @@ TEST(RealismView, EveryTabPlotsTheEvaluationOfTheLearnedModel) {
   std::cout << "longest event-loop stall while learning: " << stall.describe() << "\n";
   EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
   ASSERT_GE(fit.realismGoalsMissed(), 0) << w.lastError().toStdString();
+  {
+    // In a 1360x860 window the Fit page's goal lines are laid out whole (its controls scroll),
+    // not squeezed below the height their wrapped text needs and cut off.
+    auto* goals = fit.findChild<QLabel*>("realism");
+    ASSERT_NE(goals, nullptr);
+    QCoreApplication::processEvents();  // the layout after the label's new text
+    EXPECT_TRUE(goals->text().contains("Realism goals")) << goals->text().toStdString();
+    EXPECT_GE(goals->height(), goals->heightForWidth(goals->width()))
+        << "the goal lines are cut off: " << goals->height() << " px for " << goals->heightForWidth(goals->width());
+  }
   EXPECT_EQ(evaluated.count(), 1);
   const auto evaluation = w.session().evaluation();
   ASSERT_NE(evaluation, nullptr);
