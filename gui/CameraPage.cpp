@@ -356,7 +356,7 @@ void CameraPage::onFrameReady() {
   DisplayFrame f = preview_->latest();
   if (f.image.isNull()) return;
   ++shown_;
-  view_->setImage(f.image);
+  view_->setImage(f.image, f.raw);
   histogram_->setHistogram(std::move(f.histogram), f.low, f.high, f.bitDepth);
   if (autoStretch_->isChecked()) {
     const QSignalBlocker b1(low_), b2(high_);

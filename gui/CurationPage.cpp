@@ -310,7 +310,7 @@ void CurationPage::scrub(std::size_t index) {
     return;
   }
   DisplayRange range;
-  view_->setImage(mapForDisplay(frame, range).image);
+  view_->setImage(mapForDisplay(frame, range).image, frame.image);
   const curation::FrameEntry& e = selection_->frames[index];
   std::vector<QRect> outlines;
   if (e.flamePresent && e.boundingBox.area() > 0)

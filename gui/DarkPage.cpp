@@ -198,7 +198,7 @@ void DarkPage::showDark(std::shared_ptr<const calibration::MasterDark> dark) {
     for (int x = 0; x < dark_->hotMask.cols; ++x)
       if (row[x] == calibration::kHotPixel) level.setPixel(x, y, qRgb(255, 0, 0));
   }
-  view_->setImage(level);
+  view_->setImage(level, dark_->level);  // the readout gives the dark's level in DN
   if (savePath_->text().isEmpty() || !QFileInfo(savePath_->text()).dir().exists()) {
     const QString folder = QDir(QDir::homePath()).filePath("FlameStudio");
     savePath_->setText(QDir(folder).filePath("master.fldark"));

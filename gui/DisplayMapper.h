@@ -29,6 +29,7 @@ struct DisplayFrame {
   int high = 0;
   uint64_t saturated = 0;  ///< pixels at full scale
   uint64_t frameId = 0;
+  cv::Mat raw;  ///< the frame's own numbers (CV_16UC1, a copy owned here) for the pixel readout; set by PreviewWorker
   static constexpr int kHistogramBins = 256;
 };
 

@@ -1,4 +1,4 @@
-// FrameView: the zoomable, pannable image widget every page uses for frames.
+// FrameView: the zoomable, pannable image widget every page uses for frames, with the pixel readout.
 #include "gui/FrameView.h"
 
 #include <algorithm>
@@ -14,14 +14,59 @@ FrameView::FrameView(QWidget* parent) : QWidget(parent) {
   setMinimumSize(160, 160);
   setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
   setFocusPolicy(Qt::ClickFocus);
+  setMouseTracking(true);  // the readout follows the cursor without a button held
 }
 
-void FrameView::setImage(const QImage& image) {
+void FrameView::setImage(const QImage& image, const cv::Mat& values) {
   if (!mask_.isNull() && mask_.size() != image.size()) mask_ = QImage();  // another geometry
+  const bool resized = image.size() != image_.size();
   image_ = image;
+  values_ =
+      values.channels() == 1 && values.cols == image.width() && values.rows == image.height() ? values : cv::Mat();
   ++images_;
   if (fit_) zoom_ = fitZoom();
+  if (resized && !fit_) boundPan();
+  updateReadout();
   update();
+}
+
+QPoint FrameView::pixelAt(const QPointF& widgetPos) const {
+  if (image_.isNull()) return {-1, -1};
+  const QPointF p = widgetToImage(widgetPos);
+  const double x = std::floor(p.x()), y = std::floor(p.y());
+  if (x < 0 || y < 0 || x >= image_.width() || y >= image_.height()) return {-1, -1};
+  return {static_cast<int>(x), static_cast<int>(y)};
+}
+
+void FrameView::updateReadout() {
+  QString text;
+  const QPoint px = hover_ ? pixelAt(cursor_) : QPoint(-1, -1);
+  if (px.x() >= 0) {
+    text = QString("%1, %2").arg(px.x()).arg(px.y());
+    if (!values_.empty()) {
+      const cv::Mat one = values_(cv::Rect(px.x(), px.y(), 1, 1));
+      double v = 0.0;
+      cv::minMaxLoc(one, &v);
+      const bool integral = values_.depth() != CV_32F && values_.depth() != CV_64F && values_.depth() != CV_16F;
+      text += ": " + (integral ? QString::number(static_cast<long long>(v)) : QString::number(v, 'g', 6));
+    }
+  }
+  if (text == readout_) return;
+  readout_ = text;
+  update();
+  emit readoutChanged(readout_);
+}
+
+void FrameView::boundPan() {
+  if (image_.isNull()) return;
+  // The image point under the widget's centre, held inside the image.
+  const QPointF centre(width() / 2.0, height() / 2.0);
+  const QPointF q = (centre - imageOrigin()) / zoom_;
+  const QPointF held(std::clamp(q.x(), 0.0, static_cast<double>(image_.width())),
+                     std::clamp(q.y(), 0.0, static_cast<double>(image_.height())));
+  if (held == q) return;
+  const QPointF centred((width() - image_.width() * zoom_) / 2.0, (height() - image_.height() * zoom_) / 2.0);
+  offset_ = centre - held * zoom_ - centred;
 }
 
 void FrameView::setOutlines(std::vector<QRect> outlines) {
@@ -43,6 +88,7 @@ void FrameView::fitToWindow() {
   fit_ = true;
   offset_ = {};
   zoom_ = fitZoom();
+  updateReadout();
   update();
 }
 
@@ -139,6 +185,13 @@ void FrameView::paintEvent(QPaintEvent*) {
     p.setPen(QColor(230, 230, 235));
     p.drawText(rect().adjusted(6, 4, -6, -4), Qt::AlignTop | Qt::AlignLeft, title_);
   }
+  if (!readout_.isEmpty()) {
+    const QRect box = p.fontMetrics().boundingRect(readout_).adjusted(-4, -2, 4, 2);
+    const QRect placed(QPoint(6, height() - 6 - box.height()), box.size());
+    p.fillRect(placed, QColor(0, 0, 0, 170));
+    p.setPen(QColor(255, 230, 120));
+    p.drawText(placed, Qt::AlignCenter, readout_);
+  }
 }
 
 void FrameView::wheelEvent(QWheelEvent* event) {
@@ -152,6 +205,10 @@ void FrameView::wheelEvent(QWheelEvent* event) {
   zoom_ = newZoom;
   const QPointF centred((width() - image_.width() * zoom_) / 2.0, (height() - image_.height() * zoom_) / 2.0);
   offset_ = cursor - imagePoint * zoom_ - centred;
+  boundPan();
+  cursor_ = cursor;
+  hover_ = true;
+  updateReadout();
   update();
   event->accept();
 }
@@ -175,21 +232,26 @@ void FrameView::mousePressEvent(QMouseEvent* event) {
 }
 
 void FrameView::mouseMoveEvent(QMouseEvent* event) {
+  cursor_ = event->position();
+  hover_ = true;
   if (stroke_ == Stroke::Rectangle) {
     rectEnd_ = widgetToImage(event->position());
+    updateReadout();
     update();
     return;
   }
   if (stroke_ != Stroke::None) {
     paintMask(event->position(), stroke_ == Stroke::Exclude);
+    updateReadout();
     return;
   }
-  if (!dragging_) return;
-  if (fit_) {
+  if (dragging_) {
     fit_ = false;  // panning a fitted image keeps its zoom
+    offset_ = event->position() - dragStart_;
+    boundPan();
+    update();
   }
-  offset_ = event->position() - dragStart_;
-  update();
+  updateReadout();
 }
 
 void FrameView::mouseReleaseEvent(QMouseEvent*) {
@@ -210,6 +272,22 @@ void FrameView::mouseReleaseEvent(QMouseEvent*) {
   }
 }
 
-void FrameView::mouseDoubleClickEvent(QMouseEvent*) { fitToWindow(); }
+void FrameView::mouseDoubleClickEvent(QMouseEvent*) {
+  dragging_ = false;
+  fitToWindow();
+}
+
+void FrameView::leaveEvent(QEvent*) {
+  hover_ = false;
+  updateReadout();
+}
+
+void FrameView::resizeEvent(QResizeEvent*) {
+  if (fit_)
+    zoom_ = fitZoom();
+  else
+    boundPan();
+  updateReadout();
+}
 
 }  // namespace flame::gui

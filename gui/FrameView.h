@@ -1,4 +1,4 @@
-// FrameView: paints one image with zoom (wheel), pan (drag) and outlines; fits the widget until the user zooms.
+// FrameView: paints one image with zoom (wheel), pan (drag), outlines and the raw value under the cursor.
 #pragma once
 
 #include <QImage>
@@ -7,18 +7,31 @@
 #include <QString>
 #include <QWidget>
 #include <algorithm>
+#include <opencv2/core.hpp>
 #include <vector>
 
 namespace flame::gui {
 
-/// GUI thread only. setImage() is cheap (implicitly shared QImage); painting scales on the fly.
+/// GUI thread only. setImage() is cheap (implicitly shared QImage and cv::Mat); painting scales on
+/// the fly. Zoom is about the cursor (wheel, 0.05× to 64×), pan is a drag bounded so that the
+/// widget's centre always lies on the image (it cannot be dragged out of sight), double-click fits.
 class FrameView : public QWidget {
   Q_OBJECT
  public:
   explicit FrameView(QWidget* parent = nullptr);
 
-  void setImage(const QImage& image);
+  /// `values`: the raw numbers behind the image (one channel, any depth, the image's size: the
+  /// camera's 16-bit frame, a float map), read out under the cursor instead of the grey levels
+  /// painted. Without them (or of another size) the readout gives the coordinates alone.
+  void setImage(const QImage& image, const cv::Mat& values = cv::Mat());
   const QImage& image() const { return image_; }
+  const cv::Mat& values() const { return values_; }
+  /// "x, y: value" of the image pixel under the cursor (x to the right, y down, from 0 at the
+  /// top-left pixel; the raw value, not the display's grey level), "x, y" without values, "" when
+  /// the cursor is off the image or outside the view. Painted at the view's bottom-left corner.
+  const QString& readout() const { return readout_; }
+  /// The image pixel under a widget position, or (-1, -1) off the image.
+  QPoint pixelAt(const QPointF& widgetPos) const;
   /// Rectangles in image coordinates drawn over the image (plume outlines).
   void setOutlines(std::vector<QRect> outlines);
   /// Shown when there is no image ("No source running").
@@ -50,6 +63,9 @@ class FrameView : public QWidget {
  signals:
   void maskEdited();
   void roiDrawn(QRect imageRect);
+  /// The readout changed (the cursor moved to another pixel, the pixel's value changed with a new
+  /// frame, zoom or pan moved another pixel under the cursor, or the cursor left).
+  void readoutChanged(QString text);
 
  protected:
   void paintEvent(QPaintEvent* event) override;
@@ -58,11 +74,20 @@ class FrameView : public QWidget {
   void mouseMoveEvent(QMouseEvent* event) override;
   void mouseReleaseEvent(QMouseEvent* event) override;
   void mouseDoubleClickEvent(QMouseEvent* event) override;
+  void leaveEvent(QEvent* event) override;
+  void resizeEvent(QResizeEvent* event) override;
   QSize sizeHint() const override { return {480, 480}; }
 
  private:
   double fitZoom() const;
   QPointF imageOrigin() const;  // widget position of the image's top-left corner
+  void boundPan();              // keeps the widget's centre on the image
+  void updateReadout();
+
+  cv::Mat values_;
+  QString readout_;
+  QPointF cursor_;
+  bool hover_ = false;
 
   QImage image_;
   std::vector<QRect> outlines_;

@@ -65,11 +65,12 @@ void PreviewWorker::poll() {
   std::lock_guard busy(pollMutex_);
   capture::FrameRef ref = consumer_.take();
   if (!ref) return;
-  const DisplayFrame mapped = mapForDisplay(*ref, range());
+  DisplayFrame mapped = mapForDisplay(*ref, range());
   capture::Frame raw;
   raw.info = ref->info;
   ref->image.copyTo(raw.image);
-  ref.reset();  // the buffer goes back to the source's pool before the GUI sees anything
+  mapped.raw = raw.image;  // shared with raw_, never written after this (latestRaw() clones)
+  ref.reset();             // the buffer goes back to the source's pool before the GUI sees anything
   {
     std::lock_guard lock(mutex_);
     latest_ = mapped;
