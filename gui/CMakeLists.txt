@@ -5,6 +5,7 @@ set(GUI_SOURCES
     CurationPage.cpp
     DarkPage.cpp
     DisplayMapper.cpp
+    FeatureBrowser.cpp
     FitPage.cpp
     FrameView.cpp
     HistogramView.cpp

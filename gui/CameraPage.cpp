@@ -19,10 +19,12 @@
 #include <QScrollArea>
 #include <QSettings>
 #include <QSpinBox>
+#include <QSplitter>
 #include <QStandardPaths>
 #include <QVBoxLayout>
 #include <opencv2/imgcodecs.hpp>
 
+#include "gui/FeatureBrowser.h"
 #include "gui/FrameView.h"
 #include "gui/HistogramView.h"
 #include "gui/StudioSession.h"
@@ -55,6 +57,17 @@ CameraPage::CameraPage(StudioSession& session, QWidget* parent) : QWidget(parent
   connect(controller_.get(), &SourceController::recordProgress, this, &CameraPage::onRecordProgress);
   connect(controller_.get(), &SourceController::recordFinished, this, &CameraPage::onRecordFinished);
   connect(controller_.get(), &SourceController::failed, this, &CameraPage::errorOccurred);
+  connect(controller_.get(), &SourceController::featuresChanged, this, &CameraPage::onFeatures);
+  connect(controller_.get(), &SourceController::infoChanged, this, [this] { showSource(uri_); });
+  connect(controller_.get(), &SourceController::featureSet, this, [this](QString name, bool ok, QString text) {
+    features_->setResult(name, ok, text);
+    if (ok)
+      emit message(name + " = " + text);
+    else
+      emit errorOccurred(text);
+  });
+  connect(features_, &FeatureBrowser::setRequested, this,
+          [this](QString name, QString value) { controller_->requestSetFeature(name, value); });
   connect(preview_.get(), &PreviewWorker::frameReady, this, &CameraPage::onFrameReady);
   controller_->requestDevices();
 }
@@ -201,9 +214,24 @@ void CameraPage::buildUi() {
 
   view_ = new FrameView;
   view_->setPlaceholder("Opening the default source…");
+  view_->setToolTip(
+      "Wheel: zoom about the cursor · drag: pan · double-click: fit\n"
+      "Bottom left: x, y and the raw value of the pixel under the cursor");
+  auto* featureBox = new QGroupBox("Camera features");
+  featureBox->setObjectName("featureBox");
+  auto* featureLayout = new QVBoxLayout(featureBox);
+  features_ = new FeatureBrowser;
+  featureLayout->addWidget(features_);
+  auto* splitter = new QSplitter(Qt::Horizontal);
+  splitter->addWidget(view_);
+  splitter->addWidget(featureBox);
+  splitter->setStretchFactor(0, 3);
+  splitter->setStretchFactor(1, 2);
+  splitter->setCollapsible(0, false);
+  splitter->setCollapsible(1, true);  // dragged to the edge, the features fold away
   auto* layout = new QHBoxLayout(this);
   layout->addWidget(scroll);
-  layout->addWidget(view_, 1);
+  layout->addWidget(splitter, 1);
 
   connect(devices_, &QComboBox::activated, this,
           [this](int index) { openSource(devices_->itemData(index).toString()); });
@@ -289,6 +317,20 @@ void CameraPage::setLive(bool on) {
 void CameraPage::toggleLive() { setLive(!live_); }
 
 void CameraPage::onOpened(const QString& uri) {
+  showSource(uri);
+  emit sourceOpened(uri);
+  emit message("opened " + uri);
+}
+
+void CameraPage::onFeatures() {
+  const FeatureTree tree = controller_->featureTree();
+  if (tree.error.empty())
+    features_->setFeatures(tree.features);
+  else
+    features_->clear(QString::fromStdString(tree.error));
+}
+
+void CameraPage::showSource(const QString& uri) {
   const SourceSnapshot s = controller_->snapshot();
   const auto& caps = s.caps;
   const auto& info = s.info;
@@ -326,8 +368,6 @@ void CameraPage::onOpened(const QString& uri) {
   applyButton_->setEnabled(exposure_->isEnabled() || gain_->isEnabled() || frameRate_->isEnabled() || roi ||
                            pixelFormat_->isEnabled());
   high_->setMaximum((1 << info.bitDepth) - 1);
-  emit sourceOpened(uri);
-  emit message("opened " + uri);
 }
 
 void CameraPage::applyControls() {
@@ -509,6 +549,7 @@ void CameraPage::updateButtons() {
   recordButton_->setText(recording_ ? "Stop" : "Record");
   devices_->setEnabled(!recording_);
   replayButton_->setEnabled(!recording_);
+  features_->setEditable(!recording_);  // a set would wait for the recording's end
 }
 
 void CameraPage::setRecordFolder(const QString& folder) { folder_->setText(folder); }

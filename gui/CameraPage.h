@@ -1,4 +1,5 @@
-// CameraPage: device picker, camera controls, live view with display range and histogram, counters, recording.
+// CameraPage: device picker, camera controls, live view with display range and histogram, feature browser, counters,
+// recording.
 #pragma once
 
 #include <memory>
@@ -21,6 +22,7 @@ class QSpinBox;
 
 namespace flame::gui {
 
+class FeatureBrowser;
 class FrameView;
 class HistogramView;
 class StudioSession;
@@ -54,6 +56,8 @@ class CameraPage : public QWidget {
   SourceController& controller() { return *controller_; }
   PreviewWorker& preview() { return *preview_; }
   FrameView& view() { return *view_; }
+  /// The open camera's features (filled from the controller's featureTree()), edited live.
+  FeatureBrowser& features() { return *features_; }
   bool isLive() const { return live_; }
   bool isRecording() const { return recording_; }
   QString currentUri() const { return uri_; }
@@ -74,6 +78,8 @@ class CameraPage : public QWidget {
   void buildUi();
   void onDevicesListed();
   void onOpened(const QString& uri);
+  void showSource(const QString& uri);
+  void onFeatures();
   void onFrameReady();
   void onStats();
   void onRecordProgress();
@@ -104,6 +110,7 @@ class CameraPage : public QWidget {
   QCheckBox* markSaturated_ = nullptr;
   HistogramView* histogram_ = nullptr;
   FrameView* view_ = nullptr;
+  FeatureBrowser* features_ = nullptr;
   QLabel* counters_ = nullptr;
   QLineEdit* folder_ = nullptr;
   QLineEdit* name_ = nullptr;

@@ -75,6 +75,60 @@ void SourceController::requestOpen(const QString& uri, bool live) {
   post([this, u = uri.toStdString(), live] {
     doOpen(u);
     if (live && source_) doLive(true);
+    readFeatures();  // after the live view started: a camera's round trips do not delay its first frame
+  });
+}
+
+FeatureTree SourceController::featureTree() const {
+  std::lock_guard lock(mutex_);
+  return features_;
+}
+
+void SourceController::readFeatures() {
+  FeatureTree tree;
+  if (!source_) {
+    tree.error = "no source is open";
+  } else if (auto read = source_->features(); read) {
+    tree.features = std::move(*read);
+  } else {
+    tree.error = read.error();
+  }
+  {
+    std::lock_guard lock(mutex_);
+    tree.generation = features_.generation + 1;
+    features_ = std::move(tree);
+  }
+  emit featuresChanged();
+}
+
+void SourceController::requestSetFeature(const QString& name, const QString& value) {
+  post([this, name, value] {
+    if (!source_) {
+      emit featureSet(name, false, "features: no source is open, " + name + " cannot be set");
+      return;
+    }
+    const std::string n = name.toStdString();
+    bool command = false;
+    {
+      std::lock_guard lock(mutex_);
+      const capture::Feature* known = capture::findFeature(features_.features, n);
+      command = known != nullptr && known->type == capture::FeatureType::Command;
+    }
+    const bool pause = acquisition_ != nullptr && !command;
+    if (pause) doLive(false);
+    auto set = source_->setFeature(n, value.toStdString());
+    if (pause) doLive(true);
+    {
+      std::lock_guard lock(mutex_);
+      snap_.info = source_->info();
+      snap_.caps = source_->capabilities();
+    }
+    if (set)
+      emit featureSet(name, true, QString::fromStdString(set->value));
+    else
+      emit featureSet(name, false, QString::fromStdString(set.error()));
+    emit infoChanged();
+    readFeatures();
   });
 }
 
@@ -197,6 +251,7 @@ void SourceController::requestControls(const ControlValues& values) {
     if (!st) emit failed(QString::fromStdString(st.error()));
     emit opened(QString::fromStdString(uri_));
     if (wasLive) doLive(true);
+    readFeatures();
   });
 }
 
@@ -235,6 +290,7 @@ void SourceController::doRecord(capture::RecordSettings settings) {
     }
     emit opened(QString::fromStdString(uri_));
     if (wasLive) doLive(true);
+    readFeatures();
     if (!st) {
       finish(false, QString::fromStdString(st.error()));
       return;

@@ -45,6 +45,13 @@ struct SourceSnapshot {
   std::vector<std::string> deviceNotes;
 };
 
+/// The open source's feature tree as last read on the control thread (CaptureSource::features()).
+struct FeatureTree {
+  std::vector<capture::Feature> features;
+  std::string error;        ///< why there are none: no source, or one without features (a replay); "" when read
+  uint64_t generation = 0;  ///< counts the reads
+};
+
 /// Threading (the CaptureSource contract): every call into the source is made on this object's
 /// control thread, which it starts itself; the request*() functions may be called from any thread
 /// and queue the work there. Frames go from the source's thread straight into the borrowed
@@ -80,6 +87,15 @@ class SourceController : public QObject {
   void requestDark(std::size_t frames, const calibration::DarkBuilderOptions& options);
   /// The dark from the last requestDark() (valid after darkFinished(true, …)).
   std::shared_ptr<const calibration::MasterDark> lastDark() const;
+  /// The feature tree, read after every open (emptied when none is open or the open failed),
+  /// after the controls are applied and after every requestSetFeature (any thread).
+  FeatureTree featureTree() const;
+  /// Sets one feature through CaptureSource::setFeature (checked, written, read back): a value
+  /// is written with the live view paused (geometry and pixel format apply only while the
+  /// source is stopped), a command runs on the streaming source (a software trigger). Answers
+  /// with featureSet(), then reads the tree again (ranges follow other features) and emits
+  /// featuresChanged(). While a recording runs, the request waits for its end.
+  void requestSetFeature(const QString& name, const QString& value);
 
  signals:
   void devicesListed();
@@ -91,6 +107,13 @@ class SourceController : public QObject {
   void darkFinished(bool ok, QString message);
   /// A one-line error naming the device or option (open failed, setting refused, camera lost).
   void failed(QString message);
+  /// featureTree() was read again.
+  void featuresChanged();
+  /// The answer to requestSetFeature(name, …): ok with the value read back, or the one-line refusal
+  /// naming the source and the feature (read-only, out of range, not an entry, the camera's error).
+  void featureSet(QString name, bool ok, QString valueOrError);
+  /// The source's info() and capabilities() in snapshot() changed without a reopen (a feature set).
+  void infoChanged();
 
  private:
   void post(std::function<void()> work);
@@ -100,6 +123,7 @@ class SourceController : public QObject {
   void sampleStats();
   void setLive(bool live);
   void doRecord(capture::RecordSettings settings);
+  void readFeatures();
 
   capture::LatestFrameConsumer& preview_;
   std::function<void()> drain_;
@@ -117,6 +141,7 @@ class SourceController : public QObject {
   mutable std::mutex mutex_;
   SourceSnapshot snap_;
   std::shared_ptr<const calibration::MasterDark> dark_;
+  FeatureTree features_;
 };
 
 }  // namespace flame::gui

@@ -143,6 +143,7 @@ flame_test_folder(gui
     StudioTestSupport.cpp
     camera_page_test.cpp
     curation_mask_test.cpp
+    feature_browser_test.cpp
     frame_view_test.cpp
     screenshot_test.cpp
     workflow_test.cpp
