@@ -153,7 +153,8 @@ FeatureBrowser::FeatureBrowser(QWidget* parent) : QWidget(parent) {
   tree_->setColumnCount(ColumnCount);
   tree_->setHeaderLabels({"Name", "Display name", "Value", "Unit", "Range", "Access"});
   tree_->setEditTriggers(QAbstractItemView::DoubleClicked | QAbstractItemView::EditKeyPressed);
-  tree_->setItemDelegateForColumn(Value, new FeatureValueDelegate(this));
+  delegate_ = new FeatureValueDelegate(this);
+  tree_->setItemDelegateForColumn(Value, delegate_);
   tree_->setUniformRowHeights(true);
   tree_->setAlternatingRowColors(true);
   layout->addWidget(tree_, 1);
@@ -175,6 +176,12 @@ FeatureBrowser::FeatureBrowser(QWidget* parent) : QWidget(parent) {
     if (column == Value && f != nullptr && f->type == FeatureType::Command && editable_ && editableFeature(*f))
       requestSet(q(f->name), "execute");
   });
+}
+
+FeatureBrowser::~FeatureBrowser() {
+  // An editor open now would commit on losing focus while the tree goes: after this object.
+  tree_->setItemDelegateForColumn(Value, nullptr);
+  delete delegate_;
 }
 
 const Feature* FeatureBrowser::featureOf(const QTreeWidgetItem* item) const {
@@ -215,8 +222,7 @@ void FeatureBrowser::rebuild() {
     const Feature& f = features_[i];
     const auto depth = static_cast<std::size_t>(std::max(0, f.depth));
     if (parents.size() > depth) parents.resize(depth);
-    QTreeWidgetItem* item =
-        parents.empty() ? new QTreeWidgetItem(tree_) : new QTreeWidgetItem(parents.back());
+    QTreeWidgetItem* item = parents.empty() ? new QTreeWidgetItem(tree_) : new QTreeWidgetItem(parents.back());
     item->setData(Name, Qt::UserRole, q(f.name));
     items_.insert(q(f.name), item);
     index_.insert(q(f.name), static_cast<int>(i));
@@ -238,9 +244,9 @@ void FeatureBrowser::fill(QTreeWidgetItem* item, const Feature& f) {
   item->setText(Value, valueText(f));
   item->setText(Unit, q(f.unit));
   item->setText(Range, rangeText(f));
-  item->setText(Access, f.type == FeatureType::Category ? QString()
-                                                         : q(capture::featureAccessName(f.access)) +
-                                                               (f.available ? "" : " (locked)"));
+  item->setText(Access, f.type == FeatureType::Category
+                            ? QString()
+                            : q(capture::featureAccessName(f.access)) + (f.available ? "" : " (locked)"));
   const QString tip = q(f.description.empty() ? f.displayName : f.description);
   for (int c = 0; c < ColumnCount; ++c) item->setToolTip(c, tip);
   QFont font = item->font(Name);
@@ -260,10 +266,12 @@ void FeatureBrowser::fill(QTreeWidgetItem* item, const Feature& f) {
 
 void FeatureBrowser::requestSet(const QString& name, const QString& value) {
   if (QTreeWidgetItem* it = item(name)) {
+    updating_ = true;  // the font change is itemChanged too, and must not ask again
     QFont font = it->font(Value);
     font.setItalic(true);
     it->setFont(Value, font);
     it->setToolTip(Value, "setting to " + value + "…");
+    updating_ = false;
   }
   emit setRequested(name, value);
 }

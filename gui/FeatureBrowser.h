@@ -1,4 +1,5 @@
-// FeatureBrowser: the open camera's feature tree (categories → features) with search, each writable value edited in place.
+// FeatureBrowser: the open camera's feature tree (categories → features) with search, each writable value edited in
+// place.
 #pragma once
 
 #include <vector>
@@ -16,6 +17,8 @@ class QTreeWidgetItem;
 
 namespace flame::gui {
 
+class FeatureValueDelegate;
+
 /// GUI thread only; it never talks to a source. It shows the tree it is given (setFeatures, from
 /// CaptureSource::features() read on the SourceController's thread) and asks for a write with
 /// setRequested(); the owner sends it to the source and answers with setResult(). Until then the
@@ -32,6 +35,7 @@ class FeatureBrowser : public QWidget {
   enum Column { Name, DisplayName, Value, Unit, Range, Access, ColumnCount };
 
   explicit FeatureBrowser(QWidget* parent = nullptr);
+  ~FeatureBrowser() override;
 
   /// Shows `tree` (depth first, each category before what it holds, as CaptureSource::features()
   /// lists it). The same features in the same order are updated in place (expansion, scrolling and
@@ -71,6 +75,7 @@ class FeatureBrowser : public QWidget {
   QLineEdit* search_ = nullptr;
   QTreeWidget* tree_ = nullptr;
   QLabel* note_ = nullptr;
+  FeatureValueDelegate* delegate_ = nullptr;
   std::vector<capture::Feature> features_;
   QHash<QString, QTreeWidgetItem*> items_;
   QHash<QString, int> index_;  // name → position in features_

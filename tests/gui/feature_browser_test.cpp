@@ -46,8 +46,12 @@ std::vector<std::string> shownNames(QTreeWidget* tree) {
   return names;
 }
 
-// Double-clicks the Value cell of `name`, as a user opening its editor would.
+QWidget* openEditor(FeatureBrowser& browser) { return browser.tree()->findChild<QWidget*>("featureEditor"); }
+
+// Double-clicks the Value cell of `name`, as a user opening its editor would (once the last
+// editor is gone: a closed one is deleted later).
 void doubleClickValue(FeatureBrowser& browser, const QString& name) {
+  ASSERT_TRUE(test::waitFor([&] { return openEditor(browser) == nullptr; }, 5.0)) << "an editor stayed open";
   QTreeWidget* tree = browser.tree();
   QTreeWidgetItem* item = browser.item(name);
   ASSERT_NE(item, nullptr) << name.toStdString();
@@ -60,8 +64,6 @@ void doubleClickValue(FeatureBrowser& browser, const QString& name) {
   QTest::mouseDClick(tree->viewport(), Qt::LeftButton, {}, cell.center());
   QTest::mouseRelease(tree->viewport(), Qt::LeftButton, {}, cell.center());
 }
-
-QWidget* openEditor(FeatureBrowser& browser) { return browser.tree()->findChild<QWidget*>("featureEditor"); }
 
 // The studio with the demo camera live on the Camera page, its feature tree filled (open()).
 struct DemoPage {
@@ -93,6 +95,33 @@ struct DemoPage {
   std::unique_ptr<MainWindow> window;
 };
 
+// The controller's answers to feature writes as the GUI thread sees them: each after the page's own
+// handling of it (the value shown, the error reported), which was connected first.
+class AnswerSpy {
+ public:
+  explicit AnswerSpy(DemoPage& page) {
+    connection_ = QObject::connect(&page.cam().controller(), &SourceController::featureSet, page.window.get(),
+                                   [this](const QString& name, bool ok, const QString& text) {
+                                     answers_.push_back({name, ok, text});
+                                   });
+  }
+  ~AnswerSpy() { QObject::disconnect(connection_); }
+  int count() const { return static_cast<int>(answers_.size()); }
+  QVariantList at(int i) const {
+    const Answer& a = answers_.at(static_cast<std::size_t>(i));
+    return {a.name, a.ok, a.text};
+  }
+
+ private:
+  struct Answer {
+    QString name;
+    bool ok;
+    QString text;
+  };
+  std::vector<Answer> answers_;
+  QMetaObject::Connection connection_;
+};
+
 // Skips without the demo camera; otherwise opens it on a studio's Camera page as `page`.
 #define OPEN_DEMO_PAGE(page)                                                            \
   if (!haveDemoCamera()) GTEST_SKIP() << "the demo camera (fake:demo) is not built in"; \
@@ -108,11 +137,10 @@ TEST(FeatureBrowser, TheTreeListsTheDemoCamerasFeaturesInTheirCategories) {
     const char* category;
     const char* access;
   };
-  for (const Expect& e : {Expect{"Width", "ImageFormatControl", "RW"}, Expect{"SensorWidth", "ImageFormatControl", "RO"},
-                          Expect{"PixelFormat", "ImageFormatControl", "RW"},
-                          Expect{"ExposureTimeAbs", "AcquisitionControl", "RW"},
-                          Expect{"TriggerMode", "AcquisitionControl", "RW"},
-                          Expect{"TriggerSoftware", "AcquisitionControl", "WO"}}) {
+  for (const Expect& e :
+       {Expect{"Width", "ImageFormatControl", "RW"}, Expect{"SensorWidth", "ImageFormatControl", "RO"},
+        Expect{"PixelFormat", "ImageFormatControl", "RW"}, Expect{"ExposureTimeAbs", "AcquisitionControl", "RW"},
+        Expect{"TriggerMode", "AcquisitionControl", "RW"}, Expect{"TriggerSoftware", "AcquisitionControl", "WO"}}) {
     QTreeWidgetItem* item = page.browser().item(e.name);
     ASSERT_NE(item, nullptr) << e.name;
     ASSERT_NE(item->parent(), nullptr) << e.name << " is not under a category";
@@ -129,7 +157,8 @@ TEST(FeatureBrowser, TheTreeListsTheDemoCamerasFeaturesInTheirCategories) {
   QTreeWidgetItem* format = page.browser().item("PixelFormat");
   EXPECT_EQ(text(format, FeatureBrowser::Value), s.info.pixelFormat);
   EXPECT_EQ(text(format, FeatureBrowser::DisplayName), "Pixel format");
-  EXPECT_NE(text(format, FeatureBrowser::Range).find("Mono16"), std::string::npos) << text(format, FeatureBrowser::Range);
+  EXPECT_NE(text(format, FeatureBrowser::Range).find("Mono16"), std::string::npos)
+      << text(format, FeatureBrowser::Range);
   EXPECT_EQ(text(page.browser().item("ExposureTimeAbs"), FeatureBrowser::Range), "[10, 10000000]");
   EXPECT_EQ(text(page.browser().item("TriggerMode"), FeatureBrowser::Value), "Off");
 
@@ -139,10 +168,12 @@ TEST(FeatureBrowser, TheTreeListsTheDemoCamerasFeaturesInTheirCategories) {
   page.cam().openSource(QString::fromStdString("replay:" + replay));
   ASSERT_TRUE(test::waitFor([&] { return page.browser().features().empty(); }, 30.0));
   EXPECT_EQ(tree->topLevelItemCount(), 0);
-  EXPECT_NE(page.browser().note()->text().indexOf("no camera features"), -1) << page.browser().note()->text().toStdString();
+  EXPECT_NE(page.browser().note()->text().indexOf("no camera features"), -1)
+      << page.browser().note()->text().toStdString();
   // And fills again when the camera comes back.
   page.cam().openSource(page.uri);
-  ASSERT_TRUE(test::waitFor([&] { return page.browser().item("Width") != nullptr; }, 30.0)) << page.window->lastError().toStdString();
+  ASSERT_TRUE(test::waitFor([&] { return page.browser().item("Width") != nullptr; }, 30.0))
+      << page.window->lastError().toStdString();
 }
 
 TEST(FeatureBrowser, TypingInTheSearchBoxLeavesOnlyTheMatchesAndTheirCategories) {
@@ -171,7 +202,7 @@ TEST(FeatureBrowser, TypingInTheSearchBoxLeavesOnlyTheMatchesAndTheirCategories)
 TEST(FeatureBrowser, EditingAWritableFeatureChangesTheCameraAndShowsTheValueReadBack) {
   OPEN_DEMO_PAGE(page);
   FeatureBrowser& b = page.browser();
-  QSignalSpy answers(&page.cam().controller(), &SourceController::featureSet);
+  AnswerSpy answers(page);
   // ExposureTimeAbs through its spin box: 10000 → 20000 µs.
   doubleClickValue(b, "ExposureTimeAbs");
   auto* spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
@@ -198,7 +229,8 @@ TEST(FeatureBrowser, EditingAWritableFeatureChangesTheCameraAndShowsTheValueRead
   ASSERT_TRUE(test::waitFor([&] { return answers.count() >= 2; }, 30.0));
   EXPECT_TRUE(answers.at(1).at(1).toBool()) << answers.at(1).at(2).toString().toStdString();
   EXPECT_EQ(text(b.item("Width"), FeatureBrowser::Value), "96");
-  ASSERT_TRUE(test::waitFor([&] { return page.cam().preview().latestRaw().image.cols == 96 && page.cam().isLive(); }, 30.0))
+  ASSERT_TRUE(
+      test::waitFor([&] { return page.cam().preview().latestRaw().image.cols == 96 && page.cam().isLive(); }, 30.0))
       << "the live view's frames are " << page.cam().preview().latestRaw().image.cols << " wide";
   // PayloadSize (read-only) follows it when the tree is read again: 96 × 128 in Mono12p's 1.5 bytes.
   ASSERT_TRUE(test::waitFor([&] { return text(b.item("PayloadSize"), FeatureBrowser::Value) == "18432"; }, 10.0))
@@ -215,7 +247,8 @@ TEST(FeatureBrowser, EditingAWritableFeatureChangesTheCameraAndShowsTheValueRead
   EXPECT_TRUE(answers.at(2).at(1).toBool()) << answers.at(2).at(2).toString().toStdString();
   EXPECT_EQ(text(b.item("PixelFormat"), FeatureBrowser::Value), "Mono16");
   ASSERT_TRUE(test::waitFor([&] { return page.cam().controller().snapshot().info.pixelFormat == "Mono16"; }, 10.0));
-  ASSERT_TRUE(test::waitFor([&] { return page.cam().isLive() && page.cam().preview().latestRaw().image.cols == 96; }, 30.0));
+  ASSERT_TRUE(
+      test::waitFor([&] { return page.cam().isLive() && page.cam().preview().latestRaw().image.cols == 96; }, 30.0));
   EXPECT_EQ(page.window->errorCount(), 0) << page.window->lastError().toStdString();
 }
 
@@ -224,7 +257,7 @@ TEST(FeatureBrowser, AnOutOfRangeValueIsRefusedNamingTheFeatureAndTheOldValueSta
   FeatureBrowser& b = page.browser();
   const std::string before = text(b.item("ExposureTimeAbs"), FeatureBrowser::Value);
   ASSERT_FALSE(before.empty());
-  QSignalSpy answers(&page.cam().controller(), &SourceController::featureSet);
+  AnswerSpy answers(page);
   doubleClickValue(b, "ExposureTimeAbs");
   auto* spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
   ASSERT_NE(spin, nullptr);
@@ -275,7 +308,7 @@ TEST(FeatureBrowser, AReadOnlyFeatureOpensNoEditorAndNothingIsEditableWhileRecor
     EXPECT_EQ(openEditor(b), nullptr) << name << " opened an editor";
   }
   // A writable one does, and Escape closes it without a write.
-  QSignalSpy answers(&page.cam().controller(), &SourceController::featureSet);
+  AnswerSpy answers(page);
   doubleClickValue(b, "Width");
   QWidget* editor = openEditor(b);
   ASSERT_NE(editor, nullptr);
@@ -297,6 +330,88 @@ TEST(FeatureBrowser, AReadOnlyFeatureOpensNoEditorAndNothingIsEditableWhileRecor
   EXPECT_TRUE(b.editable());
   EXPECT_TRUE(b.item("Width")->flags() & Qt::ItemIsEditable);
   EXPECT_EQ(answers.count(), 0) << "a write was sent";
+}
+
+// The editors the demo camera has no feature for, on a tree of its own: a boolean is a check box
+// (Space toggles it; a refusal puts it back), a command executes on double-click, a string is a
+// line edit, a feature another one locks is greyed and opens nothing.
+TEST(FeatureBrowser, ABooleanIsACheckBoxACommandExecutesAndALockedFeatureIsGreyed) {
+  using capture::Feature;
+  using capture::FeatureAccess;
+  using capture::FeatureType;
+  auto feature = [](const char* name, FeatureType type, int depth, const char* value) {
+    Feature f;
+    f.name = name;
+    f.displayName = name;
+    f.type = type;
+    f.depth = depth;
+    f.value = value;
+    f.category = depth > 0 ? "ImageFormatControl" : "";
+    f.access = type == FeatureType::Category  ? FeatureAccess::None
+               : type == FeatureType::Command ? FeatureAccess::WriteOnly
+                                              : FeatureAccess::ReadWrite;
+    return f;
+  };
+  std::vector<Feature> tree = {feature("ImageFormatControl", FeatureType::Category, 0, ""),
+                               feature("ReverseX", FeatureType::Boolean, 1, "false"),
+                               feature("UserSetLoad", FeatureType::Command, 1, ""),
+                               feature("DeviceUserID", FeatureType::String, 1, "bench"),
+                               feature("BinningHorizontal", FeatureType::Integer, 1, "1")};
+  tree.back().available = false;
+  FeatureBrowser b;
+  b.resize(900, 400);
+  b.show();
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(&b));
+  b.setFeatures(tree);
+  QSignalSpy asked(&b, &FeatureBrowser::setRequested);
+  QTreeWidget* t = b.tree();
+
+  // Space on ReverseX's value toggles its check box: one request for true.
+  QTreeWidgetItem* reverse = b.item("ReverseX");
+  ASSERT_TRUE(reverse->flags() & Qt::ItemIsUserCheckable);
+  EXPECT_EQ(reverse->checkState(FeatureBrowser::Value), Qt::Unchecked);
+  t->setFocus();
+  t->setCurrentIndex(t->indexFromItem(reverse, FeatureBrowser::Value));
+  QTest::keyClick(t, Qt::Key_Space);
+  ASSERT_EQ(asked.count(), 1);
+  EXPECT_EQ(asked.at(0).at(0).toString().toStdString(), "ReverseX");
+  EXPECT_EQ(asked.at(0).at(1).toString().toStdString(), "true");
+  // Refused: unchecked again. Accepted the next time: checked, as read back.
+  b.setResult("ReverseX", false, "bench: ReverseX cannot be set: the camera said no");
+  EXPECT_EQ(reverse->checkState(FeatureBrowser::Value), Qt::Unchecked);
+  QTest::keyClick(t, Qt::Key_Space);
+  ASSERT_EQ(asked.count(), 2);
+  b.setResult("ReverseX", true, "true");
+  EXPECT_EQ(reverse->checkState(FeatureBrowser::Value), Qt::Checked);
+  EXPECT_EQ(b.features()[1].value, "true");
+
+  // A command executes on double-click; it has no editor.
+  doubleClickValue(b, "UserSetLoad");
+  ASSERT_EQ(asked.count(), 3);
+  EXPECT_EQ(asked.at(2).at(0).toString().toStdString(), "UserSetLoad");
+  EXPECT_EQ(asked.at(2).at(1).toString().toStdString(), "execute");
+  EXPECT_EQ(openEditor(b), nullptr);
+
+  // A string: a line edit with the value; Enter asks for the new text.
+  doubleClickValue(b, "DeviceUserID");
+  auto* line = qobject_cast<QLineEdit*>(openEditor(b));
+  ASSERT_NE(line, nullptr);
+  EXPECT_EQ(line->text().toStdString(), "bench");
+  line->selectAll();
+  QTest::keyClicks(line, "bench-2");
+  QTest::keyClick(line, Qt::Key_Return);  // the delegate commits from the event loop
+  ASSERT_TRUE(test::waitFor([&] { return asked.count() == 4; }, 5.0)) << asked.count();
+  EXPECT_EQ(asked.at(3).at(1).toString().toStdString(), "bench-2");
+  EXPECT_EQ(text(b.item("DeviceUserID"), FeatureBrowser::Value), "bench") << "shown before the source answered";
+  ASSERT_TRUE(test::waitFor([&] { return openEditor(b) == nullptr; }, 5.0)) << "the editor stayed open";
+
+  // Locked by another feature: greyed, "(locked)", no editor, no request.
+  QTreeWidgetItem* locked = b.item("BinningHorizontal");
+  EXPECT_FALSE(locked->flags() & Qt::ItemIsEnabled);
+  EXPECT_EQ(text(locked, FeatureBrowser::Access), "RW (locked)");
+  doubleClickValue(b, "BinningHorizontal");
+  EXPECT_EQ(openEditor(b), nullptr);
+  EXPECT_EQ(asked.count(), 4);
 }
 
 }  // namespace

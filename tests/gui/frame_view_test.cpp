@@ -39,8 +39,8 @@ QString expected(int x, int y) { return QString("%1, %2: %3").arg(x).arg(y).arg(
 void hover(FrameView& view, QPointF p) { QTest::mouseMove(&view, p.toPoint()); }
 
 void wheel(FrameView& view, QPointF at, int angle) {
-  QWheelEvent e(at, view.mapToGlobal(at), QPoint(), QPoint(0, angle), Qt::NoButton, Qt::NoModifier,
-                Qt::NoScrollPhase, false);
+  QWheelEvent e(at, view.mapToGlobal(at), QPoint(), QPoint(0, angle), Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase,
+                false);
   QApplication::sendEvent(&view, &e);
 }
 
