@@ -227,6 +227,7 @@ void CameraPage::buildUi() {
   splitter->addWidget(featureBox);
   splitter->setStretchFactor(0, 3);
   splitter->setStretchFactor(1, 2);
+  splitter->setSizes({600, 400});  // the tree's value column on screen beside a 128-px frame at 4×
   splitter->setCollapsible(0, false);
   splitter->setCollapsible(1, true);  // dragged to the edge, the features fold away
   auto* layout = new QHBoxLayout(this);

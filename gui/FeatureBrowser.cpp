@@ -233,7 +233,11 @@ void FeatureBrowser::rebuild() {
     }
   }
   tree_->expandAll();
-  for (int c = 0; c < ColumnCount; ++c) tree_->resizeColumnToContents(c);
+  for (int c = 0; c < ColumnCount; ++c) {
+    tree_->resizeColumnToContents(c);
+    // Long names and display names are cut (the tooltip has the description), so the value stays near.
+    if (c == Name || c == DisplayName) tree_->setColumnWidth(c, std::min(tree_->columnWidth(c), 180));
+  }
   updating_ = false;
   setFilter(search_->text());
 }
