@@ -11,6 +11,7 @@
 #include <QTreeWidget>
 
 #include <cmath>
+#include <iostream>
 
 #include "StudioTestSupport.h"
 #include "capture/CaptureSource.h"
@@ -203,6 +204,7 @@ TEST(FeatureBrowser, EditingAWritableFeatureChangesTheCameraAndShowsTheValueRead
   OPEN_DEMO_PAGE(page);
   FeatureBrowser& b = page.browser();
   AnswerSpy answers(page);
+  test::StallMeter stall;  // the camera's round trips happen on the control thread, never here
   // ExposureTimeAbs through its spin box: 10000 → 20000 µs.
   doubleClickValue(b, "ExposureTimeAbs");
   auto* spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
@@ -250,6 +252,10 @@ TEST(FeatureBrowser, EditingAWritableFeatureChangesTheCameraAndShowsTheValueRead
   ASSERT_TRUE(
       test::waitFor([&] { return page.cam().isLive() && page.cam().preview().latestRaw().image.cols == 96; }, 30.0));
   EXPECT_EQ(page.window->errorCount(), 0) << page.window->lastError().toStdString();
+  std::cout << "longest event-loop stall over three feature writes (each pausing the live view): " << stall.describe()
+            << "\n";
+  ::testing::Test::RecordProperty("stall_ms", std::to_string(stall.worstMs()));
+  EXPECT_LT(stall.worstMs(), test::kStallBoundMs);
 }
 
 TEST(FeatureBrowser, AnOutOfRangeValueIsRefusedNamingTheFeatureAndTheOldValueStays) {
