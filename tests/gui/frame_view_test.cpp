@@ -9,7 +9,12 @@
 #include <cmath>
 
 #include "StudioTestSupport.h"
+#include "gui/CameraPage.h"
 #include "gui/FrameView.h"
+#include "gui/MainWindow.h"
+#include "gui/PreviewWorker.h"
+#include "support/Synthetic.h"
+#include "support/TestSupport.h"
 
 // Failures print the text, not its UTF-16 code units.
 inline void PrintTo(const QString& s, std::ostream* os) { *os << '"' << s.toStdString() << '"'; }
@@ -177,6 +182,42 @@ TEST(FrameView, ZoomIsAboutTheCursorAndClampedAndPanIsBounded) {
   QTest::mouseRelease(&view, Qt::LeftButton, {}, QPoint(100, 100));
   EXPECT_DOUBLE_EQ(view.zoom(), 10.0);
   EXPECT_NEAR(view.imageToWidget({0, 0}).x(), 0.0, 1e-9);
+}
+
+// On the Camera page, the live view reads out the source's raw frame: paused on a replay, the
+// value under the cursor is the 16-bit frame's (PreviewWorker::latestRaw(), the snapshot's copy),
+// not the 8-bit grey level the display range painted there.
+TEST(FrameView, TheCameraPagesLiveViewReadsOutTheSourcesRawFrame) {
+  const std::string replay = test::scratchDir() + "/source.flrec";
+  test::writeSyntheticRecording(replay, 96, 64, 40, 40.0);
+  MainWindow w;
+  w.resize(1400, 900);
+  w.show();
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+  CameraPage& cam = w.camera();
+  cam.openSource(QString::fromStdString("replay:" + replay));
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 3; }, 30.0)) << w.lastError().toStdString();
+  cam.setLive(false);
+  ASSERT_TRUE(test::waitFor([&] { return !cam.isLive(); }, 30.0));
+  FrameView& view = cam.view();
+  // The frame shown is the last one mapped once the worker has nothing newer.
+  cv::Mat raw;
+  ASSERT_TRUE(test::waitFor(
+      [&] {
+        raw = cam.preview().latestRaw().image;
+        return !view.values().empty() && raw.size == view.values().size && cv::countNonZero(raw != view.values()) == 0;
+      },
+      10.0));
+  ASSERT_EQ(raw.type(), CV_16UC1);
+  int differs = 0;
+  for (const QPoint px : {QPoint(48, 32), QPoint(10, 5), QPoint(90, 60), QPoint(47, 50)}) {
+    const QPointF at = view.imageToWidget(QPointF(px) + QPointF(0.5, 0.5));
+    hover(view, at);
+    EXPECT_EQ(view.readout(), QString("%1, %2: %3").arg(px.x()).arg(px.y()).arg(raw.at<uint16_t>(px.y(), px.x())));
+    differs += raw.at<uint16_t>(px.y(), px.x()) != qGray(view.image().pixel(px));
+  }
+  EXPECT_GT(differs, 0) << "the raw values equal the grey levels: the test cannot tell them apart";
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
 }
 
 }  // namespace
