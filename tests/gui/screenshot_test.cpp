@@ -27,11 +27,19 @@ TEST(Screenshots, EveryPage) {
   const QString out = qEnvironmentVariable("FLAME_SCREENSHOTS");
   if (out.isEmpty()) GTEST_SKIP() << "set FLAME_SCREENSHOTS=DIR to write the screenshots";
   ASSERT_TRUE(QDir().mkpath(out));
-  const std::string scratch = test::scratchDir();
-  // The committed fixtures (a steady flame and darks of the same camera), copied because curation
-  // and fitting write next to the recording.
+  // The session's folder: FLAME_SCREENSHOT_FOLDER (a new folder, so the shots show a lab's paths
+  // rather than the test's), else the test's scratch folder.
+  const QString folder = qEnvironmentVariable("FLAME_SCREENSHOT_FOLDER");
+  if (!folder.isEmpty()) {
+    ASSERT_FALSE(std::filesystem::exists(folder.toStdString()))
+        << folder.toStdString() << ": FLAME_SCREENSHOT_FOLDER must name a new folder (nothing is replaced)";
+    ASSERT_TRUE(QDir().mkpath(folder));
+  }
+  const std::string scratch = folder.isEmpty() ? test::scratchDir() : folder.toStdString();
+  // The data folder's flame (the bundled one, or with FLAME_DATA_DIR the demo's 512x512 scene) and
+  // darks of the same camera, copied because curation and fitting write next to the recording.
   const std::string data = StudioSession::dataDir().toStdString();
-  const std::string recording = scratch + "/steady.flrec";
+  const std::string recording = scratch + "/candle.flrec";
   const std::string darks = scratch + "/dark.flrec";
   std::filesystem::copy(data + "/steady.flrec", recording, std::filesystem::copy_options::recursive);
   std::filesystem::copy(data + "/dark.flrec", darks, std::filesystem::copy_options::recursive);
