@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,9 +65,13 @@ bool sceneMatches(const std::string& recording, const std::string& kind, int w, 
   if (!text || !fs::exists(recording + "/recording.json", ec)) return false;
   auto j = nlohmann::json::parse(*text, nullptr, false);
   if (!j.is_object()) return false;
-  return j.value("kind", "") == kind && j.value("width", 0) == w && j.value("height", 0) == h &&
-         j.value("frames", uint64_t{0}) == frames && j.value("seed", uint64_t{0}) == seed &&
-         j.value("zoom", 1.0) == zoom;
+  try {
+    return j.value("kind", "") == kind && j.value("width", 0) == w && j.value("height", 0) == h &&
+           j.value("frames", uint64_t{0}) == frames && j.value("seed", uint64_t{0}) == seed &&
+           j.value("zoom", 1.0) == zoom;
+  } catch (const nlohmann::json::exception&) {
+    return false;  // a value of another type: not a scene the demo made, so it is made again
+  }
 }
 
 /// A JSON file an earlier step wrote, or null when it cannot be read (the summary says so).
@@ -83,13 +88,27 @@ struct Verdict {
   int met;  ///< 1 met, 0 missed, -1 unknown
 };
 
+/// The summary lines one earlier step's file gives, or one "unknown" line naming the file when it
+/// cannot be read or does not hold what that step writes (`read` throws on a value of another type).
+void verdictsOf(const std::string& path, const std::string& what, std::vector<Verdict>& out,
+                const std::function<void(nlohmann::json&, std::vector<Verdict>&)>& read) {
+  nlohmann::json j = readJson(path);  // not const: a missing key reads as null, never undefined
+  std::vector<Verdict> lines;
+  try {
+    if (j.is_object()) read(j, lines);
+  } catch (const nlohmann::json::exception&) {
+    lines.clear();
+  }
+  if (lines.empty()) lines.push_back({what + ": " + path + " cannot be read (or holds no figures)", -1});
+  out.insert(out.end(), lines.begin(), lines.end());
+}
+
 /// The closing summary: the recording's rate and drops, the curation's run, every realism goal of
 /// evaluate's report (its own words and verdicts, read from the report it wrote) and the demo's time.
 std::vector<Verdict> demoVerdicts(const std::string& d, const DemoArgs& a, double seconds, bool recordOnly) {
   std::vector<Verdict> v;
-  char line[512];
-  const auto rec = readJson(d + "capture.flrec/recording.json");
-  if (rec.is_object()) {
+  verdictsOf(d + "capture.flrec/recording.json", "recording", v, [&](nlohmann::json& rec, std::vector<Verdict>& out) {
+    char line[512];
     const double fps = rec.value("fps", 0.0);
     const double measured = rec["fps_measured"].is_number() ? rec["fps_measured"].get<double>() : 0.0;
     const auto dropped = rec.value("frames_dropped", uint64_t{0});
@@ -97,44 +116,40 @@ std::vector<Verdict> demoVerdicts(const std::string& d, const DemoArgs& a, doubl
     std::snprintf(line, sizeof line, "recorded %llu of %llu frames, %llu dropped (goal: all, none dropped)",
                   static_cast<unsigned long long>(written), static_cast<unsigned long long>(a.frames),
                   static_cast<unsigned long long>(dropped));
-    v.push_back({line, written == a.frames && dropped == 0 ? 1 : 0});
-    if (a.fast) {
-      // Unpaced: the rate is the disk's, not a camera's.
-    } else if (measured > 0) {
+    out.push_back({line, written == a.frames && dropped == 0 ? 1 : 0});
+    if (a.fast) return;  // unpaced: the rate is the disk's, not a camera's
+    if (measured > 0) {
       std::snprintf(line, sizeof line, "camera rate %.1f frames/s, requested %.1f (goal: within 5 %%)", measured, fps);
-      v.push_back({line, std::abs(measured - fps) <= 0.05 * fps ? 1 : 0});
+      out.push_back({line, std::abs(measured - fps) <= 0.05 * fps ? 1 : 0});
     } else {
-      v.push_back({"camera rate: not measured (recording.json has no fps_measured)", -1});
+      out.push_back({"camera rate: not measured (recording.json has no fps_measured)", -1});
     }
-  } else {
-    v.push_back({"recording: " + d + "capture.flrec/recording.json cannot be read", -1});
-  }
+  });
   if (!recordOnly) {
-    const auto sel = readJson(d + "selection.json");
-    if (sel.is_object() && sel["frames"].is_array()) {
+    verdictsOf(d + "selection.json", "curation", v, [&](nlohmann::json& sel, std::vector<Verdict>& out) {
+      if (!sel["frames"].is_array()) return;
       std::size_t rejected = 0;
       for (const auto& f : sel["frames"])
         if (!f.value("accepted", false)) ++rejected;
-      const auto& chosen = sel["selected"];
+      nlohmann::json& chosen = sel["selected"];
+      const bool run = chosen.is_object() && chosen["first_index"].is_number_unsigned() &&
+                       chosen["last_index"].is_number_unsigned() &&
+                       chosen["last_index"].get<uint64_t>() >= chosen["first_index"].get<uint64_t>();
       const uint64_t length =
-          chosen.is_object() && chosen["first_index"].is_number_unsigned() && chosen["last_index"].is_number_unsigned()
-              ? chosen["last_index"].get<uint64_t>() - chosen["first_index"].get<uint64_t>() + 1
-              : 0;
+          run ? chosen["last_index"].get<uint64_t>() - chosen["first_index"].get<uint64_t>() + 1 : 0;
+      char line[512];
       std::snprintf(line, sizeof line, "curation: a clean run of %llu frames (goal %llu); %zu of %zu frames rejected",
                     static_cast<unsigned long long>(length), static_cast<unsigned long long>(a.length), rejected,
                     sel["frames"].size());
-      v.push_back({line, length >= a.length ? 1 : 0});
-    } else {
-      v.push_back({"curation: " + d + "selection.json cannot be read", -1});
-    }
-    const auto report = readJson(d + "realism.json");
-    if (report.is_object() && report["goal_details"].is_array()) {
+      out.push_back({line, length >= a.length ? 1 : 0});
+    });
+    verdictsOf(d + "realism.json", "realism", v, [&](nlohmann::json& report, std::vector<Verdict>& out) {
+      if (!report["goal_details"].is_array()) return;
       for (const auto& g : report["goal_details"])
-        v.push_back({"realism: " + g.value("description", g.value("key", "")), g.value("met", false) ? 1 : 0});
-    } else {
-      v.push_back({"realism: " + d + "realism.json cannot be read", -1});
-    }
+        out.push_back({"realism: " + g.value("description", g.value("key", "")), g.value("met", false) ? 1 : 0});
+    });
   }
+  char line[128];
   std::snprintf(line, sizeof line, "whole demo in %.1f s (goal under 60 s)", seconds);
   v.push_back({line, seconds < 60.0 ? 1 : 0});
   return v;

@@ -318,3 +318,29 @@ TEST(RecordCli, EveryCommandHasHelp) {
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
   }
 }
+
+// The demo's scene is made once and streamed again; one whose fixture.json is damaged (a value of
+// another type) or of another size is made again, never trusted and never a crash.
+TEST(RecordCli, TheDemoSceneIsMadeOnceAndADamagedOneIsMadeAgain) {
+  const std::string dir = test::scratchDir() + "/demo";
+  auto first = test::runFlamectl({"demo", "--out", dir, "--scene-only", "--size", "48x64"});
+  ASSERT_EQ(first.exitCode, 0) << first.err;
+  EXPECT_NE(first.out.find("a candle simulated at 48x64"), std::string::npos) << first.out;
+  EXPECT_TRUE(fs::exists(dir + "/scene/steady.flrec/recording.json"));
+  EXPECT_TRUE(fs::exists(dir + "/scene/dark.flrec/recording.json"));
+  auto again = test::runFlamectl({"demo", "--out", dir, "--scene-only", "--size", "48x64"});
+  ASSERT_EQ(again.exitCode, 0) << again.err;
+  EXPECT_NE(again.out.find("is already made"), std::string::npos) << again.out;
+  std::string meta = test::readFile(dir + "/scene/steady.flrec/fixture.json");
+  const std::size_t at = meta.find("\"width\": 48");
+  ASSERT_NE(at, std::string::npos) << meta;
+  meta.replace(at, std::string("\"width\": 48").size(), "\"width\": \"wide\"");
+  test::writeFile(dir + "/scene/steady.flrec/fixture.json", meta);
+  auto damaged = test::runFlamectl({"demo", "--out", dir, "--scene-only", "--size", "48x64"});
+  ASSERT_EQ(damaged.exitCode, 0) << damaged.err;
+  EXPECT_NE(damaged.out.find("a candle simulated at 48x64"), std::string::npos) << damaged.out;
+  EXPECT_NE(test::readFile(dir + "/scene/steady.flrec/fixture.json").find("\"width\": 48"), std::string::npos);
+  auto resized = test::runFlamectl({"demo", "--out", dir, "--scene-only", "--size", "64x48"});
+  ASSERT_EQ(resized.exitCode, 0) << resized.err;
+  EXPECT_NE(resized.out.find("a candle simulated at 64x48"), std::string::npos) << resized.out;
+}
