@@ -100,6 +100,11 @@ class FeatureValueDelegate : public QStyledItemDelegate {
   void setEditorData(QWidget* editor, const QModelIndex& index) const override {
     const Feature* f = feature(index);
     if (f == nullptr) return;
+    // Filled once, as it opens: the view calls this again whenever the item changes, and the tree
+    // is read again after every write, so a refresh landing while the user types would put the
+    // old value back in the editor (and Return would then set nothing).
+    if (editor->property("flameFilled").toBool()) return;
+    editor->setProperty("flameFilled", true);
     if (auto* box = qobject_cast<QDoubleSpinBox*>(editor)) {
       box->setValue(std::strtod(f->value.c_str(), nullptr));
     } else if (auto* combo = qobject_cast<QComboBox*>(editor)) {
