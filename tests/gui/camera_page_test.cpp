@@ -181,23 +181,6 @@ TEST(CameraPage, KeepIncompleteFramesDecidesWhatALossyCameraRecords) {
   }
 }
 
-namespace {
-std::vector<uint64_t> recordedIds(const std::string& path) {
-  auto rec = capture::RecordingReader::open(path);
-  EXPECT_TRUE(rec.ok()) << rec.error();
-  std::vector<uint64_t> ids;
-  if (rec.ok())
-    for (const auto& page : (*rec)->frames()) ids.push_back(page.info.frameId);
-  return ids;
-}
-
-bool consecutive(const std::vector<uint64_t>& ids) {
-  for (std::size_t i = 1; i < ids.size(); ++i)
-    if (ids[i] != ids[i - 1] + 1) return false;
-  return !ids.empty();
-}
-}  // namespace
-
 // Record on the Camera page while the demo camera is live: the live view goes on showing the
 // camera throughout (never paused, its frame ids always rising: a reopened demo camera would
 // count from the start again), the camera is opened once for two recordings, one stopped with
@@ -270,9 +253,9 @@ TEST(CameraPage, RecordingWhileLiveKeepsTheDemoCameraOpenAndLiveAndLosesNoFrame)
   uint64_t previousEnd = 0;
   for (const Take& take : takes) {
     const std::string path = scratch + "/" + take.name + ".flrec";
-    const std::vector<uint64_t> ids = recordedIds(path);
+    const std::vector<uint64_t> ids = test::recordedIds(path);
     ASSERT_FALSE(ids.empty()) << take.name;
-    EXPECT_TRUE(consecutive(ids)) << take.name << " has a gap";
+    EXPECT_TRUE(test::consecutive(ids)) << take.name << " has a gap";
     if (take.frames) EXPECT_EQ(ids.size(), static_cast<std::size_t>(take.frames));
     EXPECT_GT(ids.front(), take.shownBefore) << take.name << " starts before the frame shown when Record was pressed";
     EXPECT_GT(ids.front(), previousEnd);

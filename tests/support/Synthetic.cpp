@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "capture/RecordingReader.h"
+
 namespace flame::test {
 
 capture::Frame syntheticFrame(int width, int height, uint64_t index, int bits, uint64_t seed) {
@@ -57,6 +59,21 @@ void writeSyntheticRecording(const std::string& dir, int width, int height, std:
     ASSERT_TRUE(w.write(f).ok());
   }
   ASSERT_TRUE(w.close(count, 0).ok());
+}
+
+std::vector<uint64_t> recordedIds(const std::string& path) {
+  auto reader = capture::RecordingReader::open(path);
+  EXPECT_TRUE(reader.ok()) << reader.error();
+  std::vector<uint64_t> ids;
+  if (reader.ok())
+    for (const auto& page : (*reader)->frames()) ids.push_back(page.info.frameId);
+  return ids;
+}
+
+bool consecutive(const std::vector<uint64_t>& ids) {
+  for (std::size_t i = 1; i < ids.size(); ++i)
+    if (ids[i] != ids[i - 1] + 1) return false;
+  return !ids.empty();
 }
 
 }  // namespace flame::test

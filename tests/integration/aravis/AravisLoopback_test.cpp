@@ -30,12 +30,15 @@
 #include "capture/aravis/AravisSource.h"
 #include "capture/aravis/DemoCamera.h"
 #include "support/GigeFakes.h"
+#include "support/Synthetic.h"
 #include "support/TestSupport.h"
 
 namespace fs = std::filesystem;
 using namespace flame::capture;
 using flame::Status;
+using flame::test::consecutive;
 using flame::test::haveProgram;
+using flame::test::recordedIds;
 using flame::test::scratchDir;
 
 namespace {
@@ -1070,20 +1073,6 @@ class LiveIds : public FrameConsumer {
   std::vector<uint64_t> ids_;
 };
 
-std::vector<uint64_t> recordedIds(const std::string& path) {
-  auto reader = RecordingReader::open(path);
-  EXPECT_TRUE(reader.ok()) << reader.error();
-  std::vector<uint64_t> ids;
-  if (reader.ok())
-    for (const auto& page : (*reader)->frames()) ids.push_back(page.info.frameId);
-  return ids;
-}
-
-bool consecutive(const std::vector<uint64_t>& ids) {
-  for (std::size_t i = 1; i < ids.size(); ++i)
-    if (ids[i] != ids[i - 1] + 1) return false;
-  return !ids.empty();
-}
 }  // namespace
 
 // The studio's case: the demo camera streams to a live view; record() joins that acquisition and
