@@ -7,7 +7,6 @@
 
 #include <gtest/gtest.h>
 #include <QComboBox>
-#include <QCoreApplication>
 #include <QElapsedTimer>
 #include <QImage>
 #include <QLabel>
@@ -213,9 +212,10 @@ TEST(RealismView, EveryTabPlotsTheEvaluationOfTheLearnedModel) {
     // not squeezed below the height their wrapped text needs and cut off.
     auto* goals = fit.findChild<QLabel*>("realism");
     ASSERT_NE(goals, nullptr);
-    QCoreApplication::processEvents();  // the layout after the label's new text
     EXPECT_TRUE(goals->text().contains("Realism goals")) << goals->text().toStdString();
-    EXPECT_GE(goals->height(), goals->heightForWidth(goals->width()))
+    // Once the layout has taken the label's new text (posted layout requests, on a busy machine
+    // more than one turn of the event loop).
+    EXPECT_TRUE(test::waitFor([&] { return goals->height() >= goals->heightForWidth(goals->width()); }, 10.0))
         << "the goal lines are cut off: " << goals->height() << " px for " << goals->heightForWidth(goals->width());
   }
   EXPECT_EQ(evaluated.count(), 1);
