@@ -33,15 +33,15 @@ Status syncPath(const std::string& path);
 /// renames it to `target` and fsyncs the parent folder. `target` must not exist.
 Status commitDurably(const std::string& tmp, const std::string& target);
 
-/// Reads a whole regular file of at most `maxBytes` bytes: a folder, a FIFO, a device (/dev/zero)
-/// or a socket is refused without being read (it is opened non-blocking, so a FIFO never hangs),
-/// and a larger file is refused before it is read, naming the file, its size and the limit. Every
-/// text reader (JSON, CSV, LUT) goes through this, so none reads forever or without bound.
 /// commitDurably() over an existing `target` of the same kind (a file or a folder): the old one is
 /// moved aside and removed only once `tmp` is durable under its name; on a failure it is put back,
 /// so a failed export never costs the user the previous one.
 Status replaceDurably(const std::string& tmp, const std::string& target);
 
+/// Reads a whole regular file of at most `maxBytes` bytes: a folder, a FIFO, a device (/dev/zero)
+/// or a socket is refused without being read (it is opened non-blocking, so a FIFO never hangs),
+/// and a larger file is refused before it is read, naming the file, its size and the limit. Every
+/// text reader (JSON, CSV, LUT) and the PNG reader go through this, so none reads forever or without bound.
 Result<std::string> readBoundedFile(const std::string& path, std::size_t maxBytes);
 
 /// A path written inside `file` under `key` (model.json's source.dark, …), as the path to open: a

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <csetjmp>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <vector>
 
@@ -58,6 +59,43 @@ bool decode(png_structp png, png_infop info, cv::Mat& image, std::vector<png_byt
   return true;
 }
 
+struct MemoryReader {
+  std::string_view bytes;
+  std::size_t at;
+};
+
+void readFromMemory(png_structp png, png_bytep data, png_size_t length) {
+  auto* r = static_cast<MemoryReader*>(png_get_io_ptr(png));
+  if (length > r->bytes.size() - r->at) png_error(png, "Read Error (the file ends inside the image)");
+  std::memcpy(data, r->bytes.data() + r->at, length);
+  r->at += length;
+}
+
+void writeToMemory(png_structp png, png_bytep data, png_size_t length) {
+  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + length);
+}
+
+void flushMemory(png_structp) {}
+
+/// The part of an encode a libpng error may jump out of (see decode()). False after an error.
+bool encode(png_structp png, png_infop info, const cv::Mat& image, int compression, std::vector<unsigned char>& out) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_set_write_fn(png, &out, writeToMemory, flushMemory);
+  const int channels = image.channels();
+  const int colour = channels == 1 ? PNG_COLOR_TYPE_GRAY : channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_RGBA;
+  const int bits = image.depth() == CV_16U ? 16 : 8;
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.cols), static_cast<png_uint_32>(image.rows), bits, colour,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_level(png, compression);
+  png_write_info(png, info);
+  if (channels > 1) png_set_bgr(png);  // cv::Mat colour is BGR(A)
+  if (bits == 16) png_set_swap(png);   // host order to PNG's big-endian
+  for (int y = 0; y < image.rows; ++y) png_write_row(png, const_cast<png_bytep>(image.ptr<png_byte>(y)));
+  png_write_end(png, nullptr);
+  return true;
+}
+
 }  // namespace
 
 bool isPngPath(const std::string& path) {
@@ -67,26 +105,62 @@ bool isPngPath(const std::string& path) {
 }
 
 Result<cv::Mat> readPng(const std::string& path) {
-  FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) return fail(path + ": cannot open: " + errnoText(errno));
+  // Read whole and bounded first: a FIFO or a device is refused unread, never waited on.
+  auto bytes = readBoundedFile(path, kMaxPngFileBytes);
+  if (!bytes) return fail(bytes.error());
+  return decodePng(*bytes, path);
+}
+
+Result<cv::Mat> decodePng(std::string_view bytes, const std::string& name) {
   Handlers handlers;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &handlers, onError, onWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
     png_destroy_read_struct(png ? &png : nullptr, nullptr, nullptr);
-    std::fclose(file);
-    return fail(path + ": cannot read PNG (out of memory)");
+    return fail(name + ": cannot read PNG (out of memory)");
   }
-  png_init_io(png, file);
+  MemoryReader reader{bytes, 0};
+  png_set_read_fn(png, &reader, readFromMemory);
   cv::Mat image;
   std::vector<png_bytep> rows;
   std::string sizeError;
   const bool read = decode(png, info, image, rows, sizeError);
   png_destroy_read_struct(&png, &info, nullptr);
-  std::fclose(file);
-  if (!read) return fail(path + ": not a readable PNG (libpng: " + handlers.error + ")");
-  if (!sizeError.empty()) return fail(path + ": image size " + sizeError);
+  if (!read) return fail(name + ": not a readable PNG (libpng: " + handlers.error + ")");
+  if (!sizeError.empty()) return fail(name + ": image size " + sizeError);
   return image;
+}
+
+Result<std::vector<unsigned char>> encodePng(const cv::Mat& image, int compression, const std::string& name) {
+  const int depth = image.depth();
+  const int channels = image.channels();
+  if ((depth != CV_8U && depth != CV_16U) || (channels != 1 && channels != 3 && channels != 4))
+    return fail(name + ": cannot encode PNG: only 8- or 16-bit images of 1, 3 or 4 channels are written");
+  if (image.empty()) return fail(name + ": cannot encode PNG: the image is empty");
+  Handlers handlers;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &handlers, onError, onWarning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_write_struct(png ? &png : nullptr, nullptr);
+    return fail(name + ": cannot encode PNG (out of memory)");
+  }
+  std::vector<unsigned char> out;
+  const bool written = encode(png, info, image, compression, out);
+  png_destroy_write_struct(&png, &info);
+  if (!written) return fail(name + ": cannot encode PNG (libpng: " + handlers.error + ")");
+  return out;
+}
+
+Status writePng(const std::string& path, const cv::Mat& image, int compression) {
+  auto bytes = encodePng(image, compression, path);
+  if (!bytes) return fail(bytes.error());
+  const std::string tmp = path + ".partial";
+  std::error_code ec;
+  std::filesystem::remove(tmp, ec);
+  FLAME_TRY(writeNewFile(tmp, bytes->data(), bytes->size()));
+  Status st = std::filesystem::exists(path, ec) ? replaceDurably(tmp, path) : commitDurably(tmp, path);
+  if (!st) std::filesystem::remove(tmp, ec);
+  return st;
 }
 
 }  // namespace flame::capture

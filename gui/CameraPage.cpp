@@ -22,8 +22,8 @@
 #include <QSplitter>
 #include <QStandardPaths>
 #include <QVBoxLayout>
-#include <opencv2/imgcodecs.hpp>
 
+#include "capture/PngFile.h"
 #include "gui/FeatureBrowser.h"
 #include "gui/FrameView.h"
 #include "gui/HistogramView.h"
@@ -527,15 +527,8 @@ QString CameraPage::snapshot() {
   QDir().mkpath(folder);
   const QString path = QDir(folder).filePath(
       QString("snapshot-%1-%2.png").arg(QDateTime::currentDateTime().toString("yyyyMMdd-hhmmss")).arg(f.info.frameId));
-  bool written = false;
-  try {
-    written = cv::imwrite(path.toStdString(), f.image);
-  } catch (const cv::Exception& e) {
-    emit errorOccurred(path + ": " + QString::fromStdString(e.what()));
-    return {};
-  }
-  if (!written) {
-    emit errorOccurred(path + ": cannot write the snapshot");
+  if (auto st = capture::writePng(path.toStdString(), f.image); !st) {
+    emit errorOccurred(QString::fromStdString(st.error()));
     return {};
   }
   emit message("saved " + path);

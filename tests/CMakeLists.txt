@@ -95,6 +95,7 @@ flame_test_folder(capture
     file_io_test.cpp
     frame_pool_test.cpp
     output_policy_test.cpp
+    png_file_test.cpp
     recording_mutation_test.cpp
     recording_test.cpp
     replay_test.cpp

@@ -108,7 +108,7 @@ const bool registered = registerCommand(
        app.add_option("--dark", a->request.dark,
                       "Dark calibration NAME.fldark (default: estimate the recording's static background)");
        app.add_option("--roi", a->request.roi, "Analyse only x,y,w,h");
-       app.add_option("--mask", a->request.mask, "Analyse only where this image (PNG, …) is nonzero");
+       app.add_option("--mask", a->request.mask, "Analyse only where this PNG image (the frames' size) is nonzero");
        app.add_option("--length", o.runLength, "Frames to select; 0: the whole best clean run")->capture_default_str();
        app.add_option("--first", a->first, "Select from this frame index (overrides the score)");
        app.add_option("--last", a->last, "Select up to this frame index (with --first; default first + length - 1)");

@@ -1,8 +1,9 @@
 // AnalysisRegion: building the analysed region from the whole frame, an ROI or a mask image.
 #include "core/curation/AnalysisRegion.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "capture/PngFile.h"
 
 namespace flame::curation {
 
@@ -59,14 +60,11 @@ Result<AnalysisRegion> AnalysisRegion::fromMask(const cv::Mat& mask, int width, 
 }
 
 Result<AnalysisRegion> AnalysisRegion::loadMask(const std::string& path, int width, int height) {
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    image.release();
-  }
-  if (image.empty()) return fail(path + ": cannot read the mask image (missing, or not an image OpenCV can decode)");
-  return fromMask(image, width, height, path);
+  if (!capture::isPngPath(path))
+    return fail(path + ": a mask is read as PNG (8- or 16-bit, grey or colour; nonzero = analysed): save it as .png");
+  auto image = capture::readPng(path);
+  if (!image) return fail(image.error());
+  return fromMask(*image, width, height, path);
 }
 
 capture::Roi AnalysisRegion::roi() const {

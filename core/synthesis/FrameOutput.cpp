@@ -7,10 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "capture/FileIo.h"
+#include "capture/PngFile.h"
 
 namespace flame::synthesis {
 
@@ -124,8 +124,9 @@ Status FrameOutput::writeRgb(const cv::Mat& rgb) {
     cv::cvtColor(rgb, bgr_, cv::COLOR_RGB2BGR);
     // Encoded in memory and written by a checked write: cv::imwrite leaves the flush of its FILE
     // unchecked, so on a full disk it returned true for 0-byte files.
-    if (!cv::imencode(".png", bgr_, png_)) return fail(tmp_ + name + ": cannot encode PNG");
-    FLAME_TRY(capture::writeNewFile(tmp_ + name, png_.data(), png_.size()));
+    auto png = capture::encodePng(bgr_, 3, tmp_ + name);
+    if (!png) return fail(png.error());
+    FLAME_TRY(capture::writeNewFile(tmp_ + name, png->data(), png->size()));
   }
   ++written_;
   return {};

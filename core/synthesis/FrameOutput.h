@@ -60,7 +60,6 @@ class FrameOutput {
   VideoEncoder video_;
   std::unique_ptr<capture::RecordingWriter> recording_;
   cv::Mat rgb_, bgr_;
-  std::vector<uchar> png_;
   uint64_t written_ = 0;
   bool open_ = false;
 };

@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <limits>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "capture/PngFile.h"
 #include "core/synthesis/Spectrum.h"
 
 namespace flame::synthesis {
@@ -136,8 +136,7 @@ std::pair<double, double> finiteRange(std::initializer_list<const std::vector<do
 Status save(const cv::Mat& img, const std::string& dir, const char* name) {
   const std::string path = dir + "/" + name;
   // The highest zlib level: plots are mostly flat paper, a few milliseconds more make them a third smaller.
-  if (!cv::imwrite(path, img, {cv::IMWRITE_PNG_COMPRESSION, 9})) return fail(path + ": cannot write PNG");
-  return {};
+  return capture::writePng(path, img, 9);
 }
 
 cv::Mat spectra(const EvaluationSeries& s) {

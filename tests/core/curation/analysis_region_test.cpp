@@ -4,6 +4,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <sys/stat.h>
+
 #include "core/curation/AnalysisRegion.h"
 #include "support/TestSupport.h"
 
@@ -44,12 +46,26 @@ TEST(AnalysisRegion, BadMasksNameTheFile) {
   const std::string dir = test::scratchDir();
   auto missing = AnalysisRegion::loadMask(dir + "/nope.png", 64, 48);
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().find(dir + "/nope.png: cannot read"), std::string::npos) << missing.error();
+  EXPECT_EQ(missing.error(), dir + "/nope.png: cannot open: No such file or directory");
 
   test::writeFile(dir + "/text.png", "not an image");
   auto garbage = AnalysisRegion::loadMask(dir + "/text.png", 64, 48);
   ASSERT_FALSE(garbage.ok());
-  EXPECT_NE(garbage.error().find("text.png"), std::string::npos);
+  EXPECT_NE(garbage.error().find(dir + "/text.png: not a readable PNG (libpng: "), std::string::npos)
+      << garbage.error();
+
+  // A FIFO is refused unread (cv::imread opened it and waited for a writer for ever).
+  ASSERT_EQ(::mkfifo((dir + "/fifo.png").c_str(), 0600), 0);
+  auto fifo = AnalysisRegion::loadMask(dir + "/fifo.png", 64, 48);
+  ASSERT_FALSE(fifo.ok());
+  EXPECT_EQ(fifo.error(), dir + "/fifo.png: is not a regular file (a device, FIFO or socket)");
+
+  ASSERT_TRUE(cv::imwrite(dir + "/mask.bmp", cv::Mat(48, 64, CV_8UC1, cv::Scalar(255))));
+  auto bmp = AnalysisRegion::loadMask(dir + "/mask.bmp", 64, 48);
+  ASSERT_FALSE(bmp.ok());
+  EXPECT_EQ(
+      bmp.error(),
+      dir + "/mask.bmp: a mask is read as PNG (8- or 16-bit, grey or colour; nonzero = analysed): save it as .png");
 
   ASSERT_TRUE(cv::imwrite(dir + "/small.png", cv::Mat(10, 10, CV_8UC1, cv::Scalar(255))));
   auto small = AnalysisRegion::loadMask(dir + "/small.png", 64, 48);
