@@ -105,8 +105,8 @@ TEST(PngFile, WritePngReplacesAWholeFileAndAFullDiskKeepsTheOldOne) {
     cv::Mat noise(200, 200, CV_16UC1);
     cv::randu(noise, 0, 65535);
     auto s = capture::writePng(path, noise);
-    const bool named = !s.ok() && s.error().find(path) != std::string::npos &&
-                       s.error().find("file too large") != std::string::npos;
+    const bool named =
+        !s.ok() && s.error().find(path) != std::string::npos && s.error().find("file too large") != std::string::npos;
     _exit(named ? 0 : 1);
   }
   int status = 0;
