@@ -45,6 +45,7 @@ if(ARAVIS_FOUND)
       aravis/ArrivedBytes.cpp
       aravis/DemoCamera.cpp
       aravis/FrameIdUnwrapper.cpp
+      aravis/GvcpClient.cpp
   )
   target_sources(flame_capture PRIVATE ${CAPTURE_ARAVIS})
   target_link_libraries(flame_capture PRIVATE PkgConfig::ARAVIS)

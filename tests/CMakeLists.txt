@@ -101,7 +101,7 @@ flame_test_folder(capture
     replay_test.cpp
     roi_test.cpp
 )
-flame_test_folder(capture/aravis ArrivedBytes_test.cpp FrameIdUnwrapper_test.cpp)
+flame_test_folder(capture/aravis ArrivedBytes_test.cpp FrameIdUnwrapper_test.cpp GvcpClient_test.cpp)
 flame_test_folder(capture/formats PixelFormat_test.cpp)
 flame_test_folder(capture/libcamera LibcameraFormats_test.cpp)
 flame_test_folder(capture/v4l2 FakeV4l2Device.cpp V4l2RealDevice_test.cpp V4l2Source_test.cpp)

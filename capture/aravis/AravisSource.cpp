@@ -12,11 +12,14 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
 #include <ctime>
 #include <initializer_list>
 #include <iostream>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -27,6 +30,7 @@
 #include "capture/aravis/ArrivedBytes.h"
 #include "capture/aravis/DemoCamera.h"
 #include "capture/aravis/FrameIdUnwrapper.h"
+#include "capture/aravis/GvcpClient.h"
 #include "capture/formats/PixelFormat.h"
 
 namespace flame::capture {
@@ -389,6 +393,105 @@ struct AravisSource::Impl {
   Status deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids);
 };
 
+namespace {
+
+/// The IPv4 address of the GigE Vision camera arv_camera_new(name) would open: the one whose
+/// device id, physical id (MAC), address or serial number is `name`, or the first camera for "".
+/// "" when it is not a GigE camera or is not found. Aravis's device list is updated (a discovery,
+/// about 1.5 s) only when it holds no match: arv_camera_new would run that discovery itself, and
+/// then opens from the list it left.
+std::string gigeAddressOf(const std::string& name) {
+  const auto find = [&]() -> std::string {
+    for (unsigned i = 0; i < arv_get_n_devices(); ++i) {
+      const char* protocol = arv_get_device_protocol(i);
+      const char* address = arv_get_device_address(i);
+      if (protocol == nullptr || address == nullptr || std::string(protocol) != "GigEVision") {
+        if (name.empty()) return "";  // the first camera is not a GigE one
+        continue;
+      }
+      for (const char* id :
+           {arv_get_device_id(i), arv_get_device_physical_id(i), address, arv_get_device_serial_nbr(i)})
+        if (name.empty() || (id != nullptr && name == id)) return GvcpClient::isIpv4(address) ? address : "";
+    }
+    return "";
+  };
+  if (std::string found = find(); !found.empty()) return found;
+  arv_update_device_list();
+  return find();
+}
+
+/// What arv_camera_new gave: a camera, or its error.
+struct NewCamera {
+  ArvCamera* camera = nullptr;
+  GError* error = nullptr;
+};
+
+/// arv_camera_new(name), watched. A camera that stops answering while Aravis builds its device
+/// (reading the description, taking control, reading its name) is not noticed by Aravis: each of
+/// its requests waits out 5 x 500 ms of retries and the next is sent all the same, 13-18 s in all
+/// (#17 item 5). So for a GigE camera (named by its address, or found by gigeAddressOf()), Aravis
+/// builds the device on a thread of its own while this one asks the camera for its control register every 250 ms over a
+/// GVCP socket of its own (GvcpClient): once the camera has answered and then leaves 2.5 s of requests unanswered, the
+/// open fails at once, as every later request of Aravis's would, and the thread is left to finish and to release what
+/// it built. A camera that never answered is left to Aravis, whose own error ("device not found") says more. A USB3
+/// Vision camera is opened directly.
+Result<NewCamera> openWatched(const std::string& name, const std::string& uri) {
+  const std::string address = GvcpClient::isIpv4(name) ? name : gigeAddressOf(name);
+  if (address.empty()) {
+    NewCamera n;
+    n.camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &n.error);
+    return n;
+  }
+  auto probe = GvcpClient::open(address, 500);
+  if (!probe) return fail(uri + ": " + probe.error());
+  struct Shared {
+    std::mutex mutex;
+    std::condition_variable done;
+    bool finished = false, abandoned = false;
+    NewCamera result;
+  };
+  auto shared = std::make_shared<Shared>();
+  std::thread([shared, name] {
+    NewCamera n;
+    n.camera = arv_camera_new(name.c_str(), &n.error);
+    std::unique_lock lock(shared->mutex);
+    if (shared->abandoned) {
+      lock.unlock();
+      if (n.camera != nullptr) g_object_unref(n.camera);
+      g_clear_error(&n.error);
+      return;
+    }
+    shared->result = n;
+    shared->finished = true;
+    shared->done.notify_all();
+  }).detach();
+  using Clock = std::chrono::steady_clock;
+  constexpr auto kSilence = std::chrono::milliseconds(2500);
+  std::optional<Clock::time_point> lastAnswer;
+  // Asked at once too, so that a camera that stops in Aravis's first 250 ms has answered before.
+  if (probe->read(GvcpClient::kControlChannelPrivilege); probe->answered()) lastAnswer = Clock::now();
+  for (;;) {
+    {
+      std::unique_lock lock(shared->mutex);
+      if (shared->done.wait_for(lock, std::chrono::milliseconds(250), [&] { return shared->finished; }))
+        return shared->result;
+    }
+    (void)probe->read(GvcpClient::kControlChannelPrivilege);
+    if (probe->answered()) {
+      lastAnswer = Clock::now();
+    } else if (lastAnswer && Clock::now() - *lastAnswer >= kSilence) {
+      std::unique_lock lock(shared->mutex);
+      if (shared->finished) return shared->result;
+      shared->abandoned = true;
+      return fail(uri +
+                  ": the camera stopped answering (no reply to a GVCP request for 2.5 s, while Aravis was opening "
+                  "it); check that it is powered and connected");
+    }
+  }
+}
+
+}  // namespace
+
 AravisSource::AravisSource() : impl_(std::make_unique<Impl>()) {}
 
 AravisSource::~AravisSource() {
@@ -409,7 +512,10 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
 
   GError* err = nullptr;
   std::string name(id);
-  d.camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &err);
+  auto opened = openWatched(name, uri);
+  if (!opened) return fail(opened.error());
+  d.camera = opened->camera;
+  err = opened->error;
   if (d.camera == nullptr && !name.empty()) {
     // Aravis 0.8 finds a camera by its id (VENDOR-[MODEL-]SERIAL), user id, MAC or address, not by
     // its serial number alone, which is what a label on the camera says: look the serial up.

@@ -941,51 +941,55 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 }  // namespace
 
 // #17 item 5: a camera that stops answering while flamectl opens it (SIGSTOP the moment flamectl
-// holds it, seen in its control register) is reported in one line at the first unanswered request
-// after Aravis built the device: it took 48-51 s ("automatic packet size failed (read_register
-// timeout)", then "cannot set pixel format").
-TEST(AravisLoopback, ACameraThatStopsAnsweringWhileBeingOpenedIsReportedAtTheFirstUnansweredRequest) {
+// holds it, seen in its control register) is reported in one line within seconds, inside Aravis's
+// construction or after it: it took 48-51 s ("automatic packet size failed (read_register
+// timeout)", then "cannot set pixel format"), then 13-18 s when the stop landed in arv_camera_new.
+TEST(AravisLoopback, ACameraThatStopsAnsweringWhileBeingOpenedIsReportedWithinSecondsWhereverTheStopLands) {
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
-  ExternalFake fake(0);
-  {
-    std::string error;
-    auto probe = openExternal({}, &error);  // wait until it answers (and let go of it)
-    ASSERT_TRUE(probe) << error;
+  // By address, and by Aravis id (its address then comes from Aravis's device list).
+  for (const std::string uri : {"aravis:127.0.0.1", "aravis:Aravis-Fake-GV01"}) {
+    SCOPED_TRACE(uri);
+    ExternalFake fake(0);
+    {
+      std::string error;
+      auto probe = openExternal({}, &error);  // wait until it answers (and let go of it)
+      ASSERT_TRUE(probe) << error;
+    }
+    flame::test::GvcpClient other;
+    ASSERT_TRUE(flame::test::waitUntil([&] { return other.read(other.kControlChannelPrivilege) == 0u; }, 10))
+        << "the probe did not release the camera";
+    const std::string dir = scratchDir(), out = dir + "/never.flrec", errFile = dir + "/stderr.txt";
+    const pid_t pid = startFlamectl({"record", "--source", uri, "--frames", "20", "--out", out}, errFile);
+    ASSERT_GT(pid, 0);
+    // The moment flamectl takes control: stop the camera (it is still being opened then).
+    const bool held = flame::test::waitUntil(
+        [&] {
+          auto ccp = other.read(other.kControlChannelPrivilege);
+          return ccp && *ccp != 0;
+        },
+        30, 0.002);
+    kill(fake.pid(), SIGSTOP);
+    const auto stoppedAt = std::chrono::steady_clock::now();
+    const int code = exitCodeOf(pid);
+    const double after = secondsSince(stoppedAt);
+    kill(fake.pid(), SIGCONT);
+    ASSERT_TRUE(held) << "flamectl never took control: " << flame::test::readFile(errFile);
+    const std::string err = flame::test::readFile(errFile);
+    std::cout << uri << ": camera stopped while being opened: flamectl exited " << code << " after " << after
+              << " s: " << err;
+    EXPECT_EQ(code, 1) << err;
+    EXPECT_NE(err.find("flamectl: " + uri + ": the camera stopped answering (no reply to a GVCP request for 2.5 s"),
+              std::string::npos)
+        << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    // Once Aravis has built the device, the first unanswered request ends the open (2.8-5.9 s after
+    // the stop). A stop that lands inside Aravis's own construction (arv_camera_new, which takes
+    // control first and then reads the camera's description) is seen by the open's own GVCP probe
+    // after 2.5 s of silence (it cost 13-18.4 s of Aravis's silent retries; 48-51 s before #17).
+    EXPECT_LT(after, 8.0) << "one line within 2.5 s of silence and a request's retries, whatever the moment";
+    EXPECT_FALSE(fs::exists(out));
   }
-  flame::test::GvcpClient other;
-  ASSERT_TRUE(flame::test::waitUntil([&] { return other.read(other.kControlChannelPrivilege) == 0u; }, 10))
-      << "the probe did not release the camera";
-  const std::string dir = scratchDir(), out = dir + "/never.flrec", errFile = dir + "/stderr.txt";
-  const pid_t pid = startFlamectl({"record", "--source", "aravis:127.0.0.1", "--frames", "20", "--out", out}, errFile);
-  ASSERT_GT(pid, 0);
-  // The moment flamectl takes control: stop the camera (it is still being opened then).
-  const bool held = flame::test::waitUntil(
-      [&] {
-        auto ccp = other.read(other.kControlChannelPrivilege);
-        return ccp && *ccp != 0;
-      },
-      30, 0.002);
-  kill(fake.pid(), SIGSTOP);
-  const auto stoppedAt = std::chrono::steady_clock::now();
-  const int code = exitCodeOf(pid);
-  const double after = secondsSince(stoppedAt);
-  kill(fake.pid(), SIGCONT);
-  ASSERT_TRUE(held) << "flamectl never took control: " << flame::test::readFile(errFile);
-  const std::string err = flame::test::readFile(errFile);
-  std::cout << "camera stopped while being opened: flamectl exited " << code << " after " << after << " s: " << err;
-  EXPECT_EQ(code, 1) << err;
-  EXPECT_NE(err.find("flamectl: aravis:127.0.0.1: the camera stopped answering (no reply to a GVCP request for 2.5 s"),
-            std::string::npos)
-      << err;
-  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-  // Once Aravis has built the device, the first unanswered request ends the open (2.8-5.9 s after
-  // the stop). A stop that lands inside Aravis's own construction (arv_camera_new, which takes
-  // control first and then reads the camera's description) costs its silent retries first: 13, 15.5
-  // and 18.4 s were measured. The bound below guards the 48-51 s it took; it is not the few seconds
-  // #17 item 5 asks.
-  EXPECT_LT(after, 30.0) << "one line at the first unanswered request after Aravis built the device";
-  EXPECT_FALSE(fs::exists(out));
 }
 
 // #17 item 16: a camera another controller holds (as a killed flamectl's connection does until the
