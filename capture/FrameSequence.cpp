@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "capture/FileIo.h"
 #include "capture/PngFile.h"
 #include "capture/RecordingReader.h"
 #include "capture/TiffStack.h"
@@ -184,7 +185,15 @@ class FolderSequence : public FrameSequence {
       if (!png) return Error{png.error()};
       out = std::move(*png);
     } else {
-      out = cv::imread(f, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+      // Read whole and bounded first, as every reader does (a FIFO is refused unread).
+      auto bytes = readBoundedFile(f, kMaxPngFileBytes);
+      if (!bytes) return Error{bytes.error()};
+      try {
+        const cv::Mat encoded(1, static_cast<int>(bytes->size()), CV_8UC1, bytes->data());
+        out = cv::imdecode(encoded, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+      } catch (const cv::Exception&) {
+        out.release();
+      }
     }
     if (out.empty()) return fail(f + ": not a readable image");
     if (out.depth() != CV_8U && out.depth() != CV_16U) return fail(f + ": only 8- and 16-bit images are supported");

@@ -3,8 +3,11 @@
 
 #include <csignal>
 #include <cstdlib>
+#include <string>
 
 #include <opencv2/core/utils/logger.hpp>
+
+#include "capture/Limits.h"
 
 namespace flame::capture {
 
@@ -13,6 +16,9 @@ void quietLibraries() {
   // libcamera reads it when its logger first starts; its INFO and WARN lines ("No IPA found")
   // would interleave with flamectl's output.
   setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", /*overwrite=*/0);
+  // OpenCV's image decoders (JPEG, BMP, TIFF frames of an image folder) allocate up to 2^30 pixels
+  // for whatever size a header states; ours stop at the frame cap before allocating.
+  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(kMaxFramePixels).c_str(), /*overwrite=*/0);
   if (!std::getenv("OPENCV_LOG_LEVEL")) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   std::signal(SIGXFSZ, SIG_IGN);
 }

@@ -12,7 +12,10 @@ namespace flame::capture {
 ///  - libcamera (version banner, "No IPA found"): LIBCAMERA_LOG_LEVELS=*:ERROR;
 ///  - OpenCV's own log ("[ WARN:0@0.1] global … imread_ …"): cv::utils::logging level SILENT;
 ///  - libpng: PNGs are decoded by capture/PngFile with handlers of our own (no setting needed).
-/// A level the user set (OPENCV_FFMPEG_LOGLEVEL, LIBCAMERA_LOG_LEVELS, OPENCV_LOG_LEVEL) is kept.
+/// It also bounds OpenCV's other image decoders to kMaxFramePixels (OPENCV_IO_MAX_IMAGE_PIXELS),
+/// read when the first image is decoded.
+/// A value the user set (OPENCV_FFMPEG_LOGLEVEL, LIBCAMERA_LOG_LEVELS, OPENCV_LOG_LEVEL,
+/// OPENCV_IO_MAX_IMAGE_PIXELS) is kept.
 /// Also ignores SIGXFSZ, so that a write past the file-size limit is an error (EFBIG) each writer
 /// reports, not the end of the process.
 void quietLibraries();

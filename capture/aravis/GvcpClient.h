@@ -1,4 +1,5 @@
-// GvcpClient: a GigE Vision control-protocol client of its own, beside Aravis's connection, to ask a camera whether it still answers.
+// GvcpClient: a GigE Vision control-protocol client of its own, beside Aravis's connection, to ask a camera whether it
+// still answers.
 #pragma once
 
 #include <netinet/in.h>
