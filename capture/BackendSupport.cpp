@@ -14,9 +14,10 @@ int64_t hostTimeNs() {
   return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
-std::string formatNumber(double v) {
+std::string formatNumber(double v, int precision) {
   if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
   std::ostringstream s;
+  s.precision(precision);
   s << v;
   return s.str();
 }

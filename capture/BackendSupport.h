@@ -16,8 +16,9 @@ namespace flame::capture {
 int64_t hostTimeNs();
 
 /// A number as user messages show it: whole numbers without an exponent ("1000000", not
-/// "1e+06"), others as the stream prints them ("0.5", "1e-07").
-std::string formatNumber(double v);
+/// "1e+06"), others as the stream prints them with `precision` significant digits ("0.5",
+/// "1e-07"; the feature tree uses 10, so that a camera's float limits are shown as it states them).
+std::string formatNumber(double v, int precision = 6);
 
 /// The refusal of a control value: "URI: WHAT VALUE UNIT is out of range [MIN, MAX] UNIT", then
 /// " NOTE" when given ("(the driver's units)"); with an empty unit, no unit is written.

@@ -4,18 +4,12 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <sstream>
+
+#include "capture/BackendSupport.h"
 
 namespace flame::capture {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 bool parseInteger(std::string_view text, long long& out) {
   const std::string s(text);
@@ -37,9 +31,9 @@ bool parseNumber(std::string_view text, double& out) {
 
 std::string rangeText(const Feature& f) {
   std::string r;
-  if (f.min && f.max) r = "[" + num(*f.min) + ", " + num(*f.max) + "]";
+  if (f.min && f.max) r = "[" + formatNumber(*f.min, 10) + ", " + formatNumber(*f.max, 10) + "]";
   if (f.increment && *f.increment > 0 && f.type == FeatureType::Integer && *f.increment != 1)
-    r += " in steps of " + num(*f.increment);
+    r += " in steps of " + formatNumber(*f.increment, 10);
   if (!f.unit.empty()) r += " " + f.unit;
   return r;
 }

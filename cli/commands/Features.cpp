@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/BackendSupport.h"
 #include "capture/CaptureSource.h"
 #include "capture/Features.h"
 #include "cli/Command.h"
@@ -39,12 +40,6 @@ nlohmann::json toJson(const capture::Feature& f) {
   return j;
 }
 
-std::string num(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
 // "Width  integer RW  512  [16, 2048] step 4 px"
 std::string line(const capture::Feature& f) {
   if (f.type == capture::FeatureType::Category)
@@ -55,8 +50,9 @@ std::string line(const capture::Feature& f) {
     s += "  \"" + f.value + "\"";
   else if (!f.value.empty())
     s += "  " + f.value;
-  if (f.min && f.max) s += "  [" + num(*f.min) + ", " + num(*f.max) + "]";
-  if (f.increment && *f.increment != 1 && f.type == capture::FeatureType::Integer) s += " step " + num(*f.increment);
+  if (f.min && f.max) s += "  [" + capture::formatNumber(*f.min, 10) + ", " + capture::formatNumber(*f.max, 10) + "]";
+  if (f.increment && *f.increment != 1 && f.type == capture::FeatureType::Integer)
+    s += " step " + capture::formatNumber(*f.increment, 10);
   if (!f.unit.empty()) s += " " + f.unit;
   if (!f.entries.empty()) {
     s += "  {";

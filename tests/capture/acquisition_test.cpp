@@ -99,34 +99,8 @@ TEST(Acquisition, PoolExhaustionIsCountedAsPipelineDrops) {
 }
 
 namespace {
-// Notes the id of every frame it is offered, and counts any frame offered after the test said it
-// was removed (removeConsumer() returned).
-class IdLog : public FrameConsumer {
- public:
-  explicit IdLog(std::string name) : name_(std::move(name)) {}
-  std::string name() const override { return name_; }
-  bool offer(const FrameRef& frame) override {
-    if (removed.load()) lateFrames.fetch_add(1);
-    std::lock_guard lock(mutex_);
-    ids_.push_back(frame->info.frameId);
-    return true;
-  }
-  std::vector<uint64_t> ids() const {
-    std::lock_guard lock(mutex_);
-    return ids_;
-  }
-  std::size_t count() const {
-    std::lock_guard lock(mutex_);
-    return ids_.size();
-  }
-  std::atomic<bool> removed{false};
-  std::atomic<uint64_t> lateFrames{0};
-
- private:
-  std::string name_;
-  mutable std::mutex mutex_;
-  std::vector<uint64_t> ids_;
-};
+// test::IdLog notes the id of every frame it is offered, and counts any frame offered after the
+// test said it was removed (removeConsumer() returned).
 
 // True when `part` is a run of consecutive ids that `whole` holds, in the same order, without a gap.
 bool isUnbrokenRunOf(const std::vector<uint64_t>& part, const std::vector<uint64_t>& whole) {
@@ -148,16 +122,16 @@ TEST(Acquisition, ConsumersAddedAndRemovedWhileRunningSeeAnUnbrokenRunAndNothing
   o.loop = true;
   auto src = ReplaySource::open(in, o);
   ASSERT_TRUE(src.ok()) << src.error();
-  IdLog live("live");
+  test::IdLog live("live");
   Acquisition acq(**src);
   ASSERT_TRUE(acq.addConsumer(live));
   ASSERT_TRUE(acq.start().ok());
   ASSERT_TRUE(test::waitUntil([&] { return live.count() >= 10; }, 30.0, 0.001));
   constexpr int kCycles = 40;
-  std::vector<std::unique_ptr<IdLog>> joined;
+  std::vector<std::unique_ptr<test::IdLog>> joined;
   for (int c = 0; c < kCycles; ++c) {
-    joined.push_back(std::make_unique<IdLog>("joined"));
-    IdLog& j = *joined.back();
+    joined.push_back(std::make_unique<test::IdLog>("joined"));
+    test::IdLog& j = *joined.back();
     ASSERT_TRUE(acq.addConsumer(j));
     ASSERT_TRUE(test::waitUntil([&] { return j.count() >= 3; }, 30.0, 0.0005)) << "cycle " << c;
     auto stats = acq.removeConsumer(j);
@@ -188,7 +162,7 @@ TEST(Acquisition, AConsumerAddedTwiceIsOfferedEachFrameOnceAndRemovingAStrangerS
   o.realtime = false;
   auto src = ReplaySource::open(in, o);
   ASSERT_TRUE(src.ok()) << src.error();
-  IdLog log("log"), stranger("stranger");
+  test::IdLog log("log"), stranger("stranger");
   Acquisition acq(**src);
   EXPECT_TRUE(acq.addConsumer(log));
   EXPECT_FALSE(acq.addConsumer(log));
@@ -210,7 +184,7 @@ TEST(Acquisition, EndedSaysNothingWhileTheSourceRunsAndOkAtTheEndOfAReplay) {
   test::writeSyntheticRecording(in, 16, 16, 40, 20.0);
   auto src = ReplaySource::open(in, {});
   ASSERT_TRUE(src.ok()) << src.error();
-  IdLog log("log");
+  test::IdLog log("log");
   Acquisition acq(**src);
   acq.addConsumer(log);
   EXPECT_FALSE(acq.ended().has_value());

@@ -1,11 +1,14 @@
-// Synthetic frames and recordings for tests that must not depend on the fixture simulator, and the
-// frame ids a recording holds.
+// Synthetic frames and recordings for tests that must not depend on the fixture simulator, the
+// frame ids a recording holds, and a consumer that notes the ids it is offered.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <vector>
 
+#include "capture/Acquisition.h"
 #include "capture/Frame.h"
 #include "capture/RecordingWriter.h"
 
@@ -24,5 +27,34 @@ std::vector<uint64_t> recordedIds(const std::string& path);
 
 /// True when `ids` is a non-empty run of consecutive ids (no frame lost between them).
 bool consecutive(const std::vector<uint64_t>& ids);
+
+/// A consumer that notes the id of every frame it is offered, from any thread; set `removed` once
+/// it is taken off an acquisition and `lateFrames` counts the frames offered after that.
+class IdLog : public capture::FrameConsumer {
+ public:
+  explicit IdLog(std::string name = "ids") : name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  bool offer(const capture::FrameRef& frame) override {
+    if (removed.load()) lateFrames.fetch_add(1);
+    std::lock_guard lock(mutex_);
+    ids_.push_back(frame->info.frameId);
+    return true;
+  }
+  std::vector<uint64_t> ids() const {
+    std::lock_guard lock(mutex_);
+    return ids_;
+  }
+  std::size_t count() const {
+    std::lock_guard lock(mutex_);
+    return ids_.size();
+  }
+  std::atomic<bool> removed{false};
+  std::atomic<uint64_t> lateFrames{0};
+
+ private:
+  std::string name_;
+  mutable std::mutex mutex_;
+  std::vector<uint64_t> ids_;
+};
 
 }  // namespace flame::test

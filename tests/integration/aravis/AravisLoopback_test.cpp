@@ -1053,32 +1053,6 @@ TEST(AravisLoopback, ACameraHeldByAnotherControllerIsNamedAndWaitedFor) {
   EXPECT_EQ((*rec)->size(), 5u);
 }
 
-namespace {
-// The live view of the tests below: notes the id of every frame it is offered.
-class LiveIds : public FrameConsumer {
- public:
-  std::string name() const override { return "live"; }
-  bool offer(const FrameRef& frame) override {
-    std::lock_guard lock(mutex_);
-    ids_.push_back(frame->info.frameId);
-    return true;
-  }
-  std::vector<uint64_t> ids() const {
-    std::lock_guard lock(mutex_);
-    return ids_;
-  }
-  std::size_t count() const {
-    std::lock_guard lock(mutex_);
-    return ids_.size();
-  }
-
- private:
-  mutable std::mutex mutex_;
-  std::vector<uint64_t> ids_;
-};
-
-}  // namespace
-
 // The studio's case: the demo camera streams to a live view; record() joins that acquisition and
 // leaves it, without closing or reopening the camera. The live view sees every frame throughout,
 // and the recording is a run of those frames with no gap (its first frame follows one the live
@@ -1091,7 +1065,7 @@ TEST(AravisLoopback, RecordingFromTheLiveDemoCameraLosesNoFrameAtTheSwitchAndLea
   auto opened = openSource(uri);  // the one open: a second of fake:live would find the port taken
   ASSERT_TRUE(opened.ok()) << opened.error();
   CaptureSource& camera = **opened;
-  LiveIds live;
+  flame::test::IdLog live("live");
   Acquisition acquisition(camera);
   acquisition.addConsumer(live);
   ASSERT_TRUE(acquisition.start().ok());
@@ -1157,7 +1131,7 @@ TEST(AravisLoopback, RecordingFromTheLiveDemoCameraLosesNoFrameAtTheSwitchAndLea
   EXPECT_EQ(again->written, 20u);
   EXPECT_FALSE(camera.running());
   EXPECT_TRUE(consecutive(recordedIds(settings.out)));
-  LiveIds relive;
+  flame::test::IdLog relive("live");
   Acquisition second(camera);
   second.addConsumer(relive);
   ASSERT_TRUE(second.start().ok());
@@ -1175,7 +1149,7 @@ TEST(AravisLoopback, RecordingFromAStreamingSourceRefusesOpenTimeSettingsAndAStr
   ASSERT_TRUE(opened.ok()) << opened.error();
   CaptureSource& camera = **opened;
   ASSERT_EQ(camera.info().pixelFormat, "Mono12p");
-  LiveIds live;
+  flame::test::IdLog live("live");
   Acquisition acquisition(camera);
   acquisition.addConsumer(live);
   RecordSettings settings;
