@@ -9,13 +9,13 @@
 
 namespace flame::capture {
 
-namespace {
-
-std::string take(GError*& err) {
-  std::string m = err != nullptr && err->message != nullptr ? err->message : "unknown error";
-  g_clear_error(&err);
-  return m;
+std::string takeMessage(GError*& error) {
+  std::string message = error != nullptr && error->message != nullptr ? error->message : "unknown error";
+  g_clear_error(&error);
+  return message;
 }
+
+namespace {
 
 std::string text(const char* s) { return s != nullptr ? s : ""; }
 
@@ -208,7 +208,7 @@ Result<Feature> writeGenicamFeature(ArvDevice* device, std::string_view name, st
     case FeatureType::Category:
       break;
   }
-  if (err != nullptr) return fail(origin + ": cannot set " + before->name + " to '" + v + "': " + take(err));
+  if (err != nullptr) return fail(origin + ": cannot set " + before->name + " to '" + v + "': " + takeMessage(err));
   return readGenicamFeature(device, name, origin);
 }
 

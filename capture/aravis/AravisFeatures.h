@@ -8,6 +8,7 @@
 #include "capture/Features.h"
 
 typedef struct _ArvDevice ArvDevice;
+typedef struct _GError GError;
 
 namespace flame::capture {
 
@@ -17,6 +18,10 @@ Result<std::vector<Feature>> readGenicamFeatures(ArvDevice* device, const std::s
 
 /// One feature as readGenicamFeatures() lists it (category ""), or an Error naming it.
 Result<Feature> readGenicamFeature(ArvDevice* device, std::string_view name, const std::string& origin);
+
+/// The message of an Aravis error ("unknown error" for none), and the error cleared: the one way the
+/// Aravis backend turns a GError into our text.
+std::string takeMessage(GError*& error);
 
 /// Checks `value` against the feature (checkFeatureValue), writes it through its typed setter
 /// (a command executes), and returns the feature read back.

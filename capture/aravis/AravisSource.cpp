@@ -37,12 +37,6 @@ namespace flame::capture {
 
 namespace {
 
-std::string takeMessage(GError*& error) {
-  std::string message = error != nullptr && error->message != nullptr ? error->message : "unknown error";
-  g_clear_error(&error);
-  return message;
-}
-
 // What an ArvBuffer becomes. Every status but success is a failed frame, as Aravis counts it
 // (aborted too: Aravis aborts a frame still waiting for resends when newer ones crowd it out).
 enum class BufferFate { Deliver, Bad };
