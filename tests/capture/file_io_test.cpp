@@ -1,11 +1,6 @@
 // Durable writes: atomic replace, folder commit, and clear errors that name the file.
 #include <gtest/gtest.h>
 
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <csignal>
 #include <filesystem>
 
 #include "capture/FileIo.h"
@@ -33,22 +28,12 @@ TEST(FileIo, MissingFolderIsNamed) {
 TEST(FileIo, FileSizeLimitFailsCleanlyAndKeepsTheOldFile) {
   const std::string path = test::scratchDir() + "/big.csv";
   ASSERT_TRUE(capture::writeFileAtomic(path, "old\n").ok());
-  // In a child, so the limit and its SIGXFSZ stay there.
-  pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    std::signal(SIGXFSZ, SIG_IGN);
-    rlimit lim{4096, 4096};
-    setrlimit(RLIMIT_FSIZE, &lim);
+  const bool named = test::underFileSizeLimit(4096, [&] {
     auto s = capture::writeFileAtomic(path, std::string(100000, 'x'));
-    const bool named =
-        !s.ok() && s.error().find(path) != std::string::npos && s.error().find("file too large") != std::string::npos;
-    _exit(named ? 0 : 1);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "the error did not name the file and the cause";
+    return !s.ok() && s.error().find(path) != std::string::npos &&
+           s.error().find("file too large") != std::string::npos;
+  });
+  EXPECT_TRUE(named) << "the error did not name the file and the cause";
   EXPECT_EQ(test::readFile(path), "old\n");
   EXPECT_FALSE(fs::exists(path + ".tmp"));
 }

@@ -1,12 +1,8 @@
 // PngFile: libpng encode and decode checked against OpenCV's codec, bounded reads, and checked writes.
 #include <gtest/gtest.h>
 
-#include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <csignal>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
@@ -94,25 +90,15 @@ TEST(PngFile, WritePngReplacesAWholeFileAndAFullDiskKeepsTheOldOne) {
   ASSERT_TRUE(capture::writePng(path, small).ok());
   const std::string before = test::readFile(path);
   EXPECT_EQ(cv::imread(path, cv::IMREAD_UNCHANGED).at<uint16_t>(3, 3), 1234);
-  // In a child, so the file-size limit and its SIGXFSZ stay there: a 16-bit noise image cannot
-  // be compressed below the limit, so the write fails part-way.
-  pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    std::signal(SIGXFSZ, SIG_IGN);
-    rlimit lim{16384, 16384};
-    setrlimit(RLIMIT_FSIZE, &lim);
+  // A 16-bit noise image cannot be compressed below the limit, so the write fails part-way.
+  const bool named = test::underFileSizeLimit(16384, [&] {
     cv::Mat noise(200, 200, CV_16UC1);
     cv::randu(noise, 0, 65535);
     auto s = capture::writePng(path, noise);
-    const bool named =
-        !s.ok() && s.error().find(path) != std::string::npos && s.error().find("file too large") != std::string::npos;
-    _exit(named ? 0 : 1);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "the error did not name the file and the cause";
+    return !s.ok() && s.error().find(path) != std::string::npos &&
+           s.error().find("file too large") != std::string::npos;
+  });
+  EXPECT_TRUE(named) << "the error did not name the file and the cause";
   EXPECT_EQ(test::readFile(path), before) << "the previous PNG was replaced by a short one";
   for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename(), "snap.png") << "left behind";
 }

@@ -40,6 +40,11 @@ RunResult runFlamectl(const std::vector<std::string>& args, double timeoutS = 30
 std::string readFile(const std::string& path);
 void writeFile(const std::string& path, const std::string& content);
 
+/// Runs `body` in a forked child whose file-size limit (RLIMIT_FSIZE) is `bytes`, with SIGXFSZ
+/// ignored, so that a write past it fails with EFBIG, as on a full disk, while the test process
+/// keeps its own limit. True when `body` returned true there.
+bool underFileSizeLimit(unsigned long bytes, const std::function<bool()>& body);
+
 /// True when `program` is found on PATH.
 bool haveProgram(const std::string& program);
 
