@@ -21,6 +21,7 @@ set(CAPTURE_SOURCES
     SourceFactory.cpp
     TiffFile.cpp
     TiffStack.cpp
+    TriggerLedger.cpp
     replay/ReplaySource.cpp
     formats/PixelFormat.cpp
     formats/Unpackers.cpp

@@ -1,6 +1,9 @@
 // CaptureSource defaults: controls a backend does not have are refused with a message saying so.
 #include "capture/CaptureSource.h"
 
+#include <algorithm>
+#include <cctype>
+
 namespace flame::capture {
 
 namespace {
@@ -31,7 +34,42 @@ Status CaptureSource::setPixelFormat(std::string_view name) {
   if (name == info().pixelFormat) return {};
   return unsupported(*this, "the pixel format");
 }
-Status CaptureSource::setTriggerMode(TriggerMode) { return unsupported(*this, "the trigger mode"); }
+std::string TriggerSettings::describe() const {
+  if (mode != TriggerMode::External) return std::string(toString(mode));
+  std::string text = line.empty() ? "the first line" : line;
+  return activation.empty() ? text : text + " " + activation;
+}
+
+Result<TriggerSettings> parseTrigger(std::string_view text, std::string_view option) {
+  std::string lower(text);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  TriggerSettings t;
+  if (lower == "free-run") return t;
+  if (lower == "software") {
+    t.mode = TriggerMode::Software;
+    return t;
+  }
+  const bool name = !text.empty() && text.size() <= 64 && std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
+  if (!name)
+    return fail(std::string(option) + ": '" + std::string(text) +
+                "' is not free-run, software or a trigger line name (Line0, Line1, …)");
+  t.mode = TriggerMode::External;
+  t.line = std::string(text);
+  return t;
+}
+
+// A source without triggers free-runs: asking for that is no error.
+Status CaptureSource::setTrigger(const TriggerSettings& trigger) {
+  if (trigger.mode == TriggerMode::FreeRun && trigger.activation.empty()) return {};
+  return fail(info().uri + ": --trigger " + trigger.describe() + ": this source has no triggers (allowed: free-run)");
+}
+Status CaptureSource::setTriggerMode(TriggerMode mode) {
+  TriggerSettings t;
+  t.mode = mode;
+  return setTrigger(t);
+}
 Status CaptureSource::softwareTrigger() { return unsupported(*this, "a software trigger"); }
 
 Result<std::vector<Feature>> CaptureSource::features() const {

@@ -18,6 +18,24 @@ namespace flame::capture {
 enum class TriggerMode { FreeRun, Software, External };
 std::string_view toString(TriggerMode mode);
 
+/// What starts a frame: the camera's own clock (free-run), a software trigger the host sends, or a
+/// signal on one of the camera's trigger lines, on the edge or level `activation` names.
+struct TriggerSettings {
+  TriggerMode mode = TriggerMode::FreeRun;
+  /// External: the camera's TriggerSource entry ("Line0", "Line1", …); "" takes its first line.
+  std::string line;
+  /// "RisingEdge", "FallingEdge", "AnyEdge", "LevelHigh", …: an entry of the camera's
+  /// TriggerActivation, for a line only; "" leaves the camera's default (rising edge where it has one).
+  std::string activation;
+  /// "free-run", "software", or the line with its activation ("Line0", "Line0 FallingEdge").
+  std::string describe() const;
+  bool operator==(const TriggerSettings&) const = default;
+};
+
+/// `text` as `--trigger` takes it: "free-run", "software" or a line name ("Line0"; the camera's
+/// spelling is matched without regard to case when the trigger is set). Errors name `option`.
+Result<TriggerSettings> parseTrigger(std::string_view text, std::string_view option = "--trigger");
+
 /// A closed interval of a control's allowed values.
 struct Range {
   double min = 0.0;
@@ -38,6 +56,8 @@ struct SourceCapabilities {
   Range gainDb;
   Range frameRate;
   std::vector<TriggerMode> triggerModes;
+  std::vector<std::string> triggerLines;        ///< TriggerSource entries other than Software ("Line0", …)
+  std::vector<std::string> triggerActivations;  ///< TriggerActivation entries; empty when the camera has none
 };
 
 /// What a source is and how it is set now.
@@ -56,6 +76,7 @@ struct SourceInfo {
   double exposureUs = 0.0;
   double gainDb = 0.0;
   std::string calibration;  ///< dark calibration the frames are to be read with, if any
+  TriggerSettings trigger;  ///< as the camera read it back after the last setTrigger() (free-run after open)
 };
 
 /// Counters, monotonically increasing from start(). Readable from any thread.
@@ -110,8 +131,15 @@ class CaptureSource {
   virtual Status setFrameRate(double fps);
   virtual Status setRoi(const Roi& roi);
   virtual Status setPixelFormat(std::string_view name);
-  virtual Status setTriggerMode(TriggerMode mode);
-  /// Fire one frame when the trigger mode is Software.
+  /// Sets what starts a frame (only while stopped). A mode, line or activation the device does not
+  /// offer is refused, naming `--trigger` or `--trigger-activation` and listing what it offers; the
+  /// setting is read back into info().trigger. Sources without triggers accept free-run only.
+  virtual Status setTrigger(const TriggerSettings& trigger);
+  /// setTrigger() with `mode` alone (External: the first line).
+  Status setTriggerMode(TriggerMode mode);
+  /// Asks for one frame when the trigger is Software; may be called while streaming, from the
+  /// control thread. The camera may ignore a trigger that comes while it is still busy with the
+  /// previous one: count the frames against the triggers (capture/TriggerLedger.h).
   virtual Status softwareTrigger();
 
   /// The source's feature tree (capture/Features.h), depth first, each category before what it

@@ -82,6 +82,18 @@ json RecordingInfo::toJson() const {
   j["frames_written"] = framesWritten;
   j["frames_incomplete"] = framesIncomplete;
   j["incomplete_frames"] = incompleteFrames;
+  if (trigger) {
+    const TriggerSettings& t = trigger->settings;
+    json tj = {{"mode", std::string(toString(t.mode))},
+               {"line", t.line.empty() ? json(nullptr) : json(t.line)},
+               {"activation", t.activation.empty() ? json(nullptr) : json(t.activation)}};
+    if (t.mode == TriggerMode::Software) {
+      tj["rate"] = trigger->rate;
+      tj["sent"] = trigger->sent;
+      tj["missed"] = trigger->missed;
+    }
+    j["trigger"] = tj;
+  }
   j["complete"] = complete;
   if (!stopReason.empty()) j["stop_reason"] = stopReason;
   if (!stopDetail.empty()) j["stop_detail"] = stopDetail;
@@ -90,7 +102,7 @@ json RecordingInfo::toJson() const {
 
 bool RecordingInfo::endedEarly() const {
   return !stopReason.empty() && stopReason != kStopFrameCount && stopReason != kStopDuration &&
-         stopReason != kStopEndOfInput;
+         stopReason != kStopEndOfInput && stopReason != kStopTriggersSent;
 }
 
 Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& file) {
@@ -126,6 +138,30 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
     return fail(file + ": unknown fps_clock '" + r.fpsClock + "' (device or host)");
   if (r.incompleteFrames != "keep" && r.incompleteFrames != "drop")
     return fail(file + ": unknown incomplete_frames '" + r.incompleteFrames + "' (keep or drop)");
+  if (auto t = j.find("trigger"); t != j.end() && !t->is_null()) {
+    if (!t->is_object()) return fail(file + ": 'trigger' must be an object");
+    TriggerRecord tr;
+    std::string mode;
+    const std::string where = file + " trigger";
+    if (!get(*t, "mode", mode, err, where) || !get(*t, "line", tr.settings.line, err, where, false) ||
+        !get(*t, "activation", tr.settings.activation, err, where, false) ||
+        !get(*t, "rate", tr.rate, err, where, false) || !get(*t, "sent", tr.sent, err, where, false) ||
+        !get(*t, "missed", tr.missed, err, where, false))
+      return fail(err);
+    if (mode == "free-run") {
+      tr.settings.mode = TriggerMode::FreeRun;
+    } else if (mode == "software") {
+      tr.settings.mode = TriggerMode::Software;
+    } else if (mode == "external") {
+      tr.settings.mode = TriggerMode::External;
+    } else {
+      return fail(where + ": unknown mode '" + mode + "' (free-run, software or external)");
+    }
+    if (!(tr.rate >= 0 && tr.rate <= kMaxFps)) return fail(where + ": rate out of range");
+    if (tr.missed > tr.sent)
+      return fail(where + ": missed " + std::to_string(tr.missed) + " is more than sent " + std::to_string(tr.sent));
+    r.trigger = tr;
+  }
   if (!isSupportedBitDepth(r.bitDepth))
     return fail(file + ": unsupported bit_depth " + std::to_string(r.bitDepth) + " (8, 10, 12 or 16)");
   if (r.width <= 0 || r.height <= 0 || r.width > 65535 || r.height > 65535)

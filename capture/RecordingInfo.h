@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
@@ -19,6 +20,8 @@ inline constexpr int kRecordingFormatVersion = 1;
 inline constexpr const char* kStopInterrupted = "interrupted";  ///< never closed (kill -9, power cut)
 inline constexpr const char* kStopFrameCount = "frame_count";   ///< the --frames limit was reached
 inline constexpr const char* kStopDuration = "duration";        ///< the --seconds limit was reached
+/// software triggers: every trigger of --frames N was sent, and each answered or missed (fewer pages)
+inline constexpr const char* kStopTriggersSent = "triggers_sent";
 inline constexpr const char* kStopEndOfInput = "end_of_input";  ///< the source or the writer's input ran out
 inline constexpr const char* kStopRequested = "requested";      ///< stopped by the user (the studio's Stop)
 inline constexpr const char* kStopSignal = "signal";            ///< SIGINT, SIGTERM or SIGHUP (stop_detail names it)
@@ -26,6 +29,16 @@ inline constexpr const char* kStopCameraLost = "camera_lost";   ///< the source 
 inline constexpr const char* kStopDiskFull = "disk_full";       ///< no space left, or quota exceeded
 inline constexpr const char* kStopFileTooLarge = "file_too_large";  ///< the file-size limit (RLIMIT_FSIZE)
 inline constexpr const char* kStopWriteError = "write_error";       ///< any other write failure
+
+/// recording.json's "trigger": what started the frames; for software triggers, the rate they were
+/// sent at, how many were sent and how many no frame came for (missed, counted in frames_dropped).
+struct TriggerRecord {
+  TriggerSettings settings;
+  double rate = 0.0;  ///< software: triggers per second (0 otherwise)
+  uint64_t sent = 0;
+  uint64_t missed = 0;
+  bool operator==(const TriggerRecord&) const = default;
+};
 
 /// recording.json.
 struct RecordingInfo {
@@ -50,7 +63,10 @@ struct RecordingInfo {
   uint64_t framesWritten = 0;
   uint64_t framesIncomplete = 0;          ///< of the pages written, those whose status is not complete
   std::string incompleteFrames = "keep";  ///< "keep": frames that arrived in part are recorded; "drop": not
-  bool complete = false;                  ///< false until the writer closed the recording cleanly
+  /// What started the frames; absent for sources without triggers (replays) and in files written
+  /// before the field existed, which free-ran.
+  std::optional<TriggerRecord> trigger;
+  bool complete = false;  ///< false until the writer closed the recording cleanly
   /// How the recording ended (stop_reason): one of the kStop… codes below; "" only in a
   /// recording.json written before the field existed.
   std::string stopReason;

@@ -2,6 +2,7 @@
 #include "capture/RecordingSession.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "capture/BackendSupport.h"
+#include "capture/Limits.h"
 #include "capture/OutputPolicy.h"
 
 namespace flame::capture {
@@ -74,6 +76,21 @@ SourceStats since(const SourceStats& now, const SourceStats& base) {
   return s;
 }
 
+bool equalNoCase(const std::string& a, const std::string& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+// `asked` is what the source has: the same mode, and for a line the same line (any, when none was
+// named) and activation (any, when none was asked).
+bool sameTrigger(const TriggerSettings& asked, const TriggerSettings& has) {
+  if (asked.mode != has.mode) return false;
+  if (asked.mode != TriggerMode::External) return true;
+  return (asked.line.empty() || equalNoCase(asked.line, has.line)) &&
+         (asked.activation.empty() || equalNoCase(asked.activation, has.activation));
+}
+
 bool sameValue(double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b)); }
 
 std::string number(double v) {
@@ -96,6 +113,15 @@ Status RecordSettings::check(bool sourceRequired) const {
   if (gainDb && !std::isfinite(*gainDb)) return fail("--gain-db: must be a number");
   if (!(syncSeconds >= 0.0 && syncSeconds <= 86400.0))
     return fail("--sync-seconds: must lie in [0, 86400] (0: no flush by time), got " + formatNumber(syncSeconds));
+  if (triggerRate && !(*triggerRate > 0 && *triggerRate <= kMaxFps))
+    return fail("--trigger-rate: must lie in (0, " + formatNumber(kMaxFps) + "] triggers a second, got " +
+                formatNumber(*triggerRate));
+  if (triggerRate && trigger && trigger->mode != TriggerMode::Software)
+    return fail("--trigger-rate: only with --trigger software (a " + trigger->describe() + " trigger is not sent)");
+  if (trigger && !trigger->activation.empty() && trigger->mode != TriggerMode::External)
+    return fail("--trigger-activation: applies to a trigger line (--trigger Line0, …), not to --trigger " +
+                std::string(toString(trigger->mode)));
+  if (!(triggerTimeoutS > 0 && triggerTimeoutS <= 60)) return fail("trigger timeout: must lie in (0, 60] s");
   if (poolSize < 4) return fail("pool size: at least 4 buffers");
   if (queueDepth < poolSize) return fail("queue depth: must not be smaller than the pool");
   return {};
@@ -107,6 +133,7 @@ Status applyControls(CaptureSource& source, const RecordSettings& s) {
   if (s.fps) FLAME_TRY(source.setFrameRate(*s.fps));
   if (s.exposureUs) FLAME_TRY(source.setExposureUs(*s.exposureUs));
   if (s.gainDb) FLAME_TRY(source.setGainDb(*s.gainDb));
+  if (s.trigger) FLAME_TRY(source.setTrigger(*s.trigger));
   return {};
 }
 
@@ -124,6 +151,8 @@ Status checkStreamingControls(const CaptureSource& source, const RecordSettings&
     return refuse("--exposure-us", number(*s.exposureUs), number(si.exposureUs) + " us");
   if (s.gainDb && !sameValue(*s.gainDb, si.gainDb))
     return refuse("--gain-db", number(*s.gainDb), number(si.gainDb) + " dB");
+  if (s.trigger && !sameTrigger(*s.trigger, si.trigger))
+    return refuse("--trigger", s.trigger->describe(), "trigger " + si.trigger.describe());
   return {};
 }
 
@@ -185,6 +214,18 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
   info.fps = settings.fps ? *settings.fps : si.fps;
   info.incompleteFrames = settings.keepIncomplete ? "keep" : "drop";
   info.calibration = settings.calibration.empty() ? si.calibration : settings.calibration;
+  // Software triggers: the recorder sends them, at the rate asked (else --fps, else the nominal rate).
+  const bool software = si.trigger.mode == TriggerMode::Software;
+  const double triggerRate = settings.triggerRate ? *settings.triggerRate : info.fps;
+  if (software && !(triggerRate > 0))
+    return fail("--trigger-rate: " + settings.source + " reports no frame rate to send its triggers at; give one");
+  if (software) info.fps = triggerRate;  // the rate the frames are asked for
+  if (source.capabilities().triggerModes.size() > 1 || si.trigger.mode != TriggerMode::FreeRun) {
+    TriggerRecord tr;
+    tr.settings = si.trigger;
+    tr.rate = software ? triggerRate : 0.0;
+    info.trigger = tr;
+  }
 
   RecordingWriter writer;
   RecordingOptions ro;
@@ -224,7 +265,17 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
 
   RecordSummary summary;
   summary.source = si;
-  summary.requestedFps = info.fps;
+  // A line trigger's rate is the outside world's: nothing to hold the camera's rate against.
+  summary.requestedFps = si.trigger.mode == TriggerMode::External ? 0.0 : info.fps;
+  summary.trigger = si.trigger;
+  summary.triggerRate = software ? triggerRate : 0.0;
+  TriggerLedger ledger(settings.triggerTimeoutS);
+  // The frames the camera produced since the recorder began: each answers a trigger (received,
+  // whole or not, or lost on the way and counted as a transport or pipeline drop).
+  auto produced = [&] {
+    const SourceStats s = since(source.stats(), base);
+    return s.received + s.dropped();
+  };
   summary.pixelFormatChosen = settings.pixelFormat.empty();
   summary.pixelFormatOnly = source.capabilities().pixelFormats.size() <= 1;
   std::vector<ConsumerStats> left;  // the recorder's and the hooks' counters, once they left a running acquisition
@@ -240,19 +291,50 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
     summary.bytes = writer.bytesWritten();
     summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary.consumers = left.empty() ? acq->consumerStats() : left;
+    summary.triggers = ledger.counts();
   };
   const double limitS = settings.seconds;
   // How it ended, for recording.json (a write error of the writer's own overrides it on close).
   std::string reason = kStopEndOfInput, detail;
   auto lastCheckpoint = t0;
+  using Clock = std::chrono::steady_clock;
+  const auto period =
+      software ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / triggerRate))
+               : Clock::duration::zero();
+  auto nextTrigger = t0;
+  bool triggering = software;  // false once --frames N triggers are sent, or the time is up
+  auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
   while (true) {
-    double remaining =
-        limitS > 0 ? limitS - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() : 0.1;
-    if (limitS > 0 && remaining <= 0) {
+    auto now = Clock::now();
+    const bool timeUp = limitS > 0 && seconds(now - t0) >= limitS;
+    if (software) {
+      ledger.update(produced(), now);
+      if (timeUp) triggering = false;
+      if (triggering && now >= nextTrigger) {
+        if (Status st = source.softwareTrigger(); !st) {
+          summary.ended = st;
+          reason = kStopCameraLost;
+          detail = st.error();
+          break;
+        }
+        ledger.sent(now);
+        // On schedule, t0 + k / rate; a trigger that went out late does not bring on a burst.
+        nextTrigger += period;
+        if (nextTrigger + period < now) nextTrigger = now;
+        if (settings.frames > 0 && ledger.counts().sent >= settings.frames) triggering = false;
+      }
+    }
+    // At the time limit, the triggers sent are given their timeout to be answered.
+    if (timeUp && ledger.counts().pending == 0) {
       reason = kStopDuration;
       break;
     }
-    gate.waitFor(std::min(0.1, remaining > 0 ? remaining : 0.1));
+    now = Clock::now();
+    double wait = 0.1;
+    if (limitS > 0 && !timeUp) wait = std::min(wait, limitS - seconds(now - t0));
+    if (triggering) wait = std::min(wait, seconds(nextTrigger - now));
+    if (ledger.counts().pending > 0) wait = std::min(wait, seconds(ledger.nextDeadline() - now));
+    if (wait > 0) gate.waitFor(wait);
     if (std::optional<Status> end = acq->ended(); end && !*end) {
       summary.ended = *end;
       reason = kStopCameraLost;
@@ -274,11 +356,24 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
     }
     // A replay that ended by itself, short of the limit.
     if (acq->ended() || !source.running()) break;
+    // --frames N software triggers all sent, each answered or missed: fewer frames than N.
+    if (software && !triggering && settings.frames > 0) {
+      ledger.update(produced());
+      if (ledger.counts().pending == 0) {
+        const TriggerCounts c = ledger.counts();
+        reason = kStopTriggersSent;
+        detail = std::to_string(c.sent) + " software triggers sent, " + std::to_string(c.missed) +
+                 " missed (no frame within " + formatNumber(settings.triggerTimeoutS) + " s)";
+        break;
+      }
+    }
     // About once a second recording.json gets the counters so far: a kill -9 leaves them, not zeros.
-    const auto now = std::chrono::steady_clock::now();
+    now = Clock::now();
     if (now - lastCheckpoint >= std::chrono::seconds(1)) {
       lastCheckpoint = now;
-      (void)writer.checkpoint(gate.received(), since(source.stats(), base).dropped() + gate.dropped());
+      const TriggerCounts c = ledger.counts();
+      writer.setTriggerCounts(c.sent, c.missed);
+      (void)writer.checkpoint(gate.received(), since(source.stats(), base).dropped() + gate.dropped() + c.missed);
     }
     if (hooks.progress) {
       fill();
@@ -293,10 +388,17 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
   } else {
     acq->stop();
   }
+  // Every frame is in (the acquisition stopped or the recorder left it): the triggers still
+  // waiting got no frame in the recording.
+  if (software) {
+    ledger.update(produced());
+    ledger.closeOut();
+  }
   fill();
   const SourceStats& ss = summary.sourceStats;
   writer.setStopReason(reason, detail);
-  Status closed = writer.close(gate.received(), ss.dropped() + gate.dropped());
+  writer.setTriggerCounts(summary.triggers.sent, summary.triggers.missed);
+  Status closed = writer.close(gate.received(), ss.dropped() + gate.dropped() + summary.triggers.missed);
   if (!closed && summary.ended.ok()) summary.ended = closed;
   fill();
   summary.stopReason = writer.stopReason();

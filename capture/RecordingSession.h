@@ -11,6 +11,7 @@
 #include "capture/Acquisition.h"
 #include "capture/CaptureSource.h"
 #include "capture/RecordingWriter.h"
+#include "capture/TriggerLedger.h"
 
 namespace flame::capture {
 
@@ -28,6 +29,14 @@ struct RecordSettings {
   std::optional<double> gainDb;
   std::optional<Roi> roi;
   std::string pixelFormat;
+  /// What starts the frames (--trigger, --trigger-activation), set last; unset leaves the source's own.
+  std::optional<TriggerSettings> trigger;
+  /// When the source is in software-trigger mode, the recorder sends the triggers, this many a
+  /// second (--trigger-rate; unset: `fps`, else the source's nominal rate), and with `frames` N it
+  /// sends N. Each frame the camera produces answers the oldest waiting trigger; a trigger with no
+  /// frame for triggerTimeoutS is missed, and counts as a drop (TriggerLedger).
+  std::optional<double> triggerRate;
+  double triggerTimeoutS = 1.0;
   std::string calibration;  ///< dark calibration path noted in recording.json
   bool deflate = false;
   bool overwrite = false;
@@ -65,6 +74,10 @@ struct RecordSummary {
   std::string fpsClock;            ///< "device" or "host"
   bool pixelFormatChosen = false;  ///< no pixel format was asked for: the source chose (the deepest it offers)
   bool pixelFormatOnly = false;    ///< the source offers no other format (a replay, a video): nothing was chosen
+  TriggerSettings trigger;         ///< what started the frames (the source's, read back)
+  double triggerRate = 0.0;        ///< software triggers: the rate they were sent at
+  TriggerCounts
+      triggers;  ///< software triggers sent, answered and missed (every pending one counted missed at the end)
   std::vector<ConsumerStats> consumers;
   double seconds = 0.0;
   uint64_t bytes = 0;
@@ -72,7 +85,7 @@ struct RecordSummary {
   Status ended;
   /// How it ended, as recording.json's stop_reason and stop_detail say (kStop… in RecordingInfo.h).
   std::string stopReason, stopDetail;
-  uint64_t dropped() const { return sourceStats.dropped() + recorderDrops + incompleteDropped; }
+  uint64_t dropped() const { return sourceStats.dropped() + recorderDrops + incompleteDropped + triggers.missed; }
   /// True when the source delivered less than 95 % of the rate asked for.
   bool rateShort() const { return requestedFps > 0 && measuredFps > 0 && measuredFps < 0.95 * requestedFps; }
 };

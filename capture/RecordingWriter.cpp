@@ -391,6 +391,12 @@ void RecordingWriter::setStopReason(std::string reason, std::string detail) {
   stopDetail_ = std::move(detail);
 }
 
+void RecordingWriter::setTriggerCounts(uint64_t sent, uint64_t missed) {
+  if (!info_.trigger) return;
+  info_.trigger->sent = sent;
+  info_.trigger->missed = missed;
+}
+
 Status RecordingWriter::checkpoint(uint64_t framesReceived, uint64_t framesDroppedUpstream) {
   if (!open_) return fail("recording writer: not open");
   info_.framesReceived = std::max<uint64_t>(framesReceived, written_.load() + dropped_.load());

@@ -63,6 +63,9 @@ class RecordingWriter : public FrameConsumer {
   /// RecordingInfo.h), set before close(). A write error of the writer's own overrides it
   /// (disk_full, file_too_large, write_error); without either, close() writes end_of_input.
   void setStopReason(std::string reason, std::string detail = {});
+  /// The software triggers sent and missed so far, for recording.json's "trigger" (which the
+  /// RecordingInfo given to open() must hold); written by the next checkpoint() or close().
+  void setTriggerCounts(uint64_t sent, uint64_t missed);
   /// Rewrites recording.json, still marked incomplete and "interrupted", with the counters so far,
   /// so that a recording whose process is killed holds counts up to its last checkpoint rather
   /// than zeros. Control thread; the session calls it about once a second.

@@ -99,6 +99,7 @@ flame_test_folder(capture
     recording_test.cpp
     replay_test.cpp
     roi_test.cpp
+    trigger_test.cpp
 )
 flame_test_folder(capture/aravis ArrivedBytes_test.cpp FrameIdUnwrapper_test.cpp)
 flame_test_folder(capture/formats PixelFormat_test.cpp)
@@ -149,7 +150,7 @@ flame_test_folder(gui
     screenshot_test.cpp
     workflow_test.cpp
 )
-flame_test_folder(integration/aravis AravisLoopback_test.cpp)
+flame_test_folder(integration/aravis AravisLoopback_test.cpp Triggers_test.cpp)
 flame_test_folder(integration/calibration dark_fixture_test.cpp)
 flame_test_folder(integration/curation curation_accuracy_test.cpp real_footage_test.cpp)
 flame_test_folder(integration/learning learning_accuracy_test.cpp)

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <arv.h>
 
@@ -97,6 +99,46 @@ std::string stringFeature(ArvDevice* device, std::initializer_list<const char*> 
     return maxLength > 0 ? std::string(value, strnlen(value, static_cast<std::size_t>(maxLength))) : std::string(value);
   }
   return std::string();
+}
+
+// The available entries of an enumeration feature ("TriggerSource"); empty when the camera lacks it.
+std::vector<std::string> enumEntries(ArvCamera* camera, const char* feature) {
+  std::vector<std::string> out;
+  if (!arv_camera_is_feature_available(camera, feature, nullptr)) return out;
+  GError* err = nullptr;
+  guint n = 0;
+  const char** names = arv_camera_dup_available_enumerations_as_strings(camera, feature, &n, &err);
+  g_clear_error(&err);
+  for (guint i = 0; names != nullptr && i < n; ++i)
+    if (names[i] != nullptr) out.emplace_back(names[i]);
+  g_free(names);
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& i : items) out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+
+// The entry of `items` equal to `name` without regard to case ("line0" finds "Line0").
+const std::string* findNoCase(const std::vector<std::string>& items, const std::string& name) {
+  for (const std::string& i : items)
+    if (i.size() == name.size() && std::equal(i.begin(), i.end(), name.begin(), [](char a, char b) {
+          return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+        }))
+      return &i;
+  return nullptr;
+}
+
+// A string or enumeration feature's value, copied at once; "" when absent or unreadable.
+std::string stringValue(ArvCamera* camera, const char* feature) {
+  if (!arv_camera_is_feature_available(camera, feature, nullptr)) return {};
+  GError* err = nullptr;
+  const char* value = arv_camera_get_string(camera, feature, &err);
+  std::string out = err == nullptr && value != nullptr ? value : "";
+  g_clear_error(&err);
+  return out;
 }
 
 bool isOurFormat(const char* name) {
@@ -309,6 +351,22 @@ struct AravisSource::Impl {
     info.exposureUs = exposure;
     info.gainDb = gain;
     info.fps = fps;
+  }
+
+  // What starts a frame now, as the camera reads it (the trigger selector as left by
+  // arv_camera_set_trigger: FrameStart where the camera has it). Control thread only.
+  TriggerSettings readTrigger() const {
+    TriggerSettings t;
+    if (stringValue(camera, "TriggerMode") != "On") return t;
+    const std::string source = stringValue(camera, "TriggerSource");
+    if (source == "Software") {
+      t.mode = TriggerMode::Software;
+      return t;
+    }
+    t.mode = TriggerMode::External;
+    t.line = source;
+    t.activation = stringValue(camera, "TriggerActivation");
+    return t;
   }
 
   Status refuseWhileRunning(const char* what) const {
@@ -605,16 +663,12 @@ SourceCapabilities AravisSource::capabilities() const {
   }
   caps.triggerModes.push_back(TriggerMode::FreeRun);
   if (arv_camera_is_software_trigger_supported(d.camera, nullptr)) caps.triggerModes.push_back(TriggerMode::Software);
-  guint nSources = 0;
-  const char** sources = arv_camera_dup_available_trigger_sources(d.camera, &nSources, &err);
-  g_clear_error(&err);
-  for (guint i = 0; sources != nullptr && i < nSources; ++i) {
-    if (std::string_view(sources[i]).starts_with("Line")) {
-      caps.triggerModes.push_back(TriggerMode::External);
-      break;
-    }
+  for (const std::string& source : enumEntries(d.camera, "TriggerSource"))
+    if (source != "Software") caps.triggerLines.push_back(source);
+  if (!caps.triggerLines.empty()) {
+    caps.triggerModes.push_back(TriggerMode::External);
+    caps.triggerActivations = enumEntries(d.camera, "TriggerActivation");
   }
-  g_free(sources);
   return caps;
 }
 
@@ -655,6 +709,12 @@ Result<Feature> AravisSource::setFeature(std::string_view name, std::string_view
   if (!d.unanswered.empty()) return d.stoppedAnswering();
   auto f = writeGenicamFeature(d.device, name, value, d.uri);
   if (f) d.refreshInfo();
+  if (f && name.starts_with("Trigger")) {  // TriggerMode=On from the feature browser: info() follows
+    const TriggerSettings t = d.readTrigger();
+    std::lock_guard lock(d.infoMutex);
+    d.trigger = t.mode;
+    d.info.trigger = t;
+  }
   return f;
 }
 
@@ -735,40 +795,82 @@ Status AravisSource::setPixelFormat(std::string_view name) {
   return {};
 }
 
-Status AravisSource::setTriggerMode(TriggerMode mode) {
+Status AravisSource::setTrigger(const TriggerSettings& want) {
   Impl& d = *impl_;
   if (!d.unanswered.empty()) return d.stoppedAnswering();
-  FLAME_TRY(d.refuseWhileRunning("the trigger mode"));
+  FLAME_TRY(d.refuseWhileRunning("the trigger"));
+  // Everything is checked before anything is written: a refused setting leaves the camera as it was.
+  const std::vector<std::string> sources = enumEntries(d.camera, "TriggerSource");
+  const bool software = arv_camera_is_software_trigger_supported(d.camera, nullptr) &&
+                        std::find(sources.begin(), sources.end(), "Software") != sources.end();
+  std::vector<std::string> lines;
+  for (const std::string& s : sources)
+    if (s != "Software") lines.push_back(s);
+  std::string allowed = "free-run";
+  if (software) allowed += ", software";
+  for (const std::string& l : lines) allowed += ", " + l;
+  TriggerSettings t = want;
+  if (!t.activation.empty() && t.mode != TriggerMode::External)
+    return d.error("--trigger-activation " + t.activation + ": applies to a trigger line, not to --trigger " +
+                   std::string(toString(t.mode)));
+  if (t.mode == TriggerMode::Software && !software)
+    return d.error("--trigger software: the camera has no software trigger (allowed: " + allowed + ")");
+  if (t.mode == TriggerMode::External) {
+    if (lines.empty())
+      return d.error("--trigger " + t.describe() + ": the camera has no trigger line (allowed: " + allowed + ")");
+    if (t.line.empty()) {
+      t.line = lines.front();
+    } else {
+      const std::string* match = findNoCase(lines, t.line);
+      if (match == nullptr)
+        return d.error("--trigger " + t.line + ": not one of the camera's trigger sources (allowed: " + allowed + ")");
+      t.line = *match;
+    }
+    if (!t.activation.empty()) {
+      const std::vector<std::string> activations = enumEntries(d.camera, "TriggerActivation");
+      if (activations.empty())
+        return d.error("--trigger-activation " + t.activation + ": the camera has no TriggerActivation feature");
+      const std::string* match = findNoCase(activations, t.activation);
+      if (match == nullptr)
+        return d.error("--trigger-activation " + t.activation + ": not offered (allowed: " + joined(activations) + ")");
+      t.activation = *match;
+    }
+  }
   GError* err = nullptr;
-  switch (mode) {
+  switch (t.mode) {
     case TriggerMode::FreeRun:
       if (arv_camera_is_feature_available(d.camera, "TriggerMode", nullptr)) arv_camera_clear_triggers(d.camera, &err);
       break;
     case TriggerMode::Software:
-      if (!arv_camera_is_software_trigger_supported(d.camera, nullptr))
-        return d.error("trigger mode software is not supported (allowed: free-run" +
-                       std::string(capabilities().triggerModes.size() > 1 ? ", external" : "") + ")");
       arv_camera_set_trigger(d.camera, "Software", &err);
       break;
-    case TriggerMode::External: {
-      guint n = 0;
-      const char** sources = arv_camera_dup_available_trigger_sources(d.camera, &n, &err);
-      g_clear_error(&err);
-      std::string line;
-      for (guint i = 0; sources != nullptr && i < n; ++i)
-        if (line.empty() && std::string_view(sources[i]).starts_with("Line")) line = sources[i];
-      g_free(sources);
-      if (line.empty()) return d.error("trigger mode external is not supported: the camera has no trigger line");
-      arv_camera_set_trigger(d.camera, line.c_str(), &err);
+    case TriggerMode::External:
+      arv_camera_set_trigger(d.camera, t.line.c_str(), &err);
+      if (err == nullptr && !t.activation.empty())
+        arv_camera_set_string(d.camera, "TriggerActivation", t.activation.c_str(), &err);
       break;
-    }
   }
-  if (err != nullptr)
-    return d.error("cannot set trigger mode " + std::string(toString(mode)) + ": " + takeMessage(err));
+  if (err != nullptr) {
+    const bool silent = isTimeout(err);
+    const std::string why = err->message != nullptr ? err->message : "unknown error";
+    if (silent) {
+      d.answered(err, "setting the trigger");
+      return d.stoppedAnswering();
+    }
+    g_clear_error(&err);
+    return d.error("cannot set --trigger " + t.describe() + ": " + why);
+  }
+  const TriggerSettings got = d.readTrigger();
   {
     std::lock_guard lock(d.infoMutex);
-    d.trigger = mode;
+    d.trigger = got.mode;
+    d.info.trigger = got;
   }
+  const bool same = got.mode == t.mode && (t.mode != TriggerMode::External || got.line == t.line) &&
+                    (t.activation.empty() || got.activation == t.activation);
+  if (!same)
+    return d.error("--trigger " + t.describe() + ": the camera reads back " + got.describe() +
+                   " (TriggerMode, TriggerSource, TriggerActivation)");
   d.refreshInfo();
   return {};
 }

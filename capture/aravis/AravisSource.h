@@ -83,7 +83,7 @@ class AravisSource : public CaptureSource {
   Status setFrameRate(double fps) override;
   Status setRoi(const Roi& roi) override;
   Status setPixelFormat(std::string_view name) override;
-  Status setTriggerMode(TriggerMode mode) override;
+  Status setTrigger(const TriggerSettings& trigger) override;
   Status softwareTrigger() override;
   /// The camera's GenICam node map (capture/aravis/AravisFeatures.h). Writes go through the
   /// feature's typed setter and are read back; exposure, gain, rate and ROI shown by info() follow.

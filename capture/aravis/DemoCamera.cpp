@@ -208,6 +208,10 @@ Result<std::unique_ptr<DemoCamera>> DemoCamera::start(const DemoOptions& options
                                  findPixelFormat(options.pixelFormat)->pfnc);
   arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_ACQUISITION_FRAME_PERIOD_US,
                                  static_cast<guint32>(std::lround(1e6 / options.fps)));
+  // In trigger mode the fake looks at its software-trigger latch once a slot of 1/frequency s (25
+  // Hz by Aravis's default): four slots a frame period answer a trigger within a quarter of a
+  // frame, and triggers that come faster than that share a slot, and a frame (a missed trigger).
+  arv_fake_camera_set_trigger_frequency(fake, 4.0 * options.fps);
   {
     std::lock_guard lock(demo->fillMutex_);
     demo->attached_ = true;

@@ -41,7 +41,10 @@ struct DemoOptions {
 /// studio still works out of the box. Clients reach it through the real Aravis backend at
 /// address(), which checks that the camera answering there is this one: its serial is the name, and
 /// its GigE Vision user-defined name a token of this instance (token()), so that two demo cameras
-/// started at the same instant (two studios) cannot answer for each other either. The fill
+/// started at the same instant (two studios) cannot answer for each other either. In trigger mode
+/// it takes a software trigger (TriggerSource Software) within a quarter of a frame period (the
+/// fake checks its trigger latch four times a period), or waits for Line0, which nothing drives; two
+/// triggers within one such check give one frame, as a real camera ignores a trigger while busy. The fill
 /// pattern runs on the fake camera's thread; the counters may be read from any thread.
 class DemoCamera {
  public:

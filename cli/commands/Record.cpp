@@ -36,6 +36,9 @@ struct RecordArgs {
   std::string roi;
   double fps = 0, exposure = 0, gain = 0;
   bool haveFps = false, haveExposure = false, haveGain = false;
+  std::string trigger, activation;
+  double triggerRate = 0;
+  bool haveTrigger = false, haveTriggerRate = false;
   bool fast = false;
   bool json = false;
   std::string incomplete = "keep";
@@ -51,6 +54,18 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (a.haveExposure) a.s.exposureUs = a.exposure;
   if (a.haveGain) a.s.gainDb = a.gain;
   a.s.realtime = !a.fast;
+  if (a.haveTrigger) {
+    auto t = capture::parseTrigger(a.trigger, "--trigger");
+    if (!t) return reportError(t.error(), kUsageError);
+    t->activation = a.activation;
+    a.s.trigger = *t;
+  } else if (!a.activation.empty()) {
+    return reportError("--trigger-activation: needs --trigger LINE (the line it applies to)", kUsageError);
+  }
+  if (a.haveTriggerRate) {
+    if (!a.s.trigger) return reportError("--trigger-rate: only with --trigger software", kUsageError);
+    a.s.triggerRate = a.triggerRate;
+  }
   if (a.incomplete != "keep" && a.incomplete != "drop")
     return reportError("--incomplete: '" + a.incomplete + "' is neither keep nor drop", kUsageError);
   a.s.keepIncomplete = a.incomplete == "keep";
@@ -96,23 +111,40 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
                         {"fps_requested", r.requestedFps},
                         {"fps_measured", r.measuredFps > 0 ? nlohmann::json(r.measuredFps) : nlohmann::json(nullptr)},
                         {"fps_clock", r.fpsClock.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.fpsClock)},
+                        {"trigger", r.trigger.describe()},
                         {"seconds", r.seconds},
                         {"bytes", r.bytes},
                         {"stop_reason", r.stopReason},
                         {"ok", r.ended.ok()}};
     if (!r.stopDetail.empty()) j["stop_detail"] = r.stopDetail;
     if (!r.ended) j["error"] = r.ended.error();
+    if (r.trigger.mode == capture::TriggerMode::Software)
+      j["triggers"] = {{"rate", r.triggerRate},
+                       {"sent", r.triggers.sent},
+                       {"answered", r.triggers.answered},
+                       {"missed", r.triggers.missed}};
     std::printf("%s\n", j.dump(2).c_str());
   } else if (!g.quiet) {
     std::printf("recorded %s from %s\n", a.s.out.c_str(), r.source.uri.c_str());
     std::printf("pixel format %s, %d-bit (%s)\n", r.source.pixelFormat.c_str(), r.source.bitDepth, formatNote.c_str());
     std::printf(
-        "received %llu, written %llu, dropped %llu (transport %llu, pipeline %llu, recorder %llu, incomplete %llu), "
+        "received %llu, written %llu, dropped %llu (transport %llu, pipeline %llu, recorder %llu, incomplete %llu%s), "
         "incomplete %llu kept\n",
         static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.written),
         static_cast<unsigned long long>(r.dropped()), static_cast<unsigned long long>(st.droppedTransport),
         static_cast<unsigned long long>(st.droppedPipeline), static_cast<unsigned long long>(r.recorderDrops),
-        static_cast<unsigned long long>(r.incompleteDropped), static_cast<unsigned long long>(r.incomplete));
+        static_cast<unsigned long long>(r.incompleteDropped),
+        r.trigger.mode == capture::TriggerMode::Software
+            ? (", missed triggers " + std::to_string(r.triggers.missed)).c_str()
+            : "",
+        static_cast<unsigned long long>(r.incomplete));
+    if (r.trigger.mode == capture::TriggerMode::Software)
+      std::printf("trigger software: %llu sent at %g Hz, %llu answered by a frame, %llu missed\n",
+                  static_cast<unsigned long long>(r.triggers.sent), r.triggerRate,
+                  static_cast<unsigned long long>(r.triggers.answered),
+                  static_cast<unsigned long long>(r.triggers.missed));
+    else if (r.trigger.mode == capture::TriggerMode::External)
+      std::printf("trigger %s: frames started by the line\n", r.trigger.describe().c_str());
     if (r.measuredFps > 0)
       std::printf("%.1f fps measured (%s clock), %g fps requested\n", r.measuredFps, r.fpsClock.c_str(),
                   r.requestedFps);
@@ -150,6 +182,16 @@ const bool registered = registerCommand(
        app.add_option("--pixel-format", a->s.pixelFormat,
                       "Pixel format (Mono12p, Mono16, Y12P, …); default: the deepest the camera offers, packed where "
                       "that saves bandwidth");
+       app.add_option("--trigger", a->trigger,
+                      "What starts a frame: free-run, software (flamectl sends the triggers) or a trigger line the "
+                      "camera lists in TriggerSource (Line0, Line1, …); default: free-run")
+           ->each([a](const std::string&) { a->haveTrigger = true; });
+       app.add_option("--trigger-activation", a->activation,
+                      "With --trigger LINE: RisingEdge, FallingEdge, … as the camera's TriggerActivation offers");
+       app.add_option("--trigger-rate", a->triggerRate,
+                      "With --trigger software: triggers a second (default: --fps, else the camera's rate); with "
+                      "--frames N, N triggers are sent, and one with no frame within 1 s counts as dropped")
+           ->each([a](const std::string&) { a->haveTriggerRate = true; });
        app.add_option("--incomplete", a->incomplete,
                       "Frames that arrived in part: keep (recorded with their missing lines; the default) or drop");
        app.add_option("--dark", a->s.calibration, "Dark calibration to note in recording.json");
