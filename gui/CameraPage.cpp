@@ -1,6 +1,7 @@
 // CameraPage: the studio's camera page — pick a source, set it up, watch it live, record it.
 #include "gui/CameraPage.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <QCheckBox>
@@ -133,6 +134,33 @@ void CameraPage::buildUi() {
   form->addRow(applyButton_);
   side->addWidget(controlBox);
 
+  auto* triggerBox = new QGroupBox("Trigger");
+  auto* triggerForm = new QFormLayout(triggerBox);
+  triggerMode_ = new QComboBox;
+  triggerMode_->setObjectName("triggerMode");
+  triggerMode_->setToolTip(
+      "What starts a frame: the camera's clock (free-run), the Trigger button and the "
+      "recorder (software), or one of the camera's trigger lines");
+  triggerForm->addRow("Mode", triggerMode_);
+  triggerActivation_ = new QComboBox;
+  triggerActivation_->setObjectName("triggerActivation");
+  triggerActivation_->setToolTip("The edge or level of the line that starts a frame (the camera's TriggerActivation)");
+  triggerForm->addRow("Activation", triggerActivation_);
+  triggerRate_ = new QDoubleSpinBox;
+  triggerRate_->setObjectName("triggerRate");
+  triggerRate_->setRange(0.1, 1000.0);
+  triggerRate_->setValue(10.0);
+  triggerRate_->setSuffix(" Hz");
+  triggerRate_->setToolTip(
+      "Software trigger: the rate Record sends triggers at (with a frame count N, it sends N; a trigger "
+      "with no frame within 1 s counts as dropped)");
+  triggerForm->addRow("Record rate", triggerRate_);
+  softwareTrigger_ = new QPushButton("Trigger");
+  softwareTrigger_->setObjectName("softwareTrigger");
+  softwareTrigger_->setToolTip("Send one software trigger: the camera takes one frame");
+  triggerForm->addRow(softwareTrigger_);
+  side->addWidget(triggerBox);
+
   auto* displayBox = new QGroupBox("Display");
   auto* displayLayout = new QVBoxLayout(displayBox);
   auto* rangeRow = new QHBoxLayout;
@@ -239,6 +267,9 @@ void CameraPage::buildUi() {
   connect(replayButton_, &QPushButton::clicked, this, &CameraPage::chooseReplay);
   connect(liveButton_, &QPushButton::clicked, this, [this](bool on) { setLive(on); });
   connect(applyButton_, &QPushButton::clicked, this, &CameraPage::applyControls);
+  connect(triggerMode_, &QComboBox::activated, this, [this] { applyTrigger(); });
+  connect(triggerActivation_, &QComboBox::activated, this, [this] { applyTrigger(); });
+  connect(softwareTrigger_, &QPushButton::clicked, this, [this] { controller_->requestSoftwareTrigger(); });
   connect(autoStretch_, &QCheckBox::toggled, this, &CameraPage::updateRange);
   connect(low_, &QSpinBox::valueChanged, this, &CameraPage::updateRange);
   connect(high_, &QSpinBox::valueChanged, this, &CameraPage::updateRange);
@@ -369,6 +400,40 @@ void CameraPage::showSource(const QString& uri) {
   applyButton_->setEnabled(exposure_->isEnabled() || gain_->isEnabled() || frameRate_->isEnabled() || roi ||
                            pixelFormat_->isEnabled());
   high_->setMaximum((1 << info.bitDepth) - 1);
+
+  // The trigger: free-run, software where offered, the camera's lines; the source's own selected.
+  trigger_ = info.trigger;
+  {
+    const QSignalBlocker b1(triggerMode_), b2(triggerActivation_);
+    triggerMode_->clear();
+    triggerMode_->addItem("free-run");
+    if (std::find(caps.triggerModes.begin(), caps.triggerModes.end(), capture::TriggerMode::Software) !=
+        caps.triggerModes.end())
+      triggerMode_->addItem("software");
+    for (const auto& line : caps.triggerLines) triggerMode_->addItem(QString::fromStdString(line));
+    const QString current = trigger_.mode == capture::TriggerMode::External
+                                ? QString::fromStdString(trigger_.line)
+                                : QString::fromStdString(std::string(capture::toString(trigger_.mode)));
+    triggerMode_->setCurrentIndex(std::max(0, triggerMode_->findText(current)));
+    triggerActivation_->clear();
+    for (const auto& a : caps.triggerActivations) triggerActivation_->addItem(QString::fromStdString(a));
+    if (!trigger_.activation.empty())
+      triggerActivation_->setCurrentIndex(
+          std::max(0, triggerActivation_->findText(QString::fromStdString(trigger_.activation))));
+  }
+  updateButtons();
+}
+
+void CameraPage::applyTrigger() {
+  const QString text = triggerMode_->currentText();
+  auto parsed = capture::parseTrigger(text.toStdString(), "trigger");
+  if (!parsed) {
+    emit errorOccurred(QString::fromStdString(parsed.error()));
+    return;
+  }
+  if (parsed->mode == capture::TriggerMode::External && triggerActivation_->count() > 0)
+    parsed->activation = triggerActivation_->currentText().toStdString();
+  controller_->requestTrigger(*parsed);
 }
 
 void CameraPage::applyControls() {
@@ -411,11 +476,17 @@ void CameraPage::onFrameReady() {
 void CameraPage::onStats() {
   const SourceSnapshot s = controller_->snapshot();
   if (s.recording) return;
-  counters_->setText(QString("%1 fps · received %2\ndropped %3 · incomplete %4")
-                         .arg(s.fps, 0, 'f', 1)
-                         .arg(s.stats.received)
-                         .arg(s.stats.dropped())
-                         .arg(s.stats.incomplete));
+  QString text = QString("%1 fps · received %2\ndropped %3 · incomplete %4")
+                     .arg(s.fps, 0, 'f', 1)
+                     .arg(s.stats.received)
+                     .arg(s.stats.dropped())
+                     .arg(s.stats.incomplete);
+  if (s.info.trigger.mode == capture::TriggerMode::Software)
+    text += QString("\ntriggers sent %1 · frames %2 · missed %3")
+                .arg(s.triggers.sent)
+                .arg(s.triggers.answered)
+                .arg(s.triggers.missed);
+  counters_->setText(text);
 }
 
 void CameraPage::startRecording() {
@@ -451,6 +522,8 @@ void CameraPage::startRecording() {
   if (gain_->isEnabled() && std::abs(gain_->value() - snap.info.gainDb) > 1e-3) s.gainDb = gain_->value();
   if (frameRate_->isEnabled() && std::abs(frameRate_->value() - snap.info.fps) > 1e-3) s.fps = frameRate_->value();
   if (!session_.dark().isEmpty()) s.calibration = session_.dark().toStdString();
+  // Software trigger: the recorder sends the triggers, at the Record rate.
+  if (trigger_.mode == capture::TriggerMode::Software) s.triggerRate = triggerRate_->value();
   if (Status st = s.check(); !st) {
     emit errorOccurred(QString::fromStdString(st.error()));
     return;
@@ -480,11 +553,17 @@ void CameraPage::onRecordProgress() {
   const double rate = s.record.seconds > 0 ? static_cast<double>(s.record.bytes) / 1e6 / s.record.seconds : 0.0;
   recordStatus_->setText(
       QString("● %1 s · %2 frames · %3 MB/s").arg(seconds, 0, 'f', 1).arg(s.record.written).arg(rate, 0, 'f', 1));
-  counters_->setText(QString("received %1\ndropped %2 (recorder %3) · incomplete %4")
-                         .arg(s.stats.received)
-                         .arg(s.stats.dropped() + s.record.recorderDrops)
-                         .arg(s.record.recorderDrops)
-                         .arg(s.stats.incomplete));
+  QString text = QString("received %1\ndropped %2 (recorder %3) · incomplete %4")
+                     .arg(s.stats.received)
+                     .arg(s.stats.dropped() + s.record.recorderDrops + s.record.triggers.missed)
+                     .arg(s.record.recorderDrops)
+                     .arg(s.stats.incomplete);
+  if (s.record.trigger.mode == capture::TriggerMode::Software)
+    text += QString("\ntriggers sent %1 · frames %2 · missed %3")
+                .arg(s.record.triggers.sent)
+                .arg(s.record.triggers.answered)
+                .arg(s.record.triggers.missed);
+  counters_->setText(text);
 }
 
 void CameraPage::onRecordFinished(bool ok, const QString& finished) {
@@ -551,6 +630,12 @@ void CameraPage::updateButtons() {
   devices_->setEnabled(!recording_);
   replayButton_->setEnabled(!recording_);
   features_->setEditable(!recording_);  // a set would wait for the recording's end
+  const bool software = trigger_.mode == capture::TriggerMode::Software;
+  triggerMode_->setEnabled(!recording_ && triggerMode_->count() > 1);
+  triggerActivation_->setEnabled(!recording_ && trigger_.mode == capture::TriggerMode::External &&
+                                 triggerActivation_->count() > 0);
+  triggerRate_->setEnabled(software && !recording_);
+  softwareTrigger_->setEnabled(software && live_ && !recording_);  // while recording, the recorder triggers
 }
 
 void CameraPage::setRecordFolder(const QString& folder) { folder_->setText(folder); }
@@ -569,6 +654,7 @@ void CameraPage::saveSettings(QSettings& settings) const {
   settings.setValue("camera/recordName", name_->text());
   settings.setValue("camera/recordFrames", frames_->value());
   settings.setValue("camera/keepIncomplete", keepIncomplete_->isChecked());
+  settings.setValue("camera/triggerRate", triggerRate_->value());
 }
 
 void CameraPage::loadSettings(const QSettings& settings) {
@@ -584,6 +670,7 @@ void CameraPage::loadSettings(const QSettings& settings) {
   name_->setText(settings.value("camera/recordName", name_->text()).toString());
   frames_->setValue(settings.value("camera/recordFrames", frames_->value()).toInt());
   keepIncomplete_->setChecked(settings.value("camera/keepIncomplete", true).toBool());
+  triggerRate_->setValue(settings.value("camera/triggerRate", triggerRate_->value()).toDouble());
   updateRange();
 }
 

@@ -87,6 +87,8 @@ class CameraPage : public QWidget {
   void applyControls();
   void updateRange();
   void chooseReplay();
+  /// The trigger the Trigger and Activation boxes say, sent to the controller.
+  void applyTrigger();
   void updateButtons();
 
   StudioSession& session_;
@@ -104,6 +106,10 @@ class CameraPage : public QWidget {
   QSpinBox* roi_[4] = {};
   QComboBox* pixelFormat_ = nullptr;
   QPushButton* applyButton_ = nullptr;
+  QComboBox* triggerMode_ = nullptr;
+  QComboBox* triggerActivation_ = nullptr;
+  QDoubleSpinBox* triggerRate_ = nullptr;
+  QPushButton* softwareTrigger_ = nullptr;
   QCheckBox* autoStretch_ = nullptr;
   QSpinBox* low_ = nullptr;
   QSpinBox* high_ = nullptr;
@@ -125,6 +131,7 @@ class CameraPage : public QWidget {
   bool wantDefault_ = false;
   bool live_ = false;
   bool recording_ = false;
+  capture::TriggerSettings trigger_;  // the source's, as last shown
   QString recordingPath_;
   QString lastRecording_;
   uint64_t shown_ = 0;

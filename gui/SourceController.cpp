@@ -10,6 +10,9 @@ namespace flame::gui {
 
 namespace {
 
+// The frames the camera produced: received, or lost on the way (each answers a trigger).
+uint64_t produced(const capture::SourceStats& s) { return s.received + s.dropped(); }
+
 int64_t nowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
@@ -200,6 +203,11 @@ void SourceController::doLive(bool on) {
   }
   lastReceived_ = source_->stats().received;
   lastSampleNs_ = nowNs();
+  ledger_.reset(produced(source_->stats()));
+  {
+    std::lock_guard lock(mutex_);
+    snap_.triggers = ledger_.counts();
+  }
   setLive(true);
 }
 
@@ -212,8 +220,10 @@ void SourceController::sampleStats() {
     fps = static_cast<double>(stats.received - lastReceived_) * 1e9 / static_cast<double>(t - lastSampleNs_);
   lastReceived_ = stats.received;
   lastSampleNs_ = t;
+  if (acquisition_) ledger_.update(produced(stats));
   {
     std::lock_guard lock(mutex_);
+    snap_.triggers = ledger_.counts();
     snap_.stats = stats;
     snap_.fps = acquisition_ ? fps : 0.0;
     snap_.info = source_->info();
@@ -252,6 +262,47 @@ void SourceController::requestControls(const ControlValues& values) {
     emit opened(QString::fromStdString(uri_));
     if (wasLive) doLive(true);
     readFeatures();
+  });
+}
+
+void SourceController::requestTrigger(const capture::TriggerSettings& trigger) {
+  post([this, trigger] {
+    if (!source_) {
+      emit failed("trigger: no source is open");
+      return;
+    }
+    const bool wasLive = acquisition_ != nullptr;
+    if (wasLive) doLive(false);  // the trigger applies while the source is stopped
+    Status st = source_->setTrigger(trigger);
+    {
+      std::lock_guard lock(mutex_);
+      snap_.info = source_->info();
+      snap_.caps = source_->capabilities();
+    }
+    if (!st) emit failed(QString::fromStdString(st.error()));
+    emit infoChanged();
+    if (wasLive) doLive(true);
+    readFeatures();
+  });
+}
+
+void SourceController::requestSoftwareTrigger() {
+  post([this] {
+    if (!source_ || !acquisition_) {
+      emit failed("trigger: start the live view first (the triggered frame arrives on the stream)");
+      return;
+    }
+    if (Status st = source_->softwareTrigger(); !st) {
+      emit failed(QString::fromStdString(st.error()));
+      return;
+    }
+    ledger_.sent();
+    ledger_.update(produced(source_->stats()));
+    {
+      std::lock_guard lock(mutex_);
+      snap_.triggers = ledger_.counts();
+    }
+    emit statsChanged();
   });
 }
 

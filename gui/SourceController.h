@@ -17,6 +17,7 @@
 #include "capture/Acquisition.h"
 #include "capture/CaptureSource.h"
 #include "capture/RecordingSession.h"
+#include "capture/TriggerLedger.h"
 
 class QTimer;
 
@@ -41,6 +42,9 @@ struct SourceSnapshot {
   capture::SourceStats stats;
   double fps = 0.0;               ///< measured over the last half second
   capture::RecordSummary record;  ///< progress of the running (or last) recording
+  /// Software triggers sent with requestSoftwareTrigger() since the live view last started, against
+  /// the frames the camera produced (a trigger with no frame within 1 s is missed).
+  capture::TriggerCounts triggers;
   std::vector<capture::DeviceDescription> devices;
   std::vector<std::string> deviceNotes;
 };
@@ -74,6 +78,12 @@ class SourceController : public QObject {
   void requestOpen(const QString& uri, bool live = false);
   void requestLive(bool on);
   void requestControls(const ControlValues& values);
+  /// Sets what starts a frame (CaptureSource::setTrigger) with the live view paused, then resumes
+  /// it; the trigger counts start again. A refusal comes as failed(); infoChanged() follows.
+  void requestTrigger(const capture::TriggerSettings& trigger);
+  /// Sends one software trigger to the live source and counts it in SourceSnapshot::triggers; the
+  /// frame it asks for reaches the preview like any other. Refused (failed()) when not live.
+  void requestSoftwareTrigger();
   /// Records from the open source without closing it (capture::record(source, acquisition, …)):
   /// while live, the recorder joins the live view's acquisition and leaves it at the end, so the
   /// preview keeps every frame and the source stays live; otherwise the source streams for the
@@ -137,6 +147,7 @@ class SourceController : public QObject {
   int64_t lastSampleNs_ = 0;
   std::atomic<bool> cancel_{false};
   std::atomic<bool> endedBySource_{false};
+  capture::TriggerLedger ledger_;  // the live view's software triggers
   // Shared with the GUI thread.
   mutable std::mutex mutex_;
   SourceSnapshot snap_;

@@ -1,4 +1,5 @@
-// Trigger settings: --trigger parsing, the ledger that counts frames against software triggers, recording.json's trigger.
+// Trigger settings: --trigger parsing, the ledger that counts frames against software triggers, recording.json's
+// trigger.
 #include <gtest/gtest.h>
 
 #include <chrono>

@@ -1,10 +1,12 @@
 // Studio camera page: frames arrive from a replay and the demo camera, recording 300 frames, no event-loop stall,
-// recording while live keeps the camera open and live, errors shown.
+// recording while live keeps the camera open and live, software triggers from the Trigger box, errors shown.
 #include <gtest/gtest.h>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDir>
+#include <QDoubleSpinBox>
 #include <QLabel>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <opencv2/imgcodecs.hpp>
 
@@ -303,6 +305,92 @@ TEST(CameraPage, SnapshotWritesThe16BitFrame) {
   EXPECT_EQ(png.type(), CV_16UC1);
   EXPECT_EQ(png.cols, 64);
   EXPECT_EQ(png.rows, 48);
+}
+
+// The Trigger box on the Camera page, through its widgets, against the demo camera: software mode
+// stops the free-running frames, each click of Trigger brings one frame to the live view and the
+// counters count it against the trigger; Record in software mode sends its own triggers, one frame
+// each; free-run again and the frames flow.
+TEST(CameraPage, TheTriggerButtonBringsOneFrameInSoftwareModeAndTheCountersCountItAgainstTheTrigger) {
+  bool haveDemo = false;
+  for (const auto& d : capture::listDevices())
+    if (d.uri.rfind("fake:", 0) == 0) haveDemo = true;
+  if (!haveDemo) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
+  test::LoopbackLock lock;
+  const std::string scratch = test::scratchDir();
+  const std::string replay = scratch + "/demo-source.flrec";
+  test::writeSyntheticRecording(replay, 64, 48, 20, 40.0);
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  cam.openSource(QString::fromStdString("fake:demo?recording=" + replay));
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 3 && cam.isLive(); }, 30.0))
+      << w.lastError().toStdString();
+  auto* mode = cam.findChild<QComboBox*>("triggerMode");
+  auto* activation = cam.findChild<QComboBox*>("triggerActivation");
+  auto* button = cam.findChild<QPushButton*>("softwareTrigger");
+  auto* counters = cam.findChild<QLabel*>("counters");
+  ASSERT_TRUE(mode && activation && button && counters);
+  EXPECT_EQ(mode->currentText().toStdString(), "free-run");
+  EXPECT_GE(mode->findText("software"), 0);
+  EXPECT_GE(mode->findText("Line0"), 0) << "the camera's trigger line is offered";
+  EXPECT_FALSE(button->isEnabled()) << "Trigger is for software mode only";
+  EXPECT_FALSE(activation->isEnabled()) << "an activation is for a line only";
+
+  auto choose = [&](const QString& text) {
+    const int i = mode->findText(text);
+    ASSERT_GE(i, 0) << text.toStdString();
+    mode->setCurrentIndex(i);
+    emit mode->activated(i);
+  };
+  choose("software");
+  ASSERT_TRUE(test::waitFor([&] { return button->isEnabled() && cam.isLive(); }, 20.0)) << w.lastError().toStdString();
+  ASSERT_EQ(cam.controller().snapshot().info.trigger.mode, capture::TriggerMode::Software);
+  ASSERT_TRUE(test::waitFor([&] { return counters->text().contains("triggers sent 0 · frames 0 · missed 0"); }, 10.0))
+      << counters->text().toStdString();
+  for (int n = 1; n <= 4; ++n) {
+    const uint64_t shown = cam.framesShown();
+    button->click();
+    const QString want = QString("triggers sent %1 · frames %1 · missed 0").arg(n);
+    ASSERT_TRUE(test::waitFor([&] { return counters->text().contains(want) && cam.framesShown() > shown; }, 10.0))
+        << "trigger " << n << ": " << counters->text().toStdString() << "; " << w.lastError().toStdString();
+  }
+  const capture::TriggerCounts counts = cam.controller().snapshot().triggers;
+  EXPECT_EQ(counts.answered, 4u);
+  EXPECT_EQ(counts.extra, 0u) << "the camera sent frames no trigger asked for";
+  std::cout << "Trigger button: " << counts.sent << " triggers, " << counts.answered << " frames, " << counts.missed
+            << " missed\n";
+
+  // Record 6 frames in software mode: the recorder sends 6 triggers at the Record rate.
+  auto* rate = cam.findChild<QDoubleSpinBox*>("triggerRate");
+  ASSERT_NE(rate, nullptr);
+  EXPECT_TRUE(rate->isEnabled());
+  rate->setValue(10.0);
+  cam.setRecordFolder(QString::fromStdString(scratch));
+  cam.setRecordName("triggered");
+  cam.setRecordFrames(6);
+  QSignalSpy finished(&cam, &CameraPage::recordingFinished);
+  cam.startRecording();
+  ASSERT_TRUE(cam.isRecording()) << w.lastError().toStdString();
+  EXPECT_FALSE(button->isEnabled()) << "while recording, the recorder sends the triggers";
+  ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 60.0)) << "the triggered recording did not finish";
+  EXPECT_TRUE(finished.at(0).at(0).toBool()) << w.lastError().toStdString();
+  auto rec = capture::RecordingReader::open(scratch + "/triggered.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->size(), 6u);
+  ASSERT_TRUE((*rec)->info().trigger.has_value());
+  EXPECT_EQ((*rec)->info().trigger->settings.mode, capture::TriggerMode::Software);
+  EXPECT_EQ((*rec)->info().trigger->sent, 6u);
+  EXPECT_EQ((*rec)->info().trigger->missed, 0u);
+  EXPECT_EQ((*rec)->info().framesDropped, 0u);
+
+  // Free-run again: the button is off and the frames flow by themselves.
+  ASSERT_TRUE(test::waitFor([&] { return cam.isLive() && !cam.isRecording(); }, 20.0));
+  choose("free-run");
+  ASSERT_TRUE(test::waitFor([&] { return !button->isEnabled() && cam.isLive(); }, 20.0)) << w.lastError().toStdString();
+  const uint64_t shown = cam.framesShown();
+  EXPECT_TRUE(test::waitFor([&] { return cam.framesShown() >= shown + 10; }, 20.0)) << "free-run did not resume";
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
 }
 
 }  // namespace

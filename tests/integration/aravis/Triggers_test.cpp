@@ -36,7 +36,9 @@ nlohmann::json recordingJson(const std::string& out) {
   return nlohmann::json::parse(flame::test::readFile(out + "/recording.json"));
 }
 
-std::size_t lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
+std::size_t lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
 
 }  // namespace
 
@@ -218,7 +220,8 @@ TEST(Triggers, BadTriggerValuesAreRefusedInOneLineNamingTheOptionAndLeaveNothing
     for (const std::string& a : c.args) line += " " + a;
     EXPECT_EQ(r.exitCode, c.exitCode) << line;
     EXPECT_EQ(lines(r.err), 1u) << r.err;
-    for (const std::string& s : c.says) EXPECT_NE(r.err.find(s), std::string::npos) << "wanted '" << s << "' in " << line;
+    for (const std::string& s : c.says)
+      EXPECT_NE(r.err.find(s), std::string::npos) << "wanted '" << s << "' in " << line;
     EXPECT_FALSE(fs::exists(out)) << out << " was left behind: " << line;
   }
 }
