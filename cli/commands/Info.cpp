@@ -55,6 +55,12 @@ int runInfo(const InfoArgs& a) {
     if (!info.stopDetail.empty()) j["stop_detail"] = info.stopDetail;
     j["ended_early"] = interrupted || info.endedEarly();
     if (!info.calibration.empty()) j["calibration"] = info.calibration;
+    if (info.trigger) {
+      const capture::TriggerRecord& t = *info.trigger;
+      j["trigger"] = {{"mode", std::string(capture::toString(t.settings.mode))}, {"describe", t.settings.describe()}};
+      if (t.settings.mode == capture::TriggerMode::Software)
+        j["trigger"].update({{"rate", t.rate}, {"sent", t.sent}, {"missed", t.missed}});
+    }
     uint64_t incomplete = 0, missingLines = 0;
     for (const auto& f : frames) {
       incomplete += f.info.status != capture::FrameStatus::Complete;
@@ -102,6 +108,15 @@ int runInfo(const InfoArgs& a) {
                 j["incomplete_frames"].get<std::string>() == "drop"
                     ? "dropped when they arrived"
                     : ("kept, " + std::to_string(j["missing_lines"].get<uint64_t>()) + " lines missing").c_str());
+    if (j.contains("trigger")) {
+      const auto& t = j["trigger"];
+      if (t["mode"] == "software")
+        std::printf("%-10s software at %g Hz: %llu sent, %llu missed (counted as dropped)\n", "trigger",
+                    t["rate"].get<double>(), static_cast<unsigned long long>(t["sent"].get<uint64_t>()),
+                    static_cast<unsigned long long>(t["missed"].get<uint64_t>()));
+      else
+        std::printf("%-10s %s\n", "trigger", t["describe"].get<std::string>().c_str());
+    }
     const std::string reason = j.value("stop_reason", std::string());
     const std::string detail = j.value("stop_detail", std::string());
     if (interrupted)

@@ -393,5 +393,39 @@ TEST(CameraPage, TheTriggerButtonBringsOneFrameInSoftwareModeAndTheCountersCount
   EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
 }
 
+// The same Trigger box against arv-fake-gv-camera-0.8, which takes its trigger settings and
+// software triggers over GVCP from another process.
+TEST(CameraPage, TheTriggerButtonWorksOnTheExternalFakeCamera) {
+  test::LoopbackLock lock;
+  test::ExternalFake fake(0);
+  ASSERT_TRUE(test::waitUntil([] { return capture::AravisSource::open("127.0.0.1").ok(); }, 10.0))
+      << test::kFakeTool << " did not come up";
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  cam.openSource("aravis:127.0.0.1");
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 3 && cam.isLive(); }, 30.0))
+      << w.lastError().toStdString();
+  auto* mode = cam.findChild<QComboBox*>("triggerMode");
+  auto* button = cam.findChild<QPushButton*>("softwareTrigger");
+  auto* counters = cam.findChild<QLabel*>("counters");
+  ASSERT_TRUE(mode && button && counters);
+  const int software = mode->findText("software");
+  ASSERT_GE(software, 0);
+  EXPECT_GE(mode->findText("Line0"), 0);
+  mode->setCurrentIndex(software);
+  emit mode->activated(software);
+  ASSERT_TRUE(test::waitFor([&] { return button->isEnabled() && cam.isLive(); }, 20.0)) << w.lastError().toStdString();
+  for (int n = 1; n <= 2; ++n) {
+    const uint64_t shown = cam.framesShown();
+    button->click();
+    const QString want = QString("triggers sent %1 · frames %1 · missed 0").arg(n);
+    ASSERT_TRUE(test::waitFor([&] { return counters->text().contains(want) && cam.framesShown() > shown; }, 10.0))
+        << "trigger " << n << ": " << counters->text().toStdString() << "; " << w.lastError().toStdString();
+  }
+  EXPECT_EQ(cam.controller().snapshot().triggers.extra, 0u);
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
+}
+
 }  // namespace
 }  // namespace flame::gui

@@ -153,6 +153,12 @@ TEST(Triggers, TriggersSentFasterThanTheCameraTakesThemAreCountedAsDrops) {
 
   auto text = runFlamectl({"info", out});
   EXPECT_EQ(text.exitCode, 0) << text.err;
+  EXPECT_NE(text.out.find("software at 1000 Hz: 40 sent, " + std::to_string(missed) + " missed"), std::string::npos)
+      << text.out;
+  EXPECT_NE(text.out.find("complete (triggers_sent)"), std::string::npos) << text.out;
+  auto ij = runFlamectl({"info", out, "--json"});
+  ASSERT_EQ(ij.exitCode, 0) << ij.err;
+  EXPECT_EQ(nlohmann::json::parse(ij.out)["trigger"]["missed"], missed);
 }
 
 // No edge on Line0 ever comes: the recording holds nothing and ends at its time, and the quiet
@@ -178,6 +184,9 @@ TEST(Triggers, ALineTriggerThatNeverComesRecordsNothingAndIsNotTakenForALostCame
   EXPECT_EQ(info["trigger"]["activation"], "RisingEdge");
   EXPECT_FALSE(info["trigger"].contains("sent")) << "nobody counts a line's triggers";
   EXPECT_EQ(info["stop_reason"], "duration");
+  auto text = runFlamectl({"info", out});
+  EXPECT_EQ(text.exitCode, 0) << text.err;
+  EXPECT_NE(text.out.find("trigger    Line0 RisingEdge"), std::string::npos) << text.out;
 }
 
 TEST(Triggers, BadTriggerValuesAreRefusedInOneLineNamingTheOptionAndLeaveNothingBehind) {
