@@ -1196,6 +1196,12 @@ TEST(AravisLoopback, RecordingFromAStreamingSourceRefusesOpenTimeSettingsAndAStr
       {[](RecordSettings& s) { s.fps = 10.0; }, "--fps: fake:refuse is streaming"},
       {[&](RecordSettings& s) { s.exposureUs = camera.info().exposureUs + 100.0; }, "--exposure-us: fake:refuse"},
       {[&](RecordSettings& s) { s.gainDb = camera.info().gainDb + 1.0; }, "--gain-db: fake:refuse"},
+      {[](RecordSettings& s) {
+         TriggerSettings t;
+         t.mode = TriggerMode::Software;
+         s.trigger = t;
+       },
+       "--trigger: fake:refuse is streaming with trigger free-run, not software"},
   };
   for (const Case& c : cases) {
     RecordSettings s = settings;
