@@ -1,6 +1,8 @@
 # capture: frames, the frame pool, sources (replay, demo, Aravis, V4L2, libcamera), recordings. Qt-free.
 set(CAPTURE_SOURCES
     Acquisition.cpp
+    AutoExposure.cpp
+    AutoExposureConsumer.cpp
     BackendSupport.cpp
     CaptureSource.cpp
     ConvertSession.cpp

@@ -89,6 +89,7 @@ endfunction()
 flame_test_folder(calibration dark_builder_test.cpp dark_corrector_test.cpp dark_file_test.cpp)
 flame_test_folder(capture
     acquisition_test.cpp
+    auto_exposure_test.cpp
     backend_support_test.cpp
     data_dir_test.cpp
     features_test.cpp

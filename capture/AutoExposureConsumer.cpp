@@ -1,0 +1,141 @@
+// AutoExposureConsumer: the frame queue, the worker that feeds the controller, and the control-thread apply.
+#include "capture/AutoExposureConsumer.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "capture/BackendSupport.h"
+
+namespace flame::capture {
+
+namespace {
+constexpr std::size_t kQueueDepth = 4;
+}
+
+Result<AutoExposureOptions> autoExposureOptionsFor(const CaptureSource& source, AutoExposureOptions base) {
+  const SourceInfo info = source.info();
+  const SourceCapabilities caps = source.capabilities();
+  if (!(caps.exposureUs.max > caps.exposureUs.min && caps.exposureUs.max > 0))
+    return fail(info.uri + ": has no exposure control; auto exposure needs one");
+  base.exposureUs = caps.exposureUs;
+  base.exposureUs.min = std::max(base.exposureUs.min, 1e-3);
+  if (info.fps > 0) base.exposureUs.max = std::max(base.exposureUs.min, std::min(base.exposureUs.max, 1e6 / info.fps));
+  base.gainDb = caps.gainDb;
+  if (Status st = base.check(); !st) return fail(info.uri + ": auto exposure: " + st.error());
+  return base;
+}
+
+AutoExposureConsumer::AutoExposureConsumer(AutoExposureOptions options, cv::Mat hotMask)
+    : controller_(std::move(options)) {
+  controller_.setHotPixelMask(std::move(hotMask));
+}
+
+AutoExposureConsumer::~AutoExposureConsumer() { stop(); }
+
+void AutoExposureConsumer::start(const CaptureSource& source) {
+  stop();
+  const SourceInfo info = source.info();
+  std::lock_guard lock(mutex_);
+  controller_.start({info.exposureUs, info.gainDb}, offered_.load());
+  pending_.reset();
+  queue_.clear();
+  stopping_ = false;
+  worker_ = std::thread([this] { run(); });
+}
+
+void AutoExposureConsumer::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+    queueCv_.notify_all();
+  }
+  if (worker_.joinable()) worker_.join();
+  std::lock_guard lock(mutex_);
+  queue_.clear();  // the frames go back to their pool now, not when the consumer goes
+}
+
+bool AutoExposureConsumer::offer(const FrameRef& frame) {
+  const uint64_t seq = offered_.fetch_add(1) + 1;
+  std::lock_guard lock(mutex_);
+  if (stopping_ || queue_.size() >= kQueueDepth) return false;
+  queue_.emplace_back(frame, seq);
+  queueCv_.notify_one();
+  return true;
+}
+
+void AutoExposureConsumer::run() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    queueCv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+    if (stopping_) return;
+    auto [frame, seq] = std::move(queue_.front());
+    queue_.pop_front();
+    const AutoExposureState before = controller_.report().state;
+    std::optional<ExposureSetting> next = controller_.feed(*frame, seq);
+    frame = FrameRef();
+    const bool news = next.has_value() || controller_.report().state != before;
+    if (next) pending_ = next;
+    if (!news) continue;
+    ++news_;
+    newsCv_.notify_all();
+    if (notify_) {
+      lock.unlock();
+      notify_();
+      lock.lock();
+    }
+  }
+}
+
+Result<bool> AutoExposureConsumer::applyPending(CaptureSource& source) {
+  std::optional<ExposureSetting> next;
+  {
+    std::lock_guard lock(mutex_);
+    next = pending_;
+    pending_.reset();
+  }
+  if (!next) return false;
+  const SourceCapabilities caps = source.capabilities();
+  const SourceInfo before = source.info();
+  Status st;
+  if (std::abs(next->exposureUs - before.exposureUs) > 1e-6 * std::max(1.0, before.exposureUs))
+    st = source.setExposureUs(next->exposureUs);
+  if (st && caps.gainDb.max > caps.gainDb.min && std::abs(next->gainDb - before.gainDb) > 1e-6)
+    st = source.setGainDb(next->gainDb);
+  const SourceInfo after = source.info();
+  // Frames offered up to now may have been exposed before the change; the controller skips them
+  // and `latencyFrames` more.
+  const uint64_t seq = offered_.load();
+  std::lock_guard lock(mutex_);
+  controller_.applied({after.exposureUs, after.gainDb}, seq);
+  ++news_;
+  newsCv_.notify_all();
+  if (!st) return Error{st.error()};
+  return true;
+}
+
+Result<AutoExposureReport> AutoExposureConsumer::runUntil(CaptureSource& source,
+                                                          const std::function<bool(const AutoExposureReport&)>& done,
+                                                          double timeoutS, const std::atomic<bool>* cancel) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeoutS));
+  for (;;) {
+    auto applied = applyPending(source);
+    if (!applied) return std::move(applied).takeError();
+    AutoExposureReport r = report();
+    if (r.state == AutoExposureState::Failed) return fail(source.info().uri + ": auto exposure: " + r.error);
+    if (done(r) || (cancel && cancel->load()) || Clock::now() >= deadline) return r;
+    std::unique_lock lock(mutex_);
+    const uint64_t seen = news_;
+    // A short bound as well, for `cancel` and a source that stopped delivering.
+    newsCv_.wait_until(lock, std::min<Clock::time_point>(deadline, Clock::now() + std::chrono::milliseconds(100)),
+                       [&] { return news_ != seen || pending_.has_value(); });
+  }
+}
+
+AutoExposureReport AutoExposureConsumer::report() const {
+  std::lock_guard lock(mutex_);
+  return controller_.report();
+}
+
+}  // namespace flame::capture
