@@ -50,7 +50,8 @@ Status AutoExposureOptions::check() const {
     return fail("hold band: must lie in [tolerance, 1); got " + formatNumber(holdBand));
   if (window < 1 || window > 1000) return fail("window: must be 1 to 1000 frames; got " + std::to_string(window));
   if (stepFrames < 1 || stepFrames > window)
-    return fail("step frames: must be 1 to the window (" + std::to_string(window) + "); got " + std::to_string(stepFrames));
+    return fail("step frames: must be 1 to the window (" + std::to_string(window) + "); got " +
+                std::to_string(stepFrames));
   if (latencyFrames < 0 || latencyFrames > 1000)
     return fail("latency: must be 0 to 1000 frames; got " + std::to_string(latencyFrames));
   if (peakRank < 1) return fail("peak rank: must be at least 1; got " + std::to_string(peakRank));
@@ -119,8 +120,7 @@ PeakMeasure AutoExposure::measure(const Frame& frame, const cv::Mat& hotMask, in
   // stands alone, a flame's brightest pixels have bright neighbours (its core is smooth).
   const uint64_t rank = static_cast<uint64_t>(peakRank);
   uint32_t threshold = full;
-  for (uint64_t above = hist[full]; threshold > 0 && above < rank + kCandidates; above += hist[threshold])
-    --threshold;
+  for (uint64_t above = hist[full]; threshold > 0 && above < rank + kCandidates; above += hist[threshold]) --threshold;
   threshold = std::max<uint32_t>(threshold, 1);
   for (int y = 0; y < img.rows; ++y) {
     const auto* row = img.ptr<uint16_t>(y);

@@ -1,4 +1,5 @@
-// AutoExposure: a flame-aware auto-exposure — puts the flame's robust peak at a fraction of full scale, never saturating.
+// AutoExposure: a flame-aware auto-exposure — puts the flame's robust peak at a fraction of full scale, never
+// saturating.
 #pragma once
 
 #include <cstdint>
@@ -73,16 +74,16 @@ struct PeakMeasure {
 /// What the controller has done so far.
 struct AutoExposureReport {
   AutoExposureState state = AutoExposureState::Converging;
-  ExposureSetting setting;           ///< applied now
-  double peak = 0.0;                 ///< the window's peak at the current setting, fraction of full scale (0: none yet)
+  ExposureSetting setting;  ///< applied now
+  double peak = 0.0;        ///< the window's peak at the current setting, fraction of full scale (0: none yet)
   double target = 0.85;
-  uint64_t framesSeen = 0;           ///< frames fed since start()
+  uint64_t framesSeen = 0;  ///< frames fed since start()
   /// Frames from the last disturbance (the start, a saturated pixel, a peak out of the hold band)
   /// until it settled (converged or at a limit), counting the frames ignored as in flight.
   uint64_t framesNeeded = 0;
-  uint64_t changes = 0;              ///< settings applied since start() that differ from the one before
-  uint64_t saturatedFrames = 0;      ///< frames measured that showed a saturated flame pixel
-  std::string error;                 ///< Failed: why
+  uint64_t changes = 0;          ///< settings applied since start() that differ from the one before
+  uint64_t saturatedFrames = 0;  ///< frames measured that showed a saturated flame pixel
+  std::string error;             ///< Failed: why
   bool settled() const { return state == AutoExposureState::Converged || state == AutoExposureState::AtLimit; }
 };
 
@@ -127,12 +128,12 @@ class AutoExposure {
   cv::Mat mask_;
   AutoExposureReport report_;
   std::deque<double> window_;  // robust peaks per unit brightness (peak / ExposureSetting::brightness())
-  int sinceChange_ = 0;         // frames measured since the last change
-  uint64_t ignoreUpTo_ = 0;  // frames with seq ≤ this are ignored
+  int sinceChange_ = 0;        // frames measured since the last change
+  uint64_t ignoreUpTo_ = 0;    // frames with seq ≤ this are ignored
   bool anyIgnore_ = false;
   bool waiting_ = false;
   ExposureSetting proposed_;
-  bool rounded_ = false;  // the source applied the last proposal rounded (by more than 1 %)
+  bool rounded_ = false;      // the source applied the last proposal rounded (by more than 1 %)
   uint64_t disturbedAt_ = 0;  // seq of the last frame before the current disturbance
   bool started_ = false;
   int lastDirection_ = 0;  // +1 / −1: the last step brightened / darkened; 0: none since settling

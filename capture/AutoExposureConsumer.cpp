@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "capture/BackendSupport.h"
 
@@ -96,11 +97,30 @@ Result<bool> AutoExposureConsumer::applyPending(CaptureSource& source) {
   if (!next) return false;
   const SourceCapabilities caps = source.capabilities();
   const SourceInfo before = source.info();
+  const bool hasGain = caps.gainDb.max > caps.gainDb.min;
   Status st;
-  if (std::abs(next->exposureUs - before.exposureUs) > 1e-6 * std::max(1.0, before.exposureUs))
-    st = source.setExposureUs(next->exposureUs);
-  if (st && caps.gainDb.max > caps.gainDb.min && std::abs(next->gainDb - before.gainDb) > 1e-6)
+  double exposure = next->exposureUs;
+  if (hasGain && std::abs(next->gainDb - before.gainDb) > 1e-6) {
+    // Gain first: a camera may round it (whole dB). Rounded down, the next step up is tried, and the
+    // exposure then makes up the difference, so that the brightness asked for is met.
     st = source.setGainDb(next->gainDb);
+    double got = source.info().gainDb;
+    if (st && got < next->gainDb - 1e-6 && next->gainDb < caps.gainDb.max) {
+      const double up = std::min(caps.gainDb.max, next->gainDb + (next->gainDb - got));
+      if (source.setGainDb(up).ok() && source.info().gainDb >= next->gainDb - 1e-6)
+        got = source.info().gainDb;
+      else
+        st = source.setGainDb(got);
+    }
+    if (st) {
+      exposure = next->brightness() / std::pow(10.0, got / 20.0);
+      exposure = std::clamp(exposure, caps.exposureUs.min, caps.exposureUs.max);
+      exposure =
+          std::min(exposure, std::max(next->exposureUs, caps.exposureUs.min));  // never past the controller's limit
+    }
+  }
+  if (st && std::abs(exposure - before.exposureUs) > 1e-6 * std::max(1.0, before.exposureUs))
+    st = source.setExposureUs(exposure);
   const SourceInfo after = source.info();
   // Frames offered up to now may have been exposed before the change; the controller skips them
   // and `latencyFrames` more.

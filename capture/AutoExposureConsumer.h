@@ -1,4 +1,5 @@
-// AutoExposureConsumer: runs an AutoExposure on an Acquisition's frames and applies its proposals on the control thread.
+// AutoExposureConsumer: runs an AutoExposure on an Acquisition's frames and applies its proposals on the control
+// thread.
 #pragma once
 
 #include <atomic>

@@ -150,7 +150,7 @@ flame_test_folder(gui
     screenshot_test.cpp
     workflow_test.cpp
 )
-flame_test_folder(integration/aravis AravisLoopback_test.cpp)
+flame_test_folder(integration/aravis AravisLoopback_test.cpp AutoExposureDemo_test.cpp)
 flame_test_folder(integration/calibration dark_fixture_test.cpp)
 flame_test_folder(integration/curation curation_accuracy_test.cpp real_footage_test.cpp)
 flame_test_folder(integration/learning learning_accuracy_test.cpp)

@@ -229,6 +229,11 @@ DemoCamera::~DemoCamera() {
   }
 }
 
+double DemoCamera::exposureSignalScale(double exposureUs, double gainDb) {
+  if (exposureUs <= 0) return 1.0;
+  return exposureUs / kDefaultExposureUs * std::pow(10.0, gainDb / 20.0);
+}
+
 std::size_t DemoCamera::sourceFrames() const { return sequence_ ? sequence_->size() : 64; }
 
 void DemoCamera::generate(std::size_t index, cv::Mat& out) const {
@@ -277,7 +282,9 @@ void DemoCamera::fillBuffer(void* arvBuffer, uint32_t pixelFormat) {
   size_t ignored = 0;
   auto* data = static_cast<uint8_t*>(const_cast<void*>(arv_buffer_get_data(buffer, &ignored)));
   size_t capacity = arv_fake_camera_get_payload(fake);
-  guint32 w = 0, h = 0, x0 = 0, y0 = 0;
+  guint32 w = 0, h = 0, x0 = 0, y0 = 0, exposureUs = 0, gainRaw = 0;
+  arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_EXPOSURE_TIME_US, &exposureUs);
+  arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_GAIN_RAW, &gainRaw);
   arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_WIDTH, &w);
   arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_HEIGHT, &h);
   arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_X_OFFSET, &x0);
@@ -293,6 +300,14 @@ void DemoCamera::fillBuffer(void* arvBuffer, uint32_t pixelFormat) {
     } else {
       generate(index, scratch_.image);
     }
+  }
+  // The signal follows exposure and gain as a sensor's does, clipped at full scale; at the
+  // default exposure and no gain the frames go out as the recording holds them.
+  const double scale = exposureSignalScale(exposureUs, gainRaw);
+  if (scale != 1.0) {
+    scratch_.image.convertTo(scaled_, CV_16U, scale);
+    cv::min(scaled_, (1 << options_.bitDepth) - 1, scaled_);
+    cv::swap(scaled_, scratch_.image);
   }
   packRows(scratch_.image, pixelFormat, data, capacity, static_cast<int>(w), static_cast<int>(h), static_cast<int>(x0),
            static_cast<int>(y0));

@@ -37,12 +37,13 @@ struct DemoOptions {
 /// GenICam description of its own (genicamXml()) whose PixelFormat offers Mono8, Mono12,
 /// Mono12Packed, Mono12p and Mono16. Its fill pattern sends the frames of a recording, in order and
 /// looping, packed in whichever of those formats a client selected, at `fps`, honouring the ROI a
-/// client sets. With no recording to be found it sends a generated flickering plume so that the
-/// studio still works out of the box. Clients reach it through the real Aravis backend at
-/// address(), which checks that the camera answering there is this one: its serial is the name, and
-/// its GigE Vision user-defined name a token of this instance (token()), so that two demo cameras
-/// started at the same instant (two studios) cannot answer for each other either. The fill
-/// pattern runs on the fake camera's thread; the counters may be read from any thread.
+/// client sets, brightened or darkened by the exposure and gain a client sets
+/// (exposureSignalScale(): the recording's own values at 10 ms and 0 dB). With no recording to be found it sends a
+/// generated flickering plume so that the studio still works out of the box. Clients reach it through the real Aravis
+/// backend at address(), which checks that the camera answering there is this one: its serial is the name, and its GigE
+/// Vision user-defined name a token of this instance (token()), so that two demo cameras started at the same instant
+/// (two studios) cannot answer for each other either. The fill pattern runs on the fake camera's thread; the counters
+/// may be read from any thread.
 class DemoCamera {
  public:
   static Result<std::unique_ptr<DemoCamera>> start(const DemoOptions& options);
@@ -82,8 +83,14 @@ class DemoCamera {
   /// Which source frame (index into the recording) went out under GigE block id `rawId`, for the
   /// last time it was used; empty when that id was not sent (or too long ago).
   std::optional<std::size_t> sourceIndexOfId(uint16_t rawId) const;
-  /// The source frame at `index`, as sent at full size (read from the recording, or generated).
+  /// The source frame at `index`, as sent at full size (read from the recording, or generated)
+  /// at the default exposure and no gain.
   Status sourceFrame(std::size_t index, Frame& out) const;
+  /// The exposure the frames are sent as recorded at (the fake camera's default, 10 ms).
+  static constexpr double kDefaultExposureUs = 10000.0;
+  /// What the frames sent are multiplied by (then clipped at full scale) at an exposure and gain:
+  /// exposure / kDefaultExposureUs × 10^(gain/20), as a sensor's signal (GainRaw is in whole dB).
+  static double exposureSignalScale(double exposureUs, double gainDb);
 
  private:
   DemoCamera() = default;
@@ -103,6 +110,7 @@ class DemoCamera {
   std::unique_ptr<FrameSequence> sequence_;
   cv::Mat plume_;  // generated mode: the base plume, shifted and scaled per frame
   Frame scratch_;
+  cv::Mat scaled_;  // scratch_ brightened or darkened (fill thread only)
   std::atomic<uint64_t> sent_{0};
   mutable std::mutex logMutex_;
   // Held by the fill callback while it runs. Aravis guards the callback with a GLib mutex, which

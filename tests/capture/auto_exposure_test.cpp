@@ -1,4 +1,5 @@
-// AutoExposure: the controller against a simulated camera (the bundled flame, scaled by exposure and gain, with latency).
+// AutoExposure: the controller against a simulated camera (the bundled flame, scaled by exposure and gain, with
+// latency).
 #include <cmath>
 #include <cstdio>
 #include <deque>

@@ -1,0 +1,252 @@
+// Auto exposure on the demo camera over the real GigE Vision protocol: its brightness follows exposure and gain, the
+// controller converges and never saturates, re-converges when a replayed recording's brightness steps, and flamectl.
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "capture/Acquisition.h"
+#include "capture/AutoExposureConsumer.h"
+#include "capture/FrameSequence.h"
+#include "capture/RecordingReader.h"
+#include "capture/RecordingWriter.h"
+#include "capture/aravis/AravisSource.h"
+#include "capture/aravis/DemoCamera.h"
+#include "support/GigeFakes.h"
+#include "support/TestSupport.h"
+
+using namespace flame::capture;
+using flame::test::LoopbackLock;
+using flame::test::scratchDir;
+
+namespace {
+
+std::string steady() { return flame::test::sourceDir() + "/fixtures/data/steady.flrec"; }
+
+// Every frame's number (as the auto-exposure consumer counts them), id and pixels, copied on the
+// source's thread (the frames are 128x128: a copy is cheap), and whether it shows a saturated flame pixel.
+class FrameLog : public FrameConsumer {
+ public:
+  std::string name() const override { return "log"; }
+  bool offer(const FrameRef& frame) override {
+    std::lock_guard lock(mutex);
+    ++count;
+    ids.push_back(frame->info.frameId);
+    images.push_back(frame->image.clone());
+    saturated.push_back(AutoExposure::measure(*frame, {}, 1).saturated > 0);
+    return true;
+  }
+  std::mutex mutex;
+  uint64_t count = 0;
+  std::vector<uint64_t> ids;
+  std::vector<cv::Mat> images;
+  std::vector<bool> saturated;
+};
+
+// The ratio of a frame to the source frame it was sent from, over the flame (source pixels > 400).
+double brightnessRatio(const DemoCamera& demo, uint64_t frameId, const cv::Mat& image) {
+  auto index = demo.sourceIndexOfId(static_cast<uint16_t>(frameId & 0xFFFF));
+  if (!index) return -1.0;
+  Frame src;
+  if (!demo.sourceFrame(*index, src).ok()) return -1.0;
+  cv::Mat mask = src.image > 400;
+  return cv::mean(image, mask)[0] / cv::mean(src.image, mask)[0];
+}
+
+// The steady flame with its brightness stepping ×2 half-way: frames 0-99 at half, 100-199 as filmed.
+std::string writeSteppedRecording(const std::string& dir) {
+  auto seq = FrameSequence::open(steady());
+  EXPECT_TRUE(seq.ok()) << seq.error();
+  if (!seq) return "";
+  RecordingInfo info;
+  info.backend = "test";
+  info.deviceId = "stepped";
+  info.pixelFormat = "Mono16";
+  info.bitDepth = 12;
+  info.width = (*seq)->width();
+  info.height = (*seq)->height();
+  info.fps = 40;
+  RecordingWriter w;
+  RecordingOptions o;
+  o.overwrite = true;
+  const std::string path = dir + "/stepped.flrec";
+  EXPECT_TRUE(w.open(path, info, o).ok());
+  const std::size_t n = (*seq)->size();
+  for (std::size_t i = 0; i < n; ++i) {
+    Frame f;
+    EXPECT_TRUE((*seq)->read(i, f).ok());
+    if (i < n / 2) f.image /= 2;
+    f.info.frameId = i;
+    EXPECT_TRUE(w.write(f).ok());
+  }
+  EXPECT_TRUE(w.close(n, 0).ok());
+  return path;
+}
+
+}  // namespace
+
+TEST(AutoExposureDemo, TheDemoCamerasBrightnessFollowsExposureAndGainAndANewExposureShowsWithinTheLatencyAssumed) {
+  LoopbackLock lock;
+  auto opened = openSource("fake:aedemo");
+  ASSERT_TRUE(opened.ok()) << opened.error();
+  auto& source = dynamic_cast<AravisSource&>(**opened);
+  const DemoCamera& demo = *source.demoCamera();
+  EXPECT_DOUBLE_EQ(source.info().exposureUs, DemoCamera::kDefaultExposureUs);
+  EXPECT_DOUBLE_EQ(source.info().gainDb, 0.0);
+  const SourceCapabilities caps = source.capabilities();
+  ASSERT_GT(caps.gainDb.max, caps.gainDb.min) << "the demo camera offers a gain";
+
+  FrameLog log;
+  Acquisition acq(source);
+  acq.addConsumer(log);
+  ASSERT_TRUE(acq.start().ok());
+  ASSERT_TRUE(flame::test::waitUntil([&] { return acq.delivered() >= 10; }, 20.0));
+  int maxLatency = 0;
+  // Alternate 10 ms at 0 dB (×1), 10 ms at 6 dB (×2) and 20 ms at 0 dB (×2): count the frames
+  // after each change that still show the old brightness.
+  struct Step {
+    double exposureUs, gainDb, ratio;
+  };
+  const Step steps[] = {{20000, 0, 2.0}, {10000, 0, 1.0}, {10000, 6, 1.995}, {10000, 0, 1.0}, {20000, 0, 2.0}};
+  for (const Step& step : steps) {
+    ASSERT_TRUE(source.setExposureUs(step.exposureUs).ok());
+    ASSERT_TRUE(source.setGainDb(step.gainDb).ok());
+    EXPECT_NEAR(source.info().gainDb, step.gainDb, 1e-9);
+    uint64_t at = 0;
+    {
+      std::lock_guard l(log.mutex);
+      at = log.count;
+    }
+    ASSERT_TRUE(flame::test::waitUntil(
+        [&] {
+          std::lock_guard l(log.mutex);
+          return log.count >= at + 8;
+        },
+        20.0));
+    std::lock_guard l(log.mutex);
+    int stale = 0;
+    for (uint64_t k = at; k < at + 8; ++k) {
+      const double r = brightnessRatio(demo, log.ids[k], log.images[k]);
+      ASSERT_GT(r, 0) << "frame " << log.ids[k] << " matches no source frame";
+      if (std::abs(r - step.ratio) > 0.02 * step.ratio) {
+        EXPECT_EQ(stale, static_cast<int>(k - at)) << "a frame with the old brightness after one with the new";
+        ++stale;
+      }
+    }
+    maxLatency = std::max(maxLatency, stale);
+  }
+  acq.stop();
+  std::printf("demo camera: a new exposure or gain shows at most %d frame(s) after it was applied (assumed: %d)\n",
+              maxLatency, AutoExposureOptions{}.latencyFrames);
+  EXPECT_LE(maxLatency, AutoExposureOptions{}.latencyFrames);
+
+  // Brighter than full scale: clipped at 4095, as a sensor saturates.
+  std::lock_guard l(log.mutex);
+  double top = 0;
+  cv::minMaxLoc(log.images.back(), nullptr, &top);
+  EXPECT_LE(top, 4095.0);
+}
+
+TEST(AutoExposureDemo, OnTheDemoCameraItConvergesWithinAFewFramesAndNoFlamePixelSaturatesAfterwards) {
+  LoopbackLock lock;
+  auto opened = openSource("fake:aedemo");
+  ASSERT_TRUE(opened.ok()) << opened.error();
+  CaptureSource& source = **opened;
+  auto options = autoExposureOptionsFor(source);
+  ASSERT_TRUE(options.ok()) << options.error();
+  EXPECT_DOUBLE_EQ(options->exposureUs.max, 25000.0);  // one frame period at 40 fps
+  AutoExposureConsumer ae(*options);
+  FrameLog log;
+  Acquisition acq(source);
+  ae.start(source);
+  acq.addConsumer(ae);
+  acq.addConsumer(log);
+  ASSERT_TRUE(acq.start().ok());
+  auto settled = ae.runUntil(source, [](const AutoExposureReport& r) { return r.settled(); }, 60.0);
+  ASSERT_TRUE(settled.ok()) << settled.error();
+  ASSERT_EQ(settled->state, AutoExposureState::Converged) << toString(settled->state);
+  uint64_t convergedAt = 0;
+  {
+    std::lock_guard l(log.mutex);
+    convergedAt = log.count;
+  }
+  // Hold for 120 frames more (3 s): no change, no saturated flame pixel.
+  auto held = ae.runUntil(source, [&](const AutoExposureReport& r) { return r.framesSeen >= settled->framesSeen + 120; },
+                          60.0);
+  ASSERT_TRUE(held.ok()) << held.error();
+  acq.stop();
+  std::printf(
+      "demo camera: converged after %llu frames (%llu changes) at %.0f us, %.1f dB, peak %.3f of full scale; then "
+      "%llu changes in %llu frames\n",
+      static_cast<unsigned long long>(settled->framesNeeded), static_cast<unsigned long long>(settled->changes),
+      settled->setting.exposureUs, settled->setting.gainDb, settled->peak,
+      static_cast<unsigned long long>(held->changes - settled->changes),
+      static_cast<unsigned long long>(held->framesSeen - settled->framesSeen));
+  EXPECT_LE(settled->framesNeeded, 40u);
+  EXPECT_NEAR(settled->peak, 0.85, 0.85 * 0.05);
+  EXPECT_GT(source.info().exposureUs, DemoCamera::kDefaultExposureUs * 1.5);
+  EXPECT_EQ(held->changes, settled->changes);
+  EXPECT_EQ(held->saturatedFrames, settled->saturatedFrames);
+  std::lock_guard l(log.mutex);
+  // Frames in flight at convergence aside, none shows a saturated pixel (hot ones aside).
+  const uint64_t from = convergedAt + 4;
+  EXPECT_EQ(std::count(log.saturated.begin() + static_cast<std::ptrdiff_t>(from), log.saturated.end(), true), 0);
+}
+
+TEST(AutoExposureDemo, AReplayedRecordingWhoseBrightnessStepsIsConvergedOnAgainAndOnlyTheFramesOfEachBrighteningSaturate) {
+  LoopbackLock lock;
+  const std::string dir = scratchDir();
+  const std::string stepped = writeSteppedRecording(dir);
+  ASSERT_FALSE(stepped.empty());
+  auto opened = openSource("fake:aestep?recording=" + stepped);
+  ASSERT_TRUE(opened.ok()) << opened.error();
+  CaptureSource& source = **opened;
+  auto options = autoExposureOptionsFor(source);
+  ASSERT_TRUE(options.ok()) << options.error();
+  AutoExposureConsumer ae(*options);
+  Acquisition acq(source);
+  ae.start(source);
+  acq.addConsumer(ae);
+  ASSERT_TRUE(acq.start().ok());
+  // The demo loops the recording: the brightness doubles at frame 100 and halves at 200, 300, …
+  // Follow it through two steps up and the step down between them.
+  std::vector<AutoExposureReport> settledAt;
+  uint64_t lastChanges = ~0ull;
+  auto r = ae.runUntil(
+      source,
+      [&](const AutoExposureReport& rep) {
+        if (rep.state == AutoExposureState::Converged && rep.changes != lastChanges) {
+          lastChanges = rep.changes;
+          settledAt.push_back(rep);
+        }
+        return rep.framesSeen >= 460;
+      },
+      90.0);
+  ASSERT_TRUE(r.ok()) << r.error();
+  acq.stop();
+  for (const AutoExposureReport& s : settledAt)
+    std::printf("stepped replay: converged after %llu frames at %.0f us, %.1f dB, peak %.3f (frame %llu)\n",
+                static_cast<unsigned long long>(s.framesNeeded), s.setting.exposureUs, s.setting.gainDb, s.peak,
+                static_cast<unsigned long long>(s.framesSeen));
+  std::printf("stepped replay: %llu frames with a saturated flame pixel in %llu (each brightening saturates "
+              "until it is seen)\n",
+              static_cast<unsigned long long>(r->saturatedFrames), static_cast<unsigned long long>(r->framesSeen));
+  ASSERT_GE(settledAt.size(), 3u) << "converged " << settledAt.size() << " times";
+  // The dim half needs gain on top of the longest exposure; the bright half none.
+  bool sawGain = false, sawNoGain = false;
+  for (const AutoExposureReport& s : settledAt) {
+    EXPECT_NEAR(s.peak, 0.85, 0.85 * 0.12);
+    EXPECT_LE(s.framesNeeded, 60u);
+    (s.setting.gainDb > 0 ? sawGain : sawNoGain) = true;
+  }
+  EXPECT_TRUE(sawGain);
+  EXPECT_TRUE(sawNoGain);
+  // Only the frames around each brightening (seen, then in flight) saturate.
+  EXPECT_LE(r->saturatedFrames, 3u * (options->latencyFrames + 3u));
+}
