@@ -85,6 +85,14 @@ json RecordingInfo::toJson() const {
   j["complete"] = complete;
   if (!stopReason.empty()) j["stop_reason"] = stopReason;
   if (!stopDetail.empty()) j["stop_detail"] = stopDetail;
+  if (autoExposure.used)
+    j["auto_exposure"] = {{"target", autoExposure.target},
+                          {"state", autoExposure.state},
+                          {"frames_needed", autoExposure.framesNeeded},
+                          {"frames_seen", autoExposure.framesSeen},
+                          {"peak", autoExposure.peak},
+                          {"exposure_us", autoExposure.exposureUs},
+                          {"gain_db", autoExposure.gainDb}};
   return j;
 }
 
@@ -121,6 +129,17 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
       !get(j, "frames_incomplete", r.framesIncomplete, err, file, false) ||
       !get(j, "incomplete_frames", r.incompleteFrames, err, file, false))
     return fail(err);
+  if (auto ae = j.find("auto_exposure"); ae != j.end() && !ae->is_null()) {
+    if (!ae->is_object()) return fail(file + ": auto_exposure must be an object");
+    AutoExposureNote& n = r.autoExposure;
+    n.used = true;
+    const std::string where = file + " auto_exposure";
+    if (!get(*ae, "target", n.target, err, where) || !get(*ae, "state", n.state, err, where) ||
+        !get(*ae, "frames_needed", n.framesNeeded, err, where) ||
+        !get(*ae, "frames_seen", n.framesSeen, err, where, false) || !get(*ae, "peak", n.peak, err, where, false) ||
+        !get(*ae, "exposure_us", n.exposureUs, err, where) || !get(*ae, "gain_db", n.gainDb, err, where))
+      return fail(err);
+  }
   if (r.fpsMeasured < 0 || r.fpsMeasured > kMaxFps) return fail(file + ": fps_measured out of range");
   if (!r.fpsClock.empty() && r.fpsClock != "device" && r.fpsClock != "host")
     return fail(file + ": unknown fps_clock '" + r.fpsClock + "' (device or host)");

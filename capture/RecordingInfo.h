@@ -27,6 +27,19 @@ inline constexpr const char* kStopDiskFull = "disk_full";       ///< no space le
 inline constexpr const char* kStopFileTooLarge = "file_too_large";  ///< the file-size limit (RLIMIT_FSIZE)
 inline constexpr const char* kStopWriteError = "write_error";       ///< any other write failure
 
+/// recording.json's "auto_exposure": what the auto exposure settled on before the first frame was
+/// recorded (flamectl record --auto-exposure); the recording holds that setting throughout.
+struct AutoExposureNote {
+  bool used = false;          ///< false: no auto exposure ran (the key is absent)
+  double target = 0.0;        ///< "target": the robust peak asked for, fraction of full scale
+  std::string state;          ///< "state": "converged" or "at-limit"
+  uint64_t framesNeeded = 0;  ///< "frames_needed"
+  uint64_t framesSeen = 0;    ///< "frames_seen": frames it looked at before recording began
+  double peak = 0.0;          ///< "peak": the flame's robust peak at the setting, fraction of full scale
+  double exposureUs = 0.0;    ///< "exposure_us"
+  double gainDb = 0.0;        ///< "gain_db"
+};
+
 /// recording.json.
 struct RecordingInfo {
   int formatVersion = kRecordingFormatVersion;
@@ -55,6 +68,7 @@ struct RecordingInfo {
   /// recording.json written before the field existed.
   std::string stopReason;
   std::string stopDetail;  ///< the message behind it (the error, the signal), or "" (stop_detail)
+  AutoExposureNote autoExposure;
 
   /// Ended before its limit or its input ran out: a signal, the user, the camera, the disk.
   bool endedEarly() const;

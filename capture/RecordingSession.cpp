@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "capture/AutoExposureConsumer.h"
 #include "capture/BackendSupport.h"
 #include "capture/OutputPolicy.h"
 
@@ -96,6 +97,12 @@ Status RecordSettings::check(bool sourceRequired) const {
   if (gainDb && !std::isfinite(*gainDb)) return fail("--gain-db: must be a number");
   if (!(syncSeconds >= 0.0 && syncSeconds <= 86400.0))
     return fail("--sync-seconds: must lie in [0, 86400] (0: no flush by time), got " + formatNumber(syncSeconds));
+  if (autoExposure) {
+    if (!(autoExposure->target > 0.0 && autoExposure->target < 1.0))
+      return fail("--ae-target: must lie in (0, 1), a fraction of full scale; got " +
+                  formatNumber(autoExposure->target));
+    if (autoExposureMaxFrames == 0) return fail("--ae-max-frames: must be at least 1");
+  }
   if (poolSize < 4) return fail("pool size: at least 4 buffers");
   if (queueDepth < poolSize) return fail("queue depth: must not be smaller than the pool");
   return {};
@@ -126,6 +133,72 @@ Status checkStreamingControls(const CaptureSource& source, const RecordSettings&
     return refuse("--gain-db", number(*s.gainDb), number(si.gainDb) + " dB");
   return {};
 }
+
+namespace {
+
+// Runs the auto exposure on the stopped `source` (its controls applied) until it settles, then
+// records through the same acquisition at the setting it found.
+Result<RecordSummary> recordAfterSettling(CaptureSource& source, const RecordSettings& settings,
+                                          const RecordHooks& hooks) {
+  auto options = autoExposureOptionsFor(source, *settings.autoExposure);
+  if (!options) return std::move(options).takeError();
+  const SourceInfo si = source.info();
+  const cv::Mat& mask = settings.autoExposureMask;
+  if (!mask.empty() && (mask.cols != si.width || mask.rows != si.height))
+    return fail("--dark: its hot-pixel map is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) + ", " +
+                settings.source + " sends " + std::to_string(si.width) + "x" + std::to_string(si.height) + " frames");
+  AutoExposureConsumer ae(*options, mask);
+  Acquisition acq(source);
+  ae.start(source);
+  acq.addConsumer(ae);
+  FLAME_TRY(acq.start());
+  // About 4 frame periods a frame at the nominal rate (a busy host), and at least 10 s.
+  const double timeoutS =
+      std::max(10.0, si.fps > 0 ? 4.0 * static_cast<double>(settings.autoExposureMaxFrames) / si.fps : 60.0);
+  auto settled = ae.runUntil(
+      source,
+      [&](const AutoExposureReport& r) { return r.settled() || r.framesSeen >= settings.autoExposureMaxFrames; },
+      timeoutS, hooks.cancel);
+  acq.removeConsumer(ae);
+  ae.stop();
+  auto stopWith = [&](Error e) -> Result<RecordSummary> {
+    acq.stop();
+    return e;
+  };
+  if (!settled) return stopWith(fail("--auto-exposure: " + settled.error()));
+  if (hooks.cancel && hooks.cancel->load())
+    return stopWith(fail("--auto-exposure: interrupted while settling; nothing was recorded"));
+  if (std::optional<Status> end = acq.ended(); end && !*end) return stopWith(Error{end->error()});
+  const AutoExposureReport& r = *settled;
+  if (!r.settled())
+    return stopWith(
+        fail("--auto-exposure: " + settings.source + " did not settle within " +
+             std::to_string(settings.autoExposureMaxFrames) + " frames (" +
+             (r.peak > 0 ? "peak " + formatNumber(std::round(r.peak * 1000) / 1000) + " of full scale"
+                         : std::string("no peak measured yet")) +
+             ", target " + formatNumber(options->target) +
+             "); allow more with --ae-max-frames, or set --exposure-us and --gain-db; nothing was recorded"));
+  RecordSettings rest = settings;
+  rest.autoExposure.reset();
+  rest.exposureUs.reset();  // applied, then changed by the auto exposure: the source has what it settled on
+  rest.gainDb.reset();
+  AutoExposureNote note;
+  note.used = true;
+  note.target = options->target;
+  note.state = std::string(toString(r.state));
+  note.framesNeeded = r.framesNeeded;
+  note.framesSeen = r.framesSeen;
+  note.peak = r.peak;
+  note.exposureUs = source.info().exposureUs;
+  note.gainDb = source.info().gainDb;
+  rest.autoExposureNote = note;
+  auto summary = record(source, &acq, rest, hooks);
+  acq.stop();
+  if (summary) summary->autoExposure = note;
+  return summary;
+}
+
+}  // namespace
 
 Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& hooks) {
   FLAME_TRY(settings.check());
@@ -166,9 +239,14 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
     return fail(settings.out + ": already exists (choose another name or remove it)");
   FLAME_TRY(checkReplaceable(settings.out, OutputKind::Recording, inputs));
   if (joining) {
+    if (settings.autoExposure)
+      return fail("--auto-exposure: " + settings.source +
+                  " is streaming already; the auto exposure settles before "
+                  "a recording, on a source that is stopped");
     FLAME_TRY(checkStreamingControls(source, settings));
   } else {
     FLAME_TRY(applyControls(source, settings));
+    if (settings.autoExposure) return recordAfterSettling(source, settings, hooks);
   }
 
   SourceInfo si = source.info();
@@ -185,6 +263,7 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
   info.fps = settings.fps ? *settings.fps : si.fps;
   info.incompleteFrames = settings.keepIncomplete ? "keep" : "drop";
   info.calibration = settings.calibration.empty() ? si.calibration : settings.calibration;
+  info.autoExposure = settings.autoExposureNote;
 
   RecordingWriter writer;
   RecordingOptions ro;

@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "capture/Acquisition.h"
+#include "capture/AutoExposure.h"
 #include "capture/CaptureSource.h"
+#include "capture/RecordingInfo.h"
 #include "capture/RecordingWriter.h"
 
 namespace flame::capture {
@@ -43,7 +45,17 @@ struct RecordSettings {
   /// syncSeconds seconds, whichever comes first (0 turns a rule off): RecordingOptions.
   uint64_t syncFrames = 0;
   double syncSeconds = 1.0;
-  std::size_t poolSize = 32;  ///< buffers of the source's FramePool, when record() opens it
+  /// Auto exposure (flamectl record --auto-exposure): before the first frame is recorded, the
+  /// controller runs on the streaming source until it settles (converged, or at a limit) within
+  /// autoExposureMaxFrames frames; the recording then holds that setting throughout (a dark and the
+  /// fit need one exposure), and recording.json notes it ("auto_exposure"). Its ranges are filled
+  /// from the source (autoExposureOptionsFor); exposureUs and gainDb above are where it starts.
+  /// Not for a source already streaming.
+  std::optional<AutoExposureOptions> autoExposure;
+  cv::Mat autoExposureMask;              ///< hot pixels it ignores (a dark's hotMask), or empty
+  uint64_t autoExposureMaxFrames = 200;  ///< not settled after this many frames: an error, nothing recorded
+  AutoExposureNote autoExposureNote;     ///< written to recording.json as it is (record() fills it after settling)
+  std::size_t poolSize = 32;             ///< buffers of the source's FramePool, when record() opens it
   std::size_t queueDepth = 64;
 
   /// One-line error naming the option at fault. `sourceRequired`: false for an open source.
@@ -66,6 +78,7 @@ struct RecordSummary {
   bool pixelFormatChosen = false;  ///< no pixel format was asked for: the source chose (the deepest it offers)
   bool pixelFormatOnly = false;    ///< the source offers no other format (a replay, a video): nothing was chosen
   std::vector<ConsumerStats> consumers;
+  AutoExposureNote autoExposure;  ///< what the auto exposure settled on (used: false without one)
   double seconds = 0.0;
   uint64_t bytes = 0;
   /// Why the recording ended before its limit (camera lost, disk full), or ok.

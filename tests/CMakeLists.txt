@@ -106,6 +106,7 @@ flame_test_folder(capture/formats PixelFormat_test.cpp)
 flame_test_folder(capture/libcamera LibcameraFormats_test.cpp)
 flame_test_folder(capture/v4l2 FakeV4l2Device.cpp V4l2RealDevice_test.cpp V4l2Source_test.cpp)
 flame_test_folder(cli
+    auto_exposure_cli_test.cpp
     curate_cli_test.cpp
     dark_cli_test.cpp
     fixtures_cli_test.cpp

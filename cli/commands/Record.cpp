@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibration/DarkFile.h"
 #include "capture/RecordingSession.h"
 #include "cli/Command.h"
 #include "cli/Output.h"
@@ -38,6 +39,9 @@ struct RecordArgs {
   bool haveFps = false, haveExposure = false, haveGain = false;
   bool fast = false;
   bool json = false;
+  bool autoExposure = false, haveAeTarget = false, haveAeMaxFrames = false;
+  double aeTarget = 0.85;
+  uint64_t aeMaxFrames = 200;
   std::string incomplete = "keep";
 };
 
@@ -51,6 +55,15 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (a.haveExposure) a.s.exposureUs = a.exposure;
   if (a.haveGain) a.s.gainDb = a.gain;
   a.s.realtime = !a.fast;
+  if (!a.autoExposure && (a.haveAeTarget || a.haveAeMaxFrames))
+    return reportError(std::string(a.haveAeTarget ? "--ae-target" : "--ae-max-frames") + ": needs --auto-exposure",
+                       kUsageError);
+  if (a.autoExposure) {
+    capture::AutoExposureOptions ae;
+    ae.target = a.aeTarget;
+    a.s.autoExposure = ae;
+    a.s.autoExposureMaxFrames = a.aeMaxFrames;
+  }
   if (a.incomplete != "keep" && a.incomplete != "drop")
     return reportError("--incomplete: '" + a.incomplete + "' is neither keep nor drop", kUsageError);
   a.s.keepIncomplete = a.incomplete == "keep";
@@ -58,6 +71,12 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (int rc = checkOutput("--out", a.s.out, capture::OutputKind::Recording, a.s.overwrite,
                            {capture::sourceFile(a.s.source), a.s.calibration}))
     return rc;
+
+  if (a.autoExposure && !a.s.calibration.empty()) {  // its hot pixels are no flame
+    auto dark = calibration::loadDark(a.s.calibration);
+    if (!dark) return reportError("--dark: " + dark.error());
+    a.s.autoExposureMask = dark->hotMask;
+  }
 
   // Ctrl-C, kill and a closed terminal each stop the recording cleanly: it is closed, and
   // recording.json says "signal" and which.
@@ -101,11 +120,24 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
                         {"stop_reason", r.stopReason},
                         {"ok", r.ended.ok()}};
     if (!r.stopDetail.empty()) j["stop_detail"] = r.stopDetail;
+    if (r.autoExposure.used)
+      j["auto_exposure"] = {{"state", r.autoExposure.state},
+                            {"frames_needed", r.autoExposure.framesNeeded},
+                            {"exposure_us", r.autoExposure.exposureUs},
+                            {"gain_db", r.autoExposure.gainDb},
+                            {"peak", r.autoExposure.peak},
+                            {"target", r.autoExposure.target}};
     if (!r.ended) j["error"] = r.ended.error();
     std::printf("%s\n", j.dump(2).c_str());
   } else if (!g.quiet) {
     std::printf("recorded %s from %s\n", a.s.out.c_str(), r.source.uri.c_str());
     std::printf("pixel format %s, %d-bit (%s)\n", r.source.pixelFormat.c_str(), r.source.bitDepth, formatNote.c_str());
+    if (r.autoExposure.used)
+      std::printf(
+          "auto exposure: %s after %llu frames: exposure %.0f us, gain %g dB (peak %.3f of full scale, target "
+          "%g), held for the recording\n",
+          r.autoExposure.state.c_str(), static_cast<unsigned long long>(r.autoExposure.framesNeeded),
+          r.autoExposure.exposureUs, r.autoExposure.gainDb, r.autoExposure.peak, r.autoExposure.target);
     std::printf(
         "received %llu, written %llu, dropped %llu (transport %llu, pipeline %llu, recorder %llu, incomplete %llu), "
         "incomplete %llu kept\n",
@@ -146,6 +178,16 @@ const bool registered = registerCommand(
          a->haveExposure = true;
        });
        app.add_option("--gain-db", a->gain, "Gain to set (dB)")->each([a](const std::string&) { a->haveGain = true; });
+       app.add_flag("--auto-exposure", a->autoExposure,
+                    "Before recording, set exposure (then gain) so that the flame's peak sits at --ae-target of full "
+                    "scale with no flame pixel saturated; held for the whole recording (hot pixels of --dark ignored)");
+       app.add_option("--ae-target", a->aeTarget, "Auto exposure: the flame's peak, fraction of full scale in (0, 1)")
+           ->capture_default_str()
+           ->each([a](const std::string&) { a->haveAeTarget = true; });
+       app.add_option("--ae-max-frames", a->aeMaxFrames,
+                      "Auto exposure: frames it may take to settle (converged or at a limit); else nothing is recorded")
+           ->capture_default_str()
+           ->each([a](const std::string&) { a->haveAeMaxFrames = true; });
        app.add_option("--roi", a->roi, "Sensor region x,y,w,h");
        app.add_option("--pixel-format", a->s.pixelFormat,
                       "Pixel format (Mono12p, Mono16, Y12P, …); default: the deepest the camera offers, packed where "

@@ -168,7 +168,8 @@ TEST(AutoExposureDemo, OnTheDemoCameraItConvergesWithinAFewFramesAndNoFlamePixel
   acq.addConsumer(ae);
   acq.addConsumer(log);
   ASSERT_TRUE(acq.start().ok());
-  auto settled = ae.runUntil(source, [](const AutoExposureReport& r) { return r.settled(); }, 60.0);
+  auto settled = ae.runUntil(
+      source, [](const AutoExposureReport& r) { return r.settled(); }, 60.0);
   ASSERT_TRUE(settled.ok()) << settled.error();
   ASSERT_EQ(settled->state, AutoExposureState::Converged) << toString(settled->state);
   uint64_t convergedAt = 0;
@@ -177,8 +178,8 @@ TEST(AutoExposureDemo, OnTheDemoCameraItConvergesWithinAFewFramesAndNoFlamePixel
     convergedAt = log.count;
   }
   // Hold for 120 frames more (3 s): no change, no saturated flame pixel.
-  auto held = ae.runUntil(source, [&](const AutoExposureReport& r) { return r.framesSeen >= settled->framesSeen + 120; },
-                          60.0);
+  auto held = ae.runUntil(
+      source, [&](const AutoExposureReport& r) { return r.framesSeen >= settled->framesSeen + 120; }, 60.0);
   ASSERT_TRUE(held.ok()) << held.error();
   acq.stop();
   std::printf(
@@ -199,7 +200,8 @@ TEST(AutoExposureDemo, OnTheDemoCameraItConvergesWithinAFewFramesAndNoFlamePixel
   EXPECT_EQ(std::count(log.saturated.begin() + static_cast<std::ptrdiff_t>(from), log.saturated.end(), true), 0);
 }
 
-TEST(AutoExposureDemo, AReplayedRecordingWhoseBrightnessStepsIsConvergedOnAgainAndOnlyTheFramesOfEachBrighteningSaturate) {
+TEST(AutoExposureDemo,
+     AReplayedRecordingWhoseBrightnessStepsIsConvergedOnAgainAndOnlyTheFramesOfEachBrighteningSaturate) {
   LoopbackLock lock;
   const std::string dir = scratchDir();
   const std::string stepped = writeSteppedRecording(dir);
@@ -234,9 +236,10 @@ TEST(AutoExposureDemo, AReplayedRecordingWhoseBrightnessStepsIsConvergedOnAgainA
     std::printf("stepped replay: converged after %llu frames at %.0f us, %.1f dB, peak %.3f (frame %llu)\n",
                 static_cast<unsigned long long>(s.framesNeeded), s.setting.exposureUs, s.setting.gainDb, s.peak,
                 static_cast<unsigned long long>(s.framesSeen));
-  std::printf("stepped replay: %llu frames with a saturated flame pixel in %llu (each brightening saturates "
-              "until it is seen)\n",
-              static_cast<unsigned long long>(r->saturatedFrames), static_cast<unsigned long long>(r->framesSeen));
+  std::printf(
+      "stepped replay: %llu frames with a saturated flame pixel in %llu (each brightening saturates "
+      "until it is seen)\n",
+      static_cast<unsigned long long>(r->saturatedFrames), static_cast<unsigned long long>(r->framesSeen));
   ASSERT_GE(settledAt.size(), 3u) << "converged " << settledAt.size() << " times";
   // The dim half needs gain on top of the longest exposure; the bright half none.
   bool sawGain = false, sawNoGain = false;
@@ -249,4 +252,71 @@ TEST(AutoExposureDemo, AReplayedRecordingWhoseBrightnessStepsIsConvergedOnAgainA
   EXPECT_TRUE(sawNoGain);
   // Only the frames around each brightening (seen, then in flight) saturate.
   EXPECT_LE(r->saturatedFrames, 3u * (options->latencyFrames + 3u));
+}
+
+TEST(AutoExposureDemo, FlamectlRecordSettlesFirstThenRecordsEveryFrameAtTheSettingFoundAndNotesIt) {
+  LoopbackLock lock;
+  const std::string dir = scratchDir();
+  const std::string out = dir + "/ae.flrec";
+  auto r = flame::test::runFlamectl(
+      {"record", "--source", "fake:aecli", "--auto-exposure", "--frames", "40", "--out", out, "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& ae = j["auto_exposure"];
+  std::printf("flamectl record --auto-exposure: %s after %d frames at %.0f us, %.1f dB\n",
+              ae["state"].get<std::string>().c_str(), ae["frames_needed"].get<int>(), ae["exposure_us"].get<double>(),
+              ae["gain_db"].get<double>());
+  EXPECT_EQ(ae["state"], "converged");
+  EXPECT_LE(ae["frames_needed"].get<int>(), 40);
+  EXPECT_EQ(j["written"], 40);
+  const auto info = nlohmann::json::parse(flame::test::readFile(out + "/recording.json"));
+  EXPECT_EQ(info["auto_exposure"]["exposure_us"], ae["exposure_us"]);
+  EXPECT_EQ(info["auto_exposure"]["state"], "converged");
+  EXPECT_DOUBLE_EQ(info["auto_exposure"]["target"].get<double>(), 0.85);
+  auto reader = RecordingReader::open(out);
+  ASSERT_TRUE(reader.ok()) << reader.error();
+  ASSERT_EQ((*reader)->size(), 40u);
+  int saturated = 0;
+  for (std::size_t k = 0; k < 40; ++k) {
+    Frame page;
+    ASSERT_TRUE((*reader)->read(k, page).ok());
+    EXPECT_DOUBLE_EQ(page.info.exposureUs, ae["exposure_us"].get<double>()) << "page " << k;
+    EXPECT_DOUBLE_EQ(page.info.gainDb, ae["gain_db"].get<double>()) << "page " << k;
+    if (AutoExposure::measure(page, {}, 1).saturated > 0) ++saturated;
+  }
+  EXPECT_EQ(saturated, 0);
+  // The text form says the same in one line.
+  auto text = flame::test::runFlamectl({"record", "--source", "fake:aecli", "--auto-exposure", "--ae-target", "0.5",
+                                        "--frames", "5", "--out", dir + "/half.flrec"});
+  ASSERT_EQ(text.exitCode, 0) << text.err;
+  EXPECT_NE(text.out.find("auto exposure: converged after"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("target 0.5"), std::string::npos) << text.out;
+}
+
+TEST(AutoExposureDemo, FlamectlRecordRefusesADarkOfAnotherSizeAndAnUnsettledExposureRecordingNothing) {
+  LoopbackLock lock;
+  const std::string dir = scratchDir();
+  auto dark =
+      flame::test::runFlamectl({"dark", "--source", "replay:" + flame::test::sourceDir() + "/fixtures/data/dark.flrec",
+                                "--frames", "32", "--out", dir + "/d.fldark"});
+  ASSERT_EQ(dark.exitCode, 0) << dark.err;
+  auto r = flame::test::runFlamectl({"record", "--source", "fake:aecli", "--auto-exposure", "--dark", dir + "/d.fldark",
+                                     "--roi", "0,0,64,64", "--frames", "5", "--out", dir + "/x.flrec"});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("--dark: its hot-pixel map is 128x128, fake:aecli sends 64x64 frames"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.flrec"));
+
+  r = flame::test::runFlamectl({"record", "--source", "fake:aecli", "--auto-exposure", "--ae-max-frames", "3",
+                                "--frames", "5", "--out", dir + "/x.flrec"});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("did not settle within 3 frames"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing was recorded"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.flrec"));
+
+  // A dark of the same size: its hot pixels are ignored, and it converges.
+  r = flame::test::runFlamectl({"record", "--source", "fake:aecli", "--auto-exposure", "--dark", dir + "/d.fldark",
+                                "--frames", "5", "--out", dir + "/m.flrec", "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["auto_exposure"]["state"], "converged");
 }
