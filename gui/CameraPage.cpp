@@ -108,6 +108,7 @@ void CameraPage::buildUi() {
   auto* controlBox = new QGroupBox("Camera controls");
   auto* form = new QFormLayout(controlBox);
   exposure_ = new QDoubleSpinBox;
+  exposure_->setObjectName("exposure");
   exposure_->setSuffix(" µs");
   exposure_->setDecimals(0);
   gain_ = new QDoubleSpinBox;
@@ -131,6 +132,16 @@ void CameraPage::buildUi() {
   applyButton_ = new QPushButton("Apply");
   applyButton_->setObjectName("apply");
   form->addRow(applyButton_);
+  autoExposure_ = new QCheckBox("Auto exposure");
+  autoExposure_->setObjectName("autoExposure");
+  autoExposure_->setToolTip(
+      "Set exposure, then gain, so that the flame's peak sits at 85 % of full scale and no flame pixel saturates "
+      "(flamectl record --auto-exposure); holds still once converged");
+  autoExposureStatus_ = new QLabel;
+  autoExposureStatus_->setObjectName("autoExposureStatus");
+  autoExposureStatus_->setWordWrap(true);
+  form->addRow(autoExposure_);
+  form->addRow(autoExposureStatus_);
   side->addWidget(controlBox);
 
   auto* displayBox = new QGroupBox("Display");
@@ -239,6 +250,8 @@ void CameraPage::buildUi() {
   connect(replayButton_, &QPushButton::clicked, this, &CameraPage::chooseReplay);
   connect(liveButton_, &QPushButton::clicked, this, [this](bool on) { setLive(on); });
   connect(applyButton_, &QPushButton::clicked, this, &CameraPage::applyControls);
+  connect(autoExposure_, &QCheckBox::toggled, this, [this](bool on) { controller_->requestAutoExposure(on); });
+  connect(controller_.get(), &SourceController::autoExposureChanged, this, &CameraPage::onAutoExposure);
   connect(autoStretch_, &QCheckBox::toggled, this, &CameraPage::updateRange);
   connect(low_, &QSpinBox::valueChanged, this, &CameraPage::updateRange);
   connect(high_, &QSpinBox::valueChanged, this, &CameraPage::updateRange);
@@ -371,6 +384,30 @@ void CameraPage::showSource(const QString& uri) {
   high_->setMaximum((1 << info.bitDepth) - 1);
 }
 
+void CameraPage::onAutoExposure() {
+  const SourceSnapshot s = controller_->snapshot();
+  if (!s.autoExposure) {
+    if (autoExposure_->isChecked() && s.live) {
+      // Refused (a source without an exposure control; the error names it): the box goes off.
+      const QSignalBlocker block(autoExposure_);
+      autoExposure_->setChecked(false);
+    }
+    autoExposureStatus_->setText(autoExposure_->isChecked() ? "waits for the live view" : "");
+    return;
+  }
+  const capture::AutoExposureReport& r = s.autoExposureReport;
+  QString state = QString::fromUtf8(capture::toString(r.state).data());
+  if (r.settled()) state += QString(" after %1 frames").arg(r.framesNeeded);
+  autoExposureStatus_->setText(QString("%1 · %2 µs · %3 dB · peak %4 of full scale")
+                                   .arg(state)
+                                   .arg(r.setting.exposureUs, 0, 'f', 0)
+                                   .arg(r.setting.gainDb, 0, 'f', 1)
+                                   .arg(r.peak, 0, 'f', 2));
+  // The controls show what it set.
+  if (exposure_->isEnabled()) exposure_->setValue(s.info.exposureUs);
+  if (gain_->isEnabled()) gain_->setValue(s.info.gainDb);
+}
+
 void CameraPage::applyControls() {
   ControlValues v;
   if (exposure_->isEnabled()) v.exposureUs = exposure_->value();
@@ -446,9 +483,11 @@ void CameraPage::startRecording() {
   // with yet before the recorder joins it (the source is never reopened).
   if (pixelFormat_->isEnabled() && !pixelFormat_->currentText().isEmpty())
     s.pixelFormat = pixelFormat_->currentText().toStdString();
-  if (exposure_->isEnabled() && std::abs(exposure_->value() - snap.info.exposureUs) > 0.5)
+  // Under auto exposure the recording takes the setting it has found (shown with a lag).
+  const bool manual = !autoExposure_->isChecked();
+  if (manual && exposure_->isEnabled() && std::abs(exposure_->value() - snap.info.exposureUs) > 0.5)
     s.exposureUs = exposure_->value();
-  if (gain_->isEnabled() && std::abs(gain_->value() - snap.info.gainDb) > 1e-3) s.gainDb = gain_->value();
+  if (manual && gain_->isEnabled() && std::abs(gain_->value() - snap.info.gainDb) > 1e-3) s.gainDb = gain_->value();
   if (frameRate_->isEnabled() && std::abs(frameRate_->value() - snap.info.fps) > 1e-3) s.fps = frameRate_->value();
   if (!session_.dark().isEmpty()) s.calibration = session_.dark().toStdString();
   if (Status st = s.check(); !st) {

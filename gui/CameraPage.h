@@ -88,6 +88,7 @@ class CameraPage : public QWidget {
   void updateRange();
   void chooseReplay();
   void updateButtons();
+  void onAutoExposure();
 
   StudioSession& session_;
   capture::LatestFrameConsumer consumer_;
@@ -104,6 +105,8 @@ class CameraPage : public QWidget {
   QSpinBox* roi_[4] = {};
   QComboBox* pixelFormat_ = nullptr;
   QPushButton* applyButton_ = nullptr;
+  QCheckBox* autoExposure_ = nullptr;
+  QLabel* autoExposureStatus_ = nullptr;
   QCheckBox* autoStretch_ = nullptr;
   QSpinBox* low_ = nullptr;
   QSpinBox* high_ = nullptr;

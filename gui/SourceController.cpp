@@ -136,7 +136,65 @@ void SourceController::requestLive(bool on) {
   post([this, on] { doLive(on); });
 }
 
+void SourceController::requestAutoExposure(bool on, double target) {
+  post([this, on, target] {
+    autoExposureWanted_ = on;
+    autoExposureTarget_ = target;
+    if (on && acquisition_) {
+      startAutoExposure();
+    } else if (!on) {
+      stopAutoExposure();
+    }
+    {
+      std::lock_guard lock(mutex_);
+      snap_.autoExposure = autoExposure_ != nullptr;
+      if (autoExposure_) snap_.autoExposureReport = autoExposure_->report();
+    }
+    emit autoExposureChanged();
+  });
+}
+
+void SourceController::startAutoExposure() {
+  stopAutoExposure();
+  capture::AutoExposureOptions base;
+  base.target = autoExposureTarget_;
+  auto options = capture::autoExposureOptionsFor(*source_, base);
+  if (!options) {
+    autoExposureWanted_ = false;
+    emit failed(QString::fromStdString(options.error()));
+    return;
+  }
+  autoExposure_ = std::make_unique<capture::AutoExposureConsumer>(*options);
+  // The worker's news reaches this thread as an event; the proposal is applied here.
+  autoExposure_->setNotify([this] { post([this] { applyAutoExposure(); }); });
+  autoExposure_->start(*source_);
+  acquisition_->addConsumer(*autoExposure_);
+}
+
+void SourceController::stopAutoExposure() {
+  if (!autoExposure_) return;
+  if (acquisition_) acquisition_->removeConsumer(*autoExposure_);
+  autoExposure_->stop();
+  autoExposure_.reset();
+  std::lock_guard lock(mutex_);
+  snap_.autoExposure = false;
+}
+
+void SourceController::applyAutoExposure() {
+  if (!autoExposure_ || !source_) return;
+  auto applied = autoExposure_->applyPending(*source_);
+  {
+    std::lock_guard lock(mutex_);
+    snap_.autoExposure = true;
+    snap_.autoExposureReport = autoExposure_->report();
+    snap_.info = source_->info();
+  }
+  if (!applied) emit failed(QString::fromStdString(applied.error()));
+  emit autoExposureChanged();
+}
+
 void SourceController::doClose() {
+  stopAutoExposure();
   if (acquisition_) acquisition_->stop();
   acquisition_.reset();
   if (drain_) drain_();
@@ -180,6 +238,7 @@ void SourceController::doOpen(const std::string& uri) {
 
 void SourceController::doLive(bool on) {
   if (!on) {
+    stopAutoExposure();
     if (acquisition_) acquisition_->stop();
     acquisition_.reset();
     setLive(false);
@@ -200,6 +259,7 @@ void SourceController::doLive(bool on) {
   }
   lastReceived_ = source_->stats().received;
   lastSampleNs_ = nowNs();
+  if (autoExposureWanted_) startAutoExposure();
   setLive(true);
 }
 
@@ -217,10 +277,12 @@ void SourceController::sampleStats() {
     snap_.stats = stats;
     snap_.fps = acquisition_ ? fps : 0.0;
     snap_.info = source_->info();
+    if (autoExposure_) snap_.autoExposureReport = autoExposure_->report();  // its frame counts, while it holds
   }
   // A source that ended by itself (camera lost, a replay without loop) is reported once.
   if (acquisition_ && !source_->running() && !endedBySource_.exchange(true)) {
     Status why = acquisition_->wait(0, 0.001);
+    stopAutoExposure();
     acquisition_->stop();
     acquisition_.reset();
     setLive(false);

@@ -15,6 +15,7 @@
 
 #include "calibration/DarkBuilder.h"
 #include "capture/Acquisition.h"
+#include "capture/AutoExposureConsumer.h"
 #include "capture/CaptureSource.h"
 #include "capture/RecordingSession.h"
 
@@ -43,6 +44,8 @@ struct SourceSnapshot {
   capture::RecordSummary record;  ///< progress of the running (or last) recording
   std::vector<capture::DeviceDescription> devices;
   std::vector<std::string> deviceNotes;
+  bool autoExposure = false;                       ///< the auto exposure runs on the live stream
+  capture::AutoExposureReport autoExposureReport;  ///< what it did (valid while autoExposure)
 };
 
 /// The open source's feature tree as last read on the control thread (CaptureSource::features()).
@@ -96,6 +99,11 @@ class SourceController : public QObject {
   /// with featureSet(), then reads the tree again (ranges follow other features) and emits
   /// featuresChanged(). While a recording runs, the request waits for its end.
   void requestSetFeature(const QString& name, const QString& value);
+  /// Runs the flame auto exposure (capture::AutoExposureConsumer, the controller flamectl record
+  /// --auto-exposure runs) on the live stream while `on`, putting the flame's peak at `target` of
+  /// full scale; it pauses with the live view and resumes with it, and holds still while a recording
+  /// runs (the control thread records). Its state is in snapshot(), announced by autoExposureChanged().
+  void requestAutoExposure(bool on, double target = 0.85);
 
  signals:
   void devicesListed();
@@ -114,6 +122,8 @@ class SourceController : public QObject {
   void featureSet(QString name, bool ok, QString valueOrError);
   /// The source's info() and capabilities() in snapshot() changed without a reopen (a feature set).
   void infoChanged();
+  /// The auto exposure was turned on or off, changed the setting or its state (snapshot()).
+  void autoExposureChanged();
 
  private:
   void post(std::function<void()> work);
@@ -124,6 +134,9 @@ class SourceController : public QObject {
   void setLive(bool live);
   void doRecord(capture::RecordSettings settings);
   void readFeatures();
+  void startAutoExposure();
+  void stopAutoExposure();
+  void applyAutoExposure();
 
   capture::LatestFrameConsumer& preview_;
   std::function<void()> drain_;
@@ -137,6 +150,9 @@ class SourceController : public QObject {
   int64_t lastSampleNs_ = 0;
   std::atomic<bool> cancel_{false};
   std::atomic<bool> endedBySource_{false};
+  std::unique_ptr<capture::AutoExposureConsumer> autoExposure_;
+  bool autoExposureWanted_ = false;
+  double autoExposureTarget_ = 0.85;
   // Shared with the GUI thread.
   mutable std::mutex mutex_;
   SourceSnapshot snap_;

@@ -143,6 +143,7 @@ flame_test_folder(core/synthesis synthesis_test.cpp)
 flame_test_folder(fixtures fixture_generator_test.cpp fixture_parts_test.cpp)
 flame_test_folder(gui
     StudioTestSupport.cpp
+    auto_exposure_page_test.cpp
     camera_page_test.cpp
     curation_mask_test.cpp
     feature_browser_test.cpp

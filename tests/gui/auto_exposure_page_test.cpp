@@ -1,0 +1,88 @@
+// Studio camera page: the Auto exposure toggle runs the flame auto exposure on the demo camera's live stream and shows
+// what it set; a replay, which has no exposure, is refused by name.
+#include <gtest/gtest.h>
+#include <QCheckBox>
+#include <QDoubleSpinBox>
+#include <QLabel>
+
+#include <cstdio>
+
+#include "StudioTestSupport.h"
+#include "capture/CaptureSource.h"
+#include "capture/aravis/DemoCamera.h"
+#include "gui/CameraPage.h"
+#include "gui/MainWindow.h"
+#include "gui/SourceController.h"
+#include "support/GigeFakes.h"
+#include "support/TestSupport.h"
+
+namespace flame::gui {
+namespace {
+
+TEST(CameraPageAutoExposure, TheToggleConvergesOnTheDemoCameraHoldsAndShowsTheExposureItSet) {
+  test::LoopbackLock lock;  // the demo camera binds 127.0.0.1:3956
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  cam.openSource("fake:demo");
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 5; }, 30.0)) << w.lastError().toStdString();
+  ASSERT_DOUBLE_EQ(cam.controller().snapshot().info.exposureUs, capture::DemoCamera::kDefaultExposureUs);
+  auto* toggle = test::widget<QCheckBox>(cam, "autoExposure");
+  auto* status = test::widget<QLabel>(cam, "autoExposureStatus");
+  ASSERT_TRUE(toggle && status);
+  toggle->click();
+  ASSERT_TRUE(toggle->isChecked());
+  auto converged = [&] {
+    const SourceSnapshot s = cam.controller().snapshot();
+    return s.autoExposure && s.autoExposureReport.state == capture::AutoExposureState::Converged;
+  };
+  ASSERT_TRUE(test::waitFor(converged, 60.0)) << "state "
+                                               << capture::toString(cam.controller().snapshot().autoExposureReport.state)
+                                               << "; " << w.lastError().toStdString();
+  const SourceSnapshot at = cam.controller().snapshot();
+  std::printf("studio: auto exposure converged after %llu frames at %.0f us, %.1f dB (peak %.3f)\n",
+              static_cast<unsigned long long>(at.autoExposureReport.framesNeeded), at.info.exposureUs, at.info.gainDb,
+              at.autoExposureReport.peak);
+  // The camera's exposure changed (the bundled flame needs about 2.2 times the default) …
+  EXPECT_GT(at.info.exposureUs, capture::DemoCamera::kDefaultExposureUs * 1.5);
+  EXPECT_NEAR(at.autoExposureReport.peak, 0.85, 0.85 * 0.05);
+  // … the page shows it, in its state line and in the controls …
+  ASSERT_TRUE(test::waitFor([&] { return status->text().contains("converged after"); }, 10.0))
+      << status->text().toStdString();
+  auto* exposure = test::widget<QDoubleSpinBox>(cam, "exposure");
+  ASSERT_NE(exposure, nullptr);
+  ASSERT_TRUE(test::waitFor(
+      [&] { return std::abs(exposure->value() - cam.controller().snapshot().info.exposureUs) < 1.0; }, 10.0));
+  // … and it holds still over the next 80 frames (2 s).
+  const uint64_t seen = at.autoExposureReport.framesSeen;
+  ASSERT_TRUE(test::waitFor([&] { return cam.controller().snapshot().autoExposureReport.framesSeen >= seen + 80; },
+                            30.0));
+  EXPECT_EQ(cam.controller().snapshot().autoExposureReport.changes, at.autoExposureReport.changes);
+  EXPECT_EQ(cam.controller().snapshot().autoExposureReport.saturatedFrames, at.autoExposureReport.saturatedFrames);
+
+  // Off: the controller leaves, the setting stays.
+  toggle->click();
+  ASSERT_TRUE(test::waitFor([&] { return !cam.controller().snapshot().autoExposure; }, 10.0));
+  EXPECT_DOUBLE_EQ(cam.controller().snapshot().info.exposureUs, at.info.exposureUs);
+  EXPECT_TRUE(status->text().isEmpty()) << status->text().toStdString();
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
+}
+
+TEST(CameraPageAutoExposure, OnAReplayTheToggleIsRefusedNamingTheSourceAndGoesOff) {
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  const std::string steady = test::sourceDir() + "/fixtures/data/steady.flrec";
+  cam.openSource(QString::fromStdString("replay:" + steady));
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 2; }, 30.0)) << w.lastError().toStdString();
+  auto* toggle = test::widget<QCheckBox>(cam, "autoExposure");
+  ASSERT_NE(toggle, nullptr);
+  toggle->click();
+  ASSERT_TRUE(test::waitFor([&] { return w.errorCount() > 0 && !toggle->isChecked(); }, 20.0));
+  EXPECT_NE(w.lastError().toStdString().find("replay:" + steady + ": has no exposure control"), std::string::npos)
+      << w.lastError().toStdString();
+  EXPECT_TRUE(cam.isLive());
+}
+
+}  // namespace
+}  // namespace flame::gui
