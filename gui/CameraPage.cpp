@@ -136,7 +136,8 @@ void CameraPage::buildUi() {
   autoExposure_->setObjectName("autoExposure");
   autoExposure_->setToolTip(
       "Set exposure, then gain, so that the flame's peak sits at 85 % of full scale and no flame pixel saturates "
-      "(flamectl record --auto-exposure); holds still once converged");
+      "(flamectl record --auto-exposure); the hot pixels of the session's dark are ignored; holds still once "
+      "converged");
   autoExposureStatus_ = new QLabel;
   autoExposureStatus_->setObjectName("autoExposureStatus");
   autoExposureStatus_->setWordWrap(true);
@@ -250,7 +251,8 @@ void CameraPage::buildUi() {
   connect(replayButton_, &QPushButton::clicked, this, &CameraPage::chooseReplay);
   connect(liveButton_, &QPushButton::clicked, this, [this](bool on) { setLive(on); });
   connect(applyButton_, &QPushButton::clicked, this, &CameraPage::applyControls);
-  connect(autoExposure_, &QCheckBox::toggled, this, [this](bool on) { controller_->requestAutoExposure(on); });
+  connect(autoExposure_, &QCheckBox::toggled, this,
+          [this](bool on) { controller_->requestAutoExposure(on, 0.85, session_.dark()); });
   connect(controller_.get(), &SourceController::autoExposureChanged, this, &CameraPage::onAutoExposure);
   connect(autoStretch_, &QCheckBox::toggled, this, &CameraPage::updateRange);
   connect(low_, &QSpinBox::valueChanged, this, &CameraPage::updateRange);

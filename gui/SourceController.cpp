@@ -6,6 +6,8 @@
 #include <QMetaObject>
 #include <QTimer>
 
+#include "calibration/DarkFile.h"
+
 namespace flame::gui {
 
 namespace {
@@ -136,10 +138,11 @@ void SourceController::requestLive(bool on) {
   post([this, on] { doLive(on); });
 }
 
-void SourceController::requestAutoExposure(bool on, double target) {
-  post([this, on, target] {
+void SourceController::requestAutoExposure(bool on, double target, const QString& dark) {
+  post([this, on, target, dark = dark.toStdString()] {
     autoExposureWanted_ = on;
     autoExposureTarget_ = target;
+    autoExposureDark_ = dark;
     if (on && acquisition_) {
       startAutoExposure();
     } else if (!on) {
@@ -164,7 +167,27 @@ void SourceController::startAutoExposure() {
     emit failed(QString::fromStdString(options.error()));
     return;
   }
-  autoExposure_ = std::make_unique<capture::AutoExposureConsumer>(*options);
+  cv::Mat hot;
+  if (!autoExposureDark_.empty()) {
+    auto dark = calibration::loadDark(autoExposureDark_);
+    const capture::SourceInfo info = source_->info();
+    std::string why;
+    if (!dark) {
+      why = dark.error();
+    } else if (dark->hotMask.cols != info.width || dark->hotMask.rows != info.height) {
+      why = autoExposureDark_ + ": its hot-pixel map is " + std::to_string(dark->hotMask.cols) + "x" +
+            std::to_string(dark->hotMask.rows) + ", " + uri_ + " sends " + std::to_string(info.width) + "x" +
+            std::to_string(info.height) + " frames";
+    } else {
+      hot = dark->hotMask;
+    }
+    if (!why.empty()) {
+      autoExposureWanted_ = false;
+      emit failed(QString::fromStdString("auto exposure: " + why));
+      return;
+    }
+  }
+  autoExposure_ = std::make_unique<capture::AutoExposureConsumer>(*options, hot);
   // The worker's news reaches this thread as an event; the proposal is applied here.
   autoExposure_->setNotify([this] { post([this] { applyAutoExposure(); }); });
   autoExposure_->start(*source_);

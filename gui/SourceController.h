@@ -103,7 +103,9 @@ class SourceController : public QObject {
   /// --auto-exposure runs) on the live stream while `on`, putting the flame's peak at `target` of
   /// full scale; it pauses with the live view and resumes with it, and holds still while a recording
   /// runs (the control thread records). Its state is in snapshot(), announced by autoExposureChanged().
-  void requestAutoExposure(bool on, double target = 0.85);
+  /// `dark`: a .fldark whose hot pixels it ignores ("" for none); one that cannot be read or is not
+  /// the frames' size is refused (failed(), naming it) and the auto exposure stays off.
+  void requestAutoExposure(bool on, double target = 0.85, const QString& dark = {});
 
  signals:
   void devicesListed();
@@ -153,6 +155,7 @@ class SourceController : public QObject {
   std::unique_ptr<capture::AutoExposureConsumer> autoExposure_;
   bool autoExposureWanted_ = false;
   double autoExposureTarget_ = 0.85;
+  std::string autoExposureDark_;
   // Shared with the GUI thread.
   mutable std::mutex mutex_;
   SourceSnapshot snap_;

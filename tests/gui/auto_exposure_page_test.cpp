@@ -13,7 +13,9 @@
 #include "gui/CameraPage.h"
 #include "gui/MainWindow.h"
 #include "gui/SourceController.h"
+#include "gui/StudioSession.h"
 #include "support/GigeFakes.h"
+#include "support/Synthetic.h"
 #include "support/TestSupport.h"
 
 namespace flame::gui {
@@ -36,9 +38,9 @@ TEST(CameraPageAutoExposure, TheToggleConvergesOnTheDemoCameraHoldsAndShowsTheEx
     const SourceSnapshot s = cam.controller().snapshot();
     return s.autoExposure && s.autoExposureReport.state == capture::AutoExposureState::Converged;
   };
-  ASSERT_TRUE(test::waitFor(converged, 60.0)) << "state "
-                                               << capture::toString(cam.controller().snapshot().autoExposureReport.state)
-                                               << "; " << w.lastError().toStdString();
+  ASSERT_TRUE(test::waitFor(converged, 60.0))
+      << "state " << capture::toString(cam.controller().snapshot().autoExposureReport.state) << "; "
+      << w.lastError().toStdString();
   const SourceSnapshot at = cam.controller().snapshot();
   std::printf("studio: auto exposure converged after %llu frames at %.0f us, %.1f dB (peak %.3f)\n",
               static_cast<unsigned long long>(at.autoExposureReport.framesNeeded), at.info.exposureUs, at.info.gainDb,
@@ -55,8 +57,8 @@ TEST(CameraPageAutoExposure, TheToggleConvergesOnTheDemoCameraHoldsAndShowsTheEx
       [&] { return std::abs(exposure->value() - cam.controller().snapshot().info.exposureUs) < 1.0; }, 10.0));
   // … and it holds still over the next 80 frames (2 s).
   const uint64_t seen = at.autoExposureReport.framesSeen;
-  ASSERT_TRUE(test::waitFor([&] { return cam.controller().snapshot().autoExposureReport.framesSeen >= seen + 80; },
-                            30.0));
+  ASSERT_TRUE(
+      test::waitFor([&] { return cam.controller().snapshot().autoExposureReport.framesSeen >= seen + 80; }, 30.0));
   EXPECT_EQ(cam.controller().snapshot().autoExposureReport.changes, at.autoExposureReport.changes);
   EXPECT_EQ(cam.controller().snapshot().autoExposureReport.saturatedFrames, at.autoExposureReport.saturatedFrames);
 
@@ -82,6 +84,30 @@ TEST(CameraPageAutoExposure, OnAReplayTheToggleIsRefusedNamingTheSourceAndGoesOf
   EXPECT_NE(w.lastError().toStdString().find("replay:" + steady + ": has no exposure control"), std::string::npos)
       << w.lastError().toStdString();
   EXPECT_TRUE(cam.isLive());
+}
+
+TEST(CameraPageAutoExposure, ADarkOfAnotherSizeIsRefusedNamingItAndTheToggleGoesOff) {
+  test::LoopbackLock lock;
+  const std::string dir = test::scratchDir();
+  auto dark = test::runFlamectl({"dark", "--source", "replay:" + test::sourceDir() + "/fixtures/data/dark.flrec",
+                                 "--frames", "32", "--out", dir + "/d.fldark"});
+  ASSERT_EQ(dark.exitCode, 0) << dark.err;
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  w.session().setDark(QString::fromStdString(dir + "/d.fldark"));  // 128x128
+  const std::string small = dir + "/small.flrec";
+  test::writeSyntheticRecording(small, 64, 48, 20, 40.0);  // the demo camera then sends 64x48
+  cam.openSource(QString::fromStdString("fake:demo?recording=" + small));
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 2; }, 30.0)) << w.lastError().toStdString();
+  auto* toggle = test::widget<QCheckBox>(cam, "autoExposure");
+  ASSERT_NE(toggle, nullptr);
+  toggle->click();
+  ASSERT_TRUE(test::waitFor([&] { return w.errorCount() > 0 && !toggle->isChecked(); }, 20.0));
+  EXPECT_NE(w.lastError().toStdString().find(dir + "/d.fldark: its hot-pixel map is 128x128"), std::string::npos)
+      << w.lastError().toStdString();
+  EXPECT_FALSE(cam.controller().snapshot().autoExposure);
+  EXPECT_DOUBLE_EQ(cam.controller().snapshot().info.exposureUs, capture::DemoCamera::kDefaultExposureUs);
 }
 
 }  // namespace
