@@ -3,6 +3,7 @@ find_package(benchmark REQUIRED)
 set(BENCH_FILES
     aravis_pipeline_bench.cpp
     aravis_soak_bench.cpp
+    auto_exposure_bench.cpp
     curation_bench.cpp
     dark_apply_bench.cpp
     demo_bench.cpp
