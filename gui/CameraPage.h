@@ -90,6 +90,7 @@ class CameraPage : public QWidget {
   /// The trigger the Trigger and Activation boxes say, sent to the controller.
   void applyTrigger();
   void updateButtons();
+  void onAutoExposure();
 
   StudioSession& session_;
   capture::LatestFrameConsumer consumer_;
@@ -110,6 +111,8 @@ class CameraPage : public QWidget {
   QComboBox* triggerActivation_ = nullptr;
   QDoubleSpinBox* triggerRate_ = nullptr;
   QPushButton* softwareTrigger_ = nullptr;
+  QCheckBox* autoExposure_ = nullptr;
+  QLabel* autoExposureStatus_ = nullptr;
   QCheckBox* autoStretch_ = nullptr;
   QSpinBox* low_ = nullptr;
   QSpinBox* high_ = nullptr;

@@ -6,6 +6,8 @@
 #include <QMetaObject>
 #include <QTimer>
 
+#include "calibration/DarkFile.h"
+
 namespace flame::gui {
 
 namespace {
@@ -139,7 +141,86 @@ void SourceController::requestLive(bool on) {
   post([this, on] { doLive(on); });
 }
 
+void SourceController::requestAutoExposure(bool on, double target, const QString& dark) {
+  post([this, on, target, dark = dark.toStdString()] {
+    autoExposureWanted_ = on;
+    autoExposureTarget_ = target;
+    autoExposureDark_ = dark;
+    if (on && acquisition_) {
+      startAutoExposure();
+    } else if (!on) {
+      stopAutoExposure();
+    }
+    {
+      std::lock_guard lock(mutex_);
+      snap_.autoExposure = autoExposure_ != nullptr;
+      if (autoExposure_) snap_.autoExposureReport = autoExposure_->report();
+    }
+    emit autoExposureChanged();
+  });
+}
+
+void SourceController::startAutoExposure() {
+  stopAutoExposure();
+  capture::AutoExposureOptions base;
+  base.target = autoExposureTarget_;
+  auto options = capture::autoExposureOptionsFor(*source_, base);
+  if (!options) {
+    autoExposureWanted_ = false;
+    emit failed(QString::fromStdString(options.error()));
+    return;
+  }
+  cv::Mat hot;
+  if (!autoExposureDark_.empty()) {
+    auto dark = calibration::loadDark(autoExposureDark_);
+    const capture::SourceInfo info = source_->info();
+    std::string why;
+    if (!dark) {
+      why = dark.error();
+    } else if (dark->hotMask.cols != info.width || dark->hotMask.rows != info.height) {
+      why = autoExposureDark_ + ": its hot-pixel map is " + std::to_string(dark->hotMask.cols) + "x" +
+            std::to_string(dark->hotMask.rows) + ", " + uri_ + " sends " + std::to_string(info.width) + "x" +
+            std::to_string(info.height) + " frames";
+    } else {
+      hot = dark->hotMask;
+    }
+    if (!why.empty()) {
+      autoExposureWanted_ = false;
+      emit failed(QString::fromStdString("auto exposure: " + why));
+      return;
+    }
+  }
+  autoExposure_ = std::make_unique<capture::AutoExposureConsumer>(*options, hot);
+  // The worker's news reaches this thread as an event; the proposal is applied here.
+  autoExposure_->setNotify([this] { post([this] { applyAutoExposure(); }); });
+  autoExposure_->start(*source_);
+  acquisition_->addConsumer(*autoExposure_);
+}
+
+void SourceController::stopAutoExposure() {
+  if (!autoExposure_) return;
+  if (acquisition_) acquisition_->removeConsumer(*autoExposure_);
+  autoExposure_->stop();
+  autoExposure_.reset();
+  std::lock_guard lock(mutex_);
+  snap_.autoExposure = false;
+}
+
+void SourceController::applyAutoExposure() {
+  if (!autoExposure_ || !source_) return;
+  auto applied = autoExposure_->applyPending(*source_);
+  {
+    std::lock_guard lock(mutex_);
+    snap_.autoExposure = true;
+    snap_.autoExposureReport = autoExposure_->report();
+    snap_.info = source_->info();
+  }
+  if (!applied) emit failed(QString::fromStdString(applied.error()));
+  emit autoExposureChanged();
+}
+
 void SourceController::doClose() {
+  stopAutoExposure();
   if (acquisition_) acquisition_->stop();
   acquisition_.reset();
   if (drain_) drain_();
@@ -183,6 +264,7 @@ void SourceController::doOpen(const std::string& uri) {
 
 void SourceController::doLive(bool on) {
   if (!on) {
+    stopAutoExposure();
     if (acquisition_) acquisition_->stop();
     acquisition_.reset();
     setLive(false);
@@ -208,6 +290,7 @@ void SourceController::doLive(bool on) {
     std::lock_guard lock(mutex_);
     snap_.triggers = ledger_.counts();
   }
+  if (autoExposureWanted_) startAutoExposure();
   setLive(true);
 }
 
@@ -227,10 +310,12 @@ void SourceController::sampleStats() {
     snap_.stats = stats;
     snap_.fps = acquisition_ ? fps : 0.0;
     snap_.info = source_->info();
+    if (autoExposure_) snap_.autoExposureReport = autoExposure_->report();  // its frame counts, while it holds
   }
   // A source that ended by itself (camera lost, a replay without loop) is reported once.
   if (acquisition_ && !source_->running() && !endedBySource_.exchange(true)) {
     Status why = acquisition_->wait(0, 0.001);
+    stopAutoExposure();
     acquisition_->stop();
     acquisition_.reset();
     setLive(false);

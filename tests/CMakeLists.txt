@@ -89,6 +89,7 @@ endfunction()
 flame_test_folder(calibration dark_builder_test.cpp dark_corrector_test.cpp dark_file_test.cpp)
 flame_test_folder(capture
     acquisition_test.cpp
+    auto_exposure_test.cpp
     backend_support_test.cpp
     data_dir_test.cpp
     features_test.cpp
@@ -107,6 +108,7 @@ flame_test_folder(capture/formats PixelFormat_test.cpp)
 flame_test_folder(capture/libcamera LibcameraFormats_test.cpp)
 flame_test_folder(capture/v4l2 FakeV4l2Device.cpp V4l2RealDevice_test.cpp V4l2Source_test.cpp)
 flame_test_folder(cli
+    auto_exposure_cli_test.cpp
     curate_cli_test.cpp
     damaged_corpus_test.cpp
     dark_cli_test.cpp
@@ -144,6 +146,7 @@ flame_test_folder(core/synthesis synthesis_test.cpp)
 flame_test_folder(fixtures fixture_generator_test.cpp fixture_parts_test.cpp)
 flame_test_folder(gui
     StudioTestSupport.cpp
+    auto_exposure_page_test.cpp
     camera_page_test.cpp
     curation_mask_test.cpp
     feature_browser_test.cpp
@@ -152,7 +155,7 @@ flame_test_folder(gui
     screenshot_test.cpp
     workflow_test.cpp
 )
-flame_test_folder(integration/aravis AravisLoopback_test.cpp Triggers_test.cpp)
+flame_test_folder(integration/aravis AravisLoopback_test.cpp AutoExposureDemo_test.cpp Triggers_test.cpp)
 flame_test_folder(integration/calibration dark_fixture_test.cpp)
 flame_test_folder(integration/curation curation_accuracy_test.cpp real_footage_test.cpp)
 flame_test_folder(integration/learning learning_accuracy_test.cpp)
