@@ -137,7 +137,7 @@ TEST(Curator, BadInputsNameTheirSource) {
   r.mask = dir + "/m.png";
   EXPECT_NE(Curator::run(r).error().find("--roi and --mask"), std::string::npos);
   r.roi.clear();
-  EXPECT_NE(Curator::run(r).error().find(dir + "/m.png: cannot read the mask"), std::string::npos);
+  EXPECT_EQ(Curator::run(r).error(), dir + "/m.png: cannot open: No such file or directory");
   r.mask.clear();
   r.dark = dir + "/missing.fldark";
   EXPECT_NE(Curator::run(r).error().find("missing.fldark"), std::string::npos) << Curator::run(r).error();
