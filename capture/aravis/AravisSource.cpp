@@ -505,7 +505,7 @@ Result<NewCamera> openWatched(const std::string& name, const std::string& uri) {
   auto shared = std::make_shared<Shared>();
   std::thread([shared, name] {
     NewCamera n;
-    n.camera = arv_camera_new(name.c_str(), &n.error);
+    n.camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &n.error);  // "": the first camera
     std::unique_lock lock(shared->mutex);
     if (shared->abandoned) {
       lock.unlock();

@@ -598,8 +598,9 @@ TEST(AravisLoopback, AnAravisIdIsCheckedAgainstTheCameraThatAnswers) {
     EXPECT_NE(wrong.error().find("refusing"), std::string::npos) << wrong.error();
     std::cout << wrong.error() << "\n";
   }
-  // The camera that holds the address, asked for by serial, Aravis ID or address, is accepted.
-  for (const char* id : {"GV02", "Aravis-Fake-GV02", "127.0.0.1"}) {
+  // The camera that holds the address, asked for by serial, Aravis ID or address, is accepted; and
+  // as the first camera found ("": the only one here), which the open watches at its address too.
+  for (const char* id : {"GV02", "Aravis-Fake-GV02", "127.0.0.1", ""}) {
     auto right = AravisSource::open(id);
     ASSERT_TRUE(right.ok()) << id << ": " << right.error();
     EXPECT_EQ((*right)->info().serial, "GV02") << id;
