@@ -11,6 +11,7 @@ set(BENCH_FILES
     learning_bench.cpp
     model_bench.cpp
     recording_bench.cpp
+    startup_bench.cpp
     synthesis_bench.cpp
     unpack_bench.cpp
 )
@@ -22,7 +23,14 @@ foreach(f ${BENCH_FILES})
   target_compile_definitions(${name} PRIVATE FLAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE flame_core flame_calibration flame_capture flame_fixtures
                         benchmark::benchmark nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs Threads::Threads)
+  if(TARGET flame_capture_aravis)  # the Aravis benches drive the demo camera's classes directly
+    target_link_libraries(${name} PRIVATE flame_capture_aravis)
+  endif()
+  add_dependencies(${name} flame_capture_modules)
 endforeach()
 # The demo bench times the flamectl a user runs, as a whole process.
 target_compile_definitions(demo_bench PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
 add_dependencies(demo_bench flamectl)
+# So does the start-up bench.
+target_compile_definitions(startup_bench PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
+add_dependencies(startup_bench flamectl)

@@ -1,4 +1,8 @@
 # capture: frames, the frame pool, sources (replay, demo, Aravis, V4L2, libcamera), recordings. Qt-free.
+# libflame_capture.so is the library; the camera backends that need large libraries and OpenCV's
+# video and image codecs are modules of their own (libflame_capture_NAME.so, capture/Module.h),
+# loaded when a URI or file needs them, so that a command touching neither does not load some 250
+# shared libraries at start-up.
 set(CAPTURE_SOURCES
     Acquisition.cpp
     AutoExposure.cpp
@@ -12,6 +16,7 @@ set(CAPTURE_SOURCES
     Frame.cpp
     FramePool.cpp
     FrameSequence.cpp
+    Module.cpp
     OutputPolicy.cpp
     PngFile.cpp
     QuietLibraries.cpp
@@ -31,35 +36,44 @@ set(CAPTURE_SOURCES
     v4l2/V4l2Device.cpp
     v4l2/V4l2Source.cpp
 )
-add_library(flame_capture STATIC ${CAPTURE_SOURCES})
+add_library(flame_capture SHARED ${CAPTURE_SOURCES})
 flame_target_defaults(flame_capture)
 target_link_libraries(flame_capture
-  PUBLIC opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json PkgConfig::TIFF
-          PNG::PNG ZLIB::ZLIB Threads::Threads)
-target_link_libraries(flame_capture PUBLIC nlohmann_json::nlohmann_json)
+  PUBLIC opencv_core nlohmann_json::nlohmann_json
+  PRIVATE opencv_imgproc PkgConfig::TIFF PNG::PNG ZLIB::ZLIB Threads::Threads ${CMAKE_DL_LIBS})
 # The bundled fixture recordings of this source tree (capture/DataDir.h; $FLAME_DATA_DIR overrides).
 set_source_files_properties(DataDir.cpp PROPERTIES COMPILE_DEFINITIONS FLAME_DATA_DIR="${PROJECT_SOURCE_DIR}/fixtures/data")
 
+# flame_capture_module(NAME SOURCES... LIBS ...): libflame_capture_NAME.so, linked to flame_capture
+# and to its own libraries (PUBLIC: tests of its internals link it and include its headers).
+function(flame_capture_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;LIBS" ${ARGN})
+  add_library(flame_capture_${name} SHARED ${M_SOURCES})
+  flame_target_defaults(flame_capture_${name})
+  target_link_libraries(flame_capture_${name} PUBLIC flame_capture ${M_LIBS})
+  # Built whenever the library is, so that a program never finds a module older than itself.
+  add_dependencies(flame_capture_modules flame_capture_${name})
+endfunction()
+add_custom_target(flame_capture_modules ALL)
+
+flame_capture_module(media SOURCES media/MediaModule.cpp LIBS opencv_videoio opencv_imgcodecs)
 if(ARAVIS_FOUND)
-  set(CAPTURE_ARAVIS
-      aravis/AravisFeatures.cpp
-      aravis/AravisSource.cpp
-      aravis/ArrivedBytes.cpp
-      aravis/DemoCamera.cpp
-      aravis/FrameIdUnwrapper.cpp
-      aravis/GvcpClient.cpp
-  )
-  target_sources(flame_capture PRIVATE ${CAPTURE_ARAVIS})
-  target_link_libraries(flame_capture PRIVATE PkgConfig::ARAVIS)
+  flame_capture_module(aravis
+      SOURCES aravis/AravisFeatures.cpp
+              aravis/AravisModule.cpp
+              aravis/AravisSource.cpp
+              aravis/ArrivedBytes.cpp
+              aravis/DemoCamera.cpp
+              aravis/FrameIdUnwrapper.cpp
+              aravis/GvcpClient.cpp
+      LIBS PkgConfig::ARAVIS opencv_imgproc Threads::Threads)
   target_compile_definitions(flame_capture PUBLIC FLAME_HAVE_ARAVIS=1)
 endif()
 if(LIBCAMERA_FOUND)
-  set(CAPTURE_LIBCAMERA
-      libcamera/LibcameraFormats.cpp
-      libcamera/LibcameraSource.cpp
-  )
-  target_sources(flame_capture PRIVATE ${CAPTURE_LIBCAMERA})
-  target_link_libraries(flame_capture PRIVATE PkgConfig::LIBCAMERA)
+  flame_capture_module(libcamera
+      SOURCES libcamera/LibcameraFormats.cpp
+              libcamera/LibcameraModule.cpp
+              libcamera/LibcameraSource.cpp
+      LIBS PkgConfig::LIBCAMERA Threads::Threads)
   target_compile_definitions(flame_capture PUBLIC FLAME_HAVE_LIBCAMERA=1)
 endif()

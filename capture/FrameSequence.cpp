@@ -8,11 +8,10 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "capture/FileIo.h"
+#include "capture/Module.h"
 #include "capture/PngFile.h"
 #include "capture/RecordingReader.h"
 #include "capture/TiffStack.h"
@@ -188,12 +187,9 @@ class FolderSequence : public FrameSequence {
       // Read whole and bounded first, as every reader does (a FIFO is refused unread).
       auto bytes = readBoundedFile(f, kMaxPngFileBytes);
       if (!bytes) return Error{bytes.error()};
-      try {
-        const cv::Mat encoded(1, static_cast<int>(bytes->size()), CV_8UC1, bytes->data());
-        out = cv::imdecode(encoded, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-      } catch (const cv::Exception&) {
-        out.release();
-      }
+      auto decoded = decodeImage(*bytes);  // OpenCV's decoders, in the media module
+      if (!decoded) return fail(f + ": " + decoded.error());
+      out = std::move(*decoded);
     }
     if (out.empty()) return fail(f + ": not a readable image");
     if (out.depth() != CV_8U && out.depth() != CV_16U) return fail(f + ": only 8- and 16-bit images are supported");
@@ -210,24 +206,26 @@ class VideoSequence : public FrameSequence {
     // FFmpeg's own lines about a damaged file ("partial file", "Error at MB") are silenced by
     // quietLibraries() (capture/QuietLibraries.h) at program start: what is wrong is said once,
     // in this reader's error.
+    auto decoder = newVideoDecoder();  // OpenCV's FFmpeg backend, in the media module
+    if (!decoder) return fail(path + ": cannot read videos: " + decoder.error());
     std::unique_ptr<VideoSequence> s(new VideoSequence());
     s->path_ = path;
-    if (!s->cap_.open(path, cv::CAP_FFMPEG)) return fail(path + ": not a readable video or image stack");
-    s->fps_ = s->cap_.get(cv::CAP_PROP_FPS);
+    s->cap_ = std::move(*decoder);
+    if (!s->cap_->open(path)) return fail(path + ": not a readable video or image stack");
+    s->fps_ = s->cap_->fps();
     if (!(s->fps_ > 0 && s->fps_ < 10000)) s->fps_ = 0;
-    s->cap_.set(cv::CAP_PROP_CONVERT_RGB, 1);
     // What the container announces (its stream header's frame count, or duration x rate): an
     // estimate, but a file that decodes far fewer frames than it announces was cut short.
-    const double announced = s->cap_.get(cv::CAP_PROP_FRAME_COUNT);
+    const double announced = s->cap_->announcedFrames();
     cv::Mat first;
-    if (!s->cap_.read(first) || first.empty()) return fail(path + ": video holds no decodable frame");
+    if (!s->cap_->read(first)) return fail(path + ": video holds no decodable frame");
     s->width_ = first.cols;
     s->height_ = first.rows;
     s->depth_ = depthFor(first, options.bitDepth);
     // Count frames by decoding once: container frame counts are estimates.
     std::size_t n = 1;
     cv::Mat tmp;
-    while (s->cap_.grab()) ++n;
+    while (s->cap_->grab()) ++n;
     s->count_ = n;
     if (std::isfinite(announced) && announced > 0 && announced < 1e9) {
       const auto expected = static_cast<std::size_t>(std::llround(announced));
@@ -236,8 +234,8 @@ class VideoSequence : public FrameSequence {
         return fail(path + ": truncated or damaged: the container announces " + std::to_string(expected) +
                     " frames but only " + std::to_string(n) + " decode");
     }
-    s->cap_.release();
-    if (!s->cap_.open(path, cv::CAP_FFMPEG)) return fail(path + ": cannot reopen video");
+    s->cap_->release();
+    if (!s->cap_->open(path)) return fail(path + ": cannot reopen video");
     return std::unique_ptr<FrameSequence>(std::move(s));
   }
   std::size_t size() const override { return count_; }
@@ -253,16 +251,16 @@ class VideoSequence : public FrameSequence {
     if (index != next_) {
       // Seeking in compressed video is inexact: reopen and decode forward to the frame.
       if (index < next_) {
-        cap_.release();
-        if (!cap_.open(path_, cv::CAP_FFMPEG)) return fail(path_ + ": cannot reopen video");
+        cap_->release();
+        if (!cap_->open(path_)) return fail(path_ + ": cannot reopen video");
         next_ = 0;
       }
       while (next_ < index) {
-        if (!cap_.grab()) return fail(path_ + ": video ended before frame " + std::to_string(index));
+        if (!cap_->grab()) return fail(path_ + ": video ended before frame " + std::to_string(index));
         ++next_;
       }
     }
-    if (!cap_.read(raw_) || raw_.empty()) return fail(path_ + ": cannot decode frame " + std::to_string(index));
+    if (!cap_->read(raw_)) return fail(path_ + ": cannot decode frame " + std::to_string(index));
     ++next_;
     toFrameImage(raw_, depth_, out.image);
     fillInfo(out, index, depth_, fps_);
@@ -271,7 +269,7 @@ class VideoSequence : public FrameSequence {
 
  private:
   std::string path_;
-  cv::VideoCapture cap_;
+  std::unique_ptr<VideoDecoder> cap_;
   cv::Mat raw_;
   std::size_t count_ = 0, next_ = 0;
   int width_ = 0, height_ = 0, depth_ = 12;

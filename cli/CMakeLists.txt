@@ -20,4 +20,6 @@ add_executable(flamectl ${CLI_SOURCES})
 target_compile_options(flamectl PRIVATE ${FLAME_WARNINGS})
 target_include_directories(flamectl PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flamectl PRIVATE flame_core flame_calibration flame_capture flame_fixtures
-                      CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
+                      CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc)
+# The camera backends and video codecs it loads when a command needs them (capture/Module.h).
+add_dependencies(flamectl flame_capture_modules)

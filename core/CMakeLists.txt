@@ -18,7 +18,7 @@ flame_core_module(curation
                   SOURCES AnalysisConsumer.cpp AnalysisRegion.cpp BackgroundModel.cpp CurationOptions.cpp Curator.cpp
                           FrameAnalyzer.cpp RunSelector.cpp Selection.cpp Verdict.cpp
                   PUBLIC_DEPS flame_capture flame_calibration opencv_core
-                  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+                  PRIVATE_DEPS opencv_imgproc nlohmann_json::nlohmann_json)
 flame_core_module(learning
                   SOURCES ArProcess.cpp AugmentedKalman.cpp EmCondensationLearner.cpp EmDriver.cpp
                           EmKalmanLearner.cpp Learner.cpp LeastSquaresLearner.cpp Regularisation.cpp
@@ -31,12 +31,12 @@ flame_core_module(model
                           Reconstructor.cpp ReportSession.cpp SequenceFrameStream.cpp ShapeEstimator.cpp
                           ShapeRefiner.cpp ShapeWarp.cpp
                   PUBLIC_DEPS flame_capture flame_calibration flame_core_curation flame_core_learning opencv_core Eigen3::Eigen
-                  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json Threads::Threads)
+                  PRIVATE_DEPS opencv_imgproc nlohmann_json::nlohmann_json Threads::Threads)
 flame_core_module(synthesis
                   SOURCES Colormap.cpp DisplayMapping.cpp FlameBlend.cpp FrameOutput.cpp Manipulation.cpp RealismReport.cpp
                           Plots.cpp SideBySideCanvas.cpp Spectrum.cpp SynthesisSession.cpp Synthesizer.cpp VideoEncoder.cpp
                   PUBLIC_DEPS flame_core_model flame_core_learning opencv_core
-                  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json Threads::Threads)
+                  PRIVATE_DEPS opencv_imgproc nlohmann_json::nlohmann_json Threads::Threads)
 
 add_library(flame_core INTERFACE)
 target_link_libraries(flame_core INTERFACE flame_core_curation flame_core_learning flame_core_model flame_core_synthesis)

@@ -26,10 +26,11 @@ if(GUI_SOURCES)
   set_target_properties(flame_gui PROPERTIES AUTOGEN_ORIGIN_DEPENDS OFF)
   target_include_directories(flame_gui PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(flame_gui PUBLIC flame_core flame_calibration flame_capture Qt6::Widgets Qt6::Charts
-                        PRIVATE opencv_imgcodecs nlohmann_json::nlohmann_json)
+                        PRIVATE nlohmann_json::nlohmann_json)
   add_executable(flamestudio app/main.cpp)
   target_compile_options(flamestudio PRIVATE ${FLAME_WARNINGS})
   target_link_libraries(flamestudio PRIVATE flame_gui)
+  add_dependencies(flamestudio flame_capture_modules)  # loaded when a URI or file needs them
 else()
   add_custom_target(flame_gui)
 endif()

@@ -41,6 +41,9 @@ function(flame_test_folder rel)
   # tests/capture/v4l2 has no flame_capture_v4l2: it links flame_capture, the nearest enclosing one.
   set(probe ${name})
   set(under_test flame_core flame_calibration flame_capture flame_fixtures)
+  if(TARGET flame_capture_aravis)  # the demo camera's classes, used directly by the integration and studio tests
+    list(APPEND under_test flame_capture_aravis)
+  endif()
   while(probe)
     if(TARGET flame_${probe})
       set(under_test flame_${probe})
@@ -53,10 +56,16 @@ function(flame_test_folder rel)
     string(SUBSTRING ${probe} 0 ${cut} probe)
   endwhile()
   target_link_libraries(${name}_tests PRIVATE flame_testsupport ${under_test} GTest::gtest GTest::gmock
-                        GTest::gtest_main nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs Threads::Threads)
+                        GTest::gtest_main nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_videoio
+                        Threads::Threads)
+  # The sources under test load capture's modules at run time (capture/Module.h).
+  add_dependencies(${name}_tests flame_capture_modules)
   if(top STREQUAL "gui")
     find_package(Qt6 REQUIRED COMPONENTS Test)
     target_link_libraries(${name}_tests PRIVATE flame_gui Qt6::Test)
+    if(TARGET flame_capture_aravis)  # the camera page's tests open the demo camera's classes directly
+      target_link_libraries(${name}_tests PRIVATE flame_capture_aravis)
+    endif()
   endif()
   if(top STREQUAL "integration" OR top STREQUAL "gui")
     set(labels ${top})
@@ -115,6 +124,7 @@ flame_test_folder(cli
     fixtures_cli_test.cpp
     learn_cli_test.cpp
     model_cli_test.cpp
+    modules_cli_test.cpp
     output_policy_cli_test.cpp
     record_cli_test.cpp
     synth_cli_test.cpp
