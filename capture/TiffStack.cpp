@@ -3,7 +3,9 @@
 
 #include <sys/stat.h>
 #include <tiffio.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstring>
 
 #include <opencv2/imgproc.hpp>
@@ -19,6 +21,43 @@ std::string takeError(TiffFile& file) {
   std::string e = file.message().empty() ? "unreadable TIFF data" : file.message();
   file.clearMessage();
   return e;
+}
+
+enum class Whole { Read, NotContiguous, Short, Failed };
+
+/// Reads the current page in one pread straight into `dst` when it is stored uncompressed with its
+/// strips one after another, as RecordingWriter writes them. libtiff would seek and read each strip
+/// on its own: 250 of each for a 1000x1000 16-bit page. `err` gets errno on Failed.
+Whole readWhole(TIFF* tif, int bits, uint8_t* dst, tmsize_t total, int& err) {
+  uint16_t compression = COMPRESSION_NONE;
+  TIFFGetFieldDefaulted(tif, TIFFTAG_COMPRESSION, &compression);
+  uint64_t* offs = nullptr;
+  uint64_t* counts = nullptr;
+  const uint32_t strips = TIFFNumberOfStrips(tif);
+  if (compression != COMPRESSION_NONE || strips == 0 || !TIFFGetField(tif, TIFFTAG_STRIPOFFSETS, &offs) ||
+      !TIFFGetField(tif, TIFFTAG_STRIPBYTECOUNTS, &counts))
+    return Whole::NotContiguous;
+  uint64_t sum = 0;
+  for (uint32_t s = 0; s < strips; ++s) {
+    if (offs[s] != offs[0] + sum) return Whole::NotContiguous;
+    sum += counts[s];
+  }
+  if (sum < static_cast<uint64_t>(total)) return Whole::NotContiguous;  // the strip path names what is short
+  const int fd = TIFFFileno(tif);
+  tmsize_t done = 0;
+  while (done < total) {
+    const ssize_t n = pread(fd, dst + done, static_cast<size_t>(total - done), static_cast<off_t>(offs[0]) + done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      err = errno;
+      return Whole::Failed;
+    }
+    if (n == 0) return Whole::Short;
+    done += n;
+  }
+  if (bits == 16 && TIFFIsByteSwapped(tif))
+    TIFFSwabArrayOfShort(reinterpret_cast<uint16_t*>(dst), static_cast<tmsize_t>(total / 2));
+  return Whole::Read;
 }
 
 }  // namespace
@@ -136,6 +175,18 @@ Status TiffStack::read(std::size_t index, cv::Mat& out) {
     target->create(height_, width_, type);
   const tmsize_t total = static_cast<tmsize_t>(target->total() * target->elemSize());
   uint8_t* dst = target->ptr<uint8_t>();
+  int err = 0;
+  switch (readWhole(tif, bits_, dst, total, err)) {
+    case Whole::Read:
+      if (samples_ > 1) cv::cvtColor(colour, out, samples_ == 3 ? cv::COLOR_RGB2GRAY : cv::COLOR_RGBA2GRAY);
+      return {};
+    case Whole::Short:
+      return fail(path_ + ": page " + std::to_string(index) + ": image data is shorter than the image (truncated)");
+    case Whole::Failed:
+      return fail(path_ + ": page " + std::to_string(index) + ": read error: " + std::strerror(err));
+    case Whole::NotContiguous:
+      break;  // compressed, or strips scattered: libtiff decodes it strip by strip
+  }
   tmsize_t done = 0;
   const uint32_t strips = TIFFNumberOfStrips(tif);
   for (uint32_t s = 0; s < strips && done < total; ++s) {

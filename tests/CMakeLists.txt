@@ -112,6 +112,7 @@ flame_test_folder(capture
     roi_test.cpp
     trigger_test.cpp
 )
+target_link_libraries(capture_tests PRIVATE PkgConfig::TIFF)  # replay_test writes TIFFs of every layout with libtiff
 flame_test_folder(capture/aravis ArrivedBytes_test.cpp FrameIdUnwrapper_test.cpp GvcpClient_test.cpp)
 flame_test_folder(capture/formats PixelFormat_test.cpp)
 flame_test_folder(capture/libcamera LibcameraFormats_test.cpp)

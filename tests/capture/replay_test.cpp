@@ -1,5 +1,6 @@
 // ReplaySource and FrameSequence inputs: recordings, TIFF stacks, image folders and videos played as a camera.
 #include <gtest/gtest.h>
+#include <tiffio.h>
 
 #include <limits>
 
@@ -291,4 +292,62 @@ TEST(Replay, PngFramesDecodeAsOpenCvDecodedThem) {
   auto text = capture::readPng(dir + "/text.png");
   ASSERT_FALSE(text.ok());
   EXPECT_NE(text.error().find("text.png: not a readable PNG (libpng: "), std::string::npos) << text.error();
+}
+
+namespace {
+
+/// Writes `pages` with libtiff itself: byte order "l" or "b", strips of `rowsPerStrip` rows, compressed or not.
+bool writeTiff(const std::string& path, const std::vector<cv::Mat>& pages, char order, uint32_t rowsPerStrip,
+               uint16_t compression) {
+  const char mode[] = {'w', order, '\0'};
+  TIFF* tif = TIFFOpen(path.c_str(), mode);
+  if (tif == nullptr) return false;
+  for (const cv::Mat& page : pages) {
+    const cv::Mat m = page.clone();  // libtiff byte-swaps what it writes to a big-endian file in place
+    TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, static_cast<uint32_t>(m.cols));
+    TIFFSetField(tif, TIFFTAG_IMAGELENGTH, static_cast<uint32_t>(m.rows));
+    TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, 16);
+    TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1);
+    TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+    TIFFSetField(tif, TIFFTAG_COMPRESSION, compression);
+    TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, rowsPerStrip);
+    for (int y = 0; y < m.rows; ++y)
+      if (TIFFWriteScanline(tif, const_cast<uint16_t*>(m.ptr<uint16_t>(y)), static_cast<uint32_t>(y), 0) < 0) {
+        TIFFClose(tif);
+        return false;
+      }
+    TIFFWriteDirectory(tif);
+  }
+  TIFFClose(tif);
+  return true;
+}
+
+}  // namespace
+
+// Uncompressed pages whose strips follow each other are read in one piece (capture/TiffStack.cpp);
+// the values must be those libtiff decodes strip by strip, in either byte order, and compressed
+// pages keep the strip-by-strip path.
+TEST(Replay, TiffPagesReadInOnePieceHoldTheValuesOfEveryByteOrderAndCompression) {
+  std::vector<cv::Mat> pages;
+  for (int i = 0; i < 3; ++i) pages.push_back(test::syntheticFrame(37, 29, i).image);
+  pages[1].at<uint16_t>(28, 36) = 0x0fed;  // the last pixel of a page, in its last (short) strip
+  struct Case {
+    char order;
+    uint32_t rows;
+    uint16_t compression;
+  };
+  for (const Case c : {Case{'l', 4, COMPRESSION_NONE}, Case{'b', 4, COMPRESSION_NONE}, Case{'l', 29, COMPRESSION_NONE},
+                       Case{'b', 5, COMPRESSION_LZW}, Case{'l', 1, COMPRESSION_ADOBE_DEFLATE}}) {
+    const std::string file = test::scratchDir() + "/stack_" + c.order + std::to_string(c.rows) + "_" +
+                             std::to_string(c.compression) + ".tif";
+    ASSERT_TRUE(writeTiff(file, pages, c.order, c.rows, c.compression)) << file;
+    auto seq = FrameSequence::open(file);
+    ASSERT_TRUE(seq.ok()) << seq.error();
+    ASSERT_EQ((*seq)->size(), 3u);
+    Frame f;
+    for (std::size_t i : {2u, 0u, 1u}) {
+      ASSERT_TRUE((*seq)->read(i, f).ok()) << file;
+      EXPECT_EQ(cv::norm(f.image, pages[i], cv::NORM_INF), 0.0) << file << " page " << i;
+    }
+  }
 }
