@@ -49,8 +49,8 @@ Timing runOnce(const std::vector<std::string>& args) {
     return t;
   }
   t.wallMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  t.cpuMs = (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 +
-            (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
+  t.cpuMs =
+      (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 + (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
   t.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return t;
 }

@@ -85,8 +85,8 @@ Result<cv::Mat> decodeImage(const std::string& bytes);
 }  // namespace flame::capture
 
 /// Defines module NAME's entry point, returning `table` (a ModuleTable built once).
-#define FLAME_CAPTURE_MODULE(NAME, table)                                                       \
-  extern "C" __attribute__((visibility("default"))) const flame::capture::ModuleTable*          \
-      flame_capture_##NAME##_module() {                                                         \
-    return &(table);                                                                            \
+#define FLAME_CAPTURE_MODULE(NAME, table)                              \
+  extern "C" __attribute__((visibility("default")))                    \
+  const flame::capture::ModuleTable* flame_capture_##NAME##_module() { \
+    return &(table);                                                   \
   }

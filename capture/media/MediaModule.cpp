@@ -30,8 +30,8 @@ class FfmpegDecoder final : public VideoDecoder {
 class FfmpegWriter final : public VideoFileWriter {
  public:
   bool open(const std::string& path, const char fourcc[4], double fps, int width, int height) override {
-    return writer_.open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]),
-                        fps, cv::Size(width, height), true);
+    return writer_.open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]), fps,
+                        cv::Size(width, height), true);
   }
   void write(const cv::Mat& bgr) override { writer_.write(bgr); }
   void release() override { writer_.release(); }

@@ -40,7 +40,8 @@ Loaded runLogged(const std::vector<std::string>& args, const std::vector<std::st
     std::istringstream in(flame::test::readFile(entry.path().string()));
     std::string line;
     while (std::getline(in, line)) {
-      // "     12345:	file=libz.so.1 [0];  needed by ./flamectl [0]" and "file=/path/lib.so [0];  dynamically loaded by …"
+      // "     12345:	file=libz.so.1 [0];  needed by ./flamectl [0]" and "file=/path/lib.so [0];  dynamically loaded
+      // by …"
       const auto at = line.find("file=");
       if (at == std::string::npos) continue;
       const auto end = line.find(" [", at);
@@ -61,15 +62,20 @@ std::string listed(const Loaded& l) {
   return s;
 }
 
-const std::vector<std::string> kHeavy = {"libflame_capture_aravis", "libflame_capture_libcamera",
-                                         "libflame_capture_media",  "libaravis",
-                                         "libcamera",               "libopencv_videoio",
-                                         "libopencv_imgcodecs",     "libavcodec",
+const std::vector<std::string> kHeavy = {"libflame_capture_aravis",
+                                         "libflame_capture_libcamera",
+                                         "libflame_capture_media",
+                                         "libaravis",
+                                         "libcamera",
+                                         "libopencv_videoio",
+                                         "libopencv_imgcodecs",
+                                         "libavcodec",
                                          "libgio"};
 
 TEST(Modules, HelpAndInfoLoadNoCameraBackendAndNoVideoCodec) {
   const std::string rec = flame::test::sourceDir() + "/fixtures/data/steady.flrec";
-  for (const std::vector<std::string>& args : {std::vector<std::string>{"--help"}, {"info", rec}, {"curate", "--help"}}) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--help"}, {"info", rec}, {"curate", "--help"}}) {
     Loaded l = runLogged(args);
     ASSERT_EQ(l.result.exitCode, 0) << args[0] << ": " << l.result.err;
     ASSERT_FALSE(l.libraries.empty()) << "the loader logged nothing";
