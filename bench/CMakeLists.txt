@@ -3,6 +3,7 @@ find_package(benchmark REQUIRED)
 set(BENCH_FILES
     aravis_pipeline_bench.cpp
     aravis_soak_bench.cpp
+    commands_bench.cpp
     auto_exposure_bench.cpp
     curation_bench.cpp
     dark_apply_bench.cpp
@@ -31,6 +32,8 @@ endforeach()
 # The demo bench times the flamectl a user runs, as a whole process.
 target_compile_definitions(demo_bench PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
 add_dependencies(demo_bench flamectl)
-# So does the start-up bench.
-target_compile_definitions(startup_bench PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
-add_dependencies(startup_bench flamectl)
+# So do the start-up and whole-command benches.
+foreach(b startup_bench commands_bench)
+  target_compile_definitions(${b} PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
+  add_dependencies(${b} flamectl)
+endforeach()
