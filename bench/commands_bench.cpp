@@ -132,8 +132,8 @@ int main() {
   std::printf("  %-34s %8s %9s %10s %7s   goal\n", "command", "MB", "command s", "plain s", "ratio");
   for (const Row& r : rows) {
     const double c = median(r.command), p = median(r.plain);
-    std::printf("  %-34s %8.0f %9.2f %10.2f %6.2fx   >= 0.80x: %s\n", r.name, static_cast<double>(r.bytes) / 1e6, c,
-                p, p / c, p / c >= 0.8 ? "met" : "NOT met");
+    std::printf("  %-34s %8.0f %9.2f %10.2f %6.2fx   >= 0.80x: %s\n", r.name, static_cast<double>(r.bytes) / 1e6, c, p,
+                p / c, p / c >= 0.8 ? "met" : "NOT met");
   }
   return 0;
 }

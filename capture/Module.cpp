@@ -27,11 +27,6 @@ Result<const ModuleTable*> loadModule(std::string_view nameIn) {
   if (auto it = loaded.find(name); it != loaded.end()) return it->second;
   const std::string file = moduleDir() + "/libflame_capture_" + name + ".so";
   auto load = [&]() -> Result<const ModuleTable*> {
-    if (name == "libcamera") {
-      // libcamera pulls in LTTng, whose constructor reads the ELF sections of every loaded object
-      // (18,000 reads) for a tracing session that is not there. A session that wants them sets it.
-      setenv("LTTNG_UST_WITHOUT_BADDR_STATEDUMP", "1", /*overwrite=*/0);
-    }
     // Never closed: sources and frames made by a module live until the program ends.
     void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle == nullptr) {
