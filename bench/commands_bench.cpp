@@ -3,8 +3,6 @@
 // folder in the same run: `record --source replay:… --fast`, `convert` of a TIFF stack and `synth` to
 // .flrec, at 1000x1000 16-bit. Goal (issue #18): each >= 0.8x the plain write. Medians of 3.
 #include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,7 +12,7 @@
 #include <string>
 #include <vector>
 
-extern char** environ;
+#include "ProcessRun.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -25,25 +23,12 @@ namespace {
 double flamectl(const std::vector<std::string>& args) {
   std::vector<std::string> all = {FLAMECTL_PATH, "--quiet"};
   all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  const auto t0 = Clock::now();
-  pid_t pid = 0;
-  const bool started = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) == 0;
-  posix_spawn_file_actions_destroy(&actions);
-  int status = 0;
-  if (!started || waitpid(pid, &status, 0) < 0) return -1;
-  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::fprintf(stderr, "commands_bench: flamectl %s failed\n", args[0].c_str());
+  const flame::bench::ProcessRun r = flame::bench::runProcess(all);
+  if (r.exitCode != 0) {
+    std::fprintf(stderr, "commands_bench: flamectl %s failed (%d)\n", args[0].c_str(), r.exitCode);
     return -1;
   }
-  return s;
+  return r.wallS;
 }
 
 /// A plain sequential write of `bytes` in 4 MiB writes, then fsync: the disk's limit for a writer.

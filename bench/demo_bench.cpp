@@ -2,12 +2,6 @@
 // default 512x512: once making the scene, once streaming the scene already made; and the demo
 // camera at 1000x1000, recorded for 10 s, against the 40 fps it is asked for. The limit beside each
 // figure: the camera's own time (frames / fps), which no demo can beat.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,10 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
-extern char** environ;
+#include "ProcessRun.h"
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
@@ -28,21 +21,9 @@ namespace {
 int run(const std::vector<std::string>& args, const std::string& log, double& seconds) {
   std::vector<std::string> all = {FLAMECTL_PATH};
   all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  const auto t0 = Clock::now();
-  pid_t pid = 0;
-  int status = 0;
-  const bool started = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) == 0;
-  posix_spawn_file_actions_destroy(&actions);
-  if (!started || waitpid(pid, &status, 0) < 0) return 127;
-  seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  const flame::bench::ProcessRun r = flame::bench::runProcess(all, log);
+  seconds = r.wallS;
+  return r.exitCode;
 }
 
 std::string slurp(const std::string& path) {

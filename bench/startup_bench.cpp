@@ -2,58 +2,20 @@
 // on a 1 GB recording and `devices --json`, CPU time (user + system, from wait4) and wall time,
 // medians of 15 runs. The limit beside them, from the same run: /bin/true, a process that loads
 // nothing beyond libc. Goals (issue #18): --help <= 50 ms CPU, info on 1 GB <= 100 ms.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-extern char** environ;
+#include "ProcessRun.h"
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
+namespace flame {
 namespace {
 
-struct Timing {
-  double cpuMs = 0, wallMs = 0;
-  int exitCode = 0;
-};
-
-/// Runs argv with stdout and stderr to /dev/null.
-Timing runOnce(const std::vector<std::string>& args) {
-  std::vector<std::string> all = args;
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  Timing t;
-  const auto t0 = Clock::now();
-  pid_t pid = 0;
-  const bool started = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) == 0;
-  posix_spawn_file_actions_destroy(&actions);
-  int status = 0;
-  rusage usage{};
-  if (!started || wait4(pid, &status, 0, &usage) < 0) {
-    t.exitCode = 127;
-    return t;
-  }
-  t.wallMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  t.cpuMs =
-      (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 + (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
-  t.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return t;
-}
+using bench::runProcess;
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -66,30 +28,32 @@ struct Figure {
 
 bool measure(const std::vector<std::string>& args, Figure& f, int runs = 15) {
   std::vector<double> cpu, wall;
-  runOnce(args);  // the first run pays for the page cache
+  runProcess(args);  // the first run pays for the page cache
   for (int i = 0; i < runs; ++i) {
-    const Timing t = runOnce(args);
+    const bench::ProcessRun t = runProcess(args);
     if (t.exitCode != 0) {
       std::fprintf(stderr, "startup_bench: %s exited %d\n", args[0].c_str(), t.exitCode);
       return false;
     }
     cpu.push_back(t.cpuMs);
-    wall.push_back(t.wallMs);
+    wall.push_back(t.wallS * 1e3);
   }
   f = {median(cpu), median(wall)};
   return true;
 }
 
 }  // namespace
+}  // namespace flame
 
 int main() {
+  using namespace flame;
   const std::string work = fs::temp_directory_path() / "flame-startup-bench";
   fs::create_directories(work);
   const std::string rec = work + "/big.flrec";
   if (!fs::exists(rec + "/recording.json")) {
     std::printf("making a 1 GB recording (500 frames of 1000x1000, 16-bit) in %s ...\n", rec.c_str());
-    const Timing made = runOnce({FLAMECTL_PATH, "--quiet", "fixtures", "generate", "--frames", "500", "--size",
-                                 "1000x1000", "--out", rec, "--overwrite"});
+    const bench::ProcessRun made = runProcess({FLAMECTL_PATH, "--quiet", "fixtures", "generate", "--frames", "500",
+                                               "--size", "1000x1000", "--out", rec, "--overwrite"});
     if (made.exitCode != 0) {
       std::fprintf(stderr, "startup_bench: fixtures generate failed (%d)\n", made.exitCode);
       return 1;
