@@ -56,6 +56,7 @@ if(ARAVIS_FOUND)
 endif()
 if(LIBCAMERA_FOUND)
   set(CAPTURE_LIBCAMERA
+      libcamera/LibcameraControls.cpp
       libcamera/LibcameraFormats.cpp
       libcamera/LibcameraSource.cpp
   )

@@ -105,7 +105,10 @@ flame_test_folder(capture
 )
 flame_test_folder(capture/aravis ArrivedBytes_test.cpp FrameIdUnwrapper_test.cpp GvcpClient_test.cpp)
 flame_test_folder(capture/formats PixelFormat_test.cpp)
-flame_test_folder(capture/libcamera LibcameraFormats_test.cpp)
+flame_test_folder(capture/libcamera LibcameraControls_test.cpp LibcameraFormats_test.cpp LibcameraRealCamera_test.cpp)
+if(LIBCAMERA_FOUND)
+  target_link_libraries(capture_libcamera_tests PRIVATE PkgConfig::LIBCAMERA)  # they build real ControlInfoMaps
+endif()
 flame_test_folder(capture/v4l2 FakeV4l2Device.cpp V4l2RealDevice_test.cpp V4l2Source_test.cpp)
 flame_test_folder(cli
     auto_exposure_cli_test.cpp

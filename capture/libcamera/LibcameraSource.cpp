@@ -32,6 +32,7 @@
 
 #include "capture/BackendSupport.h"
 #include "capture/SequenceCounter.h"
+#include "capture/libcamera/LibcameraControls.h"
 #include "capture/libcamera/LibcameraFormats.h"
 
 namespace flame::capture {
@@ -55,6 +56,13 @@ Result<std::shared_ptr<lc::CameraManager>> cameraManager() {
     return fail(std::string("libcamera: cannot start the camera manager: ") + std::strerror(-r));
   gManager = m;
   return m;
+}
+
+// Sets in `to` each control of `from` that `to` does not hold (ControlList::merge, without its
+// "not overwritten" warnings and its check that both lists share one id map).
+void addMissing(lc::ControlList& to, const lc::ControlList& from) {
+  for (const auto& [id, value] : from)
+    if (!to.contains(id)) to.set(id, value);
 }
 
 std::string modelOf(const lc::Camera& camera) {
@@ -105,6 +113,15 @@ struct LibcameraSource::Impl {
   std::mutex controlsMutex;
   std::optional<int32_t> pendingExposure;
   std::optional<float> pendingGain;
+  // Feature writes (setFeature) for the next request, and every value queued so far; the
+  // generation of the newest write, and the newest whose request came back (its metadata read).
+  lc::ControlList pendingFeatures;
+  lc::ControlList queuedFeatures;
+  uint64_t writeGeneration = 0;
+  std::map<const lc::Request*, uint64_t> carrying;
+  std::condition_variable metadataCv;
+  uint64_t completedGeneration = 0;
+  lc::ControlList lastMetadata;  // of the newest completed request
 
   mutable std::mutex statsMutex;
   SourceStats stats;
@@ -302,6 +319,36 @@ Status LibcameraSource::setPixelFormat(std::string_view name) {
   return d.configure(std::string(name));
 }
 
+Result<std::vector<Feature>> LibcameraSource::features() const {
+  Impl& d = *impl_;
+  std::lock_guard lock(d.controlsMutex);
+  lc::ControlList current = d.lastMetadata;  // what the camera reports, else what was queued
+  addMissing(current, d.queuedFeatures);
+  return libcameraFeatures(d.camera->controls(), current);
+}
+
+Result<Feature> LibcameraSource::setFeature(std::string_view name, std::string_view value) {
+  Impl& d = *impl_;
+  std::unique_lock lock(d.controlsMutex);
+  lc::ControlList current = d.lastMetadata;
+  addMissing(current, d.queuedFeatures);
+  lc::ControlList write(d.camera->controls());
+  auto f = libcameraControlWrite(d.camera->controls(), current, name, value, d.info.uri, write);
+  if (!f) return f;
+  for (const auto& [id, v] : write) d.pendingFeatures.set(id, v);
+  for (const auto& [id, v] : write) d.queuedFeatures.set(id, v);
+  const uint64_t generation = ++d.writeGeneration;
+  if (!d.running) return f;  // start() queues it with the first requests
+  // Read back: the value the metadata of the first request that carried it reports (up to 1 s).
+  if (!d.metadataCv.wait_for(lock, std::chrono::seconds(1), [&] { return d.completedGeneration >= generation; }))
+    return f;  // not back yet: the value queued
+  lc::ControlList reported = d.lastMetadata;
+  addMissing(reported, d.queuedFeatures);
+  for (const Feature& g : libcameraFeatures(d.camera->controls(), reported))
+    if (g.name == f->name) return g;
+  return f;
+}
+
 void LibcameraSource::Impl::unmapAll() {
   for (auto& [buffer, m] : mappings)
     if (m.base) ::munmap(m.base, m.length);
@@ -352,6 +399,10 @@ Status LibcameraSource::start(FrameHandler onFrame, EndHandler onEnd) {
     if (d.pendingGain) startControls.set(lc::controls::AnalogueGain, *d.pendingGain);
     d.pendingExposure.reset();
     d.pendingGain.reset();
+    addMissing(startControls, d.pendingFeatures);
+    d.pendingFeatures.clear();
+    d.completedGeneration = d.writeGeneration;  // what start() carries is in force from the first frame
+    d.carrying.clear();
   }
   if (d.frameDurationUs) startControls.set(lc::controls::FrameDurationLimits, {*d.frameDurationUs, *d.frameDurationUs});
   {
@@ -427,6 +478,11 @@ void LibcameraSource::Impl::run() {
       if (pendingGain) request->controls().set(lc::controls::AnalogueGain, *pendingGain);
       pendingExposure.reset();
       pendingGain.reset();
+      if (!pendingFeatures.empty()) {
+        addMissing(request->controls(), pendingFeatures);
+        pendingFeatures.clear();
+        carrying[request] = writeGeneration;
+      }
     }
     if (int r = camera->queueRequest(request); r != 0 && !stopRequested) {
       running = false;
@@ -457,6 +513,15 @@ void LibcameraSource::Impl::process(lc::Request* request) {
   FrameInfo& fi = frame->info;
   fi.frameId = step.id;
   const lc::ControlList& md = request->metadata();
+  {
+    std::lock_guard lock(controlsMutex);
+    lastMetadata = md;
+    if (auto it = carrying.find(request); it != carrying.end()) {
+      completedGeneration = std::max(completedGeneration, it->second);
+      carrying.erase(it);
+      metadataCv.notify_all();
+    }
+  }
   fi.deviceTimestampNs =
       static_cast<int64_t>(md.get(lc::controls::SensorTimestamp).value_or(static_cast<int64_t>(meta.timestamp)));
   fi.hostTimestampNs = hostTimeNs();

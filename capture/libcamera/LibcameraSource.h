@@ -29,6 +29,13 @@ class LibcameraSource : public CaptureSource {
   Status setGainDb(double db) override;
   Status setFrameRate(double fps) override;
   Status setPixelFormat(std::string_view name) override;
+  /// The camera's controls (Camera::controls()) as a feature tree (capture/libcamera/LibcameraControls.h),
+  /// with the values the newest completed request's metadata reports, else those queued, else the
+  /// defaults. A write is range-checked and queued with the next request (with the first ones, when
+  /// stopped); while streaming it returns the value the metadata of the request that carried it
+  /// reports (waiting up to 1 s for it; after that, the value queued).
+  Result<std::vector<Feature>> features() const override;
+  Result<Feature> setFeature(std::string_view name, std::string_view value) override;
   Status start(FrameHandler onFrame, EndHandler onEnd) override;
   void stop() override;
   bool running() const override;
