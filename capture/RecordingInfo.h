@@ -22,6 +22,8 @@ inline constexpr const char* kStopFrameCount = "frame_count";   ///< the --frame
 inline constexpr const char* kStopDuration = "duration";        ///< the --seconds limit was reached
 /// software triggers: every trigger of --frames N was sent, and each answered or missed (fewer pages)
 inline constexpr const char* kStopTriggersSent = "triggers_sent";
+/// a line trigger: no frame came for --trigger-timeout S (stop_detail says how long, on which line)
+inline constexpr const char* kStopTriggerTimeout = "trigger_timeout";
 inline constexpr const char* kStopEndOfInput = "end_of_input";  ///< the source or the writer's input ran out
 inline constexpr const char* kStopRequested = "requested";      ///< stopped by the user (the studio's Stop)
 inline constexpr const char* kStopSignal = "signal";            ///< SIGINT, SIGTERM or SIGHUP (stop_detail names it)

@@ -122,7 +122,13 @@ Status RecordSettings::check(bool sourceRequired) const {
   if (trigger && !trigger->activation.empty() && trigger->mode != TriggerMode::External)
     return fail("--trigger-activation: applies to a trigger line (--trigger Line0, …), not to --trigger " +
                 std::string(toString(trigger->mode)));
-  if (!(triggerTimeoutS > 0 && triggerTimeoutS <= 60)) return fail("trigger timeout: must lie in (0, 60] s");
+  if (triggerTimeoutS && !(*triggerTimeoutS > 0 && *triggerTimeoutS <= kMaxTriggerTimeoutS))
+    return fail("--trigger-timeout: must lie in (0, " + formatNumber(kMaxTriggerTimeoutS) + "] s, got " +
+                formatNumber(*triggerTimeoutS));
+  if (triggerTimeoutS && trigger && trigger->mode == TriggerMode::FreeRun)
+    return fail(
+        "--trigger-timeout: only with --trigger software or a trigger line (a free-running camera is "
+        "watched by its backend)");
   if (autoExposure) {
     if (!(autoExposure->target > 0.0 && autoExposure->target < 1.0))
       return fail("--ae-target: must lie in (0, 1), a fraction of full scale; got " +
@@ -348,7 +354,12 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
   summary.requestedFps = si.trigger.mode == TriggerMode::External ? 0.0 : info.fps;
   summary.trigger = si.trigger;
   summary.triggerRate = software ? triggerRate : 0.0;
-  TriggerLedger ledger(settings.triggerTimeoutS);
+  const double softwareTimeoutS = settings.triggerTimeoutS.value_or(RecordSettings::kDefaultTriggerTimeoutS);
+  TriggerLedger ledger(softwareTimeoutS);
+  // A line trigger with a timeout: the moment the last frame came (the start before the first).
+  const std::optional<double> lineTimeoutS =
+      si.trigger.mode == TriggerMode::External ? settings.triggerTimeoutS : std::nullopt;
+  uint64_t producedAtLastFrame = 0;
   // The frames the camera produced since the recorder began: each answers a trigger (received,
   // whole or not, or lost on the way and counted as a transport or pipeline drop).
   auto produced = [&] {
@@ -381,6 +392,7 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
       software ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / triggerRate))
                : Clock::duration::zero();
   auto nextTrigger = t0;
+  auto lastFrameAt = t0;
   bool triggering = software;  // false once --frames N triggers are sent, or the time is up
   auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
   while (true) {
@@ -412,6 +424,7 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
     double wait = 0.1;
     if (limitS > 0 && !timeUp) wait = std::min(wait, limitS - seconds(now - t0));
     if (triggering) wait = std::min(wait, seconds(nextTrigger - now));
+    if (lineTimeoutS) wait = std::min(wait, *lineTimeoutS - seconds(now - lastFrameAt));
     if (ledger.counts().pending > 0) wait = std::min(wait, seconds(ledger.nextDeadline() - now));
     if (wait > 0) gate.waitFor(wait);
     if (std::optional<Status> end = acq->ended(); end && !*end) {
@@ -442,7 +455,21 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
         const TriggerCounts c = ledger.counts();
         reason = kStopTriggersSent;
         detail = std::to_string(c.sent) + " software triggers sent, " + std::to_string(c.missed) +
-                 " missed (no frame within " + formatNumber(settings.triggerTimeoutS) + " s)";
+                 " missed (no frame within " + formatNumber(softwareTimeoutS) + " s)";
+        break;
+      }
+    }
+    // A line trigger that went quiet for its timeout: the recording stops, whole, and says why.
+    if (lineTimeoutS) {
+      now = Clock::now();
+      if (const uint64_t p = produced(); p != producedAtLastFrame) {
+        producedAtLastFrame = p;
+        lastFrameAt = now;
+      } else if (seconds(now - lastFrameAt) >= *lineTimeoutS) {
+        reason = kStopTriggerTimeout;
+        detail = "no frame on trigger " + si.trigger.describe() + " for " + formatNumber(*lineTimeoutS) + " s (" +
+                 std::to_string(producedAtLastFrame) + " before)";
+        summary.ended = fail(si.uri + ": trigger timeout: " + detail);
         break;
       }
     }

@@ -36,9 +36,16 @@ struct RecordSettings {
   /// When the source is in software-trigger mode, the recorder sends the triggers, this many a
   /// second (--trigger-rate; unset: `fps`, else the source's nominal rate), and with `frames` N it
   /// sends N. Each frame the camera produces answers the oldest waiting trigger; a trigger with no
-  /// frame for triggerTimeoutS is missed, and counts as a drop (TriggerLedger).
+  /// frame for triggerTimeoutS (unset: 1 s) is missed, and counts as a drop (TriggerLedger).
   std::optional<double> triggerRate;
-  double triggerTimeoutS = 1.0;
+  /// --trigger-timeout, in (0, kMaxTriggerTimeoutS] s. Software triggers: the time a trigger may go
+  /// unanswered before it is missed (unset: 1 s). A line trigger: no frame for this long, from the
+  /// start or since the last frame, stops the recording (closed, whole) with stop_reason
+  /// trigger_timeout and summary.ended an Error saying so; unset, a line trigger waits for its
+  /// frames until the --frames or --seconds limit, or until cancelled. Free-run: refused.
+  std::optional<double> triggerTimeoutS;
+  static constexpr double kDefaultTriggerTimeoutS = 1.0;
+  static constexpr double kMaxTriggerTimeoutS = 3600.0;
   std::string calibration;  ///< dark calibration path noted in recording.json
   bool deflate = false;
   bool overwrite = false;

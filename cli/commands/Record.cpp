@@ -38,8 +38,8 @@ struct RecordArgs {
   double fps = 0, exposure = 0, gain = 0;
   bool haveFps = false, haveExposure = false, haveGain = false;
   std::string trigger, activation;
-  double triggerRate = 0;
-  bool haveTrigger = false, haveTriggerRate = false;
+  double triggerRate = 0, triggerTimeout = 0;
+  bool haveTrigger = false, haveTriggerRate = false, haveTriggerTimeout = false;
   bool fast = false;
   bool json = false;
   bool autoExposure = false, haveAeTarget = false, haveAeMaxFrames = false;
@@ -69,6 +69,10 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (a.haveTriggerRate) {
     if (!a.s.trigger) return reportError("--trigger-rate: only with --trigger software", kUsageError);
     a.s.triggerRate = a.triggerRate;
+  }
+  if (a.haveTriggerTimeout) {
+    if (!a.s.trigger) return reportError("--trigger-timeout: only with --trigger software or LINE", kUsageError);
+    a.s.triggerTimeoutS = a.triggerTimeout;
   }
   if (!a.autoExposure && (a.haveAeTarget || a.haveAeMaxFrames))
     return reportError(std::string(a.haveAeTarget ? "--ae-target" : "--ae-max-frames") + ": needs --auto-exposure",
@@ -232,8 +236,14 @@ const bool registered = registerCommand(
                       "With --trigger LINE: RisingEdge, FallingEdge, … as the camera's TriggerActivation offers");
        app.add_option("--trigger-rate", a->triggerRate,
                       "With --trigger software: triggers a second (default: --fps, else the camera's rate); with "
-                      "--frames N, N triggers are sent, and one with no frame within 1 s counts as dropped")
+                      "--frames N, N triggers are sent, and one with no frame within --trigger-timeout counts as "
+                      "dropped")
            ->each([a](const std::string&) { a->haveTriggerRate = true; });
+       app.add_option("--trigger-timeout", a->triggerTimeout,
+                      "Seconds in (0, 3600]. --trigger software: how long a trigger may go unanswered before it "
+                      "counts as missed (default 1). --trigger LINE: no frame for this long stops the recording, "
+                      "kept whole, with stop_reason trigger_timeout and exit 1 (default: wait for the frames)")
+           ->each([a](const std::string&) { a->haveTriggerTimeout = true; });
        app.add_option("--incomplete", a->incomplete,
                       "Frames that arrived in part: keep (recorded with their missing lines; the default) or drop");
        app.add_option("--dark", a->s.calibration, "Dark calibration to note in recording.json");

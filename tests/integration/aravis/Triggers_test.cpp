@@ -1,6 +1,7 @@
 // Triggers over GigE Vision on loopback: software triggers counted against the frames, missed ones as drops, a
 // line trigger that never comes, bad --trigger values; against the demo camera and arv-fake-gv-camera-0.8.
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -38,6 +39,24 @@ nlohmann::json recordingJson(const std::string& out) {
 
 std::size_t lines(const std::string& text) {
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+// One `flamectl record --json` from a demo camera of its own (named `name`) into DIR/NAME.flrec.
+struct DemoRecord {
+  std::string dir, out;
+  flame::test::RunResult run;
+  nlohmann::json json;  // the --json summary (null when flamectl failed)
+};
+
+DemoRecord recordFromDemo(const std::string& name, const std::vector<std::string>& args) {
+  DemoRecord rec;
+  rec.dir = flame::test::scratchDir();
+  rec.out = rec.dir + "/" + name + ".flrec";
+  std::vector<std::string> all = {"record", "--source", demoUri(rec.dir, name), "--out", rec.out, "--json"};
+  all.insert(all.end(), args.begin(), args.end());
+  rec.run = runFlamectl(all, 120.0);
+  if (rec.run.exitCode == 0) rec.json = nlohmann::json::parse(rec.run.out);
+  return rec;
 }
 
 }  // namespace
@@ -89,12 +108,11 @@ TEST(Triggers, TheDemoCameraListsItsTriggerSourcesAndReadsBackWhatWasSet) {
 
 TEST(Triggers, ASoftwareTriggeredRecordOfNFramesHasOneFramePerTriggerAtTheTriggerRate) {
   LoopbackLock lock;
-  const std::string dir = flame::test::scratchDir();
-  const std::string out = dir + "/soft.flrec";
-  auto r = runFlamectl({"record", "--source", demoUri(dir, "trigsoft"), "--trigger", "software", "--trigger-rate", "10",
-                        "--frames", "12", "--out", out, "--json"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  auto j = nlohmann::json::parse(r.out);
+  const DemoRecord rec =
+      recordFromDemo("trigsoft", {"--trigger", "software", "--trigger-rate", "10", "--frames", "12"});
+  ASSERT_EQ(rec.run.exitCode, 0) << rec.run.err;
+  const std::string& out = rec.out;
+  const nlohmann::json& j = rec.json;
   std::cout << "software trigger at 10 Hz: " << j["triggers"].dump() << ", " << j["fps_measured"] << " fps measured\n";
   EXPECT_EQ(j["trigger"], "software");
   EXPECT_EQ(j["written"], 12);
@@ -127,12 +145,11 @@ TEST(Triggers, ASoftwareTriggeredRecordOfNFramesHasOneFramePerTriggerAtTheTrigge
 // for are counted as dropped, and every trigger is either a page or a drop.
 TEST(Triggers, TriggersSentFasterThanTheCameraTakesThemAreCountedAsDrops) {
   LoopbackLock lock;
-  const std::string dir = flame::test::scratchDir();
-  const std::string out = dir + "/fast.flrec";
-  auto r = runFlamectl({"record", "--source", demoUri(dir, "trigfast"), "--trigger", "software", "--trigger-rate",
-                        "1000", "--frames", "40", "--out", out, "--json"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  auto j = nlohmann::json::parse(r.out);
+  const DemoRecord rec = recordFromDemo(
+      "trigfast", {"--trigger", "software", "--trigger-rate", "1000", "--frames", "40", "--trigger-timeout", "0.5"});
+  ASSERT_EQ(rec.run.exitCode, 0) << rec.run.err;
+  const std::string& out = rec.out;
+  const nlohmann::json& j = rec.json;
   std::cout << "software trigger at 1000 Hz: " << j["triggers"].dump() << ", written " << j["written"] << ", dropped "
             << j["dropped"] << "\n";
   EXPECT_EQ(j["triggers"]["sent"], 40);
@@ -143,6 +160,8 @@ TEST(Triggers, TriggersSentFasterThanTheCameraTakesThemAreCountedAsDrops) {
   EXPECT_GE(j["dropped"].get<uint64_t>(), missed);
   EXPECT_EQ(j["stop_reason"], "triggers_sent");
   EXPECT_NE(j["stop_detail"].get<std::string>().find("40 software triggers sent"), std::string::npos) << j.dump();
+  EXPECT_NE(j["stop_detail"].get<std::string>().find("missed (no frame within 0.5 s)"), std::string::npos)
+      << "--trigger-timeout 0.5 is not the timeout the ledger used: " << j.dump();
 
   const auto info = recordingJson(out);
   EXPECT_EQ(info["trigger"]["sent"], 40);
@@ -166,13 +185,12 @@ TEST(Triggers, TriggersSentFasterThanTheCameraTakesThemAreCountedAsDrops) {
 // 1.5 s of silence, 2.5 s before the first frame).
 TEST(Triggers, ALineTriggerThatNeverComesRecordsNothingAndIsNotTakenForALostCamera) {
   LoopbackLock lock;
-  const std::string dir = flame::test::scratchDir();
-  const std::string out = dir + "/line.flrec";
-  auto r = runFlamectl({"record", "--source", demoUri(dir, "trigline"), "--trigger", "Line0", "--trigger-activation",
-                        "RisingEdge", "--seconds", "3.5", "--out", out, "--json"});
-  ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
-  EXPECT_EQ(r.err.find("camera lost"), std::string::npos) << r.err;
-  auto j = nlohmann::json::parse(r.out);
+  const DemoRecord rec =
+      recordFromDemo("trigline", {"--trigger", "Line0", "--trigger-activation", "RisingEdge", "--seconds", "3.5"});
+  ASSERT_EQ(rec.run.exitCode, 0) << rec.run.out << rec.run.err;
+  EXPECT_EQ(rec.run.err.find("camera lost"), std::string::npos) << rec.run.err;
+  const std::string& out = rec.out;
+  const nlohmann::json& j = rec.json;
   EXPECT_EQ(j["trigger"], "Line0 RisingEdge");
   EXPECT_EQ(j["written"], 0);
   EXPECT_EQ(j["dropped"], 0);
@@ -187,6 +205,34 @@ TEST(Triggers, ALineTriggerThatNeverComesRecordsNothingAndIsNotTakenForALostCame
   auto text = runFlamectl({"info", out});
   EXPECT_EQ(text.exitCode, 0) << text.err;
   EXPECT_NE(text.out.find("trigger    Line0 RisingEdge"), std::string::npos) << text.out;
+}
+
+// --trigger-timeout on a line that nothing drives: --frames 5 would wait for ever; after 1.5 s with no
+// frame the recording stops, closed and whole, says why in one line and exits 1.
+TEST(Triggers, ALineTriggerQuietForItsTriggerTimeoutStopsTheRecordingWholeWithItsReason) {
+  LoopbackLock lock;
+  const auto t0 = std::chrono::steady_clock::now();
+  const DemoRecord rec = recordFromDemo("trigquiet", {"--trigger", "Line0", "--trigger-activation", "RisingEdge",
+                                                      "--trigger-timeout", "1.5", "--frames", "5"});
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "line trigger timeout 1.5 s: flamectl took " << took << " s\n";
+  EXPECT_EQ(rec.run.exitCode, 1) << rec.run.out << rec.run.err;
+  EXPECT_EQ(lines(rec.run.err), 1u) << rec.run.err;
+  EXPECT_NE(rec.run.err.find("trigger timeout: no frame on trigger Line0 RisingEdge for 1.5 s (0 before)"),
+            std::string::npos)
+      << rec.run.err;
+  EXPECT_NE(rec.run.err.find("the recording holds the 0 frames written before"), std::string::npos) << rec.run.err;
+  EXPECT_EQ(rec.run.err.find("camera lost"), std::string::npos) << rec.run.err;
+  const auto info = recordingJson(rec.out);
+  EXPECT_EQ(info["stop_reason"], "trigger_timeout");
+  EXPECT_EQ(info["stop_detail"], "no frame on trigger Line0 RisingEdge for 1.5 s (0 before)");
+  EXPECT_EQ(info["complete"], true) << "the recording was not closed";
+  EXPECT_EQ(info["frames_written"], 0);
+  auto reader = RecordingReader::open(rec.out);
+  EXPECT_TRUE(reader.ok()) << reader.error();
+  auto text = runFlamectl({"info", rec.out});
+  EXPECT_EQ(text.exitCode, 0) << text.err;
+  EXPECT_NE(text.out.find("trigger_timeout"), std::string::npos) << text.out;
 }
 
 TEST(Triggers, BadTriggerValuesAreRefusedInOneLineNamingTheOptionAndLeaveNothingBehind) {
@@ -218,6 +264,17 @@ TEST(Triggers, BadTriggerValuesAreRefusedInOneLineNamingTheOptionAndLeaveNothing
       {{"--source", demo, "--trigger", "software", "--trigger-rate", "-4"}, 2, {"--trigger-rate"}},
       {{"--source", demo, "--trigger", "software", "--trigger-rate", "nan"}, 2, {"--trigger-rate"}},
       {{"--source", "replay:" + replay, "--trigger", "software"}, 1, {"--trigger software", "allowed: free-run"}},
+      {{"--source", demo, "--trigger", "software", "--trigger-timeout", "0"},
+       2,
+       {"--trigger-timeout: must lie in (0, 3600] s, got 0"}},
+      {{"--source", demo, "--trigger", "Line0", "--trigger-timeout", "-2"}, 2, {"--trigger-timeout: must lie in (0,"}},
+      {{"--source", demo, "--trigger", "Line0", "--trigger-timeout", "4000"}, 2, {"got 4000"}},
+      {{"--source", demo, "--trigger", "software", "--trigger-timeout", "nan"}, 2, {"--trigger-timeout"}},
+      {{"--source", demo, "--trigger", "software", "--trigger-timeout", "soon"}, 2, {"--trigger-timeout"}},
+      {{"--source", demo, "--trigger-timeout", "2"}, 2, {"--trigger-timeout: only with --trigger software or LINE"}},
+      {{"--source", demo, "--trigger", "free-run", "--trigger-timeout", "2"},
+       2,
+       {"--trigger-timeout: only with --trigger software or a trigger line"}},
   };
   int n = 0;
   for (const Case& c : cases) {
