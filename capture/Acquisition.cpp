@@ -21,11 +21,12 @@ QueuedConsumer::~QueuedConsumer() {
 bool QueuedConsumer::offer(const FrameRef& frame) {
   {
     std::lock_guard lock(mutex_);
+    const uint64_t seq = offered_.fetch_add(1) + 1;
     if (stopping_ || queue_.size() >= depth_) {
       drops_.fetch_add(1);
       return false;
     }
-    queue_.push_back(frame);
+    queue_.emplace_back(frame, seq);
   }
   cv_.notify_one();
   return true;
@@ -35,6 +36,7 @@ void QueuedConsumer::startWorker() {
   std::lock_guard lock(mutex_);
   if (worker_.joinable()) return;
   stopping_ = false;
+  draining_ = true;
   worker_ = std::thread([this] { run(); });
 }
 
@@ -47,14 +49,28 @@ void QueuedConsumer::finish() {
   if (worker_.joinable()) worker_.join();
 }
 
+void QueuedConsumer::discard() {
+  std::deque<std::pair<FrameRef, uint64_t>> dropped;
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+    draining_ = false;
+    dropped.swap(queue_);
+  }
+  cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+  drops_.fetch_add(dropped.size());
+}
+
 void QueuedConsumer::run() {
   while (true) {
     FrameRef frame;
     {
       std::unique_lock lock(mutex_);
       cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-      if (queue_.empty()) return;
-      frame = std::move(queue_.front());
+      if (queue_.empty() || (stopping_ && !draining_)) return;
+      frame = std::move(queue_.front().first);
+      sequence_ = queue_.front().second;
       queue_.pop_front();
     }
     process(*frame);

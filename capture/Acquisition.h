@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "capture/CaptureSource.h"
@@ -25,31 +26,44 @@ class FrameConsumer {
 };
 
 /// A consumer that sees every frame in order on its own worker thread, behind a bounded queue:
-/// when the queue is full the frame is dropped and counted (drops()). Subclasses implement process().
+/// when the queue is full (or after finish() or discard()) the frame is dropped and counted (drops()). Every
+/// frame offered is numbered, dropped ones too, so that process() knows how many frames the camera
+/// sent before it (sequence()). Subclasses implement process().
 class QueuedConsumer : public FrameConsumer {
  public:
   explicit QueuedConsumer(std::size_t depth = 16);
   ~QueuedConsumer() override;
   bool offer(const FrameRef& frame) final;
-  /// Starts the worker thread; call before frames arrive.
+  /// Starts the worker thread; call before frames arrive. May follow finish() or discard().
   void startWorker();
   /// Processes what is queued, then joins the worker.
   void finish();
+  /// Joins the worker once the frame it is processing is done; the frames still queued are dropped
+  /// (back to their pool now) unprocessed and counted in drops().
+  void discard();
   uint64_t processed() const { return processed_.load(); }
   uint64_t drops() const { return drops_.load(); }
+  /// Frames offered so far, queued or dropped.
+  uint64_t offered() const { return offered_.load(); }
 
  protected:
   /// Runs on the worker thread, once per frame, in order.
   virtual void process(const Frame& frame) = 0;
+  /// Within process(): the number of the frame being processed among every frame offered (the
+  /// first is 1; offered() when it was offered).
+  uint64_t sequence() const { return sequence_; }
 
  private:
   void run();
   std::size_t depth_;
   std::mutex mutex_;
   std::condition_variable cv_;
-  std::deque<FrameRef> queue_;
+  std::deque<std::pair<FrameRef, uint64_t>> queue_;
   bool stopping_ = false;
+  bool draining_ = true;
   std::thread worker_;
+  uint64_t sequence_ = 0;  // the worker's own
+  std::atomic<uint64_t> offered_{0};
   std::atomic<uint64_t> processed_{0};
   std::atomic<uint64_t> drops_{0};
 };

@@ -27,7 +27,7 @@ Result<AutoExposureOptions> autoExposureOptionsFor(const CaptureSource& source, 
 }
 
 AutoExposureConsumer::AutoExposureConsumer(AutoExposureOptions options, cv::Mat hotMask)
-    : controller_(std::move(options)) {
+    : QueuedConsumer(kQueueDepth), controller_(std::move(options)) {
   controller_.setHotPixelMask(std::move(hotMask));
 }
 
@@ -36,55 +36,29 @@ AutoExposureConsumer::~AutoExposureConsumer() { stop(); }
 void AutoExposureConsumer::start(const CaptureSource& source) {
   stop();
   const SourceInfo info = source.info();
-  std::lock_guard lock(mutex_);
-  controller_.start({info.exposureUs, info.gainDb}, offered_.load());
-  pending_.reset();
-  queue_.clear();
-  stopping_ = false;
-  worker_ = std::thread([this] { run(); });
-}
-
-void AutoExposureConsumer::stop() {
   {
     std::lock_guard lock(mutex_);
-    stopping_ = true;
-    queueCv_.notify_all();
+    controller_.start({info.exposureUs, info.gainDb}, offered());
+    pending_.reset();
   }
-  if (worker_.joinable()) worker_.join();
-  std::lock_guard lock(mutex_);
-  queue_.clear();  // the frames go back to their pool now, not when the consumer goes
+  startWorker();
 }
 
-bool AutoExposureConsumer::offer(const FrameRef& frame) {
-  const uint64_t seq = offered_.fetch_add(1) + 1;
-  std::lock_guard lock(mutex_);
-  if (stopping_ || queue_.size() >= kQueueDepth) return false;
-  queue_.emplace_back(frame, seq);
-  queueCv_.notify_one();
-  return true;
-}
+// The frames still queued go back to their pool now, not when the consumer goes.
+void AutoExposureConsumer::stop() { discard(); }
 
-void AutoExposureConsumer::run() {
-  std::unique_lock lock(mutex_);
-  for (;;) {
-    queueCv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-    if (stopping_) return;
-    auto [frame, seq] = std::move(queue_.front());
-    queue_.pop_front();
+void AutoExposureConsumer::process(const Frame& frame) {
+  {
+    std::lock_guard lock(mutex_);
     const AutoExposureState before = controller_.report().state;
-    std::optional<ExposureSetting> next = controller_.feed(*frame, seq);
-    frame = FrameRef();
+    std::optional<ExposureSetting> next = controller_.feed(frame, sequence());
     const bool news = next.has_value() || controller_.report().state != before;
     if (next) pending_ = next;
-    if (!news) continue;
+    if (!news) return;
     ++news_;
     newsCv_.notify_all();
-    if (notify_) {
-      lock.unlock();
-      notify_();
-      lock.lock();
-    }
   }
+  if (notify_) notify_();
 }
 
 Result<bool> AutoExposureConsumer::applyPending(CaptureSource& source) {
@@ -124,7 +98,7 @@ Result<bool> AutoExposureConsumer::applyPending(CaptureSource& source) {
   const SourceInfo after = source.info();
   // Frames offered up to now may have been exposed before the change; the controller skips them
   // and `latencyFrames` more.
-  const uint64_t seq = offered_.load();
+  const uint64_t seq = offered();
   std::lock_guard lock(mutex_);
   controller_.applied({after.exposureUs, after.gainDb}, seq);
   ++news_;

@@ -4,11 +4,10 @@
 
 #include <atomic>
 #include <condition_variable>
-#include <deque>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <string>
-#include <thread>
 #include <utility>
 
 #include "capture/Acquisition.h"
@@ -22,12 +21,12 @@ namespace flame::capture {
 /// control, or when base.target is out of range.
 Result<AutoExposureOptions> autoExposureOptionsFor(const CaptureSource& source, AutoExposureOptions base = {});
 
-/// Threading: offer() runs on the source's thread and only numbers the frame and queues it (at most
-/// 4 wait; more are skipped, and still counted, so latency is counted in frames the camera sent); a
-/// worker thread of its own feeds the controller. A proposal waits until applyPending() is called
+/// Threading: a QueuedConsumer of depth 4: offer() runs on the source's thread and only queues the
+/// frame (more are skipped, and still numbered, so latency is counted in frames the camera sent);
+/// its worker thread feeds the controller. A proposal waits until applyPending() is called
 /// on the source's control thread (the CaptureSource contract), which sets it, reads back what the
 /// source applied and tells the controller. report() from any thread.
-class AutoExposureConsumer : public FrameConsumer {
+class AutoExposureConsumer : public QueuedConsumer {
  public:
   explicit AutoExposureConsumer(AutoExposureOptions options, cv::Mat hotMask = {});
   ~AutoExposureConsumer() override;
@@ -35,7 +34,6 @@ class AutoExposureConsumer : public FrameConsumer {
   AutoExposureConsumer& operator=(const AutoExposureConsumer&) = delete;
 
   std::string name() const override { return "auto-exposure"; }
-  bool offer(const FrameRef& frame) override;
 
   /// Control thread, before the consumer joins the acquisition: starts the controller from the
   /// setting `source` streams with, and the worker.
@@ -57,22 +55,17 @@ class AutoExposureConsumer : public FrameConsumer {
                                       double timeoutS, const std::atomic<bool>* cancel = nullptr);
 
   AutoExposureReport report() const;
-  uint64_t offered() const { return offered_.load(); }
+
+ protected:
+  void process(const Frame& frame) override;
 
  private:
-  void run();
-
   AutoExposure controller_;
   std::function<void()> notify_;
-  mutable std::mutex mutex_;  // the controller, the queue, `pending_`
-  std::condition_variable queueCv_;
+  mutable std::mutex mutex_;        // the controller, `pending_`, `news_`
   std::condition_variable newsCv_;  // a proposal or a state change, for runUntil()
-  std::deque<std::pair<FrameRef, uint64_t>> queue_;
   std::optional<ExposureSetting> pending_;
   uint64_t news_ = 0;
-  bool stopping_ = false;
-  std::thread worker_;
-  std::atomic<uint64_t> offered_{0};
 };
 
 }  // namespace flame::capture
