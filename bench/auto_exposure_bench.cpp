@@ -8,17 +8,13 @@
 #include <random>
 #include <vector>
 
+#include "bench/BenchSupport.h"
 #include "capture/AutoExposure.h"
 
 using namespace flame;
+using flame::bench::threadCpuMs;
 
 namespace {
-
-double threadCpuMs() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
-}
 
 template <typename Fn>
 double medianCpuMs(Fn&& fn, int repeats) {

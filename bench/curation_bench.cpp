@@ -4,20 +4,15 @@
 #include <ctime>
 #include <vector>
 
+#include "bench/BenchSupport.h"
 #include "core/curation/FrameAnalyzer.h"
 #include "core/curation/Verdict.h"
 #include "tests/core/curation/SyntheticFlames.h"
 
 using namespace flame;
+using flame::bench::threadCpuMs;
 
 namespace {
-
-// CPU time of this thread: what one core spends, even when the machine is shared and wall time is not.
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 template <typename F>
 double medianMs(F&& run, int repeats) {

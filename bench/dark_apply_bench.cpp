@@ -7,17 +7,13 @@
 #include <random>
 #include <vector>
 
+#include "bench/BenchSupport.h"
 #include "calibration/DarkCorrector.h"
 
 using namespace flame;
+using flame::bench::threadCpuMs;
 
 namespace {
-
-double threadCpuMs() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
-}
 
 struct Timing {
   double cpuMs;   // median thread CPU time: the cost on one core, whatever else the machine runs

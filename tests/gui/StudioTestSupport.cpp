@@ -15,6 +15,7 @@
 #include <QTest>
 #include <QTimer>
 
+#include "capture/CaptureSource.h"
 #include "capture/RecordingWriter.h"
 
 // Under Xvfb, Qt's accessibility bridge leaks a libdbus buffer at exit; not ours to fix.
@@ -71,6 +72,12 @@ bool waitFor(const std::function<bool()>& done, double timeoutS) {
   limit.start(static_cast<int>(std::min(timeoutS * 1000.0, 2.0e9)));
   loop.exec();
   return done();
+}
+
+bool haveDemoCamera() {
+  for (const auto& d : capture::listDevices())
+    if (d.uri.rfind("fake:", 0) == 0) return true;
+  return false;
 }
 
 void typePath(QLineEdit* field, const std::string& path) {

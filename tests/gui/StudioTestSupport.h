@@ -95,6 +95,9 @@ T* widget(QWidget& page, const char* name) {
   return w;
 }
 
+/// True when the demo camera (fake:demo, the in-process ArvGvFakeCamera) is built in.
+bool haveDemoCamera();
+
 /// Types `path` into a line edit and presses Enter, as a user opens a recording.
 void typePath(QLineEdit* field, const std::string& path);
 
