@@ -136,13 +136,22 @@ void CameraPage::buildUi() {
   autoExposure_ = new QCheckBox("Auto exposure");
   autoExposure_->setObjectName("autoExposure");
   autoExposure_->setToolTip(
-      "Set exposure, then gain, so that the flame's peak sits at 85 % of full scale and no flame pixel saturates "
-      "(flamectl record --auto-exposure); the hot pixels of the session's dark are ignored; holds still once "
-      "converged");
+      "Set exposure, then gain, so that the flame's peak sits at the AE target of full scale and no flame pixel "
+      "saturates (flamectl record --auto-exposure --ae-target); the hot pixels of the session's dark are ignored; "
+      "holds still once converged");
+  autoExposureTarget_ = new QSpinBox;
+  autoExposureTarget_->setObjectName("autoExposureTarget");
+  autoExposureTarget_->setRange(10, 99);
+  autoExposureTarget_->setValue(85);
+  autoExposureTarget_->setSuffix(" %");
+  autoExposureTarget_->setToolTip(
+      "Auto exposure: where the flame's robust peak is put, in percent of full scale (flamectl record --ae-target "
+      "0.85); a change while it runs starts it again towards the new target");
   autoExposureStatus_ = new QLabel;
   autoExposureStatus_->setObjectName("autoExposureStatus");
   autoExposureStatus_->setWordWrap(true);
   form->addRow(autoExposure_);
+  form->addRow("AE target", autoExposureTarget_);
   form->addRow(autoExposureStatus_);
   side->addWidget(controlBox);
 
@@ -161,11 +170,11 @@ void CameraPage::buildUi() {
   triggerRate_ = new QDoubleSpinBox;
   triggerRate_->setObjectName("triggerRate");
   triggerRate_->setRange(0.1, 1000.0);
-  triggerRate_->setValue(10.0);
+  triggerRate_->setValue(10.0);  // until a source reports its frame rate
   triggerRate_->setSuffix(" Hz");
   triggerRate_->setToolTip(
-      "Software trigger: the rate Record sends triggers at (with a frame count N, it sends N; a trigger "
-      "with no frame within 1 s counts as dropped)");
+      "Software trigger: the rate Record sends triggers at, by default the camera's frame rate (with a frame "
+      "count N, it sends N; a trigger with no frame within 1 s counts as dropped)");
   triggerForm->addRow("Record rate", triggerRate_);
   softwareTrigger_ = new QPushButton("Trigger");
   softwareTrigger_->setObjectName("softwareTrigger");
@@ -282,8 +291,14 @@ void CameraPage::buildUi() {
   connect(triggerMode_, &QComboBox::activated, this, [this] { applyTrigger(); });
   connect(triggerActivation_, &QComboBox::activated, this, [this] { applyTrigger(); });
   connect(softwareTrigger_, &QPushButton::clicked, this, [this] { controller_->requestSoftwareTrigger(); });
-  connect(autoExposure_, &QCheckBox::toggled, this,
-          [this](bool on) { controller_->requestAutoExposure(on, 0.85, session_.dark()); });
+  connect(autoExposure_, &QCheckBox::toggled, this, [this](bool on) {
+    controller_->requestAutoExposure(on, autoExposureTarget_->value() / 100.0, session_.dark());
+  });
+  connect(autoExposureTarget_, &QSpinBox::valueChanged, this, [this](int percent) {
+    if (autoExposure_->isChecked()) controller_->requestAutoExposure(true, percent / 100.0, session_.dark());
+  });
+  // A rate set here (by the user or a test) stays until another source opens.
+  connect(triggerRate_, &QDoubleSpinBox::valueChanged, this, [this] { triggerRateFollowsCamera_ = false; });
   connect(controller_.get(), &SourceController::autoExposureChanged, this, &CameraPage::onAutoExposure);
   connect(autoStretch_, &QCheckBox::toggled, this, &CameraPage::updateRange);
   connect(low_, &QSpinBox::valueChanged, this, &CameraPage::updateRange);
@@ -364,6 +379,7 @@ void CameraPage::setLive(bool on) {
 void CameraPage::toggleLive() { setLive(!live_); }
 
 void CameraPage::onOpened(const QString& uri) {
+  triggerRateFollowsCamera_ = true;
   showSource(uri);
   emit sourceOpened(uri);
   emit message("opened " + uri);
@@ -415,6 +431,11 @@ void CameraPage::showSource(const QString& uri) {
   applyButton_->setEnabled(exposure_->isEnabled() || gain_->isEnabled() || frameRate_->isEnabled() || roi ||
                            pixelFormat_->isEnabled());
   high_->setMaximum((1 << info.bitDepth) - 1);
+  // Software triggers go out at the camera's own rate unless the user chose another.
+  if (triggerRateFollowsCamera_ && info.fps > 0) {
+    const QSignalBlocker block(triggerRate_);
+    triggerRate_->setValue(std::clamp(info.fps, triggerRate_->minimum(), triggerRate_->maximum()));
+  }
 
   // The trigger: free-run, software where offered, the camera's lines; the source's own selected.
   trigger_ = info.trigger;
@@ -688,7 +709,7 @@ void CameraPage::saveSettings(QSettings& settings) const {
   settings.setValue("camera/recordName", name_->text());
   settings.setValue("camera/recordFrames", frames_->value());
   settings.setValue("camera/keepIncomplete", keepIncomplete_->isChecked());
-  settings.setValue("camera/triggerRate", triggerRate_->value());
+  settings.setValue("camera/autoExposureTargetPercent", autoExposureTarget_->value());
 }
 
 void CameraPage::loadSettings(const QSettings& settings) {
@@ -704,7 +725,7 @@ void CameraPage::loadSettings(const QSettings& settings) {
   name_->setText(settings.value("camera/recordName", name_->text()).toString());
   frames_->setValue(settings.value("camera/recordFrames", frames_->value()).toInt());
   keepIncomplete_->setChecked(settings.value("camera/keepIncomplete", true).toBool());
-  triggerRate_->setValue(settings.value("camera/triggerRate", triggerRate_->value()).toDouble());
+  autoExposureTarget_->setValue(settings.value("camera/autoExposureTargetPercent", 85).toInt());
   updateRange();
 }
 

@@ -112,7 +112,9 @@ class CameraPage : public QWidget {
   QDoubleSpinBox* triggerRate_ = nullptr;
   QPushButton* softwareTrigger_ = nullptr;
   QCheckBox* autoExposure_ = nullptr;
+  QSpinBox* autoExposureTarget_ = nullptr;  ///< percent of full scale the flame's peak is put at
   QLabel* autoExposureStatus_ = nullptr;
+  bool triggerRateFollowsCamera_ = true;  ///< Record rate = the camera's frame rate until the user sets one
   QCheckBox* autoStretch_ = nullptr;
   QSpinBox* low_ = nullptr;
   QSpinBox* high_ = nullptr;

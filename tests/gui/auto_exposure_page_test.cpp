@@ -4,7 +4,9 @@
 #include <QCheckBox>
 #include <QDoubleSpinBox>
 #include <QLabel>
+#include <QSpinBox>
 
+#include <cmath>
 #include <cstdio>
 
 #include "StudioTestSupport.h"
@@ -67,6 +69,45 @@ TEST(CameraPageAutoExposure, TheToggleConvergesOnTheDemoCameraHoldsAndShowsTheEx
   ASSERT_TRUE(test::waitFor([&] { return !cam.controller().snapshot().autoExposure; }, 10.0));
   EXPECT_DOUBLE_EQ(cam.controller().snapshot().info.exposureUs, at.info.exposureUs);
   EXPECT_TRUE(status->text().isEmpty()) << status->text().toStdString();
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
+}
+
+// The AE target box (percent of full scale) is the controller's target: the flame's peak settles
+// there, and a new target while it runs takes it there again.
+TEST(CameraPageAutoExposure, TheTargetBoxSetsWhereTheFlamesPeakSettlesAndANewOneWhileOnIsFollowed) {
+  test::LoopbackLock lock;
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  cam.openSource("fake:demo");
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 5; }, 30.0)) << w.lastError().toStdString();
+  auto* toggle = test::widget<QCheckBox>(cam, "autoExposure");
+  auto* target = test::widget<QSpinBox>(cam, "autoExposureTarget");
+  ASSERT_TRUE(toggle && target);
+  EXPECT_EQ(target->value(), 85) << "the default is flamectl's --ae-target 0.85";
+  target->setValue(60);
+  toggle->click();
+  auto settledAt = [&](double want) {
+    const SourceSnapshot s = cam.controller().snapshot();
+    return s.autoExposure && s.autoExposureReport.state == capture::AutoExposureState::Converged &&
+           std::abs(s.autoExposureReport.peak - want) <= want * 0.05;
+  };
+  ASSERT_TRUE(test::waitFor([&] { return settledAt(0.60); }, 60.0))
+      << "state " << capture::toString(cam.controller().snapshot().autoExposureReport.state) << ", peak "
+      << cam.controller().snapshot().autoExposureReport.peak << "; " << w.lastError().toStdString();
+  const double at60 = cam.controller().snapshot().info.exposureUs;
+  std::printf("studio: AE target 60 %%: %.0f us, peak %.3f\n", at60,
+              cam.controller().snapshot().autoExposureReport.peak);
+  target->setValue(80);
+  ASSERT_TRUE(test::waitFor([&] { return settledAt(0.80); }, 60.0))
+      << "state " << capture::toString(cam.controller().snapshot().autoExposureReport.state) << ", peak "
+      << cam.controller().snapshot().autoExposureReport.peak << "; " << w.lastError().toStdString();
+  const double at80 = cam.controller().snapshot().info.exposureUs;
+  std::printf("studio: AE target 80 %%: %.0f us, peak %.3f\n", at80,
+              cam.controller().snapshot().autoExposureReport.peak);
+  EXPECT_GT(at80, at60 * 1.15) << "a brighter target did not take a longer exposure";
+  toggle->click();
+  ASSERT_TRUE(test::waitFor([&] { return !cam.controller().snapshot().autoExposure; }, 10.0));
   EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
 }
 

@@ -108,10 +108,7 @@ TEST(CameraPage, ReplayRecords300FramesWithoutStalling) {
 }
 
 TEST(CameraPage, DemoCameraRecords300FramesWithoutStalling) {
-  bool haveDemo = false;
-  for (const auto& d : capture::listDevices())
-    if (d.uri.rfind("fake:", 0) == 0) haveDemo = true;
-  if (!haveDemo) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
+  if (!test::haveDemoCamera()) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
   test::LoopbackLock lock;  // the demo camera binds 127.0.0.1:3956, as the other GigE tests' fakes do
   const std::string scratch = test::scratchDir();
   const std::string replay = scratch + "/demo-source.flrec";
@@ -189,10 +186,7 @@ TEST(CameraPage, KeepIncompleteFramesDecidesWhatALossyCameraRecords) {
 // Stop and one by its frame count, and each recording is an unbroken run of the camera's frames
 // that starts after the last frame shown before Record and ends before the live view's next ones.
 TEST(CameraPage, RecordingWhileLiveKeepsTheDemoCameraOpenAndLiveAndLosesNoFrame) {
-  bool haveDemo = false;
-  for (const auto& d : capture::listDevices())
-    if (d.uri.rfind("fake:", 0) == 0) haveDemo = true;
-  if (!haveDemo) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
+  if (!test::haveDemoCamera()) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
   test::LoopbackLock lock;
   const std::string scratch = test::scratchDir();
   const std::string replay = scratch + "/demo-source.flrec";
@@ -312,10 +306,7 @@ TEST(CameraPage, SnapshotWritesThe16BitFrame) {
 // counters count it against the trigger; Record in software mode sends its own triggers, one frame
 // each; free-run again and the frames flow.
 TEST(CameraPage, TheTriggerButtonBringsOneFrameInSoftwareModeAndTheCountersCountItAgainstTheTrigger) {
-  bool haveDemo = false;
-  for (const auto& d : capture::listDevices())
-    if (d.uri.rfind("fake:", 0) == 0) haveDemo = true;
-  if (!haveDemo) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
+  if (!test::haveDemoCamera()) GTEST_SKIP() << "the demo camera (fake:demo) is not built in";
   test::LoopbackLock lock;
   const std::string scratch = test::scratchDir();
   const std::string replay = scratch + "/demo-source.flrec";
@@ -365,6 +356,9 @@ TEST(CameraPage, TheTriggerButtonBringsOneFrameInSoftwareModeAndTheCountersCount
   auto* rate = cam.findChild<QDoubleSpinBox*>("triggerRate");
   ASSERT_NE(rate, nullptr);
   EXPECT_TRUE(rate->isEnabled());
+  const double cameraFps = cam.controller().snapshot().info.fps;
+  EXPECT_GT(cameraFps, 10.0);
+  EXPECT_NEAR(rate->value(), cameraFps, 0.01) << "the Record rate is not the camera's frame rate by default";
   rate->setValue(10.0);
   cam.setRecordFolder(QString::fromStdString(scratch));
   cam.setRecordName("triggered");
