@@ -1,5 +1,5 @@
-// Studio camera page: the feature browser lists the demo camera's GenICam features in their categories, searches
-// them, edits them live through its editors (read back from the camera), refuses bad values and read-only features.
+// Studio camera page: the feature browser lists the GenICam features of the demo camera and of arv-fake-gv-camera-0.8
+// in their categories, searches them, edits them live (read back), refuses bad values and read-only features.
 #include <gtest/gtest.h>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -12,9 +12,11 @@
 
 #include <cmath>
 #include <iostream>
+#include <tuple>
 
 #include "StudioTestSupport.h"
 #include "capture/CaptureSource.h"
+#include "capture/aravis/AravisSource.h"
 #include "gui/CameraPage.h"
 #include "gui/FeatureBrowser.h"
 #include "gui/MainWindow.h"
@@ -26,12 +28,6 @@
 
 namespace flame::gui {
 namespace {
-
-bool haveDemoCamera() {
-  for (const auto& d : capture::listDevices())
-    if (d.uri.rfind("fake:", 0) == 0) return true;
-  return false;
-}
 
 std::string text(const QTreeWidgetItem* item, int column) { return item->text(column).toStdString(); }
 
@@ -66,21 +62,33 @@ void doubleClickValue(FeatureBrowser& browser, const QString& name) {
   QTest::mouseRelease(tree->viewport(), Qt::LeftButton, {}, cell.center());
 }
 
-// The studio with the demo camera live on the Camera page, its feature tree filled (open()).
+// The studio with the demo camera live on the Camera page, its feature tree filled (open()), or
+// arv-fake-gv-camera-0.8 in a process of its own (openExternal()).
 struct DemoPage {
   void open() {
     lock.emplace();
     const std::string scratch = test::scratchDir();
     const std::string replay = scratch + "/demo-source.flrec";
     test::writeSyntheticRecording(replay, 128, 128, 40, 40.0);
-    uri = QString::fromStdString("fake:demo?recording=" + replay);
+    show(QString::fromStdString("fake:demo?recording=" + replay));
+  }
+  void openExternal() {
+    lock.emplace();
+    fake.emplace(0);
+    ASSERT_TRUE(test::waitUntil([] { return capture::AravisSource::open("127.0.0.1").ok(); }, 10.0))
+        << test::kFakeTool << " did not come up";
+    show("aravis:127.0.0.1");
+  }
+  void show(const QString& source) {
+    uri = source;
     window = std::make_unique<MainWindow>();
     window->resize(1800, 1000);  // every column of the tree on screen
     window->show();
     ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
     cam().openSource(uri);
     ASSERT_TRUE(test::waitFor([&] { return cam().framesShown() >= 3 && browser().item("Width") != nullptr; }, 30.0))
-        << "no frames or no features from the demo camera; last error: " << window->lastError().toStdString();
+        << "no frames or no features from " << uri.toStdString()
+        << "; last error: " << window->lastError().toStdString();
   }
   CameraPage& cam() { return window->camera(); }
   FeatureBrowser& browser() { return cam().features(); }
@@ -92,6 +100,7 @@ struct DemoPage {
   }
 
   std::optional<test::LoopbackLock> lock;
+  std::optional<test::ExternalFake> fake;  // outlives the window that holds its camera
   QString uri;
   std::unique_ptr<MainWindow> window;
 };
@@ -124,10 +133,10 @@ class AnswerSpy {
 };
 
 // Skips without the demo camera; otherwise opens it on a studio's Camera page as `page`.
-#define OPEN_DEMO_PAGE(page)                                                            \
-  if (!haveDemoCamera()) GTEST_SKIP() << "the demo camera (fake:demo) is not built in"; \
-  DemoPage page;                                                                        \
-  page.open();                                                                          \
+#define OPEN_DEMO_PAGE(page)                                                                  \
+  if (!test::haveDemoCamera()) GTEST_SKIP() << "the demo camera (fake:demo) is not built in"; \
+  DemoPage page;                                                                              \
+  page.open();                                                                                \
   if (HasFatalFailure()) return
 
 TEST(FeatureBrowser, TheTreeListsTheDemoCamerasFeaturesInTheirCategories) {
@@ -418,6 +427,65 @@ TEST(FeatureBrowser, ABooleanIsACheckBoxACommandExecutesAndALockedFeatureIsGreye
   doubleClickValue(b, "BinningHorizontal");
   EXPECT_EQ(openEditor(b), nullptr);
   EXPECT_EQ(asked.count(), 4);
+}
+
+// The same browser on arv-fake-gv-camera-0.8, over GVCP from another process: its tree, a write
+// read back (and seen in the live view's frames), an out-of-range write refused with its one line
+// while the old value stays, and a read-only feature with no editor.
+TEST(FeatureBrowser, OnTheExternalFakeCameraTheTreeListsEditsReadsBackAndRefuses) {
+  if (!test::haveProgram(test::kFakeTool)) GTEST_SKIP() << test::kFakeTool << " not installed";
+  DemoPage page;
+  page.openExternal();
+  if (HasFatalFailure()) return;
+  FeatureBrowser& b = page.browser();
+  for (const auto& [name, category, access] :
+       {std::tuple{"Width", "ImageFormatControl", "RW"}, std::tuple{"SensorWidth", "ImageFormatControl", "RO"},
+        std::tuple{"ExposureTimeAbs", "AcquisitionControl", "RW"},
+        std::tuple{"PayloadSize", "TransportLayerControl", "RO"}}) {
+    QTreeWidgetItem* item = b.item(name);
+    ASSERT_NE(item, nullptr) << name;
+    ASSERT_NE(item->parent(), nullptr) << name;
+    EXPECT_EQ(text(item->parent(), FeatureBrowser::Name), category) << name;
+    EXPECT_EQ(text(item, FeatureBrowser::Access), access) << name;
+  }
+  const int width = page.cam().controller().snapshot().info.width;
+  EXPECT_EQ(text(b.item("Width"), FeatureBrowser::Value), std::to_string(width));
+  EXPECT_EQ(text(b.item("Width"), FeatureBrowser::Range), "[1, 2048]");
+
+  AnswerSpy answers(page);
+  doubleClickValue(b, "Width");
+  auto* spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
+  ASSERT_NE(spin, nullptr);
+  spin->selectAll();
+  QTest::keyClicks(spin, "160");
+  QTest::keyClick(spin, Qt::Key_Return);
+  ASSERT_TRUE(test::waitFor([&] { return answers.count() >= 1; }, 30.0));
+  EXPECT_TRUE(answers.at(0).at(1).toBool()) << answers.at(0).at(2).toString().toStdString();
+  EXPECT_EQ(text(b.item("Width"), FeatureBrowser::Value), "160");
+  ASSERT_TRUE(test::waitFor([&] { return page.sourceFeature("Width")->value == "160"; }, 10.0));
+  ASSERT_TRUE(
+      test::waitFor([&] { return page.cam().preview().latestRaw().image.cols == 160 && page.cam().isLive(); }, 30.0))
+      << "the live view's frames are " << page.cam().preview().latestRaw().image.cols << " wide";
+
+  doubleClickValue(b, "Width");
+  spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
+  ASSERT_NE(spin, nullptr);
+  spin->selectAll();
+  QTest::keyClicks(spin, "100000");
+  QTest::keyClick(spin, Qt::Key_Return);
+  ASSERT_TRUE(test::waitFor([&] { return answers.count() >= 2; }, 30.0));
+  EXPECT_FALSE(answers.at(1).at(1).toBool());
+  const std::string error = page.window->lastError().toStdString();
+  EXPECT_NE(error.find("Width: 100000 is out of range [1, 2048]"), std::string::npos) << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos) << "not one line: " << error;
+  EXPECT_EQ(text(b.item("Width"), FeatureBrowser::Value), "160");
+  if (auto* box = page.window->findChild<QMessageBox*>()) box->close();
+  page.window->activateWindow();
+  ASSERT_TRUE(QTest::qWaitForWindowActive(page.window.get()));
+
+  EXPECT_FALSE(b.item("SensorWidth")->flags() & Qt::ItemIsEditable);
+  doubleClickValue(b, "SensorWidth");
+  EXPECT_EQ(openEditor(b), nullptr) << "a read-only feature opened an editor";
 }
 
 }  // namespace

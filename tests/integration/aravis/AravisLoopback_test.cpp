@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -1319,4 +1320,70 @@ TEST(AravisLoopback, FlamectlFeaturesListsReadsAndSetsAndRefusesBadWritesInOneLi
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
+}
+
+// flamectl features on arv-fake-gv-camera-0.8 (Aravis's own GigE fake, in its own process): the
+// tree and --json, a read, a write read back in the same run, and a read-only and an out-of-range
+// write refused in one line each, with a non-zero exit.
+TEST(AravisLoopback, FlamectlFeaturesOnTheExternalFakeListsReadsSetsAndRefusesBadWritesInOneLine) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake fake(0);
+  ASSERT_TRUE(flame::test::waitUntil([] { return AravisSource::open("127.0.0.1").ok(); }, 10.0))
+      << kFakeTool << " did not come up";
+  const std::string uri = "aravis:127.0.0.1";
+  auto text = flame::test::runFlamectl({"features", uri});
+  ASSERT_EQ(text.exitCode, 0) << text.err;
+  EXPECT_NE(text.out.find("ImageFormatControl\n"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("\n  Width  integer RW  "), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("\n  SensorWidth  integer RO  2048"), std::string::npos) << text.out;
+
+  auto list = flame::test::runFlamectl({"features", uri, "--json"});
+  ASSERT_EQ(list.exitCode, 0) << list.err;
+  const auto j = nlohmann::json::parse(list.out);
+  std::map<std::string, nlohmann::json> byName;
+  for (const auto& f : j["features"]) byName[f["name"].get<std::string>()] = f;
+  std::cout << kFakeTool << ": " << byName.size() << " features\n";
+  ASSERT_TRUE(byName.count("Width")) << list.out;
+  EXPECT_EQ(byName["Width"]["type"], "integer");
+  EXPECT_EQ(byName["Width"]["access"], "RW");
+  EXPECT_EQ(byName["Width"]["max"], 2048);
+  ASSERT_TRUE(byName.count("ExposureTimeAbs")) << list.out;
+  EXPECT_EQ(byName["ExposureTimeAbs"]["type"], "float");
+  EXPECT_FALSE(byName.count("GainRaw") || byName.count("Gain")) << "the external fake lists no gain";
+  EXPECT_EQ(byName["PixelFormat"]["value"], "Mono16");
+  EXPECT_EQ(byName["SensorWidth"]["access"], "RO");
+
+  auto read = flame::test::runFlamectl({"features", uri, "Width", "--json"});
+  ASSERT_EQ(read.exitCode, 0) << read.err;
+  const auto r = nlohmann::json::parse(read.out);
+  ASSERT_EQ(r["features"].size(), 1u);
+  EXPECT_EQ(r["features"][0]["name"], "Width");
+  EXPECT_EQ(r["features"][0]["value"], byName["Width"]["value"]);
+
+  auto rw = flame::test::runFlamectl({"features", uri, "Width=160", "Width", "--json"});
+  ASSERT_EQ(rw.exitCode, 0) << rw.err;
+  const auto k = nlohmann::json::parse(rw.out);
+  ASSERT_EQ(k["features"].size(), 2u);
+  EXPECT_EQ(k["features"][0]["value"], "160");
+  EXPECT_EQ(k["features"][1]["value"], "160");
+  // A GigE camera keeps a value until it is reset: a later run reads it back.
+  auto again = flame::test::runFlamectl({"features", uri, "Width"});
+  ASSERT_EQ(again.exitCode, 0) << again.err;
+  EXPECT_NE(again.out.find("Width  integer RW  160"), std::string::npos) << again.out;
+
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"features", uri, "SensorWidth=8"}, uri + ": SensorWidth is read-only (its value is 2048)"},
+      {{"features", uri, "Width=100000"}, uri + ": Width: 100000 is out of range [1, 2048]"},
+  };
+  for (const auto& [args, message] : bad) {
+    auto b = flame::test::runFlamectl(args);
+    EXPECT_EQ(b.exitCode, 1) << args.back();
+    EXPECT_NE(b.err.find(message), std::string::npos) << b.err;
+    EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << b.err;
+  }
+  auto unchanged = flame::test::runFlamectl({"features", uri, "Width", "SensorWidth"});
+  ASSERT_EQ(unchanged.exitCode, 0) << unchanged.err;
+  EXPECT_NE(unchanged.out.find("Width  integer RW  160"), std::string::npos) << "a refused write changed the camera";
+  EXPECT_NE(unchanged.out.find("SensorWidth  integer RO  2048"), std::string::npos) << unchanged.out;
 }

@@ -1,7 +1,9 @@
-// Auto exposure on the demo camera over the real GigE Vision protocol: its brightness follows exposure and gain, the
-// controller converges and never saturates, re-converges when a replayed recording's brightness steps, and flamectl.
+// Auto exposure over the real GigE Vision protocol: the demo camera's brightness follows exposure and gain, the
+// controller converges and never saturates, re-converges when a replayed recording's brightness steps; flamectl, also
+// on arv-fake-gv-camera-0.8.
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
@@ -319,4 +321,62 @@ TEST(AutoExposureDemo, FlamectlRecordRefusesADarkOfAnotherSizeAndAnUnsettledExpo
                                 "--frames", "5", "--out", dir + "/m.flrec", "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["auto_exposure"]["state"], "converged");
+}
+
+// arv-fake-gv-camera-0.8 has an exposure (ExposureTimeAbs) and no gain feature, and its diagonal
+// ramp does follow exposure, but as 1 + log10(E / 10 ms) (Aravis's arv_fake_camera_diagonal_ramp),
+// not in proportion as a sensor does. The controller, which assumes proportion, still converges
+// on it within its ±5 % (measured: 7819 µs, peak 0.890 of 0.85, in 2 steps); the test holds it to
+// that, and checks on the recorded pages that the brightness is the logarithmic law's, not the
+// linear one's.
+TEST(AutoExposureDemo, FlamectlRecordOnTheExternalFakeConvergesAlthoughItsImageFollowsExposureLogarithmically) {
+  if (!flame::test::haveProgram(flame::test::kFakeTool)) GTEST_SKIP() << flame::test::kFakeTool << " not installed";
+  LoopbackLock lock;
+  flame::test::ExternalFake fake(0);
+  ASSERT_TRUE(flame::test::waitUntil([] { return AravisSource::open("127.0.0.1").ok(); }, 10.0))
+      << flame::test::kFakeTool << " did not come up";
+  const std::string dir = scratchDir();
+  auto peakOf = [](const std::string& out, double* exposureUs) {
+    auto reader = RecordingReader::open(out);
+    EXPECT_TRUE(reader.ok()) << reader.error();
+    if (!reader.ok()) return 0.0;
+    double peak = 0.0;
+    for (std::size_t k = 0; k < (*reader)->size(); ++k) {
+      Frame page;
+      EXPECT_TRUE((*reader)->read(k, page).ok());
+      peak = std::max(peak, AutoExposure::measure(page, {}, 1).peak);
+      *exposureUs = page.info.exposureUs;
+    }
+    return peak;
+  };
+  // At 10 ms, the fake's own default: the ramp at scale 1.
+  const std::string plain = dir + "/plain.flrec";
+  auto r0 = flame::test::runFlamectl(
+      {"record", "--source", "aravis:127.0.0.1", "--exposure-us", "10000", "--frames", "5", "--out", plain});
+  ASSERT_EQ(r0.exitCode, 0) << r0.err;
+  double e0 = 0.0;
+  const double p0 = peakOf(plain, &e0);
+  EXPECT_DOUBLE_EQ(e0, 10000.0);
+
+  const std::string out = dir + "/ae.flrec";
+  auto r = flame::test::runFlamectl(
+      {"record", "--source", "aravis:127.0.0.1", "--auto-exposure", "--frames", "5", "--out", out, "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto ae = nlohmann::json::parse(r.out)["auto_exposure"];
+  const double e1 = ae["exposure_us"].get<double>();
+  std::printf("external fake: auto exposure %s after %d frames at %.0f us, %.1f dB, peak %.3f (target 0.85)\n",
+              ae["state"].get<std::string>().c_str(), ae["frames_needed"].get<int>(), e1, ae["gain_db"].get<double>(),
+              ae["peak"].get<double>());
+  EXPECT_EQ(ae["state"], "converged");
+  EXPECT_NEAR(ae["peak"].get<double>(), 0.85, 0.85 * 0.05);
+  EXPECT_EQ(ae["gain_db"], 0.0) << "the external fake has no gain to set";
+  EXPECT_LT(e1, 10000.0) << "its ramp at 10 ms is nearly full scale: the exposure must come down";
+  double recorded = 0.0;
+  const double p1 = peakOf(out, &recorded);
+  EXPECT_DOUBLE_EQ(recorded, e1) << "the recording does not hold the setting found";
+  const double logLaw = 1.0 + std::log10(e1 / 10000.0), linearLaw = e1 / 10000.0;
+  std::printf("external fake: peak %.3f at 10 ms, %.3f at %.0f us: ratio %.3f (log law %.3f, linear %.3f)\n", p0, p1,
+              e1, p1 / p0, logLaw, linearLaw);
+  EXPECT_NEAR(p1 / p0, logLaw, 0.03);
+  EXPECT_GT(std::abs(p1 / p0 - linearLaw), 0.05) << "the fake's image followed exposure in proportion after all";
 }
