@@ -1,4 +1,4 @@
-// LibcameraControls: a libcamera camera's controls as capture::Feature, and a feature write as the ControlList to queue.
+// LibcameraControls: libcamera controls as capture::Features, and a feature write as the ControlList to queue.
 #pragma once
 
 #include <string>

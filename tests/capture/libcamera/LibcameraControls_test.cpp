@@ -50,9 +50,9 @@ std::vector<std::string> names(const std::vector<Feature>& tree) {
 TEST(LibcameraControls, EveryControlBecomesAFeatureUnderItsCategoryWithTypeRangeUnitAndAccess) {
   const lc::ControlInfoMap info = cameraControls();
   const std::vector<Feature> tree = libcameraFeatures(info, lc::ControlList(info));
-  EXPECT_EQ(names(tree), (std::vector<std::string>{"Exposure", "AeEnable", "AnalogueGain", "ExposureTime", "Image",
-                                                   "Brightness", "Colour", "AwbMode", "ColourGains", "Timing",
-                                                   "FrameDurationLimits"}));
+  EXPECT_EQ(names(tree),
+            (std::vector<std::string>{"Exposure", "AeEnable", "AnalogueGain", "ExposureTime", "Image", "Brightness",
+                                      "Colour", "AwbMode", "ColourGains", "Timing", "FrameDurationLimits"}));
   const Feature& category = feature(tree, "Exposure");
   EXPECT_EQ(category.type, FeatureType::Category);
   EXPECT_EQ(category.depth, 0);
