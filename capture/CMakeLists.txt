@@ -71,7 +71,8 @@ if(ARAVIS_FOUND)
 endif()
 if(LIBCAMERA_FOUND)
   flame_capture_module(libcamera
-      SOURCES libcamera/LibcameraFormats.cpp
+      SOURCES libcamera/LibcameraControls.cpp
+              libcamera/LibcameraFormats.cpp
               libcamera/LibcameraModule.cpp
               libcamera/LibcameraSource.cpp
       LIBS PkgConfig::LIBCAMERA Threads::Threads)
