@@ -72,6 +72,51 @@ Status CaptureSource::setTriggerMode(TriggerMode mode) {
 }
 Status CaptureSource::softwareTrigger() { return unsupported(*this, "a software trigger"); }
 
+std::string PixelFactor::toString() const { return std::to_string(h) + "x" + std::to_string(v); }
+
+Result<PixelFactor> parsePixelFactor(std::string_view text, std::string_view option) {
+  const std::string opt(option);
+  auto whole = [](std::string_view t, int& out) {
+    if (t.empty() || t.size() > 2 || !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      return false;
+    out = std::stoi(std::string(t));
+    return true;
+  };
+  const std::size_t x = text.find_first_of("xX");
+  PixelFactor f;
+  const bool ok = x == std::string_view::npos ? whole(text, f.h) && (f.v = f.h, true)
+                                              : whole(text.substr(0, x), f.h) && whole(text.substr(x + 1), f.v);
+  if (!ok) return fail(opt + ": '" + std::string(text) + "' is not HxV (2x2, 2x1) or N");
+  if (f.h < 1 || f.v < 1 || f.h > 64 || f.v > 64)
+    return fail(opt + ": " + f.toString() + ": each factor must be a whole number in 1..64");
+  return f;
+}
+
+namespace {
+// Why a backend without the feature cannot bin or decimate, in its own terms.
+Status noFactor(const CaptureSource& s, const char* option, const PixelFactor& f) {
+  const SourceInfo i = s.info();
+  std::string why = "this source cannot " + std::string(option[2] == 'b' ? "bin" : "decimate");
+  if (i.backend == "v4l2")
+    why = "V4L2 has no standard binning or decimation control (a driver that bins offers it as a smaller frame size)";
+  else if (i.backend == "libcamera")
+    why = "libcamera has no binning or decimation control (its sensor modes bin by themselves)";
+  else if (i.backend == "replay")
+    why = "a replay plays the frames as they were recorded";
+  return fail(i.uri + ": " + option + " " + f.toString() + ": " + why);
+}
+}  // namespace
+
+// Off is what a source without the feature does already.
+Status CaptureSource::setBinning(const PixelFactor& b) {
+  if (b.off()) return {};
+  return noFactor(*this, "--binning", b);
+}
+Status CaptureSource::setDecimation(const PixelFactor& d) {
+  if (d.off()) return {};
+  return noFactor(*this, "--decimation", d);
+}
+
 Result<std::vector<Feature>> CaptureSource::features() const {
   return fail(info().uri + ": this source has no camera features (only cameras have them)");
 }

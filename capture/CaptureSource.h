@@ -36,6 +36,20 @@ struct TriggerSettings {
 /// spelling is matched without regard to case when the trigger is set). Errors name `option`.
 Result<TriggerSettings> parseTrigger(std::string_view text, std::string_view option = "--trigger");
 
+/// A horizontal x vertical pixel factor: binning (h x v sensor pixels combined into one) or
+/// decimation (every h-th column and v-th row kept). {1, 1}: off.
+struct PixelFactor {
+  int h = 1;
+  int v = 1;
+  bool off() const { return h == 1 && v == 1; }
+  std::string toString() const;  ///< "2x2"
+  bool operator==(const PixelFactor&) const = default;
+};
+
+/// `text` as `--binning` and `--decimation` take it: "HxV" ("2x2", "2x1") or "N" for NxN; each
+/// factor a whole number in 1..64. Errors name `option`.
+Result<PixelFactor> parsePixelFactor(std::string_view text, std::string_view option);
+
 /// A closed interval of a control's allowed values.
 struct Range {
   double min = 0.0;
@@ -58,6 +72,11 @@ struct SourceCapabilities {
   std::vector<TriggerMode> triggerModes;
   std::vector<std::string> triggerLines;        ///< TriggerSource entries other than Software ("Line0", …)
   std::vector<std::string> triggerActivations;  ///< TriggerActivation entries; empty when the camera has none
+  /// BinningHorizontal/Vertical and DecimationHorizontal/Vertical ranges; min == max == 0 when the
+  /// camera lacks the feature.
+  Range binningH, binningV, decimationH, decimationV;
+  bool binningSupported() const { return binningH.max > 0 && binningV.max > 0; }
+  bool decimationSupported() const { return decimationH.max > 0 && decimationV.max > 0; }
 };
 
 /// What a source is and how it is set now.
@@ -77,6 +96,8 @@ struct SourceInfo {
   double gainDb = 0.0;
   std::string calibration;  ///< dark calibration the frames are to be read with, if any
   TriggerSettings trigger;  ///< as the camera read it back after the last setTrigger() (free-run after open)
+  PixelFactor binning;      ///< as the camera reads it back ({1, 1} where it has none)
+  PixelFactor decimation;
 };
 
 /// Counters, monotonically increasing from start(). Readable from any thread.
@@ -141,6 +162,13 @@ class CaptureSource {
   /// control thread. The camera may ignore a trigger that comes while it is still busy with the
   /// previous one: count the frames against the triggers (capture/TriggerLedger.h).
   virtual Status softwareTrigger();
+  /// Bins (sums or averages, as the camera does) h x v sensor pixels into one, or keeps every
+  /// h-th column and v-th row (only while stopped). Checked against the camera's range before
+  /// anything is written; refused, naming `--binning` or `--decimation`, by a source without the
+  /// feature. Read back into info(); the region keeps its place on the sensor, so width and height
+  /// shrink by the factor (info() has the frame size that results).
+  virtual Status setBinning(const PixelFactor& binning);
+  virtual Status setDecimation(const PixelFactor& decimation);
 
   /// The source's feature tree (capture/Features.h), depth first, each category before what it
   /// holds, with current values and ranges. Sources without one (replays) return an Error saying so.

@@ -71,6 +71,8 @@ json RecordingInfo::toJson() const {
   j["width"] = width;
   j["height"] = height;
   j["roi"] = {roi.x, roi.y, roi.width, roi.height};
+  j["binning"] = {{"h", binning.h}, {"v", binning.v}};
+  j["decimation"] = {{"h", decimation.h}, {"v", decimation.v}};
   j["fps"] = fps;
   j["fps_measured"] = fpsMeasured > 0 ? json(fpsMeasured) : json(nullptr);
   j["fps_clock"] = fpsClock.empty() ? json(nullptr) : json(fpsClock);
@@ -157,6 +159,16 @@ Result<RecordingInfo> RecordingInfo::fromJson(const json& j, const std::string& 
     return fail(file + ": unknown fps_clock '" + r.fpsClock + "' (device or host)");
   if (r.incompleteFrames != "keep" && r.incompleteFrames != "drop")
     return fail(file + ": unknown incomplete_frames '" + r.incompleteFrames + "' (keep or drop)");
+  for (const auto& [key, factor] :
+       {std::pair<const char*, PixelFactor*>{"binning", &r.binning}, {"decimation", &r.decimation}}) {
+    auto f = j.find(key);
+    if (f == j.end() || f->is_null()) continue;  // written before the field existed: off
+    const std::string where = file + " " + key;
+    if (!f->is_object() || !get(*f, "h", factor->h, err, where) || !get(*f, "v", factor->v, err, where))
+      return fail(err.empty() ? where + ": must be {\"h\": H, \"v\": V}" : err);
+    if (factor->h < 1 || factor->v < 1 || factor->h > 64 || factor->v > 64)
+      return fail(where + ": " + factor->toString() + ": each factor must lie in 1..64");
+  }
   if (auto t = j.find("trigger"); t != j.end() && !t->is_null()) {
     if (!t->is_object()) return fail(file + ": 'trigger' must be an object");
     TriggerRecord tr;

@@ -65,6 +65,10 @@ struct RecordingInfo {
   int width = 0;
   int height = 0;
   Roi roi;
+  /// "binning" and "decimation": {"h", "v"}, as the camera read them back ({1, 1}: off, and in files
+  /// written before the fields existed).
+  PixelFactor binning;
+  PixelFactor decimation;
   double fps = 0.0;                  ///< the rate asked of the source (or its nominal rate): "fps" in recording.json
   double fpsMeasured = 0.0;          ///< the rate the frames arrived at (0: unknown, fewer than 2 frames)
   std::string fpsClock;              ///< whose timestamps measured it: "device", "host" or "" (unknown)

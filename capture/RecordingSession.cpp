@@ -136,6 +136,8 @@ Status RecordSettings::check(bool sourceRequired) const {
 
 Status applyControls(CaptureSource& source, const RecordSettings& s) {
   if (!s.pixelFormat.empty()) FLAME_TRY(source.setPixelFormat(s.pixelFormat));
+  if (s.binning) FLAME_TRY(source.setBinning(*s.binning));
+  if (s.decimation) FLAME_TRY(source.setDecimation(*s.decimation));
   if (s.roi) FLAME_TRY(source.setRoi(*s.roi));
   if (s.fps) FLAME_TRY(source.setFrameRate(*s.fps));
   if (s.exposureUs) FLAME_TRY(source.setExposureUs(*s.exposureUs));
@@ -152,6 +154,10 @@ Status checkStreamingControls(const CaptureSource& source, const RecordSettings&
   };
   if (!s.pixelFormat.empty() && s.pixelFormat != si.pixelFormat)
     return refuse("--pixel-format", s.pixelFormat, si.pixelFormat);
+  if (s.binning && !(*s.binning == si.binning))
+    return refuse("--binning", s.binning->toString(), "binning " + si.binning.toString());
+  if (s.decimation && !(*s.decimation == si.decimation))
+    return refuse("--decimation", s.decimation->toString(), "decimation " + si.decimation.toString());
   if (s.roi && !(*s.roi == si.roi)) return refuse("--roi", s.roi->toString(), si.roi.toString());
   if (s.fps && !sameValue(*s.fps, si.fps)) return refuse("--fps", number(*s.fps), number(si.fps) + " fps");
   if (s.exposureUs && !sameValue(*s.exposureUs, si.exposureUs))
@@ -289,6 +295,8 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
   info.width = si.width;
   info.height = si.height;
   info.roi = si.roi;
+  info.binning = si.binning;
+  info.decimation = si.decimation;
   info.fps = settings.fps ? *settings.fps : si.fps;
   info.incompleteFrames = settings.keepIncomplete ? "keep" : "drop";
   info.calibration = settings.calibration.empty() ? si.calibration : settings.calibration;

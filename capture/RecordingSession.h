@@ -31,6 +31,10 @@ struct RecordSettings {
   std::optional<double> gainDb;
   std::optional<Roi> roi;
   std::string pixelFormat;
+  /// --binning and --decimation: set before the ROI (whose coordinates are in the pixels that
+  /// result); the frame size the camera then reports is the recording's.
+  std::optional<PixelFactor> binning;
+  std::optional<PixelFactor> decimation;
   /// What starts the frames (--trigger, --trigger-activation), set last; unset leaves the source's own.
   std::optional<TriggerSettings> trigger;
   /// When the source is in software-trigger mode, the recorder sends the triggers, this many a

@@ -139,6 +139,39 @@ std::string stringValue(ArvCamera* camera, const char* feature) {
   return out;
 }
 
+// An integer feature's value, or `fallback` when the camera lacks it or it cannot be read.
+int64_t integerValue(ArvCamera* camera, const char* feature, int64_t fallback) {
+  if (!arv_camera_is_feature_available(camera, feature, nullptr)) return fallback;
+  GError* err = nullptr;
+  const gint64 v = arv_camera_get_integer(camera, feature, &err);
+  if (err != nullptr) {
+    g_clear_error(&err);
+    return fallback;
+  }
+  return v;
+}
+
+// An integer feature's bounds; {0, 0} when the camera lacks it.
+Range integerRange(ArvCamera* camera, const char* feature) {
+  Range r;
+  if (!arv_camera_is_feature_available(camera, feature, nullptr)) return r;
+  GError* err = nullptr;
+  gint64 lo = 0, hi = 0;
+  arv_camera_get_integer_bounds(camera, feature, &lo, &hi, &err);
+  if (err != nullptr) {
+    g_clear_error(&err);
+    return r;
+  }
+  r.min = static_cast<double>(lo);
+  r.max = static_cast<double>(hi);
+  return r;
+}
+
+PixelFactor readFactor(ArvCamera* camera, const char* hName, const char* vName) {
+  return PixelFactor{static_cast<int>(integerValue(camera, hName, 1)),
+                     static_cast<int>(integerValue(camera, vName, 1))};
+}
+
 bool isOurFormat(const char* name) {
   return name != nullptr && findPixelFormat(name) != nullptr && findPixelFormat(name)->pfnc != 0;
 }
@@ -335,12 +368,18 @@ struct AravisSource::Impl {
     if (!answered(err, "reading the gain")) return;
     double fps = arv_camera_is_frame_rate_available(camera, nullptr) ? arv_camera_get_frame_rate(camera, &err) : 0.0;
     if (!answered(err, "reading the frame rate")) return;
+    const PixelFactor binning = readFactor(camera, "BinningHorizontal", "BinningVertical");
+    const PixelFactor decimation = readFactor(camera, "DecimationHorizontal", "DecimationVertical");
+    // The full frame in the pixels delivered: the sensor over binning and decimation.
+    const int fullW = sw / std::max(1, binning.h * decimation.h), fullH = sh / std::max(1, binning.v * decimation.v);
     exposureUs.store(exposure);
     gainDb.store(gain);
     std::lock_guard lock(infoMutex);
     info.width = w;
     info.height = h;
-    info.roi = (x == 0 && y == 0 && (sw == 0 || (w == sw && h == sh))) ? Roi{} : Roi{x, y, w, h};
+    info.roi = (x == 0 && y == 0 && (sw == 0 || (w == fullW && h == fullH))) ? Roi{} : Roi{x, y, w, h};
+    info.binning = binning;
+    info.decimation = decimation;
     info.pixelFormat = pf;
     format = findPixelFormat(info.pixelFormat);
     info.bitDepth = aravis.dataBitDepth != 0 && format != nullptr && format->bitDepth == 16
@@ -443,6 +482,7 @@ struct AravisSource::Impl {
 
   void run();
   Status deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids);
+  Status setFactor(const char* option, const char* hName, const char* vName, const PixelFactor& f);
 };
 
 namespace {
@@ -769,6 +809,10 @@ SourceCapabilities AravisSource::capabilities() const {
     caps.triggerModes.push_back(TriggerMode::External);
     caps.triggerActivations = enumEntries(d.camera, "TriggerActivation");
   }
+  caps.binningH = integerRange(d.camera, "BinningHorizontal");
+  caps.binningV = integerRange(d.camera, "BinningVertical");
+  caps.decimationH = integerRange(d.camera, "DecimationHorizontal");
+  caps.decimationV = integerRange(d.camera, "DecimationVertical");
   return caps;
 }
 
@@ -846,6 +890,13 @@ Status AravisSource::setRoi(const Roi& roi) {
   arv_camera_get_height_bounds(d.camera, &minH, &maxH, &err);
   g_clear_error(&err);
   int fullW = sw > 0 ? sw : maxW, fullH = sh > 0 ? sh : maxH;
+  {
+    // ROI coordinates are in the pixels delivered, after binning and decimation.
+    const PixelFactor b = readFactor(d.camera, "BinningHorizontal", "BinningVertical");
+    const PixelFactor m = readFactor(d.camera, "DecimationHorizontal", "DecimationVertical");
+    fullW = std::min(maxW > 0 ? maxW : fullW, fullW / std::max(1, b.h * m.h));
+    fullH = std::min(maxH > 0 ? maxH : fullH, fullH / std::max(1, b.v * m.v));
+  }
   Roi want = roi.empty() ? Roi{0, 0, fullW, fullH} : roi;
   int stepX = std::max(1, arv_camera_get_width_increment(d.camera, nullptr));
   int stepY = std::max(1, arv_camera_get_height_increment(d.camera, nullptr));
@@ -973,6 +1024,92 @@ Status AravisSource::setTrigger(const TriggerSettings& want) {
                    " (TriggerMode, TriggerSource, TriggerActivation)");
   d.refreshInfo();
   return {};
+}
+
+Status AravisSource::Impl::setFactor(const char* option, const char* hName, const char* vName, const PixelFactor& f) {
+  if (!unanswered.empty()) return stoppedAnswering();
+  FLAME_TRY(refuseWhileRunning(option + 2));
+  const std::string asked = std::string(option) + " " + f.toString();
+  // Everything is checked before anything is written: a refused factor leaves the camera as it was.
+  const std::pair<const char*, int> axes[2] = {{hName, f.h}, {vName, f.v}};
+  for (const auto& [name, value] : axes) {
+    if (!arv_camera_is_feature_available(camera, name, nullptr)) {
+      if (value == 1) continue;  // off along an axis the camera cannot change
+      return error(std::string(option) + ": the camera has no " + name + " feature");
+    }
+    const Range r = integerRange(camera, name);
+    if (!r.contains(value))
+      return error(asked + ": " + name + " " + std::to_string(value) + " is out of the camera's range " +
+                   formatNumber(r.min) + ".." + formatNumber(r.max));
+  }
+  GError* err = nullptr;
+  gint x = 0, y = 0, w = 0, h = 0;
+  arv_camera_get_region(camera, &x, &y, &w, &h, &err);
+  if (!answered(err, "reading the region")) return stoppedAnswering();
+  const PixelFactor before = readFactor(camera, hName, vName);
+  for (const auto& [name, value] : axes) {
+    if (!arv_camera_is_feature_available(camera, name, nullptr)) continue;
+    arv_camera_set_integer(camera, name, value, &err);
+    if (err != nullptr) {
+      const bool silent = isTimeout(err);
+      const std::string why = takeMessage(err);
+      if (silent) {
+        unanswered = std::string("setting ") + name + ": " + why;
+        return stoppedAnswering();
+      }
+      refreshInfo();
+      return error("cannot set " + asked + " (" + name + "): " + why);
+    }
+  }
+  const PixelFactor got = readFactor(camera, hName, vName);
+  if (!(got == f)) {
+    refreshInfo();
+    return error(asked + ": the camera reads back " + got.toString() + " (" + hName + ", " + vName + ")");
+  }
+  // The same place on the sensor in the new pixels, where the camera did not move the region
+  // itself (many do; Aravis's fake leaves Width and Height alone).
+  if (!(before == got)) {
+    gint nx = 0, ny = 0, nw = 0, nh = 0;
+    arv_camera_get_region(camera, &nx, &ny, &nw, &nh, &err);
+    if (!answered(err, "reading the region")) return stoppedAnswering();
+    auto scale = [](gint v, int from, int to) { return static_cast<gint>(static_cast<int64_t>(v) * from / to); };
+    gint tw = scale(w, before.h, got.h), th = scale(h, before.v, got.v);
+    gint tx = scale(x, before.h, got.h), ty = scale(y, before.v, got.v);
+    const int stepX = std::max(1, arv_camera_get_width_increment(camera, nullptr));
+    const int stepY = std::max(1, arv_camera_get_height_increment(camera, nullptr));
+    tw -= tw % stepX;
+    th -= th % stepY;
+    gint minW = 0, maxW = 0, minH = 0, maxH = 0;
+    arv_camera_get_width_bounds(camera, &minW, &maxW, nullptr);
+    arv_camera_get_height_bounds(camera, &minH, &maxH, nullptr);
+    tw = std::clamp(tw, std::max(1, minW), std::max(1, maxW));
+    th = std::clamp(th, std::max(1, minH), std::max(1, maxH));
+    if (nw != tw || nh != th || nx != tx || ny != ty) {
+      if (arv_camera_is_region_offset_available(camera, nullptr)) {
+        arv_camera_set_region(camera, 0, 0, tw, th, &err);  // smaller first: the offsets then fit
+        if (err == nullptr) arv_camera_set_region(camera, tx, ty, tw, th, &err);
+      } else {
+        arv_camera_set_integer(camera, "Width", tw, &err);
+        if (err == nullptr) arv_camera_set_integer(camera, "Height", th, &err);
+      }
+      if (err != nullptr) {
+        const std::string why = takeMessage(err);
+        refreshInfo();
+        return error(asked + ": set, but the region " + std::to_string(tw) + "x" + std::to_string(th) +
+                     " that keeps the field of view was refused: " + why);
+      }
+    }
+  }
+  refreshInfo();
+  return {};
+}
+
+Status AravisSource::setBinning(const PixelFactor& b) {
+  return impl_->setFactor("--binning", "BinningHorizontal", "BinningVertical", b);
+}
+
+Status AravisSource::setDecimation(const PixelFactor& m) {
+  return impl_->setFactor("--decimation", "DecimationHorizontal", "DecimationVertical", m);
 }
 
 Status AravisSource::softwareTrigger() {

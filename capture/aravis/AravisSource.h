@@ -85,6 +85,11 @@ class AravisSource : public CaptureSource {
   Status setPixelFormat(std::string_view name) override;
   Status setTrigger(const TriggerSettings& trigger) override;
   Status softwareTrigger() override;
+  /// BinningHorizontal/Vertical and DecimationHorizontal/Vertical, range-checked, written and read
+  /// back; the region is then set to the same place on the sensor in the new pixels where the
+  /// camera did not do so itself.
+  Status setBinning(const PixelFactor& binning) override;
+  Status setDecimation(const PixelFactor& decimation) override;
   /// The camera's GenICam node map (capture/aravis/AravisFeatures.h). Writes go through the
   /// feature's typed setter and are read back; exposure, gain, rate and ROI shown by info() follow.
   Result<std::vector<Feature>> features() const override;

@@ -116,7 +116,31 @@ std::string DemoCamera::genicamXml() {
                  std::to_string(findPixelFormat(name)->pfnc) + "</Value>\n\t\t</EnumEntry>\n";
     }
     entries += "\t\t<pValue>PixelFormatRegister</pValue>\n\t";
-    return base.substr(0, begin) + entries + base.substr(end);
+    std::string xml = base.substr(0, begin) + entries + base.substr(end);
+    // Decimation, which Aravis's fake lacks: registers of our own holding the factor minus one.
+    const std::string category = "<pFeature>BinningVertical</pFeature>";
+    const std::size_t inCategory = xml.find(category);
+    const std::size_t binning = xml.find("<Integer Name=\"BinningHorizontal\"");
+    if (inCategory == std::string::npos || binning == std::string::npos) return std::string();
+    std::string nodes;
+    for (const auto& [axis, address] : {std::pair<std::string, uint32_t>{"Horizontal", kDecimationHorizontalRegister},
+                                        {"Vertical", kDecimationVerticalRegister}}) {
+      char hex[16];
+      std::snprintf(hex, sizeof hex, "0x%x", address);
+      nodes += "<Integer Name=\"Decimation" + axis + "\" NameSpace=\"Standard\">\n\t\t<Description>Decimation in " +
+               axis + " direction: one pixel of every N kept.</Description>\n\t\t<pValue>Decimation" + axis +
+               "Value</pValue>\n\t\t<Min>1</Min>\n\t\t<Max>8</Max>\n\t</Integer>\n\n\t<IntConverter Name=\"Decimation" +
+               axis + "Value\" NameSpace=\"Custom\">\n\t\t<pValue>Decimation" + axis +
+               "Register</pValue>\n\t\t<FormulaTo>FROM-1</FormulaTo>\n\t\t<FormulaFrom>TO+1</FormulaFrom>\n\t</"
+               "IntConverter>\n\n\t<IntReg Name=\"Decimation" +
+               axis + "Register\" NameSpace=\"Custom\">\n\t\t<Address>" + hex +
+               "</Address>\n\t\t<Length>4</Length>\n\t\t<AccessMode>RW</AccessMode>\n\t\t<pPort>Device</"
+               "pPort>\n\t\t<Sign>Unsigned</Sign>\n\t\t<Endianess>BigEndian</Endianess>\n\t</IntReg>\n\n\t";
+    }
+    xml.insert(binning, nodes);
+    xml.insert(inCategory + category.size(),
+               "\n\t\t<pFeature>DecimationHorizontal</pFeature>\n\t\t<pFeature>DecimationVertical</pFeature>");
+    return xml;
   }();
   return xml;
 }
@@ -313,6 +337,21 @@ void DemoCamera::fillBuffer(void* arvBuffer, uint32_t pixelFormat) {
     cv::min(scaled_, (1 << options_.bitDepth) - 1, scaled_);
     cv::swap(scaled_, scratch_.image);
   }
+  // Binning and decimation, as the sensor does them; Width, Height and the offsets are in the
+  // pixels that result.
+  guint32 bh = 1, bv = 1, dh = 0, dv = 0;
+  arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_BINNING_HORIZONTAL, &bh);
+  arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_BINNING_VERTICAL, &bv);
+  arv_fake_camera_read_register(fake, kDecimationHorizontalRegister, &dh);
+  arv_fake_camera_read_register(fake, kDecimationVerticalRegister, &dv);
+  const PixelFactor binning{static_cast<int>(std::clamp<guint32>(bh, 1, 64)),
+                            static_cast<int>(std::clamp<guint32>(bv, 1, 64))};
+  const PixelFactor decimation{static_cast<int>(std::min<guint32>(dh, 63)) + 1,
+                               static_cast<int>(std::min<guint32>(dv, 63)) + 1};
+  if (!binning.off() || !decimation.off()) {
+    binAndDecimate(scratch_.image, binning, decimation, (1 << options_.bitDepth) - 1, binned_);
+    cv::swap(binned_, scratch_.image);
+  }
   packRows(scratch_.image, pixelFormat, data, capacity, static_cast<int>(w), static_cast<int>(h), static_cast<int>(x0),
            static_cast<int>(y0));
   {
@@ -320,6 +359,22 @@ void DemoCamera::fillBuffer(void* arvBuffer, uint32_t pixelFormat) {
     idToIndex_[arv_buffer_get_frame_id(buffer) & 0xFFFF] = static_cast<int64_t>(index);
   }
   sent_.fetch_add(1);
+}
+
+void DemoCamera::binAndDecimate(const cv::Mat& src, PixelFactor b, PixelFactor d, int fullScale, cv::Mat& out) {
+  const int stepX = b.h * d.h, stepY = b.v * d.v;
+  out.create(src.rows / stepY, src.cols / stepX, CV_16UC1);
+  for (int y = 0; y < out.rows; ++y) {
+    auto* row = out.ptr<uint16_t>(y);
+    for (int x = 0; x < out.cols; ++x) {
+      uint32_t sum = 0;
+      for (int i = 0; i < b.v; ++i) {
+        const auto* in = src.ptr<uint16_t>(y * stepY + i) + x * stepX;
+        for (int j = 0; j < b.h; ++j) sum += in[j];
+      }
+      row[x] = static_cast<uint16_t>(std::min<uint32_t>(sum, static_cast<uint32_t>(fullScale)));
+    }
+  }
 }
 
 void DemoCamera::packRows(const cv::Mat& src, uint32_t pixelFormat, uint8_t* data, std::size_t capacity, int w, int h,

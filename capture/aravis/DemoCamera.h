@@ -95,6 +95,17 @@ class DemoCamera {
   /// What the frames sent are multiplied by (then clipped at full scale) at an exposure and gain:
   /// exposure / kDefaultExposureUs × 10^(gain/20), as a sensor's signal (GainRaw is in whole dB).
   static double exposureSignalScale(double exposureUs, double gainDb);
+  /// What the demo camera's sensor does with BinningHorizontal/Vertical and
+  /// DecimationHorizontal/Vertical: each pixel out is the sum of a binning.h x binning.v block of
+  /// sensor pixels (charge binning: brighter by the block's size), clipped at `fullScale`, and of
+  /// the binned pixels every decimation.h-th column and decimation.v-th row is kept. `out` is
+  /// src.cols / (b.h·d.h) x src.rows / (b.v·d.v), CV_16UC1.
+  static void binAndDecimate(const cv::Mat& src, PixelFactor binning, PixelFactor decimation, int fullScale,
+                             cv::Mat& out);
+  /// The registers behind the demo camera's DecimationHorizontal/Vertical (not in Aravis's fake):
+  /// they hold the factor minus one, so that a fake that never wrote them decimates by 1.
+  static constexpr uint32_t kDecimationHorizontalRegister = 0x140;
+  static constexpr uint32_t kDecimationVerticalRegister = 0x144;
 
  private:
   DemoCamera() = default;
@@ -115,6 +126,7 @@ class DemoCamera {
   cv::Mat plume_;  // generated mode: the base plume, shifted and scaled per frame
   Frame scratch_;
   cv::Mat scaled_;  // scratch_ brightened or darkened (fill thread only)
+  cv::Mat binned_;  // scratch_ binned and decimated (fill thread only)
   std::atomic<uint64_t> sent_{0};
   mutable std::mutex logMutex_;
   // Held by the fill callback while it runs. Aravis guards the callback with a GLib mutex, which

@@ -55,6 +55,8 @@ int runInfo(const InfoArgs& a) {
     if (!info.stopDetail.empty()) j["stop_detail"] = info.stopDetail;
     j["ended_early"] = interrupted || info.endedEarly();
     if (!info.calibration.empty()) j["calibration"] = info.calibration;
+    j["binning"] = {{"h", info.binning.h}, {"v", info.binning.v}};
+    j["decimation"] = {{"h", info.decimation.h}, {"v", info.decimation.v}};
     if (info.trigger) {
       const capture::TriggerRecord& t = *info.trigger;
       j["trigger"] = {{"mode", std::string(capture::toString(t.settings.mode))}, {"describe", t.settings.describe()}};
@@ -97,6 +99,8 @@ int runInfo(const InfoArgs& a) {
                 j["source"]["device_id"].get<std::string>().c_str());
     std::printf("%-10s %s\n", "started", j["start_time"].get<std::string>().c_str());
     std::printf("%-10s %s\n", "format", j["pixel_format"].get<std::string>().c_str());
+    std::printf("%-10s binning %dx%d, decimation %dx%d\n", "sensor", j["binning"]["h"].get<int>(),
+                j["binning"]["v"].get<int>(), j["decimation"]["h"].get<int>(), j["decimation"]["v"].get<int>());
     const bool interrupted = j["interrupted"].get<bool>();
     std::printf("%-10s received %s%llu, written %llu, dropped %s%llu, frame-id gaps %llu, incomplete %llu (%s)\n",
                 "counters", interrupted ? "at least " : "",

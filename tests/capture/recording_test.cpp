@@ -418,3 +418,36 @@ TEST(RecordingBadInput, FilesThatContradictEachOtherAreRefused) {
   ASSERT_TRUE(r.ok()) << r.error();
   EXPECT_EQ((*r)->size(), 40u);
 }
+
+TEST(RecordingInfo, BinningAndDecimationRoundTripOlderFilesReadAsOffAndBadValuesNameTheKey) {
+  flame::capture::RecordingInfo info;
+  info.backend = "fake";
+  info.width = 8;
+  info.height = 8;
+  info.binning = {2, 1};
+  info.decimation = {1, 4};
+  const nlohmann::json j = info.toJson();
+  EXPECT_EQ(j["binning"], (nlohmann::json{{"h", 2}, {"v", 1}}));
+  EXPECT_EQ(j["decimation"], (nlohmann::json{{"h", 1}, {"v", 4}}));
+  auto back = flame::capture::RecordingInfo::fromJson(j, "r.json");
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_EQ(back->binning, (flame::capture::PixelFactor{2, 1}));
+  EXPECT_EQ(back->decimation, (flame::capture::PixelFactor{1, 4}));
+  nlohmann::json old = j;
+  old.erase("binning");
+  old.erase("decimation");
+  back = flame::capture::RecordingInfo::fromJson(old, "r.json");
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_TRUE(back->binning.off() && back->decimation.off()) << "a file written before the fields: off";
+  nlohmann::json bad = j;
+  bad["binning"]["h"] = 0;
+  EXPECT_EQ(flame::capture::RecordingInfo::fromJson(bad, "r.json").error(),
+            "r.json binning: 0x1: each factor must lie in 1..64");
+  bad = j;
+  bad["decimation"] = "2x2";
+  EXPECT_NE(flame::capture::RecordingInfo::fromJson(bad, "r.json").error().find("r.json decimation: must be"),
+            std::string::npos);
+  bad = j;
+  bad["binning"].erase("v");
+  EXPECT_EQ(flame::capture::RecordingInfo::fromJson(bad, "r.json").error(), "r.json binning: missing key 'v'");
+}
