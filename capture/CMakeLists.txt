@@ -21,6 +21,7 @@ set(CAPTURE_SOURCES
     RecordingWriter.cpp
     Roi.cpp
     SourceFactory.cpp
+    TakeSession.cpp
     TiffFile.cpp
     TiffStack.cpp
     TriggerLedger.cpp
