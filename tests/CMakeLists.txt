@@ -118,6 +118,7 @@ flame_test_folder(cli
     output_policy_cli_test.cpp
     record_cli_test.cpp
     synth_cli_test.cpp
+    takes_cli_test.cpp
 )
 flame_test_folder(core/curation
     analysis_consumer_test.cpp
@@ -155,7 +156,8 @@ flame_test_folder(gui
     screenshot_test.cpp
     workflow_test.cpp
 )
-flame_test_folder(integration/aravis AravisLoopback_test.cpp AutoExposureDemo_test.cpp Triggers_test.cpp)
+flame_test_folder(integration/aravis AravisLoopback_test.cpp AutoExposureDemo_test.cpp Binning_test.cpp Takes_test.cpp
+    Triggers_test.cpp)
 flame_test_folder(integration/calibration dark_fixture_test.cpp)
 flame_test_folder(integration/curation curation_accuracy_test.cpp real_footage_test.cpp)
 flame_test_folder(integration/learning learning_accuracy_test.cpp)

@@ -2,11 +2,13 @@
 #include <csignal>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "calibration/DarkFile.h"
 #include "capture/RecordingSession.h"
+#include "capture/TakeSession.h"
 #include "cli/Command.h"
 #include "cli/Output.h"
 
@@ -46,7 +48,74 @@ struct RecordArgs {
   double aeTarget = 0.85;
   uint64_t aeMaxFrames = 200;
   std::string incomplete = "keep";
+  std::string binning, decimation;
+  uint64_t takes = 1;
+  double interval = 0;
+  bool haveTakes = false, haveInterval = false;
 };
+
+nlohmann::json summaryJson(const RecordArgs& a, const std::string& out, const capture::RecordSummary& r);
+void printSummary(const std::string& out, const capture::RecordSummary& r);
+
+// --takes N: N whole recordings from the camera opened once, S seconds apart start to start.
+int runTakes(RecordArgs& a, const GlobalOptions& g, capture::RecordHooks& hooks) {
+  capture::TakeSettings t;
+  t.takes = a.takes;
+  t.intervalS = a.interval;
+  capture::TakeEvents events;
+  events.starting = [&](uint64_t k, uint64_t n, const std::string& out) {
+    if (!g.quiet && !a.json)
+      std::printf("take %llu of %llu: %s\n", static_cast<unsigned long long>(k), static_cast<unsigned long long>(n),
+                  out.c_str());
+    std::fflush(stdout);
+  };
+  std::vector<nlohmann::json> list;
+  events.finished = [&](uint64_t k, uint64_t, const capture::RecordSummary& r) {
+    const std::string out = capture::takeName(a.s.out, k, a.takes);
+    if (a.json) {
+      nlohmann::json j = summaryJson(a, out, r);
+      j["take"] = k;
+      list.push_back(std::move(j));
+    } else if (!g.quiet) {
+      printSummary(out, r);
+      std::fflush(stdout);
+    }
+    if (r.rateShort())
+      std::fprintf(
+          stderr,
+          "flamectl: warning: take %llu: %s delivered %.1f fps (%s clock), below 95%% of the %g fps requested\n",
+          static_cast<unsigned long long>(k), r.source.uri.c_str(), r.measuredFps, r.fpsClock.c_str(), r.requestedFps);
+  };
+  events.late = [&](uint64_t k, double overS) {
+    std::fprintf(stderr, "flamectl: take %llu ran %.2f s past the %g s interval; take %llu starts at once\n",
+                 static_cast<unsigned long long>(k), overS, a.interval, static_cast<unsigned long long>(k + 1));
+  };
+  auto result = capture::recordTakes(a.s, t, hooks, events);
+  if (!result) return reportError(result.error());
+  const capture::TakesSummary& r = *result;
+  uint64_t frames = 0, dropped = 0;
+  for (const auto& take : r.takes) {
+    frames += take.written;
+    dropped += take.dropped();
+  }
+  if (a.json) {
+    std::printf("%s\n", nlohmann::json(list).dump(2).c_str());
+  } else if (!g.quiet) {
+    std::printf("takes: %zu of %llu written (%llu frames, %llu dropped)%s\n", r.takes.size(),
+                static_cast<unsigned long long>(r.asked), static_cast<unsigned long long>(frames),
+                static_cast<unsigned long long>(dropped), r.cancelled ? ", stopped by a signal" : "");
+    for (std::size_t i = 0; i < r.takes.size(); ++i)
+      std::printf("  %s: %llu frames, %.2f s%s\n", r.outs[i].c_str(),
+                  static_cast<unsigned long long>(r.takes[i].written), r.takes[i].seconds,
+                  r.takes[i].ended ? "" : " (ended early)");
+  }
+  if (!r.ended) return reportError(r.ended.error());
+  if (r.cancelled)
+    return reportError(std::string("interrupted by ") + signalName(signalSeen.load()) + " after " +
+                       std::to_string(r.takes.size()) + " of " + std::to_string(r.asked) +
+                       " takes (each written take is whole; no further takes)");
+  return kOk;
+}
 
 int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (!a.roi.empty()) {
@@ -82,10 +151,28 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   if (a.incomplete != "keep" && a.incomplete != "drop")
     return reportError("--incomplete: '" + a.incomplete + "' is neither keep nor drop", kUsageError);
   a.s.keepIncomplete = a.incomplete == "keep";
+  if (!a.binning.empty()) {
+    auto b = capture::parsePixelFactor(a.binning, "--binning");
+    if (!b) return reportError(b.error(), kUsageError);
+    a.s.binning = *b;
+  }
+  if (!a.decimation.empty()) {
+    auto d = capture::parsePixelFactor(a.decimation, "--decimation");
+    if (!d) return reportError(d.error(), kUsageError);
+    a.s.decimation = *d;
+  }
+  if (a.haveInterval && !a.haveTakes) return reportError("--interval: needs --takes N", kUsageError);
   if (Status st = a.s.check(); !st) return reportError(st.error(), kUsageError);
-  if (int rc = checkOutput("--out", a.s.out, capture::OutputKind::Recording, a.s.overwrite,
-                           {capture::sourceFile(a.s.source), a.s.calibration}))
-    return rc;
+  if (a.haveTakes) {
+    capture::TakeSettings t{a.takes, a.interval};
+    if (Status st = t.check(); !st) return reportError(st.error(), kUsageError);
+    // Every take's name before the camera is opened: none is replaced without --overwrite.
+    if (Status st = capture::checkTakeOutputs(a.s, t); !st) return reportError(st.error());
+  }
+  if (!a.haveTakes)
+    if (int rc = checkOutput("--out", a.s.out, capture::OutputKind::Recording, a.s.overwrite,
+                             {capture::sourceFile(a.s.source), a.s.calibration}))
+      return rc;
 
   if (a.autoExposure && !a.s.calibration.empty()) {  // its hot pixels are no flame
     auto dark = calibration::loadDark(a.s.calibration);
@@ -100,88 +187,17 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
   hooks.cancel = &interrupted;
   hooks.cancelReason = capture::kStopSignal;
   hooks.cancelDetail = [] { return std::string(signalName(signalSeen.load())); };
+  if (a.haveTakes) return runTakes(a, g, hooks);
   Progress progress("recording", a.s.frames, g.quiet);
   hooks.progress = [&](const capture::RecordSummary& s) { progress.update(s.written); };
   auto result = capture::record(a.s, hooks);
   progress.finish();
   if (!result) return reportError(result.error());
   const capture::RecordSummary& r = *result;
-  const auto& st = r.sourceStats;
-  const std::string formatNote = r.pixelFormatOnly     ? "the only one the source offers"
-                                 : r.pixelFormatChosen ? "the deepest the camera offers"
-                                                       : "as asked";
-  // The counters are recording.json's: received, written, incomplete and dropped agree with it.
-  if (a.json) {
-    nlohmann::json j = {{"out", a.s.out},
-                        {"source", r.source.uri},
-                        {"pixel_format", r.source.pixelFormat},
-                        {"bit_depth", r.source.bitDepth},
-                        {"received", r.received},
-                        {"written", r.written},
-                        {"dropped", r.dropped()},
-                        {"dropped_transport", st.droppedTransport},
-                        {"dropped_pipeline", st.droppedPipeline},
-                        {"dropped_recorder", r.recorderDrops},
-                        {"dropped_incomplete", r.incompleteDropped},
-                        {"incomplete", r.incomplete},
-                        {"incomplete_frames", a.incomplete},
-                        {"underruns", st.underruns},
-                        {"resent_packets", st.resentPackets},
-                        {"fps_requested", r.requestedFps},
-                        {"fps_measured", r.measuredFps > 0 ? nlohmann::json(r.measuredFps) : nlohmann::json(nullptr)},
-                        {"fps_clock", r.fpsClock.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.fpsClock)},
-                        {"trigger", r.trigger.describe()},
-                        {"seconds", r.seconds},
-                        {"bytes", r.bytes},
-                        {"stop_reason", r.stopReason},
-                        {"ok", r.ended.ok()}};
-    if (!r.stopDetail.empty()) j["stop_detail"] = r.stopDetail;
-    if (r.autoExposure.used)
-      j["auto_exposure"] = {{"state", r.autoExposure.state},
-                            {"frames_needed", r.autoExposure.framesNeeded},
-                            {"exposure_us", r.autoExposure.exposureUs},
-                            {"gain_db", r.autoExposure.gainDb},
-                            {"peak", r.autoExposure.peak},
-                            {"target", r.autoExposure.target}};
-    if (!r.ended) j["error"] = r.ended.error();
-    if (r.trigger.mode == capture::TriggerMode::Software)
-      j["triggers"] = {{"rate", r.triggerRate},
-                       {"sent", r.triggers.sent},
-                       {"answered", r.triggers.answered},
-                       {"missed", r.triggers.missed}};
-    std::printf("%s\n", j.dump(2).c_str());
-  } else if (!g.quiet) {
-    std::printf("recorded %s from %s\n", a.s.out.c_str(), r.source.uri.c_str());
-    std::printf("pixel format %s, %d-bit (%s)\n", r.source.pixelFormat.c_str(), r.source.bitDepth, formatNote.c_str());
-    if (r.autoExposure.used)
-      std::printf(
-          "auto exposure: %s after %llu frames: exposure %.0f us, gain %g dB (peak %.3f of full scale, target "
-          "%g), held for the recording\n",
-          r.autoExposure.state.c_str(), static_cast<unsigned long long>(r.autoExposure.framesNeeded),
-          r.autoExposure.exposureUs, r.autoExposure.gainDb, r.autoExposure.peak, r.autoExposure.target);
-    std::printf(
-        "received %llu, written %llu, dropped %llu (transport %llu, pipeline %llu, recorder %llu, incomplete %llu%s), "
-        "incomplete %llu kept\n",
-        static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.written),
-        static_cast<unsigned long long>(r.dropped()), static_cast<unsigned long long>(st.droppedTransport),
-        static_cast<unsigned long long>(st.droppedPipeline), static_cast<unsigned long long>(r.recorderDrops),
-        static_cast<unsigned long long>(r.incompleteDropped),
-        r.trigger.mode == capture::TriggerMode::Software
-            ? (", missed triggers " + std::to_string(r.triggers.missed)).c_str()
-            : "",
-        static_cast<unsigned long long>(r.incomplete));
-    if (r.trigger.mode == capture::TriggerMode::Software)
-      std::printf("trigger software: %llu sent at %g Hz, %llu answered by a frame, %llu missed\n",
-                  static_cast<unsigned long long>(r.triggers.sent), r.triggerRate,
-                  static_cast<unsigned long long>(r.triggers.answered),
-                  static_cast<unsigned long long>(r.triggers.missed));
-    else if (r.trigger.mode == capture::TriggerMode::External)
-      std::printf("trigger %s: frames started by the line\n", r.trigger.describe().c_str());
-    if (r.measuredFps > 0)
-      std::printf("%.1f fps measured (%s clock), %g fps requested\n", r.measuredFps, r.fpsClock.c_str(),
-                  r.requestedFps);
-    std::printf("%.2f s, %.1f MB/s\n", r.seconds, r.seconds > 0 ? static_cast<double>(r.bytes) / 1e6 / r.seconds : 0.0);
-  }
+  if (a.json)
+    std::printf("%s\n", summaryJson(a, a.s.out, r).dump(2).c_str());
+  else if (!g.quiet)
+    printSummary(a.s.out, r);
   if (r.rateShort())
     std::fprintf(stderr, "flamectl: warning: %s delivered %.1f fps (%s clock), below 95%% of the %g fps requested\n",
                  r.source.uri.c_str(), r.measuredFps, r.fpsClock.c_str(), r.requestedFps);
@@ -192,6 +208,91 @@ int runRecord(RecordArgs& a, const GlobalOptions& g) {
     return reportError(std::string("interrupted by ") + signalName(signalSeen.load()) + " (the recording holds " +
                        std::to_string(r.written) + " frames)");
   return kOk;
+}
+
+nlohmann::json summaryJson(const RecordArgs& a, const std::string& out, const capture::RecordSummary& r) {
+  const auto& st = r.sourceStats;
+  nlohmann::json j = {{"out", out},
+                      {"source", r.source.uri},
+                      {"pixel_format", r.source.pixelFormat},
+                      {"bit_depth", r.source.bitDepth},
+                      {"width", r.source.width},
+                      {"height", r.source.height},
+                      {"binning", {{"h", r.source.binning.h}, {"v", r.source.binning.v}}},
+                      {"decimation", {{"h", r.source.decimation.h}, {"v", r.source.decimation.v}}},
+                      {"received", r.received},
+                      {"written", r.written},
+                      {"dropped", r.dropped()},
+                      {"dropped_transport", st.droppedTransport},
+                      {"dropped_pipeline", st.droppedPipeline},
+                      {"dropped_recorder", r.recorderDrops},
+                      {"dropped_incomplete", r.incompleteDropped},
+                      {"incomplete", r.incomplete},
+                      {"incomplete_frames", a.incomplete},
+                      {"underruns", st.underruns},
+                      {"resent_packets", st.resentPackets},
+                      {"fps_requested", r.requestedFps},
+                      {"fps_measured", r.measuredFps > 0 ? nlohmann::json(r.measuredFps) : nlohmann::json(nullptr)},
+                      {"fps_clock", r.fpsClock.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.fpsClock)},
+                      {"trigger", r.trigger.describe()},
+                      {"seconds", r.seconds},
+                      {"bytes", r.bytes},
+                      {"stop_reason", r.stopReason},
+                      {"ok", r.ended.ok()}};
+  if (!r.stopDetail.empty()) j["stop_detail"] = r.stopDetail;
+  if (r.autoExposure.used)
+    j["auto_exposure"] = {{"state", r.autoExposure.state},
+                          {"frames_needed", r.autoExposure.framesNeeded},
+                          {"exposure_us", r.autoExposure.exposureUs},
+                          {"gain_db", r.autoExposure.gainDb},
+                          {"peak", r.autoExposure.peak},
+                          {"target", r.autoExposure.target}};
+  if (!r.ended) j["error"] = r.ended.error();
+  if (r.trigger.mode == capture::TriggerMode::Software)
+    j["triggers"] = {{"rate", r.triggerRate},
+                     {"sent", r.triggers.sent},
+                     {"answered", r.triggers.answered},
+                     {"missed", r.triggers.missed}};
+  return j;
+}
+
+void printSummary(const std::string& out, const capture::RecordSummary& r) {
+  const auto& st = r.sourceStats;
+  const std::string formatNote = r.pixelFormatOnly     ? "the only one the source offers"
+                                 : r.pixelFormatChosen ? "the deepest the camera offers"
+                                                       : "as asked";
+  std::printf("recorded %s from %s\n", out.c_str(), r.source.uri.c_str());
+  std::printf("pixel format %s, %d-bit (%s)\n", r.source.pixelFormat.c_str(), r.source.bitDepth, formatNote.c_str());
+  if (!r.source.binning.off() || !r.source.decimation.off())
+    std::printf("frame %dx%d: binning %s, decimation %s (as the camera read them back)\n", r.source.width,
+                r.source.height, r.source.binning.toString().c_str(), r.source.decimation.toString().c_str());
+  if (r.autoExposure.used)
+    std::printf(
+        "auto exposure: %s after %llu frames: exposure %.0f us, gain %g dB (peak %.3f of full scale, target "
+        "%g), held for the recording\n",
+        r.autoExposure.state.c_str(), static_cast<unsigned long long>(r.autoExposure.framesNeeded),
+        r.autoExposure.exposureUs, r.autoExposure.gainDb, r.autoExposure.peak, r.autoExposure.target);
+  std::printf(
+      "received %llu, written %llu, dropped %llu (transport %llu, pipeline %llu, recorder %llu, incomplete %llu%s), "
+      "incomplete %llu kept\n",
+      static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.written),
+      static_cast<unsigned long long>(r.dropped()), static_cast<unsigned long long>(st.droppedTransport),
+      static_cast<unsigned long long>(st.droppedPipeline), static_cast<unsigned long long>(r.recorderDrops),
+      static_cast<unsigned long long>(r.incompleteDropped),
+      r.trigger.mode == capture::TriggerMode::Software
+          ? (", missed triggers " + std::to_string(r.triggers.missed)).c_str()
+          : "",
+      static_cast<unsigned long long>(r.incomplete));
+  if (r.trigger.mode == capture::TriggerMode::Software)
+    std::printf("trigger software: %llu sent at %g Hz, %llu answered by a frame, %llu missed\n",
+                static_cast<unsigned long long>(r.triggers.sent), r.triggerRate,
+                static_cast<unsigned long long>(r.triggers.answered),
+                static_cast<unsigned long long>(r.triggers.missed));
+  else if (r.trigger.mode == capture::TriggerMode::External)
+    std::printf("trigger %s: frames started by the line\n", r.trigger.describe().c_str());
+  if (r.measuredFps > 0)
+    std::printf("%.1f fps measured (%s clock), %g fps requested\n", r.measuredFps, r.fpsClock.c_str(), r.requestedFps);
+  std::printf("%.2f s, %.1f MB/s\n", r.seconds, r.seconds > 0 ? static_cast<double>(r.bytes) / 1e6 / r.seconds : 0.0);
 }
 
 const bool registered = registerCommand(
@@ -220,7 +321,21 @@ const bool registered = registerCommand(
                       "Auto exposure: frames it may take to settle (converged or at a limit); else nothing is recorded")
            ->capture_default_str()
            ->each([a](const std::string&) { a->haveAeMaxFrames = true; });
-       app.add_option("--roi", a->roi, "Sensor region x,y,w,h");
+       app.add_option("--roi", a->roi, "Sensor region x,y,w,h (in the pixels after --binning and --decimation)");
+       app.add_option("--binning", a->binning,
+                      "HxV (2x2, 2x1) or N: the camera combines HxV sensor pixels into one (its BinningHorizontal/"
+                      "Vertical, checked against their range and read back); the region keeps its place on the "
+                      "sensor, the frames get smaller");
+       app.add_option("--decimation", a->decimation,
+                      "HxV or N: the camera keeps every H-th column and V-th row (DecimationHorizontal/Vertical)");
+       app.add_option("--takes", a->takes,
+                      "Record N takes into NAME-001.flrec … NAME-N.flrec (each a whole recording) from the camera "
+                      "opened once; every name is checked before the first take")
+           ->each([a](const std::string&) { a->haveTakes = true; });
+       app.add_option("--interval", a->interval,
+                      "With --takes: seconds from the start of one take to the start of the next (default 0: at once; "
+                      "a take that lasts longer starts the next at once, with a warning)")
+           ->each([a](const std::string&) { a->haveInterval = true; });
        app.add_option("--pixel-format", a->s.pixelFormat,
                       "Pixel format (Mono12p, Mono16, Y12P, …); default: the deepest the camera offers, packed where "
                       "that saves bandwidth");
