@@ -130,6 +130,12 @@ void CameraPage::buildUi() {
   pixelFormat_ = new QComboBox;
   pixelFormat_->setObjectName("pixelFormat");
   form->addRow("Pixel format", pixelFormat_);
+  binning_ = new QComboBox;
+  binning_->setObjectName("binning");
+  form->addRow("Binning", binning_);
+  decimation_ = new QComboBox;
+  decimation_->setObjectName("decimation");
+  form->addRow("Decimation", decimation_);
   applyButton_ = new QPushButton("Apply");
   applyButton_->setObjectName("apply");
   form->addRow(applyButton_);
@@ -222,6 +228,25 @@ void CameraPage::buildUi() {
   frames_->setValue(400);
   frames_->setSpecialValueText("until Stop");
   recordForm->addRow("Frames", frames_);
+  takes_ = new QSpinBox;
+  takes_->setObjectName("takes");
+  takes_->setRange(1, 10000);
+  takes_->setValue(1);
+  takes_->setToolTip(
+      "Takes: more than 1 records NAME-001.flrec, NAME-002.flrec, … from the camera kept open (flamectl record "
+      "--takes); Stop ends the take running and starts no other");
+  interval_ = new QDoubleSpinBox;
+  interval_->setObjectName("takeInterval");
+  interval_->setRange(0.0, 7 * 24 * 3600.0);
+  interval_->setDecimals(1);
+  interval_->setSuffix(" s");
+  interval_->setToolTip(
+      "From the start of one take to the start of the next (a take that lasts longer starts the next at once)");
+  auto* takesRow = new QHBoxLayout;
+  takesRow->addWidget(takes_);
+  takesRow->addWidget(new QLabel("every"));
+  takesRow->addWidget(interval_);
+  recordForm->addRow("Takes", takesRow);
   keepIncomplete_ = new QCheckBox("Keep incomplete frames");
   keepIncomplete_->setObjectName("keepIncomplete");
   keepIncomplete_->setChecked(true);
@@ -412,8 +437,33 @@ void CameraPage::showSource(const QString& uri) {
   for (const auto& f : caps.pixelFormats) pixelFormat_->addItem(QString::fromStdString(f));
   pixelFormat_->setEnabled(!caps.pixelFormats.empty());
   if (!caps.pixelFormats.empty()) pixelFormat_->setCurrentText(QString::fromStdString(info.pixelFormat));
+  // Binning and decimation: the usual factors within the camera's ranges, the current one selected.
+  auto factors = [](QComboBox* box, const capture::Range& h, const capture::Range& v, const capture::PixelFactor& now,
+                    const char* feature) {
+    box->clear();
+    const bool present = h.max > 0 && v.max > 0;
+    box->setEnabled(present);
+    box->setToolTip(present ? QString("%1Horizontal %2–%3, %1Vertical %4–%5 (as the camera reads it back)")
+                                  .arg(feature)
+                                  .arg(h.min)
+                                  .arg(h.max)
+                                  .arg(v.min)
+                                  .arg(v.max)
+                            : QString("The camera has no %1Horizontal/Vertical feature").arg(feature));
+    if (!present) {
+      box->addItem("1x1");
+      return;
+    }
+    for (const capture::PixelFactor f : {capture::PixelFactor{1, 1}, {2, 1}, {1, 2}, {2, 2}, {3, 3}, {4, 4}, {8, 8}})
+      if (h.contains(f.h) && v.contains(f.v)) box->addItem(QString::fromStdString(f.toString()));
+    const QString current = QString::fromStdString(now.toString());
+    if (box->findText(current) < 0) box->addItem(current);
+    box->setCurrentText(current);
+  };
+  factors(binning_, caps.binningH, caps.binningV, info.binning, "Binning");
+  factors(decimation_, caps.decimationH, caps.decimationV, info.decimation, "Decimation");
   applyButton_->setEnabled(exposure_->isEnabled() || gain_->isEnabled() || frameRate_->isEnabled() || roi ||
-                           pixelFormat_->isEnabled());
+                           pixelFormat_->isEnabled() || binning_->isEnabled() || decimation_->isEnabled());
   high_->setMaximum((1 << info.bitDepth) - 1);
 
   // The trigger: free-run, software where offered, the camera's lines; the source's own selected.
@@ -483,6 +533,16 @@ void CameraPage::applyControls() {
   if (roi_[0]->isEnabled() && roi_[2]->value() > 0 && roi_[3]->value() > 0)
     v.roi = capture::Roi{roi_[0]->value(), roi_[1]->value(), roi_[2]->value(), roi_[3]->value()};
   if (pixelFormat_->isEnabled()) v.pixelFormat = pixelFormat_->currentText().toStdString();
+  if (binning_->isEnabled())
+    if (auto b = capture::parsePixelFactor(binning_->currentText().toStdString(), "binning")) v.binning = *b;
+  if (decimation_->isEnabled())
+    if (auto d = capture::parsePixelFactor(decimation_->currentText().toStdString(), "decimation")) v.decimation = *d;
+  // A new binning or decimation moves the region itself (same place on the sensor, new pixels):
+  // the ROI boxes, in the old pixels, are sent only when they were edited.
+  const capture::SourceInfo now = controller_->snapshot().info;
+  const bool factorsChange =
+      (v.binning && !(*v.binning == now.binning)) || (v.decimation && !(*v.decimation == now.decimation));
+  if (factorsChange && v.roi && *v.roi == now.roi) v.roi.reset();
   controller_->requestControls(v);
 }
 
@@ -562,6 +622,14 @@ void CameraPage::startRecording() {
     s.exposureUs = exposure_->value();
   if (manual && gain_->isEnabled() && std::abs(gain_->value() - snap.info.gainDb) > 1e-3) s.gainDb = gain_->value();
   if (frameRate_->isEnabled() && std::abs(frameRate_->value() - snap.info.fps) > 1e-3) s.fps = frameRate_->value();
+  if (binning_->isEnabled())
+    if (auto b = capture::parsePixelFactor(binning_->currentText().toStdString(), "binning");
+        b && !(*b == snap.info.binning))
+      s.binning = *b;
+  if (decimation_->isEnabled())
+    if (auto d = capture::parsePixelFactor(decimation_->currentText().toStdString(), "decimation");
+        d && !(*d == snap.info.decimation))
+      s.decimation = *d;
   if (!session_.dark().isEmpty()) s.calibration = session_.dark().toStdString();
   // Software trigger: the recorder sends the triggers, at the Record rate.
   if (trigger_.mode == capture::TriggerMode::Software) s.triggerRate = triggerRate_->value();
@@ -569,12 +637,22 @@ void CameraPage::startRecording() {
     emit errorOccurred(QString::fromStdString(st.error()));
     return;
   }
+  capture::TakeSettings takes;
+  takes.takes = static_cast<uint64_t>(takes_->value());
+  takes.intervalS = interval_->value();
+  if (takes.takes > 1) {
+    // Every take's name before the first: none is replaced.
+    if (Status st = capture::checkTakeOutputs(s, takes); !st) {
+      emit errorOccurred(QString::fromStdString(st.error()));
+      return;
+    }
+  }
   recording_ = true;
-  recordingPath_ = QString::fromStdString(s.out);
+  recordingPath_ = QString::fromStdString(takes.takes > 1 ? capture::takeName(s.out, 1, takes.takes) : s.out);
   recordClock_.start();
   recordStatus_->setText("Starting…");
   updateButtons();
-  controller_->requestRecord(s);
+  controller_->requestRecord(s, takes);
 }
 
 void CameraPage::stopRecording() {
@@ -592,8 +670,12 @@ void CameraPage::onRecordProgress() {
   const SourceSnapshot s = controller_->snapshot();
   const double seconds = recordClock_.elapsed() / 1000.0;
   const double rate = s.record.seconds > 0 ? static_cast<double>(s.record.bytes) / 1e6 / s.record.seconds : 0.0;
-  recordStatus_->setText(
-      QString("● %1 s · %2 frames · %3 MB/s").arg(seconds, 0, 'f', 1).arg(s.record.written).arg(rate, 0, 'f', 1));
+  const QString take = s.takes > 0 ? QString("take %1 of %2 · ").arg(s.take).arg(s.takes) : QString();
+  recordStatus_->setText(QString("● %1%2 s · %3 frames · %4 MB/s")
+                             .arg(take)
+                             .arg(seconds, 0, 'f', 1)
+                             .arg(s.record.written)
+                             .arg(rate, 0, 'f', 1));
   QString text = QString("received %1\ndropped %2 (recorder %3) · incomplete %4")
                      .arg(s.stats.received)
                      .arg(s.stats.dropped() + s.record.recorderDrops + s.record.triggers.missed)
@@ -625,6 +707,17 @@ void CameraPage::onRecordFinished(bool ok, const QString& finished) {
     text += QString(" — the camera delivered %1 fps, below 95 % of the %2 fps asked")
                 .arg(s.record.measuredFps, 0, 'f', 1)
                 .arg(s.record.requestedFps, 0, 'g', 4);
+  if (s.takes > 0) {
+    lastTakes_.clear();
+    for (const auto& out : s.takeOuts) lastTakes_ << QString::fromStdString(out);
+    if (!lastTakes_.isEmpty()) recordingPath_ = lastTakes_.back();
+    recordStatus_->setText(QString("%1 · %2 of %3 takes · the last %4 frames in %5 s")
+                               .arg(ok ? "Done" : "Stopped")
+                               .arg(lastTakes_.size())
+                               .arg(s.takes)
+                               .arg(s.record.written)
+                               .arg(s.record.seconds, 0, 'f', 1));
+  }
   if (s.record.written > 0) {
     lastRecording_ = recordingPath_;
     session_.setRecording(recordingPath_);
@@ -664,6 +757,8 @@ void CameraPage::updateButtons() {
   devices_->setEnabled(!recording_);
   replayButton_->setEnabled(!recording_);
   features_->setEditable(!recording_);  // a set would wait for the recording's end
+  takes_->setEnabled(!recording_);
+  interval_->setEnabled(!recording_);
   const bool software = trigger_.mode == capture::TriggerMode::Software;
   triggerMode_->setEnabled(!recording_ && triggerMode_->count() > 1);
   triggerActivation_->setEnabled(!recording_ && trigger_.mode == capture::TriggerMode::External &&
@@ -675,6 +770,10 @@ void CameraPage::updateButtons() {
 void CameraPage::setRecordFolder(const QString& folder) { folder_->setText(folder); }
 void CameraPage::setRecordName(const QString& name) { name_->setText(name); }
 void CameraPage::setRecordFrames(int frames) { frames_->setValue(frames); }
+void CameraPage::setRecordTakes(int takes, double intervalS) {
+  takes_->setValue(takes);
+  interval_->setValue(intervalS);
+}
 
 void CameraPage::saveSettings(QSettings& settings) const {
   settings.setValue("camera/lastSource", uri_);

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include <QElapsedTimer>
+#include <QStringList>
 #include <QWidget>
 
 #include "capture/Acquisition.h"
@@ -52,6 +53,9 @@ class CameraPage : public QWidget {
   void setRecordFolder(const QString& folder);
   void setRecordName(const QString& name);
   void setRecordFrames(int frames);
+  /// Repeated takes: `takes` recordings NAME-001.flrec … (1: one recording, NAME.flrec), started
+  /// `intervalS` apart start to start; Stop ends the take running and starts no other.
+  void setRecordTakes(int takes, double intervalS = 0.0);
 
   SourceController& controller() { return *controller_; }
   PreviewWorker& preview() { return *preview_; }
@@ -61,8 +65,10 @@ class CameraPage : public QWidget {
   bool isLive() const { return live_; }
   bool isRecording() const { return recording_; }
   QString currentUri() const { return uri_; }
-  /// The path of the last recording that finished.
+  /// The path of the last recording that finished (of repeated takes: the last take written).
   QString lastRecording() const { return lastRecording_; }
+  /// The takes the last run of repeated takes wrote, in order.
+  QStringList lastTakes() const { return lastTakes_; }
   uint64_t framesShown() const { return shown_; }
 
   void saveSettings(QSettings& settings) const;
@@ -106,6 +112,8 @@ class CameraPage : public QWidget {
   QDoubleSpinBox* frameRate_ = nullptr;
   QSpinBox* roi_[4] = {};
   QComboBox* pixelFormat_ = nullptr;
+  QComboBox* binning_ = nullptr;  // "HxV" entries within the camera's range; disabled without the feature
+  QComboBox* decimation_ = nullptr;
   QPushButton* applyButton_ = nullptr;
   QComboBox* triggerMode_ = nullptr;
   QComboBox* triggerActivation_ = nullptr;
@@ -124,6 +132,8 @@ class CameraPage : public QWidget {
   QLineEdit* folder_ = nullptr;
   QLineEdit* name_ = nullptr;
   QSpinBox* frames_ = nullptr;
+  QSpinBox* takes_ = nullptr;
+  QDoubleSpinBox* interval_ = nullptr;
   QCheckBox* keepIncomplete_ = nullptr;
   QPushButton* recordButton_ = nullptr;
   QPushButton* snapshotButton_ = nullptr;
@@ -137,6 +147,7 @@ class CameraPage : public QWidget {
   capture::TriggerSettings trigger_;  // the source's, as last shown
   QString recordingPath_;
   QString lastRecording_;
+  QStringList lastTakes_;
   uint64_t shown_ = 0;
   QElapsedTimer recordClock_;
 };

@@ -335,6 +335,10 @@ void SourceController::requestControls(const ControlValues& values) {
     Status st;
     if (values.pixelFormat.size() && values.pixelFormat != source_->info().pixelFormat)
       st = source_->setPixelFormat(values.pixelFormat);
+    if (st && values.binning && !(*values.binning == source_->info().binning))
+      st = source_->setBinning(*values.binning);
+    if (st && values.decimation && !(*values.decimation == source_->info().decimation))
+      st = source_->setDecimation(*values.decimation);
     if (st && values.roi) st = source_->setRoi(*values.roi);
     if (st && values.frameRate) st = source_->setFrameRate(*values.frameRate);
     if (st && values.exposureUs) st = source_->setExposureUs(*values.exposureUs);
@@ -391,17 +395,20 @@ void SourceController::requestSoftwareTrigger() {
   });
 }
 
-void SourceController::requestRecord(const capture::RecordSettings& settings) {
+void SourceController::requestRecord(const capture::RecordSettings& settings, const capture::TakeSettings& takes) {
   cancel_ = false;
   {
     std::lock_guard lock(mutex_);
     snap_.recording = true;
     snap_.record = {};
+    snap_.take = 0;
+    snap_.takes = takes.takes > 1 ? takes.takes : 0;
+    snap_.takeOuts.clear();
   }
-  post([this, settings] { doRecord(settings); });
+  post([this, settings, takes] { doRecord(settings, takes); });
 }
 
-void SourceController::doRecord(capture::RecordSettings settings) {
+void SourceController::doRecord(capture::RecordSettings settings, capture::TakeSettings takes) {
   auto finish = [this](bool ok, const QString& message) {
     {
       std::lock_guard lock(mutex_);
@@ -434,6 +441,8 @@ void SourceController::doRecord(capture::RecordSettings settings) {
   }
   // The source has them now, as it applied them (a device may round a value).
   settings.pixelFormat.clear();
+  settings.binning.reset();
+  settings.decimation.reset();
   settings.roi.reset();
   settings.fps.reset();
   settings.exposureUs.reset();
@@ -453,7 +462,34 @@ void SourceController::doRecord(capture::RecordSettings settings) {
     emit recordProgress();
   };
   if (!live) setLive(true);  // the recording feeds the preview
-  auto result = capture::record(*source_, acquisition_.get(), settings, hooks);
+  Result<capture::RecordSummary> result = fail("record: no take was recorded");
+  std::optional<capture::TakesSummary> run;
+  if (takes.takes > 1) {
+    capture::TakeEvents events;
+    events.starting = [this](uint64_t k, uint64_t, const std::string&) {
+      {
+        std::lock_guard lock(mutex_);
+        snap_.take = k;
+        snap_.record = {};
+      }
+      emit recordProgress();
+    };
+    events.finished = [this, &settings, &takes](uint64_t k, uint64_t, const capture::RecordSummary& s) {
+      std::lock_guard lock(mutex_);
+      snap_.record = s;
+      snap_.takeOuts.push_back(capture::takeName(settings.out, k, takes.takes));
+    };
+    auto taken = capture::recordTakes(*source_, acquisition_.get(), settings, takes, hooks, events);
+    if (taken) {
+      run = *taken;
+      if (!taken->takes.empty()) result = taken->takes.back();
+      if (!taken->ended) result = Error{taken->ended.error()};
+    } else {
+      result = std::move(taken).takeError();
+    }
+  } else {
+    result = capture::record(*source_, acquisition_.get(), settings, hooks);
+  }
   if (!live) setLive(false);
   // The stats timer could not sample while the recording held this thread: start its rate afresh.
   lastReceived_ = source_->stats().received;
@@ -463,7 +499,19 @@ void SourceController::doRecord(capture::RecordSettings settings) {
     if (result) snap_.record = *result;
     snap_.stats = source_->stats();
   }
-  if (!result) {
+  if (run) {
+    uint64_t frames = 0;
+    for (const auto& t : run->takes) frames += t.written;
+    const QString done = QString("recorded %1 of %2 takes (%3 frames) into %4 …")
+                             .arg(run->takes.size())
+                             .arg(run->asked)
+                             .arg(frames)
+                             .arg(QString::fromStdString(capture::takeName(settings.out, 1, run->asked)));
+    if (!run->ended)
+      finish(false, QString::fromStdString(run->ended.error()));
+    else
+      finish(true, done + (run->cancelled ? " (stopped: no further takes)" : ""));
+  } else if (!result) {
     finish(false, QString::fromStdString(result.error()));
   } else if (!result->ended) {
     finish(false, QString::fromStdString(result->ended.error() + " (the recording holds the " +

@@ -18,6 +18,7 @@
 #include "capture/AutoExposureConsumer.h"
 #include "capture/CaptureSource.h"
 #include "capture/RecordingSession.h"
+#include "capture/TakeSession.h"
 #include "capture/TriggerLedger.h"
 
 class QTimer;
@@ -31,6 +32,8 @@ struct ControlValues {
   std::optional<double> frameRate;
   std::optional<capture::Roi> roi;
   std::string pixelFormat;
+  std::optional<capture::PixelFactor> binning;  ///< set before the ROI (which is in binned pixels)
+  std::optional<capture::PixelFactor> decimation;
 };
 
 /// What the GUI shows of the source, copied under a mutex (snapshot()).
@@ -43,6 +46,10 @@ struct SourceSnapshot {
   capture::SourceStats stats;
   double fps = 0.0;               ///< measured over the last half second
   capture::RecordSummary record;  ///< progress of the running (or last) recording
+  /// Repeated takes (requestRecord with takes > 1): the take running or last run (1-based), of how
+  /// many, and the files of the takes written so far.
+  uint64_t take = 0, takes = 0;
+  std::vector<std::string> takeOuts;
   /// Software triggers sent with requestSoftwareTrigger() since the live view last started, against
   /// the frames the camera produced (a trigger with no frame within 1 s is missed).
   capture::TriggerCounts triggers;
@@ -93,7 +100,9 @@ class SourceController : public QObject {
   /// recording only, into the preview as well. Controls in `settings` that differ from the
   /// source's are applied first (pausing the live view for as long as that takes). With no source
   /// open, settings.source is opened first.
-  void requestRecord(const capture::RecordSettings& settings);
+  /// With `takes` more than one: capture::recordTakes, take k into NAME-00k.flrec, the interval
+  /// apart start to start; cancelRecord() closes the take running and starts no other.
+  void requestRecord(const capture::RecordSettings& settings, const capture::TakeSettings& takes = {});
   /// Stops a running recording early (any thread).
   void cancelRecord() { cancel_ = true; }
   /// Stops live view, takes `frames` complete frames from the open source into a master dark.
@@ -144,7 +153,7 @@ class SourceController : public QObject {
   void doClose();
   void sampleStats();
   void setLive(bool live);
-  void doRecord(capture::RecordSettings settings);
+  void doRecord(capture::RecordSettings settings, capture::TakeSettings takes);
   void readFeatures();
   void startAutoExposure();
   void stopAutoExposure();

@@ -5,9 +5,11 @@
 #include <QComboBox>
 #include <QDir>
 #include <QDoubleSpinBox>
+#include <QFileInfo>
 #include <QLabel>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QSpinBox>
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
@@ -274,6 +276,125 @@ TEST(CameraPage, RecordingWhileLiveKeepsTheDemoCameraOpenAndLiveAndLosesNoFrame)
               << take.shownBefore << "\n";
     previousEnd = ids.back();
   }
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
+}
+
+// The Binning and Decimation boxes: disabled for a replay (it cannot bin), offered by the demo
+// camera within its range; Apply bins the live frames, and Record records them binned.
+TEST(CameraPage, TheBinningBoxIsEnabledOnlyForACameraThatBinsAndApplyShrinksTheLiveFrames) {
+  test::LoopbackLock lock;
+  const std::string scratch = test::scratchDir();
+  const std::string replay = scratch + "/demo-source.flrec";
+  test::writeSyntheticRecording(replay, 256, 192, 40, 40.0);  // binned, still above ~8 KB a frame
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  auto* binning = cam.findChild<QComboBox*>("binning");
+  auto* decimation = cam.findChild<QComboBox*>("decimation");
+  auto* apply = cam.findChild<QPushButton*>("apply");
+  ASSERT_NE(binning, nullptr);
+  ASSERT_NE(decimation, nullptr);
+  QSignalSpy opened(&cam, &CameraPage::sourceOpened);
+  cam.openSource(QString::fromStdString("replay:" + replay));
+  ASSERT_TRUE(test::waitFor([&] { return opened.count() > 0 && cam.framesShown() >= 2; }, 30.0))
+      << w.lastError().toStdString();
+  EXPECT_FALSE(binning->isEnabled()) << "a replay cannot bin";
+  EXPECT_FALSE(decimation->isEnabled());
+  EXPECT_NE(binning->toolTip().indexOf("no BinningHorizontal"), -1) << binning->toolTip().toStdString();
+
+  cam.openSource(QString::fromStdString("fake:demo?recording=" + replay));
+  ASSERT_TRUE(test::waitFor(
+      [&] { return opened.count() > 1 && cam.isLive() && binning->isEnabled() && cam.framesShown() >= 5; }, 30.0))
+      << w.lastError().toStdString();
+  EXPECT_EQ(binning->currentText(), "1x1");
+  ASSERT_GE(binning->findText("2x2"), 0);
+  EXPECT_TRUE(decimation->isEnabled());
+  binning->setCurrentText("2x2");
+  apply->click();
+  ASSERT_TRUE(test::waitFor(
+      [&] { return cam.controller().snapshot().info.width == 128 && cam.preview().latestRaw().image.cols == 128; },
+      30.0))
+      << "the live frames did not shrink: " << w.lastError().toStdString();
+  EXPECT_EQ(cam.preview().latestRaw().image.rows, 96);
+  EXPECT_EQ(binning->currentText(), "2x2") << "the box shows what the camera read back";
+
+  cam.setRecordFolder(QString::fromStdString(scratch));
+  cam.setRecordName("binned");
+  cam.setRecordFrames(5);
+  QSignalSpy finished(&cam, &CameraPage::recordingFinished);
+  cam.startRecording();
+  ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 60.0)) << w.lastError().toStdString();
+  EXPECT_TRUE(finished.at(0).at(0).toBool()) << w.lastError().toStdString();
+  auto rec = capture::RecordingReader::open(scratch + "/binned.flrec");
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  EXPECT_EQ((*rec)->info().binning, (capture::PixelFactor{2, 2}));
+  EXPECT_EQ((*rec)->width(), 128);
+  EXPECT_EQ((*rec)->info().framesIncomplete, 0u);
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
+}
+
+// The Takes box queues recordings NAME-001.flrec … with "take k of N" shown as they run; Stop
+// during a run ends the take running (whole) and starts no other.
+TEST(CameraPage, TakesQueueRecordingsShowWhichTakeRunsAndStopEndsTheRun) {
+  test::LoopbackLock lock;
+  const std::string scratch = test::scratchDir();
+  const std::string replay = scratch + "/demo-source.flrec";
+  test::writeSyntheticRecording(replay, 128, 96, 40, 40.0);
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  cam.openSource(QString::fromStdString("fake:demo?recording=" + replay));
+  ASSERT_TRUE(test::waitFor([&] { return cam.isLive() && cam.framesShown() >= 3; }, 30.0))
+      << w.lastError().toStdString();
+  auto* status = cam.findChild<QLabel*>("recordStatus");
+  auto* takes = cam.findChild<QSpinBox*>("takes");
+  auto* record = cam.findChild<QPushButton*>("record");
+  ASSERT_NE(takes, nullptr);
+  ASSERT_NE(cam.findChild<QDoubleSpinBox*>("takeInterval"), nullptr);
+  QStringList seen;
+  QObject::connect(&cam.controller(), &SourceController::recordProgress, &cam,
+                   [&] { seen << status->text(); });  // after the page's own slot: the text it shows
+  cam.setRecordFolder(QString::fromStdString(scratch));
+  cam.setRecordName("run");
+  cam.setRecordFrames(5);
+  cam.setRecordTakes(3, 0.5);
+  {
+    QSignalSpy finished(&cam, &CameraPage::recordingFinished);
+    cam.startRecording();
+    EXPECT_FALSE(takes->isEnabled()) << "the Takes box stays editable while takes run";
+    ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 90.0)) << w.lastError().toStdString();
+    EXPECT_TRUE(finished.at(0).at(0).toBool()) << w.lastError().toStdString();
+  }
+  for (int k = 1; k <= 3; ++k) {
+    EXPECT_TRUE(seen.filter(QString("take %1 of 3").arg(k)).size() > 0) << "no 'take " << k << " of 3' shown";
+    auto rec = capture::RecordingReader::open(scratch + "/run-00" + std::to_string(k) + ".flrec");
+    ASSERT_TRUE(rec.ok()) << rec.error();
+    EXPECT_EQ((*rec)->size(), 5u);
+  }
+  ASSERT_EQ(cam.lastTakes().size(), 3);
+  EXPECT_EQ(cam.lastRecording().toStdString(), scratch + "/run-003.flrec");
+  EXPECT_NE(status->text().indexOf("3 of 3 takes"), -1) << status->text().toStdString();
+  EXPECT_TRUE(takes->isEnabled());
+
+  // A minute apart: Stop once the first take is written ends the run there.
+  cam.setRecordName("stopped");
+  cam.setRecordTakes(3, 60.0);
+  QSignalSpy finished(&cam, &CameraPage::recordingFinished);
+  cam.startRecording();
+  const std::string first = scratch + "/stopped-001.flrec";
+  ASSERT_TRUE(test::waitFor(
+      [&] {
+        auto rec = capture::RecordingReader::open(first);
+        return rec.ok() && (*rec)->info().complete;
+      },
+      60.0))
+      << w.lastError().toStdString();
+  ASSERT_TRUE(cam.isRecording()) << "the run ended after one take";
+  record->click();  // Stop
+  ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 10.0)) << "Stop did not end the wait for take 2";
+  EXPECT_FALSE(QFileInfo::exists(QString::fromStdString(scratch + "/stopped-002.flrec")));
+  EXPECT_EQ(cam.lastTakes().size(), 1);
+  EXPECT_NE(status->text().indexOf("1 of 3 takes"), -1) << status->text().toStdString();
   EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
 }
 
