@@ -86,8 +86,8 @@ TEST(Takes, ThreeTakesAreThreeWholeRecordingsStartedTheIntervalApartAndJsonLists
   }
 
   // The text form: a line as each take starts, its summary, and one at the end.
-  auto text = runFlamectl({"record", "--source", "replay:" + src, "--frames", "2", "--takes", "2", "--out",
-                           dir + "/text.flrec"});
+  auto text = runFlamectl(
+      {"record", "--source", "replay:" + src, "--frames", "2", "--takes", "2", "--out", dir + "/text.flrec"});
   ASSERT_EQ(text.exitCode, 0) << text.err;
   EXPECT_NE(text.out.find("take 1 of 2: " + dir + "/text-001.flrec"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("take 2 of 2: " + dir + "/text-002.flrec"), std::string::npos) << text.out;

@@ -123,9 +123,7 @@ TEST(Binning, TheDemoCameraSumsEachBinSkipsDecimatedPixelsAndItsFramesShrinkByTh
   EXPECT_EQ(source.info().decimation, (PixelFactor{1, 1})) << "a decimation register never written reads 1";
   EXPECT_EQ(source.info().width, kW);
 
-  const struct {
-    PixelFactor binning, decimation;
-  } cases[] = {{{2, 2}, {1, 1}}, {{2, 1}, {1, 2}}, {{1, 1}, {2, 2}}};
+  const struct { PixelFactor binning, decimation; } cases[] = {{{2, 2}, {1, 1}}, {{2, 1}, {1, 2}}, {{1, 1}, {2, 2}}};
   for (const auto& c : cases) {
     SCOPED_TRACE("binning " + c.binning.toString() + ", decimation " + c.decimation.toString());
     ASSERT_TRUE(source.setBinning(c.binning).ok());
@@ -292,8 +290,8 @@ TEST(Binning, TheExternalFakeReadsBackBinningStreamsTheHalvedRegionAndHasNoDecim
   }
   const std::string dir = flame::test::scratchDir();
   const std::string out = dir + "/external.flrec";
-  auto r = runFlamectl({"record", "--source", "aravis:127.0.0.1", "--binning", "2x1", "--frames", "3", "--out", out,
-                        "--json"});
+  auto r = runFlamectl(
+      {"record", "--source", "aravis:127.0.0.1", "--binning", "2x1", "--frames", "3", "--out", out, "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["binning"], (nlohmann::json{{"h", 2}, {"v", 1}}));
