@@ -39,8 +39,8 @@ inline ProcessRun runProcess(const std::vector<std::string>& args, const std::st
   rusage usage{};
   if (!started || wait4(pid, &status, 0, &usage) < 0) return r;
   r.wallS = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.cpuMs = (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 +
-            (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
+  r.cpuMs =
+      (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 + (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
   r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return r;
 }

@@ -102,6 +102,14 @@ std::string number(double v) {
 
 }  // namespace
 
+SourceOptions RecordSettings::sourceOptions() const {
+  SourceOptions options;
+  options.realtime = realtime;
+  options.poolSize = poolSize;
+  options.keepIncomplete = keepIncomplete;
+  return options;
+}
+
 Status RecordSettings::check(bool sourceRequired) const {
   if (sourceRequired && source.empty()) return fail("--source: required");
   if (out.empty()) return fail("--out: required");
@@ -250,11 +258,7 @@ Result<RecordSummary> record(const RecordSettings& settings, const RecordHooks& 
   for (const std::string& in : {sourceFile(settings.source), settings.calibration})
     if (!in.empty()) inputs.push_back(in);
   FLAME_TRY(checkReplaceable(settings.out, OutputKind::Recording, inputs));
-  SourceOptions options;
-  options.realtime = settings.realtime;
-  options.poolSize = settings.poolSize;
-  options.keepIncomplete = settings.keepIncomplete;
-  auto opened = openSource(settings.source, options);
+  auto opened = openSource(settings.source, settings.sourceOptions());
   if (!opened) return std::move(opened).takeError();
   return record(**opened, nullptr, settings, hooks);
 }

@@ -80,6 +80,8 @@ struct RecordSettings {
 
   /// One-line error naming the option at fault. `sourceRequired`: false for an open source.
   Status check(bool sourceRequired = true) const;
+  /// What openSource() is asked for: realtime pacing, the pool size, incomplete frames kept.
+  SourceOptions sourceOptions() const;
 };
 
 /// What a recording received and wrote. received, written, incomplete and dropped() are the numbers

@@ -101,11 +101,7 @@ Result<TakesSummary> recordTakes(const RecordSettings& settings, const TakeSetti
                                  const TakeEvents& events) {
   FLAME_TRY(settings.check());
   FLAME_TRY(checkTakeOutputs(settings, takes));  // before the camera is opened
-  SourceOptions options;
-  options.realtime = settings.realtime;
-  options.poolSize = settings.poolSize;
-  options.keepIncomplete = settings.keepIncomplete;
-  auto opened = openSource(settings.source, options);
+  auto opened = openSource(settings.source, settings.sourceOptions());
   if (!opened) return std::move(opened).takeError();
   return recordTakes(**opened, nullptr, settings, takes, hooks, events);
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "support/GigeFakes.h"
 #include "support/TestSupport.h"
 
 namespace {
@@ -98,6 +99,7 @@ TEST(Modules, AVideoLoadsTheMediaModuleAndACameraTheAravisModule) {
   EXPECT_FALSE(loadedAny(video, "libflame_capture_aravis"));
   EXPECT_FALSE(loadedAny(video, "libcamera"));
 #ifdef FLAME_HAVE_ARAVIS
+  flame::test::LoopbackLock lock;  // the demo camera binds 127.0.0.1:3956, as every GigE test's camera does
   Loaded camera = runLogged({"features", "fake:demo", "Width"});
   ASSERT_EQ(camera.result.exitCode, 0) << camera.result.err;
   EXPECT_TRUE(loadedAny(camera, "libflame_capture_aravis")) << listed(camera);
