@@ -16,6 +16,7 @@
 #include <iostream>
 
 #include "StudioTestSupport.h"
+#include "capture/AutoExposure.h"
 #include "capture/CaptureSource.h"
 #include "capture/RecordingReader.h"
 #include "capture/aravis/AravisSource.h"
@@ -539,6 +540,73 @@ TEST(CameraPage, TheTriggerButtonWorksOnTheExternalFakeCamera) {
         << "trigger " << n << ": " << counters->text().toStdString() << "; " << w.lastError().toStdString();
   }
   EXPECT_EQ(cam.controller().snapshot().triggers.extra, 0u);
+  EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
+}
+
+// The external arv-fake-gv-camera-0.8, driven from the studio's widgets: Binning where it has the
+// features (it reads 2x2 back and streams the halved region; its pixels ignore binning) and
+// Decimation disabled where it has none, Auto exposure converging on it, and queued takes.
+TEST(CameraPage, OnTheExternalFakeCameraBinningAutoExposureAndTakesWorkFromTheStudio) {
+  test::LoopbackLock lock;
+  test::ExternalFake fake(0);
+  ASSERT_TRUE(test::waitUntil([] { return capture::AravisSource::open("127.0.0.1").ok(); }, 10.0))
+      << test::kFakeTool << " did not come up";
+  const std::string scratch = test::scratchDir();
+  MainWindow w;
+  w.show();
+  CameraPage& cam = w.camera();
+  cam.openSource("aravis:127.0.0.1");
+  auto* binning = cam.findChild<QComboBox*>("binning");
+  auto* decimation = cam.findChild<QComboBox*>("decimation");
+  auto* apply = cam.findChild<QPushButton*>("apply");
+  auto* toggle = cam.findChild<QCheckBox*>("autoExposure");
+  ASSERT_TRUE(binning && decimation && apply && toggle);
+  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 3 && cam.isLive() && binning->isEnabled(); }, 30.0))
+      << w.lastError().toStdString();
+  const int width = cam.controller().snapshot().info.width, height = cam.controller().snapshot().info.height;
+  EXPECT_FALSE(decimation->isEnabled()) << "the external fake has no DecimationHorizontal";
+  EXPECT_NE(decimation->toolTip().indexOf("no DecimationHorizontal"), -1) << decimation->toolTip().toStdString();
+
+  binning->setCurrentText("2x2");
+  apply->click();
+  ASSERT_TRUE(test::waitFor(
+      [&] {
+        return cam.controller().snapshot().info.width == width / 2 && cam.preview().latestRaw().image.cols == width / 2;
+      },
+      30.0))
+      << "the live frames did not shrink: " << w.lastError().toStdString();
+  EXPECT_EQ(cam.preview().latestRaw().image.rows, height / 2);
+  EXPECT_EQ(binning->currentText(), "2x2");
+
+  toggle->click();
+  auto converged = [&] {
+    const SourceSnapshot s = cam.controller().snapshot();
+    return s.autoExposure && s.autoExposureReport.state == capture::AutoExposureState::Converged;
+  };
+  ASSERT_TRUE(test::waitFor(converged, 60.0))
+      << "state " << capture::toString(cam.controller().snapshot().autoExposureReport.state) << "; "
+      << w.lastError().toStdString();
+  std::printf("studio on the external fake: auto exposure converged after %llu frames at %.0f us (peak %.3f)\n",
+              static_cast<unsigned long long>(cam.controller().snapshot().autoExposureReport.framesNeeded),
+              cam.controller().snapshot().info.exposureUs, cam.controller().snapshot().autoExposureReport.peak);
+  toggle->click();
+  ASSERT_TRUE(test::waitFor([&] { return !cam.controller().snapshot().autoExposure; }, 10.0));
+
+  cam.setRecordFolder(QString::fromStdString(scratch));
+  cam.setRecordName("ext");
+  cam.setRecordFrames(3);
+  cam.setRecordTakes(2, 0.5);
+  QSignalSpy finished(&cam, &CameraPage::recordingFinished);
+  cam.startRecording();
+  ASSERT_TRUE(test::waitFor([&] { return finished.count() > 0; }, 90.0)) << w.lastError().toStdString();
+  EXPECT_TRUE(finished.at(0).at(0).toBool()) << w.lastError().toStdString();
+  for (int k = 1; k <= 2; ++k) {
+    auto rec = capture::RecordingReader::open(scratch + "/ext-00" + std::to_string(k) + ".flrec");
+    ASSERT_TRUE(rec.ok()) << rec.error();
+    EXPECT_EQ((*rec)->size(), 3u);
+    EXPECT_EQ((*rec)->width(), width / 2);
+    EXPECT_EQ((*rec)->info().binning, (capture::PixelFactor{2, 2}));
+  }
   EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
 }
 
