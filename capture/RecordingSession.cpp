@@ -355,7 +355,9 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
   if (!joining) {
     Status started = acq->start();
     if (!started) {
-      (void)writer.close(0, 0);
+      // Nothing was recorded: the recording just made goes, rather than staying as an empty one
+      // that would stand in the way of the next attempt under the same name.
+      if (Status gone = writer.discard(); !gone) return Error{started.error() + "; " + gone.error()};
       return Error{started.error()};
     }
   }

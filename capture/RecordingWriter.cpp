@@ -220,6 +220,12 @@ Status RecordingWriter::open(const std::string& dir, const RecordingInfo& info, 
     fs::remove_all(dir, ec);
     if (ec) return fail(dir + ": cannot remove the old recording: " + ec.message());
   }
+  // The folders about to be created, deepest first, for discard() to take back.
+  createdDirs_.clear();
+  for (fs::path p = fs::absolute(dir, ec); !p.empty() && !fs::exists(fs::symlink_status(p, ec)); p = p.parent_path()) {
+    createdDirs_.push_back(p.string());
+    if (p == p.parent_path()) break;
+  }
   fs::create_directories(dir, ec);
   if (ec) return fail(dir + ": cannot create folder: " + ec.message());
 
@@ -444,6 +450,33 @@ Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUps
   Status infoStatus = writeInfo(true);
   if (failed_) return fail(error());
   return infoStatus;
+}
+
+Status RecordingWriter::discard() {
+  if (!open_) return fail("recording writer: not open");
+  {
+    std::lock_guard lock(mutex_);
+    if (written_.load() > 0 || !queue_.empty() || busy_)
+      return fail(dir_ + ": holds frames already, and is closed rather than removed");
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  open_ = false;
+  (void)tiff_->finish();
+  tiff_.reset();
+  ::close(jsonlFd_);
+  jsonlFd_ = -1;
+  releaseSpace();
+  // Only the names open() writes: anything else found in the folder keeps it (and is said).
+  std::error_code ec;
+  for (const char* name : {"frames.tif", "frames.jsonl", "recording.json"}) fs::remove(dir_ + "/" + name, ec);
+  for (const std::string& d : createdDirs_) {
+    fs::remove(d, ec);  // an empty folder only
+    if (ec) return fail(d + ": cannot remove the folder of a recording that never began: " + ec.message());
+  }
+  createdDirs_.clear();
+  return {};
 }
 
 std::string RecordingWriter::error() const {

@@ -73,6 +73,11 @@ class RecordingWriter : public FrameConsumer {
   /// Drains the queue, writes the final recording.json and closes. `framesReceived` and
   /// `framesDroppedUpstream` (transport and pipeline drops before the writer) go into recording.json.
   Status close(uint64_t framesReceived = 0, uint64_t framesDroppedUpstream = 0);
+  /// Undoes open() for a recording that never began (its source failed to start): stops the
+  /// writer and removes the files and the folders that this open() created, and nothing else: a
+  /// folder that already existed above the recording stays. Refused (and the recording left to
+  /// close()) once a frame has been written or queued.
+  Status discard();
 
   uint64_t written() const { return written_.load(); }
   /// Pages written whose frame status is not complete.
@@ -113,6 +118,7 @@ class RecordingWriter : public FrameConsumer {
   std::string reserve_;
 
   std::string dir_;
+  std::vector<std::string> createdDirs_;  // the folders open() created, the recording's own first
   RecordingInfo info_;
   RecordingOptions options_;
   std::unique_ptr<Tiff> tiff_;

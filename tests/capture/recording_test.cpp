@@ -90,6 +90,57 @@ TEST(Recording, RefusesToOverwriteUnlessAsked) {
   EXPECT_NE(st.error().find("already exists"), std::string::npos);
 }
 
+// A recording whose source never started is taken back whole: its folder and the folders open()
+// made for it go, a folder that was there stays, and one with frames in it is closed, not removed.
+TEST(Recording, DiscardRemovesWhatItsOpenCreatedAndNothingElse) {
+  const std::string base = test::scratchDir();
+  RecordingInfo info;
+  info.width = info.height = 8;
+  info.bitDepth = 12;
+  {
+    RecordingWriter w;
+    ASSERT_TRUE(w.open(base + "/new/deeper/a.flrec", info).ok());
+    ASSERT_TRUE(fs::exists(base + "/new/deeper/a.flrec/recording.json"));
+    ASSERT_TRUE(w.discard().ok());
+    EXPECT_FALSE(fs::exists(base + "/new"));
+    EXPECT_TRUE(fs::exists(base));
+    EXPECT_FALSE(w.discard().ok()) << "a second discard has nothing to take back";
+  }
+  {
+    // A folder the user made beforehand, with a file of theirs in it: both stay.
+    fs::create_directories(base + "/mine");
+    test::writeFile(base + "/mine/notes.txt", "keep");
+    RecordingWriter w;
+    ASSERT_TRUE(w.open(base + "/mine/b.flrec", info).ok());
+    ASSERT_TRUE(w.discard().ok());
+    EXPECT_FALSE(fs::exists(base + "/mine/b.flrec"));
+    EXPECT_EQ(test::readFile(base + "/mine/notes.txt"), "keep");
+  }
+  {
+    // A file that appeared inside the recording's folder keeps the folder, and says so.
+    RecordingWriter w;
+    ASSERT_TRUE(w.open(base + "/c.flrec", info).ok());
+    test::writeFile(base + "/c.flrec/other.txt", "x");
+    Status st = w.discard();
+    ASSERT_FALSE(st.ok());
+    EXPECT_NE(st.error().find(base + "/c.flrec"), std::string::npos) << st.error();
+    EXPECT_EQ(test::readFile(base + "/c.flrec/other.txt"), "x");
+  }
+  {
+    // Once a frame is written, discard refuses and close keeps it.
+    RecordingWriter w;
+    ASSERT_TRUE(w.open(base + "/d.flrec", info).ok());
+    ASSERT_TRUE(w.write(test::syntheticFrame(8, 8, 0)).ok());
+    Status st = w.discard();
+    ASSERT_FALSE(st.ok());
+    EXPECT_NE(st.error().find("holds frames"), std::string::npos) << st.error();
+    ASSERT_TRUE(w.close().ok());
+    auto r = RecordingReader::open(base + "/d.flrec");
+    ASSERT_TRUE(r.ok()) << r.error();
+    EXPECT_EQ((*r)->size(), 1u);
+  }
+}
+
 TEST(Recording, WrongFrameSizeIsAnError) {
   std::string dir = test::scratchDir() + "/s.flrec";
   RecordingWriter w;
