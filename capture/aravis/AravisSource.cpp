@@ -16,6 +16,7 @@
 #include <condition_variable>
 #include <cstring>
 #include <ctime>
+#include <functional>
 #include <initializer_list>
 #include <iostream>
 #include <memory>
@@ -198,6 +199,8 @@ struct AravisSource::Impl {
   ArvCamera* camera = nullptr;
   ArvDevice* device = nullptr;  // borrowed from camera
   bool gv = false;
+  std::string watchAddress;            // a GigE camera's IPv4 address, asked over GVCP by runWatched(); "" for USB3
+  std::atomic<bool> abandoned{false};  // a start the camera left unanswered: nothing more is asked of it
   gulong controlLostHandler = 0;
   std::atomic<bool> controlLost{false};
 
@@ -244,6 +247,13 @@ struct AravisSource::Impl {
   }
 
   Status error(const std::string& what) const { return fail(uri + ": " + what); }
+
+  /// start()'s talk with the camera: reads the geometry, creates the stream with its buffers and
+  /// starts the acquisition. On the caller's thread, or on runWatched()'s for a GigE camera.
+  Status beginStream(FrameHandler handler, EndHandler ender);
+  /// After a start the camera left unanswered: the stream's thread is stopped and the stream and
+  /// the camera's connection are abandoned (releasing them would wait out GVCP retries).
+  void abandonStream();
 
   static void onControlLost(ArvGvDevice*, gpointer data) { static_cast<Impl*>(data)->controlLost.store(true); }
 
@@ -512,79 +522,107 @@ std::string gigeAddressOf(const std::string& name) {
   return find();
 }
 
-/// What arv_camera_new gave: a camera, or its error.
-struct NewCamera {
-  ArvCamera* camera = nullptr;
-  GError* error = nullptr;
-};
+/// What runWatched() saw.
+enum class Watch { Finished, Silent };
 
-/// arv_camera_new(name), watched. A camera that stops answering while Aravis builds its device
-/// (reading the description, taking control, reading its name) is not noticed by Aravis: each of
-/// its requests waits out 5 x 500 ms of retries and the next is sent all the same, 13-18 s in all
-/// (#17 item 5). So for a GigE camera (named by its address, or found by gigeAddressOf()), Aravis
-/// builds the device on a thread of its own while this one asks the camera for its control register every 250 ms over a
-/// GVCP socket of its own (GvcpClient): once the camera has answered and then leaves 2.5 s of requests unanswered, the
-/// open fails at once, as every later request of Aravis's would, and the thread is left to finish and to release what
-/// it built. A camera that never answered is left to Aravis, whose own error ("device not found") says more. A USB3
-/// Vision camera is opened directly.
-Result<NewCamera> openWatched(const std::string& name, const std::string& uri) {
-  const std::string address = GvcpClient::isIpv4(name) ? name : gigeAddressOf(name);
-  if (address.empty()) {
-    NewCamera n;
-    n.camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &n.error);
-    return n;
-  }
+/// Runs `work` on a thread of its own while this thread asks the GigE camera at `address` for its
+/// control register every 250 ms over a GVCP socket of its own (GvcpClient). Aravis does not notice a
+/// camera that stops answering in the middle of a call that sends many requests (building the
+/// device, creating the stream): each request waits out 5 x 500 ms of retries and the next is sent
+/// all the same, 12-18 s in all (#17 item 5). Finished once `work` has returned. Silent once the
+/// camera has answered and then left 2.5 s of requests unanswered: the call is then left to finish
+/// by itself, after which `abandoned` runs on its thread to release what it built. Both functions
+/// own what they capture, since the caller is gone by then. A camera that never answered is left to
+/// Aravis, whose own error says more.
+Result<Watch> runWatched(const std::string& address, std::function<void()> work, std::function<void()> abandoned) {
   auto probe = GvcpClient::open(address, 500);
-  if (!probe) return fail(uri + ": " + probe.error());
+  if (!probe) return fail(probe.error());
   struct Shared {
     std::mutex mutex;
     std::condition_variable done;
-    bool finished = false, abandoned = false;
-    NewCamera result;
+    bool finished = false, gaveUp = false;
   };
   auto shared = std::make_shared<Shared>();
-  std::thread([shared, name] {
-    NewCamera n;
-    n.camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &n.error);  // "": the first camera
+  std::thread([shared, work = std::move(work), abandoned = std::move(abandoned)] {
+    work();
     std::unique_lock lock(shared->mutex);
-    if (shared->abandoned) {
+    shared->finished = true;
+    if (shared->gaveUp) {
       lock.unlock();
-      if (n.camera != nullptr) g_object_unref(n.camera);
-      g_clear_error(&n.error);
+      abandoned();
       return;
     }
-    shared->result = n;
-    shared->finished = true;
     shared->done.notify_all();
   }).detach();
   using Clock = std::chrono::steady_clock;
   constexpr auto kSilence = std::chrono::milliseconds(2500);
   std::optional<Clock::time_point> lastAnswer;
-  // Asked at once too, so that a camera that stops in Aravis's first 250 ms has answered before.
+  // Asked at once too, so that a camera that stops in the call's first 250 ms has answered before.
   if (probe->read(GvcpClient::kControlChannelPrivilege); probe->answered()) lastAnswer = Clock::now();
   for (;;) {
     {
       std::unique_lock lock(shared->mutex);
       if (shared->done.wait_for(lock, std::chrono::milliseconds(250), [&] { return shared->finished; }))
-        return shared->result;
+        return Watch::Finished;
     }
     (void)probe->read(GvcpClient::kControlChannelPrivilege);
     if (probe->answered()) {
       lastAnswer = Clock::now();
     } else if (lastAnswer && Clock::now() - *lastAnswer >= kSilence) {
       std::unique_lock lock(shared->mutex);
-      if (shared->finished) return shared->result;
-      shared->abandoned = true;
-      return fail(uri +
-                  ": the camera stopped answering (no reply to a GVCP request for 2.5 s, while Aravis was opening "
-                  "it); check that it is powered and connected");
+      if (shared->finished) return Watch::Finished;
+      shared->gaveUp = true;
+      return Watch::Silent;
     }
   }
 }
 
+/// True when the GigE camera at `address` answers a GVCP request within 500 ms.
+bool answersGvcp(const std::string& address) {
+  auto probe = GvcpClient::open(address, 500);
+  if (!probe) return false;
+  (void)probe->read(GvcpClient::kControlChannelPrivilege);
+  return probe->answered();
+}
+
+std::string silentWhile(const std::string& uri, const char* doing) {
+  return uri + ": the camera stopped answering (no reply to a GVCP request for 2.5 s, while " + doing +
+         "); check that it is powered and connected";
+}
+
+/// What arv_camera_new gave: a camera, or its error, and the GigE address it was watched on.
+struct NewCamera {
+  ArvCamera* camera = nullptr;
+  GError* error = nullptr;
+  std::string address;
+};
+
+/// arv_camera_new(name), watched by runWatched() for a GigE camera, named by its address or found
+/// by gigeAddressOf(). A USB3 Vision camera is opened directly.
+Result<NewCamera> openWatched(const std::string& name, const std::string& uri) {
+  const std::string address = GvcpClient::isIpv4(name) ? name : gigeAddressOf(name);
+  const char* id = name.empty() ? nullptr : name.c_str();  // nullptr: the first camera
+  if (address.empty()) {
+    NewCamera n;
+    n.camera = arv_camera_new(id, &n.error);
+    return n;
+  }
+  auto made = std::make_shared<NewCamera>();
+  auto watched = runWatched(
+      address, [made, name] { made->camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &made->error); },
+      [made] {
+        if (made->camera != nullptr) g_object_unref(made->camera);
+        g_clear_error(&made->error);
+      });
+  if (!watched) return fail(uri + ": " + watched.error());
+  if (*watched == Watch::Silent) return fail(silentWhile(uri, "Aravis was opening it"));
+  made->address = address;
+  return *made;
+}
+
 }  // namespace
 
-AravisSource::AravisSource() : impl_(std::make_unique<Impl>()) {}
+AravisSource::AravisSource() : impl_(std::make_shared<Impl>()) {}
 
 AravisSource::~AravisSource() {
   stop();
@@ -608,6 +646,7 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
   if (!opened) return fail(opened.error());
   d.camera = opened->camera;
   err = opened->error;
+  d.watchAddress = opened->address;
   if (d.camera == nullptr && !name.empty()) {
     // Aravis 0.8 finds a camera by its id (VENDOR-[MODEL-]SERIAL), user id, MAC or address, not by
     // its serial number alone, which is what a label on the camera says: look the serial up.
@@ -1128,76 +1167,121 @@ TriggerMode AravisSource::triggerMode() const {
 
 Status AravisSource::start(FrameHandler onFrame, EndHandler onEnd) {
   Impl& d = *impl_;
+  if (d.abandoned.load()) return fail(silentWhile(d.uri, "starting the acquisition"));
   if (!d.unanswered.empty()) return d.stoppedAnswering();
   if (d.running.load() || d.thread.joinable()) return d.error("already started");
-  d.refreshInfo();
-  if (d.format == nullptr) return d.error("pixel format " + d.info.pixelFormat + " cannot be unpacked");
+  Status begun;
+  if (d.watchAddress.empty()) {
+    begun = d.beginStream(std::move(onFrame), std::move(onEnd));
+  } else {
+    // Creating the stream and starting the acquisition send a dozen requests, watched like the
+    // open (runWatched). When the camera goes silent, the call keeps this state alive until Aravis
+    // returns, and it is abandoned, not released: the source fails at once and is never started.
+    auto self = impl_;
+    auto result = std::make_shared<Status>();
+    auto watched = runWatched(
+        d.watchAddress,
+        [self, result, f = std::move(onFrame), e = std::move(onEnd)]() mutable {
+          *result = self->beginStream(std::move(f), std::move(e));
+        },
+        [self] { self->abandonStream(); });
+    if (!watched) return d.error(watched.error());
+    if (*watched == Watch::Silent) {
+      d.abandoned = true;
+      d.lost = true;
+      return fail(silentWhile(d.uri, "starting the acquisition"));
+    }
+    begun = *result;
+    // A request that timed out inside Aravis may come back as another error ("No stream channel
+    // found"): a camera that no longer answers is named as that.
+    if (!begun && !answersGvcp(d.watchAddress)) {
+      d.lost = true;
+      return fail(silentWhile(d.uri, "starting the acquisition"));
+    }
+  }
+  if (!begun) return begun;
+  d.running = true;
+  d.thread = std::thread([&d] { d.run(); });
+  return {};
+}
+
+Status AravisSource::Impl::beginStream(FrameHandler handler, EndHandler ender) {
+  refreshInfo();
+  if (!unanswered.empty()) return stoppedAnswering();
+  if (format == nullptr) return error("pixel format " + info.pixelFormat + " cannot be unpacked");
   int w = 0, h = 0;
   {
-    std::lock_guard lock(d.infoMutex);
-    w = d.info.width;
-    h = d.info.height;
+    std::lock_guard lock(infoMutex);
+    w = info.width;
+    h = info.height;
   }
   if (w <= 0 || h <= 0)
-    return d.error("the camera reports an empty image " + std::to_string(w) + "x" + std::to_string(h));
-  if (!d.pool || d.pool->width() != w || d.pool->height() != h) {
-    if (d.pool) d.retiredPools.push_back(std::move(d.pool));
-    d.pool = std::make_unique<FramePool>(d.options.poolSize, w, h);
+    return error("the camera reports an empty image " + std::to_string(w) + "x" + std::to_string(h));
+  if (!pool || pool->width() != w || pool->height() != h) {
+    if (pool) retiredPools.push_back(std::move(pool));
+    pool = std::make_unique<FramePool>(options.poolSize, w, h);
   }
-  d.received = 0;
-  d.incomplete = 0;
-  d.droppedTransport = 0;
-  d.droppedPipeline = 0;
-  d.idGapFrames = 0;
-  d.failedDropped = 0;
-  d.failedSeen = 0;
-  d.draining = false;
-  d.controlLost = false;
-  d.lost = false;
-  d.stopRequested = false;
-  d.onFrame = std::move(onFrame);
-  d.onEnd = std::move(onEnd);
+  received = 0;
+  incomplete = 0;
+  droppedTransport = 0;
+  droppedPipeline = 0;
+  idGapFrames = 0;
+  failedDropped = 0;
+  failedSeen = 0;
+  draining = false;
+  controlLost = false;
+  lost = false;
+  stopRequested = false;
+  onFrame = std::move(handler);
+  onEnd = std::move(ender);
 
   GError* err = nullptr;
-  ArvStream* stream = arv_camera_create_stream(d.camera, Impl::streamCallback, &d, &err);
-  if (stream == nullptr)
-    return d.error("cannot create the stream: " + (err != nullptr ? takeMessage(err) : std::string("unknown error")));
-  if (ARV_IS_GV_STREAM(stream)) {
-    g_object_set(stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_AUTO, "packet-resend",
+  ArvStream* created = arv_camera_create_stream(camera, Impl::streamCallback, this, &err);
+  if (created == nullptr)
+    return error("cannot create the stream: " + (err != nullptr ? takeMessage(err) : std::string("unknown error")));
+  if (ARV_IS_GV_STREAM(created)) {
+    g_object_set(created, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_AUTO, "packet-resend",
                  ARV_GV_STREAM_PACKET_RESEND_ALWAYS, nullptr);
   }
-  guint payload = arv_camera_get_payload(d.camera, &err);
+  guint payload = arv_camera_get_payload(camera, &err);
   if (err != nullptr || payload == 0) {
-    g_object_unref(stream);
-    return d.error("cannot read the payload size: " + (err != nullptr ? takeMessage(err) : std::string("0 bytes")));
+    g_object_unref(created);
+    return error("cannot read the payload size: " + (err != nullptr ? takeMessage(err) : std::string("0 bytes")));
   }
   // Every buffer starts out holding the pattern that tells, in an incomplete frame, the bytes
   // that never arrived (ArrivedBytes); deliver() restores it before pushing a buffer back.
-  d.payloadBytes = payload;
-  const std::vector<uint8_t>& pattern = d.arrived.pattern(payload);
-  for (std::size_t i = 0; i < d.aravis.streamBuffers; ++i) {
+  payloadBytes = payload;
+  const std::vector<uint8_t>& pattern = arrived.pattern(payload);
+  for (std::size_t i = 0; i < aravis.streamBuffers; ++i) {
     ArvBuffer* buffer = arv_buffer_new_allocate(payload);
     std::size_t size = 0;
     if (auto* bytes = static_cast<uint8_t*>(const_cast<void*>(arv_buffer_get_data(buffer, &size))); bytes != nullptr)
       std::memcpy(bytes, pattern.data(), payload);
-    arv_stream_push_buffer(stream, buffer);
+    arv_stream_push_buffer(created, buffer);
   }
   {
-    std::lock_guard lock(d.streamMutex);
-    d.stream = stream;
+    std::lock_guard lock(streamMutex);
+    stream = created;
   }
-  arv_camera_set_acquisition_mode(d.camera, ARV_ACQUISITION_MODE_CONTINUOUS, &err);
+  arv_camera_set_acquisition_mode(camera, ARV_ACQUISITION_MODE_CONTINUOUS, &err);
   g_clear_error(&err);
-  arv_camera_start_acquisition(d.camera, &err);
+  arv_camera_start_acquisition(camera, &err);
   if (err != nullptr) {
     std::string why = takeMessage(err);
-    std::lock_guard lock(d.streamMutex);
-    g_clear_object(&d.stream);
-    return d.error("cannot start acquisition: " + why);
+    std::lock_guard lock(streamMutex);
+    g_clear_object(&stream);
+    return error("cannot start acquisition: " + why);
   }
-  d.running = true;
-  d.thread = std::thread([&d] { d.run(); });
   return {};
+}
+
+void AravisSource::Impl::abandonStream() {
+  lost = true;  // the connection is abandoned with the camera (~Impl)
+  std::lock_guard lock(streamMutex);
+  if (stream != nullptr) {
+    arv_stream_stop_thread(stream, TRUE);  // finalising it would write to the silent camera
+    stream = nullptr;
+  }
 }
 
 void AravisSource::Impl::run() {
@@ -1373,6 +1457,7 @@ Status AravisSource::Impl::deliver(ArvBuffer* buffer, FrameIdUnwrapper& ids) {
 void AravisSource::stop() {
   if (!impl_) return;
   Impl& d = *impl_;
+  if (d.abandoned.load()) return;  // its start is still Aravis's, and the camera is not asked again
   if (!d.thread.joinable() && d.stream == nullptr) return;
   GError* err = nullptr;
   // The thread ended by itself, or is ending because the camera was lost.

@@ -115,7 +115,9 @@ class AravisSource : public CaptureSource {
   struct Impl;
   AravisSource();
   std::shared_ptr<DemoCamera> demo_;  // declared first: destroyed after the camera connection
-  std::unique_ptr<Impl> impl_;
+  // Shared with a start that a camera left unanswered: its thread keeps the state alive until
+  // Aravis returns (see start()).
+  std::shared_ptr<Impl> impl_;
 };
 
 }  // namespace flame::capture

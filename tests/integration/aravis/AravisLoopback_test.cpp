@@ -949,48 +949,59 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 TEST(AravisLoopback, ACameraThatStopsAnsweringWhileBeingOpenedIsReportedWithinSecondsWhereverTheStopLands) {
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
-  // By address, and by Aravis id (its address then comes from Aravis's device list).
-  for (const std::string uri : {"aravis:127.0.0.1", "aravis:Aravis-Fake-GV01"}) {
-    SCOPED_TRACE(uri);
-    ExternalFake fake(0);
-    {
-      std::string error;
-      auto probe = openExternal({}, &error);  // wait until it answers (and let go of it)
-      ASSERT_TRUE(probe) << error;
+  // Where the stop lands, seen in the camera's registers: the moment flamectl takes control (inside
+  // Aravis's construction of the device, or just after it), and the moment it points the stream
+  // channel at itself (SCDA, 0x0D18: inside the stream's creation, before the acquisition starts;
+  // CI once landed there and took 12.6 s, "cannot create the stream: No stream channel found").
+  struct Landing {
+    const char* what;
+    uint32_t reg;
+  };
+  for (const Landing landing : {Landing{"taking control", 0x0A00}, Landing{"creating the stream", 0x0D18}}) {
+    // By address, and by Aravis id (its address then comes from Aravis's device list).
+    for (const std::string uri : {"aravis:127.0.0.1", "aravis:Aravis-Fake-GV01"}) {
+      SCOPED_TRACE(uri + ", stopped when " + landing.what);
+      ExternalFake fake(0);
+      {
+        std::string error;
+        auto probe = openExternal({}, &error);  // wait until it answers (and let go of it)
+        ASSERT_TRUE(probe) << error;
+      }
+      flame::test::GvcpClient other;
+      ASSERT_TRUE(flame::test::waitUntil(
+          [&] { return other.read(other.kControlChannelPrivilege) == 0u && other.read(0x0D18) == 0u; }, 10))
+          << "the probe did not release the camera";
+      const std::string dir = scratchDir(), out = dir + "/never.flrec", errFile = dir + "/stderr.txt";
+      const pid_t pid = startFlamectl({"record", "--source", uri, "--frames", "20", "--out", out}, errFile);
+      ASSERT_GT(pid, 0);
+      const bool held = flame::test::waitUntil(
+          [&] {
+            auto value = other.read(landing.reg);
+            return value && *value != 0;
+          },
+          30, 0.002);
+      kill(fake.pid(), SIGSTOP);
+      const auto stoppedAt = std::chrono::steady_clock::now();
+      const int code = exitCodeOf(pid);
+      const double after = secondsSince(stoppedAt);
+      kill(fake.pid(), SIGCONT);
+      ASSERT_TRUE(held) << "flamectl never got to " << landing.what << ": " << flame::test::readFile(errFile);
+      const std::string err = flame::test::readFile(errFile);
+      std::cout << uri << ": camera stopped when " << landing.what << ": flamectl exited " << code << " after " << after
+                << " s: " << err;
+      EXPECT_EQ(code, 1) << err;
+      EXPECT_NE(err.find("flamectl: " + uri + ": the camera stopped answering (no reply to a GVCP request for 2.5 s"),
+                std::string::npos)
+          << err;
+      EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+      // Aravis's own calls (building the device, creating the stream, starting the acquisition)
+      // are watched by the source's GVCP probe, which ends them after 2.5 s of silence; between
+      // them the first unanswered request does (2.8-5.9 s after the stop). Unwatched, a stop inside
+      // them cost 12.6-18.4 s of Aravis's silent retries (48-51 s before #17).
+      EXPECT_LT(after, 8.0) << "one line within 2.5 s of silence and a request's retries, whatever the moment";
+      // The recording opened before the camera was started is taken back: nothing of it is left.
+      EXPECT_FALSE(fs::exists(out));
     }
-    flame::test::GvcpClient other;
-    ASSERT_TRUE(flame::test::waitUntil([&] { return other.read(other.kControlChannelPrivilege) == 0u; }, 10))
-        << "the probe did not release the camera";
-    const std::string dir = scratchDir(), out = dir + "/never.flrec", errFile = dir + "/stderr.txt";
-    const pid_t pid = startFlamectl({"record", "--source", uri, "--frames", "20", "--out", out}, errFile);
-    ASSERT_GT(pid, 0);
-    // The moment flamectl takes control: stop the camera (it is still being opened then).
-    const bool held = flame::test::waitUntil(
-        [&] {
-          auto ccp = other.read(other.kControlChannelPrivilege);
-          return ccp && *ccp != 0;
-        },
-        30, 0.002);
-    kill(fake.pid(), SIGSTOP);
-    const auto stoppedAt = std::chrono::steady_clock::now();
-    const int code = exitCodeOf(pid);
-    const double after = secondsSince(stoppedAt);
-    kill(fake.pid(), SIGCONT);
-    ASSERT_TRUE(held) << "flamectl never took control: " << flame::test::readFile(errFile);
-    const std::string err = flame::test::readFile(errFile);
-    std::cout << uri << ": camera stopped while being opened: flamectl exited " << code << " after " << after
-              << " s: " << err;
-    EXPECT_EQ(code, 1) << err;
-    EXPECT_NE(err.find("flamectl: " + uri + ": the camera stopped answering (no reply to a GVCP request for 2.5 s"),
-              std::string::npos)
-        << err;
-    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-    // Once Aravis has built the device, the first unanswered request ends the open (2.8-5.9 s after
-    // the stop). A stop that lands inside Aravis's own construction (arv_camera_new, which takes
-    // control first and then reads the camera's description) is seen by the open's own GVCP probe
-    // after 2.5 s of silence (it cost 13-18.4 s of Aravis's silent retries; 48-51 s before #17).
-    EXPECT_LT(after, 8.0) << "one line within 2.5 s of silence and a request's retries, whatever the moment";
-    EXPECT_FALSE(fs::exists(out));
   }
 }
 
@@ -1329,8 +1340,7 @@ TEST(AravisLoopback, FlamectlFeaturesOnTheExternalFakeListsReadsSetsAndRefusesBa
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
   ExternalFake fake(0);
-  ASSERT_TRUE(flame::test::waitUntil([] { return AravisSource::open("127.0.0.1").ok(); }, 10.0))
-      << kFakeTool << " did not come up";
+  ASSERT_EQ(fake.waitUntilUp(), "");
   const std::string uri = "aravis:127.0.0.1";
   auto text = flame::test::runFlamectl({"features", uri});
   ASSERT_EQ(text.exitCode, 0) << text.err;
