@@ -2,6 +2,7 @@
 #include "StudioTestSupport.h"
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -15,8 +16,12 @@
 #include <QTest>
 #include <QTimer>
 
+#include "capture/AutoExposure.h"
 #include "capture/CaptureSource.h"
 #include "capture/RecordingWriter.h"
+#include "gui/CameraPage.h"
+#include "gui/MainWindow.h"
+#include "gui/SourceController.h"
 
 // Under Xvfb, Qt's accessibility bridge leaks a libdbus buffer at exit; not ours to fix.
 extern "C" const char* __lsan_default_suppressions() { return "leak:libdbus-1.so\n"; }
@@ -112,6 +117,28 @@ void writeDarkRecording(const std::string& dir, int width, int height, std::size
     ASSERT_TRUE(writer.write(f).ok());
   }
   ASSERT_TRUE(writer.close(count, 0).ok());
+}
+
+std::string openLive(gui::MainWindow& w, const std::string& uri, int frames, double timeoutS) {
+  gui::CameraPage& cam = w.camera();
+  cam.openSource(QString::fromStdString(uri));
+  if (waitFor([&] { return cam.framesShown() >= static_cast<uint64_t>(frames) && cam.isLive(); }, timeoutS)) return "";
+  return uri + ": " + std::to_string(cam.framesShown()) + " of " + std::to_string(frames) + " frames shown in " +
+         std::to_string(static_cast<int>(timeoutS)) + " s; " + w.lastError().toStdString();
+}
+
+std::string waitForAutoExposure(gui::MainWindow& w, double timeoutS, double peak) {
+  gui::CameraPage& cam = w.camera();
+  auto settled = [&] {
+    const gui::SourceSnapshot s = cam.controller().snapshot();
+    return s.autoExposure && s.autoExposureReport.state == capture::AutoExposureState::Converged &&
+           (peak <= 0.0 || std::abs(s.autoExposureReport.peak - peak) <= peak * 0.05);
+  };
+  if (waitFor(settled, timeoutS)) return "";
+  const gui::SourceSnapshot s = cam.controller().snapshot();
+  return std::string("auto exposure ") + (s.autoExposure ? "on" : "off") + ", state " +
+         std::string(capture::toString(s.autoExposureReport.state)) + ", peak " +
+         std::to_string(s.autoExposureReport.peak) + "; " + w.lastError().toStdString();
 }
 
 }  // namespace flame::test

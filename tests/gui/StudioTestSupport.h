@@ -15,6 +15,11 @@
 
 class QLineEdit;
 
+namespace flame::gui {
+class CameraPage;
+class MainWindow;
+}  // namespace flame::gui
+
 namespace flame::test {
 
 /// The longest event-loop stall a test accepts: the studio's goal (issue: "fails above 100 ms").
@@ -100,6 +105,14 @@ bool haveDemoCamera();
 
 /// Types `path` into a line edit and presses Enter, as a user opens a recording.
 void typePath(QLineEdit* field, const std::string& path);
+
+/// Opens `uri` on the studio's Camera page and waits until it shows `frames` live frames: "" then,
+/// else what the studio said, for ASSERT_EQ(openLive(...), "").
+std::string openLive(gui::MainWindow& w, const std::string& uri, int frames = 3, double timeoutS = 30.0);
+
+/// Waits until the Camera page's flame auto exposure is on and has converged, its peak within 5 %
+/// of `peak` when one is given: "" then, else its state, peak and the studio's last error.
+std::string waitForAutoExposure(gui::MainWindow& w, double timeoutS = 60.0, double peak = 0.0);
 
 /// A recording of `count` dark frames (level ~100 DN with noise) for the dark wizard.
 void writeDarkRecording(const std::string& dir, int width, int height, std::size_t count);

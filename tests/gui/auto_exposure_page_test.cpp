@@ -28,21 +28,14 @@ TEST(CameraPageAutoExposure, TheToggleConvergesOnTheDemoCameraHoldsAndShowsTheEx
   MainWindow w;
   w.show();
   CameraPage& cam = w.camera();
-  cam.openSource("fake:demo");
-  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 5; }, 30.0)) << w.lastError().toStdString();
+  ASSERT_EQ(test::openLive(w, "fake:demo", 5), "");
   ASSERT_DOUBLE_EQ(cam.controller().snapshot().info.exposureUs, capture::DemoCamera::kDefaultExposureUs);
   auto* toggle = test::widget<QCheckBox>(cam, "autoExposure");
   auto* status = test::widget<QLabel>(cam, "autoExposureStatus");
   ASSERT_TRUE(toggle && status);
   toggle->click();
   ASSERT_TRUE(toggle->isChecked());
-  auto converged = [&] {
-    const SourceSnapshot s = cam.controller().snapshot();
-    return s.autoExposure && s.autoExposureReport.state == capture::AutoExposureState::Converged;
-  };
-  ASSERT_TRUE(test::waitFor(converged, 60.0))
-      << "state " << capture::toString(cam.controller().snapshot().autoExposureReport.state) << "; "
-      << w.lastError().toStdString();
+  ASSERT_EQ(test::waitForAutoExposure(w), "");
   const SourceSnapshot at = cam.controller().snapshot();
   std::printf("studio: auto exposure converged after %llu frames at %.0f us, %.1f dB (peak %.3f)\n",
               static_cast<unsigned long long>(at.autoExposureReport.framesNeeded), at.info.exposureUs, at.info.gainDb,
@@ -79,29 +72,19 @@ TEST(CameraPageAutoExposure, TheTargetBoxSetsWhereTheFlamesPeakSettlesAndANewOne
   MainWindow w;
   w.show();
   CameraPage& cam = w.camera();
-  cam.openSource("fake:demo");
-  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 5; }, 30.0)) << w.lastError().toStdString();
+  ASSERT_EQ(test::openLive(w, "fake:demo", 5), "");
   auto* toggle = test::widget<QCheckBox>(cam, "autoExposure");
   auto* target = test::widget<QSpinBox>(cam, "autoExposureTarget");
   ASSERT_TRUE(toggle && target);
   EXPECT_EQ(target->value(), 85) << "the default is flamectl's --ae-target 0.85";
   target->setValue(60);
   toggle->click();
-  auto settledAt = [&](double want) {
-    const SourceSnapshot s = cam.controller().snapshot();
-    return s.autoExposure && s.autoExposureReport.state == capture::AutoExposureState::Converged &&
-           std::abs(s.autoExposureReport.peak - want) <= want * 0.05;
-  };
-  ASSERT_TRUE(test::waitFor([&] { return settledAt(0.60); }, 60.0))
-      << "state " << capture::toString(cam.controller().snapshot().autoExposureReport.state) << ", peak "
-      << cam.controller().snapshot().autoExposureReport.peak << "; " << w.lastError().toStdString();
+  ASSERT_EQ(test::waitForAutoExposure(w, 60.0, 0.60), "");
   const double at60 = cam.controller().snapshot().info.exposureUs;
   std::printf("studio: AE target 60 %%: %.0f us, peak %.3f\n", at60,
               cam.controller().snapshot().autoExposureReport.peak);
   target->setValue(80);
-  ASSERT_TRUE(test::waitFor([&] { return settledAt(0.80); }, 60.0))
-      << "state " << capture::toString(cam.controller().snapshot().autoExposureReport.state) << ", peak "
-      << cam.controller().snapshot().autoExposureReport.peak << "; " << w.lastError().toStdString();
+  ASSERT_EQ(test::waitForAutoExposure(w, 60.0, 0.80), "");
   const double at80 = cam.controller().snapshot().info.exposureUs;
   std::printf("studio: AE target 80 %%: %.0f us, peak %.3f\n", at80,
               cam.controller().snapshot().autoExposureReport.peak);

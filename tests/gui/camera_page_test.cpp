@@ -19,7 +19,6 @@
 #include "capture/AutoExposure.h"
 #include "capture/CaptureSource.h"
 #include "capture/RecordingReader.h"
-#include "capture/aravis/AravisSource.h"
 #include "gui/CameraPage.h"
 #include "gui/DisplayMapper.h"
 #include "gui/FrameView.h"
@@ -140,14 +139,12 @@ TEST(CameraPage, DemoCameraRecords300FramesWithoutStalling) {
 TEST(CameraPage, KeepIncompleteFramesDecidesWhatALossyCameraRecords) {
   test::LoopbackLock lock;
   test::ExternalFake fake(2);
-  ASSERT_TRUE(test::waitUntil([] { return capture::AravisSource::open("127.0.0.1").ok(); }, 10.0))
-      << test::kFakeTool << " did not come up";
+  ASSERT_EQ(fake.waitUntilUp(), "");
   const std::string scratch = test::scratchDir();
   MainWindow w;
   w.show();
   CameraPage& cam = w.camera();
-  cam.openSource("aravis:127.0.0.1");
-  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 3; }, 30.0)) << w.lastError().toStdString();
+  ASSERT_EQ(test::openLive(w, "aravis:127.0.0.1", 3), "");
   auto* keep = cam.findChild<QCheckBox*>("keepIncomplete");
   ASSERT_NE(keep, nullptr);
   EXPECT_TRUE(keep->isChecked()) << "keeping incomplete frames is the default";
@@ -514,14 +511,11 @@ TEST(CameraPage, TheTriggerButtonBringsOneFrameInSoftwareModeAndTheCountersCount
 TEST(CameraPage, TheTriggerButtonWorksOnTheExternalFakeCamera) {
   test::LoopbackLock lock;
   test::ExternalFake fake(0);
-  ASSERT_TRUE(test::waitUntil([] { return capture::AravisSource::open("127.0.0.1").ok(); }, 10.0))
-      << test::kFakeTool << " did not come up";
+  ASSERT_EQ(fake.waitUntilUp(), "");
   MainWindow w;
   w.show();
   CameraPage& cam = w.camera();
-  cam.openSource("aravis:127.0.0.1");
-  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 3 && cam.isLive(); }, 30.0))
-      << w.lastError().toStdString();
+  ASSERT_EQ(test::openLive(w, "aravis:127.0.0.1", 3), "");
   auto* mode = cam.findChild<QComboBox*>("triggerMode");
   auto* button = cam.findChild<QPushButton*>("softwareTrigger");
   auto* counters = cam.findChild<QLabel*>("counters");
@@ -549,20 +543,18 @@ TEST(CameraPage, TheTriggerButtonWorksOnTheExternalFakeCamera) {
 TEST(CameraPage, OnTheExternalFakeCameraBinningAutoExposureAndTakesWorkFromTheStudio) {
   test::LoopbackLock lock;
   test::ExternalFake fake(0);
-  ASSERT_TRUE(test::waitUntil([] { return capture::AravisSource::open("127.0.0.1").ok(); }, 10.0))
-      << test::kFakeTool << " did not come up";
+  ASSERT_EQ(fake.waitUntilUp(), "");
   const std::string scratch = test::scratchDir();
   MainWindow w;
   w.show();
   CameraPage& cam = w.camera();
-  cam.openSource("aravis:127.0.0.1");
+  ASSERT_EQ(test::openLive(w, "aravis:127.0.0.1", 3), "");
   auto* binning = cam.findChild<QComboBox*>("binning");
   auto* decimation = cam.findChild<QComboBox*>("decimation");
   auto* apply = cam.findChild<QPushButton*>("apply");
   auto* toggle = cam.findChild<QCheckBox*>("autoExposure");
   ASSERT_TRUE(binning && decimation && apply && toggle);
-  ASSERT_TRUE(test::waitFor([&] { return cam.framesShown() >= 3 && cam.isLive() && binning->isEnabled(); }, 30.0))
-      << w.lastError().toStdString();
+  ASSERT_TRUE(test::waitFor([&] { return binning->isEnabled(); }, 30.0)) << w.lastError().toStdString();
   const int width = cam.controller().snapshot().info.width, height = cam.controller().snapshot().info.height;
   EXPECT_FALSE(decimation->isEnabled()) << "the external fake has no DecimationHorizontal";
   EXPECT_NE(decimation->toolTip().indexOf("no DecimationHorizontal"), -1) << decimation->toolTip().toStdString();
@@ -579,13 +571,7 @@ TEST(CameraPage, OnTheExternalFakeCameraBinningAutoExposureAndTakesWorkFromTheSt
   EXPECT_EQ(binning->currentText(), "2x2");
 
   toggle->click();
-  auto converged = [&] {
-    const SourceSnapshot s = cam.controller().snapshot();
-    return s.autoExposure && s.autoExposureReport.state == capture::AutoExposureState::Converged;
-  };
-  ASSERT_TRUE(test::waitFor(converged, 60.0))
-      << "state " << capture::toString(cam.controller().snapshot().autoExposureReport.state) << "; "
-      << w.lastError().toStdString();
+  ASSERT_EQ(test::waitForAutoExposure(w), "");
   std::printf("studio on the external fake: auto exposure converged after %llu frames at %.0f us (peak %.3f)\n",
               static_cast<unsigned long long>(cam.controller().snapshot().autoExposureReport.framesNeeded),
               cam.controller().snapshot().info.exposureUs, cam.controller().snapshot().autoExposureReport.peak);

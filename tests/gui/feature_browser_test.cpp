@@ -16,7 +16,6 @@
 
 #include "StudioTestSupport.h"
 #include "capture/CaptureSource.h"
-#include "capture/aravis/AravisSource.h"
 #include "gui/CameraPage.h"
 #include "gui/FeatureBrowser.h"
 #include "gui/MainWindow.h"
@@ -62,6 +61,16 @@ void doubleClickValue(FeatureBrowser& browser, const QString& name) {
   QTest::mouseRelease(tree->viewport(), Qt::LeftButton, {}, cell.center());
 }
 
+/// Types `value` into a numeric feature's spin box, opened by a double-click, and presses Enter.
+void typeNumber(FeatureBrowser& browser, const char* name, const char* value) {
+  doubleClickValue(browser, name);
+  auto* spin = qobject_cast<QDoubleSpinBox*>(openEditor(browser));
+  ASSERT_NE(spin, nullptr) << "double-clicking " << name << " opened no spin box";
+  spin->selectAll();
+  QTest::keyClicks(spin, value);
+  QTest::keyClick(spin, Qt::Key_Return);
+}
+
 // The studio with the demo camera live on the Camera page, its feature tree filled (open()), or
 // arv-fake-gv-camera-0.8 in a process of its own (openExternal()).
 struct DemoPage {
@@ -75,8 +84,7 @@ struct DemoPage {
   void openExternal() {
     lock.emplace();
     fake.emplace(0);
-    ASSERT_TRUE(test::waitUntil([] { return capture::AravisSource::open("127.0.0.1").ok(); }, 10.0))
-        << test::kFakeTool << " did not come up";
+    ASSERT_EQ(fake->waitUntilUp(), "");
     show("aravis:127.0.0.1");
   }
   void show(const QString& source) {
@@ -215,12 +223,7 @@ TEST(FeatureBrowser, EditingAWritableFeatureChangesTheCameraAndShowsTheValueRead
   AnswerSpy answers(page);
   test::StallMeter stall;  // the camera's round trips happen on the control thread, never here
   // ExposureTimeAbs through its spin box: 10000 → 20000 µs.
-  doubleClickValue(b, "ExposureTimeAbs");
-  auto* spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
-  ASSERT_NE(spin, nullptr) << "double-clicking a float opened no spin box";
-  spin->selectAll();
-  QTest::keyClicks(spin, "20000");
-  QTest::keyClick(spin, Qt::Key_Return);
+  typeNumber(b, "ExposureTimeAbs", "20000");
   ASSERT_TRUE(test::waitFor([&] { return answers.count() >= 1; }, 30.0));
   EXPECT_TRUE(answers.at(0).at(1).toBool()) << answers.at(0).at(2).toString().toStdString();
   EXPECT_EQ(answers.at(0).at(2).toString().toStdString(), "20000");
@@ -231,12 +234,7 @@ TEST(FeatureBrowser, EditingAWritableFeatureChangesTheCameraAndShowsTheValueRead
   ASSERT_TRUE(test::waitFor([&] { return page.sourceFeature("ExposureTimeAbs")->value == "20000"; }, 10.0));
 
   // Width through its spin box: the live view's frames become 96 pixels wide.
-  doubleClickValue(b, "Width");
-  spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
-  ASSERT_NE(spin, nullptr);
-  spin->selectAll();
-  QTest::keyClicks(spin, "96");
-  QTest::keyClick(spin, Qt::Key_Return);
+  typeNumber(b, "Width", "96");
   ASSERT_TRUE(test::waitFor([&] { return answers.count() >= 2; }, 30.0));
   EXPECT_TRUE(answers.at(1).at(1).toBool()) << answers.at(1).at(2).toString().toStdString();
   EXPECT_EQ(text(b.item("Width"), FeatureBrowser::Value), "96");
@@ -273,12 +271,7 @@ TEST(FeatureBrowser, AnOutOfRangeValueIsRefusedNamingTheFeatureAndTheOldValueSta
   const std::string before = text(b.item("ExposureTimeAbs"), FeatureBrowser::Value);
   ASSERT_FALSE(before.empty());
   AnswerSpy answers(page);
-  doubleClickValue(b, "ExposureTimeAbs");
-  auto* spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
-  ASSERT_NE(spin, nullptr);
-  spin->selectAll();
-  QTest::keyClicks(spin, "5");  // below the camera's 10 µs
-  QTest::keyClick(spin, Qt::Key_Return);
+  typeNumber(b, "ExposureTimeAbs", "5");  // below the camera's 10 µs
   ASSERT_TRUE(test::waitFor([&] { return answers.count() >= 1; }, 30.0));
   EXPECT_FALSE(answers.at(0).at(1).toBool());
   ASSERT_GE(page.window->errorCount(), 1);
@@ -297,12 +290,7 @@ TEST(FeatureBrowser, AnOutOfRangeValueIsRefusedNamingTheFeatureAndTheOldValueSta
   page.window->activateWindow();
   ASSERT_TRUE(QTest::qWaitForWindowActive(page.window.get()));
   // An integer out of range too: Width 100000.
-  doubleClickValue(b, "Width");
-  spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
-  ASSERT_NE(spin, nullptr);
-  spin->selectAll();
-  QTest::keyClicks(spin, "100000");
-  QTest::keyClick(spin, Qt::Key_Return);
+  typeNumber(b, "Width", "100000");
   ASSERT_TRUE(test::waitFor([&] { return answers.count() >= 2; }, 30.0));
   EXPECT_FALSE(answers.at(1).at(1).toBool());
   EXPECT_NE(page.window->lastError().toStdString().find("Width: 100000 is out of range [1, 2048]"), std::string::npos)
@@ -453,12 +441,7 @@ TEST(FeatureBrowser, OnTheExternalFakeCameraTheTreeListsEditsReadsBackAndRefuses
   EXPECT_EQ(text(b.item("Width"), FeatureBrowser::Range), "[1, 2048]");
 
   AnswerSpy answers(page);
-  doubleClickValue(b, "Width");
-  auto* spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
-  ASSERT_NE(spin, nullptr);
-  spin->selectAll();
-  QTest::keyClicks(spin, "160");
-  QTest::keyClick(spin, Qt::Key_Return);
+  typeNumber(b, "Width", "160");
   ASSERT_TRUE(test::waitFor([&] { return answers.count() >= 1; }, 30.0));
   EXPECT_TRUE(answers.at(0).at(1).toBool()) << answers.at(0).at(2).toString().toStdString();
   EXPECT_EQ(text(b.item("Width"), FeatureBrowser::Value), "160");
@@ -467,12 +450,7 @@ TEST(FeatureBrowser, OnTheExternalFakeCameraTheTreeListsEditsReadsBackAndRefuses
       test::waitFor([&] { return page.cam().preview().latestRaw().image.cols == 160 && page.cam().isLive(); }, 30.0))
       << "the live view's frames are " << page.cam().preview().latestRaw().image.cols << " wide";
 
-  doubleClickValue(b, "Width");
-  spin = qobject_cast<QDoubleSpinBox*>(openEditor(b));
-  ASSERT_NE(spin, nullptr);
-  spin->selectAll();
-  QTest::keyClicks(spin, "100000");
-  QTest::keyClick(spin, Qt::Key_Return);
+  typeNumber(b, "Width", "100000");
   ASSERT_TRUE(test::waitFor([&] { return answers.count() >= 2; }, 30.0));
   EXPECT_FALSE(answers.at(1).at(1).toBool());
   const std::string error = page.window->lastError().toStdString();

@@ -71,6 +71,27 @@ class ExternalFake {
     }
   }
   pid_t pid() const { return pid_; }
+  /// Waits until the fake answers a GVCP request on 127.0.0.1:3956 (each waits 200 ms): "" once it
+  /// does, else what did not happen, for the test's assertion: ASSERT_EQ(fake.waitUntilUp(), "").
+  /// Nothing takes control of it, so it is free for what the test opens next.
+  std::string waitUntilUp(double timeoutS = 10.0) {
+    const std::string down = std::string(kFakeTool) + " did not answer on 127.0.0.1:3956 within " +
+                             std::to_string(static_cast<int>(timeoutS)) + " s";
+    auto client = capture::GvcpClient::open("127.0.0.1", 200);
+    if (!client) return down + " (" + client.error() + ")";
+    timeval start{}, now{};
+    gettimeofday(&start, nullptr);
+    do {
+      if (waitpid(pid_, nullptr, WNOHANG) == pid_) {
+        pid_ = -1;  // reaped
+        return std::string(kFakeTool) + " exited before it answered";
+      }
+      (void)client->read(capture::GvcpClient::kControlChannelPrivilege);
+      if (client->answered()) return "";
+      gettimeofday(&now, nullptr);
+    } while ((now.tv_sec - start.tv_sec) + (now.tv_usec - start.tv_usec) / 1e6 < timeoutS);
+    return down;
+  }
 
  private:
   pid_t pid_ = -1;

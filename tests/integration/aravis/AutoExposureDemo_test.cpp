@@ -333,8 +333,7 @@ TEST(AutoExposureDemo, FlamectlRecordOnTheExternalFakeConvergesAlthoughItsImageF
   if (!flame::test::haveProgram(flame::test::kFakeTool)) GTEST_SKIP() << flame::test::kFakeTool << " not installed";
   LoopbackLock lock;
   flame::test::ExternalFake fake(0);
-  ASSERT_TRUE(flame::test::waitUntil([] { return AravisSource::open("127.0.0.1").ok(); }, 10.0))
-      << flame::test::kFakeTool << " did not come up";
+  ASSERT_EQ(fake.waitUntilUp(), "");
   const std::string dir = scratchDir();
   auto peakOf = [](const std::string& out, double* exposureUs) {
     auto reader = RecordingReader::open(out);

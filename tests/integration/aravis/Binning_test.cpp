@@ -256,8 +256,7 @@ TEST(Binning, TheExternalFakeReadsBackBinningStreamsTheHalvedRegionAndHasNoDecim
   if (!flame::test::haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
   ExternalFake fake(0);
-  ASSERT_TRUE(flame::test::waitUntil([] { return AravisSource::open("127.0.0.1").ok(); }, 10.0))
-      << kFakeTool << " did not come up";
+  ASSERT_EQ(fake.waitUntilUp(), "");
   {
     auto opened = AravisSource::open("127.0.0.1");
     ASSERT_TRUE(opened.ok()) << opened.error();

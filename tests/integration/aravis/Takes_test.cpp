@@ -14,7 +14,6 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/RecordingReader.h"
-#include "capture/aravis/AravisSource.h"
 #include "support/GigeFakes.h"
 #include "support/Synthetic.h"
 #include "support/TestSupport.h"
@@ -56,8 +55,7 @@ TEST(AravisTakes, AnExternalCameraLostBetweenTakesStopsTheRunNamingTheTakeAndThe
   if (!flame::test::haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
   ExternalFake fake(0);
-  ASSERT_TRUE(flame::test::waitUntil([] { return AravisSource::open("127.0.0.1").ok(); }, 10.0))
-      << kFakeTool << " did not come up";
+  ASSERT_EQ(fake.waitUntilUp(), "");
   const std::string dir = flame::test::scratchDir();
   const std::string errFile = dir + "/err.txt";
   const std::string out = dir + "/ext.flrec";

@@ -12,7 +12,6 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/RecordingReader.h"
-#include "capture/aravis/AravisSource.h"
 #include "support/GigeFakes.h"
 #include "support/Synthetic.h"
 #include "support/TestSupport.h"
@@ -298,8 +297,7 @@ TEST(Triggers, TheExternalFakeCameraTakesSoftwareTriggersOverGvcpAndRefusesWhatI
   if (!flame::test::haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
   ExternalFake fake(0);
-  ASSERT_TRUE(flame::test::waitUntil([] { return AravisSource::open("127.0.0.1").ok(); }, 10.0))
-      << kFakeTool << " did not come up";
+  ASSERT_EQ(fake.waitUntilUp(), "");
   const std::string dir = flame::test::scratchDir();
   const std::string out = dir + "/external.flrec";
   auto r = runFlamectl({"record", "--source", "aravis:127.0.0.1", "--roi", "0,0,256,64", "--trigger", "software",
