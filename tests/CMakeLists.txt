@@ -66,6 +66,13 @@ function(flame_test_folder rel)
     if(TARGET flame_capture_aravis)  # the camera page's tests open the demo camera's classes directly
       target_link_libraries(${name}_tests PRIVATE flame_capture_aravis)
     endif()
+    # The studio lists the cameras when its window opens, which loads the libcamera module and, with
+    # it, LTTng's threads. Loaded by dlopen, their thread-local storage is dynamic, where
+    # LeakSanitizer's stop-the-world tracer has been seen to fault at exit after a passing test
+    # ("Tracer caught signal 11", google/sanitizers#1353). Linked here, it loads at start-up instead.
+    if(TARGET flame_capture_libcamera)
+      target_link_libraries(${name}_tests PRIVATE flame_capture_libcamera)
+    endif()
   endif()
   if(top STREQUAL "integration" OR top STREQUAL "gui")
     set(labels ${top})
