@@ -9,6 +9,7 @@ set(BENCH_FILES
     dark_apply_bench.cpp
     demo_bench.cpp
     fixtures_bench.cpp
+    ingest_bench.cpp
     learning_bench.cpp
     model_bench.cpp
     recording_bench.cpp
@@ -33,7 +34,7 @@ endforeach()
 target_compile_definitions(demo_bench PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
 add_dependencies(demo_bench flamectl)
 # So do the start-up and whole-command benches.
-foreach(b startup_bench commands_bench)
+foreach(b startup_bench commands_bench ingest_bench)
   target_compile_definitions(${b} PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
   add_dependencies(${b} flamectl)
 endforeach()
