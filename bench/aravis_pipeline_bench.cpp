@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/BenchSupport.h"
 #include "capture/Acquisition.h"
 #include "capture/aravis/AravisSource.h"
 #include "capture/aravis/DemoCamera.h"
@@ -137,11 +138,7 @@ double parseTheirs(const std::string& out) {
   return sum / static_cast<double>(rates.size() - 1);
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using flame::bench::median;
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ProcessRun.h"
+#include "bench/BenchSupport.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -59,10 +60,7 @@ std::uintmax_t folderBytes(const std::string& dir) {
   return n;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using flame::bench::median;
 
 }  // namespace
 

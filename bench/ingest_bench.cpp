@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "ProcessRun.h"
+#include "bench/BenchSupport.h"
 #include "core/curation/Curator.h"
 
 namespace fs = std::filesystem;
@@ -59,10 +60,7 @@ double plainReadCpuMs(const std::string& path) {
   return n < 0 ? -1 : processCpuMs() - t0;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using flame::bench::median;
 
 }  // namespace
 
@@ -72,8 +70,7 @@ int main() {
   const std::string rec = work + "/flame.flrec", darkRec = work + "/dark.flrec", dark = work + "/master.fldark";
   const std::string sel = work + "/selection.json";
   if (!fs::exists(dark)) {
-    std::printf("making the input: %d frames of 1000x1000 12-bit, and a master dark of the same sensor ...\n",
-                kFrames);
+    std::printf("making the input: %d frames of 1000x1000 12-bit, and a master dark of the same sensor ...\n", kFrames);
     if (!flamectl({"fixtures", "generate", "--kind", "steady", "--bit-depth", "12", "--size", "1000x1000", "--frames",
                    std::to_string(kFrames), "--sensor-seed", "7", "--out", rec, "--overwrite"}) ||
         !flamectl({"fixtures", "generate", "--kind", "dark", "--bit-depth", "12", "--size", "1000x1000", "--frames",

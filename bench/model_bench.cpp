@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "bench/BenchSupport.h"
 #include "core/model/FlameModel.h"
 #include "core/model/FrameStream.h"
 #include "core/model/Quality.h"
@@ -57,10 +58,7 @@ class CyclingStream : public FrameStream {
   std::size_t n_;
 };
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using flame::bench::median;
 
 }  // namespace
 

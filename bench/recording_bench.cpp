@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/BenchSupport.h"
 #include "capture/FramePool.h"
 #include "capture/RecordingReader.h"
 #include "capture/RecordingWriter.h"
@@ -29,10 +30,7 @@ using namespace flame::capture;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-static double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using flame::bench::median;
 
 int main(int argc, char** argv) {
   int frames = 150, runs = 6;

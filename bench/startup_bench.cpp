@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ProcessRun.h"
+#include "bench/BenchSupport.h"
 
 namespace fs = std::filesystem;
 
@@ -17,10 +18,7 @@ namespace {
 
 using bench::runProcess;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
+using flame::bench::median;
 
 struct Figure {
   double cpuMs, wallMs;

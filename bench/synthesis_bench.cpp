@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "bench/BenchSupport.h"
 #include "core/learning/Learner.h"
 #include "core/model/FlameModel.h"
 #include "core/model/FrameStream.h"
@@ -29,10 +30,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using flame::bench::median;
 
 struct Learned {
   model::FlameModel model;
