@@ -8,6 +8,7 @@ set(BENCH_FILES
     curation_bench.cpp
     dark_apply_bench.cpp
     demo_bench.cpp
+    export_bench.cpp
     fixtures_bench.cpp
     ingest_bench.cpp
     learning_bench.cpp
@@ -34,7 +35,7 @@ endforeach()
 target_compile_definitions(demo_bench PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
 add_dependencies(demo_bench flamectl)
 # So do the start-up and whole-command benches.
-foreach(b startup_bench commands_bench ingest_bench)
+foreach(b startup_bench commands_bench ingest_bench export_bench)
   target_compile_definitions(${b} PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
   add_dependencies(${b} flamectl)
 endforeach()
