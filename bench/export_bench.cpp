@@ -67,11 +67,19 @@ int main() {
   std::vector<double> flrecS;
   for (int repeat = 0; repeat < 3; ++repeat) {
     for (std::size_t p = 0; p < presets.size(); ++p) {
-      const double s = flamectl({"synth", "--model", model, "--frames", std::to_string(kFrames), "--preset",
-                                 presets[p], "--out", work + "/synth.mp4", "--overwrite"});
-      const double e = run({ffmpeg, "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s",
-                            "1000x1000", "-r", "40", "-i", raw, "-an", "-c:v", "libx264", "-preset", presets[p],
-                            "-pix_fmt", "yuv420p", work + "/encode.mp4"});
+      const double s = flamectl({"synth", "--model", model, "--frames", std::to_string(kFrames), "--preset", presets[p],
+                                 "--out", work + "/synth.mp4", "--overwrite"});
+      const double e = run({ffmpeg,     "-loglevel",
+                            "error",    "-y",
+                            "-f",       "rawvideo",
+                            "-pix_fmt", "rgb24",
+                            "-s",       "1000x1000",
+                            "-r",       "40",
+                            "-i",       raw,
+                            "-an",      "-c:v",
+                            "libx264",  "-preset",
+                            presets[p], "-pix_fmt",
+                            "yuv420p",  work + "/encode.mp4"});
       if (s < 0 || e < 0) return 1;
       synthS[p].push_back(s);
       encodeS[p].push_back(e);
