@@ -369,8 +369,9 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
   const double softwareTimeoutS = settings.triggerTimeoutS.value_or(RecordSettings::kDefaultTriggerTimeoutS);
   TriggerLedger ledger(softwareTimeoutS);
   // A line trigger with a timeout: the moment the last frame came (the start before the first).
-  const std::optional<double> lineTimeoutS =
-      si.trigger.mode == TriggerMode::External ? settings.triggerTimeoutS : std::nullopt;
+  // (A plain flag and value: GCC 12's -Wmaybe-uninitialized misreads an optional copied here.)
+  const bool lineTimeout = si.trigger.mode == TriggerMode::External && settings.triggerTimeoutS.has_value();
+  const double lineTimeoutS = lineTimeout ? *settings.triggerTimeoutS : 0.0;
   uint64_t producedAtLastFrame = 0;
   // The frames the camera produced since the recorder began: each answers a trigger (received,
   // whole or not, or lost on the way and counted as a transport or pipeline drop).
@@ -436,7 +437,7 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
     double wait = 0.1;
     if (limitS > 0 && !timeUp) wait = std::min(wait, limitS - seconds(now - t0));
     if (triggering) wait = std::min(wait, seconds(nextTrigger - now));
-    if (lineTimeoutS) wait = std::min(wait, *lineTimeoutS - seconds(now - lastFrameAt));
+    if (lineTimeout) wait = std::min(wait, lineTimeoutS - seconds(now - lastFrameAt));
     if (ledger.counts().pending > 0) wait = std::min(wait, seconds(ledger.nextDeadline() - now));
     if (wait > 0) gate.waitFor(wait);
     if (std::optional<Status> end = acq->ended(); end && !*end) {
@@ -472,14 +473,14 @@ Result<RecordSummary> record(CaptureSource& source, Acquisition* running, const 
       }
     }
     // A line trigger that went quiet for its timeout: the recording stops, whole, and says why.
-    if (lineTimeoutS) {
+    if (lineTimeout) {
       now = Clock::now();
       if (const uint64_t p = produced(); p != producedAtLastFrame) {
         producedAtLastFrame = p;
         lastFrameAt = now;
-      } else if (seconds(now - lastFrameAt) >= *lineTimeoutS) {
+      } else if (seconds(now - lastFrameAt) >= lineTimeoutS) {
         reason = kStopTriggerTimeout;
-        detail = "no frame on trigger " + si.trigger.describe() + " for " + formatNumber(*lineTimeoutS) + " s (" +
+        detail = "no frame on trigger " + si.trigger.describe() + " for " + formatNumber(lineTimeoutS) + " s (" +
                  std::to_string(producedAtLastFrame) + " before)";
         summary.ended = fail(si.uri + ": trigger timeout: " + detail);
         break;

@@ -116,11 +116,11 @@ std::string DemoCamera::genicamXml() {
                  std::to_string(findPixelFormat(name)->pfnc) + "</Value>\n\t\t</EnumEntry>\n";
     }
     entries += "\t\t<pValue>PixelFormatRegister</pValue>\n\t";
-    std::string xml = base.substr(0, begin) + entries + base.substr(end);
+    std::string patched = base.substr(0, begin) + entries + base.substr(end);
     // Decimation, which Aravis's fake lacks: registers of our own holding the factor minus one.
     const std::string category = "<pFeature>BinningVertical</pFeature>";
-    const std::size_t inCategory = xml.find(category);
-    const std::size_t binning = xml.find("<Integer Name=\"BinningHorizontal\"");
+    const std::size_t inCategory = patched.find(category);
+    const std::size_t binning = patched.find("<Integer Name=\"BinningHorizontal\"");
     if (inCategory == std::string::npos || binning == std::string::npos) return std::string();
     std::string nodes;
     for (const auto& [axis, address] : {std::pair<std::string, uint32_t>{"Horizontal", kDecimationHorizontalRegister},
@@ -137,10 +137,10 @@ std::string DemoCamera::genicamXml() {
                "</Address>\n\t\t<Length>4</Length>\n\t\t<AccessMode>RW</AccessMode>\n\t\t<pPort>Device</"
                "pPort>\n\t\t<Sign>Unsigned</Sign>\n\t\t<Endianess>BigEndian</Endianess>\n\t</IntReg>\n\n\t";
     }
-    xml.insert(binning, nodes);
-    xml.insert(inCategory + category.size(),
-               "\n\t\t<pFeature>DecimationHorizontal</pFeature>\n\t\t<pFeature>DecimationVertical</pFeature>");
-    return xml;
+    patched.insert(binning, nodes);
+    patched.insert(inCategory + category.size(),
+                   "\n\t\t<pFeature>DecimationHorizontal</pFeature>\n\t\t<pFeature>DecimationVertical</pFeature>");
+    return patched;
   }();
   return xml;
 }
