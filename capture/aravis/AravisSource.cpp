@@ -272,6 +272,35 @@ struct AravisSource::Impl {
     self->priorityNote = note;
   }
 
+  // A camera on a loopback address is a process on this host (arv-fake-gv-camera-0.8, the demo
+  // camera): no wire limits its packets, and it cannot negotiate them (Aravis's fake has no
+  // GevSCPSFireTestPacket, so arv_camera_gv_auto_packet_size keeps its 1400 bytes). At 1400 bytes a
+  // 1000x1000 Mono16 frame is 1,430 datagrams, each waking the real-time stream thread, which then
+  // preempts the camera's own sending thread: with one core busy, the camera sent 20 of its 40
+  // frames a second, with consecutive ids (docs/performance.md). So the largest packet the camera
+  // allows instead, on loopback only. Control thread, at open.
+  void useLargestLoopbackPacket() {
+    GError* err = nullptr;
+    gint64 lo = 0, hi = 0;
+    arv_device_get_integer_feature_bounds(device, "GevSCPSPacketSize", &lo, &hi, &err);
+    if (!answered(err, "reading the packet-size range")) return;
+    const gint64 inc =
+        std::max<gint64>(1, arv_device_get_integer_feature_increment(device, "GevSCPSPacketSize", nullptr));
+    // 65,500: an IPv4 datagram's limit (the packet size counts the IP and UDP headers) with room to spare.
+    const gint64 top = std::min<gint64>(hi, 65500);
+    const gint64 target = top < lo ? 0 : lo + (top - lo) / inc * inc;
+    const guint current = arv_camera_gv_get_packet_size(camera, &err);
+    if (!answered(err, "reading the packet size") || target <= static_cast<gint64>(current)) return;
+    arv_camera_gv_set_packet_size(camera, static_cast<gint>(target), &err);
+    if (isTimeout(err)) {
+      answered(err, "setting the packet size");
+      return;
+    }
+    if (err != nullptr)
+      std::cerr << "flame: " << uri << ": packet size " << target << " refused (" << takeMessage(err) << "), keeping "
+                << current << " bytes\n";
+  }
+
   AravisTransportStats readTransport() const {
     AravisTransportStats t;
     if (stream == nullptr) return lastTransport;
@@ -672,6 +701,8 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
                 << arv_camera_gv_get_packet_size(d.camera, nullptr) << " bytes\n";
     }
     (void)packet;
+    if (loopback) d.useLargestLoopbackPacket();
+    if (!d.unanswered.empty()) return d.stoppedAnswering();
     d.controlLostHandler = g_signal_connect(d.device, "control-lost", G_CALLBACK(Impl::onControlLost), &d);
   }
   // Free-run unless told otherwise: a camera left in trigger mode by another program would
@@ -1430,6 +1461,11 @@ AravisTransportStats AravisSource::transportStats() const {
   t.failedBuffersDropped = impl_->failedDropped.load();
   t.failedBuffersSeen = impl_->failedSeen.load();
   return t;
+}
+
+unsigned AravisSource::packetSize() const {
+  if (!impl_->gv || impl_->camera == nullptr) return 0;
+  return arv_camera_gv_get_packet_size(impl_->camera, nullptr);
 }
 
 std::string AravisSource::priorityNote() const {

@@ -63,8 +63,9 @@ struct AravisTransportStats {
 /// ArvBuffers; our own delivery thread pops each buffer, unpacks it into a FramePool frame, pushes
 /// the ArvBuffer back and calls the FrameHandler. Exposure and gain may be set while streaming;
 /// ROI, pixel format and trigger mode only while stopped. GigE: automatic packet size, socket
-/// buffer AUTO, packet resend on; the packet-socket receiver is disabled for loopback cameras (as
-/// root it would receive nothing there). Camera lost (control channel gone, or no frame for
+/// buffer AUTO, packet resend on; for loopback cameras (a camera process on this host) the largest
+/// packet the camera allows, and the packet-socket receiver disabled (as root it would receive
+/// nothing there). Camera lost (control channel gone, or no frame for
 /// lostAfterS while free-running) ends the stream with an Error naming the camera.
 class AravisSource : public CaptureSource {
  public:
@@ -103,6 +104,9 @@ class AravisSource : public CaptureSource {
   SourceStats stats() const override;
 
   AravisTransportStats transportStats() const;
+  /// GigE: the stream packet size in bytes (GevSCPSPacketSize, read from the camera); 0 otherwise.
+  /// A camera on a loopback address gets the largest it allows (see open()).
+  unsigned packetSize() const;
   /// How the stream thread's priority was raised, or why it could not be ("" before the first start).
   std::string priorityNote() const;
   TriggerMode triggerMode() const;

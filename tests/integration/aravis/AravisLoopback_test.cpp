@@ -332,6 +332,55 @@ TEST(AravisLoopback, ExternalFakeWithPacketLossDeliversIncompleteFramesWhenAsked
   EXPECT_EQ(stats.droppedTransport, t.idGapFrames);
 }
 
+// #18: at the fake's own 1400 bytes a 1000x1000 Mono16 frame was 1,430 datagrams, each waking the
+// real-time stream thread, which preempted the camera's sender: with one core busy the camera sent
+// 20 frames a second for 40 asked. A loopback camera now streams in the largest packet it allows
+// (bench/live_rate_bench measures the rate; here, the setting and whole frames in it).
+TEST(AravisLoopback, ALoopbackCameraStreamsInTheLargestPacketItAllowsAndFramesArriveWhole) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake fake(0);
+  flame::test::GvcpClient gvcp;
+  constexpr uint32_t kPacketSizeRegister = 0x0D04;  // GevSCPSPacketSize, stream channel 0 (low 16 bits)
+  AravisOptions aravis;
+  aravis.uri = "aravis:127.0.0.1";
+  std::string error;
+  {
+    auto source = openExternal(aravis, &error);
+    ASSERT_TRUE(source) << error;
+    const std::optional<uint32_t> reg = gvcp.read(kPacketSizeRegister);
+    ASSERT_TRUE(reg.has_value());
+    std::cout << "packet size on the external fake: " << source->packetSize() << " bytes\n";
+    // The camera holds what the source reports, and it is more than the fake's own 1400 (which
+    // auto packet size kept: the fake has no test packet), within the fake's 16404.
+    EXPECT_EQ(*reg & 0xFFFF, source->packetSize());
+    EXPECT_GT(source->packetSize(), 1400u);
+    EXPECT_LE(source->packetSize(), 16404u);
+    const std::string dir = scratchDir();
+    RecordSettings settings;
+    settings.source = aravis.uri;
+    settings.out = dir + "/big-packets.flrec";
+    settings.frames = 20;
+    settings.pixelFormat = "Mono16";
+    settings.roi = Roi{0, 0, 1000, 1000};
+    auto summary = record(*source, nullptr, settings);
+    ASSERT_TRUE(summary.ok()) << summary.error();
+    EXPECT_TRUE(summary->ended.ok()) << summary->ended.error();
+    EXPECT_EQ(summary->written, 20u);
+    EXPECT_EQ(summary->incomplete, 0u);
+    EXPECT_EQ(summary->dropped(), 0u);
+    auto reader = RecordingReader::open(settings.out);
+    ASSERT_TRUE(reader.ok()) << reader.error();
+    ASSERT_EQ((*reader)->frames().size(), 20u);
+    EXPECT_TRUE(consecutive(recordedIds(settings.out)));
+    for (const FrameRecord& f : (*reader)->frames()) EXPECT_EQ(f.info.status, FrameStatus::Complete);
+    Frame last;
+    ASSERT_TRUE((*reader)->read(19, last).ok());
+    EXPECT_EQ(last.image.cols, 1000);
+    EXPECT_EQ(last.image.rows, 1000);
+  }
+}
+
 TEST(AravisLoopback, KillingTheExternalCameraEndsFlamectlRecordWithin3sNamingTheCamera) {
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
