@@ -10,6 +10,7 @@ set(BENCH_FILES
     demo_bench.cpp
     fixtures_bench.cpp
     learning_bench.cpp
+    live_rate_bench.cpp
     model_bench.cpp
     recording_bench.cpp
     startup_bench.cpp
@@ -32,8 +33,8 @@ endforeach()
 # The demo bench times the flamectl a user runs, as a whole process.
 target_compile_definitions(demo_bench PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
 add_dependencies(demo_bench flamectl)
-# So do the start-up and whole-command benches.
-foreach(b startup_bench commands_bench)
+# So do the start-up, whole-command and live-rate benches.
+foreach(b startup_bench commands_bench live_rate_bench)
   target_compile_definitions(${b} PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
   add_dependencies(${b} flamectl)
 endforeach()
