@@ -136,8 +136,8 @@ struct Ours {
   bool ok = false;
   double fps = 0.0;  // the rate the frames arrived at, by the camera's clock (recording.json fps_measured)
   uint64_t received = 0, dropped = 0;
-  bool warned = false;         // flamectl: the below-95 % warning on stderr
-  double asked = 0.0;          // recording.json: fps, the rate asked for
+  bool warned = false;  // flamectl: the below-95 % warning on stderr
+  double asked = 0.0;   // recording.json: fps, the rate asked for
   // The studio's path: the live analysis and the preview.
   uint64_t analysed = 0, analysisDrops = 0, previewShown = 0;
   bool rateShort = false;  // RecordSummary::rateShort(): what flamectl's warning says
@@ -153,8 +153,9 @@ void readRecordingJson(const std::string& dir, Ours& o) {
     o.dropped = j.value("frames_dropped", uint64_t{0});
     o.asked = j.value("fps", 0.0);
     o.ok = o.fps > 0 && o.received >= static_cast<uint64_t>(kFrames);
-    if (!o.ok) o.error = dir + "/recording.json: " + std::to_string(o.received) + " frames, fps_measured " +
-                         std::to_string(o.fps);
+    if (!o.ok)
+      o.error =
+          dir + "/recording.json: " + std::to_string(o.received) + " frames, fps_measured " + std::to_string(o.fps);
   } catch (const std::exception& e) {
     o.error = dir + "/recording.json: " + e.what();
   }
