@@ -12,6 +12,7 @@ set(BENCH_FILES
     fixtures_bench.cpp
     ingest_bench.cpp
     learning_bench.cpp
+    live_rate_bench.cpp
     model_bench.cpp
     recording_bench.cpp
     startup_bench.cpp
@@ -34,8 +35,8 @@ endforeach()
 # The demo bench times the flamectl a user runs, as a whole process.
 target_compile_definitions(demo_bench PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
 add_dependencies(demo_bench flamectl)
-# So do the start-up and whole-command benches.
-foreach(b startup_bench commands_bench ingest_bench export_bench)
+# So do the start-up, whole-command, ingest, export and live-rate benches.
+foreach(b startup_bench commands_bench ingest_bench export_bench live_rate_bench)
   target_compile_definitions(${b} PRIVATE FLAMECTL_PATH="$<TARGET_FILE:flamectl>")
   add_dependencies(${b} flamectl)
 endforeach()
