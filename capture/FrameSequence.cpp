@@ -69,6 +69,19 @@ void fillInfo(Frame& out, std::size_t index, int bitDepth, double fps) {
   out.info.deviceTimestampNs = fps > 0 ? static_cast<int64_t>(static_cast<double>(index) * 1e9 / fps) : 0;
 }
 
+/// A decoded colour image (8-bit, 3 or 4 channels) as 8-bit BGR of the sequence's size.
+Status toBgr(const cv::Mat& in, int width, int height, const std::string& where, cv::Mat& bgr) {
+  if (in.cols != width || in.rows != height)
+    return fail(where + ": is " + std::to_string(in.cols) + "x" + std::to_string(in.rows) + ", the first frame is " +
+                std::to_string(width) + "x" + std::to_string(height));
+  if (in.depth() != CV_8U || in.channels() < 3) return fail(where + ": not an 8-bit colour image");
+  if (in.channels() == 4)
+    cv::cvtColor(in, bgr, cv::COLOR_BGRA2BGR);
+  else
+    in.copyTo(bgr);
+  return {};
+}
+
 bool isDigit(char c) { return c >= '0' && c <= '9'; }
 
 /// Natural comparison: <0, 0 (the same, up to zeros leading a number) or >0.
@@ -152,9 +165,18 @@ class FolderSequence : public FrameSequence {
     s->width_ = first.cols;
     s->height_ = first.rows;
     s->depth_ = depthFor(first, options.bitDepth);
+    s->colour_ = first.channels() >= 3 && first.depth() == CV_8U;
     return std::unique_ptr<FrameSequence>(std::move(s));
   }
   std::size_t size() const override { return files_.size(); }
+  bool hasColour() const override { return colour_; }
+  Status readColour(std::size_t index, cv::Mat& bgr) override {
+    if (!colour_) return FrameSequence::readColour(index, bgr);
+    if (index >= files_.size()) return fail(dir_ + ": image " + std::to_string(index) + " does not exist");
+    cv::Mat raw;
+    FLAME_TRY(load(index, raw));
+    return toBgr(raw, width_, height_, files_[index], bgr);
+  }
   int width() const override { return width_; }
   int height() const override { return height_; }
   int bitDepth() const override { return depth_; }
@@ -198,6 +220,7 @@ class FolderSequence : public FrameSequence {
   std::string dir_;
   std::vector<std::string> files_;
   int width_ = 0, height_ = 0, depth_ = 12;
+  bool colour_ = false;
 };
 
 class VideoSequence : public FrameSequence {
@@ -222,6 +245,7 @@ class VideoSequence : public FrameSequence {
     s->width_ = first.cols;
     s->height_ = first.rows;
     s->depth_ = depthFor(first, options.bitDepth);
+    s->colour_ = first.channels() >= 3 && first.depth() == CV_8U;
     // Count frames by decoding once: container frame counts are estimates.
     std::size_t n = 1;
     cv::Mat tmp;
@@ -245,9 +269,25 @@ class VideoSequence : public FrameSequence {
   double fps() const override { return fps_; }
   std::string path() const override { return path_; }
   Status read(std::size_t index, Frame& out) override {
+    FLAME_TRY(decode(index));
+    toFrameImage(raw_, depth_, out.image);
+    fillInfo(out, index, depth_, fps_);
+    return {};
+  }
+  bool hasColour() const override { return colour_; }
+  Status readColour(std::size_t index, cv::Mat& bgr) override {
+    if (!colour_) return FrameSequence::readColour(index, bgr);
+    FLAME_TRY(decode(index));
+    return toBgr(raw_, width_, height_, path_ + ": frame " + std::to_string(index), bgr);
+  }
+
+ private:
+  /// Decodes frame `index` into raw_.
+  Status decode(std::size_t index) {
     if (index >= count_)
       return fail(path_ + ": frame " + std::to_string(index) + " does not exist (" + std::to_string(count_) +
                   " frames)");
+    if (index + 1 == next_ && !raw_.empty()) return {};  // just decoded (read() then readColour())
     if (index != next_) {
       // Seeking in compressed video is inexact: reopen and decode forward to the frame.
       if (index < next_) {
@@ -262,21 +302,23 @@ class VideoSequence : public FrameSequence {
     }
     if (!cap_->read(raw_)) return fail(path_ + ": cannot decode frame " + std::to_string(index));
     ++next_;
-    toFrameImage(raw_, depth_, out.image);
-    fillInfo(out, index, depth_, fps_);
     return {};
   }
 
- private:
   std::string path_;
   std::unique_ptr<VideoDecoder> cap_;
   cv::Mat raw_;
   std::size_t count_ = 0, next_ = 0;
   int width_ = 0, height_ = 0, depth_ = 12;
   double fps_ = 0;
+  bool colour_ = false;
 };
 
 }  // namespace
+
+Status FrameSequence::readColour(std::size_t, cv::Mat&) {
+  return fail(path() + ": has no colour (its frames are grey)");
+}
 
 Result<std::vector<std::string>> naturalOrder(std::vector<std::string> names, const std::string& folder) {
   std::sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {

@@ -32,6 +32,12 @@ class FrameSequence {
 
   /// Reads frame `index` into `out` (out.image is reused when it has the right size and type).
   virtual Status read(std::size_t index, Frame& out) = 0;
+  /// Whether the frames are colour (a colour video or a folder of colour images): read() gives
+  /// their luminance, readColour() the colour itself.
+  virtual bool hasColour() const { return false; }
+  /// Frame `index` as decoded, 8-bit BGR (OpenCV's order): what read() turned to luminance. An
+  /// error naming the file for a sequence without colour.
+  virtual Status readColour(std::size_t index, cv::Mat& bgr);
 
   /// Opens any supported input: NAME.flrec/, a (Big)TIFF stack, a folder of 16-bit PNG/TIFF
   /// images (in natural order of their names: naturalOrder), or a video OpenCV can decode.

@@ -26,8 +26,8 @@ flame_core_module(learning
                   PUBLIC_DEPS flame_capture Eigen3::Eigen
                   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 flame_core_module(model
-                  SOURCES CubicSpline.cpp FitSession.cpp FlameModel.cpp FrameConditioner.cpp FrameStream.cpp
-                          HeldOut.cpp LearnSession.cpp ModelFile.cpp ModelInput.cpp ModelOptions.cpp Quality.cpp
+                  SOURCES ColourTransfer.cpp CubicSpline.cpp FitSession.cpp FlameModel.cpp FrameConditioner.cpp
+                          FrameStream.cpp HeldOut.cpp LearnSession.cpp ModelFile.cpp ModelInput.cpp ModelOptions.cpp Quality.cpp
                           Reconstructor.cpp ReportSession.cpp SequenceFrameStream.cpp ShapeEstimator.cpp
                           ShapeRefiner.cpp ShapeWarp.cpp
                   PUBLIC_DEPS flame_capture flame_calibration flame_core_curation flame_core_learning opencv_core Eigen3::Eigen

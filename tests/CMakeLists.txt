@@ -129,6 +129,7 @@ endif()
 flame_test_folder(capture/v4l2 FakeV4l2Device.cpp V4l2RealDevice_test.cpp V4l2Source_test.cpp)
 flame_test_folder(cli
     auto_exposure_cli_test.cpp
+    colour_cli_test.cpp
     curate_cli_test.cpp
     damaged_corpus_test.cpp
     dark_cli_test.cpp
@@ -157,6 +158,7 @@ flame_test_folder(core/learning
     TimeSeries_test.cpp
 )
 flame_test_folder(core/model
+    colour_transfer_test.cpp
     flame_model_test.cpp
     learn_session_test.cpp
     model_file_test.cpp

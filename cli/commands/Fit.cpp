@@ -74,6 +74,9 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
     return cli::reportError(e, usage ? cli::kUsageError : 1);
   }
   if (!fit->skippedNote.empty()) std::fprintf(stderr, "flamectl: warning: %s\n", fit->skippedNote.c_str());
+  // A colour input whose colour could not be learned: said, and the model is saved without it.
+  if (!fit->colourNote.empty() && !fit->model.colour())
+    std::fprintf(stderr, "flamectl: warning: %s\n", fit->colourNote.c_str());
   const FlameModel* model = &fit->model;
   const std::size_t n = fit->frames;
   const std::optional<HeldOutComparison>& heldOut = fit->heldOut;
@@ -94,7 +97,8 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
                         {"roi", model->source().roi.empty() ? std::string() : model->source().roi.toString()},
                         {"mask", model->source().mask},
                         {"background", model->source().background},
-                        {"held_out", heldOut ? heldOut->toJson() : nlohmann::json(nullptr)}};
+                        {"held_out", heldOut ? heldOut->toJson() : nlohmann::json(nullptr)},
+                        {"colour", model->colour() ? model->colour()->toJson() : nlohmann::json(nullptr)}};
     std::cout << j.dump(2) << "\n";
   } else if (!g.quiet) {
     std::printf("fitted %zu frames (%llu..%llu) of %s%s\n", n,
@@ -114,6 +118,7 @@ int runFit(const FitArgs& a, const cli::GlobalOptions& g) {
     std::printf("  base (%.1f, %.1f), axis (%.3f, %.3f), height %.1f px mean (%.1f..%.1f)\n", model->pose().base.x,
                 model->pose().base.y, model->pose().axis.x, model->pose().axis.y, X.col(0).mean(), X.col(0).minCoeff(),
                 X.col(0).maxCoeff());
+    if (model->colour()) std::printf("  %s\n", fit->colourNote.c_str());
     if (heldOut) std::printf("%s", heldOut->table().c_str());
     std::printf("  written to %s\n", a.out.c_str());
   }
@@ -124,7 +129,10 @@ const bool registered = cli::registerCommand(
     {"fit", "Fit the flame model (shape from moments, refined against each frame, + eigenflames) to a recording", 60,
      [](CLI::App& app, const cli::GlobalOptions& g) -> std::function<int()> {
        auto a = std::make_shared<FitArgs>();
-       app.add_option("--in", a->in, "Recording (.flrec, TIFF stack, image folder or video)")->required();
+       app.add_option("--in", a->in,
+                      "Recording (.flrec, TIFF stack, image folder or video); from a colour video or image folder "
+                      "the colour transfer is learned too (docs/synthesis.md)")
+           ->required();
        app.add_option("--selection", a->selection,
                       "Selection file from flamectl curate: fit its selected run (without it: every frame frames.jsonl "
                       "marks complete)");

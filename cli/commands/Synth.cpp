@@ -21,8 +21,9 @@ namespace {
 /// --display's help, shared by synth and sidebyside.
 constexpr const char* kDisplayHelp =
     "How intensities map to the colour map: auto (the fitted flame's robust peak at full scale, as the "
-    "studio shows it), absolute (0 to the full 2^bits - 1), or MIN,MAX in digital numbers; recorded in the "
-    "MP4's comment tag or the PNG folder's display.json. A .flrec keeps the raw 16-bit values";
+    "studio shows it; absolute with the learned colour, which was fitted on absolute intensities), absolute "
+    "(0 to the full 2^bits - 1), or MIN,MAX in digital numbers; recorded in the MP4's comment tag or the PNG "
+    "folder's display.json. A .flrec keeps the raw 16-bit values";
 
 struct SynthArgs {
   std::string model, wind, blend, display = "auto";
@@ -30,7 +31,7 @@ struct SynthArgs {
 };
 
 struct InputArgs {
-  std::string model, recording, selection, dark, roi, out, colormap = "flame", display = "auto", plots, report;
+  std::string model, recording, selection, dark, roi, out, colormap, display = "auto", plots, report;
   uint64_t frames = 0, seed = 1;
   bool json = false, overwrite = false, strict = false;
   std::string preset = "veryfast";
@@ -38,11 +39,21 @@ struct InputArgs {
 
 Result<model::FlameModel> loadModel(const std::string& path) { return model::ModelFile::load(path); }
 
-/// The file a --colormap names, or "" for a built-in colour map.
-std::string colormapFile(const std::string& spec) {
-  const auto names = synthesis::Colormap::names();
-  return std::find(names.begin(), names.end(), spec) == names.end() ? spec : std::string();
+/// The file a --colormap names, or "" for the learned colour or a built-in colour map.
+std::string colormapFile(const std::string& spec) { return synthesis::colourSpecIsFile(spec) ? spec : std::string(); }
+
+/// A --colormap that names a map or a LUT file is checked before anything is read ("" and
+/// "learned" are the model's, checked once it is loaded).
+Status checkColormap(const std::string& spec) {
+  if (spec.empty() || spec == "learned") return {};
+  if (auto cm = synthesis::Colormap::fromSpec(spec); !cm) return Error{cm.error()};
+  return {};
 }
+
+/// --colormap's help, shared by synth and sidebyside.
+constexpr const char* kColormapHelp =
+    "learned (the colour transfer the model learned from a colour input), flame, gray, ice, or a LUT file "
+    "(docs/synthesis.md). Default: learned when the model has one, else flame";
 
 /// A LUT file's error, naming the option (a built-in name's error names it already).
 std::string colormapError(const std::string& e) { return e.rfind("--colormap", 0) == 0 ? e : "--colormap: " + e; }
@@ -68,8 +79,7 @@ int runSynth(SynthArgs& a, const GlobalOptions& g) {
   if (!display) return reportError(display.error(), kUsageError);
   a.job.display = *display;
   if (Status st = a.job.check(); !st) return reportError(st.error(), kUsageError);
-  if (auto cm = synthesis::Colormap::fromSpec(a.job.colormap); !cm)
-    return reportError(colormapError(cm.error()), kUsageError);
+  if (Status cm = checkColormap(a.job.colormap); !cm) return reportError(colormapError(cm.error()), kUsageError);
   std::string otherPath;
   double weight = 0;
   if (!a.blend.empty()) {
@@ -107,8 +117,7 @@ int runSynth(SynthArgs& a, const GlobalOptions& g) {
 int runSideBySide(const InputArgs& a, const GlobalOptions& g) {
   auto display = synthesis::DisplayMapping::parse(a.display);
   if (!display) return reportError(display.error(), kUsageError);
-  if (auto cm = synthesis::Colormap::fromSpec(a.colormap); !cm)
-    return reportError(colormapError(cm.error()), kUsageError);
+  if (Status cm = checkColormap(a.colormap); !cm) return reportError(colormapError(cm.error()), kUsageError);
   auto spec = inputSpec(a);
   if (!spec) return reportError(spec.error(), kUsageError);
   if (int rc = checkOutput("--out", a.out, synthesis::FrameOutput::outputKindOf(a.out), a.overwrite,
@@ -198,8 +207,7 @@ const bool synthRegistered = registerCommand(
        app.add_option("--intensity-scale", j.manipulation.intensityScale, "Multiply the brightness")
            ->capture_default_str();
        app.add_option("--scale", j.manipulation.scale, "Multiply the whole flame's size")->capture_default_str();
-       app.add_option("--colormap", j.colormap, "flame, gray, ice, or a LUT file (docs/synthesis.md)")
-           ->capture_default_str();
+       app.add_option("--colormap", j.colormap, kColormapHelp);
        app.add_option("--display", a->display, kDisplayHelp)->capture_default_str();
        app.add_option("--blend", a->blend, "Blend with OTHER.flmodel:W (weight W in [0, 1])");
        app.add_option("--fps", j.fps, "Frame rate of the output (default: the model's)");
@@ -217,7 +225,7 @@ const bool sbsRegistered = registerCommand(
        addInputOptions(app, *a);
        app.add_option("--out", a->out, "OUT.mp4 or a folder of PNGs")->required();
        app.add_option("--frames", a->frames, "At most this many frames (default: every input frame)");
-       app.add_option("--colormap", a->colormap, "flame, gray, ice, or a LUT file")->capture_default_str();
+       app.add_option("--colormap", a->colormap, kColormapHelp);
        app.add_option("--display", a->display, kDisplayHelp)->capture_default_str();
        app.add_option("--preset", a->preset, "x264 preset for MP4")->capture_default_str();
        app.add_flag("--overwrite", a->overwrite, "Replace an existing video or PNG folder (anything else is refused)");

@@ -1,6 +1,8 @@
 // FitSession: ModelInput → FlameModel::fit → Reconstructor (quality) → compareHeldOut → ModelFile::save.
 #include "core/model/FitSession.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <optional>
 #include <vector>
 
@@ -147,6 +149,42 @@ Result<FitResult> FitSession::run(const StepCallback& progress, const std::atomi
     if (!c) return std::move(c).takeError();
     out.heldOut = *c;
     if (progress) progress({stage, stages, all.size() - n, all.size() - n});
+  }
+  // The colour transfer, when the frames are colour: their intensities as the fit saw them,
+  // paired with the colour of the same pixels.
+  capture::FrameSequence& sequence = input->stream->sequence();
+  if (sequence.hasColour()) {
+    ColourTransferFit colour(out.model.bitDepth());
+    const cv::Rect box = input->conditioner.roi().empty()
+                             ? cv::Rect(0, 0, sequence.width(), sequence.height())
+                             : cv::Rect(input->conditioner.roi().x, input->conditioner.roi().y,
+                                        input->conditioner.roi().width, input->conditioner.roi().height);
+    const cv::Mat mask = input->conditioner.mask().empty() ? cv::Mat() : input->conditioner.mask()(box);
+    const std::size_t count = std::min(n, kColourFrames);
+    capture::Frame raw;
+    cv::Mat conditioned, bgr;
+    for (std::size_t k = 0; k < count; ++k) {
+      if (cancelled(cancel)) return fail(all.name() + ": fit cancelled");
+      const std::size_t i = count > 1 ? k * (n - 1) / (count - 1) : 0;
+      FLAME_TRY(fitted.read(i, raw));
+      FLAME_TRY(input->conditioner.apply(raw, conditioned));
+      FLAME_TRY(sequence.readColour(input->stream->first() + (whole ? whole->baseIndex(i) : i), bgr));
+      colour.add(conditioned, raw.image(box), bgr(box), mask);
+    }
+    auto transfer = colour.finish(r.input.recording);
+    if (transfer) {
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "colour learned from %zu frames: %llu flame pixels (%llu clipped; %llu left out under a "
+                    "subtracted background), RMS error %.1f of 255 on them",
+                    count, static_cast<unsigned long long>(transfer->flamePixels),
+                    static_cast<unsigned long long>(transfer->clippedPixels),
+                    static_cast<unsigned long long>(transfer->backgroundPixels), transfer->rmsErrorRgb);
+      out.colourNote = line;
+      out.model.colour() = std::move(*transfer);
+    } else {
+      out.colourNote = transfer.error();
+    }
   }
   if (!r.out.empty()) FLAME_TRY(ModelFile::save(out.model, r.out, r.overwrite));
   return out;

@@ -39,15 +39,24 @@ struct FitResult {
   /// out of the fit: how many, by status, and one line saying so ("" when none was).
   std::size_t skippedIncomplete = 0, skippedCorrupt = 0;
   std::string skippedNote;
+  /// The colour transfer: for a colour input (a colour video or image folder) one line saying what
+  /// was learned and its error, stored as model.colour(); for one whose frames are grey, or too
+  /// dark to learn from, "no colour was learned: …" and no transfer; "" for a grey recording.
+  std::string colourNote;
 };
 
 /// COLMAP's controller for the fit: flamectl runs it on its own thread, the studio on a worker
 /// (without a selection it fits only the recording's whole frames: FitResult::skippedNote)
 /// with the callback feeding its progress bar. Stages: the fit's passes
 /// (FlameModel::fitPasses), then one for the quality and one for the held-out comparison when
-/// asked. Cancel stops between frames with an error ending in "cancelled"; nothing is saved then.
+/// asked. A colour input is read once more, at most kColourFrames of the fitted frames evenly
+/// spaced, to learn the colour transfer (ColourTransferFit). Cancel stops between frames with an error ending in
+/// "cancelled"; nothing is saved then.
 class FitSession {
  public:
+  /// The fitted frames, at most, the colour transfer is learned on.
+  static constexpr std::size_t kColourFrames = 64;
+
   explicit FitSession(FitRequest request) : request_(std::move(request)) {}
 
   /// How many stages run() reports.

@@ -16,6 +16,7 @@
 #include "capture/Result.h"
 #include "capture/Roi.h"
 #include "core/learning/ArProcess.h"
+#include "core/model/ColourTransfer.h"
 #include "core/model/FrameConditioner.h"
 #include "core/model/FrameStream.h"
 #include "core/model/ModelOptions.h"
@@ -104,6 +105,10 @@ class FlameModel {
   /// model.json "dynamics" and loads it back, validated.
   std::optional<learning::ArProcess>& dynamics() { return dynamics_; }
   const std::optional<learning::ArProcess>& dynamics() const { return dynamics_; }
+  /// The colour transfer learned from a colour input (FitSession, when the input is colour), or
+  /// empty. ModelFile saves it in model.json "colour" and loads it back, validated.
+  std::optional<ColourTransfer>& colour() { return colour_; }
+  const std::optional<ColourTransfer>& colour() const { return colour_; }
   /// Column names of params.csv after frame_id: height, path_0.., width_0.., eigen_0..
   std::vector<std::string> paramNames() const;
 
@@ -136,6 +141,7 @@ class FlameModel {
   std::vector<uint64_t> frameIds_;
   ModelSource source_;
   std::optional<learning::ArProcess> dynamics_;
+  std::optional<ColourTransfer> colour_;
 };
 
 }  // namespace flame::model

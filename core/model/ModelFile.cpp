@@ -153,6 +153,7 @@ Status ModelFile::save(const FlameModel& m, const std::string& dir, bool overwri
   j["eigen"] = {{"eigenvalues", m.eigenvalues_}, {"explained_variance", m.explained_}};
   j["files"] = {{"mean", "mean.tif"}, {"eigenflames", "eigenflames.tif"}, {"params", "params.csv"}};
   j["dynamics"] = m.dynamics_ ? nlohmann::json::parse(m.dynamics_->toJson()) : nlohmann::json();
+  if (m.colour_) j["colour"] = m.colour_->toJson();
   if (Status s = writeText((tmp / "model.json").string(), j.dump(2) + "\n"); !s) return cleanup(s);
   if (Status s = writePages((tmp / "mean.tif").string(), {m.mean_}); !s) return cleanup(s);
   if (Status s = writePages((tmp / "eigenflames.tif").string(), m.eigenflames_); !s) return cleanup(s);
@@ -324,6 +325,11 @@ Result<FlameModel> ModelFile::parseJson(const std::string& text, const std::stri
       return fail(file + ": dynamics has " + std::to_string(process->dim()) + " dimensions but config gives " +
                   std::to_string(m.options_.paramCount()) + " parameters");
     m.dynamics_ = std::move(*process);
+  }
+  if (j.contains("colour") && !j["colour"].is_null()) {
+    auto colour = ColourTransfer::fromJson(j["colour"], file);
+    if (!colour) return std::move(colour).takeError();
+    m.colour_ = std::move(*colour);
   }
 #undef FLAME_GET
   return m;

@@ -43,6 +43,17 @@ Colormap Colormap::fromPoints(const std::vector<Point>& points, std::string name
   return m;
 }
 
+Colormap Colormap::fromTransfer(const model::ColourTransfer& transfer) {
+  Colormap m;
+  m.name_ = "learned";
+  for (int i = 0; i < kSize; ++i) {
+    const cv::Vec3d c = transfer.rgbAt(static_cast<double>(i) / (kSize - 1));
+    auto u8 = [](double v) { return static_cast<uchar>(std::lround(std::clamp(v, 0.0, 255.0))); };
+    m.table_[static_cast<size_t>(i)] = cv::Vec3b(u8(c[0]), u8(c[1]), u8(c[2]));
+  }
+  return m;
+}
+
 std::vector<std::string> Colormap::names() { return {"flame", "gray", "ice"}; }
 
 Result<Colormap> Colormap::named(const std::string& name) {

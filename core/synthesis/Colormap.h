@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "capture/Result.h"
+#include "core/model/ColourTransfer.h"
 
 namespace flame::synthesis {
 
@@ -30,6 +31,8 @@ class Colormap {
   /// Parses LUT text; `origin` names the file in errors ("FILE:LINE: …").
   static Result<Colormap> parse(const std::string& text, const std::string& origin);
   static std::vector<std::string> names();
+  /// The table of a learned transfer (entry i at normalised intensity i / (kSize − 1)), named "learned".
+  static Colormap fromTransfer(const model::ColourTransfer& transfer);
 
   /// Maps a CV_32FC1 or CV_16UC1 image to CV_8UC3 (RGB order): value / fullScale → [0, 1].
   void apply(const cv::Mat& intensity, double fullScale, cv::Mat& rgb) const { apply(intensity, 0.0, fullScale, rgb); }

@@ -57,7 +57,9 @@ Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options
     options_.display.low = 0;
     options_.display.high = (1 << options.bitDepth) - 1;
   }
-  const std::string metadata = nlohmann::json{{"display", options_.display.toJson(options.bitDepth)}}.dump();
+  nlohmann::json meta = {{"display", options_.display.toJson(options.bitDepth)}};
+  if (!options.colour.empty()) meta["colour"] = options.colour;
+  const std::string metadata = meta.dump();
   if (kind_ == Kind::Mp4) {
     FLAME_TRY(video_.open(path, options.width, options.height, options.fps, options.preset, metadata));
   } else if (kind_ == Kind::Recording) {

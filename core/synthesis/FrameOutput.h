@@ -27,6 +27,9 @@ struct OutputOptions {
   /// "comment" tag and a PNG folder's display.json hold {"display": DisplayMapping::toJson()}. A
   /// .flrec keeps the raw values and records nothing. Default: absolute.
   DisplayMapping display{DisplayMapping::Mode::Absolute, 0, 0};
+  /// The colour map's name ("learned", "flame", a LUT file's path), recorded beside the display
+  /// range as "colour" when not empty.
+  std::string colour;
 };
 
 /// `OUT.mp4` (H.264 of the colour-mapped frames), `OUT.flrec` (16-bit grayscale, the raw values,

@@ -50,8 +50,7 @@ Status checkJobOutput(const std::string& out, capture::OutputKind kind, bool ove
 std::vector<std::string> jobInputs(const std::string& modelPath, const std::string& colormap,
                                    std::vector<std::string> inputs) {
   inputs.push_back(modelPath);
-  const auto names = Colormap::names();
-  if (std::find(names.begin(), names.end(), colormap) == names.end()) inputs.push_back(colormap);
+  if (colourSpecIsFile(colormap)) inputs.push_back(colormap);
   return inputs;
 }
 
@@ -140,6 +139,27 @@ DisplayMapping displayFor(const model::FlameModel& model, const DisplayMapping& 
   return requested.resolved(samples, model.bitDepth());
 }
 
+bool colourSpecIsFile(const std::string& spec) {
+  const auto names = Colormap::names();
+  return !spec.empty() && spec != "learned" && std::find(names.begin(), names.end(), spec) == names.end();
+}
+
+Result<Colormap> exportColour(const model::FlameModel& model, const std::string& modelPath, const std::string& spec,
+                              DisplayMapping* display) {
+  if (spec.empty() || spec == "learned") {
+    if (model.colour()) {
+      if (display && display->mode == DisplayMapping::Mode::Auto) display->mode = DisplayMapping::Mode::Absolute;
+      return Colormap::fromTransfer(*model.colour());
+    }
+    if (spec == "learned")
+      return fail("--colormap: " + modelPath +
+                  " has no learned colour (fit it on a colour video or image folder); give flame, gray, ice or a "
+                  "LUT file");
+    return Colormap::named("flame");
+  }
+  return Colormap::fromSpec(spec);
+}
+
 Status SynthJob::check() const {
   if (frames == 0) return fail("--frames: must be greater than 0");
   if (out.empty()) return fail("--out: required");
@@ -160,7 +180,8 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
   const std::vector<std::string> inputs = jobInputs(modelPath, job.colormap, job.inputs);
   FLAME_TRY(checkJobOutput(job.out, FrameOutput::outputKindOf(job.out), job.overwrite, inputs));
   FLAME_TRY(checkJobOutput(job.paramsOut, capture::OutputKind::CsvFile, job.overwrite, inputs));
-  auto colormap = Colormap::fromSpec(job.colormap);
+  DisplayMapping display = job.display;
+  auto colormap = exportColour(model, modelPath, job.colormap, &display);
   if (!colormap) return Error{colormap.error()};
   auto process = checkedProcess(model, modelPath);
   if (!process) return Error{process.error()};
@@ -175,7 +196,8 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
   oo.overwrite = job.overwrite;
   oo.preset = job.preset;
   oo.source = "synthesis";
-  oo.display = displayFor(model, job.display);
+  oo.display = displayFor(model, display);
+  oo.colour = colormap->name();
   // The parameters are written whatever the video does: a video that cannot be opened or fails
   // midway still leaves the whole CSV, and the error is returned after it.
   ParamsCsv csv;
@@ -223,7 +245,8 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   for (const std::string& in : {job.input.recording, job.input.selection, job.input.dark}) inputs.push_back(in);
   FLAME_TRY(checkJobOutput(job.out, FrameOutput::outputKindOf(job.out), job.overwrite, inputs));
   FLAME_TRY(job.manipulation.check());
-  auto colormap = Colormap::fromSpec(job.colormap);
+  DisplayMapping requested = job.display;
+  auto colormap = exportColour(model, modelPath, job.colormap, &requested);
   if (!colormap) return Error{colormap.error()};
   auto process = checkedProcess(model, modelPath);
   if (!process) return Error{process.error()};
@@ -234,11 +257,12 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
 
   const int w = model.width(), h = model.height();
   SideBySideCanvas canvas(w, h);
-  const DisplayMapping display = displayFor(model, job.display);
+  const DisplayMapping display = displayFor(model, requested);
   OutputOptions oo;
   oo.width = canvas.width();
   oo.height = canvas.height();
   oo.display = display;
+  oo.colour = colormap->name();
   oo.bitDepth = model.bitDepth();
   oo.fps = modelFps(model, 0);
   oo.overwrite = job.overwrite;

@@ -25,9 +25,9 @@ struct SynthJob {
   std::string out;        ///< OUT.mp4 | OUT.flrec | DIR
   std::string paramsOut;  ///< CSV of the synthesized (manipulated) parameters, or ""
   Manipulation manipulation;
-  std::string colormap = "flame";
-  /// How MP4 and PNG frames map intensities (resolved by displayFor()); a .flrec keeps the raw
-  /// values, and refuses any mapping but auto.
+  std::string colormap;  ///< exportColour()'s spec: "" = the model's learned colour, else flame
+  /// How MP4 and PNG frames map intensities (resolved by displayFor(); auto is absolute with the
+  /// learned colour); a .flrec keeps the raw values, and refuses any mapping but auto.
   DisplayMapping display;
   double fps = 0;          ///< 0: the model's
   bool overwrite = false;  ///< replace existing outputs of the same kind (never anything else, never an input)
@@ -42,6 +42,16 @@ struct SynthJob {
 /// manipulation (--intensity-scale) still shows. The studio's live preview uses the same range.
 DisplayMapping displayFor(const model::FlameModel& model, const DisplayMapping& requested);
 
+/// The colour an export maps through, from `spec`: "" — the model's learned colour transfer
+/// (model.colour()) when it has one, else the flame map; "learned" — the model's, refused naming
+/// `modelPath` when it has none; anything else — Colormap::fromSpec (a named map or a LUT file).
+/// The learned colour was fitted on absolute intensities (I / full scale), so an `auto` display
+/// range is absolute with it: `display` is set so (MIN,MAX stays as given).
+Result<Colormap> exportColour(const model::FlameModel& model, const std::string& modelPath, const std::string& spec,
+                              DisplayMapping* display = nullptr);
+/// Whether `spec` names a file (a LUT), not the learned colour or a built-in map.
+bool colourSpecIsFile(const std::string& spec);
+
 /// Synthesizes job.frames frames of `model` (which must hold learned dynamics) into job.out.
 /// `modelPath` names the model in errors. Nothing is left at job.out on failure. The outputs are
 /// checked first (capture::checkReplaceable): neither is the model, a LUT file or job.inputs, and
@@ -53,8 +63,8 @@ struct SideBySideJob {
   model::InputSpec input;  ///< the recording (with selection, dark, ROI as when fitting)
   std::string out;         ///< OUT.mp4 or DIR
   uint64_t seed = 1;
-  uint64_t frames = 0;  ///< 0: every input frame
-  std::string colormap = "flame";
+  uint64_t frames = 0;        ///< 0: every input frame
+  std::string colormap;       ///< exportColour()'s spec, for all three panels
   DisplayMapping display;     ///< one range for all three panels (resolved by displayFor())
   Manipulation manipulation;  ///< applied to the synthesized panel
   bool overwrite = false;     ///< replace an existing video or PNG folder (never anything else, never an input)
