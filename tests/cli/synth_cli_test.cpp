@@ -174,6 +174,39 @@ TEST(SynthCli, OddFrameSizePadsTheMp4AndTheCsvIsWrittenWhateverTheVideoDoes) {
   csv = test::readFile(dir + "/again.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 21);
   EXPECT_FALSE(fs::exists(dir + "/none"));
+  // ffmpeg itself refusing (x264 knows no such preset): the error names the video, none is left
+  // under its name or a partial one, and the CSV is whole.
+  r = test::runFlamectl({"synth", "--model", dir + "/odd.flmodel", "--frames", "20", "--out", dir + "/refused.mp4",
+                         "--preset", "no-such-preset", "--params-out", dir + "/refused.csv"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("refused.mp4"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  csv = test::readFile(dir + "/refused.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 21);
+  EXPECT_FALSE(fs::exists(dir + "/refused.mp4"));
+  EXPECT_FALSE(fs::exists(dir + "/refused.mp4.partial.mp4"));
+  // The side-by-side of the odd model: three 101-wide panels (303) and its title strip, padded to
+  // even, one frame per input frame.
+  r = test::runFlamectl({"sidebyside", "--model", dir + "/odd.flmodel", "--in", fixture, "--dark", darkPath(),
+                         "--frames", "15", "--out", dir + "/odd-sbs.mp4"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  j = probe(dir + "/odd-sbs.mp4");
+  EXPECT_EQ(j["width"], 304);
+  EXPECT_EQ(j["height"].get<int>() % 2, 0);
+  EXPECT_GT(j["height"].get<int>(), 95);
+  EXPECT_EQ(j["nb_read_frames"], "15");
+}
+
+TEST(SynthCli, ConvertRefusesToWriteItsRecordingUnderAVideoName) {
+  const std::string dir = test::scratchDir();
+  const std::string fixture = test::sourceDir() + "/fixtures/data/steady.flrec";
+  for (const char* name : {"/x.mp4", "/x.AVI", "/x.png"}) {
+    auto r = test::runFlamectl({"convert", fixture, "--out", dir + name});
+    EXPECT_EQ(r.exitCode, 2) << name;
+    EXPECT_NE(r.err.find("--out: " + dir + name + ": convert writes a .flrec recording"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir + name)) << name;
+  }
 }
 
 TEST(SynthCli, SameSeedSameFlame) {
