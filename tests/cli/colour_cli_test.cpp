@@ -16,6 +16,7 @@
 #include "core/model/ModelInput.h"
 #include "core/synthesis/Colormap.h"
 #include "core/synthesis/SynthesisSession.h"
+#include "support/Synthetic.h"
 #include "support/TestSupport.h"
 
 using namespace flame;
@@ -49,22 +50,6 @@ nlohmann::json probe(const std::string& file) {
   nlohmann::json s = j["streams"][0];
   s["comment"] = nlohmann::json::parse(j["format"]["tags"].value("comment", "null"), nullptr, false);
   return s;
-}
-
-/// Every frame of a video, decoded by ffmpeg (BGR, as OpenCV reads PNGs).
-std::vector<cv::Mat> decodeFrames(const std::string& video, const std::string& dir) {
-  fs::create_directories(dir);
-  auto r = test::run({"ffmpeg", "-v", "error", "-i", video, "-pix_fmt", "rgb24", dir + "/f_%04d.png"});
-  EXPECT_EQ(r.exitCode, 0) << r.err;
-  std::vector<cv::Mat> frames;
-  for (int i = 1;; ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "/f_%04d.png", i);
-    cv::Mat f = cv::imread(dir + name, cv::IMREAD_COLOR);
-    if (f.empty()) break;
-    frames.push_back(f);
-  }
-  return frames;
 }
 
 /// The look of a flame in BGR frames: the core (its brightest 3 % of flame pixels by luma) and the
@@ -209,7 +194,7 @@ TEST(ColourCli, SynthesizedAndSideBySideCandlesHaveTheInputsWhiteCoreAndOrangeEd
   ASSERT_FALSE(d.empty());
   const std::string dir = test::scratchDir();
   // The input's own look, from its colour video.
-  const Look in = lookOf(decodeFrames(d + "/c.avi", dir + "/input"));
+  const Look in = lookOf(test::decodeVideoFrames(d + "/c.avi", dir + "/input"));
   printLook("input video", in);
 
   auto r = test::runFlamectl({"synth", "--model", d + "/c.flmodel", "--frames", "30", "--out", dir + "/s.mp4"});
@@ -221,14 +206,14 @@ TEST(ColourCli, SynthesizedAndSideBySideCandlesHaveTheInputsWhiteCoreAndOrangeEd
   EXPECT_EQ(j["nb_read_frames"], "30");
   EXPECT_EQ(j["comment"]["colour"], "learned") << j;
   EXPECT_EQ(j["comment"]["display"]["mode"], "absolute") << j;  // the learned colour maps absolute intensities
-  const Look syn = lookOf(decodeFrames(dir + "/s.mp4", dir + "/synth"));
+  const Look syn = lookOf(test::decodeVideoFrames(dir + "/s.mp4", dir + "/synth"));
   printLook("synthesized, learned colour", syn);
 
   r = test::runFlamectl(
       {"synth", "--model", d + "/c.flmodel", "--frames", "30", "--colormap", "flame", "--out", dir + "/f.mp4"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(probe(dir + "/f.mp4")["comment"]["colour"], "flame");
-  const Look flat = lookOf(decodeFrames(dir + "/f.mp4", dir + "/flat"));
+  const Look flat = lookOf(test::decodeVideoFrames(dir + "/f.mp4", dir + "/flat"));
   printLook("synthesized, flame map", flat);
 
   // White core: every channel high and little saturation, as in the input; the flame map's core is peach.
@@ -253,7 +238,7 @@ TEST(ColourCli, SynthesizedAndSideBySideCandlesHaveTheInputsWhiteCoreAndOrangeEd
   EXPECT_EQ(j["width"], 3 * 128);
   EXPECT_EQ(j["nb_read_frames"], "20");
   EXPECT_EQ(j["comment"]["colour"], "learned") << j;
-  const auto frames = decodeFrames(dir + "/sbs.mp4", dir + "/sbs");
+  const auto frames = test::decodeVideoFrames(dir + "/sbs.mp4", dir + "/sbs");
   ASSERT_EQ(frames.size(), 20u);
   const int top = frames[0].rows - 128;  // the panels under the title strip (128 x 128: no padding row)
   const char* names[3] = {"side by side: input", "side by side: reconstruction", "side by side: synthesized"};
@@ -265,11 +250,8 @@ TEST(ColourCli, SynthesizedAndSideBySideCandlesHaveTheInputsWhiteCoreAndOrangeEd
     EXPECT_GT(panel.edge[0], panel.edge[1]) << names[k];
     EXPECT_GT(panel.edge[1], panel.edge[2]) << names[k];
   }
-  // Written for a person to look at beside the input: one frame of each.
-  cv::imwrite("/tmp/p20col_colour_input.png", decodeFrames(d + "/c.avi", dir + "/in2")[10]);
-  cv::imwrite("/tmp/p20col_colour_synth.png", decodeFrames(dir + "/s.mp4", dir + "/s2")[10]);
-  cv::imwrite("/tmp/p20col_colour_flame.png", decodeFrames(dir + "/f.mp4", dir + "/f2")[10]);
-  cv::imwrite("/tmp/p20col_colour_sbs.png", frames[10]);
+  // For a person to look at beside the input: frame 10 of each, in the test's scratch folder.
+  std::printf("frames to look at: %s/{input,synth,flat,sbs}/f_0011.png\n", dir.c_str());
 }
 
 TEST(ColourCli, AGreyInputLearnsNoColourAndSaysSo) {

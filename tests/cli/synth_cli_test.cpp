@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "capture/RecordingReader.h"
+#include "support/Synthetic.h"
 #include "support/TestSupport.h"
 
 using namespace flame;
@@ -47,22 +48,6 @@ nlohmann::json probe(const std::string& file) {
                       "stream=codec_name,width,height,r_frame_rate,nb_read_frames", "-of", "json", file});
   EXPECT_EQ(p.exitCode, 0) << p.err;
   return p.exitCode == 0 ? nlohmann::json::parse(p.out)["streams"][0] : nlohmann::json();
-}
-
-/// Every frame of a video, decoded by ffmpeg into PNGs (RGB, channel order BGR as OpenCV reads them).
-std::vector<cv::Mat> decodeFrames(const std::string& video, const std::string& dir) {
-  fs::create_directories(dir);
-  auto r = test::run({"ffmpeg", "-v", "error", "-i", video, "-pix_fmt", "rgb24", dir + "/f_%04d.png"});
-  EXPECT_EQ(r.exitCode, 0) << r.err;
-  std::vector<cv::Mat> frames;
-  for (int i = 1;; ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "/f_%04d.png", i);
-    cv::Mat f = cv::imread(dir + name, cv::IMREAD_COLOR);
-    if (f.empty()) break;
-    frames.push_back(f);
-  }
-  return frames;
 }
 
 /// The largest channel value over every pixel of every frame.
@@ -267,7 +252,7 @@ TEST(SynthCli, SideBySideHasThreeTitledPanelsPerInputFrame) {
 
   // The titles, judged by rendering them: each panel's strip (the rows above its 128 picture rows)
   // holds its own title and not another's, the frame number and the PSNR.
-  const auto frames = decodeFrames(dir + "/sbs.mp4", dir + "/decoded");
+  const auto frames = test::decodeVideoFrames(dir + "/sbs.mp4", dir + "/decoded");
   ASSERT_EQ(frames.size(), 40u);
   cv::Mat gray;
   cv::cvtColor(frames[7], gray, cv::COLOR_BGR2GRAY);
@@ -300,8 +285,8 @@ TEST(SynthCli, AnAutoExportPutsTheFlamesPeakNearFullScaleAndRecordsTheMapping) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   r = test::runFlamectl({"synth", "--model", m, "--frames", "20", "--display", "absolute", "--out", dir + "/abs.mp4"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  const double autoPeak = brightest(decodeFrames(dir + "/auto.mp4", dir + "/a"));
-  const double absolutePeak = brightest(decodeFrames(dir + "/abs.mp4", dir + "/b"));
+  const double autoPeak = brightest(test::decodeVideoFrames(dir + "/auto.mp4", dir + "/a"));
+  const double absolutePeak = brightest(test::decodeVideoFrames(dir + "/abs.mp4", dir + "/b"));
   std::cout << "brightest flame pixel: auto " << autoPeak << ", absolute " << absolutePeak << " of 255\n";
   EXPECT_GT(autoPeak, 240.0);
   EXPECT_LT(absolutePeak, 200.0);  // the fixture's flame uses a fraction of the 12-bit scale

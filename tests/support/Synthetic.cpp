@@ -2,11 +2,15 @@
 #include "support/Synthetic.h"
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "capture/RecordingReader.h"
+#include "support/TestSupport.h"
 
 namespace flame::test {
 
@@ -74,6 +78,21 @@ bool consecutive(const std::vector<uint64_t>& ids) {
   for (std::size_t i = 1; i < ids.size(); ++i)
     if (ids[i] != ids[i - 1] + 1) return false;
   return !ids.empty();
+}
+
+std::vector<cv::Mat> decodeVideoFrames(const std::string& video, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  auto r = run({"ffmpeg", "-v", "error", "-i", video, "-pix_fmt", "rgb24", dir + "/f_%04d.png"});
+  EXPECT_EQ(r.exitCode, 0) << video << ": " << r.err;
+  std::vector<cv::Mat> frames;
+  for (int i = 1;; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/f_%04d.png", i);
+    cv::Mat f = cv::imread(dir + name, cv::IMREAD_COLOR);
+    if (f.empty()) break;
+    frames.push_back(f);
+  }
+  return frames;
 }
 
 }  // namespace flame::test

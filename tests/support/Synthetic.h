@@ -1,5 +1,5 @@
 // Synthetic frames and recordings for tests that must not depend on the fixture simulator, the
-// frame ids a recording holds, and a consumer that notes the ids it is offered.
+// frame ids a recording holds, a consumer that notes the ids it is offered, and a video's frames.
 #pragma once
 
 #include <atomic>
@@ -56,5 +56,9 @@ class IdLog : public capture::FrameConsumer {
   mutable std::mutex mutex_;
   std::vector<uint64_t> ids_;
 };
+
+/// Every frame of a video, decoded by ffmpeg into PNGs in `dir` and read back (8-bit, channel
+/// order BGR as OpenCV reads them); a test failure when ffmpeg fails.
+std::vector<cv::Mat> decodeVideoFrames(const std::string& video, const std::string& dir);
 
 }  // namespace flame::test
