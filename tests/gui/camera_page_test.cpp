@@ -135,10 +135,11 @@ TEST(CameraPage, DemoCameraRecords300FramesWithoutStalling) {
 
 // The "Keep incomplete frames" box decides what a camera that loses packets records: with it
 // unchecked, frames that lost packets are dropped (and counted); checked, they are kept with the
-// lines that arrived. Against arv-fake-gv-camera-0.8 losing 0.2 % of its packets, through the box.
+// lines that arrived. Against arv-fake-gv-camera-0.8 losing 2 % of its packets, through the box (a
+// 512x512 frame is 16 of the large packets a loopback camera is given: 40 frames lose about 13).
 TEST(CameraPage, KeepIncompleteFramesDecidesWhatALossyCameraRecords) {
   test::LoopbackLock lock;
-  test::ExternalFake fake(2);
+  test::ExternalFake fake(20);
   ASSERT_EQ(fake.waitUntilUp(), "");
   const std::string scratch = test::scratchDir();
   MainWindow w;
@@ -171,7 +172,7 @@ TEST(CameraPage, KeepIncompleteFramesDecidesWhatALossyCameraRecords) {
     std::cout << name << ": " << (*rec)->size() << " pages, " << incompletePages << " incomplete, "
               << info.framesDropped << " dropped\n";
     if (keepThem) {
-      EXPECT_GT(incompletePages, 0u) << "no frame lost a packet at 0.2 % loss: the test shows nothing";
+      EXPECT_GT(incompletePages, 0u) << "no frame lost a packet at 2 % loss: the test shows nothing";
     } else {
       EXPECT_EQ(incompletePages, 0u) << "an incomplete frame was recorded with the box unchecked";
       EXPECT_GT(info.framesDropped, 0u) << "the frames that lost packets were not counted as dropped";

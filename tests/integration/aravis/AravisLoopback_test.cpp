@@ -245,7 +245,13 @@ TEST_P(PacketLoss, ExternalFakeCountsEveryLostFrameAsAnIdGapAndAgreesWithAravis)
   std::string error;
   auto source = openExternal(aravis, &error);
   ASSERT_TRUE(source) << error;
-  ASSERT_TRUE(source->setRoi(Roi{0, 0, 256, 64}).ok());  // ~12 packets a frame: some frames survive whole
+  ASSERT_TRUE(source->setRoi(Roi{0, 0, 256, 64}).ok());
+  // ~12 packets a frame, so that the loss rate loses frames and some survive whole: the fake's own
+  // 1400 bytes rather than the largest packet a loopback camera is given (1-2 packets a frame, when
+  // 0.5 % loses no packet at all in 120 frames about half the time).
+  auto packet = source->setFeature("GevSCPSPacketSize", "1400");
+  ASSERT_TRUE(packet.ok()) << packet.error();
+  ASSERT_EQ(source->packetSize(), 1400u);
 
   std::string dir = scratchDir();
   RecordingWriter writer;
@@ -318,7 +324,9 @@ TEST(AravisLoopback, ExternalFakeWithPacketLossDeliversIncompleteFramesWhenAsked
                   ->start([&](FrameRef f) { (f->info.status == FrameStatus::Complete ? complete : incomplete) += 1; },
                           [](flame::Status) {})
                   .ok());
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  // 60 frames of 16 packets (the largest a loopback camera is given) at 2 % lose about 19 packets.
+  ASSERT_TRUE(flame::test::waitUntil([&] { return complete.load() + incomplete.load() >= 60; }, 30.0))
+      << complete.load() + incomplete.load() << " frames in 30 s";
   source->stop();
   SourceStats stats = source->stats();
   AravisTransportStats t = source->transportStats();
