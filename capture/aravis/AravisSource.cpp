@@ -561,9 +561,12 @@ enum class Watch { Finished, Silent };
 /// all the same, 12-18 s in all (#17 item 5). Finished once `work` has returned. Silent once the
 /// camera has answered and then left 2.5 s of requests unanswered: the call is then left to finish
 /// by itself, after which `abandoned` runs on its thread to release what it built. Both functions
-/// own what they capture, since the caller is gone by then. A camera that never answered is left to
-/// Aravis, whose own error says more.
-Result<Watch> runWatched(const std::string& address, std::function<void()> work, std::function<void()> abandoned) {
+/// own what they capture, since the caller is gone by then. A camera not known to answer (one being
+/// opened) that never answers the probe is left to Aravis, whose own error says more; a camera that
+/// `answered` just before (an opened one, being started) has answered, so its silence counts from
+/// the call's start, even when it stopped before the probe's first request.
+Result<Watch> runWatched(const std::string& address, bool answered, std::function<void()> work,
+                         std::function<void()> abandoned) {
   auto probe = GvcpClient::open(address, 500);
   if (!probe) return fail(probe.error());
   struct Shared {
@@ -586,6 +589,7 @@ Result<Watch> runWatched(const std::string& address, std::function<void()> work,
   using Clock = std::chrono::steady_clock;
   constexpr auto kSilence = std::chrono::milliseconds(2500);
   std::optional<Clock::time_point> lastAnswer;
+  if (answered) lastAnswer = Clock::now();
   // Asked at once too, so that a camera that stops in the call's first 250 ms has answered before.
   if (probe->read(GvcpClient::kControlChannelPrivilege); probe->answered()) lastAnswer = Clock::now();
   for (;;) {
@@ -638,7 +642,8 @@ Result<NewCamera> openWatched(const std::string& name, const std::string& uri) {
   }
   auto made = std::make_shared<NewCamera>();
   auto watched = runWatched(
-      address, [made, name] { made->camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &made->error); },
+      address, false,
+      [made, name] { made->camera = arv_camera_new(name.empty() ? nullptr : name.c_str(), &made->error); },
       [made] {
         if (made->camera != nullptr) g_object_unref(made->camera);
         g_clear_error(&made->error);
@@ -1206,12 +1211,14 @@ Status AravisSource::start(FrameHandler onFrame, EndHandler onEnd) {
     begun = d.beginStream(std::move(onFrame), std::move(onEnd));
   } else {
     // Creating the stream and starting the acquisition send a dozen requests, watched like the
-    // open (runWatched). When the camera goes silent, the call keeps this state alive until Aravis
+    // open (runWatched), the camera known to answer: it did throughout the open, and a stop between
+    // the open's last request and the probe's first (CI once landed there: Aravis's 13.4 s) counts
+    // from here. When the camera goes silent, the call keeps this state alive until Aravis
     // returns, and it is abandoned, not released: the source fails at once and is never started.
     auto self = impl_;
     auto result = std::make_shared<Status>();
     auto watched = runWatched(
-        d.watchAddress,
+        d.watchAddress, true,
         [self, result, f = std::move(onFrame), e = std::move(onEnd)]() mutable {
           *result = self->beginStream(std::move(f), std::move(e));
         },

@@ -1067,6 +1067,40 @@ TEST(AravisLoopback, ACameraThatStopsAnsweringWhileBeingOpenedIsReportedWithinSe
   }
 }
 
+// A camera that stops after the open and before the start is refused by the start within seconds,
+// and the source it leaves refuses again at once and goes without waiting out Aravis's retries.
+// (The start's watch also counts the silence from its own beginning, since the camera answered the
+// whole open: CI once stopped the camera after the start's first requests were answered and before
+// its probe's first one was sent, and Aravis's retries took 13.4 s. That interleaving of two threads
+// cannot be forced from here; the SCDA landing above is the nearest.)
+TEST(AravisLoopback, ACameraThatStopsBetweenTheOpenAndTheStartIsReportedWithinSeconds) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake fake(0);
+  ASSERT_EQ(fake.waitUntilUp(), "");
+  std::string error;
+  auto source = openExternal({}, &error);
+  ASSERT_TRUE(source) << error;
+  kill(fake.pid(), SIGSTOP);
+  const auto stoppedAt = std::chrono::steady_clock::now();
+  Status started = source->start([](const FrameRef&) {}, [](const Status&) {});
+  const double after = secondsSince(stoppedAt);
+  kill(fake.pid(), SIGCONT);
+  ASSERT_FALSE(started);
+  std::cout << "stopped before the start: refused after " << after << " s: " << started.error() << "\n";
+  EXPECT_NE(
+      started.error().find("aravis:127.0.0.1: the camera stopped answering (no reply to a GVCP request for 2.5 s, "
+                           "while starting the acquisition)"),
+      std::string::npos)
+      << started.error();
+  EXPECT_LT(after, 5.0) << "2.5 s of silence, not Aravis's retries";
+  // The source refuses again at once, and going away does not wait out Aravis's retries.
+  const auto again = std::chrono::steady_clock::now();
+  EXPECT_FALSE(source->start([](const FrameRef&) {}, [](const Status&) {}));
+  source.reset();
+  EXPECT_LT(secondsSince(again), 1.0);
+}
+
 // #17 item 16: a camera another controller holds (as a killed flamectl's connection does until the
 // camera's heartbeat times out) is named as held, with the holder's IP, and asked again each second:
 // flamectl records once it is let go, and refuses in one line when it is not (every run had said
