@@ -220,11 +220,14 @@ TEST(AravisLoopback, ControlsRefuseOutOfRangeWithTheRangeAndReadBackWhatWasAppli
                    [](flame::Status) {})
                   .ok());
   EXPECT_FALSE(s.setRoi(Roi{}).ok());  // not while streaming
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  // No frame without a trigger: the fake, free-running, would have sent 10 in this window.
+  EXPECT_FALSE(flame::test::waitUntil([&] { return frames.load() > 0; }, 0.4));
   int before = frames.load();
   for (int i = 0; i < 3; ++i) {
+    const int seen = frames.load();
     ASSERT_TRUE(s.softwareTrigger().ok());
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    // Each trigger's frame, waited for (a trigger the fake polls past may bring none).
+    (void)flame::test::waitUntil([&] { return frames.load() > seen; }, 2.0);
   }
   s.stop();
   EXPECT_EQ(before, 0);
@@ -413,7 +416,8 @@ TEST(AravisLoopback, KillingTheExternalCameraEndsFlamectlRecordWithin3sNamingThe
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       if (flame::test::readFile(out + "/frames.jsonl").size() > 2000) break;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // And once more have followed, so that the camera dies mid-stream.
+    (void)flame::test::waitUntil([&] { return flame::test::readFile(out + "/frames.jsonl").size() > 4000; }, 30);
     killedAt = std::chrono::steady_clock::now();
     fake.kill();
     killed = true;
