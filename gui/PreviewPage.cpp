@@ -18,6 +18,7 @@
 #include <QSettings>
 #include <QSlider>
 #include <QSplitter>
+#include <QStandardItemModel>
 #include <QTimer>
 #include <QVBoxLayout>
 
@@ -41,6 +42,7 @@ namespace flame::gui {
 namespace {
 
 constexpr char kLutItem[] = "LUT file…";
+constexpr char kLearnedItem[] = "learned";
 
 QSlider* percentSlider(int low, int high, int value) {
   auto* s = new QSlider(Qt::Horizontal);
@@ -63,6 +65,7 @@ PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(pare
   reconstruction_ = new FrameView;
   reconstruction_->setTitle("reconstruction");
   synthesized_ = new FrameView;
+  synthesized_->setObjectName("synthesized");
   synthesized_->setTitle("synthesized");
   synthesized_->setPlaceholder("Learn dynamics on the Fit & learn page,\nthen press Play (Space).");
   auto* views = new QHBoxLayout;
@@ -106,10 +109,15 @@ PreviewPage::PreviewPage(StudioSession& session, QWidget* parent) : QWidget(pare
     connect(slider, &QSlider::valueChanged, this, &PreviewPage::manipulationChanged);
   }
   colormapBox_ = new QComboBox;
+  colormapBox_->setObjectName("colormap");
+  colormapBox_->addItem(kLearnedItem);
   for (const std::string& name : synthesis::Colormap::names()) colormapBox_->addItem(QString::fromStdString(name));
   colormapBox_->addItem(kLutItem);
+  colormapBox_->setCurrentIndex(colormapBox_->findText(colormapSpec_));
   form->addRow("Colour map", colormapBox_);
   connect(colormapBox_, &QComboBox::activated, this, &PreviewPage::colormapChosen);
+  modelChanged();
+  connect(&session_, &StudioSession::changed, this, &PreviewPage::modelChanged);
   exportButton_ = new QPushButton("Export…");
   exportButton_->setToolTip("Synthesize to an MP4 (.mp4), a recording (.flrec) or a folder of PNGs (any other name)");
   exportProgress_ = new QProgressBar;
@@ -287,11 +295,24 @@ void PreviewPage::play() {
         std::chrono::duration<double>(1.0 / (m->source().fps > 0 ? m->source().fps : 40.0)));
     // One display range for the whole run and all three panels, the exports' --display auto
     // (synthesis::displayFor: the robust peak of the fitted flame's renders).
-    const synthesis::DisplayMapping display = synthesis::displayFor(*m, {});
+    // With the learned colour, which was fitted on absolute intensities, the range is absolute, as
+    // the exports make it (synthesis::exportColour).
+    const synthesis::DisplayMapping stretched = synthesis::displayFor(*m, {});
+    synthesis::DisplayMapping absolute;
+    absolute.mode = synthesis::DisplayMapping::Mode::Absolute;
+    absolute = synthesis::displayFor(*m, absolute);
     auto next = std::chrono::steady_clock::now();
     for (std::size_t i = 0; !stop_; i = i + 1 >= recon.size() ? 0 : i + 1) {
       next += period;
       if (Status st = recon.read(i, f); !st) return report(st.error());
+      std::shared_ptr<const synthesis::Colormap> colormap;
+      bool learnedColour = false;
+      {
+        std::lock_guard lock(slot->mutex);
+        colormap = slot->colormap;
+        learnedColour = slot->absolute;
+      }
+      const synthesis::DisplayMapping& display = learnedColour ? absolute : stretched;
       const cv::Mat& conditioned = f.conditioned;
       const cv::Mat& rendered = f.rendered;
       QImage a = floatToImage(conditioned, display.low, display.high),
@@ -300,11 +321,6 @@ void PreviewPage::play() {
       QImage c;
       if (synth) {
         if (Status st = synth->next(synthesized); !st) return report(modelDir + ": synthesis: " + st.error());
-        std::shared_ptr<const synthesis::Colormap> colormap;
-        {
-          std::lock_guard lock(slot->mutex);
-          colormap = slot->colormap;
-        }
         colormap->apply(synthesized, display.low, display.high, synthRgb);
         c = rgbToImage(synthRgb);
       }
@@ -389,7 +405,28 @@ void PreviewPage::manipulationChanged() {
 }
 
 bool PreviewPage::setColormap(const QString& nameOrPath) {
-  auto colormap = synthesis::Colormap::fromSpec(nameOrPath.toStdString());
+  if (!applyColormap(nameOrPath)) return false;
+  // Choosing "learned" is choosing the default: each model's learned colour, else flame.
+  colormapChosen_ = nameOrPath != kLearnedItem;
+  return true;
+}
+
+bool PreviewPage::applyColormap(const QString& nameOrPath) {
+  const bool learned = nameOrPath == kLearnedItem;
+  Result<synthesis::Colormap> colormap = Error{""};
+  if (learned) {
+    if (!learned_) {
+      emit errorOccurred(
+          QString(
+              "colour map: %1 has no learned colour (fit it on a colour video or image folder); choose flame, gray, "
+              "ice or a LUT file")
+              .arg(session_.model().isEmpty() ? "the preview's model (none yet)" : session_.model()));
+      return false;
+    }
+    colormap = *learned_;
+  } else {
+    colormap = synthesis::Colormap::fromSpec(nameOrPath.toStdString());
+  }
   if (!colormap) {
     emit errorOccurred(QString::fromStdString(colormap.error()));
     return false;
@@ -405,7 +442,25 @@ bool PreviewPage::setColormap(const QString& nameOrPath) {
   }
   std::lock_guard lock(slot_->mutex);
   slot_->colormap = std::make_shared<const synthesis::Colormap>(std::move(*colormap));
+  slot_->absolute = learned;
   return true;
+}
+
+void PreviewPage::modelChanged() {
+  // Read again at every change of the session: a model fitted again in place may have learned
+  // another colour, or none.
+  const QString model = session_.model();
+  learned_.reset();
+  if (!model.isEmpty()) {
+    // model.json alone, a few kB; a model that cannot be read is reported when it is played or exported.
+    auto description = model::ModelFile::loadDescription(model.toStdString());
+    if (description && description->colour())
+      learned_ = std::make_shared<const synthesis::Colormap>(synthesis::Colormap::fromTransfer(*description->colour()));
+  }
+  // The "learned" entry is offered only for a model that has one.
+  if (auto* items = qobject_cast<QStandardItemModel*>(colormapBox_->model()))
+    if (QStandardItem* item = items->item(colormapBox_->findText(kLearnedItem))) item->setEnabled(learned_ != nullptr);
+  if (!colormapChosen_) applyColormap(learned_ ? kLearnedItem : "flame");
 }
 
 void PreviewPage::colormapChosen(int index) {
@@ -536,6 +591,7 @@ void PreviewPage::saveSettings(QSettings& settings) const {
   settings.setValue("preview/intensity", intensity_->value());
   settings.setValue("preview/scale", scale_->value());
   settings.setValue("preview/colormap", colormapSpec_);
+  settings.setValue("preview/colormapChosen", colormapChosen_);
 }
 
 void PreviewPage::loadSettings(const QSettings& settings) {
@@ -545,8 +601,11 @@ void PreviewPage::loadSettings(const QSettings& settings) {
   width_->setValue(settings.value("preview/width", width_->value()).toInt());
   intensity_->setValue(settings.value("preview/intensity", intensity_->value()).toInt());
   scale_->setValue(settings.value("preview/scale", scale_->value()).toInt());
+  // The colour map the user chose (a LUT file gone since is reported); "learned", and "flame" as
+  // the default for a model without a learned colour, leave the default to each model.
   const QString colormap = settings.value("preview/colormap", colormapSpec_).toString();
-  if (colormap != colormapSpec_) setColormap(colormap);  // a LUT file gone since is reported
+  if (colormap == kLearnedItem || !settings.value("preview/colormapChosen", colormap != "flame").toBool()) return;
+  setColormap(colormap);
 }
 
 }  // namespace flame::gui

@@ -57,9 +57,14 @@ class PreviewPage : public QWidget {
   /// The sliders' manipulation (GUI thread); setting it moves the sliders.
   synthesis::Manipulation manipulation() const;
   void setManipulation(const synthesis::Manipulation& m);
-  /// A name from synthesis::Colormap::names() or a LUT file; false (and an error) when it fails to load.
+  /// "learned" (the colour the model learned from a colour input, when it has one), a name from
+  /// synthesis::Colormap::names() or a LUT file; false (and an error) when it fails to load. Until
+  /// the user chooses, a model with a learned colour is shown in it and any other in "flame", as
+  /// flamectl synth does by default.
   bool setColormap(const QString& nameOrPath);
   QString colormap() const { return colormapSpec_; }
+  /// Whether the session's model has a learned colour (the "learned" entry is offered).
+  bool modelHasColour() const { return learned_ != nullptr; }
   /// Synthesizes `frames` frames with the current manipulation and colour map into `path` (MP4,
   /// .flrec or PNG folder, chosen by the path); false when it cannot start. exported() follows.
   bool exportTo(const QString& path, uint64_t frames);
@@ -93,6 +98,10 @@ class PreviewPage : public QWidget {
   /// The export buttons: cancel a running export, or ask for a path and start one.
   void askAndExport(const QString& title, const QString& filter, const std::function<void(const QString&)>& start);
   void colormapChosen(int index);
+  /// The session's model changed: its learned colour is read (model.json alone) and offered.
+  void modelChanged();
+  /// setColormap() without marking the colour map as the user's choice.
+  bool applyColormap(const QString& nameOrPath);
 
   StudioSession& session_;
   FrameView* input_ = nullptr;
@@ -110,6 +119,8 @@ class PreviewPage : public QWidget {
   QSlider* scale_ = nullptr;
   QComboBox* colormapBox_ = nullptr;
   QString colormapSpec_ = "flame";
+  bool colormapChosen_ = false;  // by the user (setColormap, the box, the settings): kept across models
+  std::shared_ptr<const synthesis::Colormap> learned_;
   QPushButton* exportButton_ = nullptr;
   QPushButton* sideBySideButton_ = nullptr;
   QProgressBar* exportProgress_ = nullptr;
@@ -128,6 +139,7 @@ class PreviewPage : public QWidget {
     std::string synthNote;                          // why there is no synthesized flame (no dynamics, …)
     std::shared_ptr<synthesis::Synthesizer> synth;  // while the worker runs
     std::shared_ptr<const synthesis::Colormap> colormap;
+    bool absolute = false;  // the colour map is the learned one: absolute intensities, as the exports map them
     synthesis::Manipulation manipulation;
     uint64_t sequence = 0;
     std::atomic<bool> posted{false};  // a paint is queued on the GUI thread

@@ -378,15 +378,19 @@ Status ModelFile::parseParams(const std::string& text, const std::string& file, 
   return {};
 }
 
-Result<FlameModel> ModelFile::load(const std::string& dir) {
+Result<FlameModel> ModelFile::loadDescription(const std::string& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return fail(dir + ": not a model folder (missing or not a directory)");
-  const fs::path d(dir);
-  const std::string jsonFile = (d / "model.json").string();
+  const std::string jsonFile = (fs::path(dir) / "model.json").string();
   auto text = slurp(jsonFile, kMaxModelJsonBytes);
   if (!text) return std::move(text).takeError();
-  auto m = parseJson(*text, jsonFile);
+  return parseJson(*text, jsonFile);
+}
+
+Result<FlameModel> ModelFile::load(const std::string& dir) {
+  auto m = loadDescription(dir);
   if (!m) return m;
+  const fs::path d(dir);
   FlameModel model = std::move(*m);
   const auto& o = model.options_;
   auto mean = readPages((d / "mean.tif").string(), o.gridWidth, o.gridHeight, 1);

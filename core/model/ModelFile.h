@@ -31,6 +31,10 @@ class ModelFile {
   /// folder in their place is refused, and so is a file larger than its limit (kMaxModelJsonBytes,
   /// maxParamsBytes of the frames model.json announces).
   static Result<FlameModel> load(const std::string& dir);
+  /// model.json of the model folder `dir` alone (parseJson: the description, colour and dynamics,
+  /// without the images and parameters), read as load() reads it: for a front end that only needs
+  /// to know what the model holds.
+  static Result<FlameModel> loadDescription(const std::string& dir);
   /// The largest params.csv accepted for `frames` rows of `params` parameters.
   static std::size_t maxParamsBytes(std::size_t frames, int params);
 

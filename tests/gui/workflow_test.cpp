@@ -1,11 +1,13 @@
 // Studio workflow: dark wizard, curation, fit (the same model as flamectl fit), learn (no stall over 100 ms), preview —
 // driven through widgets and signals.
 #include <gtest/gtest.h>
+#include <QComboBox>
 #include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
+#include <QStandardItemModel>
 #include <QTest>
 
 #include <filesystem>
@@ -21,6 +23,7 @@
 #include "gui/CurationPage.h"
 #include "gui/DarkPage.h"
 #include "gui/FitPage.h"
+#include "gui/FrameView.h"
 #include "gui/MainWindow.h"
 #include "gui/PreviewPage.h"
 #include "gui/StudioSession.h"
@@ -204,6 +207,12 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   preview.setManipulation(steer);
   EXPECT_DOUBLE_EQ(preview.manipulation().windStrength, 1.5);
   EXPECT_DOUBLE_EQ(preview.manipulation().heightScale, 1.2);
+  // A grey recording's model learned no colour: no "learned" entry, the flame map.
+  EXPECT_FALSE(preview.modelHasColour());
+  EXPECT_EQ(preview.colormap(), "flame");
+  EXPECT_FALSE(preview.setColormap("learned"));
+  EXPECT_NE(w.lastError().indexOf("has no learned colour"), -1) << w.lastError().toStdString();
+  EXPECT_EQ(preview.colormap(), "flame");
   EXPECT_TRUE(preview.setColormap("ice"));
   const uint64_t steered = preview.framesShown();
   EXPECT_TRUE(test::waitFor([&] { return preview.framesShown() >= steered + 20 || !preview.playing(); }, 60.0));
@@ -317,6 +326,110 @@ TEST(Workflow, SaveWritesOnlyWhatThePageComputed) {
   EXPECT_EQ(w.fit().inputsText().indexOf("steady.sel.json"), -1) << w.fit().inputsText().toStdString();
   EXPECT_NE(w.preview().sourceText().indexOf(QString::fromStdString(broken)), -1)
       << w.preview().sourceText().toStdString();
+}
+
+// A model fitted on a colour video is previewed and exported in the colour it learned, as
+// flamectl synth does by default, until the user chooses another map; a grey model offers no
+// "learned" entry and keeps the flame map. Driven through the pages' widgets.
+TEST(PreviewPage, AColourModelIsShownAndExportedInItsLearnedColourUntilTheUserChoosesAnother) {
+  const std::string scratch = test::scratchDir();
+  // The clipped fixture's colour video (an 8-bit camera, white clipped cores, orange edges).
+  auto gen = test::runFlamectl({"fixtures", "generate", "--kind", "clipped", "--frames", "80", "--size", "128x128",
+                                "--seed", "3", "--out", scratch + "/c.flrec", "--video", scratch + "/c.avi"});
+  ASSERT_EQ(gen.exitCode, 0) << gen.err;
+  MainWindow w;
+  w.show();
+  w.showPage(MainWindow::Curation);
+  typePath(widget<QLineEdit>(w.curation(), "recording"), scratch + "/c.avi");
+  w.showPage(MainWindow::Fit);
+  FitPage& fit = w.fit();
+  QSignalSpy fitted(&fit, &FitPage::fitted);
+  widget<QPushButton>(fit, "fit")->click();
+  ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 600.0));
+  ASSERT_EQ(fitted.count(), 1) << w.lastError().toStdString();
+  ASSERT_NE(fit.model(), nullptr);
+  ASSERT_TRUE(fit.model()->colour().has_value()) << "the fit learned no colour from " << scratch << "/c.avi";
+  fit.setMethod("least-squares");
+  QSignalSpy learned(&fit, &FitPage::learned);
+  widget<QPushButton>(fit, "learn")->click();
+  ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 600.0));
+  ASSERT_EQ(learned.count(), 1) << w.lastError().toStdString();
+
+  w.showPage(MainWindow::Preview);
+  PreviewPage& preview = w.preview();
+  auto* box = preview.findChild<QComboBox*>("colormap");
+  ASSERT_NE(box, nullptr);
+  const int learnedItem = box->findText("learned");
+  ASSERT_GE(learnedItem, 0);
+  EXPECT_TRUE(preview.modelHasColour());
+  EXPECT_TRUE(qobject_cast<QStandardItemModel*>(box->model())->item(learnedItem)->isEnabled());
+  EXPECT_EQ(preview.colormap(), "learned");
+  EXPECT_EQ(box->currentText(), "learned");
+
+  // The synthesized panel in the learned colour: the flame's brightest pixels near white, its dim
+  // ones orange (red over blue); the flame map at the same pixels is redder at the core.
+  preview.play();
+  ASSERT_TRUE(preview.playing()) << w.lastError().toStdString();
+  ASSERT_TRUE(test::waitFor([&] { return preview.synthesizedShown() >= 10 || !preview.playing(); }, 60.0));
+  auto* synthesized = preview.findChild<FrameView*>("synthesized");
+  ASSERT_NE(synthesized, nullptr);
+  auto coreAndEdge = [](const QImage& img) {
+    std::vector<QRgb> px;
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x)
+        if (const QRgb c = img.pixel(x, y); std::max({qRed(c), qGreen(c), qBlue(c)}) >= 40) px.push_back(c);
+    std::sort(px.begin(), px.end(), [](QRgb a, QRgb b) { return qGray(a) < qGray(b); });
+    return std::make_pair(px.empty() ? QRgb(0) : px.back(), px.empty() ? QRgb(0) : px[px.size() / 5]);
+  };
+  const auto [core, edge] = coreAndEdge(synthesized->image());
+  std::printf("preview, learned colour: core RGB (%d, %d, %d), edge RGB (%d, %d, %d)\n", qRed(core), qGreen(core),
+              qBlue(core), qRed(edge), qGreen(edge), qBlue(edge));
+  EXPECT_GE(std::min({qRed(core), qGreen(core), qBlue(core)}), 180) << "a white core";
+  EXPECT_GT(qRed(edge), qBlue(edge) + 40) << "an orange edge";
+
+  // Exported in the learned colour, on the absolute range it was learned on.
+  auto comment = [](const std::string& file) {
+    const auto tag = test::run({"ffprobe", "-v", "error", "-show_entries", "format_tags=comment", "-of",
+                                "default=noprint_wrappers=1:nokey=1", file});
+    EXPECT_EQ(tag.exitCode, 0) << tag.err;
+    return nlohmann::json::parse(tag.out, nullptr, false);
+  };
+  QSignalSpy exported(&preview, &PreviewPage::exported);
+  const std::string learnedMp4 = scratch + "/learned.mp4", flameMp4 = scratch + "/flame.mp4";
+  ASSERT_TRUE(preview.exportTo(QString::fromStdString(learnedMp4), 20)) << w.lastError().toStdString();
+  ASSERT_TRUE(test::waitFor([&] { return exported.count() > 0; }, 120.0));
+  EXPECT_TRUE(exported.at(0).at(0).toBool()) << w.lastError().toStdString();
+  if (test::haveProgram("ffprobe")) {
+    const auto j = comment(learnedMp4);
+    EXPECT_EQ(j["colour"], "learned") << j;
+    EXPECT_EQ(j["display"]["mode"], "absolute") << j;
+  }
+
+  // The user chooses the flame map in the box: the panel and the export follow.
+  const uint64_t before = preview.synthesizedShown();
+  box->setCurrentIndex(box->findText("flame"));
+  emit box->activated(box->currentIndex());
+  EXPECT_EQ(preview.colormap(), "flame");
+  ASSERT_TRUE(test::waitFor([&] { return preview.synthesizedShown() >= before + 5 || !preview.playing(); }, 60.0));
+  const auto [flameCore, flameEdge] = coreAndEdge(synthesized->image());
+  std::printf("preview, flame map: core RGB (%d, %d, %d)\n", qRed(flameCore), qGreen(flameCore), qBlue(flameCore));
+  EXPECT_NE(flameCore, core) << "the panel follows the box";
+  preview.pause();
+  ASSERT_TRUE(preview.exportTo(QString::fromStdString(flameMp4), 20)) << w.lastError().toStdString();
+  ASSERT_TRUE(test::waitFor([&] { return exported.count() > 1; }, 120.0));
+  EXPECT_TRUE(exported.at(1).at(0).toBool()) << w.lastError().toStdString();
+  if (test::haveProgram("ffprobe")) EXPECT_EQ(comment(flameMp4)["colour"], "flame");
+
+  // The user's choice is kept; "learned" again is the default, which persists as each model's own.
+  EXPECT_TRUE(preview.setColormap("learned"));
+  EXPECT_EQ(preview.colormap(), "learned");
+  {
+    QSettings settings;
+    preview.saveSettings(settings);
+    PreviewPage restored(w.session());
+    restored.loadSettings(settings);
+    EXPECT_EQ(restored.colormap(), "learned");
+  }
 }
 
 // Export and play without a fitted model are refused with a message naming what is missing.

@@ -142,6 +142,29 @@ TEST(ModelFile, MissingFolderOrFileIsNamed) {
   }
 }
 
+// What a front end reads to know what a model holds: model.json alone, its errors as load()'s.
+TEST(ModelFile, TheDescriptionIsModelJsonAloneWithLoadsErrors) {
+  FlameModel m = smallModel();
+  m.dynamics() = someProcess(2, 0.5);
+  const std::string dir = flame::test::scratchDir() + "/d.flmodel";
+  ASSERT_TRUE(ModelFile::save(m, dir));
+  for (const char* f : {"mean.tif", "eigenflames.tif", "params.csv"}) fs::remove(dir + "/" + f);
+  auto d = ModelFile::loadDescription(dir);
+  ASSERT_TRUE(d) << d.error();
+  EXPECT_EQ(d->paramNames(), m.paramNames());
+  ASSERT_TRUE(d->dynamics().has_value());
+  EXPECT_EQ(d->dynamics()->A(1), m.dynamics()->A(1));
+  EXPECT_FALSE(d->colour().has_value());
+  EXPECT_FALSE(ModelFile::load(dir)) << "load() still needs the images";
+  auto none = ModelFile::loadDescription(flame::test::scratchDir() + "/none.flmodel");
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().find("none.flmodel: not a model folder"), std::string::npos) << none.error();
+  flame::test::writeFile(dir + "/model.json", "{ not json");
+  auto broken = ModelFile::loadDescription(dir);
+  ASSERT_FALSE(broken);
+  EXPECT_NE(broken.error().find("model.json"), std::string::npos) << broken.error();
+}
+
 TEST(ModelFile, InconsistentFilesAreNamed) {
   {
     const std::string dir = saved("pages");
