@@ -47,6 +47,7 @@ QColor TimelineView::colourOf(const curation::FrameEntry& e) {
   if (has(Reason::Saturated)) return QColor(220, 50, 50);
   if (has(Reason::MultiplePlumes)) return QColor(240, 150, 30);
   if (has(Reason::NoFlame)) return QColor(120, 120, 120);
+  if (has(Reason::Smoke)) return QColor(90, 140, 200);
   return QColor(200, 200, 60);  // cut off
 }
 

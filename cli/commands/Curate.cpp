@@ -19,6 +19,7 @@ struct CurateArgs {
   long long first = -1;
   long long last = -1;
   bool keepCutOff = false;
+  bool keepSmoke = false;
   bool perFrame = false;
   bool json = false;
   bool overwrite = false;
@@ -34,6 +35,7 @@ int runCurate(CurateArgs& a, const GlobalOptions& g) {
   if (a.first >= 0) r.first = static_cast<std::size_t>(a.first);
   if (a.last >= 0) r.last = static_cast<std::size_t>(a.last);
   r.options.rejectCutOff = !a.keepCutOff;
+  r.options.rejectSmoke = !a.keepSmoke;
   r.estimateBackground = !a.perFrame;
   if (Status st = r.check(); !st) return reportError(st.error(), kUsageError);
   if (!r.roi.empty())
@@ -125,7 +127,12 @@ const bool registered = registerCommand(
                       "Two maxima are separate plumes when the saddle between them is below this share of the "
                       "smaller peak")
            ->capture_default_str();
+       app.add_option("--smoke-peak-fraction", o.smokePeakFraction,
+                      "A component dimmer than this share of the flame's peak and elongated is a smoke streak, not "
+                      "a plume (0: no smoke rule)")
+           ->capture_default_str();
        app.add_flag("--keep-cut-off", a->keepCutOff, "Accept frames whose flame touches the region's edge");
+       app.add_flag("--keep-smoke", a->keepSmoke, "Accept frames with a smoke streak beside the flame");
        app.add_flag("--background-per-frame", a->perFrame,
                     "Without --dark, estimate one background level from each frame instead of the recording's "
                     "static background");

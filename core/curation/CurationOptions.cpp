@@ -34,6 +34,10 @@ Status CurationOptions::check() const {
     return bad("plume_light_fraction", "must lie in (0, 0.5]", plumeLightFraction);
   if (!(saddleFraction >= 0.0 && saddleFraction < 1.0))
     return bad("saddle_fraction", "must lie in [0, 1)", saddleFraction);
+  if (!(smokePeakFraction >= 0.0 && smokePeakFraction < 1.0))
+    return bad("smoke_peak_fraction", "must lie in [0, 1) (0: no smoke rule)", smokePeakFraction);
+  if (!(smokeElongation >= 1.0) || !std::isfinite(smokeElongation))
+    return bad("smoke_elongation", "must be a number >= 1", smokeElongation);
   if (downsample != 1 && downsample != 2) return bad("downsample", "must be 1 or 2", downsample);
   if (!(maxSaturatedFraction >= 0.0 && maxSaturatedFraction <= 1.0))
     return bad("max_saturated_fraction", "must lie in [0, 1]", maxSaturatedFraction);
@@ -49,9 +53,12 @@ nlohmann::json CurationOptions::toJson() const {
           {"min_flame_area", minFlameArea},
           {"plume_light_fraction", plumeLightFraction},
           {"saddle_fraction", saddleFraction},
+          {"smoke_peak_fraction", smokePeakFraction},
+          {"smoke_elongation", smokeElongation},
           {"downsample", downsample},
           {"max_saturated_fraction", maxSaturatedFraction},
           {"reject_cut_off", rejectCutOff},
+          {"reject_smoke", rejectSmoke},
           {"base_at_bottom", baseAtBottom},
           {"length", runLength}};
 }
@@ -81,11 +88,17 @@ Result<CurationOptions> CurationOptions::fromJson(const nlohmann::json& j, const
   FLAME_TRY(integer("min_flame_area", o.minFlameArea));
   FLAME_TRY(number("plume_light_fraction", o.plumeLightFraction));
   FLAME_TRY(number("saddle_fraction", o.saddleFraction));
+  FLAME_TRY(number("smoke_peak_fraction", o.smokePeakFraction));
+  FLAME_TRY(number("smoke_elongation", o.smokeElongation));
   FLAME_TRY(integer("downsample", o.downsample));
   FLAME_TRY(number("max_saturated_fraction", o.maxSaturatedFraction));
   if (j.contains("reject_cut_off")) {
     if (!j.at("reject_cut_off").is_boolean()) return fail(where + ": settings.reject_cut_off must be true or false");
     o.rejectCutOff = j.at("reject_cut_off").get<bool>();
+  }
+  if (j.contains("reject_smoke")) {
+    if (!j.at("reject_smoke").is_boolean()) return fail(where + ": settings.reject_smoke must be true or false");
+    o.rejectSmoke = j.at("reject_smoke").get<bool>();
   }
   if (j.contains("base_at_bottom")) {
     if (!j.at("base_at_bottom").is_boolean()) return fail(where + ": settings.base_at_bottom must be true or false");

@@ -30,6 +30,14 @@ struct CurationOptions {
   /// components of the threshold alone — on the fixtures a saddle rule splits flames that their
   /// truth keeps joined (docs/curation.md, "Plumes by the saddle").
   double saddleFraction = 0.0;
+  /// With smokePeakFraction > 0: a component dimmer than that share of the brightest one's peak
+  /// and drawn out (its blocks' second moments give an axis ratio of at least smokeElongation) is a
+  /// smoke streak, not a plume: smoke glows and scatters faintly and is stretched by the plume's
+  /// rise, where a detached flamelet burns about as bright as the flame. 0 (the default): no smoke
+  /// rule — on the gusty fixture dim, drawn-out shreds of the flame are plumes by its truth
+  /// (docs/curation.md, "Smoke streaks").
+  double smokePeakFraction = 0.0;
+  double smokeElongation = 4.0;
   /// 2: analyse 2×2 block means (fast, what the live path needs); 1: every pixel.
   int downsample = 2;
 
@@ -38,6 +46,8 @@ struct CurationOptions {
   double maxSaturatedFraction = 0.01;
   /// Reject frames whose flame touches the edge of the analysed region (cut off).
   bool rejectCutOff = true;
+  /// Reject frames with a smoke streak beside the flame (a component smokePeakFraction describes).
+  bool rejectSmoke = true;
   /// The flame's base may rest on the region's bottom edge (the wick or nozzle is there, or a mask
   /// hides the candle body below it): touching an edge from above does not count as cut off.
   bool baseAtBottom = true;

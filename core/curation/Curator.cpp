@@ -34,6 +34,7 @@ Selection Curator::fromResults(const RecordingIdentity& recording, const Curatio
     e.frameId = r.info.frameId;
     e.reasons = r.verdict.reasons;
     e.plumes = r.analysis.plumes;
+    e.smokeStreaks = r.analysis.smokeStreaks;
     e.flamePresent = r.analysis.flamePresent;
     e.area = r.analysis.area;
     e.light = r.analysis.light;
@@ -152,6 +153,8 @@ std::string Curator::advice(const Selection& selection, const CurateRequest& req
       return share + ": widen --roi, or accept it with --keep-cut-off";
     case Reason::Incomplete:
       return share + ": the camera delivered partial frames; record again";
+    case Reason::Smoke:
+      return share + ": frame the flame without its smoke with --roi or --mask, or accept it with --keep-smoke";
   }
   return share;
 }

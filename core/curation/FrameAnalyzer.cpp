@@ -345,10 +345,22 @@ FrameAnalysis FrameAnalyzer::segment(double background, double noise) {
   out.flamePresent = largest >= minFlameBlocks_;
   if (!out.flamePresent) return out;
 
-  std::vector<uint8_t> plume(n, 0);
+  // Smoke streaks: components far dimmer than the brightest and drawn out (docs/curation.md).
+  double brightest = 0.0;
+  for (const Basin& b : sets_)
+    if (b.area >= minComponentBlocks_) brightest = std::max(brightest, b.peak);
+  std::vector<uint8_t> plume(n, 0), smoke(n, 0);
   for (int i = 0; i < n; ++i) {
     const Basin& b = sets_[i];
     if (b.area < minComponentBlocks_) continue;
+    if (b.peak < options_.smokePeakFraction * brightest && b.elongation() >= options_.smokeElongation) {
+      smoke[i] = 1;
+      ++out.smokeStreaks;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const Basin& b = sets_[i];
+    if (b.area < minComponentBlocks_ || smoke[i]) continue;
     if (b.light < options_.plumeLightFraction * total) continue;
     plume[i] = 1;
     ++out.plumes;
@@ -362,6 +374,16 @@ FrameAnalysis FrameAnalyzer::segment(double background, double noise) {
       break;
     }
   return out;
+}
+
+double FrameAnalyzer::Basin::elongation() const {
+  if (area < 2) return 1.0;
+  const double n = area, mx = sx / n, my = sy / n;
+  // Each block spans one unit: its own variance 1/12 keeps a one-block-wide line finite.
+  const double cxx = sxx / n - mx * mx + 1.0 / 12, cyy = syy / n - my * my + 1.0 / 12, cxy = sxy / n - mx * my;
+  const double half = 0.5 * (cxx + cyy), root = std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
+  const double major = half + root, minor = std::max(half - root, 1e-9);
+  return std::sqrt(major / minor);
 }
 
 // Watershed by flooding (0-dimensional persistence): the flame's blocks are visited from the
@@ -432,6 +454,11 @@ double FrameAnalyzer::flood(float bg, double minDepth) {
         m.y0 = std::min(m.y0, o.y0);
         m.x1 = std::max(m.x1, o.x1);
         m.y1 = std::max(m.y1, o.y1);
+        m.sx += o.sx;
+        m.sy += o.sy;
+        m.sxx += o.sxx;
+        m.syy += o.syy;
+        m.sxy += o.sxy;
       }
     }
     label[idx] = main;
@@ -443,6 +470,11 @@ double FrameAnalyzer::flood(float bg, double minDepth) {
     m.y0 = std::min(m.y0, y);
     m.x1 = std::max(m.x1, x);
     m.y1 = std::max(m.y1, y);
+    m.sx += x;
+    m.sy += y;
+    m.sxx += static_cast<double>(x) * x;
+    m.syy += static_cast<double>(y) * y;
+    m.sxy += static_cast<double>(x) * y;
   }
   // Every block names its final basin; the basins that merged away are emptied.
   for (int idx : order_) label[idx] = find(label[idx]);

@@ -18,8 +18,10 @@ struct FrameAnalysis {
   bool flamePresent = false;
   /// Components holding at least plumeLightFraction of the flame's light; 0 when there is no flame.
   int plumes = 0;
-  /// Components left after speck removal (plumes plus small fragments).
+  /// Components left after speck removal (plumes, smoke streaks and small fragments).
   int components = 0;
+  /// Components that are smoke streaks (CurationOptions::smokePeakFraction): not plumes.
+  int smokeStreaks = 0;
   /// Dark-subtracted light of the flame's pixels, in DN summed over full-resolution pixels.
   double light = 0.0;
   /// Flame pixels (full resolution).
@@ -78,6 +80,9 @@ class FrameAnalyzer {
     double peak, light;
     int area, clipped;
     int x0, y0, x1, y1;
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;  // block coordinates' sums, for the shape
+    /// Ratio of the principal axes of the basin's blocks (1: round; a line of blocks: large).
+    double elongation() const;
   };
 
   CurationOptions options_;

@@ -144,6 +144,7 @@ std::string Selection::toString() const {
                           {"accepted", f.accepted()},
                           {"reasons", reasons},
                           {"plumes", f.plumes},
+                          {"smoke_streaks", f.smokeStreaks},
                           {"flame_present", f.flamePresent},
                           {"area", f.area},
                           {"light", f.light},
@@ -319,6 +320,11 @@ Result<Selection> Selection::fromString(const std::string& text, const std::stri
     if (!plumes) return std::move(plumes).takeError();
     e.plumes = *plumes;
     // The measurements are informative; read them when present.
+    if (f.contains("smoke_streaks")) {
+      auto v = rd.smallInt(f, "smoke_streaks", where, 0, 1 << 30);
+      if (!v) return std::move(v).takeError();
+      e.smokeStreaks = *v;
+    }
     if (f.contains("flame_present")) {
       auto v = rd.boolean(f, "flame_present", where);
       if (!v) return std::move(v).takeError();

@@ -39,6 +39,7 @@ struct FrameEntry {
   uint64_t frameId = 0;
   std::vector<Reason> reasons;  ///< empty: accepted
   int plumes = 0;
+  int smokeStreaks = 0;
   bool flamePresent = false;
   int area = 0;
   double light = 0.0;

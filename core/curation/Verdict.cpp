@@ -17,6 +17,8 @@ std::string_view toString(Reason reason) {
       return "incomplete";
     case Reason::CutOff:
       return "cut_off";
+    case Reason::Smoke:
+      return "smoke";
   }
   return "unknown";
 }
@@ -40,6 +42,7 @@ Verdict judge(const FrameAnalysis& analysis, const capture::FrameInfo& info, con
     v.reasons.push_back(Reason::Saturated);
   if (info.status != capture::FrameStatus::Complete) v.reasons.push_back(Reason::Incomplete);
   if (analysis.flamePresent && options.rejectCutOff && analysis.touchesEdge) v.reasons.push_back(Reason::CutOff);
+  if (analysis.flamePresent && options.rejectSmoke && analysis.smokeStreaks > 0) v.reasons.push_back(Reason::Smoke);
   return v;
 }
 

@@ -20,9 +20,10 @@ enum class Reason : uint8_t {
   Saturated,       ///< "saturated": more than maxSaturatedFraction of the flame is clipped
   Incomplete,      ///< "incomplete": the frame arrived Incomplete or Corrupt
   CutOff,          ///< "cut_off": a plume touches the edge of the analysed region
+  Smoke,           ///< "smoke": a smoke streak beside the flame (CurationOptions::smokePeakFraction)
 };
-inline constexpr Reason kAllReasons[] = {Reason::MultiplePlumes, Reason::NoFlame, Reason::Saturated, Reason::Incomplete,
-                                         Reason::CutOff};
+inline constexpr Reason kAllReasons[] = {Reason::MultiplePlumes, Reason::NoFlame, Reason::Saturated,
+                                         Reason::Incomplete,     Reason::CutOff,  Reason::Smoke};
 
 std::string_view toString(Reason reason);
 std::optional<Reason> parseReason(std::string_view text);

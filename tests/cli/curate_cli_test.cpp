@@ -1,7 +1,9 @@
 // End-to-end tests of flamectl curate: summary, selection file, JSON output and every error exit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <iostream>
 
 #include <nlohmann/json.hpp>
 
@@ -135,6 +137,49 @@ TEST(CurateCli, NothingAcceptedGivesAdviceWritesTheVerdictsAndFitRefusesThem) {
   EXPECT_EQ(ok.exitCode, 0) << ok.err;
 }
 
+// The smoke rule on the smoke fixture: detached streaks are rejected as smoke, not as a second
+// plume, the selection file says so frame by frame, and --keep-smoke accepts them.
+TEST(CurateCli, TheSmokeRuleRejectsStreaksAsSmokeAndKeepSmokeAcceptsThem) {
+  const std::string dir = test::scratchDir();
+  auto gen = test::runFlamectl({"fixtures", "generate", "--kind", "smoke", "--frames", "120", "--size", "128x128",
+                                "--seed", "5", "--out", dir + "/s.flrec"});
+  ASSERT_EQ(gen.exitCode, 0) << gen.err;
+  auto curate = [&](const std::string& out, bool keep) {
+    std::vector<std::string> args = {"curate",
+                                     "--in",
+                                     dir + "/s.flrec",
+                                     "--saddle-fraction",
+                                     "0.15",
+                                     "--smoke-peak-fraction",
+                                     "0.35",
+                                     "--length",
+                                     "5",
+                                     "--out",
+                                     out};
+    if (keep) args.push_back("--keep-smoke");
+    auto r = test::runFlamectl(args);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    return r;
+  };
+  auto r = curate(dir + "/smoke.sel.json", false);
+  EXPECT_NE(r.out.find("smoke"), std::string::npos) << r.out;
+  auto s = curation::Selection::load(dir + "/smoke.sel.json");
+  ASSERT_TRUE(s) << s.error();
+  EXPECT_DOUBLE_EQ(s->settings.smokePeakFraction, 0.35);
+  const std::size_t smoky = s->rejectedBy(curation::Reason::Smoke);
+  EXPECT_GT(smoky, 0u);
+  for (const auto& f : s->frames)
+    EXPECT_EQ(f.smokeStreaks > 0,
+              std::find(f.reasons.begin(), f.reasons.end(), curation::Reason::Smoke) != f.reasons.end());
+  curate(dir + "/kept.sel.json", true);
+  auto kept = curation::Selection::load(dir + "/kept.sel.json");
+  ASSERT_TRUE(kept) << kept.error();
+  EXPECT_EQ(kept->rejectedBy(curation::Reason::Smoke), 0u);
+  EXPECT_GT(kept->acceptedCount(), s->acceptedCount());
+  std::cout << "smoke fixture, 120 frames: " << smoky << " rejected as smoke; with --keep-smoke "
+            << kept->acceptedCount() << " accepted against " << s->acceptedCount() << "\n";
+}
+
 TEST(CurateCli, BadOptionsAreUsageErrors) {
   const std::string dir = test::scratchDir();
   const std::string rec = writeRecording(dir, "1111");
@@ -148,6 +193,10 @@ TEST(CurateCli, BadOptionsAreUsageErrors) {
   auto k = test::runFlamectl({"curate", "--in", rec, "--noise-k", "0", "--out", dir + "/s.json"});
   EXPECT_EQ(k.exitCode, 2);
   EXPECT_NE(k.err.find("noise_k"), std::string::npos) << k.err;
+  auto smoke = test::runFlamectl({"curate", "--in", rec, "--smoke-peak-fraction", "1.5", "--out", dir + "/s.json"});
+  EXPECT_EQ(smoke.exitCode, 2);
+  EXPECT_NE(smoke.err.find("smoke_peak_fraction: must lie in [0, 1)"), std::string::npos) << smoke.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/s.json"));
   auto missing = test::runFlamectl({"curate", "--in", dir + "/none.flrec", "--out", dir + "/s.json"});
   EXPECT_EQ(missing.exitCode, 1);
   EXPECT_NE(missing.err.find("none.flrec"), std::string::npos) << missing.err;

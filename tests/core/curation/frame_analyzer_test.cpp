@@ -106,6 +106,49 @@ TEST(FrameAnalyzer, ABrightNeckDoesNotSplitTheFlameBySaddle) {
   EXPECT_TRUE(judge(a, {}, bySaddle()).accepted());
 }
 
+CurationOptions bySmoke() {
+  CurationOptions o;
+  o.smokePeakFraction = 0.35;
+  return o;
+}
+
+// A smoke streak beside the flame: a line at 15 % of the flame's peak, 80 px long, detached from
+// it and holding more than the 5 % of the light a plume needs. Without the smoke rule it is a
+// second plume; with it, a smoke streak, and the frame is rejected as smoke, not as two plumes.
+TEST(FrameAnalyzer, ADimDrawnOutStreakIsSmokeNotAPlume) {
+  Scene s = test::oneFlame();
+  addLine(s, {150, 100}, {160, 20}, 300, 3.0);
+  const FrameAnalysis plain = analyzeScene(s);
+  EXPECT_EQ(plain.plumes, 2) << "the streak should hold a plume's light, or this case shows nothing";
+  EXPECT_EQ(plain.smokeStreaks, 0);
+  const FrameAnalysis a = analyzeScene(s, bySmoke());
+  EXPECT_EQ(a.plumes, 1);
+  EXPECT_EQ(a.smokeStreaks, 1);
+  EXPECT_TRUE(a.boundingBox.contains(cv::Point(100, 110)));
+  EXPECT_FALSE(a.boundingBox.contains(cv::Point(158, 30))) << "the flame's box leaves the smoke out";
+  const Verdict v = judge(a, {}, bySmoke());
+  EXPECT_TRUE(v.has(Reason::Smoke));
+  EXPECT_FALSE(v.has(Reason::MultiplePlumes));
+  CurationOptions keep = bySmoke();
+  keep.rejectSmoke = false;
+  EXPECT_TRUE(judge(a, {}, keep).accepted());
+}
+
+// Neither a bright detached flamelet (it burns as bright as the flame) nor a dim round blob (not
+// drawn out) is smoke: both stay plumes.
+TEST(FrameAnalyzer, ABrightFlameletAndADimRoundBlobAreNotSmoke) {
+  Scene bright = test::oneFlame();
+  bright.blobs.push_back({160, 40, 3, 15, 1900});  // as drawn out as a streak, but as bright as the flame
+  const FrameAnalysis a = analyzeScene(bright, bySmoke());
+  EXPECT_EQ(a.plumes, 2);
+  EXPECT_EQ(a.smokeStreaks, 0);
+  Scene round = test::oneFlame();
+  round.blobs.push_back({165, 40, 8, 8, 500});  // a quarter of the peak, round
+  const FrameAnalysis b = analyzeScene(round, bySmoke());
+  EXPECT_EQ(b.plumes, 2);
+  EXPECT_EQ(b.smokeStreaks, 0);
+}
+
 TEST(FrameAnalyzer, HotPixelsAndNoiseAreNoFlame) {
   Scene s;
   for (int i = 0; i < 40; ++i) s.hotPixels.push_back({(i * 37) % 200, (i * 53) % 200});

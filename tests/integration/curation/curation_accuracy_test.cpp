@@ -72,6 +72,22 @@ TEST(CurationAccuracy, GustyFixtureMultiPlumePrecisionAndRecall) {
   EXPECT_GE(truthMulti, 50);
   EXPECT_GE(precision, 0.98);
   EXPECT_GE(recall, 0.98);
+  // With the smoke rule (docs/curation.md, "Smoke streaks"): the gust's dim, drawn-out shreds of
+  // flame that the truth counts as plumes are taken for smoke in a few frames.
+  {
+    CurationOptions smoky = co;
+    smoky.smokePeakFraction = 0.35;
+    int stp = 0, sfn = 0;
+    for (const auto& l : curateFixture(fo, smoky)) {
+      const bool found = l.result.analysis.plumes >= 2, multi = l.truth.plumes >= 2;
+      stp += found && multi;
+      sfn += !found && multi;
+    }
+    const double smokyRecall = stp + sfn ? double(stp) / (stp + sfn) : 0.0;
+    std::cout << "gusty fixture with the smoke rule (peak fraction 0.35, elongation " << smoky.smokeElongation
+              << "): recall " << smokyRecall << " (tp " << stp << ", fn " << sfn << ")\n";
+    EXPECT_GE(smokyRecall, 0.98);
+  }
 
   // The selected run: no labelled-bad frame, no frame-id gap; no run bridges a drop.
   std::vector<FrameResult> results;

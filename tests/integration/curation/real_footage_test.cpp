@@ -74,22 +74,39 @@ PlumeFigures plumeFigures(const Selection& s, const std::vector<json>& truth) {
 TEST(CurationAccuracy, SmokeFixtureDetachedPlumesAgainstTheTruth) {
   const std::string rec = writeKind(fixtures::Kind::Smoke, 300, 5);
   const auto truth = truthOf(rec);
-  PlumeFigures by[2];
-  const double fractions[2] = {0.0, 0.15};
-  for (int k = 0; k < 2; ++k) {
+  PlumeFigures by[3];
+  const double fractions[3] = {0.0, 0.15, 0.15};
+  const double smokeRule[3] = {0.0, 0.0, 0.35};
+  int smokeFlagged = 0, smokeFlaggedRight = 0, smokeFrames = 0;
+  for (int k = 0; k < 3; ++k) {
     CurateRequest r = requestFor(rec, 20);
     r.options.saddleFraction = fractions[k];
+    r.options.smokePeakFraction = smokeRule[k];
     auto s = Curator::analyze(r);
     ASSERT_TRUE(s.ok()) << s.error();
     ASSERT_EQ(s->frames.size(), truth.size());
     EXPECT_FALSE(s->background.empty());
     const PlumeFigures& f = by[k] = plumeFigures(*s, truth);
-    std::cout << "smoke fixture, 300 frames, saddle fraction " << fractions[k] << ": detached plumes precision "
-              << f.precision() << " recall " << f.recall() << " (tp " << f.tp << ", fp " << f.fp << ", fn " << f.fn
-              << "); dim-bridge cases found " << f.bridgedFound << " of " << f.bridged << " (recall "
-              << f.bridgedRecall() << "); goal: precision and recall >= 0.98\n";
+    std::cout << "smoke fixture, 300 frames, saddle fraction " << fractions[k] << ", smoke peak fraction "
+              << smokeRule[k] << ": detached plumes precision " << f.precision() << " recall " << f.recall() << " (tp "
+              << f.tp << ", fp " << f.fp << ", fn " << f.fn << "); dim-bridge cases found " << f.bridgedFound << " of "
+              << f.bridged << " (recall " << f.bridgedRecall() << "); goal: precision and recall >= 0.98\n";
     RecordProperty("precision_saddle_" + std::to_string(k), std::to_string(f.precision()));
     RecordProperty("recall_saddle_" + std::to_string(k), std::to_string(f.recall()));
+    if (smokeRule[k] > 0.0) {
+      for (std::size_t i = 0; i < truth.size(); ++i) {
+        const bool flagged = s->frames[i].smokeStreaks > 0, smoke = truth[i]["smoke"].get<bool>();
+        smokeFrames += smoke;
+        smokeFlagged += flagged;
+        smokeFlaggedRight += flagged && smoke;
+        EXPECT_EQ(flagged, s->frames[i].reasons.end() !=
+                               std::find(s->frames[i].reasons.begin(), s->frames[i].reasons.end(), Reason::Smoke));
+      }
+      std::cout << "  smoke streaks flagged in " << smokeFlagged << " frames, " << smokeFlaggedRight
+                << " of them with smoke; " << smokeFrames << " frames have smoke (recall "
+                << double(smokeFlaggedRight) / std::max(1, smokeFrames) << "; goal 0.9: streaks joined to the flame "
+                << "are not told apart)\n";
+    }
   }
   EXPECT_GE(by[1].tp + by[1].fn, 60);
   EXPECT_GE(by[1].bridged, 20);
@@ -97,6 +114,15 @@ TEST(CurationAccuracy, SmokeFixtureDetachedPlumesAgainstTheTruth) {
   EXPECT_GE(by[1].bridgedRecall(), 0.98);
   EXPECT_GE(by[1].recall(), 0.98);
   EXPECT_LT(by[0].bridgedRecall(), by[1].bridgedRecall());
+  // Without the smoke rule, detached smoke streaks are taken for plumes; with it, the saddle and
+  // the smoke rule together meet the goal on this fixture.
+  EXPECT_GT(by[1].fp, 0);
+  EXPECT_GE(by[2].precision(), 0.98);
+  EXPECT_GE(by[2].recall(), 0.98);
+  EXPECT_GE(by[2].bridgedRecall(), 0.98);
+  // What is flagged as smoke has smoke.
+  EXPECT_GT(smokeFlagged, 10);
+  EXPECT_GE(double(smokeFlaggedRight) / smokeFlagged, 0.98);
 }
 
 TEST(RealFootage, ClippedCoresAreReportedNotRejected) {
