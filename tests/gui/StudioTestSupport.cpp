@@ -11,7 +11,9 @@
 #include <QDir>
 #include <QEventLoop>
 #include <QLineEdit>
+#include <QPushButton>
 #include <QSettings>
+#include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTest>
 #include <QTimer>
@@ -20,6 +22,8 @@
 #include "capture/CaptureSource.h"
 #include "capture/RecordingWriter.h"
 #include "gui/CameraPage.h"
+#include "gui/CurationPage.h"
+#include "gui/FitPage.h"
 #include "gui/MainWindow.h"
 #include "gui/SourceController.h"
 
@@ -125,6 +129,19 @@ std::string openLive(gui::MainWindow& w, const std::string& uri, int frames, dou
   if (waitFor([&] { return cam.framesShown() >= static_cast<uint64_t>(frames) && cam.isLive(); }, timeoutS)) return "";
   return uri + ": " + std::to_string(cam.framesShown()) + " of " + std::to_string(frames) + " frames shown in " +
          std::to_string(static_cast<int>(timeoutS)) + " s; " + w.lastError().toStdString();
+}
+
+std::string fitTypedRecording(gui::MainWindow& w, const std::string& recording, double timeoutS) {
+  w.showPage(gui::MainWindow::Curation);
+  typePath(widget<QLineEdit>(w.curation(), "recording"), recording);
+  w.showPage(gui::MainWindow::Fit);
+  gui::FitPage& fit = w.fit();
+  QSignalSpy fitted(&fit, &gui::FitPage::fitted);
+  widget<QPushButton>(fit, "fit")->click();
+  if (!waitFor([&] { return !fit.busy(); }, timeoutS))
+    return recording + ": the fit did not end within " + std::to_string(static_cast<int>(timeoutS)) + " s";
+  if (fitted.count() != 1 || fit.model() == nullptr) return recording + ": not fitted; " + w.lastError().toStdString();
+  return "";
 }
 
 std::string waitForAutoExposure(gui::MainWindow& w, double timeoutS, double peak) {

@@ -114,6 +114,10 @@ std::string openLive(gui::MainWindow& w, const std::string& uri, int frames = 3,
 /// of `peak` when one is given: "" then, else its state, peak and the studio's last error.
 std::string waitForAutoExposure(gui::MainWindow& w, double timeoutS = 60.0, double peak = 0.0);
 
+/// Opens `recording` on the Curation page by typing its path, then presses Fit on the Fit page and
+/// waits for the fit: "" once it has fitted one model, else what the studio said.
+std::string fitTypedRecording(gui::MainWindow& w, const std::string& recording, double timeoutS = 600.0);
+
 /// A recording of `count` dark frames (level ~100 DN with noise) for the dark wizard.
 void writeDarkRecording(const std::string& dir, int width, int height, std::size_t count);
 

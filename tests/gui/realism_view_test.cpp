@@ -180,15 +180,8 @@ TEST(RealismView, EveryTabPlotsTheEvaluationOfTheLearnedModel) {
   }
 
   // The recording typed on the Curation page, fitted whole on the Fit page.
-  w.showPage(MainWindow::Curation);
-  typePath(widget<QLineEdit>(w.curation(), "recording"), recording);
-  w.showPage(MainWindow::Fit);
+  ASSERT_EQ(test::fitTypedRecording(w, recording), "");
   FitPage& fit = w.fit();
-  QSignalSpy fitted(&fit, &FitPage::fitted);
-  widget<QPushButton>(fit, "fit")->click();
-  ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 600.0));
-  ASSERT_EQ(fitted.count(), 1) << w.lastError().toStdString();
-  ASSERT_NE(fit.model(), nullptr);
   const int params = fit.model()->paramCount();
   w.showPage(MainWindow::Preview);
   EXPECT_FALSE(view.showsPlot(RealismView::Spectra));

@@ -339,15 +339,8 @@ TEST(PreviewPage, AColourModelIsShownAndExportedInItsLearnedColourUntilTheUserCh
   ASSERT_EQ(gen.exitCode, 0) << gen.err;
   MainWindow w;
   w.show();
-  w.showPage(MainWindow::Curation);
-  typePath(widget<QLineEdit>(w.curation(), "recording"), scratch + "/c.avi");
-  w.showPage(MainWindow::Fit);
+  ASSERT_EQ(test::fitTypedRecording(w, scratch + "/c.avi"), "");
   FitPage& fit = w.fit();
-  QSignalSpy fitted(&fit, &FitPage::fitted);
-  widget<QPushButton>(fit, "fit")->click();
-  ASSERT_TRUE(test::waitFor([&] { return !fit.busy(); }, 600.0));
-  ASSERT_EQ(fitted.count(), 1) << w.lastError().toStdString();
-  ASSERT_NE(fit.model(), nullptr);
   ASSERT_TRUE(fit.model()->colour().has_value()) << "the fit learned no colour from " << scratch << "/c.avi";
   fit.setMethod("least-squares");
   QSignalSpy learned(&fit, &FitPage::learned);
