@@ -61,7 +61,8 @@ TEST(CameraPageAutoExposure, TheToggleConvergesOnTheDemoCameraHoldsAndShowsTheEx
   toggle->click();
   ASSERT_TRUE(test::waitFor([&] { return !cam.controller().snapshot().autoExposure; }, 10.0));
   EXPECT_DOUBLE_EQ(cam.controller().snapshot().info.exposureUs, at.info.exposureUs);
-  EXPECT_TRUE(status->text().isEmpty()) << status->text().toStdString();
+  // The state line follows at the page's next refresh.
+  EXPECT_TRUE(test::waitFor([&] { return status->text().isEmpty(); }, 10.0)) << status->text().toStdString();
   EXPECT_EQ(w.errorCount(), 0) << w.lastError().toStdString();
 }
 
