@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "capture/FramePool.h"
 #include "capture/FrameSequence.h"
 #include "capture/Limits.h"
 #include "capture/OutputPolicy.h"
@@ -58,16 +59,26 @@ Result<ConvertSummary> convert(const ConvertSettings& s, const std::function<voi
   // flushed once, at close (and only then renamed into place).
   ro.syncEveryFrames = 0;
   ro.syncEverySeconds = 0;
+  // The next frames are read while the writer's thread writes the previous ones: enqueue() keeps
+  // at most kQueued queued and the writer holds one more, so with the one being read a pool of
+  // kQueued + 2 always has a free buffer.
+  constexpr std::size_t kQueued = 4;
+  ro.queueDepth = kQueued;
   FLAME_TRY(writer.open(partial, info, ro));
-  Frame frame;
+  FramePool pool(kQueued + 2, frames.width(), frames.height());
   Status st;
   for (std::size_t i = 0; i < frames.size() && st; ++i) {
     if (cancel != nullptr && cancel->load()) st = fail(s.input + ": conversion cancelled");
-    if (st) st = frames.read(i, frame);
+    FrameRef frame;
     if (st) {
-      frame.info.frameId = i;
-      frame.info.deviceTimestampNs = static_cast<int64_t>(static_cast<double>(i) * 1e9 / info.fps);
-      st = writer.write(frame);
+      frame = pool.acquire();
+      if (!frame) st = fail(s.out + ": no free frame buffer for the writer");
+    }
+    if (st) st = frames.read(i, *frame);
+    if (st) {
+      frame->info.frameId = i;
+      frame->info.deviceTimestampNs = static_cast<int64_t>(static_cast<double>(i) * 1e9 / info.fps);
+      st = writer.enqueue(frame);
     }
     if (progress) progress(i + 1, frames.size());
   }

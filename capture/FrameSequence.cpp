@@ -130,8 +130,13 @@ class TiffSequence : public FrameSequence {
   double fps() const override { return 0.0; }
   std::string path() const override { return stack_->path(); }
   Status read(std::size_t index, Frame& out) override {
-    FLAME_TRY(stack_->read(index, raw_));
-    toFrameImage(raw_, depth_, out.image);
+    if (stack_->bitsPerSample() == 16) {
+      // Pages come single-channel (TiffStack makes colour gray): 16-bit ones straight into the frame, not copied.
+      FLAME_TRY(stack_->read(index, out.image));
+    } else {
+      FLAME_TRY(stack_->read(index, raw_));
+      toFrameImage(raw_, depth_, out.image);
+    }
     FLAME_TRY(checkFits(out.image, depth_, stack_->path() + ": page " + std::to_string(index)));
     fillInfo(out, index, depth_, 0.0);
     return {};

@@ -283,6 +283,24 @@ bool RecordingWriter::push(const FrameRef& frame) {
   return true;
 }
 
+Status RecordingWriter::enqueue(const FrameRef& frame) {
+  if (!frame) return fail(dir_ + ": no frame to queue");
+  {
+    std::unique_lock lock(mutex_);
+    if (!open_ || stopping_) return fail("recording writer: not open");
+    // run() notifies after every page it takes off the queue and after every page it writes.
+    cv_.wait(lock, [&] { return failed_.load() || queue_.size() < options_.queueDepth; });
+    if (failed_) return fail(error());
+    {
+      std::lock_guard meter(meterMutex_);
+      meter_.add(frame->info);
+    }
+    queue_.push_back(frame);
+  }
+  cv_.notify_all();
+  return {};
+}
+
 Status RecordingWriter::write(const Frame& frame) {
   if (!open_) return fail("recording writer: not open");
   if (failed_) return fail(error());
@@ -321,6 +339,7 @@ void RecordingWriter::run() {
       queue_.pop_front();
       busy_ = true;
     }
+    cv_.notify_all();  // room in the queue for enqueue()
     if (!failed_) {
       Status st = writePage(*frame);
       if (!st) setError(st.error());

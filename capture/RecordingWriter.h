@@ -37,10 +37,10 @@ struct RecordingOptions {
 };
 
 /// Threading: open(), close() and counters from the control thread; push() from the source's
-/// thread (never blocks); pages are written on the writer's own thread. Frames are written in
-/// push order. When the queue is full, push() drops the frame and counts it. On a write error
-/// (disk full, I/O error) the writer stops, keeps what was written readable, and reports the error
-/// from error() and close(). Frames already in the queue on close() are written before it returns.
+/// thread (never blocks), or enqueue() from the control thread (waits for room); pages are written on the writer's own
+/// thread. Frames are written in push order. When the queue is full, push() drops the frame and counts it. On a write
+/// error (disk full, I/O error) the writer stops, keeps what was written readable, and reports the error from error()
+/// and close(). Frames already in the queue on close() are written before it returns.
 class RecordingWriter : public FrameConsumer {
  public:
   RecordingWriter();
@@ -57,6 +57,10 @@ class RecordingWriter : public FrameConsumer {
   /// FrameConsumer: the recorder in an Acquisition (same as push()).
   std::string name() const override { return "recorder"; }
   bool offer(const FrameRef& frame) override { return push(frame); }
+  /// Queues a frame as push() does, but waits while the queue is full instead of dropping it: for
+  /// a producer that makes frames as fast as it can (synth, convert), whose rendering or reading
+  /// then overlaps the writer's disk writes. The writer's error, once it has one, is returned.
+  Status enqueue(const FrameRef& frame);
   /// Writes a frame synchronously on the calling thread (tools, tests, the fixture generator).
   Status write(const Frame& frame);
   /// How the recording ended, for recording.json's stop_reason and stop_detail (a kStop… code of

@@ -1,6 +1,7 @@
 // ReplaySource: a thread that reads frames from disk into pool buffers and paces them like a camera.
 #include "capture/replay/ReplaySource.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "capture/RecordingReader.h"
@@ -8,7 +9,8 @@
 namespace flame::capture {
 
 namespace {
-constexpr double kDefaultFps = 40.0;  // the studio's camera rate, for inputs that state none
+constexpr double kDefaultFps = 40.0;     // the studio's camera rate, for inputs that state none
+constexpr std::size_t kUnpacedPool = 8;  // buffers of an unpaced replay: reading stays that far ahead
 
 int64_t nowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -88,7 +90,13 @@ Status ReplaySource::start(FrameHandler onFrame, EndHandler onEnd) {
   if (running_) return fail(info_.uri + ": already started");
   if (!onFrame) return fail(info_.uri + ": no frame handler");
   if (thread_.joinable()) thread_.join();
-  if (!pool_) pool_ = std::make_unique<FramePool>(options_.poolSize, info_.width, info_.height);
+  if (!pool_) {
+    // Unpaced, the replay waits for a free buffer instead of dropping a frame, so buffers beyond a
+    // few only cost their setting up: FramePool touches each one (page faults: 32 buffers of 2 MB
+    // took 0.24 s of `record --fast`'s start, docs/performance.md).
+    const std::size_t buffers = options_.realtime ? options_.poolSize : std::min(options_.poolSize, kUnpacedPool);
+    pool_ = std::make_unique<FramePool>(buffers, info_.width, info_.height);
+  }
   onFrame_ = std::move(onFrame);
   onEnd_ = std::move(onEnd);
   {

@@ -248,6 +248,30 @@ TEST(DiskFull, AnExportThatCannotWriteAFrameFailsAndKeepsThePreviousOne) {
   }
 }
 
+// convert reads the next frames while its writer's thread writes the previous ones (#18): a page
+// that cannot be written (the file-size limit, as a full disk) still stops it with one line naming
+// the file and exit 1, and leaves nothing, neither the recording nor its .partial.
+TEST(DiskFull, AConvertThatCannotWriteAPageFailsInOneLineAndLeavesNothing) {
+  const std::string dir = test::scratchDir();
+  const std::string input = test::sourceDir() + "/fixtures/data/steady.flrec/frames.tif";
+  const std::string out = dir + "/conv.flrec";
+  const auto limit = static_cast<rlim_t>(fs::file_size(input) / 2);
+  auto r = flamectlUnderSizeLimit({"--quiet", "convert", input, "--out", out}, limit, dir);
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("conv.flrec.partial/frames.tif: write failed: file too large"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out + ".partial"));
+  // Without the limit the same conversion is whole: every page of the input.
+  r = flamectlUnderSizeLimit({"--quiet", "convert", input, "--out", out}, RLIM_INFINITY, dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto rec = capture::RecordingReader::open(out);
+  ASSERT_TRUE(rec.ok()) << rec.error();
+  auto in = capture::RecordingReader::open(test::sourceDir() + "/fixtures/data/steady.flrec");
+  ASSERT_TRUE(in.ok()) << in.error();
+  EXPECT_EQ((*rec)->size(), (*in)->size());
+}
+
 // #17 item 6 on a really full file system (a private 1 MiB tmpfs, ENOSPC; root, as the
 // recording's variant above): the PNG export that had reported success with 0-byte PNGs fails in
 // one line and leaves nothing in the folder but the previous export, byte for byte.
