@@ -34,7 +34,7 @@ struct InputArgs {
   std::string model, recording, selection, dark, roi, out, colormap, display = "auto", plots, report;
   uint64_t frames = 0, seed = 1;
   bool json = false, overwrite = false, strict = false;
-  std::string preset = "veryfast";
+  std::string preset = "ultrafast";
 };
 
 Result<model::FlameModel> loadModel(const std::string& path) { return model::ModelFile::load(path); }
@@ -211,7 +211,9 @@ const bool synthRegistered = registerCommand(
        app.add_option("--display", a->display, kDisplayHelp)->capture_default_str();
        app.add_option("--blend", a->blend, "Blend with OTHER.flmodel:W (weight W in [0, 1])");
        app.add_option("--fps", j.fps, "Frame rate of the output (default: the model's)");
-       app.add_option("--preset", j.preset, "x264 preset for MP4")->capture_default_str();
+       app.add_option("--preset", j.preset,
+                      "x264 preset for MP4 (ultrafast: the least CPU a frame; docs/performance.md)")
+           ->capture_default_str();
        app.add_flag("--overwrite", j.overwrite,
                     "Replace existing outputs of the kind written (a video, a recording, a PNG folder, a CSV file); "
                     "anything else is refused");
@@ -227,7 +229,9 @@ const bool sbsRegistered = registerCommand(
        app.add_option("--frames", a->frames, "At most this many frames (default: every input frame)");
        app.add_option("--colormap", a->colormap, kColormapHelp);
        app.add_option("--display", a->display, kDisplayHelp)->capture_default_str();
-       app.add_option("--preset", a->preset, "x264 preset for MP4")->capture_default_str();
+       app.add_option("--preset", a->preset,
+                      "x264 preset for MP4 (ultrafast: the least CPU a frame; docs/performance.md)")
+           ->capture_default_str();
        app.add_flag("--overwrite", a->overwrite, "Replace an existing video or PNG folder (anything else is refused)");
        return [a, &g] { return runSideBySide(*a, g); };
      }});

@@ -40,6 +40,7 @@ Colormap Colormap::fromPoints(const std::vector<Point>& points, std::string name
     auto mix = [&](double x, double y) { return static_cast<uchar>(std::lround(x + (y - x) * f)); };
     m.table_[static_cast<size_t>(i)] = cv::Vec3b(mix(a.r, b.r), mix(a.g, b.g), mix(a.b, b.b));
   }
+  m.buildYuv();
   return m;
 }
 
@@ -51,6 +52,7 @@ Colormap Colormap::fromTransfer(const model::ColourTransfer& transfer) {
     auto u8 = [](double v) { return static_cast<uchar>(std::lround(std::clamp(v, 0.0, 255.0))); };
     m.table_[static_cast<size_t>(i)] = cv::Vec3b(u8(c[0]), u8(c[1]), u8(c[2]));
   }
+  m.buildYuv();
   return m;
 }
 
@@ -121,6 +123,77 @@ Result<Colormap> Colormap::parse(const std::string& text, const std::string& ori
   if (points.front().pos != 0.0 || points.back().pos != 1.0)
     return fail(origin + ": the first control point must be at 0 and the last at 1");
   return fromPoints(points, origin);
+}
+
+void Colormap::buildYuv() {
+  // BT.601 in limited range (Y 16..235, U and V 16..240), what ffmpeg's swscale makes of untagged RGB.
+  for (std::size_t i = 0; i < kSize; ++i) {
+    const double r = table_[i][0], g = table_[i][1], b = table_[i][2];
+    auto u8 = [](double v) { return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0, 255.0))); };
+    y_[i] = u8(16 + 219.0 / 255 * (0.299 * r + 0.587 * g + 0.114 * b));
+    u_[i] = u8(128 + 224.0 / 255 * (-0.168736 * r - 0.331264 * g + 0.5 * b));
+    v_[i] = u8(128 + 224.0 / 255 * (0.5 * r - 0.418688 * g - 0.081312 * b));
+  }
+}
+
+namespace {
+
+/// The table index of every pixel of one row, as Colormap::apply() computes it.
+template <typename T>
+void rowIndices(const T* in, int cols, float off, float k, int* out) {
+  for (int x = 0; x < cols; ++x) {
+    const float v = (static_cast<float>(in[x]) - off) * k;
+    out[x] = v <= 0.f || !(v == v) ? 0 : (v >= Colormap::kSize - 1 ? Colormap::kSize - 1 : static_cast<int>(v));
+  }
+}
+
+}  // namespace
+
+void Colormap::applyYuv420(const cv::Mat& intensity, double low, double high, cv::Mat& yuv) const {
+  CV_Assert(intensity.type() == CV_32FC1 || intensity.type() == CV_16UC1);
+  const int w = intensity.cols, h = intensity.rows;
+  const int pw = w + w % 2, ph = h + h % 2;
+  yuv.create(ph * 3 / 2, pw, CV_8UC1);
+  CV_Assert(yuv.isContinuous());
+  uint8_t* yPlane = yuv.ptr<uint8_t>();
+  uint8_t* uPlane = yPlane + static_cast<std::size_t>(pw) * ph;
+  uint8_t* vPlane = uPlane + static_cast<std::size_t>(pw / 2) * (ph / 2);
+  const float k = high > low ? static_cast<float>((kSize - 1) / (high - low)) : 0.f;
+  const float off = static_cast<float>(low);
+  // Two rows of table indices; a padding pixel is -1 (black: Y 16, U and V 128).
+  std::vector<int> index(static_cast<std::size_t>(2 * pw), -1);
+  constexpr uint8_t kBlackY = 16, kBlackC = 128;
+  for (int y0 = 0; y0 < ph; y0 += 2) {
+    for (int r = 0; r < 2; ++r) {
+      int* row = index.data() + r * pw;
+      const int y = y0 + r;
+      if (y >= h) {
+        std::fill(row, row + pw, -1);
+        continue;
+      }
+      if (intensity.type() == CV_32FC1)
+        rowIndices(intensity.ptr<float>(y), w, off, k, row);
+      else
+        rowIndices(intensity.ptr<uint16_t>(y), w, off, k, row);
+      for (int x = 0; x < w; ++x) yPlane[static_cast<std::size_t>(y) * pw + x] = y_[static_cast<std::size_t>(row[x])];
+      if (w < pw) yPlane[static_cast<std::size_t>(y) * pw + w] = kBlackY;
+    }
+    if (y0 + 1 >= h) std::fill_n(yPlane + static_cast<std::size_t>(y0 + 1) * pw, pw, kBlackY);
+    // Each chroma sample is the mean of its 2x2 pixels' (rounded).
+    const int* a = index.data();
+    const int* b = index.data() + pw;
+    uint8_t* u = uPlane + static_cast<std::size_t>(y0 / 2) * (pw / 2);
+    uint8_t* v = vPlane + static_cast<std::size_t>(y0 / 2) * (pw / 2);
+    for (int x = 0; x < pw; x += 2) {
+      int su = 0, sv = 0;
+      for (int i : {a[x], a[x + 1], b[x], b[x + 1]}) {
+        su += i < 0 ? kBlackC : u_[static_cast<std::size_t>(i)];
+        sv += i < 0 ? kBlackC : v_[static_cast<std::size_t>(i)];
+      }
+      u[x / 2] = static_cast<uint8_t>((su + 2) >> 2);
+      v[x / 2] = static_cast<uint8_t>((sv + 2) >> 2);
+    }
+  }
 }
 
 void Colormap::apply(const cv::Mat& intensity, double low, double high, cv::Mat& rgb) const {

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,12 @@ class Colormap {
   void apply(const cv::Mat& intensity, double fullScale, cv::Mat& rgb) const { apply(intensity, 0.0, fullScale, rgb); }
   /// The same through a display range: `low` → the table's first entry, `high` and above → its last.
   void apply(const cv::Mat& intensity, double low, double high, cv::Mat& rgb) const;
+  /// The same mapping straight to the planar YUV 4:2:0 that H.264 stores (I420: the Y plane, then
+  /// U, then V, each plane's rows packed), in ffmpeg's default for RGB: BT.601, limited range. An
+  /// odd width or height gets a black column on the right or a black row at the bottom, as
+  /// VideoEncoder pads RGB. `yuv` becomes CV_8UC1 of paddedHeight × 3 / 2 rows by paddedWidth: what
+  /// ffmpeg reads as -pix_fmt yuv420p, so it converts nothing (docs/performance.md: half of its CPU).
+  void applyYuv420(const cv::Mat& intensity, double low, double high, cv::Mat& yuv) const;
   const std::array<cv::Vec3b, kSize>& table() const { return table_; }
   const std::string& name() const { return name_; }
 
@@ -47,7 +54,10 @@ class Colormap {
     double r, g, b;
   };
   static Colormap fromPoints(const std::vector<Point>& points, std::string name);
+  /// Fills y_, u_, v_ from table_ (every constructor ends with it).
+  void buildYuv();
   std::array<cv::Vec3b, kSize> table_{};
+  std::array<uint8_t, kSize> y_{}, u_{}, v_{};
   std::string name_;
 };
 

@@ -61,7 +61,8 @@ Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options
   if (!options.colour.empty()) meta["colour"] = options.colour;
   const std::string metadata = meta.dump();
   if (kind_ == Kind::Mp4) {
-    FLAME_TRY(video_.open(path, options.width, options.height, options.fps, options.preset, metadata));
+    FLAME_TRY(video_.open(path, options.width, options.height, options.fps, options.preset, metadata,
+                          options.rgbFrames ? VideoEncoder::Input::Rgb24 : VideoEncoder::Input::Yuv420));
   } else if (kind_ == Kind::Recording) {
     tmp_ = path + ".partial";
     fs::remove_all(tmp_, ec);
@@ -78,7 +79,12 @@ Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options
     capture::RecordingOptions ro;
     ro.syncEveryFrames = 0;  // a .partial made again from the model: flushed once, before it is renamed
     ro.syncEverySeconds = 0;
+    // enqueue() keeps at most kQueued frames queued, and the writer holds one more: with the one
+    // being filled here, a pool of kQueued + 2 always has a free buffer.
+    constexpr std::size_t kQueued = 4;
+    ro.queueDepth = kQueued;
     FLAME_TRY(recording_->open(tmp_, info, ro));
+    pool_ = std::make_unique<capture::FramePool>(kQueued + 2, options.width, options.height);
   } else {
     tmp_ = path + ".partial";
     fs::remove_all(tmp_, ec);
@@ -102,12 +108,19 @@ Status FrameOutput::write(const cv::Mat& frame16) {
     return fail(path_ + ": frame is not " + std::to_string(options_.width) + "x" + std::to_string(options_.height) +
                 " 16-bit");
   if (kind_ == Kind::Recording) {
-    capture::Frame f;
-    f.image = frame16;
-    f.info.frameId = written_;
-    f.info.bitDepth = options_.bitDepth;
-    f.info.deviceTimestampNs = static_cast<int64_t>(static_cast<double>(written_) * 1e9 / options_.fps);
-    FLAME_TRY(recording_->write(f));
+    capture::FrameRef f = pool_->acquire();
+    if (!f) return fail(path_ + ": no free frame buffer for the recording's writer");  // see open()
+    frame16.copyTo(f->image);
+    f->info.frameId = written_;
+    f->info.bitDepth = options_.bitDepth;
+    f->info.deviceTimestampNs = static_cast<int64_t>(static_cast<double>(written_) * 1e9 / options_.fps);
+    FLAME_TRY(recording_->enqueue(f));
+    ++written_;
+    return {};
+  }
+  if (kind_ == Kind::Mp4 && !options_.rgbFrames) {
+    colormap_->applyYuv420(frame16, options_.display.low, options_.display.high, yuv_);
+    FLAME_TRY(video_.submit(yuv_));  // yuv_ comes back as a buffer ffmpeg has read
     ++written_;
     return {};
   }
@@ -119,6 +132,7 @@ Status FrameOutput::writeRgb(const cv::Mat& rgb) {
   if (!open_) return fail(path_ + ": output not open");
   if (kind_ == Kind::Recording) return fail(path_ + ": a recording holds grayscale frames, not colour");
   if (kind_ == Kind::Mp4) {
+    if (!options_.rgbFrames) return fail(path_ + ": this video takes 16-bit frames (open it with rgbFrames for RGB)");
     FLAME_TRY(video_.write(rgb));
   } else {
     char name[32];

@@ -196,7 +196,9 @@ Status synthesize(const model::FlameModel& model, const std::string& modelPath, 
   oo.overwrite = job.overwrite;
   oo.preset = job.preset;
   oo.source = "synthesis";
-  oo.display = displayFor(model, display);
+  // A .flrec keeps the raw values and records no range: the 16 renders that resolve an auto range
+  // (half a second at 1000x1000) are for MP4 and PNG only.
+  if (FrameOutput::kindOf(job.out) != FrameOutput::Kind::Recording) oo.display = displayFor(model, display);
   oo.colour = colormap->name();
   // The parameters are written whatever the video does: a video that cannot be opened or fails
   // midway still leaves the whole CSV, and the error is returned after it.
@@ -267,6 +269,7 @@ Status sideBySide(const model::FlameModel& model, const std::string& modelPath, 
   oo.fps = modelFps(model, 0);
   oo.overwrite = job.overwrite;
   oo.preset = job.preset;
+  oo.rgbFrames = true;  // the composed canvas is RGB
   FrameOutput output;
   FLAME_TRY(output.open(job.out, oo, *colormap));
   Synthesizer synth(model, *process, job.seed);

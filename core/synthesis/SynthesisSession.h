@@ -31,7 +31,7 @@ struct SynthJob {
   DisplayMapping display;
   double fps = 0;          ///< 0: the model's
   bool overwrite = false;  ///< replace existing outputs of the same kind (never anything else, never an input)
-  std::string preset = "veryfast";
+  std::string preset = "ultrafast";
   /// Files the job reads besides the model (a blended model): no output may be written over them.
   std::vector<std::string> inputs;
   Status check() const;
@@ -68,7 +68,7 @@ struct SideBySideJob {
   DisplayMapping display;     ///< one range for all three panels (resolved by displayFor())
   Manipulation manipulation;  ///< applied to the synthesized panel
   bool overwrite = false;     ///< replace an existing video or PNG folder (never anything else, never an input)
-  std::string preset = "veryfast";
+  std::string preset = "ultrafast";
   std::vector<std::string> inputs;  ///< more files the job reads, never written over
 };
 

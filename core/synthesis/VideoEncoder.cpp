@@ -1,4 +1,4 @@
-// VideoEncoder: spawns ffmpeg with a pipe on its standard input and renames its output when whole.
+// VideoEncoder: ffmpeg fed through a pipe by a writer thread, its output renamed into place when whole.
 #include "core/synthesis/VideoEncoder.h"
 
 #include <fcntl.h>
@@ -23,7 +23,8 @@ namespace flame::synthesis {
 VideoEncoder::~VideoEncoder() { abort(); }
 
 Status VideoEncoder::open(const std::string& path, int width, int height, double fps, const std::string& preset,
-                          const std::string& comment) {
+                          const std::string& comment, Input input) {
+  if (pid_ > 0 || thread_.joinable()) return fail(path + ": encoder already open");
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     return fail(path + ": frame size must lie in 1..16384 each way, got " + std::to_string(width) + "x" +
                 std::to_string(height));
@@ -31,27 +32,34 @@ Status VideoEncoder::open(const std::string& path, int width, int height, double
   path_ = path;
   width_ = width;
   height_ = height;
+  input_ = input;
   // The temporary keeps the .mp4 ending so ffmpeg picks the container from it.
   tmp_ = path + ".partial.mp4";
   log_ = path + ".ffmpeg.log";
   int pipefd[2];
   if (pipe2(pipefd, O_CLOEXEC) != 0) return fail(path + ": cannot create a pipe: " + std::strerror(errno));
+  // A frame is 1.5-3 MB: the largest pipe an unprivileged process may ask for (1 MiB by default,
+  // against 64 KiB) takes it in a few writes instead of 25-50 wake-ups of each side. Best effort.
+  (void)fcntl(pipefd[1], F_SETPIPE_SZ, 1 << 20);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, pipefd[0], 0);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   char size[32], rate[32];
-  std::snprintf(size, sizeof size, "%dx%d", width, height);
+  const bool yuv = input == Input::Yuv420;
+  // YUV frames come padded already; RGB ones are padded by ffmpeg's filter below.
+  std::snprintf(size, sizeof size, "%dx%d", yuv ? paddedWidth() : width, yuv ? paddedHeight() : height);
   std::snprintf(rate, sizeof rate, "%.6g", fps);
   // -xerror: without it ffmpeg exits 0 after "Error writing trailer of OUT: File too large", and a
   // cut-off video was renamed into place as whole.
-  std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-xerror", "-y",
-                                   "-f",     "rawvideo",     "-pix_fmt",  "rgb24", "-s",      size,
-                                   "-r",     rate,           "-i",        "-",     "-an"};
+  std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error",    "-xerror",
+                                   "-y",     "-f",           "rawvideo",  "-pix_fmt", yuv ? "yuv420p" : "rgb24",
+                                   "-s",     size,           "-r",        rate,       "-i",
+                                   "-",      "-an"};
   // yuv420p halves the chroma each way, so H.264 needs an even size: an odd width or height gets
   // one black column or row on the right or at the bottom.
-  if (width % 2 || height % 2) {
+  if (!yuv && (width % 2 || height % 2)) {
     const std::vector<std::string> pad = {
         "-vf", "pad=" + std::to_string(paddedWidth()) + ":" + std::to_string(paddedHeight()) + ":0:0:black"};
     args.insert(args.end(), pad.begin(), pad.end());
@@ -78,25 +86,119 @@ Status VideoEncoder::open(const std::string& path, int width, int height, double
   fd_ = pipefd[1];
   // A dead ffmpeg must turn into an error from write(), not a SIGPIPE that ends the process.
   signal(SIGPIPE, SIG_IGN);
+  queue_.clear();
+  spare_.clear();
+  stopping_ = broken_ = writing_ = false;
+  queued_ = written_ = 0;
+  thread_ = std::thread([this] { run(); });
   return {};
 }
 
-Status VideoEncoder::write(const cv::Mat& rgb) {
-  if (fd_ < 0) return fail(path_ + ": encoder not open");
-  if (rgb.type() != CV_8UC3 || rgb.cols != width_ || rgb.rows != height_)
+Status VideoEncoder::checkFrame(const cv::Mat& frame) const {
+  if (input_ == Input::Yuv420) {
+    if (frame.type() != CV_8UC1 || frame.cols != paddedWidth() || frame.rows != paddedHeight() * 3 / 2 ||
+        !frame.isContinuous())
+      return fail(path_ + ": frame is not " + std::to_string(paddedWidth()) + "x" + std::to_string(paddedHeight()) +
+                  " YUV 4:2:0");
+  } else if (frame.type() != CV_8UC3 || frame.cols != width_ || frame.rows != height_) {
     return fail(path_ + ": frame is not " + std::to_string(width_) + "x" + std::to_string(height_) + " RGB");
-  for (int y = 0; y < rgb.rows; ++y) {
-    const char* p = rgb.ptr<char>(y);
-    size_t left = static_cast<size_t>(rgb.cols) * 3;
+  }
+  return {};
+}
+
+Status VideoEncoder::write(const cv::Mat& frame) {
+  if (fd_ < 0) return fail(path_ + ": encoder not open");
+  FLAME_TRY(checkFrame(frame));
+  cv::Mat copy;
+  {
+    std::lock_guard lock(mutex_);
+    if (!spare_.empty()) {
+      copy = std::move(spare_.back());
+      spare_.pop_back();
+    }
+  }
+  frame.copyTo(copy);  // continuous, and reuses a spare buffer of the same size
+  return submit(copy);
+}
+
+Status VideoEncoder::submit(cv::Mat& frame) {
+  if (fd_ < 0) return fail(path_ + ": encoder not open");
+  FLAME_TRY(checkFrame(frame));
+  if (!frame.isContinuous()) return write(frame.clone());
+  {
+    std::unique_lock lock(mutex_);
+    cv_.wait(lock, [&] { return broken_ || queue_.size() < kQueueDepth; });
+    if (!broken_) {
+      queue_.push_back(std::move(frame));
+      frame = cv::Mat();
+      ++queued_;
+      if (!spare_.empty()) {
+        frame = std::move(spare_.back());
+        spare_.pop_back();
+      }
+    }
+  }
+  cv_.notify_all();
+  bool broken;
+  {
+    std::lock_guard lock(mutex_);
+    broken = broken_;
+  }
+  // ffmpeg stopped reading: its own reason, and nothing left behind.
+  if (broken) return finish();
+  return {};
+}
+
+void VideoEncoder::run() {
+  while (true) {
+    cv::Mat frame;
+    {
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, and everything written
+      frame = std::move(queue_.front());
+      queue_.pop_front();
+      writing_ = true;
+    }
+    cv_.notify_all();  // a place in the queue is free
+    const char* p = frame.ptr<char>();
+    size_t left = frame.total() * frame.elemSize();
+    bool ok = true;
     while (left > 0) {
-      ssize_t n = ::write(fd_, p, left);
+      const ssize_t n = ::write(fd_, p, left);
       if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) return finish();  // ffmpeg ended: its own reason, and nothing left behind
+      if (n <= 0) {
+        ok = false;
+        break;
+      }
       p += n;
       left -= static_cast<size_t>(n);
     }
+    {
+      std::lock_guard lock(mutex_);
+      writing_ = false;
+      if (ok) {
+        ++written_;
+        if (spare_.size() < 2) spare_.push_back(std::move(frame));
+      } else {
+        broken_ = true;
+        queue_.clear();
+      }
+    }
+    cv_.notify_all();
+    if (!ok) return;
   }
-  return {};
+}
+
+void VideoEncoder::stopWriter() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
 }
 
 Status VideoEncoder::close() {
@@ -105,12 +207,13 @@ Status VideoEncoder::close() {
 }
 
 Status VideoEncoder::finish() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
+  stopWriter();
+  const bool whole = !broken_ && written_ == queued_;
   int status = 0;
   waitpid(pid_, &status, 0);
   pid_ = -1;
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+  const bool ffmpegFailed = !WIFEXITED(status) || WEXITSTATUS(status) != 0;
+  if (ffmpegFailed || !whole) {
     // ffmpeg's first line says why (a full disk: "… No space left on device"); the log and the
     // partial video go, so a failed export leaves nothing behind.
     std::ifstream in(log_);
@@ -119,6 +222,9 @@ Status VideoEncoder::finish() {
     unlink(tmp_.c_str());
     unlink(log_.c_str());
     if (first.empty() && WIFSIGNALED(status)) first = std::string("killed by signal ") + strsignal(WTERMSIG(status));
+    if (!ffmpegFailed)
+      return fail(path_ + ": ffmpeg stopped reading its input after " + std::to_string(written_) + " of " +
+                  std::to_string(queued_) + " frames");
     return fail(path_ + ": ffmpeg failed" + (first.empty() ? "" : ": " + first));
   }
   unlink(log_.c_str());
@@ -130,10 +236,14 @@ Status VideoEncoder::finish() {
 }
 
 void VideoEncoder::abort() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
+  // ffmpeg first: a writer blocked on the pipe then fails at once instead of filling it.
+  if (pid_ > 0) kill(pid_, SIGKILL);
+  {
+    std::lock_guard lock(mutex_);
+    queue_.clear();
+  }
+  stopWriter();
   if (pid_ > 0) {
-    kill(pid_, SIGKILL);
     waitpid(pid_, nullptr, 0);
     pid_ = -1;
     unlink(tmp_.c_str());

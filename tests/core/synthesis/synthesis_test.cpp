@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <limits>
 
+#include <signal.h>
+
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -24,6 +26,8 @@
 #include "core/synthesis/Plots.h"
 #include "core/synthesis/Spectrum.h"
 #include "core/synthesis/Synthesizer.h"
+#include "core/synthesis/VideoEncoder.h"
+#include "support/Synthetic.h"
 #include "support/TestSupport.h"
 #include "tests/core/model/SyntheticFlame.h"
 
@@ -152,6 +156,50 @@ TEST(Colormap, NamedMapsAndLutFiles) {
     auto r = Colormap::parse(b.text, "bad.lut");
     ASSERT_FALSE(r.ok()) << b.text;
     EXPECT_NE(r.error().find(b.needle), std::string::npos) << r.error();
+  }
+}
+
+// The MP4's frames go to ffmpeg as YUV 4:2:0 mapped straight from the intensities: each Y is the
+// BT.601 limited-range luma of the RGB that apply() gives the pixel, each U and V the mean of its
+// 2x2 pixels' chroma, and an odd size is padded with black (Y 16, U and V 128) on the right and at
+// the bottom.
+TEST(Colormap, Yuv420IsTheBt601LimitedRangeOfTheRgbMapAndPadsOddSizesWithBlack) {
+  auto cm = Colormap::named("flame");
+  ASSERT_TRUE(cm.ok());
+  for (const cv::Size size : {cv::Size(40, 30), cv::Size(41, 31)}) {
+    SCOPED_TRACE(std::to_string(size.width) + "x" + std::to_string(size.height));
+    cv::Mat f(size, CV_16UC1);
+    cv::randu(f, 0, 4096);
+    cv::Mat rgb, yuv;
+    cm->apply(f, 0, 4095, rgb);
+    cm->applyYuv420(f, 0, 4095, yuv);
+    const int pw = size.width + size.width % 2, ph = size.height + size.height % 2;
+    ASSERT_EQ(yuv.type(), CV_8UC1);
+    ASSERT_EQ(yuv.cols, pw);
+    ASSERT_EQ(yuv.rows, ph * 3 / 2);
+    const uint8_t* yp = yuv.ptr<uint8_t>();
+    const uint8_t* up = yp + pw * ph;
+    const uint8_t* vp = up + (pw / 2) * (ph / 2);
+    auto at = [&](int x, int y) {
+      return x < size.width && y < size.height ? cv::Vec3d(rgb.at<cv::Vec3b>(y, x)) : cv::Vec3d(0, 0, 0);
+    };
+    double worst = 0;
+    for (int y = 0; y < ph; ++y)
+      for (int x = 0; x < pw; ++x) {
+        const cv::Vec3d c = at(x, y);
+        const double luma = 16 + 219.0 / 255 * (0.299 * c[0] + 0.587 * c[1] + 0.114 * c[2]);
+        worst = std::max(worst, std::abs(yp[y * pw + x] - luma));
+        if (x >= size.width || y >= size.height) EXPECT_EQ(yp[y * pw + x], 16) << x << "," << y;
+      }
+    for (int y = 0; y < ph / 2; ++y)
+      for (int x = 0; x < pw / 2; ++x) {
+        cv::Vec3d mean(0, 0, 0);
+        for (int k = 0; k < 4; ++k) mean += at(2 * x + k % 2, 2 * y + k / 2) / 4.0;
+        const double u = 128 + 224.0 / 255 * (-0.168736 * mean[0] - 0.331264 * mean[1] + 0.5 * mean[2]);
+        const double v = 128 + 224.0 / 255 * (0.5 * mean[0] - 0.418688 * mean[1] - 0.081312 * mean[2]);
+        worst = std::max({worst, std::abs(up[y * (pw / 2) + x] - u), std::abs(vp[y * (pw / 2) + x] - v)});
+      }
+    EXPECT_LE(worst, 1.0);  // rounding of the table and of the 2x2 mean
   }
 }
 
@@ -400,6 +448,67 @@ TEST(FrameOutput, Mp4IsH264WithEveryFrameAndTheRate) {
   EXPECT_EQ(j["pix_fmt"], "yuv420p");
   EXPECT_TRUE(fs::directory_iterator(dir) != fs::directory_iterator());
   for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename(), "a.mp4");  // no leftovers
+}
+
+// What ffmpeg decodes from the MP4 is the colour map's RGB (as a PNG export holds it) up to the
+// coding's loss: the YUV handed to it is read as meant, with no shift of range or matrix.
+TEST(FrameOutput, TheMp4DecodesToTheColoursOfThePngExport) {
+  if (!test::haveProgram("ffmpeg")) GTEST_SKIP() << "ffmpeg not installed";
+  const std::string dir = test::scratchDir();
+  auto cm = Colormap::named("flame");
+  OutputOptions oo;
+  oo.width = 96;
+  oo.height = 64;
+  oo.fps = 25;
+  // A smooth flame-like ramp (the coder keeps smooth images almost exactly), the same every frame.
+  cv::Mat f(64, 96, CV_16UC1);
+  for (int y = 0; y < f.rows; ++y)
+    for (int x = 0; x < f.cols; ++x) f.at<uint16_t>(y, x) = static_cast<uint16_t>(4095.0 * x / (f.cols - 1));
+  for (const char* name : {"/v.mp4", "/pngs"}) {
+    FrameOutput out;
+    ASSERT_TRUE(out.open(dir + name, oo, *cm).ok());
+    for (int i = 0; i < 5; ++i) ASSERT_TRUE(out.write(f).ok());
+    ASSERT_TRUE(out.close().ok());
+  }
+  const std::vector<cv::Mat> decoded = test::decodeVideoFrames(dir + "/v.mp4", dir + "/decoded");
+  ASSERT_EQ(decoded.size(), 5u);
+  const cv::Mat png = cv::imread(dir + "/pngs/frame_000004.png", cv::IMREAD_COLOR);
+  ASSERT_FALSE(png.empty());
+  cv::Mat diff;
+  cv::absdiff(decoded.back(), png, diff);
+  const cv::Scalar mean = cv::mean(diff);
+  for (int c = 0; c < 3; ++c) EXPECT_LT(mean[c], 3.0) << "channel " << c;
+}
+
+// ffmpeg ending while frames still come (killed here; a crash or a full disk alike): the export
+// fails with one line naming the video, from write() or at the latest close(), and leaves nothing
+// behind, neither the video nor its temporary or log.
+TEST(VideoEncoder, FfmpegEndingMidwayIsOneErrorNamingTheVideoAndLeavesNothing) {
+  if (!test::haveProgram("ffmpeg")) GTEST_SKIP() << "ffmpeg not installed";
+  const std::string dir = test::scratchDir();
+  for (const auto input : {VideoEncoder::Input::Yuv420, VideoEncoder::Input::Rgb24}) {
+    const bool yuv = input == VideoEncoder::Input::Yuv420;
+    SCOPED_TRACE(yuv ? "yuv420" : "rgb24");
+    const std::string path = dir + (yuv ? "/y.mp4" : "/r.mp4");
+    VideoEncoder enc;
+    ASSERT_TRUE(enc.open(path, 64, 48, 25, "ultrafast", "", input).ok());
+    cv::Mat frame = yuv ? cv::Mat(72, 64, CV_8UC1) : cv::Mat(48, 64, CV_8UC3);
+    cv::randu(frame, 0, 256);
+    for (int i = 0; i < 10; ++i) ASSERT_TRUE(enc.write(frame).ok());
+    ASSERT_GT(enc.ffmpegPid(), 0);
+    ASSERT_EQ(kill(enc.ffmpegPid(), SIGKILL), 0);
+    // The writer thread finds the pipe broken at its next frame; until then write() may succeed.
+    Status st;
+    for (int i = 0; i < 100000 && st; ++i) st = enc.write(frame);
+    if (st) st = enc.close();
+    ASSERT_FALSE(st.ok());
+    EXPECT_NE(st.error().find(path + ": ffmpeg failed"), std::string::npos) << st.error();
+    EXPECT_EQ(st.error().find('\n'), std::string::npos) << st.error();
+    EXPECT_FALSE(enc.close().ok());  // closed already: nothing to rename
+    EXPECT_FALSE(fs::exists(path));
+    EXPECT_FALSE(fs::exists(path + ".partial.mp4"));
+    EXPECT_FALSE(fs::exists(path + ".ffmpeg.log"));
+  }
 }
 
 TEST(FrameOutput, RecordingAndPngFolderAndAbort) {
