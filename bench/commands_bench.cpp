@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -22,7 +24,9 @@ namespace {
 
 /// Runs flamectl with `args` (stdout, stderr to /dev/null); wall seconds, or -1 when it failed.
 double flamectl(const std::vector<std::string>& args) {
-  std::vector<std::string> all = {FLAMECTL_PATH, "--quiet"};
+  // $FLAME_BENCH_FLAMECTL times another build (main's, for a before and after in the same minutes).
+  const char* other = std::getenv("FLAME_BENCH_FLAMECTL");
+  std::vector<std::string> all = {other && *other ? other : FLAMECTL_PATH, "--quiet"};
   all.insert(all.end(), args.begin(), args.end());
   const flame::bench::ProcessRun r = flame::bench::runProcess(all);
   if (r.exitCode != 0) {
@@ -62,6 +66,22 @@ std::uintmax_t folderBytes(const std::string& dir) {
 
 using flame::bench::median;
 
+/// Flushes what earlier runs left dirty (a removed recording, the last write) on the folder's file
+/// system, so that each timed run starts from a clean disk and pays for its own writes only.
+void settle(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;
+  ::syncfs(fd);
+  ::close(fd);
+}
+
+std::string loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five, fifteen;
+  in >> one >> five >> fifteen;
+  return one + " " + five + " " + fifteen;
+}
+
 }  // namespace
 
 int main() {
@@ -89,18 +109,25 @@ int main() {
   std::vector<Row> rows = {
       {"record --source replay:IN --fast",
        {"record", "--source", "replay:" + in, "--fast", "--frames", std::to_string(kFrames), "--out",
-        work + "/rec.flrec", "--overwrite"},
+        work + "/rec.flrec"},
        work + "/rec.flrec"},
-      {"convert IN.tif", {"convert", stack, "--out", work + "/conv.flrec", "--overwrite"}, work + "/conv.flrec"},
+      {"convert IN.tif", {"convert", stack, "--out", work + "/conv.flrec"}, work + "/conv.flrec"},
       {"synth --out S.flrec",
-       {"synth", "--model", model, "--frames", std::to_string(kFrames), "--out", work + "/synth.flrec", "--overwrite"},
+       {"synth", "--model", model, "--frames", std::to_string(kFrames), "--out", work + "/synth.flrec"},
        work + "/synth.flrec"},
   };
+  const std::string loadBefore = loadAverage();
   for (int run = 0; run < 3; ++run) {
     for (Row& r : rows) {
+      // A new recording, as the plain write makes a new file: the previous run's goes first,
+      // untimed (with --overwrite the command would remove it itself, which costs ext4 0.15-0.2 s
+      // for 400 MB, a cost the plain write does not have).
+      fs::remove_all(r.out);
+      settle(work);
       const double s = flamectl(r.args);
       if (s < 0) return 1;
       r.bytes = folderBytes(r.out);
+      settle(work);
       const double p = plainWrite(work + "/plain.bin", r.bytes);
       if (p < 0) {
         std::fprintf(stderr, "commands_bench: the plain write to %s failed\n", work.c_str());
@@ -112,6 +139,7 @@ int main() {
   }
   std::printf("whole commands writing 1000x1000x16 recordings (%d frames), medians of 3, in %s\n", kFrames,
               work.c_str());
+  std::printf("load average (1, 5, 15 min): %s before, %s after\n", loadBefore.c_str(), loadAverage().c_str());
   std::printf("  %-34s %8s %9s %10s %7s   goal\n", "command", "MB", "command s", "plain s", "ratio");
   for (const Row& r : rows) {
     const double c = median(r.command), p = median(r.plain);
