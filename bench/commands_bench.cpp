@@ -1,7 +1,9 @@
 // Whole commands that write recordings, timed as a user runs them (process start to exit, files on
 // disk, fsync'd), each against a plain sequential write of the same number of bytes to the same
 // folder in the same run: `record --source replay:… --fast`, `convert` of a TIFF stack and `synth` to
-// .flrec, at 1000x1000 16-bit. Goal (issue #18): each >= 0.8x the plain write. Medians of 3.
+// .flrec, at 1000x1000 16-bit. Each timed run writes a new file from a flushed disk (syncfs). Goal
+// (issue #18): each >= 0.8x the plain write. Medians of 3, with the load beside them.
+// $FLAME_BENCH_FLAMECTL runs another flamectl (another build) in its place.
 #include <fcntl.h>
 #include <unistd.h>
 
