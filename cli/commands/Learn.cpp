@@ -5,6 +5,8 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -28,7 +30,7 @@ using learning::TimeSeries;
 struct LearnArgs {
   std::string series, model, out, predict;
   std::string method = "em-kalman";
-  std::string regularisation = "auto", smoother = "ffbsi";
+  std::string regularisation = "auto", smoother = "ffbsi", target = "light", order = "auto";
   learning::LearnOptions options;
   double holdout = 0.2;
   double fps = 40.0;
@@ -76,6 +78,25 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   auto smoother = learning::parseSmoother(a.smoother);
   if (!smoother) return reportError(smoother.error(), kUsageError);
   a.options.smoother = *smoother;
+  auto target = learning::parsePriorTarget(a.target);
+  if (!target) return reportError(target.error(), kUsageError);
+  a.options.target = *target;
+  if (a.order == "auto") {
+    // K chosen among 2, 3 and 4 by the prior's cross-validation; plain ML has none, and keeps K = 2.
+    a.options.order = 2;
+    if (a.options.regularisation != learning::Regularisation::None) a.options.orderChoices = {2, 3, 4};
+  } else {
+    size_t used = 0;
+    int k = 0;
+    try {
+      k = std::stoi(a.order, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != a.order.size())
+      return reportError("--order: must be auto or a whole number in 1..16, got '" + a.order + "'", kUsageError);
+    a.options.order = k;
+  }
   if (Status st = a.options.check(); !st) return reportError(st.error(), kUsageError);
   model::LearnRequest request;
   request.method = a.method;
@@ -165,12 +186,25 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
             ? (", kept iteration " + std::to_string(result->bestIteration) + ", the best on the held-out rows").c_str()
             : "");
     std::printf("training log-likelihood %.6f (exact)\n", result->finalLogLikelihood);
-    if (result->prior.active)
+    if (result->prior.active) {
       std::printf(
           "regularisation %s: coupling penalty %.3g across groups, %.3g within, innovation correlations shrunk by "
-          "%.2f\n",
+          "%.2f, toward %s\n",
           learning::regularisationName(a.options.regularisation).c_str(), result->prior.coupling,
-          result->prior.withinGroup, result->prior.covarianceShrinkage);
+          result->prior.withinGroup, result->prior.covarianceShrinkage,
+          result->prior.targetName == "light" ? "the per-parameter processes with the light's own"
+                                              : "the per-parameter processes");
+      if (!result->prior.orders.empty()) {
+        std::string choice;
+        for (size_t i = 0; i < result->prior.orders.size(); ++i) {
+          char buf[64];
+          std::snprintf(buf, sizeof buf, "%sK = %d: %.4f", i ? ", " : "", result->prior.orders[i],
+                        result->prior.orderErrors[i]);
+          choice += buf;
+        }
+        std::printf("order %d chosen by cross-validation (%s)\n", p.order(), choice.c_str());
+      }
+    }
     if (test > 0)
       std::printf("held-out one-step RMSE %.6g (normalised %.4f), log-likelihood %.6f (%.4f per step)\n", held.rmse,
                   held.normalisedRmse, held.logLikelihood, held.logLikelihood / held.rows);
@@ -197,7 +231,15 @@ const bool registered = registerCommand(
        app.add_option("--predict", a->predict,
                       "ARP.json: write one-step predictions of --series to --out instead of learning");
        app.add_option("--method", a->method, "em-kalman, em-condensation or least-squares")->capture_default_str();
-       app.add_option("--order", a->options.order, "Order K of the process")->capture_default_str();
+       app.add_option("--order", a->order,
+                      "Order K of the process: a number, or auto (2, 3 or 4, chosen by the prior's cross-validation; "
+                      "2 with --regularisation none)")
+           ->capture_default_str();
+       app.add_option("--target", a->target,
+                      "What the prior shrinks the process toward: light (the per-parameter processes with the "
+                      "combination carrying the model's rendered total light given its own; with --model) or "
+                      "parameters (the per-parameter processes alone)")
+           ->capture_default_str();
        app.add_option("--particles", a->options.particles, "Particles Nc (em-condensation)")->capture_default_str();
        app.add_option(
               "--regularisation", a->regularisation,

@@ -344,7 +344,16 @@ std::string ArProcess::toJson(int indent) const {
   j["regularisation"] = {{"mode", regularisation.mode},
                          {"coupling", regularisation.coupling},
                          {"within_group", regularisation.withinGroup},
-                         {"covariance_shrinkage", regularisation.covarianceShrinkage}};
+                         {"covariance_shrinkage", regularisation.covarianceShrinkage},
+                         {"target", regularisation.target}};
+  if (!regularisation.orders.empty()) {
+    json choice = json::array();
+    for (size_t i = 0; i < regularisation.orders.size() && i < regularisation.orderErrors.size(); ++i)
+      choice.push_back({{"order", regularisation.orders[i]},
+                        {"cv_error", std::isfinite(regularisation.orderErrors[i]) ? json(regularisation.orderErrors[i])
+                                                                                  : json(nullptr)}});
+    j["regularisation"]["order_choice"] = choice;
+  }
   j["method"] = method;
   j["scaling"] = {{"mean", vectorJson(mean)}, {"std", vectorJson(stdev)}};
   if (spread.size() == dim_) j["scaling"]["spread"] = vectorJson(spread);
@@ -442,6 +451,15 @@ Result<ArProcess> ArProcess::fromJson(const std::string& text, const std::string
     p.regularisation.coupling = number("coupling");
     p.regularisation.withinGroup = number("within_group");
     p.regularisation.covarianceShrinkage = number("covariance_shrinkage");
+    if (r.contains("target") && r["target"].is_string()) p.regularisation.target = r["target"].get<std::string>();
+    if (r.contains("order_choice") && r["order_choice"].is_array())
+      for (const json& c : r["order_choice"])
+        if (c.is_object() && c.contains("order") && c["order"].is_number_integer()) {
+          p.regularisation.orders.push_back(c["order"].get<int>());
+          p.regularisation.orderErrors.push_back(c.contains("cv_error") && c["cv_error"].is_number()
+                                                     ? c["cv_error"].get<double>()
+                                                     : std::numeric_limits<double>::infinity());
+        }
   }
   if (j.contains("columns")) {
     if (!j["columns"].is_array()) return fail(origin + ": 'columns' must be a list of strings");

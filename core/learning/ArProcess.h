@@ -23,10 +23,14 @@ struct Stabilisation {
 
 /// How the M-step was regularised (see core/learning/Regularisation.h), as stored in ARP.json.
 struct RegularisationRecord {
-  std::string mode = "none";         ///< none, auto or fixed
-  double coupling = 0.0;             ///< λ_c
-  double withinGroup = 0.0;          ///< λ_g
-  double covarianceShrinkage = 0.0;  ///< ρ
+  std::string mode = "none";          ///< none, auto or fixed
+  double coupling = 0.0;              ///< λ_c
+  double withinGroup = 0.0;           ///< λ_g
+  double covarianceShrinkage = 0.0;   ///< ρ
+  std::string target = "parameters";  ///< what A_k was shrunk toward: parameters or light
+  /// With the order chosen (--order auto): each order tried and its cross-validation error; empty otherwise.
+  std::vector<int> orders;
+  std::vector<double> orderErrors;
 };
 
 /// A K-th order vector auto-regressive process with Gaussian observation noise (paper §4, eq. 2):

@@ -248,10 +248,11 @@ double EmCondensationLearner::expectation(const ArProcess& p, const Eigen::Matri
   return ll;
 }
 
-Result<LearnResult> EmCondensationLearner::learn(const Eigen::MatrixXd& series, const LearnOptions& options,
+Result<LearnResult> EmCondensationLearner::learn(const Eigen::MatrixXd& series, const LearnOptions& requested,
                                                  const std::vector<std::string>& columns) const {
-  auto w = EmDriver::prepare(series, options, columns);
+  auto w = EmDriver::prepare(series, requested, columns);
   if (!w) return std::move(w).takeError();
+  const LearnOptions& options = w->options;  // the order chosen, when it was to be
   const Eigen::MatrixXd& z = w->z;
   uint64_t iteration = 0;
   auto estep = [&](const ArProcess& p, SufficientStats& stats) {

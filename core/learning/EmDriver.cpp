@@ -15,11 +15,17 @@ Result<WorkingSeries> EmDriver::prepare(const Eigen::MatrixXd& y, const LearnOpt
   const int T = static_cast<int>(y.rows());
   const int n = static_cast<int>(y.cols());
   if (n < 1) return fail("learn: the series has no columns");
-  // As many equations as unknowns per row of [A d]: fewer leaves A determined by the ridge alone.
-  const int needed = o.order + n * o.order + 1;
-  if (T < needed)
-    return fail("learn: the series has " + std::to_string(T) + " rows; order " + std::to_string(o.order) + " over " +
-                std::to_string(n) + " columns needs at least K + nK + 1 = " + std::to_string(needed));
+  // Plain ML needs as many equations as unknowns per row of [A d] (fewer leaves A determined by the ridge alone);
+  // under a prior the penalised regression is defined with fewer, and the cross-validation needs 2 blocks of 8 rows.
+  std::vector<int> orders = o.orderChoices;
+  if (orders.empty()) orders.push_back(o.order);
+  const bool plain = o.regularisation == Regularisation::None;
+  auto rowsNeeded = [&](int k) { return plain ? k + n * k + 1 : k + 16; };
+  const int smallest = *std::min_element(orders.begin(), orders.end());
+  if (T < rowsNeeded(smallest))
+    return fail("learn: the series has " + std::to_string(T) + " rows; order " + std::to_string(smallest) + " over " +
+                std::to_string(n) + " columns needs at least " +
+                (plain ? "K + nK + 1 = " : "K + 16 (under the prior) = ") + std::to_string(rowsNeeded(smallest)));
   auto name = [&](int i) {
     return i < static_cast<int>(columns.size()) ? "'" + columns[static_cast<size_t>(i)] + "'" : std::to_string(i + 1);
   };
@@ -35,14 +41,46 @@ Result<WorkingSeries> EmDriver::prepare(const Eigen::MatrixXd& y, const LearnOpt
   }
   w.z = (y.rowwise() - w.mean.transpose()).array().rowwise() / w.stdev.transpose().array();
   w.unitsCorrection = -static_cast<double>(T) * w.stdev.array().log().sum();
-  auto prior = choosePrior(w.z, o, parameterGroups(columns, n));
-  if (!prior) return std::move(prior).takeError();
-  w.prior = std::move(*prior);
+  const std::vector<int> groups = parameterGroups(columns, n);
+  // The light's combination in working units: x_i = m_i + s_i z_i, so ∂light/∂z_i = s_i ∂light/∂x_i.
+  Eigen::VectorXd combination;
+  if (o.lightGradient.size() > 0) {
+    if (o.lightGradient.size() != n)
+      return fail("learn: the light gradient has " + std::to_string(o.lightGradient.size()) + " values for " +
+                  std::to_string(n) + " columns");
+    combination = o.lightGradient.cwiseProduct(w.stdev);
+  }
+  // One order, or the one whose prior predicts the held-out blocks of its cross-validation best.
+  std::vector<double> errors;
+  double bestError = std::numeric_limits<double>::infinity();
+  for (int k : orders) {
+    LearnOptions ok = o;
+    ok.order = k;
+    ok.orderChoices.clear();
+    if (T < rowsNeeded(k)) {
+      errors.push_back(std::numeric_limits<double>::infinity());
+      continue;
+    }
+    auto prior = choosePrior(w.z, ok, groups, combination);
+    if (!prior) return std::move(prior).takeError();
+    const double e = orders.size() > 1 ? prior->bestCvError() : 0.0;
+    errors.push_back(e);
+    if (w.order == 0 || e < bestError) {
+      bestError = e;
+      w.order = k;
+      w.prior = std::move(*prior);
+      w.options = ok;
+    }
+  }
+  if (orders.size() > 1) {
+    w.prior.orders = orders;
+    w.prior.orderErrors = errors;
+  }
   return w;
 }
 
 ArProcess EmDriver::initialProcess(const WorkingSeries& w, const LearnOptions& o) {
-  const int K = o.order;
+  const int K = w.order > 0 ? w.order : o.order;
   const int n = static_cast<int>(w.z.cols());
   const int T = static_cast<int>(w.z.rows());
   ArProcess p(K, n);
@@ -158,6 +196,9 @@ Result<LearnResult> EmDriver::finish(ArProcess working, const WorkingSeries& w, 
   p.regularisation.coupling = w.prior.coupling;
   p.regularisation.withinGroup = w.prior.withinGroup;
   p.regularisation.covarianceShrinkage = w.prior.covarianceShrinkage;
+  p.regularisation.target = w.prior.active ? w.prior.targetName : "parameters";
+  p.regularisation.orders = w.prior.orders;
+  p.regularisation.orderErrors = w.prior.orderErrors;
   FLAME_TRY(p.validate("learn (" + method + ")"));
   auto ll = p.logLikelihood(series);
   if (!ll) return std::move(ll).takeError();

@@ -22,6 +22,10 @@ struct WorkingSeries {
   double unitsCorrection = 0.0;
   /// The M-step's prior for this series (LearnOptions::regularisation), chosen on these rows only.
   Prior prior;
+  /// K: LearnOptions::order, or the one chosen among LearnOptions::orderChoices.
+  int order = 0;
+  /// The options with `order` set to it (and no choices left): what the learner runs with.
+  LearnOptions options;
 };
 
 /// Drives a learner: validates, scales, initialises, iterates and rescales.

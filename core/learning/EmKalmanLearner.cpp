@@ -6,10 +6,11 @@
 
 namespace flame::learning {
 
-Result<LearnResult> EmKalmanLearner::learn(const Eigen::MatrixXd& series, const LearnOptions& options,
+Result<LearnResult> EmKalmanLearner::learn(const Eigen::MatrixXd& series, const LearnOptions& requested,
                                            const std::vector<std::string>& columns) const {
-  auto w = EmDriver::prepare(series, options, columns);
+  auto w = EmDriver::prepare(series, requested, columns);
   if (!w) return std::move(w).takeError();
+  const LearnOptions& options = w->options;  // the order chosen, when it was to be
   const Eigen::MatrixXd& z = w->z;
   auto estep = [&z](const ArProcess& p, SufficientStats& stats) { return AugmentedKalman(p).smooth(z, stats); };
   auto run = EmDriver::run(*w, EmDriver::initialProcess(*w, options), options, estep, true);

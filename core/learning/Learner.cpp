@@ -29,6 +29,12 @@ Status LearnOptions::check() const {
   if (!(groupPenalty >= 0.0) || !std::isfinite(groupPenalty)) return fail("groupPenalty: must be a finite number ≥ 0");
   if (!(covarianceShrinkage <= 1.0) || !std::isfinite(covarianceShrinkage))
     return fail("covarianceShrinkage: must be at most 1 (< 0: estimated)");
+  for (int k : orderChoices)
+    if (k < 1 || k > 16) return fail("--order: every choice must be in 1..16, got " + std::to_string(k));
+  if (!orderChoices.empty() && regularisation == Regularisation::None)
+    return fail("--order: auto needs --regularisation auto (the order is chosen by the prior's cross-validation)");
+  if (lightGradient.size() > 0 && !lightGradient.allFinite())
+    return fail("learn: the light gradient has non-finite values");
   if (backwardPaths < 0 || backwardPaths > 1000000) return fail("backwardPaths: must be in 0..1000000");
   return {};
 }
@@ -50,6 +56,14 @@ std::string regularisationName(Regularisation r) {
   }
   return "?";
 }
+
+Result<PriorTarget> parsePriorTarget(const std::string& name) {
+  if (name == "light") return PriorTarget::Light;
+  if (name == "parameters") return PriorTarget::Parameters;
+  return fail("--target: unknown value '" + name + "' (light, parameters)");
+}
+
+std::string priorTargetName(PriorTarget t) { return t == PriorTarget::Light ? "light" : "parameters"; }
 
 Result<ParticleSmoother> parseSmoother(const std::string& name) {
   if (name == "ffbsi") return ParticleSmoother::BackwardSimulation;

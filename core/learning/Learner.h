@@ -27,6 +27,16 @@ enum class Regularisation {
 Result<Regularisation> parseRegularisation(const std::string& name);
 std::string regularisationName(Regularisation r);
 
+/// What the coupling prior shrinks A_k toward (docs/learning.md, "The light's own process").
+enum class PriorTarget {
+  Parameters,  ///< the per-parameter processes: own lags free, every coupling toward 0 (the previous release's)
+  Light,       ///< the per-parameter processes with the combination that carries the total light
+               ///< (LearnOptions::lightGradient) given its own AR(K); every coefficient shrunk toward it
+};
+/// "light" or "parameters"; an unknown name is an error naming --target.
+Result<PriorTarget> parsePriorTarget(const std::string& name);
+std::string priorTargetName(PriorTarget t);
+
 /// em-condensation's smoother of the particle filter's output.
 enum class ParticleSmoother {
   BackwardSimulation,  ///< forward-filtering backward-simulation (Godsill, Doucet & West 2004)
@@ -50,7 +60,11 @@ struct Iteration {
 /// Options shared by all learners. Units of the regularisers are the learners' working units
 /// (series centred and scaled to unit standard deviation, §4.2).
 struct LearnOptions {
-  int order = 2;        ///< K
+  int order = 2;  ///< K (when orderChoices is empty)
+  /// When not empty, K is chosen among these by the prior's hv-block cross-validation on the series given (each
+  /// order with its own best penalties; the smallest mean one-step error wins). Needs a regularisation other than
+  /// None. LearnResult::process.order() is the chosen one.
+  std::vector<int> orderChoices;
   int particles = 200;  ///< Nc (em-condensation)
   int maxIterations = 100;
   uint64_t seed = 1;  ///< em-condensation's particle filter
@@ -94,6 +108,11 @@ struct LearnOptions {
   double couplingPenalty = 0.0;       ///< Fixed: λ_c, penalty (× N) on coefficients across parameter groups
   double groupPenalty = 0.0;          ///< Fixed: λ_g, penalty (× N) on coefficients within a group
   double covarianceShrinkage = -1.0;  ///< Fixed: ρ ∈ [0, 1] for BBᵀ; < 0: the Schäfer–Strimmer estimate
+  /// The prior's target. Light needs `lightGradient`; without it (or with Regularisation::None) Parameters is used.
+  PriorTarget target = PriorTarget::Light;
+  /// ∂(total light)/∂x_i for each column, series units (flamectl learn --model and the studio take it from the
+  /// model's renderer). Empty: none. The light target's combination is u ∝ gradient ∘ stdev in working units.
+  Eigen::VectorXd lightGradient;
 
   /// em-condensation: the smoother, and its number of backward trajectories (0: as many as particles).
   ParticleSmoother smoother = ParticleSmoother::BackwardSimulation;

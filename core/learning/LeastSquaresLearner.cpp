@@ -6,10 +6,11 @@
 
 namespace flame::learning {
 
-Result<LearnResult> LeastSquaresLearner::learn(const Eigen::MatrixXd& series, const LearnOptions& options,
+Result<LearnResult> LeastSquaresLearner::learn(const Eigen::MatrixXd& series, const LearnOptions& requested,
                                                const std::vector<std::string>& columns) const {
-  auto w = EmDriver::prepare(series, options, columns);
+  auto w = EmDriver::prepare(series, requested, columns);
   if (!w) return std::move(w).takeError();
+  const LearnOptions& options = w->options;  // the order chosen, when it was to be
   const int K = options.order;
   const int n = static_cast<int>(w->z.cols());
   const int T = static_cast<int>(w->z.rows());

@@ -31,20 +31,27 @@ std::vector<int> parameterGroups(const std::vector<std::string>& columns, int di
 }
 
 Eigen::MatrixXd Prior::penaltyMatrix(int order, const std::vector<int>& groups, double coupling, double withinGroup,
-                                     double ridge) {
+                                     double ownLags) {
   const int n = static_cast<int>(groups.size());
   Eigen::MatrixXd pen = Eigen::MatrixXd::Zero(n, n * order + 1);
   for (int i = 0; i < n; ++i)
     for (int k = 0; k < order; ++k)
       for (int j = 0; j < n; ++j)
-        pen(i, k * n + j) = j == i                                                             ? ridge
+        pen(i, k * n + j) = j == i                                                             ? ownLags
                             : groups[static_cast<size_t>(j)] == groups[static_cast<size_t>(i)] ? withinGroup
                                                                                                : coupling;
   return pen;
 }
 
+double Prior::bestCvError() const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& c : candidates) best = std::min(best, c.cvError);
+  return best;
+}
+
 Eigen::MatrixXd penalisedCoefficients(const Eigen::MatrixXd& xphi, const Eigen::MatrixXd& phiphi, double n,
-                                      const Eigen::MatrixXd& penalty) {
+                                      const Eigen::MatrixXd& penalty, const Eigen::MatrixXd* target) {
+  const bool toward = target != nullptr && target->rows() == xphi.rows() && target->cols() == xphi.cols();
   const Eigen::Index rows = xphi.rows(), p = phiphi.rows();
   Eigen::MatrixXd coef(rows, p);
   Eigen::MatrixXd g(p, p);
@@ -58,7 +65,12 @@ Eigen::MatrixXd penalisedCoefficients(const Eigen::MatrixXd& xphi, const Eigen::
       g.diagonal().array() += 1e-9 * std::max(1.0, g.diagonal().cwiseAbs().maxCoeff());
       llt.compute(g);
     }
-    coef.row(i) = llt.solve(xphi.row(i).transpose()).transpose();
+    if (toward)
+      coef.row(i) = llt.solve(xphi.row(i).transpose() +
+                              scale * penalty.row(i).transpose().cwiseProduct(target->row(i).transpose()))
+                        .transpose();
+    else
+      coef.row(i) = llt.solve(xphi.row(i).transpose()).transpose();
   }
   return coef;
 }
@@ -101,15 +113,56 @@ void regressionRows(const Eigen::MatrixXd& z, int order, Eigen::MatrixXd& x, Eig
   }
 }
 
+// Least-squares AR(K) coefficients of one working series s (T), with the ridge of the M-step.
+Eigen::VectorXd ownAutoregression(const Eigen::VectorXd& s, int order, double ridge) {
+  const int T = static_cast<int>(s.size());
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(order, order);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(order);
+  Eigen::VectorXd phi(order);
+  for (int t = order; t < T; ++t) {
+    for (int k = 0; k < order; ++k) phi(k) = s(t - k - 1);
+    g.noalias() += phi * phi.transpose();
+    b += phi * s(t);
+  }
+  g.diagonal().array() += ridge * std::max(1, T - order) + 1e-12;
+  return g.llt().solve(b);
+}
+
 }  // namespace
 
-Result<Prior> choosePrior(const Eigen::MatrixXd& z, const LearnOptions& o, const std::vector<int>& groups) {
+Eigen::MatrixXd lightTarget(const Eigen::MatrixXd& z, int order, const Eigen::VectorXd& u, double ridge) {
+  const int n = static_cast<int>(z.cols());
+  Eigen::MatrixXd target = Eigen::MatrixXd::Zero(n, n * order + 1);
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n, order);
+  for (int i = 0; i < n; ++i) d.row(i) = ownAutoregression(z.col(i), order, ridge).transpose();
+  const Eigen::VectorXd phi = ownAutoregression(z * u, order, ridge);
+  const Eigen::MatrixXd p = u * u.transpose();
+  const Eigen::MatrixXd rest = Eigen::MatrixXd::Identity(n, n) - p;
+  for (int k = 0; k < order; ++k) target.block(0, k * n, n, n) = d.col(k).asDiagonal() * rest + phi(k) * p;
+  return target;
+}
+
+Result<Prior> choosePrior(const Eigen::MatrixXd& z, const LearnOptions& o, const std::vector<int>& groups,
+                          const Eigen::VectorXd& combination) {
   Prior prior;
   prior.groups = groups;
   if (o.regularisation == Regularisation::None) return prior;
   const int K = o.order;
   const int n = static_cast<int>(z.cols());
   prior.active = true;
+  prior.order = K;
+  if (o.target == PriorTarget::Light && combination.size() == n && combination.norm() > 0 && combination.allFinite()) {
+    prior.combination = combination.normalized();
+    prior.target = lightTarget(z, K, prior.combination, o.ridge);
+    prior.targetName = "light";
+  }
+  const bool toward = prior.target.size() > 0;
+  const Eigen::MatrixXd* target = toward ? &prior.target : nullptr;
+  // Toward the light target every coefficient is shrunk (the own lags by λ_g); toward the per-parameter processes
+  // the own lags are free.
+  auto penaltyFor = [&](double coupling, double withinGroup) {
+    return Prior::penaltyMatrix(K, groups, coupling, withinGroup, toward ? std::max(withinGroup, o.ridge) : o.ridge);
+  };
   Eigen::MatrixXd x, phi;
   regressionRows(z, K, x, phi);
   const int N = static_cast<int>(x.rows());
@@ -117,7 +170,7 @@ Result<Prior> choosePrior(const Eigen::MatrixXd& z, const LearnOptions& o, const
   const Eigen::MatrixXd bAll = x.transpose() * phi;
   // The penalised fit on all rows: its residuals give ρ, and it is EM's starting point.
   auto residualsOf = [&](const Eigen::MatrixXd& pen) {
-    prior.startCoefficients = penalisedCoefficients(bAll, gAll, N, pen);
+    prior.startCoefficients = penalisedCoefficients(bAll, gAll, N, pen, target);
     return Eigen::MatrixXd(x - phi * prior.startCoefficients.transpose());
   };
   auto finishStart = [&](const Eigen::MatrixXd& residuals) {
@@ -130,7 +183,7 @@ Result<Prior> choosePrior(const Eigen::MatrixXd& z, const LearnOptions& o, const
   if (o.regularisation == Regularisation::Fixed) {
     prior.coupling = o.couplingPenalty;
     prior.withinGroup = o.groupPenalty;
-    prior.penalty = Prior::penaltyMatrix(K, groups, prior.coupling, prior.withinGroup, o.ridge);
+    prior.penalty = penaltyFor(prior.coupling, prior.withinGroup);
     const Eigen::MatrixXd res = residualsOf(prior.penalty);
     prior.covarianceShrinkage = o.covarianceShrinkage >= 0.0 ? o.covarianceShrinkage : diagonalShrinkageIntensity(res);
     finishStart(res);
@@ -171,11 +224,11 @@ Result<Prior> choosePrior(const Eigen::MatrixXd& z, const LearnOptions& o, const
   double best = std::numeric_limits<double>::infinity();
   size_t bestIndex = 0;
   for (size_t c = 0; c < grid.size(); ++c) {
-    const Eigen::MatrixXd pen = Prior::penaltyMatrix(K, groups, grid[c].coupling, grid[c].withinGroup, o.ridge);
+    const Eigen::MatrixXd pen = penaltyFor(grid[c].coupling, grid[c].withinGroup);
     double sse = 0.0;
     for (int f = 0; f < folds; ++f) {
       const size_t fi = static_cast<size_t>(f);
-      const Eigen::MatrixXd coef = penalisedCoefficients(bTrain[fi], gTrain[fi], trainRows[fi], pen);
+      const Eigen::MatrixXd coef = penalisedCoefficients(bTrain[fi], gTrain[fi], trainRows[fi], pen, target);
       const int len = end[fi] - begin[fi];
       sse += (x.middleRows(begin[fi], len) - phi.middleRows(begin[fi], len) * coef.transpose()).squaredNorm();
     }
@@ -189,7 +242,7 @@ Result<Prior> choosePrior(const Eigen::MatrixXd& z, const LearnOptions& o, const
   prior.coupling = grid[bestIndex].coupling;
   prior.withinGroup = grid[bestIndex].withinGroup;
   prior.candidates = std::move(grid);
-  prior.penalty = Prior::penaltyMatrix(K, groups, prior.coupling, prior.withinGroup, o.ridge);
+  prior.penalty = penaltyFor(prior.coupling, prior.withinGroup);
   const Eigen::MatrixXd res = residualsOf(prior.penalty);
   prior.covarianceShrinkage = diagonalShrinkageIntensity(res);
   finishStart(res);

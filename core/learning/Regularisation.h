@@ -41,13 +41,26 @@ struct Prior {
   double covarianceShrinkage = 0.0;          ///< ρ ∈ [0, 1]
   std::vector<PenaltyCandidate> candidates;  ///< every candidate tried, in grid order (empty when fixed)
   std::vector<int> groups;                   ///< group index of every column
+  /// What A_k is shrunk toward, n × (nK + 1) in working units; empty: 0 off the own lags (target "parameters").
+  /// With target "light" (LearnOptions::PriorTarget::Light): the per-parameter AR(K) processes D_k with the
+  /// light combination u given its own AR(K) φ, T_k = D_k (I − uuᵀ) + φ_k uuᵀ, and every coefficient penalised
+  /// toward it (the own lags by λ_g).
+  Eigen::MatrixXd target;
+  std::string targetName = "parameters";
+  Eigen::VectorXd combination;  ///< u (unit norm, working units) for target "light"; empty otherwise
+  /// The order this prior is for; with LearnOptions::orderChoices, each order tried and its best CV error.
+  int order = 0;
+  std::vector<int> orders;
+  std::vector<double> orderErrors;
   /// The penalised regression on the observations at the chosen strengths: [A d] (n × (nK+1)) and
   /// its shrunk residual covariance. EM starts from it (EmDriver::initialProcess).
   Eigen::MatrixXd startCoefficients, startCovariance;
 
-  /// The penalty matrix for the given strengths (ridge on the own lags).
+  /// The penalty matrix for the given strengths (`ownLags` on the own lags: the ridge, or λ_g toward a target).
   static Eigen::MatrixXd penaltyMatrix(int order, const std::vector<int>& groups, double coupling, double withinGroup,
-                                       double ridge);
+                                       double ownLags);
+  /// The smallest cross-validation error among the candidates (infinity when there are none).
+  double bestCvError() const;
 };
 
 /// Group index of each column from its name: the name without a trailing "_<digits>" (so path_0 …
@@ -60,13 +73,20 @@ std::vector<int> parameterGroups(const std::vector<std::string>& columns, int di
 /// auto — λ_c and λ_g chosen on a grid by blocked cross-validation over time (5 contiguous blocks of
 /// the regression rows, each scored by one-step prediction from a fit without it and without K rows
 /// either side of it — hv-block CV, Racine 2000), ρ by Schäfer–Strimmer on that fit's residuals.
-Result<Prior> choosePrior(const Eigen::MatrixXd& z, const LearnOptions& options, const std::vector<int>& groups);
+/// With options.target Light and a `combination` (n weights in working units, e.g. the light's gradient; empty:
+/// none), the prior's target is the light target (Prior::target) for u = combination / |combination|.
+Result<Prior> choosePrior(const Eigen::MatrixXd& z, const LearnOptions& options, const std::vector<int>& groups,
+                          const Eigen::VectorXd& combination = {});
+
+/// The light target for the unit combination `u` (n) of the working series z: per-parameter AR(K) least squares
+/// D_k, φ the AR(K) of z·u, T_k = D_k (I − uuᵀ) + φ_k uuᵀ; n × (nK + 1), the d column 0.
+Eigen::MatrixXd lightTarget(const Eigen::MatrixXd& z, int order, const Eigen::VectorXd& u, double ridge);
 
 /// Ridge regression of each row of x on φ = [x_{t−1}; …; x_{t−K}; 1] with the per-coefficient
-/// penalties `penalty` (n × (nK+1)), times N: coefficients n × (nK + 1). `xphi` = Σ x φᵀ,
-/// `phiphi` = Σ φ φᵀ over N rows.
+/// penalties `penalty` (n × (nK+1)), times N, toward `target` (same shape; empty or null: 0): coefficients
+/// n × (nK + 1). `xphi` = Σ x φᵀ, `phiphi` = Σ φ φᵀ over N rows.
 Eigen::MatrixXd penalisedCoefficients(const Eigen::MatrixXd& xphi, const Eigen::MatrixXd& phiphi, double n,
-                                      const Eigen::MatrixXd& penalty);
+                                      const Eigen::MatrixXd& penalty, const Eigen::MatrixXd* target = nullptr);
 
 /// Schäfer–Strimmer shrinkage intensity toward the diagonal for the correlation of `residuals`
 /// (N × n rows): Σ_{i≠j} Var(r_ij) / Σ_{i≠j} r_ij², clamped to [0, 1].

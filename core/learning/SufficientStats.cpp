@@ -52,7 +52,8 @@ void solveRegression(const SufficientStats& s, double ridge, double minVariance,
 
 void solvePenalisedRegression(const SufficientStats& s, const Prior& prior, double minVariance, Eigen::MatrixXd& coef,
                               Eigen::MatrixXd& cov) {
-  coef = penalisedCoefficients(s.xphi, s.phiphi, s.transitions, prior.penalty);
+  coef = penalisedCoefficients(s.xphi, s.phiphi, s.transitions, prior.penalty,
+                               prior.target.size() > 0 ? &prior.target : nullptr);
   Eigen::MatrixXd q = s.xx - coef * s.xphi.transpose() - s.xphi * coef.transpose() + coef * s.phiphi * coef.transpose();
   q /= std::max(1.0, s.transitions);
   // Shrink the correlations toward 0, keep the variances.

@@ -1,7 +1,10 @@
 // LearnSession: the held-out split, the learner, the held-out score and the typed hand-over into the model.
 #include "core/model/LearnSession.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include <opencv2/core.hpp>
 
 namespace flame::model {
 
@@ -45,7 +48,7 @@ Result<HeldOutScore> LearnSession::score(const learning::ArProcess& p, const Eig
 
 Result<LearnOutcome> LearnSession::learn(const Eigen::MatrixXd& series, const std::vector<std::string>& columns,
                                          const std::string& name, const LearnCallback& progress,
-                                         const std::atomic<bool>* cancel) const {
+                                         const std::atomic<bool>* cancel, const Eigen::VectorXd& lightGradient) const {
   FLAME_TRY(request_.check());
   auto learner = learning::makeLearner(request_.method);
   if (!learner) return std::move(learner).takeError();
@@ -53,9 +56,13 @@ Result<LearnOutcome> LearnSession::learn(const Eigen::MatrixXd& series, const st
   const int total = static_cast<int>(series.rows());
   const int test = request_.holdout > 0 ? static_cast<int>(std::lround(request_.holdout * total)) : 0;
   const int train = total - test;
-  if (test > 0 && test < options.order + 1)
+  const int order = options.orderChoices.empty()
+                        ? options.order
+                        : *std::max_element(options.orderChoices.begin(), options.orderChoices.end());
+  if (test > 0 && test < order + 1)
     return fail("holdout: " + std::to_string(test) + " held-out rows of " + name + " cannot be scored at order " +
-                std::to_string(options.order) + " (need ≥ order + 1); hold out more rows or none");
+                std::to_string(order) + " (need ≥ order + 1); hold out more rows or none");
+  if (lightGradient.size() > 0) options.lightGradient = lightGradient;
   const Eigen::MatrixXd trainRows = series.topRows(train);
   const Eigen::MatrixXd heldOutRows = series.bottomRows(test);
   if (test > 0) options.validation = &heldOutRows;  // EM keeps the iteration that predicts them best
@@ -90,7 +97,37 @@ Result<LearnOutcome> LearnSession::learn(const Eigen::MatrixXd& series, const st
 
 Result<LearnOutcome> LearnSession::learn(FlameModel& model, const std::string& name, const LearnCallback& progress,
                                          const std::atomic<bool>* cancel) const {
-  auto out = learn(model.params(), model.paramNames(), name, progress, cancel);
+  // How the total light the model renders changes with each parameter: the prior's light target keeps the
+  // combination that carries it (docs/learning.md, "The light's own process"). Central differences of ±¼ std at up
+  // to 8 training rows, averaged: the renderer's own sensitivity, not a regression on the fitted rows (whose
+  // parameters are collinear).
+  Eigen::VectorXd gradient;
+  const Eigen::MatrixXd& x = model.params();
+  const Eigen::Index rows = x.rows(), n = x.cols();
+  const Eigen::Index train =
+      rows - (request_.holdout > 0 ? static_cast<Eigen::Index>(std::lround(request_.holdout * rows)) : 0);
+  if (request_.options.target == learning::PriorTarget::Light &&
+      request_.options.regularisation != learning::Regularisation::None && train >= 2 && n > 0) {
+    const Eigen::RowVectorXd mean = x.topRows(train).colwise().mean();
+    const Eigen::VectorXd sd =
+        ((x.topRows(train).rowwise() - mean).array().square().colwise().sum() / (train - 1)).sqrt().transpose();
+    const int points = static_cast<int>(std::min<Eigen::Index>(8, train));
+    gradient = Eigen::VectorXd::Zero(n);
+    for (int k = 0; k < points; ++k) {
+      if (cancel && cancel->load()) return fail(name + ": cancelled");
+      const Eigen::VectorXd at = x.row(points > 1 ? k * (train - 1) / (points - 1) : 0).transpose();
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double h = 0.25 * sd(i);
+        if (!(h > 0)) continue;
+        Eigen::VectorXd up = at, down = at;
+        up(i) += h;
+        down(i) -= h;
+        gradient(i) += (cv::sum(model.render(up))[0] - cv::sum(model.render(down))[0]) / (2 * h * points);
+      }
+    }
+    if (!gradient.allFinite()) gradient.resize(0);
+  }
+  auto out = learn(model.params(), model.paramNames(), name, progress, cancel, gradient);
   if (!out) return out;
   model.dynamics() = out->result.process;
   return out;

@@ -58,12 +58,15 @@ class LearnSession {
  public:
   explicit LearnSession(LearnRequest request) : request_(std::move(request)) {}
 
-  /// Learns from `series` (T × n); `name` names the series in messages.
+  /// Learns from `series` (T × n); `name` names the series in messages. `lightGradient` (empty, or one value per
+  /// column): ∂(total light)/∂x_i, for the prior's light target (LearnOptions::lightGradient).
   Result<LearnOutcome> learn(const Eigen::MatrixXd& series, const std::vector<std::string>& columns,
                              const std::string& name, const LearnCallback& progress = {},
-                             const std::atomic<bool>* cancel = nullptr) const;
+                             const std::atomic<bool>* cancel = nullptr,
+                             const Eigen::VectorXd& lightGradient = {}) const;
   /// Learns the dynamics of a model's parameters and stores the process in model.dynamics()
-  /// (save it with ModelFile::save). `name` names the model in messages.
+  /// (save it with ModelFile::save). `name` names the model in messages. With the light target (the default)
+  /// the light gradient is the model renderer's (central differences at training rows).
   Result<LearnOutcome> learn(FlameModel& model, const std::string& name, const LearnCallback& progress = {},
                              const std::atomic<bool>* cancel = nullptr) const;
 

@@ -216,3 +216,105 @@ TEST(Regularisation, CondensationComesWithinAFewPerCentOfEmKalman) {
               r->trace[0].heldOutLogLikelihood);
   }
 }
+
+namespace {
+
+// Least-squares AR(K) coefficients of one series, by QR (independent of the library's normal equations).
+Eigen::VectorXd arByQr(const Eigen::VectorXd& s, int order) {
+  const int N = static_cast<int>(s.size()) - order;
+  Eigen::MatrixXd phi(N, order);
+  for (int t = 0; t < N; ++t)
+    for (int k = 0; k < order; ++k) phi(t, k) = s(t + order - k - 1);
+  return phi.colPivHouseholderQr().solve(s.tail(N));
+}
+
+// Per-dimension AR(4) with two resonances each: a slow one (1.25 Hz, the gusts) and a fast one (12 Hz, the
+// puffing) at 40 fps, as the gusty fixture's parameters have; the product of two AR(2) polynomials.
+ArProcess twoResonances(int n) {
+  ArProcess p(4, n);
+  for (int i = 0; i < n; ++i) {
+    const double r1 = 0.9, t1 = 2 * M_PI * 1.25 / 40.0, r2 = 0.9 - 0.02 * i, t2 = 2 * M_PI * 12.0 / 40.0;
+    const double a1 = 2 * r1 * std::cos(t1), b1 = -r1 * r1, a2 = 2 * r2 * std::cos(t2), b2 = -r2 * r2;
+    // (1 − a1 L − b1 L²)(1 − a2 L − b2 L²) = 1 − c1 L − c2 L² − c3 L³ − c4 L⁴
+    p.A(1)(i, i) = a1 + a2;
+    p.A(2)(i, i) = b1 + b2 - a1 * a2;
+    p.A(3)(i, i) = -(a1 * b2 + a2 * b1);
+    p.A(4)(i, i) = -b1 * b2;
+  }
+  p.setInnovationCovariance(Eigen::MatrixXd::Identity(n, n) * 0.1);
+  p.observationNoise = Eigen::MatrixXd::Identity(n, n) * 0.01;
+  return p;
+}
+
+}  // namespace
+
+TEST(Regularisation, TheLightTargetGivesTheLightCombinationItsOwnProcessAndLeavesTheRestPerParameter) {
+  const int n = 6, K = 4;
+  Eigen::MatrixXd z = twoResonances(n).sample(300, 7, true);
+  z = (z.rowwise() - z.colwise().mean()).array().rowwise() / (z.array().square().colwise().mean().sqrt());
+  Eigen::VectorXd u(n);
+  u << 0.5, -0.2, 0.7, 0.1, 0.3, -0.4;
+  u.normalize();
+  const Eigen::MatrixXd target = lightTarget(z, K, u, LearnOptions{}.ridge);
+  ASSERT_EQ(target.rows(), n);
+  ASSERT_EQ(target.cols(), n * K + 1);
+  EXPECT_EQ(target.col(n * K).norm(), 0.0) << "d is not shrunk toward anything but 0";
+  const Eigen::VectorXd phi = arByQr(z * u, K);
+  Eigen::VectorXd v = Eigen::VectorXd::Unit(n, 1);
+  v -= u * u.dot(v);  // a direction orthogonal to the light's
+  for (int k = 0; k < K; ++k) {
+    const Eigen::MatrixXd tk = target.block(0, k * n, n, n);
+    EXPECT_LT((tk * u - phi(k) * u).norm(), 1e-4) << "lag " << k + 1 << ": the light combination's own AR(K)";
+    Eigen::VectorXd dv(n);
+    for (int i = 0; i < n; ++i) dv(i) = arByQr(z.col(i), K)(k) * v(i);
+    EXPECT_LT((tk * v - dv).norm(), 1e-4) << "lag " << k + 1 << ": the per-parameter processes elsewhere";
+  }
+  // The prior takes the combination it is given (any scale), and the parameters' target without one or when asked.
+  LearnOptions o;
+  o.order = K;
+  auto prior = choosePrior(z, o, parameterGroups({}, n), 3.0 * u);
+  ASSERT_TRUE(prior.ok()) << prior.error();
+  EXPECT_EQ(prior->targetName, "light");
+  ASSERT_EQ(prior->combination.size(), n);
+  EXPECT_NEAR(prior->combination.dot(u), 1.0, 1e-12);
+  EXPECT_LT((prior->target - target).norm(), 1e-6 * target.norm());
+  EXPECT_EQ(choosePrior(z, o, parameterGroups({}, n))->targetName, "parameters");
+  o.target = PriorTarget::Parameters;
+  EXPECT_EQ(choosePrior(z, o, parameterGroups({}, n), u)->targetName, "parameters");
+  // A learner names a light gradient that does not fit the columns.
+  o.target = PriorTarget::Light;
+  o.lightGradient = Eigen::VectorXd::Ones(n - 1);
+  auto wrong = (*makeLearner("em-kalman"))->learn(z, o);
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.error().find("the light gradient has 5 values for 6 columns"), std::string::npos) << wrong.error();
+}
+
+TEST(Regularisation, TheOrderIsChosenByCrossValidationAndStoredWithTheProcess) {
+  // Two resonances a parameter need K = 4; K = 2 holds one. The choice is made on the rows given.
+  const int n = 4;
+  const Eigen::MatrixXd y = twoResonances(n).sample(400, 3, true);
+  LearnOptions o;
+  o.orderChoices = {2, 3, 4};
+  const LearnResult r = learnOrDie("least-squares", y, o);
+  ASSERT_EQ(r.prior.orders, (std::vector<int>{2, 3, 4}));
+  ASSERT_EQ(r.prior.orderErrors.size(), 3u);
+  std::printf("cross-validation error by order: K = 2 %.4f, K = 3 %.4f, K = 4 %.4f; chosen %d\n",
+              r.prior.orderErrors[0], r.prior.orderErrors[1], r.prior.orderErrors[2], r.process.order());
+  EXPECT_EQ(r.process.order(), 4);
+  EXPECT_LT(r.prior.orderErrors[2], r.prior.orderErrors[0]);
+  // ARP.json keeps the choice and the target.
+  auto back = ArProcess::fromJson(r.process.toJson(), "ARP.json");
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_EQ(back->order(), 4);
+  EXPECT_EQ(back->regularisation.orders, (std::vector<int>{2, 3, 4}));
+  ASSERT_EQ(back->regularisation.orderErrors.size(), 3u);
+  EXPECT_NEAR(back->regularisation.orderErrors[2], r.prior.orderErrors[2], 1e-9);
+  EXPECT_EQ(back->regularisation.target, "parameters");
+  // EM learns at the chosen order too; plain ML cannot choose (no cross-validation).
+  EXPECT_EQ(learnOrDie("em-kalman", y.topRows(200), o).process.order(), 4);
+  o.regularisation = Regularisation::None;
+  auto learner = makeLearner("em-kalman");
+  auto refused = (*learner)->learn(y, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("--order: auto needs --regularisation auto"), std::string::npos) << refused.error();
+}
