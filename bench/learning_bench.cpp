@@ -1,10 +1,12 @@
 // learning_bench: EM on T = 100, n = 26, K = 2 (the flame model's size) — em-kalman and em-condensation times, the
-// choice of the regularisation included.
+// choice of the regularisation included; then flamectl learn's defaults (K chosen among 2, 3, 4, the light target),
+// the choice of K included, and the cost when K = 4 is the one chosen.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <utility>
 #include <vector>
 
 #include "core/learning/ArProcess.h"
@@ -41,6 +43,7 @@ struct Run {
   double firstLl = 0, lastLl = 0, finalLl = 0;
   double coupling = 0, rho = 0;
   int kept = 0;
+  int order = 0;
   bool ok = false;
 };
 
@@ -65,6 +68,7 @@ Run time(const std::string& method, const Eigen::MatrixXd& y, const LearnOptions
     run.coupling = res->prior.coupling;
     run.rho = res->prior.covarianceShrinkage;
     run.kept = res->bestIteration;
+    run.order = res->process.order();
     run.ok = std::isfinite(res->finalLogLikelihood) && res->process.stackedA().allFinite();
     runs.push_back(run);
   }
@@ -128,5 +132,29 @@ int main() {
               cg.seconds, cg.cpuSeconds, cg.iterations);
   const Run l = time("least-squares", y, o, 5);
   std::printf("least-squares T=100 n=26 K=2: %.4f s, exact LL %.2f\n", l.seconds, l.finalLl);
+
+  // flamectl learn's defaults: K chosen among 2, 3 and 4 by the prior's cross-validation (in the time), the light
+  // target for a light gradient over every parameter; and the same with K = 4 the only choice (what the fixtures'
+  // 100-frame windows choose), which sets the cost of the choice's worst case.
+  LearnOptions chosen = o;
+  chosen.orderChoices = {2, 3, 4};
+  chosen.lightGradient = Eigen::VectorXd::LinSpaced(26, 1.0, 2.0);
+  LearnOptions four = chosen;
+  four.orderChoices = {4};
+  for (const auto& [label, opts] :
+       {std::pair<const char*, const LearnOptions*>{"K chosen among 2, 3, 4", &chosen}, {"K = 4", &four}}) {
+    const Run ka = time("em-kalman", y, *opts, 3);
+    std::printf(
+        "em-kalman, flamectl's defaults, %s (median of 3): order %d, %.3f s wall, %.3f s CPU, %d iterations "
+        "(budget 0.5 s at K = 2)\n",
+        label, ka.order, ka.seconds, ka.cpuSeconds, ka.iterations);
+    LearnOptions particles = *opts;
+    particles.particles = 200;
+    const Run ca = time("em-condensation", y, particles, 1);
+    std::printf(
+        "em-condensation Nc=200, flamectl's defaults, %s: order %d, %.3f s wall, %.3f s CPU, %d iterations (budget "
+        "5 s at K = 2)\n",
+        label, ca.order, ca.seconds, ca.cpuSeconds, ca.iterations);
+  }
   return status;
 }

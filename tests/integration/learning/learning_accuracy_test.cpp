@@ -109,7 +109,9 @@ TEST(LearningAccuracy, PapersSizedRunsPredictBetterThanPeersAndSynthesizeLikeThe
     for (const std::string method : {"em-kalman", "em-condensation"}) {
       const std::string m = dir + "/" + std::to_string(k++) + ".flmodel";
       fs::copy(r.model, m, fs::copy_options::recursive);
-      auto learn = test::runFlamectl({"--quiet", "learn", "--model", m, "--method", method, "--json"});
+      // em-condensation at the chosen K = 4 takes about 90 s of CPU under ASan on the steady window (40 iterations):
+      // with both cores busy that is more than runFlamectl's default 300 s.
+      auto learn = test::runFlamectl({"--quiet", "learn", "--model", m, "--method", method, "--json"}, 900.0);
       ASSERT_EQ(learn.exitCode, 0) << learn.err;
       const auto summary = nlohmann::json::parse(learn.out);
       auto learned = model::ModelFile::load(m);
