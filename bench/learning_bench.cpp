@@ -141,6 +141,13 @@ int main() {
   chosen.lightGradient = Eigen::VectorXd::LinSpaced(26, 1.0, 2.0);
   LearnOptions four = chosen;
   four.orderChoices = {4};
+  for (int k : {2, 3}) {
+    LearnOptions one = chosen;
+    one.orderChoices = {k};
+    const Run r = time("em-kalman", y, one, 3);
+    std::printf("em-kalman, flamectl's defaults, K = %d (median of 3): %.3f s wall, %.3f s CPU, %d iterations\n", k,
+                r.seconds, r.cpuSeconds, r.iterations);
+  }
   for (const auto& [label, opts] :
        {std::pair<const char*, const LearnOptions*>{"K chosen among 2, 3, 4", &chosen}, {"K = 4", &four}}) {
     const Run ka = time("em-kalman", y, *opts, 3);
