@@ -139,27 +139,30 @@ int main() {
   LearnOptions chosen = o;
   chosen.orderChoices = {2, 3, 4};
   chosen.lightGradient = Eigen::VectorXd::LinSpaced(26, 1.0, 2.0);
+  chosen.target = PriorTarget::Light;
   LearnOptions four = chosen;
   four.orderChoices = {4};
   for (int k : {2, 3}) {
     LearnOptions one = chosen;
     one.orderChoices = {k};
     const Run r = time("em-kalman", y, one, 3);
-    std::printf("em-kalman, flamectl's defaults, K = %d (median of 3): %.3f s wall, %.3f s CPU, %d iterations\n", k,
-                r.seconds, r.cpuSeconds, r.iterations);
+    std::printf(
+        "em-kalman, --order auto --target light, K = %d (median of 3): %.3f s wall, %.3f s CPU, %d iterations\n", k,
+        r.seconds, r.cpuSeconds, r.iterations);
   }
   for (const auto& [label, opts] :
        {std::pair<const char*, const LearnOptions*>{"K chosen among 2, 3, 4", &chosen}, {"K = 4", &four}}) {
     const Run ka = time("em-kalman", y, *opts, 3);
     std::printf(
-        "em-kalman, flamectl's defaults, %s (median of 3): order %d, %.3f s wall, %.3f s CPU, %d iterations "
+        "em-kalman, --order auto --target light, %s (median of 3): order %d, %.3f s wall, %.3f s CPU, %d iterations "
         "(budget 0.5 s at K = 2)\n",
         label, ka.order, ka.seconds, ka.cpuSeconds, ka.iterations);
     LearnOptions particles = *opts;
     particles.particles = 200;
     const Run ca = time("em-condensation", y, particles, 1);
     std::printf(
-        "em-condensation Nc=200, flamectl's defaults, %s: order %d, %.3f s wall, %.3f s CPU, %d iterations (budget "
+        "em-condensation Nc=200, --order auto --target light, %s: order %d, %.3f s wall, %.3f s CPU, %d iterations "
+        "(budget "
         "5 s at K = 2)\n",
         label, ca.order, ca.seconds, ca.cpuSeconds, ca.iterations);
   }

@@ -30,7 +30,7 @@ using learning::TimeSeries;
 struct LearnArgs {
   std::string series, model, out, predict;
   std::string method = "em-kalman";
-  std::string regularisation = "auto", smoother = "ffbsi", target = "light", order = "auto";
+  std::string regularisation = "auto", smoother = "ffbsi", target = "parameters", order = "2";
   learning::LearnOptions options;
   double holdout = 0.2;
   double fps = 40.0;

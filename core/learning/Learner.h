@@ -109,7 +109,7 @@ struct LearnOptions {
   double groupPenalty = 0.0;          ///< Fixed: λ_g, penalty (× N) on coefficients within a group
   double covarianceShrinkage = -1.0;  ///< Fixed: ρ ∈ [0, 1] for BBᵀ; < 0: the Schäfer–Strimmer estimate
   /// The prior's target. Light needs `lightGradient`; without it (or with Regularisation::None) Parameters is used.
-  PriorTarget target = PriorTarget::Light;
+  PriorTarget target = PriorTarget::Parameters;
   /// ∂(total light)/∂x_i for each column, series units (flamectl learn --model and the studio take it from the
   /// model's renderer). Empty: none. The light target's combination is u ∝ gradient ∘ stdev in working units.
   Eigen::VectorXd lightGradient;

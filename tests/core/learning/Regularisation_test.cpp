@@ -272,6 +272,7 @@ TEST(Regularisation, TheLightTargetGivesTheLightCombinationItsOwnProcessAndLeave
   // The prior takes the combination it is given (any scale), and the parameters' target without one or when asked.
   LearnOptions o;
   o.order = K;
+  o.target = PriorTarget::Light;
   auto prior = choosePrior(z, o, parameterGroups({}, n), 3.0 * u);
   ASSERT_TRUE(prior.ok()) << prior.error();
   EXPECT_EQ(prior->targetName, "light");
