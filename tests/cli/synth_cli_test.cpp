@@ -520,9 +520,7 @@ TEST(SynthCli, RealismGoalsOnTheSteadyFixtureForEveryLearner) {
   for (const std::string method : {"em-kalman", "em-condensation", "least-squares"}) {
     const std::string m = dir + "/" + method + ".flmodel";
     fs::copy(base, m, fs::copy_options::recursive);
-    // em-condensation at the chosen order (K = 4 here) needs minutes of CPU under ASan: more than the default 300 s
-    // with both cores busy.
-    auto learn = test::runFlamectl({"--quiet", "learn", "--model", m, "--method", method}, 900.0);
+    auto learn = test::runFlamectl({"--quiet", "learn", "--model", m, "--method", method});
     ASSERT_EQ(learn.exitCode, 0) << learn.err;
     auto r = test::runFlamectl({"evaluate", "--model", m, "--in", fixture, "--dark", darkPath(), "--json"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
