@@ -1,6 +1,6 @@
 // learning_bench: EM on T = 100, n = 26, K = 2 (the flame model's size) — em-kalman and em-condensation times, the
-// choice of the regularisation included; then flamectl learn's defaults (K chosen among 2, 3, 4, the light target),
-// the choice of K included, and the cost when K = 4 is the one chosen.
+// choice of the regularisation included; then flamectl learn's options --order auto --target light (K chosen among
+// 2, 3, 4, the light target; not the defaults), the choice of K included, and the cost when K = 4 is the one chosen.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -133,9 +133,9 @@ int main() {
   const Run l = time("least-squares", y, o, 5);
   std::printf("least-squares T=100 n=26 K=2: %.4f s, exact LL %.2f\n", l.seconds, l.finalLl);
 
-  // flamectl learn's defaults: K chosen among 2, 3 and 4 by the prior's cross-validation (in the time), the light
-  // target for a light gradient over every parameter; and the same with K = 4 the only choice (what the fixtures'
-  // 100-frame windows choose), which sets the cost of the choice's worst case.
+  // flamectl learn --order auto --target light: K chosen among 2, 3 and 4 by the prior's cross-validation (in the
+  // time), the light target for a light gradient over every parameter; and the same with K = 4 the only choice (what
+  // the fixtures' 100-frame windows choose), which sets the cost of the choice's worst case.
   LearnOptions chosen = o;
   chosen.orderChoices = {2, 3, 4};
   chosen.lightGradient = Eigen::VectorXd::LinSpaced(26, 1.0, 2.0);
