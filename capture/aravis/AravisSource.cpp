@@ -101,12 +101,14 @@ std::string stringFeature(ArvDevice* device, std::initializer_list<const char*> 
 }
 
 // The available entries of an enumeration feature ("TriggerSource"); empty when the camera lacks it.
-std::vector<std::string> enumEntries(ArvCamera* camera, const char* feature) {
+/// `timedOut` (if given) is set when the camera left the read unanswered.
+std::vector<std::string> enumEntries(ArvCamera* camera, const char* feature, bool* timedOut = nullptr) {
   std::vector<std::string> out;
   if (!arv_camera_is_feature_available(camera, feature, nullptr)) return out;
   GError* err = nullptr;
   guint n = 0;
   const char** names = arv_camera_dup_available_enumerations_as_strings(camera, feature, &n, &err);
+  if (timedOut != nullptr && isTimeout(err)) *timedOut = true;
   g_clear_error(&err);
   for (guint i = 0; names != nullptr && i < n; ++i)
     if (names[i] != nullptr) out.emplace_back(names[i]);
@@ -153,13 +155,15 @@ int64_t integerValue(ArvCamera* camera, const char* feature, int64_t fallback) {
 }
 
 // An integer feature's bounds; {0, 0} when the camera lacks it.
-Range integerRange(ArvCamera* camera, const char* feature) {
+/// `timedOut` (if given) is set when the camera left the read unanswered.
+Range integerRange(ArvCamera* camera, const char* feature, bool* timedOut = nullptr) {
   Range r;
   if (!arv_camera_is_feature_available(camera, feature, nullptr)) return r;
   GError* err = nullptr;
   gint64 lo = 0, hi = 0;
   arv_camera_get_integer_bounds(camera, feature, &lo, &hi, &err);
   if (err != nullptr) {
+    if (timedOut != nullptr && isTimeout(err)) *timedOut = true;
     g_clear_error(&err);
     return r;
   }
@@ -558,54 +562,74 @@ enum class Watch { Finished, Silent };
 /// control register every 250 ms over a GVCP socket of its own (GvcpClient). Aravis does not notice a
 /// camera that stops answering in the middle of a call that sends many requests (building the
 /// device, creating the stream): each request waits out 5 x 500 ms of retries and the next is sent
-/// all the same, 12-18 s in all (#17 item 5). Finished once `work` has returned. Silent once the
-/// camera has answered and then left 2.5 s of requests unanswered: the call is then left to finish
-/// by itself, after which `abandoned` runs on its thread to release what it built. Both functions
-/// own what they capture, since the caller is gone by then. A camera not known to answer (one being
-/// opened) that never answers the probe is left to Aravis, whose own error says more; a camera that
-/// `answered` just before (an opened one, being started) has answered, so its silence counts from
-/// the call's start, even when it stopped before the probe's first request.
+/// all the same, 12-18 s in all (#17 item 5). The probe asks once before `work` begins. Finished
+/// once `work` has returned and the camera answers the probe (or was never heard from). Silent once
+/// the camera has answered and then left 2.5 s of requests unanswered, also when `work` returned in
+/// that silence (on Aravis's retries): `abandoned` then runs on a thread of its own, after `work`,
+/// to release what it built. Both functions own what they capture, since the caller is gone by
+/// then. A camera not known to answer (one being opened) that never answers the probe is left to
+/// Aravis, whose own error says more; a camera that `answered` just before (an opened one, being
+/// started) has answered, so its silence counts from the call's start.
 Result<Watch> runWatched(const std::string& address, bool answered, std::function<void()> work,
                          std::function<void()> abandoned) {
   auto probe = GvcpClient::open(address, 500);
   if (!probe) return fail(probe.error());
+  using Clock = std::chrono::steady_clock;
+  std::optional<Clock::time_point> lastAnswer;
+  if (answered) lastAnswer = Clock::now();
+  // Asked before the call begins, so that a camera that stops in the call's first requests (CI: at
+  // the moment it is taken control of) has answered before: asked alongside, the stop could land
+  // before the probe's first answer, and the call was left to Aravis's retries (7.5-18 s).
+  if (probe->read(GvcpClient::kControlChannelPrivilege); probe->answered()) lastAnswer = Clock::now();
   struct Shared {
     std::mutex mutex;
     std::condition_variable done;
     bool finished = false, gaveUp = false;
+    std::function<void()> abandoned;
   };
   auto shared = std::make_shared<Shared>();
-  std::thread([shared, work = std::move(work), abandoned = std::move(abandoned)] {
+  shared->abandoned = std::move(abandoned);
+  std::thread([shared, work = std::move(work)] {
     work();
     std::unique_lock lock(shared->mutex);
     shared->finished = true;
     if (shared->gaveUp) {
       lock.unlock();
-      abandoned();
+      shared->abandoned();
       return;
     }
     shared->done.notify_all();
   }).detach();
-  using Clock = std::chrono::steady_clock;
   constexpr auto kSilence = std::chrono::milliseconds(2500);
-  std::optional<Clock::time_point> lastAnswer;
-  if (answered) lastAnswer = Clock::now();
-  // Asked at once too, so that a camera that stops in the call's first 250 ms has answered before.
-  if (probe->read(GvcpClient::kControlChannelPrivilege); probe->answered()) lastAnswer = Clock::now();
+  bool silent = false;  // the probe's last request went unanswered
   for (;;) {
+    bool finished = false;
     {
       std::unique_lock lock(shared->mutex);
-      if (shared->done.wait_for(lock, std::chrono::milliseconds(250), [&] { return shared->finished; }))
-        return Watch::Finished;
+      finished =
+          shared->done.wait_for(lock, std::chrono::milliseconds(silent ? 0 : 250), [&] { return shared->finished; });
     }
+    // A call that ends while the camera is silent ended on Aravis's retries (arv_camera_new returns
+    // a camera whose reads timed out; CI: the next request then cost another 2.5 s): the probe asks
+    // on until the camera answers (the call's result stands) or 2.5 s of silence are reached.
+    if (finished && !silent) return Watch::Finished;
     (void)probe->read(GvcpClient::kControlChannelPrivilege);
-    if (probe->answered()) {
+    silent = !probe->answered();
+    if (!silent) {
       lastAnswer = Clock::now();
+      if (finished) return Watch::Finished;
     } else if (lastAnswer && Clock::now() - *lastAnswer >= kSilence) {
       std::unique_lock lock(shared->mutex);
-      if (shared->finished) return Watch::Finished;
       shared->gaveUp = true;
+      if (shared->finished) {
+        // What the call built is released as a silent call's is, on a thread of its own (releasing
+        // a GigE device waits out a request's retries).
+        lock.unlock();
+        std::thread([shared] { shared->abandoned(); }).detach();
+      }
       return Watch::Silent;
+    } else if (finished && !lastAnswer) {
+      return Watch::Finished;  // a camera never heard from: left to Aravis, whose own error says more
     }
   }
 }
@@ -835,10 +859,18 @@ SourceInfo AravisSource::info() const {
 SourceCapabilities AravisSource::capabilities() const {
   Impl& d = *impl_;
   SourceCapabilities caps;
+  // A camera that stopped answering: each read below would wait out 2.5 s of Aravis's retries (CI:
+  // recording's two calls after a stop at the open's end took 13-18 s before the start said so).
+  // The first unanswered read ends the list there; open(), the setters and start() then fail at once.
+  if (!d.unanswered.empty() || d.abandoned.load()) return caps;
   GError* err = nullptr;
+  const auto answering = [&] { return d.answered(err, "reading the camera's capabilities"); };
   guint n = 0;
   const char** names = arv_camera_dup_available_pixel_formats_as_strings(d.camera, &n, &err);
-  g_clear_error(&err);
+  if (!answering()) {
+    g_free(names);
+    return caps;
+  }
   for (guint i = 0; names != nullptr && i < n; ++i) {
     if (!isOurFormat(names[i])) continue;
     const PixelFormat* f = findPixelFormat(names[i]);
@@ -851,43 +883,53 @@ SourceCapabilities AravisSource::capabilities() const {
   std::sort(caps.bitDepths.begin(), caps.bitDepths.end());
   gint minW = 0, maxW = 0, minH = 0, maxH = 0;
   arv_camera_get_width_bounds(d.camera, &minW, &maxW, &err);
-  g_clear_error(&err);
+  if (!answering()) return caps;
   arv_camera_get_height_bounds(d.camera, &minH, &maxH, &err);
-  g_clear_error(&err);
+  if (!answering()) return caps;
   gint sw = 0, sh = 0;
   arv_camera_get_sensor_size(d.camera, &sw, &sh, &err);
-  g_clear_error(&err);
+  if (!answering()) return caps;
   caps.maxWidth = sw > 0 ? sw : maxW;
   caps.maxHeight = sh > 0 ? sh : maxH;
   caps.roiSupported = true;
   caps.roiStepX = std::max(1, arv_camera_get_width_increment(d.camera, &err));
-  g_clear_error(&err);
+  if (!answering()) return caps;
   caps.roiStepY = std::max(1, arv_camera_get_height_increment(d.camera, &err));
-  g_clear_error(&err);
+  if (!answering()) return caps;
   if (arv_camera_is_exposure_time_available(d.camera, nullptr)) {
     arv_camera_get_exposure_time_bounds(d.camera, &caps.exposureUs.min, &caps.exposureUs.max, &err);
-    g_clear_error(&err);
+    if (!answering()) return caps;
   }
   if (arv_camera_is_gain_available(d.camera, nullptr)) {
     arv_camera_get_gain_bounds(d.camera, &caps.gainDb.min, &caps.gainDb.max, &err);
-    g_clear_error(&err);
+    if (!answering()) return caps;
   }
   if (arv_camera_is_frame_rate_available(d.camera, nullptr)) {
     arv_camera_get_frame_rate_bounds(d.camera, &caps.frameRate.min, &caps.frameRate.max, &err);
-    g_clear_error(&err);
+    if (!answering()) return caps;
   }
   caps.triggerModes.push_back(TriggerMode::FreeRun);
   if (arv_camera_is_software_trigger_supported(d.camera, nullptr)) caps.triggerModes.push_back(TriggerMode::Software);
-  for (const std::string& source : enumEntries(d.camera, "TriggerSource"))
+  bool silent = false;
+  const auto stopped = [&] {
+    if (silent && d.unanswered.empty()) d.unanswered = "reading the camera's capabilities: no answer";
+    return silent;
+  };
+  for (const std::string& source : enumEntries(d.camera, "TriggerSource", &silent))
     if (source != "Software") caps.triggerLines.push_back(source);
+  if (stopped()) return caps;
   if (!caps.triggerLines.empty()) {
     caps.triggerModes.push_back(TriggerMode::External);
-    caps.triggerActivations = enumEntries(d.camera, "TriggerActivation");
+    caps.triggerActivations = enumEntries(d.camera, "TriggerActivation", &silent);
+    if (stopped()) return caps;
   }
-  caps.binningH = integerRange(d.camera, "BinningHorizontal");
-  caps.binningV = integerRange(d.camera, "BinningVertical");
-  caps.decimationH = integerRange(d.camera, "DecimationHorizontal");
-  caps.decimationV = integerRange(d.camera, "DecimationVertical");
+  caps.binningH = integerRange(d.camera, "BinningHorizontal", &silent);
+  if (stopped()) return caps;
+  caps.binningV = integerRange(d.camera, "BinningVertical", &silent);
+  if (stopped()) return caps;
+  caps.decimationH = integerRange(d.camera, "DecimationHorizontal", &silent);
+  if (stopped()) return caps;
+  caps.decimationV = integerRange(d.camera, "DecimationVertical", &silent);
   return caps;
 }
 

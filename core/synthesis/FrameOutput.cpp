@@ -90,10 +90,10 @@ Status FrameOutput::open(const std::string& pathIn, const OutputOptions& options
     fs::remove_all(tmp_, ec);
     fs::create_directories(tmp_, ec);
     if (ec) return fail(tmp_ + ": cannot create folder: " + ec.message());
-    std::ofstream meta(tmp_ + "/display.json");
-    meta << metadata << "\n";
-    meta.close();
-    if (!meta) {
+    std::ofstream file(tmp_ + "/display.json");
+    file << metadata << "\n";
+    file.close();
+    if (!file) {
       fs::remove_all(tmp_, ec);
       return fail(tmp_ + "/display.json: cannot write");
     }
