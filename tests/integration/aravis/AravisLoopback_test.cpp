@@ -1105,6 +1105,49 @@ TEST(AravisLoopback, ACameraThatStopsBetweenTheOpenAndTheStartIsReportedWithinSe
   EXPECT_LT(secondsSince(again), 1.0);
 }
 
+// A recording asks the camera's capabilities between the open and the start. Of a camera that
+// stopped there, the list ends at its first unanswered read (each read is 2.5 s of Aravis's
+// retries: CI's recording took 10-20 s to say so), and the start then refuses at once.
+TEST(AravisLoopback, TheCapabilitiesOfACameraThatStoppedCostOneRequestAndTheStartRefusesAtOnce) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake fake(0);
+  ASSERT_EQ(fake.waitUntilUp(), "");
+  std::string error;
+  auto source = openExternal({}, &error);
+  ASSERT_TRUE(source) << error;
+  const auto answering = source->capabilities();
+  ASSERT_FALSE(answering.pixelFormats.empty());
+  ASSERT_GT(answering.maxWidth, 0);
+  kill(fake.pid(), SIGSTOP);
+  const auto stoppedAt = std::chrono::steady_clock::now();
+  const auto caps = source->capabilities();
+  const double listed = secondsSince(stoppedAt);
+  const auto again = std::chrono::steady_clock::now();
+  const auto twice = source->capabilities();
+  const double listedAgain = secondsSince(again);
+  const auto startAt = std::chrono::steady_clock::now();
+  Status started = source->start([](const FrameRef&) {}, [](const Status&) {});
+  const double refusedAfter = secondsSince(startAt);
+  kill(fake.pid(), SIGCONT);
+  std::cout << "capabilities of a stopped camera: " << listed << " s, then " << listedAgain
+            << " s; the start refused after " << refusedAfter << " s: " << started.error() << "\n";
+  EXPECT_LT(listed, 4.0) << "one unanswered read (2.5 s), not one per capability";
+  EXPECT_LT(listedAgain, 0.5);
+  EXPECT_EQ(twice.maxWidth, 0) << "nothing is asked of a camera known to be silent";
+  ASSERT_FALSE(started);
+  EXPECT_NE(
+      started.error().find("aravis:127.0.0.1: the camera stopped answering (no reply to a GVCP request for 2.5 s, "
+                           "reading the camera's capabilities"),
+      std::string::npos)
+      << started.error();
+  EXPECT_LT(refusedAfter, 0.5);
+  (void)caps;
+  const auto gone = std::chrono::steady_clock::now();
+  source.reset();
+  EXPECT_LT(secondsSince(gone), 1.0);
+}
+
 // #17 item 16: a camera another controller holds (as a killed flamectl's connection does until the
 // camera's heartbeat times out) is named as held, with the holder's IP, and asked again each second:
 // flamectl records once it is let go, and refuses in one line when it is not (every run had said
