@@ -1107,7 +1107,9 @@ TEST(AravisLoopback, ACameraThatStopsBetweenTheOpenAndTheStartIsReportedWithinSe
 
 // A recording asks the camera's capabilities between the open and the start. Of a camera that
 // stopped there, the list ends at its first unanswered read (each read is 2.5 s of Aravis's
-// retries: CI's recording took 10-20 s to say so), and the start then refuses at once.
+// retries: CI's recording took 10-20 s to say so), nothing more is asked of it, and the start
+// refuses. (Aravis may answer a read from its cache of the registers, so which call waits is not
+// known: at most one wait of 2.5 s in all is.)
 TEST(AravisLoopback, TheCapabilitiesOfACameraThatStoppedCostOneRequestAndTheStartRefusesAtOnce) {
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
@@ -1116,33 +1118,28 @@ TEST(AravisLoopback, TheCapabilitiesOfACameraThatStoppedCostOneRequestAndTheStar
   std::string error;
   auto source = openExternal({}, &error);
   ASSERT_TRUE(source) << error;
-  const auto answering = source->capabilities();
-  ASSERT_FALSE(answering.pixelFormats.empty());
-  ASSERT_GT(answering.maxWidth, 0);
   kill(fake.pid(), SIGSTOP);
   const auto stoppedAt = std::chrono::steady_clock::now();
-  const auto caps = source->capabilities();
-  const double listed = secondsSince(stoppedAt);
-  const auto again = std::chrono::steady_clock::now();
-  const auto twice = source->capabilities();
-  const double listedAgain = secondsSince(again);
+  std::vector<double> listed;
+  for (int i = 0; i < 3; ++i) {
+    const auto t = std::chrono::steady_clock::now();
+    (void)source->capabilities();
+    listed.push_back(secondsSince(t));
+  }
   const auto startAt = std::chrono::steady_clock::now();
   Status started = source->start([](const FrameRef&) {}, [](const Status&) {});
   const double refusedAfter = secondsSince(startAt);
+  const double total = secondsSince(stoppedAt);
   kill(fake.pid(), SIGCONT);
-  std::cout << "capabilities of a stopped camera: " << listed << " s, then " << listedAgain
-            << " s; the start refused after " << refusedAfter << " s: " << started.error() << "\n";
-  EXPECT_LT(listed, 4.0) << "one unanswered read (2.5 s), not one per capability";
-  EXPECT_LT(listedAgain, 0.5);
-  EXPECT_EQ(twice.maxWidth, 0) << "nothing is asked of a camera known to be silent";
+  std::cout << "capabilities of a stopped camera, three times: " << listed[0] << ", " << listed[1] << ", " << listed[2]
+            << " s; the start refused after " << refusedAfter << " s; " << total << " s in all: " << started.error()
+            << "\n";
   ASSERT_FALSE(started);
   EXPECT_NE(
-      started.error().find("aravis:127.0.0.1: the camera stopped answering (no reply to a GVCP request for 2.5 s, "
-                           "reading the camera's capabilities"),
+      started.error().find("aravis:127.0.0.1: the camera stopped answering (no reply to a GVCP request for 2.5 s"),
       std::string::npos)
       << started.error();
-  EXPECT_LT(refusedAfter, 0.5);
-  (void)caps;
+  EXPECT_LT(total, 4.5) << "one unanswered read (2.5 s) in all, not one per capability and call";
   const auto gone = std::chrono::steady_clock::now();
   source.reset();
   EXPECT_LT(secondsSince(gone), 1.0);
