@@ -248,6 +248,10 @@ const bool registered = registerCommand(
        app.add_option("--smoother", a->smoother, "em-condensation's smoother: ffbsi (backward simulation) or genealogy")
            ->capture_default_str();
        app.add_option("--max-iter", a->options.maxIterations, "Maximum EM iterations")->capture_default_str();
+       app.add_option("--patience", a->options.patience,
+                      "EM stops after this many iterations without a better score (0: the learner's own, 3 for "
+                      "em-kalman, 8 for em-condensation)")
+           ->capture_default_str();
        app.add_option("--seed", a->options.seed, "Seed of the particle filter")->capture_default_str();
        app.add_option("--max-observation-noise", a->options.maxObservationNoise,
                       "EM: ceiling of the observation noise, a fraction of each parameter's variance (1: none)")

@@ -260,7 +260,7 @@ Result<LearnResult> EmCondensationLearner::learn(const Eigen::MatrixXd& series, 
     const uint64_t seed = options.seed * 0x9E3779B97F4A7C15ull + iteration;
     return expectation(p, z, options.particles, seed, stats, options.smoother, options.backwardPaths);
   };
-  auto run = EmDriver::run(*w, EmDriver::initialProcess(*w, options), options, estep, false);
+  auto run = EmDriver::run(*w, EmDriver::initialProcess(*w, options), options, estep, false, kParticlePatience);
   if (!run) return std::move(run).takeError();
   ArProcess working = run->process;
   return EmDriver::finish(std::move(working), *w, series, options, name(), columns, std::move(*run));

@@ -26,8 +26,9 @@ namespace flame::learning {
 /// every particle at T carries its ancestry; early times are represented by few distinct ancestors
 /// (path degeneracy). Tests measure both against the exact RTS moments.
 ///
-/// Initialisation §4.2; stops when the (noisy) particle likelihood has not exceeded its best for
-/// `patience` (3) consecutive iterations; returns the best-scoring parameters. Iteration i uses the
+/// Initialisation §4.2; stops when the (noisy) particle likelihood, or the exact held-out one when
+/// rows are held out, has not exceeded its best for `patience` (kParticlePatience, 8) consecutive
+/// iterations; returns the best-scoring parameters. Iteration i uses the
 /// seed (seed, i), so a run is deterministic for a given seed.
 class EmCondensationLearner final : public Learner {
  public:

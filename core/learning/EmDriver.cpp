@@ -112,7 +112,7 @@ ArProcess EmDriver::initialProcess(const WorkingSeries& w, const LearnOptions& o
 }
 
 Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const LearnOptions& o, const EStep& estep,
-                                  bool useTolerance) {
+                                  bool useTolerance, int patience) {
   const int K = p.order();
   const int n = p.dim();
   SufficientStats stats(K, n);
@@ -160,7 +160,7 @@ Result<LearnResult> EmDriver::run(const WorkingSeries& w, ArProcess p, const Lea
     }
     if (gain) {
       stall = 0;
-    } else if (++stall >= o.patience) {
+    } else if (++stall >= (o.patience > 0 ? o.patience : patience)) {
       result.converged = true;
       break;
     }

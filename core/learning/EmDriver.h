@@ -46,9 +46,10 @@ class EmDriver {
   /// EM from `start`: each iteration runs the E-step (recording the likelihood of the parameters
   /// entering it) and the M-step. Stops at maxIterations, when the increase falls below
   /// tolerance·|LL| (if `useTolerance`), or when the likelihood has not exceeded its best for
-  /// `patience` consecutive iterations. Returns the best-scoring parameters seen.
+  /// options.patience consecutive iterations (`patience` when that is 0: the learner's own). Returns
+  /// the best-scoring parameters seen.
   static Result<LearnResult> run(const WorkingSeries& w, ArProcess start, const LearnOptions& options,
-                                 const EStep& estep, bool useTolerance);
+                                 const EStep& estep, bool useTolerance, int patience);
 
   /// Rescales a working-units process to series units, stabilises it if asked, names its columns and
   /// scores the series exactly.

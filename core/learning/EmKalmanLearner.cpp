@@ -13,7 +13,7 @@ Result<LearnResult> EmKalmanLearner::learn(const Eigen::MatrixXd& series, const 
   const LearnOptions& options = w->options;  // the order chosen, when it was to be
   const Eigen::MatrixXd& z = w->z;
   auto estep = [&z](const ArProcess& p, SufficientStats& stats) { return AugmentedKalman(p).smooth(z, stats); };
-  auto run = EmDriver::run(*w, EmDriver::initialProcess(*w, options), options, estep, true);
+  auto run = EmDriver::run(*w, EmDriver::initialProcess(*w, options), options, estep, true, kEmPatience);
   if (!run) return std::move(run).takeError();
   ArProcess working = run->process;
   return EmDriver::finish(std::move(working), *w, series, options, name(), columns, std::move(*run));

@@ -7,7 +7,8 @@ namespace flame::learning {
 
 /// "em-kalman": the linear-Gaussian model allows the E-step exactly (AugmentedKalman), so the
 /// likelihood never decreases from one iteration to the next (up to rounding). Initialised as §4.2;
-/// stops when the relative increase falls below `tolerance`, after `patience` non-increases, or at
+/// stops when the relative increase falls below `tolerance`, after `patience` (kEmPatience, 3)
+/// non-increases, or at
 /// maxIterations.
 class EmKalmanLearner final : public Learner {
  public:

@@ -16,7 +16,7 @@ Status LearnOptions::check() const {
   if (maxIterations < 1 || maxIterations > 100000)
     return fail("--max-iter: must be in 1..100000, got " + std::to_string(maxIterations));
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) return fail("tolerance: must be a finite number ≥ 0");
-  if (patience < 1) return fail("patience: must be ≥ 1");
+  if (patience < 0) return fail("--patience: must be ≥ 1 (0: the learner's own)");
   if (!(ridge >= 0.0) || !std::isfinite(ridge)) return fail("ridge: must be a finite number ≥ 0");
   if (!(minVariance > 0.0) || !std::isfinite(minVariance)) return fail("minVariance: must be a finite number > 0");
   if (!(maxObservationNoise >= minVariance) || !(maxObservationNoise <= 1.0))

@@ -57,6 +57,13 @@ struct Iteration {
   double heldOutLogLikelihood = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// em-kalman's patience (LearnOptions::patience 0): its exact E-step's scores rise steadily.
+inline constexpr int kEmPatience = 3;
+/// em-condensation's: its particle E-step's first iterations score below the start on held-out rows
+/// before they rise past it (the gusty window at K = 4, Nc = 200: 3 iterations below, then 30 more
+/// to a better score than em-kalman's); with em-kalman's 3 it kept its start.
+inline constexpr int kParticlePatience = 8;
+
 /// Options shared by all learners. Units of the regularisers are the learners' working units
 /// (series centred and scaled to unit standard deviation, §4.2).
 struct LearnOptions {
@@ -71,7 +78,8 @@ struct LearnOptions {
   /// em-kalman stops when the log-likelihood grew by less than tolerance · |LL| in one iteration.
   double tolerance = 1e-6;
   /// Stop once the likelihood has not exceeded its best for this many consecutive iterations (§4.1).
-  int patience = 3;
+  /// 0: the learner's own, kEmPatience for em-kalman and kParticlePatience for em-condensation.
+  int patience = 0;
   /// Ridge added to the regressor moments: Σφφᵀ + ridge·N·I (never to the constant term). Keeps
   /// the M-step and least squares defined for ill-conditioned or collinear data.
   double ridge = 1e-6;

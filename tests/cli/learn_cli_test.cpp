@@ -166,6 +166,7 @@ TEST(LearnCli, BadInputsNameTheFileOrOption) {
       {{"--series", x, "--out", out, "--target", "colour"}, 2, "--target: unknown value 'colour'"},
       {{"--series", x, "--out", out, "--particles", "1"}, 2, "--particles"},
       {{"--series", x, "--out", out, "--max-iter", "0"}, 2, "--max-iter"},
+      {{"--series", x, "--out", out, "--patience", "-1"}, 2, "--patience: must be"},
       {{"--series", x, "--out", out, "--holdout", "0.95"}, 2, "--holdout"},
       {{"--series", x, "--out", out, "--fps", "0"}, 2, "--fps"},
       {{"--series", x}, 2, "--out"},

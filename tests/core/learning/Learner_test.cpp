@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -359,4 +361,31 @@ TEST(Learners, ValidationStopsEmBeforeItOverfits) {
     EXPECT_GT(llValidated, llPlain) << method;
     EXPECT_LT(validated.iterations, plain.iterations) << method;
   }
+}
+
+// Each EM learner stops after its own patience without a better held-out score (LearnOptions::patience 0):
+// em-kalman after 3, em-condensation after 8, since its particle E-step's first steps may score below
+// its start before they rise past it; a patience given is kept by both.
+TEST(Learners, EachLearnerStopsAfterItsOwnPatienceOrTheOneGiven) {
+  const Eigen::MatrixXd y = trueAr2().sample(160, 9, true);
+  const Eigen::MatrixXd train = y.topRows(120), held = y.bottomRows(40);
+  EXPECT_EQ(LearnOptions{}.patience, 0);
+  for (const auto& [method, own] :
+       {std::pair<std::string, int>{"em-kalman", kEmPatience}, {"em-condensation", kParticlePatience}}) {
+    for (int given : {0, 2, 5}) {
+      LearnOptions o;
+      o.maxIterations = 200;
+      o.tolerance = 0;           // em-kalman: no stop by the likelihood's increase
+      o.heldOutTolerance = 1e9;  // no iteration after the first counts as better: the stop is the patience
+      o.patience = given;
+      o.validation = &held;
+      const LearnResult r = learnOrDie(method, train, o);
+      const int expected = given > 0 ? given : own;
+      EXPECT_EQ(r.iterations, 1 + expected) << method << ", patience " << given;
+      EXPECT_TRUE(r.converged) << method;
+    }
+  }
+  LearnOptions bad;
+  bad.patience = -1;
+  EXPECT_NE(bad.check().error().find("--patience"), std::string::npos);
 }
