@@ -100,11 +100,22 @@ std::string stringFeature(ArvDevice* device, std::initializer_list<const char*> 
   return std::string();
 }
 
+/// arv_camera_is_feature_available, whose answer may need the camera's registers (a feature's
+/// pIsAvailable): `timedOut` (if given) is set when one went unanswered. Unasked, such a timeout
+/// read as "not available" after 2.5 s of retries, and the next feature cost as much again.
+bool featureAvailable(ArvCamera* camera, const char* feature, bool* timedOut = nullptr) {
+  GError* err = nullptr;
+  const bool available = arv_camera_is_feature_available(camera, feature, &err);
+  if (timedOut != nullptr && isTimeout(err)) *timedOut = true;
+  g_clear_error(&err);
+  return available;
+}
+
 // The available entries of an enumeration feature ("TriggerSource"); empty when the camera lacks it.
 /// `timedOut` (if given) is set when the camera left the read unanswered.
 std::vector<std::string> enumEntries(ArvCamera* camera, const char* feature, bool* timedOut = nullptr) {
   std::vector<std::string> out;
-  if (!arv_camera_is_feature_available(camera, feature, nullptr)) return out;
+  if (!featureAvailable(camera, feature, timedOut)) return out;
   GError* err = nullptr;
   guint n = 0;
   const char** names = arv_camera_dup_available_enumerations_as_strings(camera, feature, &n, &err);
@@ -142,12 +153,14 @@ std::string stringValue(ArvCamera* camera, const char* feature) {
   return out;
 }
 
-// An integer feature's value, or `fallback` when the camera lacks it or it cannot be read.
-int64_t integerValue(ArvCamera* camera, const char* feature, int64_t fallback) {
-  if (!arv_camera_is_feature_available(camera, feature, nullptr)) return fallback;
+// An integer feature's value, or `fallback` when the camera lacks it or it cannot be read;
+// `timedOut` (if given) is set when the camera left a read unanswered.
+int64_t integerValue(ArvCamera* camera, const char* feature, int64_t fallback, bool* timedOut = nullptr) {
+  if (!featureAvailable(camera, feature, timedOut)) return fallback;
   GError* err = nullptr;
   const gint64 v = arv_camera_get_integer(camera, feature, &err);
   if (err != nullptr) {
+    if (timedOut != nullptr && isTimeout(err)) *timedOut = true;
     g_clear_error(&err);
     return fallback;
   }
@@ -158,7 +171,7 @@ int64_t integerValue(ArvCamera* camera, const char* feature, int64_t fallback) {
 /// `timedOut` (if given) is set when the camera left the read unanswered.
 Range integerRange(ArvCamera* camera, const char* feature, bool* timedOut = nullptr) {
   Range r;
-  if (!arv_camera_is_feature_available(camera, feature, nullptr)) return r;
+  if (!featureAvailable(camera, feature, timedOut)) return r;
   GError* err = nullptr;
   gint64 lo = 0, hi = 0;
   arv_camera_get_integer_bounds(camera, feature, &lo, &hi, &err);
@@ -172,9 +185,10 @@ Range integerRange(ArvCamera* camera, const char* feature, bool* timedOut = null
   return r;
 }
 
-PixelFactor readFactor(ArvCamera* camera, const char* hName, const char* vName) {
-  return PixelFactor{static_cast<int>(integerValue(camera, hName, 1)),
-                     static_cast<int>(integerValue(camera, vName, 1))};
+PixelFactor readFactor(ArvCamera* camera, const char* hName, const char* vName, bool* timedOut = nullptr) {
+  const int h = static_cast<int>(integerValue(camera, hName, 1, timedOut));
+  if (timedOut != nullptr && *timedOut) return PixelFactor{1, 1};
+  return PixelFactor{h, static_cast<int>(integerValue(camera, vName, 1, timedOut))};
 }
 
 bool isOurFormat(const char* name) {
@@ -404,15 +418,27 @@ struct AravisSource::Impl {
     const char* pfText = arv_camera_get_pixel_format_as_string(camera, &err);
     std::string pf = pfText != nullptr ? pfText : "";
     if (!answered(err, "reading the pixel format")) return;
-    double exposure =
-        arv_camera_is_exposure_time_available(camera, nullptr) ? arv_camera_get_exposure_time(camera, &err) : 0.0;
+    // Whether a feature is available may itself be read from the camera: asked with an error too.
+    const bool hasExposure = arv_camera_is_exposure_time_available(camera, &err);
     if (!answered(err, "reading the exposure")) return;
-    double gain = arv_camera_is_gain_available(camera, nullptr) ? arv_camera_get_gain(camera, &err) : 0.0;
+    double exposure = hasExposure ? arv_camera_get_exposure_time(camera, &err) : 0.0;
+    if (!answered(err, "reading the exposure")) return;
+    const bool hasGain = arv_camera_is_gain_available(camera, &err);
     if (!answered(err, "reading the gain")) return;
-    double fps = arv_camera_is_frame_rate_available(camera, nullptr) ? arv_camera_get_frame_rate(camera, &err) : 0.0;
+    double gain = hasGain ? arv_camera_get_gain(camera, &err) : 0.0;
+    if (!answered(err, "reading the gain")) return;
+    const bool hasRate = arv_camera_is_frame_rate_available(camera, &err);
     if (!answered(err, "reading the frame rate")) return;
-    const PixelFactor binning = readFactor(camera, "BinningHorizontal", "BinningVertical");
-    const PixelFactor decimation = readFactor(camera, "DecimationHorizontal", "DecimationVertical");
+    double fps = hasRate ? arv_camera_get_frame_rate(camera, &err) : 0.0;
+    if (!answered(err, "reading the frame rate")) return;
+    bool silent = false;
+    const PixelFactor binning = readFactor(camera, "BinningHorizontal", "BinningVertical", &silent);
+    const PixelFactor decimation =
+        silent ? PixelFactor{1, 1} : readFactor(camera, "DecimationHorizontal", "DecimationVertical", &silent);
+    if (silent) {
+      if (unanswered.empty()) unanswered = "reading the binning and decimation: no answer";
+      return;
+    }
     // The full frame in the pixels delivered: the sensor over binning and decimation.
     const int fullW = sw / std::max(1, binning.h * decimation.h), fullH = sh / std::max(1, binning.v * decimation.v);
     exposureUs.store(exposure);
@@ -775,7 +801,13 @@ Result<std::unique_ptr<AravisSource>> AravisSource::open(std::string_view id, co
   }
   // Free-run unless told otherwise: a camera left in trigger mode by another program would
   // otherwise look lost.
-  if (arv_camera_is_feature_available(d.camera, "TriggerMode", nullptr)) {
+  bool silentTrigger = false;
+  const bool hasTrigger = featureAvailable(d.camera, "TriggerMode", &silentTrigger);
+  if (silentTrigger) {
+    d.unanswered = "reading the trigger mode: no answer";
+    return d.stoppedAnswering();
+  }
+  if (hasTrigger) {
     arv_camera_clear_triggers(d.camera, &err);
     if (!d.answered(err, "clearing the triggers")) return d.stoppedAnswering();
   }
@@ -896,20 +928,28 @@ SourceCapabilities AravisSource::capabilities() const {
   if (!answering()) return caps;
   caps.roiStepY = std::max(1, arv_camera_get_height_increment(d.camera, &err));
   if (!answering()) return caps;
-  if (arv_camera_is_exposure_time_available(d.camera, nullptr)) {
+  const bool hasExposure = arv_camera_is_exposure_time_available(d.camera, &err);
+  if (!answering()) return caps;
+  if (hasExposure) {
     arv_camera_get_exposure_time_bounds(d.camera, &caps.exposureUs.min, &caps.exposureUs.max, &err);
     if (!answering()) return caps;
   }
-  if (arv_camera_is_gain_available(d.camera, nullptr)) {
+  const bool hasGain = arv_camera_is_gain_available(d.camera, &err);
+  if (!answering()) return caps;
+  if (hasGain) {
     arv_camera_get_gain_bounds(d.camera, &caps.gainDb.min, &caps.gainDb.max, &err);
     if (!answering()) return caps;
   }
-  if (arv_camera_is_frame_rate_available(d.camera, nullptr)) {
+  const bool hasRate = arv_camera_is_frame_rate_available(d.camera, &err);
+  if (!answering()) return caps;
+  if (hasRate) {
     arv_camera_get_frame_rate_bounds(d.camera, &caps.frameRate.min, &caps.frameRate.max, &err);
     if (!answering()) return caps;
   }
   caps.triggerModes.push_back(TriggerMode::FreeRun);
-  if (arv_camera_is_software_trigger_supported(d.camera, nullptr)) caps.triggerModes.push_back(TriggerMode::Software);
+  const bool software = arv_camera_is_software_trigger_supported(d.camera, &err);
+  if (!answering()) return caps;
+  if (software) caps.triggerModes.push_back(TriggerMode::Software);
   bool silent = false;
   const auto stopped = [&] {
     if (silent && d.unanswered.empty()) d.unanswered = "reading the camera's capabilities: no answer";
