@@ -48,7 +48,8 @@ struct AravisTransportStats {
   uint64_t resentPackets = 0;  ///< arv_gv_stream_get_statistics (GigE only)
   uint64_t missingPackets = 0;
   // Ours, splitting SourceStats::droppedTransport: frame ids that never arrived, and buffers
-  // Aravis delivered as failed that were dropped (keepIncomplete false).
+  // Aravis delivered as failed that were dropped (keepIncomplete false, or a first buffer whose
+  // leader was lost: it has no id to place it by).
   uint64_t idGapFrames = 0;
   uint64_t failedBuffersDropped = 0;
   uint64_t failedBuffersSeen = 0;  ///< every failed buffer popped (delivered or not): equals `failures` after stop()

@@ -340,7 +340,12 @@ TEST(AravisLoopback, ExternalFakeWithPacketLossDeliversIncompleteFramesWhenAsked
   EXPECT_EQ(stats.received, complete.load() + incomplete.load());
   EXPECT_EQ(complete.load() + stats.droppedPipeline, t.completed);
   EXPECT_EQ(t.failedBuffersSeen, t.failures);
-  EXPECT_EQ(stats.droppedTransport, t.idGapFrames);
+  // Every failed buffer is delivered, marked, except one that lost its leader on its first use:
+  // it carries no id to place it by and is counted as a transport drop, not as an id gap (ci34
+  // lost the first frame's leader so: 29 failures, 28 delivered).
+  EXPECT_EQ(t.failures, incomplete.load() + t.failedBuffersDropped);
+  EXPECT_LE(t.failedBuffersDropped, 1u);
+  EXPECT_EQ(stats.droppedTransport, t.idGapFrames + t.failedBuffersDropped);
 }
 
 // #18: at the fake's own 1400 bytes a 1000x1000 Mono16 frame was 1,430 datagrams, each waking the
