@@ -29,7 +29,17 @@ endif()
 # names and line numbers, no variable locations) is all a sanitizer report needs, and compiles in
 # 0.61x the CPU time of -g (core/model/ModelFile.cpp: 37 s against 60 s with GCC 12): the test
 # build is most of scripts/test's time. Configure with CMAKE_CXX_FLAGS=-g for a debugger session.
-set(CMAKE_CXX_FLAGS_ASAN "-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined")
+# With clang, Eigen's own code is left uninstrumented (cmake/sanitizer-ignorelist.txt says why): the
+# learning tests then run 3.7x faster (Regularisation.Recovery… and Learners.Condensation…: 84 s to
+# 23 s), every line of ours still checked.
+set(FLAME_SANITIZER_IGNORE "")
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # clang 14 takes the old spelling too, and ccache 4.7 hashes the file's contents only under it
+  # (-fsanitize-ignorelist= would be hashed as text: an edited list would reuse stale objects).
+  set(FLAME_SANITIZER_IGNORE " -fsanitize-blacklist=${CMAKE_CURRENT_LIST_DIR}/sanitizer-ignorelist.txt")
+endif()
+set(CMAKE_CXX_FLAGS_ASAN
+    "-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined${FLAME_SANITIZER_IGNORE}")
 set(CMAKE_C_FLAGS_ASAN "${CMAKE_CXX_FLAGS_ASAN}")
 set(CMAKE_EXE_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
 set(CMAKE_SHARED_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
@@ -40,7 +50,8 @@ set(CMAKE_EXE_LINKER_FLAGS_TSAN "-fsanitize=thread")
 set(CMAKE_SHARED_LINKER_FLAGS_TSAN "-fsanitize=thread")
 
 # "Fuzz" (clang): every library instrumented for coverage-guided fuzzing, with ASan + UBSan.
-set(CMAKE_CXX_FLAGS_FUZZ "-O1 -gline-tables-only -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined")
+set(CMAKE_CXX_FLAGS_FUZZ
+    "-O1 -gline-tables-only -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined${FLAME_SANITIZER_IGNORE}")
 set(CMAKE_C_FLAGS_FUZZ "${CMAKE_CXX_FLAGS_FUZZ}")
 set(CMAKE_EXE_LINKER_FLAGS_FUZZ "-fsanitize=address,undefined")
 set(CMAKE_SHARED_LINKER_FLAGS_FUZZ "-fsanitize=address,undefined")

@@ -319,3 +319,56 @@ TEST(Regularisation, TheOrderIsChosenByCrossValidationAndStoredWithTheProcess) {
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().find("--order: auto needs --regularisation auto"), std::string::npos) << refused.error();
 }
+
+TEST(Regularisation, DISABLED_Diag) {
+  for (uint64_t seed = 1; seed <= (getenv("SEEDS") ? std::strtoull(getenv("SEEDS"), nullptr, 10) : 3ull); ++seed) {
+    const ArProcess truth = flameLikeTruth(seed);
+    const Eigen::MatrixXd y = truth.sample(100, 100 + seed, true);
+    const Eigen::MatrixXd test = truth.sample(2000, 900 + seed, true);
+    const Eigen::MatrixXd train = y.topRows(80), held = y.bottomRows(20);
+    const double oracle = oneStepMse(truth, test);
+    LearnOptions o;
+    o.validation = &held;
+    if (getenv("TOL")) o.tolerance = atof(getenv("TOL"));
+    if (getenv("CP")) { o.regularisation = Regularisation::Fixed; o.couplingPenalty = atof(getenv("CP")); o.groupPenalty = atof(getenv("GP")); }
+    if (getenv("RHO")) o.covarianceShrinkage = atof(getenv("RHO"));
+    if (getenv("PAT")) o.patience = atoi(getenv("PAT"));
+    if (getenv("NOVAL")) o.validation = nullptr;
+    const LearnResult r = learnOrDie(getenv("METHOD") ? getenv("METHOD") : "em-kalman", getenv("NOVAL") ? y : train, o, flameColumns());
+    ArProcess a = truth;  // true dynamics, learned noise
+    a.B = r.process.B;
+    a.observationNoise = r.process.observationNoise;
+    ArProcess b = r.process;  // learned dynamics, true noise
+    b.B = truth.B;
+    b.observationNoise = truth.observationNoise;
+    ArProcess c = truth;  // true A, learned d
+    c.d = r.process.d;
+    ArProcess e = truth, f = truth, g = truth;  // e: learned own lags; f: learned coupling; g: learned d+own
+    for (int k = 1; k <= 2; ++k) {
+      e.A(k).diagonal() = r.process.A(k).diagonal();
+      f.A(k) = r.process.A(k);
+      f.A(k).diagonal() = truth.A(k).diagonal();
+    }
+    g = e;
+    g.d = r.process.d;
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(26, 26);
+    const Eigen::VectorXd mu = (I - truth.A(1) - truth.A(2)).lu().solve(truth.d);
+    for (ArProcess* q : {&e, &f}) q->d = (I - q->A(1) - q->A(2)) * mu;
+    ArProcess h = r.process;  // learned, coupling removed
+    for (int k = 1; k <= 2; ++k) h.A(k) = Eigen::MatrixXd(r.process.A(k).diagonal().asDiagonal());
+    {
+      const Eigen::VectorXd muL = (I - r.process.A(1) - r.process.A(2)).lu().solve(r.process.d);
+      h.d = (I - h.A(1) - h.A(2)) * muL;
+      std::printf("   mean error %.4f (rms), learned-mean truth: ", (muL - mu).norm() / std::sqrt(26.0));
+      ArProcess m = truth;
+      m.d = (I - truth.A(1) - truth.A(2)) * muL;
+      std::printf("%.3f\n", oneStepMse(m, test) / oracle);
+    }
+    std::printf("   own %.3f | coupling %.3f | own+d %.3f | learned without coupling %.3f\n", oneStepMse(e, test) / oracle,
+                oneStepMse(f, test) / oracle, oneStepMse(g, test) / oracle, oneStepMse(h, test) / oracle);
+    std::printf("seed %llu learned %.3f it %d/%d | true dyn+learned noise %.3f | learned dyn+true noise %.3f | learned d only %.3f | R learned mean %.4f (true 0.05) Qdiag %.4f vs %.4f\n",
+                (unsigned long long)seed, oneStepMse(r.process, test) / oracle, r.bestIteration, r.iterations, oneStepMse(a, test) / oracle,
+                oneStepMse(b, test) / oracle, oneStepMse(c, test) / oracle, r.process.observationNoise.diagonal().mean(),
+                r.process.innovationCovariance().diagonal().mean(), truth.innovationCovariance().diagonal().mean());
+  }
+}
