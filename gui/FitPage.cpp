@@ -71,7 +71,12 @@ FitPage::FitPage(StudioSession& session, QWidget* parent) : QWidget(parent), ses
   method_ = new QComboBox;
   for (const auto& n : learning::learnerNames()) method_->addItem(QString::fromStdString(n));
   form->addRow("Method", method_);
-  order_ = spin(1, 8, 2);
+  // 0 reads "auto": K chosen among 2, 3 and 4 by the prior's cross-validation, as flamectl learn's --order auto
+  // (the default of both: model::LearnRequest::defaultOptions).
+  order_ = spin(0, 8, 0);
+  order_->setObjectName("order");
+  order_->setSpecialValueText("auto");
+  order_->setToolTip("Order K of the process; auto: 2, 3 or 4, chosen by the prior's cross-validation");
   particles_ = spin(10, 100000, 200);
   iterations_ = spin(1, 10000, 100);
   form->addRow("Order K", order_);
@@ -365,9 +370,12 @@ void FitPage::learn() {
   if (job_->busy() || !model_) return;
   // As flamectl learn does by default: the last 20 % of the frames are held out, EM keeps the
   // iteration that predicts them best (docs/learning.md), and they are scored.
-  model::LearnRequest request;
+  model::LearnRequest request;  // its default options: the light target, and the order chosen unless one is given
   request.method = method_->currentText().toStdString();
-  request.options.order = order_->value();
+  if (order_->value() > 0) {
+    request.options.order = order_->value();
+    request.options.orderChoices.clear();
+  }
   request.options.particles = particles_->value();
   request.options.maxIterations = iterations_->value();
   request.holdout = 0.2;
@@ -413,7 +421,11 @@ void FitPage::learn() {
       std::lock_guard lock(progress->mutex);
       progress->kept = outcome->result.bestIteration;
     }
-    std::string text = "learned in " + std::to_string(outcome->result.iterations) + " iterations";
+    const learning::Prior& prior = outcome->result.prior;
+    std::string text = "learned an order-" + std::to_string(outcome->result.process.order()) + " process" +
+                       (prior.orders.empty() ? std::string() : std::string(" (K chosen by cross-validation)")) +
+                       (prior.targetName == "light" ? ", the light's own process kept," : "") + " in " +
+                       std::to_string(outcome->result.iterations) + " iterations";
     if (outcome->heldOutRows > 0 && outcome->result.bestIteration > 0)
       text += " (kept iteration " + std::to_string(outcome->result.bestIteration) +
               ", the best on the last 20 % of frames)";
@@ -543,7 +555,7 @@ void FitPage::saveSettings(QSettings& settings) const {
   settings.setValue("fit/ne", ne_->value());
   settings.setValue("fit/refine", refine_->value());
   settings.setValue("fit/method", method_->currentText());
-  settings.setValue("fit/order", order_->value());
+  settings.setValue("fit/order-k", order_->value());  // 0: auto ("fit/order" held the old default, 2)
   settings.setValue("fit/particles", particles_->value());
   settings.setValue("fit/iterations", iterations_->value());
 }
@@ -554,7 +566,7 @@ void FitPage::loadSettings(const QSettings& settings) {
   ne_->setValue(settings.value("fit/ne", ne_->value()).toInt());
   refine_->setValue(settings.value("fit/refine", refine_->value()).toInt());
   method_->setCurrentText(settings.value("fit/method", method_->currentText()).toString());
-  order_->setValue(settings.value("fit/order", order_->value()).toInt());
+  order_->setValue(settings.value("fit/order-k", order_->value()).toInt());
   particles_->setValue(settings.value("fit/particles", particles_->value()).toInt());
   iterations_->setValue(settings.value("fit/iterations", iterations_->value()).toInt());
 }

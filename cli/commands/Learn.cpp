@@ -30,8 +30,9 @@ using learning::TimeSeries;
 struct LearnArgs {
   std::string series, model, out, predict;
   std::string method = "em-kalman";
-  std::string regularisation = "auto", smoother = "ffbsi", target = "parameters", order = "2";
-  learning::LearnOptions options;
+  // The studio's defaults too (model::LearnRequest::defaultOptions): K chosen among 2, 3 and 4, the light target.
+  std::string regularisation = "auto", smoother = "ffbsi", target = "light", order = "auto";
+  learning::LearnOptions options = model::LearnRequest::defaultOptions();
   double holdout = 0.2;
   double fps = 40.0;
   bool fpsGiven = false;
@@ -84,8 +85,10 @@ int runLearn(LearnArgs a, const GlobalOptions& g) {
   if (a.order == "auto") {
     // K chosen among 2, 3 and 4 by the prior's cross-validation; plain ML has none, and keeps K = 2.
     a.options.order = 2;
+    a.options.orderChoices.clear();
     if (a.options.regularisation != learning::Regularisation::None) a.options.orderChoices = {2, 3, 4};
   } else {
+    a.options.orderChoices.clear();
     size_t used = 0;
     int k = 0;
     try {
@@ -238,7 +241,7 @@ const bool registered = registerCommand(
        app.add_option("--target", a->target,
                       "What the prior shrinks the process toward: light (the per-parameter processes with the "
                       "combination carrying the model's rendered total light given its own; with --model) or "
-                      "parameters (the per-parameter processes alone)")
+                      "parameters (the per-parameter processes alone; what light gives with --series)")
            ->capture_default_str();
        app.add_option("--particles", a->options.particles, "Particles Nc (em-condensation)")->capture_default_str();
        app.add_option(

@@ -17,9 +17,10 @@ Result<WorkingSeries> EmDriver::prepare(const Eigen::MatrixXd& y, const LearnOpt
   if (n < 1) return fail("learn: the series has no columns");
   // Plain ML needs as many equations as unknowns per row of [A d] (fewer leaves A determined by the ridge alone);
   // under a prior the penalised regression is defined with fewer, and the cross-validation needs 2 blocks of 8 rows.
-  std::vector<int> orders = o.orderChoices;
-  if (orders.empty()) orders.push_back(o.order);
   const bool plain = o.regularisation == Regularisation::None;
+  // Plain ML has no cross-validation to choose by: it learns at `order`.
+  std::vector<int> orders = plain ? std::vector<int>{} : o.orderChoices;
+  if (orders.empty()) orders.push_back(o.order);
   auto rowsNeeded = [&](int k) { return plain ? k + n * k + 1 : k + 16; };
   const int smallest = *std::min_element(orders.begin(), orders.end());
   if (T < rowsNeeded(smallest))

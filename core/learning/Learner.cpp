@@ -31,8 +31,6 @@ Status LearnOptions::check() const {
     return fail("covarianceShrinkage: must be at most 1 (< 0: estimated)");
   for (int k : orderChoices)
     if (k < 1 || k > 16) return fail("--order: every choice must be in 1..16, got " + std::to_string(k));
-  if (!orderChoices.empty() && regularisation == Regularisation::None)
-    return fail("--order: auto needs --regularisation auto (the order is chosen by the prior's cross-validation)");
   if (lightGradient.size() > 0 && !lightGradient.allFinite())
     return fail("learn: the light gradient has non-finite values");
   if (backwardPaths < 0 || backwardPaths > 1000000) return fail("backwardPaths: must be in 0..1000000");

@@ -69,8 +69,9 @@ inline constexpr int kParticlePatience = 8;
 struct LearnOptions {
   int order = 2;  ///< K (when orderChoices is empty)
   /// When not empty, K is chosen among these by the prior's hv-block cross-validation on the series given (each
-  /// order with its own best penalties; the smallest mean one-step error wins). Needs a regularisation other than
-  /// None. LearnResult::process.order() is the chosen one.
+  /// order with its own best penalties; the smallest mean one-step error wins). Ignored by plain ML
+  /// (Regularisation::None, which has no cross-validation): it learns at `order`. LearnResult::process.order() is the
+  /// one learned.
   std::vector<int> orderChoices;
   int particles = 200;  ///< Nc (em-condensation)
   int maxIterations = 100;

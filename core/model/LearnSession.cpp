@@ -23,6 +23,13 @@ std::optional<double> heldOutOf(const It& it) {
 
 }  // namespace
 
+learning::LearnOptions LearnRequest::defaultOptions() {
+  learning::LearnOptions o;
+  o.orderChoices = {2, 3, 4};
+  o.target = learning::PriorTarget::Light;
+  return o;
+}
+
 Status LearnRequest::check() const {
   if (!(holdout >= 0.0 && holdout < 0.9)) return fail("holdout: must be in [0, 0.9)");
   FLAME_TRY(options.check());
@@ -56,7 +63,7 @@ Result<LearnOutcome> LearnSession::learn(const Eigen::MatrixXd& series, const st
   const int total = static_cast<int>(series.rows());
   const int test = request_.holdout > 0 ? static_cast<int>(std::lround(request_.holdout * total)) : 0;
   const int train = total - test;
-  const int order = options.orderChoices.empty()
+  const int order = options.orderChoices.empty() || options.regularisation == learning::Regularisation::None
                         ? options.order
                         : *std::max_element(options.orderChoices.begin(), options.orderChoices.end());
   if (test > 0 && test < order + 1)

@@ -16,8 +16,15 @@
 namespace flame::model {
 
 struct LearnRequest {
-  std::string method = "em-kalman";  ///< a learning::learnerNames() entry
-  learning::LearnOptions options;    ///< progress and cancel are set by the session
+  /// What flamectl learn and the studio learn with unless told otherwise (issue #14): LearnOptions' own, with the
+  /// order K chosen among 2, 3 and 4 by the prior's cross-validation and the light target (which needs a model:
+  /// learning a bare series, the per-parameter processes alone). At K = 2 and the parameters' target the steady
+  /// fixture's synthesized spectra stood 0.20 from the input's and the gusty one's flicker 79 % off
+  /// (docs/learning.md); with these, every goal is met.
+  static learning::LearnOptions defaultOptions();
+
+  std::string method = "em-kalman";                   ///< a learning::learnerNames() entry
+  learning::LearnOptions options = defaultOptions();  ///< progress and cancel are set by the session
   /// Fraction of rows at the end kept out of learning: EM keeps the iteration that predicts them
   /// best, and they are scored afterwards. 0: none. In [0, 0.9).
   double holdout = 0.2;

@@ -7,6 +7,7 @@
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
+#include <QSpinBox>
 #include <QStandardItemModel>
 #include <QTest>
 
@@ -154,6 +155,10 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
 
   fit.setMethod("em-kalman");
   fit.setIterations(15);
+  // The order reads "auto" unless the user sets one: flamectl learn's defaults (model::LearnRequest::defaultOptions).
+  auto* order = fit.findChild<QSpinBox*>("order");
+  ASSERT_NE(order, nullptr);
+  EXPECT_EQ(order->text().toStdString(), "auto");
   QSignalSpy learned(&fit, &FitPage::learned);
   QSignalSpy messages(&fit, &FitPage::message);
   test::StallMeter stall;
@@ -190,6 +195,15 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   ASSERT_TRUE(model.ok()) << model.error();
   ASSERT_TRUE(model->dynamics().has_value());
   EXPECT_EQ(model->dynamics()->dim(), model->paramCount());
+  // Learned as flamectl learn learns by default: K chosen among 2, 3 and 4, toward the light target; and the page
+  // says which order it chose.
+  EXPECT_EQ(model->dynamics()->regularisation.orders, (std::vector<int>{2, 3, 4}));
+  EXPECT_EQ(model->dynamics()->regularisation.target, "light");
+  const std::string orderSaid = "learned an order-" + std::to_string(model->dynamics()->order()) +
+                                " process (K chosen by cross-validation), the light's own process kept";
+  int said = 0;
+  for (const auto& m : messages) said += m.at(0).toString().toStdString().rfind(orderSaid, 0) == 0 ? 1 : 0;
+  EXPECT_EQ(said, 1) << orderSaid;
 
   // Preview: the input beside its reconstruction and a synthesized flame, steered by the sliders
   // once it plays; it runs until enough frames were shown (not for a fixed time).

@@ -1,4 +1,4 @@
-// Learning at the paper's size (100 frames, n = 26, K = 2) on the project's own recordings, fitted by flamectl:
+// Learning at the paper's size (100 frames, n = 26) on the project's own recordings, fitted by flamectl:
 // held-out prediction against persistence and cross-validated ridge AR(2), and the realism of flames synthesized from
 // the process.
 #include <algorithm>
@@ -85,17 +85,16 @@ Window window(const LearnRun& r) {
   return {r.name, series->values, series->columns};
 }
 
-// For each run and both EM learners, the process flamectl learn stores with `learnArgs` after its
-// own (MAP-EM, the last 20 % held out to choose the iteration), judged two ways:
+// For each run and both EM learners, the process flamectl learn stores with its defaults (MAP-EM, K chosen among
+// 2, 3 and 4 by the prior's cross-validation, the light target, the last 20 % held out to choose the iteration),
+// judged two ways, every goal of issue #14 asserted:
 // - prediction: held-out one-step MSE of the last 20 rows (training-std units, the Kalman filter
 //   over the whole window) against the better of persistence and ridge AR(2) whose penalty is
 //   cross-validated on the 80 training rows (tests/core/learning/LearningPeers.h). Goal <= 0.9x.
 // - synthesis, by flamectl evaluate against the run's fitted parameters and frames: for >= 90 % of
 //   the parameters the synthesized std within [0.75, 1.33]x the fitted one, median normalised
 //   spectral distance <= 0.2, flicker of total light within 5 % of the input's.
-// `allGoals` asserts every goal; otherwise the median spectral distance is held at 0.22 and the
-// flicker asserted on the steady window only (where the defaults stand).
-void learnAndJudge(const std::vector<std::string>& learnArgs, bool allGoals, const std::string& label) {
+void learnAndJudge() {
   const auto rs = runs();
   ASSERT_FALSE(rs.empty());
   const std::string dir = test::scratchDir();
@@ -109,8 +108,7 @@ void learnAndJudge(const std::vector<std::string>& learnArgs, bool allGoals, con
     for (const std::string method : {"em-kalman", "em-condensation"}) {
       const std::string m = dir + "/" + std::to_string(k++) + ".flmodel";
       fs::copy(r.model, m, fs::copy_options::recursive);
-      std::vector<std::string> args{"--quiet", "learn", "--model", m, "--method", method, "--json"};
-      args.insert(args.end(), learnArgs.begin(), learnArgs.end());
+      const std::vector<std::string> args{"--quiet", "learn", "--model", m, "--method", method, "--json"};
       auto learn = test::runFlamectl(args, 900.0);
       ASSERT_EQ(learn.exitCode, 0) << learn.err;
       const auto summary = nlohmann::json::parse(learn.out);
@@ -120,10 +118,10 @@ void learnAndJudge(const std::vector<std::string>& learnArgs, bool allGoals, con
       const double mse = test::heldOutMse(w.y, test::processPredictions(*learned->dynamics(), w.y), 80);
       const double ratio = mse / peers.best();
       std::printf(
-          "%s%-11s %-15s K = %d, held-out MSE %.3f: %.2fx the better peer (persistence %.3f, ridge %.3f at penalty "
+          "%-11s %-15s K = %d, held-out MSE %.3f: %.2fx the better peer (persistence %.3f, ridge %.3f at penalty "
           "%.3g), kept iteration %s (goal <= 0.90x%s)\n",
-          label.c_str(), r.name.c_str(), method.c_str(), learned->dynamics()->order(), mse, ratio, peers.persistence,
-          peers.ridge, peers.ridgePenalty, summary.value("best_iteration", nlohmann::json()).dump().c_str(),
+          r.name.c_str(), method.c_str(), learned->dynamics()->order(), mse, ratio, peers.persistence, peers.ridge,
+          peers.ridgePenalty, summary.value("best_iteration", nlohmann::json()).dump().c_str(),
           ratio <= 0.9 ? ", met" : ", NOT met");
       EXPECT_LE(ratio, 0.9) << r.name << " " << method;
 
@@ -135,26 +133,16 @@ void learnAndJudge(const std::vector<std::string>& learnArgs, bool allGoals, con
       const double band = j["std_within_band"].get<double>(), median = j["median_spectral_distance"].get<double>(),
                    flicker = j["flicker_relative_error"].get<double>();
       std::printf(
-          "%s%-11s %-15s std within [0.75, 1.33]x for %.0f %% of the parameters (goal >= 90 %%), median spectral "
+          "%-11s %-15s std within [0.75, 1.33]x for %.0f %% of the parameters (goal >= 90 %%), median spectral "
           "distance "
           "%.3f (goal <= 0.2, Welch segments of %d), flicker %.2f Hz against %.2f Hz: %.1f %% off (goal <= 5 %%)\n",
-          label.c_str(), r.name.c_str(), method.c_str(), 100 * band, median, j["welch_segment"].get<int>(),
+          r.name.c_str(), method.c_str(), 100 * band, median, j["welch_segment"].get<int>(),
           j["flicker_hz_synthesized"].get<double>(), j["flicker_hz_input"].get<double>(), 100 * flicker);
       EXPECT_GE(band, 0.9) << r.name << " " << method;
-      if (allGoals) {
-        EXPECT_LE(median, 0.2) << r.name << " " << method;
-        EXPECT_LE(flicker, 0.05) << r.name << " " << method;
-      } else {
-        // Met with the defaults: the spread everywhere, the flicker on the steady flame. Not yet met,
-        // printed above and held where they stand (issue #14): the median spectral distance, 0.19-0.20
-        // on the steady window against a floor of 0.14 for the true process (Spectrum.TheSegmentFollows...),
-        // and the gusty window's flicker, whose synthesized light puts more power in its 2-3 Hz gust
-        // band than at the 12 Hz puffing.
-        EXPECT_LE(median, 0.22) << r.name << " " << method;
-        if (r.name.rfind("steady", 0) == 0) EXPECT_LE(flicker, 0.05) << r.name << " " << method;
-      }
-      std::printf("%s%-11s %-15s goals: spread %s, median spectral distance %s, flicker %s\n", label.c_str(),
-                  r.name.c_str(), method.c_str(), band >= 0.9 ? "met" : "NOT met", median <= 0.2 ? "met" : "NOT met",
+      EXPECT_LE(median, 0.2) << r.name << " " << method;
+      EXPECT_LE(flicker, 0.05) << r.name << " " << method;
+      std::printf("%-11s %-15s goals: spread %s, median spectral distance %s, flicker %s\n", r.name.c_str(),
+                  method.c_str(), band >= 0.9 ? "met" : "NOT met", median <= 0.2 ? "met" : "NOT met",
                   flicker <= 0.05 ? "met" : "NOT met");
     }
   }
@@ -162,11 +150,8 @@ void learnAndJudge(const std::vector<std::string>& learnArgs, bool allGoals, con
 
 }  // namespace
 
-// flamectl learn's defaults (K = 2, the parameters' target).
-TEST(LearningAccuracy, PapersSizedRunsPredictBetterThanPeersAndSynthesizeLikeTheInput) { learnAndJudge({}, false, ""); }
-
-// With the order chosen by cross-validation and the light target (#14): every goal, on both windows,
-// for both learners (em-condensation at its own patience, 8: with 3 it kept its start on the gusty window).
-TEST(LearningAccuracy, WithTheOrderChosenAndTheLightTargetEveryGoalIsMet) {
-  learnAndJudge({"--order", "auto", "--target", "light"}, true, "auto/light ");
-}
+// With flamectl learn's defaults. At K = 2 and the parameters' target (their defaults before) the steady window's
+// median spectral distance was 0.20-0.204 and the gusty window's flicker 79 % off: the gusty light put more power in
+// its 2-3 Hz gust band than at the 12 Hz puffing. Both learners keep their own patience (em-condensation 8: with 3 it
+// kept its start on the gusty window).
+TEST(LearningAccuracy, PapersSizedRunsPredictBetterThanPeersAndSynthesizeLikeTheInput) { learnAndJudge(); }
