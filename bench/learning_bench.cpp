@@ -1,6 +1,6 @@
 // learning_bench: EM on T = 100, n = 26, K = 2 (the flame model's size) — em-kalman and em-condensation times, the
-// choice of the regularisation included; then flamectl learn's options --order auto --target light (K chosen among
-// 2, 3, 4, the light target; not the defaults), the choice of K included, and the cost when K = 4 is the one chosen.
+// choice of the regularisation included; then flamectl learn's and the studio's defaults, --order auto --target light
+// (K chosen among 2, 3, 4, the light target), the choice of K included, and the cost when K = 4 is the one chosen.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -147,21 +147,24 @@ int main() {
     one.orderChoices = {k};
     const Run r = time("em-kalman", y, one, 3);
     std::printf(
-        "em-kalman, --order auto --target light, K = %d (median of 3): %.3f s wall, %.3f s CPU, %d iterations\n", k,
-        r.seconds, r.cpuSeconds, r.iterations);
+        "em-kalman, the defaults (--order auto --target light), K = %d (median of 3): %.3f s wall, %.3f s CPU, %d "
+        "iterations\n",
+        k, r.seconds, r.cpuSeconds, r.iterations);
   }
   for (const auto& [label, opts] :
        {std::pair<const char*, const LearnOptions*>{"K chosen among 2, 3, 4", &chosen}, {"K = 4", &four}}) {
     const Run ka = time("em-kalman", y, *opts, 3);
     std::printf(
-        "em-kalman, --order auto --target light, %s (median of 3): order %d, %.3f s wall, %.3f s CPU, %d iterations "
+        "em-kalman, the defaults (--order auto --target light), %s (median of 3): order %d, %.3f s wall, %.3f s CPU, "
+        "%d iterations "
         "(budget 0.5 s at K = 2)\n",
         label, ka.order, ka.seconds, ka.cpuSeconds, ka.iterations);
     LearnOptions particles = *opts;
     particles.particles = 200;
     const Run ca = time("em-condensation", y, particles, 1);
     std::printf(
-        "em-condensation Nc=200, --order auto --target light, %s: order %d, %.3f s wall, %.3f s CPU, %d iterations "
+        "em-condensation Nc=200, the defaults (--order auto --target light), %s: order %d, %.3f s wall, %.3f s CPU, %d "
+        "iterations "
         "(budget "
         "5 s at K = 2)\n",
         label, ca.order, ca.seconds, ca.cpuSeconds, ca.iterations);

@@ -125,6 +125,23 @@ TEST(LearnCli, StoresDynamicsInTheModel) {
   auto s = nlohmann::json::parse(r.out, nullptr, false);
   EXPECT_EQ(s["fps"], 30.0);
   EXPECT_EQ(s["held_out_rows"], 12);
+  // The defaults (the studio's too): K chosen among 2, 3 and 4 by cross-validation, toward the light target.
+  auto d = runFlamectl({"learn", "--model", model, "--json"});
+  ASSERT_EQ(d.exitCode, 0) << d.err;
+  auto dj = nlohmann::json::parse(d.out, nullptr, false);
+  ASSERT_TRUE(dj["regularisation"]["order_choice"].is_array()) << d.out;
+  std::vector<int> orders;
+  for (const auto& c : dj["regularisation"]["order_choice"]) orders.push_back(c["order"].get<int>());
+  EXPECT_EQ(orders, (std::vector<int>{2, 3, 4}));
+  EXPECT_EQ(dj["regularisation"]["target"], "light");
+  EXPECT_GE(dj["order"].get<int>(), 2);
+  EXPECT_LE(dj["order"].get<int>(), 4);
+  // Plain ML cannot choose: it learns at K = 2, with no choice stored.
+  auto ml = runFlamectl({"learn", "--model", model, "--regularisation", "none", "--json"});
+  ASSERT_EQ(ml.exitCode, 0) << ml.err;
+  auto mj = nlohmann::json::parse(ml.out, nullptr, false);
+  EXPECT_EQ(mj["order"], 2);
+  EXPECT_FALSE(mj["regularisation"].contains("order_choice")) << ml.out;
   // A folder that is not a model is refused naming it; nothing is written into it.
   const std::string fake = dir + "/fake.flmodel";
   std::filesystem::create_directories(fake);
