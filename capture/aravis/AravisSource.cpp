@@ -144,11 +144,13 @@ const std::string* findNoCase(const std::vector<std::string>& items, const std::
 }
 
 // A string or enumeration feature's value, copied at once; "" when absent or unreadable.
-std::string stringValue(ArvCamera* camera, const char* feature) {
-  if (!arv_camera_is_feature_available(camera, feature, nullptr)) return {};
+/// `timedOut` (if given) is set when the camera left the read unanswered.
+std::string stringValue(ArvCamera* camera, const char* feature, bool* timedOut = nullptr) {
+  if (!featureAvailable(camera, feature, timedOut)) return {};
   GError* err = nullptr;
   const char* value = arv_camera_get_string(camera, feature, &err);
   std::string out = err == nullptr && value != nullptr ? value : "";
+  if (timedOut != nullptr && isTimeout(err)) *timedOut = true;
   g_clear_error(&err);
   return out;
 }
@@ -358,6 +360,26 @@ struct AravisSource::Impl {
   // After the first unanswered request: one line, at once, rather than a further 2.5 s per request
   // (a camera killed while being opened took 48 s to be reported as "cannot set pixel format").
   // Its connection is abandoned like a lost camera's: releasing it would wait out more retries.
+  // Whether the camera has a control (arv_camera_is_exposure_time_available and its kind), asked
+  // with an error: the answer may need a register, and a camera that stopped answering is named so,
+  // not as one without the control ("has no exposure control" after 2.5 s of retries).
+  Result<bool> has(gboolean (*isAvailable)(ArvCamera*, GError**), const char* doing) {
+    GError* err = nullptr;
+    const bool yes = isAvailable(camera, &err) != FALSE;
+    if (!answered(err, doing)) return stoppedAnswering();
+    return yes;
+  }
+
+  // A request's error: a timeout is the camera that stopped answering (stoppedAnswering), any other
+  // is `what` with Aravis's message.
+  Status failed(GError*& err, const std::string& what) {
+    if (isTimeout(err)) {
+      answered(err, what.c_str());
+      return stoppedAnswering();
+    }
+    return error(what + ": " + takeMessage(err));
+  }
+
   Error stoppedAnswering() {
     lost.store(true);
     return fail(uri + ": the camera stopped answering (no reply to a GVCP request for 2.5 s, " + unanswered +
@@ -461,17 +483,19 @@ struct AravisSource::Impl {
 
   // What starts a frame now, as the camera reads it (the trigger selector as left by
   // arv_camera_set_trigger: FrameStart where the camera has it). Control thread only.
-  TriggerSettings readTrigger() const {
+  /// The trigger the camera holds; `timedOut` is set when it left a read unanswered (what was read
+  /// then is not the camera's).
+  TriggerSettings readTrigger(bool& timedOut) const {
     TriggerSettings t;
-    if (stringValue(camera, "TriggerMode") != "On") return t;
-    const std::string source = stringValue(camera, "TriggerSource");
+    if (stringValue(camera, "TriggerMode", &timedOut) != "On" || timedOut) return t;
+    const std::string source = stringValue(camera, "TriggerSource", &timedOut);
     if (source == "Software") {
       t.mode = TriggerMode::Software;
       return t;
     }
     t.mode = TriggerMode::External;
     t.line = source;
-    t.activation = stringValue(camera, "TriggerActivation");
+    t.activation = stringValue(camera, "TriggerActivation", &timedOut);
     return t;
   }
 
@@ -976,30 +1000,36 @@ SourceCapabilities AravisSource::capabilities() const {
 Status AravisSource::setExposureUs(double us) {
   Impl& d = *impl_;
   if (!d.unanswered.empty()) return d.stoppedAnswering();
-  if (!arv_camera_is_exposure_time_available(d.camera, nullptr)) return d.error("this camera has no exposure control");
+  auto hasExposure = d.has(arv_camera_is_exposure_time_available, "asking for the exposure control");
+  if (!hasExposure) return std::move(hasExposure).takeError();
+  if (!*hasExposure) return d.error("this camera has no exposure control");
   Range r;
   GError* err = nullptr;
   arv_camera_get_exposure_time_bounds(d.camera, &r.min, &r.max, &err);
-  if (err != nullptr) return d.error("cannot read the exposure range: " + takeMessage(err));
+  if (err != nullptr) return d.failed(err, "cannot read the exposure range");
   FLAME_TRY(checkInRange(d.uri, "exposure", us, r, "µs"));
   arv_camera_set_exposure_time(d.camera, us, &err);
-  if (err != nullptr) return d.error("cannot set exposure " + formatNumber(us) + " µs: " + takeMessage(err));
-  d.refreshInfo();
+  if (err != nullptr) return d.failed(err, "cannot set exposure " + formatNumber(us) + " µs");
+  d.refreshInfo();  // a read-back the camera leaves unanswered is reported, not passed off as applied
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   return {};
 }
 
 Status AravisSource::setGainDb(double db) {
   Impl& d = *impl_;
   if (!d.unanswered.empty()) return d.stoppedAnswering();
-  if (!arv_camera_is_gain_available(d.camera, nullptr)) return d.error("this camera has no gain control");
+  auto hasGain = d.has(arv_camera_is_gain_available, "asking for the gain control");
+  if (!hasGain) return std::move(hasGain).takeError();
+  if (!*hasGain) return d.error("this camera has no gain control");
   Range r;
   GError* err = nullptr;
   arv_camera_get_gain_bounds(d.camera, &r.min, &r.max, &err);
-  if (err != nullptr) return d.error("cannot read the gain range: " + takeMessage(err));
+  if (err != nullptr) return d.failed(err, "cannot read the gain range");
   FLAME_TRY(checkInRange(d.uri, "gain", db, r, "dB"));
   arv_camera_set_gain(d.camera, db, &err);
-  if (err != nullptr) return d.error("cannot set gain " + formatNumber(db) + " dB: " + takeMessage(err));
-  d.refreshInfo();
+  if (err != nullptr) return d.failed(err, "cannot set gain " + formatNumber(db) + " dB");
+  d.refreshInfo();  // a read-back the camera leaves unanswered is reported, not passed off as applied
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   return {};
 }
 
@@ -1010,8 +1040,14 @@ Result<Feature> AravisSource::setFeature(std::string_view name, std::string_view
   if (!d.unanswered.empty()) return d.stoppedAnswering();
   auto f = writeGenicamFeature(d.device, name, value, d.uri);
   if (f) d.refreshInfo();
+  if (f && !d.unanswered.empty()) return d.stoppedAnswering();
   if (f && name.starts_with("Trigger")) {  // TriggerMode=On from the feature browser: info() follows
-    const TriggerSettings t = d.readTrigger();
+    bool silent = false;
+    const TriggerSettings t = d.readTrigger(silent);
+    if (silent) {
+      if (d.unanswered.empty()) d.unanswered = "reading the trigger back: no answer";
+      return d.stoppedAnswering();
+    }
     std::lock_guard lock(d.infoMutex);
     d.trigger = t.mode;
     d.info.trigger = t;
@@ -1022,15 +1058,18 @@ Result<Feature> AravisSource::setFeature(std::string_view name, std::string_view
 Status AravisSource::setFrameRate(double fps) {
   Impl& d = *impl_;
   if (!d.unanswered.empty()) return d.stoppedAnswering();
-  if (!arv_camera_is_frame_rate_available(d.camera, nullptr)) return d.error("this camera has no frame-rate control");
+  auto hasRate = d.has(arv_camera_is_frame_rate_available, "asking for the frame-rate control");
+  if (!hasRate) return std::move(hasRate).takeError();
+  if (!*hasRate) return d.error("this camera has no frame-rate control");
   Range r;
   GError* err = nullptr;
   arv_camera_get_frame_rate_bounds(d.camera, &r.min, &r.max, &err);
-  if (err != nullptr) return d.error("cannot read the frame-rate range: " + takeMessage(err));
+  if (err != nullptr) return d.failed(err, "cannot read the frame-rate range");
   FLAME_TRY(checkInRange(d.uri, "frame rate", fps, r, "fps"));
   arv_camera_set_frame_rate(d.camera, fps, &err);
-  if (err != nullptr) return d.error("cannot set frame rate " + formatNumber(fps) + " fps: " + takeMessage(err));
-  d.refreshInfo();
+  if (err != nullptr) return d.failed(err, "cannot set frame rate " + formatNumber(fps) + " fps");
+  d.refreshInfo();  // a read-back the camera leaves unanswered is reported, not passed off as applied
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   return {};
 }
 
@@ -1040,12 +1079,14 @@ Status AravisSource::setRoi(const Roi& roi) {
   FLAME_TRY(d.refuseWhileRunning("the ROI"));
   GError* err = nullptr;
   gint sw = 0, sh = 0, minW = 0, maxW = 0, minH = 0, maxH = 0;
+  // A read the camera leaves unanswered ends here (each one more would cost 2.5 s); another error
+  // leaves its value 0, and the bounds below stand in for it.
   arv_camera_get_sensor_size(d.camera, &sw, &sh, &err);
-  g_clear_error(&err);
+  if (!d.answered(err, "reading the sensor size")) return d.stoppedAnswering();
   arv_camera_get_width_bounds(d.camera, &minW, &maxW, &err);
-  g_clear_error(&err);
+  if (!d.answered(err, "reading the width bounds")) return d.stoppedAnswering();
   arv_camera_get_height_bounds(d.camera, &minH, &maxH, &err);
-  g_clear_error(&err);
+  if (!d.answered(err, "reading the height bounds")) return d.stoppedAnswering();
   int fullW = sw > 0 ? sw : maxW, fullH = sh > 0 ? sh : maxH;
   {
     // ROI coordinates are in the pixels delivered, after binning and decimation.
@@ -1065,7 +1106,9 @@ Status AravisSource::setRoi(const Roi& roi) {
   if (want.width % stepX != 0 || want.height % stepY != 0)
     return fail(d.uri + ": --roi " + want.toString() + ": width must be a multiple of " + std::to_string(stepX) +
                 " and height of " + std::to_string(stepY));
-  if (arv_camera_is_region_offset_available(d.camera, nullptr)) {
+  auto hasOffset = d.has(arv_camera_is_region_offset_available, "asking for the region offset");
+  if (!hasOffset) return std::move(hasOffset).takeError();
+  if (*hasOffset) {
     arv_camera_set_region(d.camera, want.x, want.y, want.width, want.height, &err);
   } else if (want.x != 0 || want.y != 0) {
     return fail(d.uri + ": --roi " + want.toString() + ": this camera has no region offset (use x = y = 0)");
@@ -1074,7 +1117,8 @@ Status AravisSource::setRoi(const Roi& roi) {
     if (err == nullptr) arv_camera_set_integer(d.camera, "Height", want.height, &err);
   }
   if (err != nullptr) return fail(d.uri + ": cannot set --roi " + want.toString() + ": " + takeMessage(err));
-  d.refreshInfo();
+  d.refreshInfo();  // a read-back the camera leaves unanswered is reported, not passed off as applied
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   return {};
 }
 
@@ -1099,7 +1143,8 @@ Status AravisSource::setPixelFormat(std::string_view name) {
                 " is not offered (allowed: " + (allowed.empty() ? "none" : allowed) + ")");
   arv_camera_set_pixel_format_from_string(d.camera, std::string(name).c_str(), &err);
   if (err != nullptr) return fail(d.uri + ": cannot set --pixel-format " + std::string(name) + ": " + takeMessage(err));
-  d.refreshInfo();
+  d.refreshInfo();  // a read-back the camera leaves unanswered is reported, not passed off as applied
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   return {};
 }
 
@@ -1168,7 +1213,12 @@ Status AravisSource::setTrigger(const TriggerSettings& want) {
     g_clear_error(&err);
     return d.error("cannot set --trigger " + t.describe() + ": " + why);
   }
-  const TriggerSettings got = d.readTrigger();
+  bool silent = false;
+  const TriggerSettings got = d.readTrigger(silent);
+  if (silent) {
+    if (d.unanswered.empty()) d.unanswered = "reading the trigger back: no answer";
+    return d.stoppedAnswering();
+  }
   {
     std::lock_guard lock(d.infoMutex);
     d.trigger = got.mode;
@@ -1179,7 +1229,8 @@ Status AravisSource::setTrigger(const TriggerSettings& want) {
   if (!same)
     return d.error("--trigger " + t.describe() + ": the camera reads back " + got.describe() +
                    " (TriggerMode, TriggerSource, TriggerActivation)");
-  d.refreshInfo();
+  d.refreshInfo();  // a read-back the camera leaves unanswered is reported, not passed off as applied
+  if (!d.unanswered.empty()) return d.stoppedAnswering();
   return {};
 }
 
@@ -1274,7 +1325,7 @@ Status AravisSource::softwareTrigger() {
   if (triggerMode() != TriggerMode::Software) return d.error("a software trigger needs trigger mode software");
   GError* err = nullptr;
   arv_camera_software_trigger(d.camera, &err);
-  if (err != nullptr) return d.error("software trigger failed: " + takeMessage(err));
+  if (err != nullptr) return d.failed(err, "software trigger failed");
   return {};
 }
 

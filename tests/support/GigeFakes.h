@@ -71,6 +71,19 @@ class ExternalFake {
     }
   }
   pid_t pid() const { return pid_; }
+  /// SIGSTOP, and waits until the fake has stopped: a signal is delivered asynchronously, and a
+  /// request sent at once could still be answered (a setting then "succeeded" on a stopped camera).
+  void stop() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGSTOP);
+    int status = 0;
+    while (waitpid(pid_, &status, WUNTRACED) == pid_ && !WIFSTOPPED(status) && !WIFEXITED(status) &&
+           !WIFSIGNALED(status)) {
+    }
+  }
+  void resume() {
+    if (pid_ > 0) ::kill(pid_, SIGCONT);
+  }
   /// Waits until the fake answers a GVCP request on 127.0.0.1:3956 (each waits 200 ms): "" once it
   /// does, else what did not happen, for the test's assertion: ASSERT_EQ(fake.waitUntilUp(), "").
   /// Nothing takes control of it, so it is free for what the test opens next.

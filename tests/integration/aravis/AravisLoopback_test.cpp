@@ -1090,11 +1090,11 @@ TEST(AravisLoopback, ACameraThatStopsBetweenTheOpenAndTheStartIsReportedWithinSe
   std::string error;
   auto source = openExternal({}, &error);
   ASSERT_TRUE(source) << error;
-  kill(fake.pid(), SIGSTOP);
+  fake.stop();
   const auto stoppedAt = std::chrono::steady_clock::now();
   Status started = source->start([](const FrameRef&) {}, [](const Status&) {});
   const double after = secondsSince(stoppedAt);
-  kill(fake.pid(), SIGCONT);
+  fake.resume();
   ASSERT_FALSE(started);
   std::cout << "stopped before the start: refused after " << after << " s: " << started.error() << "\n";
   EXPECT_NE(
@@ -1123,7 +1123,7 @@ TEST(AravisLoopback, TheCapabilitiesOfACameraThatStoppedCostOneRequestAndTheStar
   std::string error;
   auto source = openExternal({}, &error);
   ASSERT_TRUE(source) << error;
-  kill(fake.pid(), SIGSTOP);
+  fake.stop();
   const auto stoppedAt = std::chrono::steady_clock::now();
   std::vector<double> listed;
   for (int i = 0; i < 3; ++i) {
@@ -1135,7 +1135,7 @@ TEST(AravisLoopback, TheCapabilitiesOfACameraThatStoppedCostOneRequestAndTheStar
   Status started = source->start([](const FrameRef&) {}, [](const Status&) {});
   const double refusedAfter = secondsSince(startAt);
   const double total = secondsSince(stoppedAt);
-  kill(fake.pid(), SIGCONT);
+  fake.resume();
   std::cout << "capabilities of a stopped camera, three times: " << listed[0] << ", " << listed[1] << ", " << listed[2]
             << " s; the start refused after " << refusedAfter << " s; " << total << " s in all: " << started.error()
             << "\n";
@@ -1145,6 +1145,48 @@ TEST(AravisLoopback, TheCapabilitiesOfACameraThatStoppedCostOneRequestAndTheStar
       std::string::npos)
       << started.error();
   EXPECT_LT(total, 4.5) << "one unanswered read (2.5 s) in all, not one per capability and call";
+  const auto gone = std::chrono::steady_clock::now();
+  source.reset();
+  EXPECT_LT(secondsSince(gone), 1.0);
+}
+
+// A setting asked of a camera that stopped answering is named as that, after one unanswered request
+// (2.5 s), and every setting after it is refused at once: before, a silent camera's availability check
+// read as "no such control" (`record --auto-exposure` said "this camera has no exposure control") and a
+// silent read-back of the trigger as "the camera reads back off".
+TEST(AravisLoopback, SettingsAskedOfACameraThatStoppedNameItAfterOneRequest) {
+  if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
+  LoopbackLock lock;
+  ExternalFake fake(0);
+  ASSERT_EQ(fake.waitUntilUp(), "");
+  std::string error;
+  auto source = openExternal({}, &error);
+  ASSERT_TRUE(source) << error;
+  // A value other than the one the camera holds: Aravis's register cache answers a write of the
+  // value it holds without asking the camera.
+  const double exposure = source->info().exposureUs;
+  fake.stop();
+  const auto stoppedAt = std::chrono::steady_clock::now();
+  std::vector<std::pair<std::string, Status>> asked;
+  asked.emplace_back("exposure", source->setExposureUs(exposure > 5000 ? exposure - 1000 : exposure + 1000));
+  const double first = secondsSince(stoppedAt);
+  asked.emplace_back("gain", source->setGainDb(1));
+  asked.emplace_back("frame rate", source->setFrameRate(20));
+  asked.emplace_back("ROI", source->setRoi(Roi{0, 0, 256, 256}));
+  TriggerSettings software;
+  software.mode = TriggerMode::Software;
+  asked.emplace_back("trigger", source->setTrigger(software));
+  const double total = secondsSince(stoppedAt);
+  fake.resume();
+  std::cout << "settings of a stopped camera: the first refused after " << first << " s, all five after " << total
+            << " s\n";
+  for (const auto& [what, st] : asked) {
+    ASSERT_FALSE(st) << what;
+    EXPECT_NE(st.error().find("aravis:127.0.0.1: the camera stopped answering (no reply to a GVCP request for 2.5 s"),
+              std::string::npos)
+        << what << ": " << st.error();
+  }
+  EXPECT_LT(total, 4.5) << "one unanswered request (2.5 s) in all, not one per setting";
   const auto gone = std::chrono::steady_clock::now();
   source.reset();
   EXPECT_LT(secondsSince(gone), 1.0);
