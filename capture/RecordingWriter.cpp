@@ -431,15 +431,21 @@ Status RecordingWriter::checkpoint(uint64_t framesReceived, uint64_t framesDropp
   return writeInfo(false);
 }
 
-Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUpstream) {
-  if (!open_) return fail("recording writer: not open");
+bool RecordingWriter::stopWorker(bool onlyIfEmpty) {
   {
     std::lock_guard lock(mutex_);
+    if (onlyIfEmpty && (written_.load() > 0 || !queue_.empty() || busy_)) return false;
     stopping_ = true;
   }
   cv_.notify_all();
   if (thread_.joinable()) thread_.join();
   open_ = false;
+  return true;
+}
+
+Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUpstream) {
+  if (!open_) return fail("recording writer: not open");
+  stopWorker();
 
   Status st = tiff_->finish();
   if (st && fsync(jsonlFd_) != 0) st = fail(dir_ + "/frames.jsonl: fsync failed: " + errnoText(errno));
@@ -473,15 +479,7 @@ Status RecordingWriter::close(uint64_t framesReceived, uint64_t framesDroppedUps
 
 Status RecordingWriter::discard() {
   if (!open_) return fail("recording writer: not open");
-  {
-    std::lock_guard lock(mutex_);
-    if (written_.load() > 0 || !queue_.empty() || busy_)
-      return fail(dir_ + ": holds frames already, and is closed rather than removed");
-    stopping_ = true;
-  }
-  cv_.notify_all();
-  if (thread_.joinable()) thread_.join();
-  open_ = false;
+  if (!stopWorker(true)) return fail(dir_ + ": holds frames already, and is closed rather than removed");
   (void)tiff_->finish();
   tiff_.reset();
   ::close(jsonlFd_);

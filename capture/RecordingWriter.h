@@ -107,6 +107,10 @@ class RecordingWriter : public FrameConsumer {
  private:
   class Tiff;
   void run();
+  /// Stops the writer thread once it has written what is queued (close() and discard()). With
+  /// `onlyIfEmpty`, nothing is stopped and false returned when a frame was written, is queued or is
+  /// being written: checked under the lock that stops it, so none slips in between.
+  bool stopWorker(bool onlyIfEmpty = false);
   Status writePage(const Frame& frame);
   /// The sync policy, after each page: flushes both files when a rule of RecordingOptions is due.
   Status syncIfDue();
