@@ -30,6 +30,9 @@
 #include "capture/RecordingWriter.h"
 #include "capture/aravis/AravisSource.h"
 #include "capture/aravis/DemoCamera.h"
+#include "core/learning/LearningPeers.h"
+#include "core/learning/TimeSeries.h"
+#include "core/model/ModelFile.h"
 #include "support/GigeFakes.h"
 #include "support/Synthetic.h"
 #include "support/TestSupport.h"
@@ -951,6 +954,40 @@ TEST(AravisLoopback, FlamectlDemoRunsThePipelineAt512AndItsSummaryAgreesWithEval
   EXPECT_EQ(r.err.find("goal missed") == std::string::npos, missed == 0 && verdictOf("whole demo in") == "met")
       << r.err;
   std::cout << r.out.substr(heading) << "\n";
+
+  // #14's prediction goal on the demo's own 100-frame selection, for both EM learners with flamectl learn's defaults:
+  // held-out one-step MSE (the last 20 rows, training-std units) <= 0.9x the better of persistence and ridge AR(2)
+  // cross-validated on the 80 training rows (LearningPeers.h). The demo learned with em-kalman; em-condensation
+  // learns a copy of its model, and its synthesized flames are judged by flamectl evaluate.
+  {
+    auto series = flame::learning::TimeSeries::readCsv(dir + "/flame.flmodel/params.csv", {"frame_id"});
+    ASSERT_TRUE(series.ok()) << series.error();
+    const Eigen::MatrixXd& y = series->values;
+    ASSERT_EQ(y.rows(), 100);
+    const flame::test::PeerScores peers = flame::test::peerScores(y, 80);
+    const std::string copy = scratchDir() + "/demo-condensation.flmodel";
+    fs::copy(dir + "/flame.flmodel", copy, fs::copy_options::recursive);
+    auto learn = flame::test::runFlamectl({"--quiet", "learn", "--model", copy, "--method", "em-condensation"}, 900.0);
+    ASSERT_EQ(learn.exitCode, 0) << learn.err;
+    // And its flames meet every realism goal too, as the demo's em-kalman ones did above.
+    auto judged = flame::test::runFlamectl({"evaluate", "--model", copy, "--in", dir + "/capture.flrec", "--selection",
+                                            dir + "/selection.json", "--dark", dir + "/dark.fldark", "--json"},
+                                           600.0);
+    ASSERT_EQ(judged.exitCode, 0) << judged.err;
+    for (const auto& g : nlohmann::json::parse(judged.out)["goal_details"])
+      EXPECT_TRUE(g["met"].get<bool>()) << "em-condensation: " << g["description"].get<std::string>();
+    for (const auto& [method, path] :
+         {std::pair<std::string, std::string>{"em-kalman", dir + "/flame.flmodel"}, {"em-condensation", copy}}) {
+      auto m = flame::model::ModelFile::load(path);
+      ASSERT_TRUE(m.ok()) << m.error();
+      ASSERT_TRUE(m->dynamics().has_value()) << path;
+      const double mse = flame::test::heldOutMse(y, flame::test::processPredictions(*m->dynamics(), y), 80);
+      std::cout << "demo selection, " << method << " at K = " << m->dynamics()->order() << ": held-out MSE " << mse
+                << ", " << mse / peers.best() << "x the better peer (persistence " << peers.persistence << ", ridge "
+                << peers.ridge << "; goal <= 0.9x)\n";
+      EXPECT_LE(mse / peers.best(), 0.9) << method;
+    }
+  }
 
   // The scene is made once: a second demo in the same folder streams it again.
   auto again = flame::test::runFlamectl({"demo", "--out", dir, "--record-only", "--frames", "20"}, 300.0);
