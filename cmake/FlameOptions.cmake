@@ -36,7 +36,14 @@ set(FLAME_SANITIZER_IGNORE "")
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # clang 14 takes the old spelling too, and ccache 4.7 hashes the file's contents only under it
   # (-fsanitize-ignorelist= would be hashed as text: an edited list would reuse stale objects).
-  set(FLAME_SANITIZER_IGNORE " -fsanitize-blacklist=${CMAKE_CURRENT_LIST_DIR}/sanitizer-ignorelist.txt")
+  # ccache also hashes the argument as written, and does not make this one relative to its base
+  # folder: with an absolute path every clone missed the cache (a clean-clone CI rebuilt all). Ninja
+  # runs every command in the build folder, so it is given relative to that.
+  set(ignorelist "${CMAKE_CURRENT_LIST_DIR}/sanitizer-ignorelist.txt")
+  if(CMAKE_GENERATOR MATCHES "Ninja")
+    file(RELATIVE_PATH ignorelist "${CMAKE_BINARY_DIR}" "${ignorelist}")
+  endif()
+  set(FLAME_SANITIZER_IGNORE " -fsanitize-blacklist=${ignorelist}")
 endif()
 set(CMAKE_CXX_FLAGS_ASAN
     "-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined${FLAME_SANITIZER_IGNORE}")
