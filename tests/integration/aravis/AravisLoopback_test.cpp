@@ -1113,6 +1113,27 @@ TEST(AravisLoopback, ACameraThatStopsAnsweringWhileBeingOpenedIsReportedWithinSe
   }
 }
 
+namespace {
+
+// The tests of a camera that stops after the open start with a source opened on the external fake
+// once it answers ...
+void openOnTheFake(ExternalFake& fake, std::unique_ptr<AravisSource>& source) {
+  ASSERT_EQ(fake.waitUntilUp(), "");
+  std::string error;
+  source = openExternal({}, &error);
+  ASSERT_TRUE(source) << error;
+}
+
+// ... and end with it released at once: a source that saw its camera stop does not wait out
+// Aravis's retries on its way out.
+void expectGoneAtOnce(std::unique_ptr<AravisSource>& source) {
+  const auto gone = std::chrono::steady_clock::now();
+  source.reset();
+  EXPECT_LT(secondsSince(gone), 1.0);
+}
+
+}  // namespace
+
 // A camera that stops after the open and before the start is refused by the start within seconds,
 // and the source it leaves refuses again at once and goes without waiting out Aravis's retries.
 // (The start's watch also counts the silence from its own beginning, since the camera answered the
@@ -1123,10 +1144,8 @@ TEST(AravisLoopback, ACameraThatStopsBetweenTheOpenAndTheStartIsReportedWithinSe
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
   ExternalFake fake(0);
-  ASSERT_EQ(fake.waitUntilUp(), "");
-  std::string error;
-  auto source = openExternal({}, &error);
-  ASSERT_TRUE(source) << error;
+  std::unique_ptr<AravisSource> source;
+  ASSERT_NO_FATAL_FAILURE(openOnTheFake(fake, source));
   fake.stop();
   const auto stoppedAt = std::chrono::steady_clock::now();
   Status started = source->start([](const FrameRef&) {}, [](const Status&) {});
@@ -1156,10 +1175,8 @@ TEST(AravisLoopback, TheCapabilitiesOfACameraThatStoppedCostOneRequestAndTheStar
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
   ExternalFake fake(0);
-  ASSERT_EQ(fake.waitUntilUp(), "");
-  std::string error;
-  auto source = openExternal({}, &error);
-  ASSERT_TRUE(source) << error;
+  std::unique_ptr<AravisSource> source;
+  ASSERT_NO_FATAL_FAILURE(openOnTheFake(fake, source));
   fake.stop();
   const auto stoppedAt = std::chrono::steady_clock::now();
   std::vector<double> listed;
@@ -1182,9 +1199,7 @@ TEST(AravisLoopback, TheCapabilitiesOfACameraThatStoppedCostOneRequestAndTheStar
       std::string::npos)
       << started.error();
   EXPECT_LT(total, 4.5) << "one unanswered read (2.5 s) in all, not one per capability and call";
-  const auto gone = std::chrono::steady_clock::now();
-  source.reset();
-  EXPECT_LT(secondsSince(gone), 1.0);
+  expectGoneAtOnce(source);
 }
 
 // A setting asked of a camera that stopped answering is named as that, after one unanswered request
@@ -1195,10 +1210,8 @@ TEST(AravisLoopback, SettingsAskedOfACameraThatStoppedNameItAfterOneRequest) {
   if (!haveProgram(kFakeTool)) GTEST_SKIP() << kFakeTool << " not installed";
   LoopbackLock lock;
   ExternalFake fake(0);
-  ASSERT_EQ(fake.waitUntilUp(), "");
-  std::string error;
-  auto source = openExternal({}, &error);
-  ASSERT_TRUE(source) << error;
+  std::unique_ptr<AravisSource> source;
+  ASSERT_NO_FATAL_FAILURE(openOnTheFake(fake, source));
   // A value other than the one the camera holds: Aravis's register cache answers a write of the
   // value it holds without asking the camera.
   const double exposure = source->info().exposureUs;
@@ -1224,9 +1237,7 @@ TEST(AravisLoopback, SettingsAskedOfACameraThatStoppedNameItAfterOneRequest) {
         << what << ": " << st.error();
   }
   EXPECT_LT(total, 4.5) << "one unanswered request (2.5 s) in all, not one per setting";
-  const auto gone = std::chrono::steady_clock::now();
-  source.reset();
-  EXPECT_LT(secondsSince(gone), 1.0);
+  expectGoneAtOnce(source);
 }
 
 // #17 item 16: a camera another controller holds (as a killed flamectl's connection does until the
