@@ -124,6 +124,14 @@ void learnAndJudge() {
           peers.ridgePenalty, summary.value("best_iteration", nlohmann::json()).dump().c_str(),
           ratio <= 0.9 ? ", met" : ", NOT met");
       EXPECT_LE(ratio, 0.9) << r.name << " " << method;
+      // EM improves on its start: the iteration it kept predicts the held-out rows better than iteration 1, the
+      // initial guess (the prior's penalised regression).
+      const auto heldOut = summary["held_out_log_likelihood_per_iteration"];
+      const int kept = summary["best_iteration"].get<int>();
+      ASSERT_TRUE(heldOut.is_array() && kept >= 1 && kept <= static_cast<int>(heldOut.size())) << learn.out;
+      EXPECT_GT(kept, 1) << r.name << " " << method << " kept its start";
+      EXPECT_GT(heldOut[static_cast<size_t>(kept - 1)].get<double>(), heldOut[0].get<double>())
+          << r.name << " " << method;
 
       std::vector<std::string> eargs{"evaluate", "--model", m, "--in", r.recording, "--dark", dark, "--json"};
       if (!r.selection.empty()) eargs.insert(eargs.end(), {"--selection", r.selection});
