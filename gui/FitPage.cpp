@@ -424,7 +424,7 @@ void FitPage::learn() {
     const learning::Prior& prior = outcome->result.prior;
     std::string text = "learned an order-" + std::to_string(outcome->result.process.order()) + " process" +
                        (prior.orders.empty() ? std::string() : std::string(" (K chosen by cross-validation)")) +
-                       (prior.targetName == "light" ? ", the light's own process kept," : "") + " in " +
+                       (prior.targetName == "light" ? " toward the light target" : "") + " in " +
                        std::to_string(outcome->result.iterations) + " iterations";
     if (outcome->heldOutRows > 0 && outcome->result.bestIteration > 0)
       text += " (kept iteration " + std::to_string(outcome->result.bestIteration) +

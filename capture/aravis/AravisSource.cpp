@@ -357,9 +357,6 @@ struct AravisSource::Impl {
     g_clear_error(&err);
     return unanswered.empty();
   }
-  // After the first unanswered request: one line, at once, rather than a further 2.5 s per request
-  // (a camera killed while being opened took 48 s to be reported as "cannot set pixel format").
-  // Its connection is abandoned like a lost camera's: releasing it would wait out more retries.
   // Whether the camera has a control (arv_camera_is_exposure_time_available and its kind), asked
   // with an error: the answer may need a register, and a camera that stopped answering is named so,
   // not as one without the control ("has no exposure control" after 2.5 s of retries).
@@ -380,6 +377,9 @@ struct AravisSource::Impl {
     return error(what + ": " + takeMessage(err));
   }
 
+  // After the first unanswered request: one line, at once, rather than a further 2.5 s per request
+  // (a camera killed while being opened took 48 s to be reported as "cannot set pixel format").
+  // Its connection is abandoned like a lost camera's: releasing it would wait out more retries.
   Error stoppedAnswering() {
     lost.store(true);
     return fail(uri + ": the camera stopped answering (no reply to a GVCP request for 2.5 s, " + unanswered +
@@ -1116,7 +1116,7 @@ Status AravisSource::setRoi(const Roi& roi) {
     arv_camera_set_integer(d.camera, "Width", want.width, &err);
     if (err == nullptr) arv_camera_set_integer(d.camera, "Height", want.height, &err);
   }
-  if (err != nullptr) return fail(d.uri + ": cannot set --roi " + want.toString() + ": " + takeMessage(err));
+  if (err != nullptr) return d.failed(err, "cannot set --roi " + want.toString());
   d.refreshInfo();  // a read-back the camera leaves unanswered is reported, not passed off as applied
   if (!d.unanswered.empty()) return d.stoppedAnswering();
   return {};
@@ -1142,7 +1142,7 @@ Status AravisSource::setPixelFormat(std::string_view name) {
     return fail(d.uri + ": --pixel-format " + std::string(name) +
                 " is not offered (allowed: " + (allowed.empty() ? "none" : allowed) + ")");
   arv_camera_set_pixel_format_from_string(d.camera, std::string(name).c_str(), &err);
-  if (err != nullptr) return fail(d.uri + ": cannot set --pixel-format " + std::string(name) + ": " + takeMessage(err));
+  if (err != nullptr) return d.failed(err, "cannot set --pixel-format " + std::string(name));
   d.refreshInfo();  // a read-back the camera leaves unanswered is reported, not passed off as applied
   if (!d.unanswered.empty()) return d.stoppedAnswering();
   return {};

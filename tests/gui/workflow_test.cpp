@@ -200,7 +200,7 @@ TEST(Workflow, DarkCurateFitLearnPreview) {
   EXPECT_EQ(model->dynamics()->regularisation.orders, (std::vector<int>{2, 3, 4}));
   EXPECT_EQ(model->dynamics()->regularisation.target, "light");
   const std::string orderSaid = "learned an order-" + std::to_string(model->dynamics()->order()) +
-                                " process (K chosen by cross-validation), the light's own process kept";
+                                " process (K chosen by cross-validation) toward the light target in ";
   int said = 0;
   for (const auto& m : messages) said += m.at(0).toString().toStdString().rfind(orderSaid, 0) == 0 ? 1 : 0;
   EXPECT_EQ(said, 1) << orderSaid;
