@@ -974,7 +974,8 @@ TEST(AravisLoopback, FlamectlDemoRunsThePipelineAt512AndItsSummaryAgreesWithEval
                                             dir + "/selection.json", "--dark", dir + "/dark.fldark", "--json"},
                                            600.0);
     ASSERT_EQ(judged.exitCode, 0) << judged.err;
-    for (const auto& g : nlohmann::json::parse(judged.out)["goal_details"])
+    const auto judgedReport = nlohmann::json::parse(judged.out);  // held: a range-for over a temporary's member dangles
+    for (const auto& g : judgedReport["goal_details"])
       EXPECT_TRUE(g["met"].get<bool>()) << "em-condensation: " << g["description"].get<std::string>();
     for (const auto& [method, path] :
          {std::pair<std::string, std::string>{"em-kalman", dir + "/flame.flmodel"}, {"em-condensation", copy}}) {
