@@ -482,9 +482,8 @@ struct AravisSource::Impl {
   }
 
   // What starts a frame now, as the camera reads it (the trigger selector as left by
-  // arv_camera_set_trigger: FrameStart where the camera has it). Control thread only.
-  /// The trigger the camera holds; `timedOut` is set when it left a read unanswered (what was read
-  /// then is not the camera's).
+  // arv_camera_set_trigger: FrameStart where the camera has it). Control thread only. `timedOut` is
+  // set when a read went unanswered.
   TriggerSettings readTrigger(bool& timedOut) const {
     TriggerSettings t;
     if (stringValue(camera, "TriggerMode", &timedOut) != "On" || timedOut) return t;
@@ -496,6 +495,21 @@ struct AravisSource::Impl {
     t.mode = TriggerMode::External;
     t.line = source;
     t.activation = stringValue(camera, "TriggerActivation", &timedOut);
+    return t;
+  }
+
+  /// The trigger the camera holds, stored as trigger and info.trigger; a camera that left a read
+  /// unanswered is stoppedAnswering() (what was read then is not the camera's).
+  Result<TriggerSettings> readBackTrigger() {
+    bool timedOut = false;
+    const TriggerSettings t = readTrigger(timedOut);
+    if (timedOut) {
+      if (unanswered.empty()) unanswered = "reading the trigger back: no answer";
+      return stoppedAnswering();
+    }
+    std::lock_guard lock(infoMutex);
+    trigger = t.mode;
+    info.trigger = t;
     return t;
   }
 
@@ -1042,15 +1056,8 @@ Result<Feature> AravisSource::setFeature(std::string_view name, std::string_view
   if (f) d.refreshInfo();
   if (f && !d.unanswered.empty()) return d.stoppedAnswering();
   if (f && name.starts_with("Trigger")) {  // TriggerMode=On from the feature browser: info() follows
-    bool silent = false;
-    const TriggerSettings t = d.readTrigger(silent);
-    if (silent) {
-      if (d.unanswered.empty()) d.unanswered = "reading the trigger back: no answer";
-      return d.stoppedAnswering();
-    }
-    std::lock_guard lock(d.infoMutex);
-    d.trigger = t.mode;
-    d.info.trigger = t;
+    auto read = d.readBackTrigger();
+    if (!read) return std::move(read).takeError();
   }
   return f;
 }
@@ -1213,17 +1220,9 @@ Status AravisSource::setTrigger(const TriggerSettings& want) {
     g_clear_error(&err);
     return d.error("cannot set --trigger " + t.describe() + ": " + why);
   }
-  bool silent = false;
-  const TriggerSettings got = d.readTrigger(silent);
-  if (silent) {
-    if (d.unanswered.empty()) d.unanswered = "reading the trigger back: no answer";
-    return d.stoppedAnswering();
-  }
-  {
-    std::lock_guard lock(d.infoMutex);
-    d.trigger = got.mode;
-    d.info.trigger = got;
-  }
+  auto read = d.readBackTrigger();
+  if (!read) return std::move(read).takeError();
+  const TriggerSettings& got = *read;
   const bool same = got.mode == t.mode && (t.mode != TriggerMode::External || got.line == t.line) &&
                     (t.activation.empty() || got.activation == t.activation);
   if (!same)
